@@ -1,0 +1,29 @@
+"""The library's exceptions: one base class, messages that say what was wrong and how to fix it."""
+
+from __future__ import annotations
+
+
+class FootholdsError(Exception):
+    """Base class of every error the library raises on purpose."""
+
+
+class ProblemError(FootholdsError, ValueError):
+    """An input (problem file, API argument, terrain) is malformed.
+
+    Attributes:
+        field: Dotted path of the offending field, e.g. ``"phases[1].contacts.RF"``.
+        reason: What was wrong and what is allowed.
+    """
+
+    def __init__(self, field: str, reason: str):
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}" if field else reason)
+
+
+class SolverNotFound(FootholdsError):
+    """A solver was requested by name but its Python package is not installed."""
+
+
+class RobotModelError(FootholdsError):
+    """A robot description (URDF, parameters) cannot be turned into a robot model."""

@@ -1,0 +1,278 @@
+"""The convex formulation (paper Sec. IV-A): one QP per transition, build then solve.
+
+Decision variables: the free CoM control point x (3), the contact forces at every constraint
+node, and, for the "tracked"/"bounded" angular modes, L_dot at every node. With the CoM curve
+c(t) = a(t) + b(t) x the wrench is affine in x (C-CROC), so
+
+    min   sum_k ||L_dot_k - L_dot_ref,k||^2 + ||c''_k||^2
+    s.t.  w_k(x) + [0; L_dot_k] = A_k f_k                 (SRBD, paper eq. 1)
+          |f.t1|, |f.t2| <= mu f.n,  0 <= f.n <= f_max    (each contact, its own frame)
+          |L_dot_k - L_dot_ref,k| <= angular_bound         ("bounded" only)
+
+is a QP. Constraint nodes are the sample times ("sampled", the paper) or the Bezier control
+points of each phase's piece of the wrench and force curves ("continuous": by the convex hull
+property the constraints then hold for every t in the phase, as in C-CROC). The cost always
+sums over the samples (samples_per_phase per phase, both ends included).
+
+Forces and L_dot are scaled by m |g| inside the QP so that every row is O(1).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
+from .dynamics import GRAVITY_W, angular_momentum_rate, contact_matrix, friction_pyramid_rows, wrench_curve
+from .problem import TransitionProblem
+from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
+
+
+@dataclass(frozen=True)
+class PhaseBlock:
+    """Where one phase's variables live in the QP vector z.
+
+    Attributes:
+        legs: Feet in contact, in the order of the force variables.
+        n_nodes: Constraint nodes (samples, or wrench control points).
+        forces: Slice of z holding the scaled forces, reshaped (n_nodes, n_legs, 3).
+        l_dot: Slice holding scaled L_dot, reshaped (n_nodes, 3); None in "zero" mode.
+        sample_map: (n_samples, n_nodes): values at the samples = sample_map @ node values.
+    """
+
+    legs: tuple[str, ...]
+    n_nodes: int
+    forces: slice
+    l_dot: slice | None
+    sample_map: np.ndarray
+
+    def forces_at_samples(self, z: np.ndarray, scale_n: float) -> np.ndarray:
+        """Contact forces [N] at the samples, (n_samples, n_legs, 3)."""
+        forces = z[self.forces].reshape(self.n_nodes, -1)
+        return scale_n * (self.sample_map @ forces).reshape(-1, len(self.legs), 3)
+
+    def l_dot_at_samples(self, z: np.ndarray, scale_n: float) -> np.ndarray:
+        """L_dot [N m] at the samples, (n_samples, 3); zeros in "zero" mode."""
+        if self.l_dot is None:
+            return np.zeros((self.sample_map.shape[0], 3))
+        return scale_n * (self.sample_map @ z[self.l_dot].reshape(self.n_nodes, 3))
+
+
+@dataclass(frozen=True)
+class ConvexBuild:
+    """The QP of a problem and everything needed to read its solution back."""
+
+    problem: TransitionProblem
+    qp: QuadraticProgram
+    curve: BoundaryCurve
+    orientation: Bezier
+    blocks: tuple[PhaseBlock, ...]
+    sample_times_s: tuple[np.ndarray, ...]
+    l_dot_ref: tuple[np.ndarray, ...]
+    scale_n: float
+    build_time_s: float
+
+
+def com_curve(problem: TransitionProblem) -> BoundaryCurve:
+    """The problem's CoM curve with its one free control point (degree 2 * len(boundary))."""
+    k = len(problem.boundary)
+    return BoundaryCurve.from_boundary(
+        problem.initial.com_derivatives(k), problem.final.com_derivatives(k), problem.duration_s
+    )
+
+
+def orientation_reference(problem: TransitionProblem) -> Bezier:
+    """The designed orientation Theta(t): a quintic from the initial to the final orientation.
+
+    Orientation and rate come from the boundary states; the angular acceleration is zero at
+    both ends.
+    """
+    zero = np.zeros(3)
+    start = [problem.initial.orientation, problem.initial.orientation_rate, zero]
+    end = [problem.final.orientation, problem.final.orientation_rate, zero]
+    return interpolating_curve(start, end, problem.duration_s)
+
+
+def l_dot_reference(problem: TransitionProblem, orientation: Bezier, times_s) -> np.ndarray:
+    """L_dot_ref(t) from the designed orientation by paper eq. 3, shape (len(t), 3) [N m]."""
+    theta, theta_dot, theta_ddot = (orientation.evaluate(times_s, order) for order in range(3))
+    return angular_momentum_rate(theta, theta_dot, theta_ddot, problem.inertia_body)
+
+
+def build_convex(problem: TransitionProblem) -> ConvexBuild:
+    """Assemble the QP of the convex formulation (no solver involved)."""
+    start = time.perf_counter()
+    scale = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    curve = com_curve(problem)
+    orientation = orientation_reference(problem)
+    w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
+    times = problem.sample_times_s()
+    starts = problem.phase_start_times_s
+    tracked = problem.angular != "zero"
+    continuous = problem.constraints == "continuous"
+
+    blocks, eq, ineq, lower, upper = [], _Rows(), _Rows(), [], []
+    cost = _Cost()
+    offset = 3
+    refs = np.split(l_dot_reference(problem, orientation, np.concatenate(times)), len(times))
+    for j, phase in enumerate(problem.phases):
+        if continuous:
+            t0, t1 = starts[j], starts[j + 1]
+            w0 = w0_curve.restrict(t0, t1).control_points
+            wx = wx_curve.restrict(t0, t1).control_points
+            sample_map = bernstein_basis(w0.shape[0] - 1, (times[j] - t0) / (t1 - t0))
+        else:
+            w0, wx = w0_curve.evaluate(times[j]), wx_curve.evaluate(times[j])
+            sample_map = np.eye(len(times[j]))
+        n_nodes, n_legs = w0.shape[0], len(phase.legs)
+        forces = slice(offset, offset + 3 * n_legs * n_nodes)
+        l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
+        offset = l_dot.stop if tracked else forces.stop
+        blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map))
+        _add_dynamics_rows(eq, phase, w0, wx, forces, l_dot, scale)
+        _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
+        ref = refs[j]
+        if tracked:
+            cost.add_tracking(l_dot, sample_map, ref, scale)
+            if problem.angular == "bounded":
+                bound = problem.angular_bound_nm / scale
+                if continuous:
+                    _add_bound_rows(ineq, l_dot, sample_map, ref / scale, bound)
+                else:  # nodes are the samples: a box on the variables
+                    lower.append((l_dot, ref.reshape(-1) / scale - bound))
+                    upper.append((l_dot, ref.reshape(-1) / scale + bound))
+        else:
+            cost.constant += float(np.sum(ref**2))  # L_dot = 0: the tracking term is a constant
+        cost.add_acceleration(*curve.affine(times[j], order=2))
+
+    a_eq, b_eq = eq.matrix(offset)
+    g, h = ineq.matrix(offset)
+    p, q = cost.matrices(offset)
+    lb, ub = np.full(offset, -np.inf), np.full(offset, np.inf)
+    for cols, value in lower:
+        lb[cols] = value
+    for cols, value in upper:
+        ub[cols] = value
+    qp = QuadraticProgram(p, q, a_eq, b_eq, g, h, lb, ub, cost.constant)
+    return ConvexBuild(
+        problem, qp, curve, orientation, tuple(blocks), tuple(times), tuple(refs), scale,
+        time.perf_counter() - start,
+    )
+
+
+class _Rows:
+    """Accumulates sparse constraint rows as COO triplets; one conversion at the end."""
+
+    def __init__(self) -> None:
+        self.rows, self.cols, self.vals, self.rhs = [], [], [], []
+        self.height = 0
+
+    def add(self, rows, cols, vals, rhs) -> None:
+        self.rows.append(np.asarray(rows) + self.height)
+        self.cols.append(np.asarray(cols))
+        self.vals.append(np.asarray(vals, dtype=float))
+        self.rhs.append(np.asarray(rhs, dtype=float))
+        self.height += len(self.rhs[-1])
+
+    def matrix(self, n_cols: int) -> tuple[sp.csc_matrix, np.ndarray]:
+        if not self.rhs:
+            return sp.csc_matrix((0, n_cols)), np.zeros(0)
+        coo = (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols)))
+        return sp.csc_matrix(coo, shape=(self.height, n_cols)), np.concatenate(self.rhs)
+
+
+def _repeat_block(block: np.ndarray, count: int, row0: int, col0: int):
+    """COO triplets of kron(I_count, block) placed at (row0, col0)."""
+    i, j = np.nonzero(block)
+    k = np.arange(count)[:, None]
+    rows = (row0 + k * block.shape[0] + i).ravel()
+    cols = (col0 + k * block.shape[1] + j).ravel()
+    return rows, cols, np.tile(block[i, j], count)
+
+
+def _dense_block(block: np.ndarray, row0: int, col0: int):
+    """COO triplets of a dense block placed at (row0, col0)."""
+    i, j = np.indices(block.shape)
+    return (row0 + i).ravel(), (col0 + j).ravel(), block.ravel()
+
+
+def _concat(*triplets):
+    return tuple(np.concatenate(parts) for parts in zip(*triplets))
+
+
+def _add_dynamics_rows(eq: _Rows, phase, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
+    """Rows of  wx x / s + [0; l] - A f = -w0 / s  at every node (scaled by s = m |g|)."""
+    n_nodes = w0.shape[0]
+    parts = [_dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
+    parts.append(_repeat_block(-contact_matrix(phase.contact_points_w), n_nodes, 0, forces.start))
+    if l_dot is not None:
+        select = np.zeros((6, 3))
+        select[3:] = np.eye(3)
+        parts.append(_repeat_block(select, n_nodes, 0, l_dot.start))
+    eq.add(*_concat(*parts), -w0.reshape(-1) / scale)
+
+
+def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
+    """Friction pyramid and 0 <= f.n <= f_max of every contact at every node (G f <= h)."""
+    per_leg = 6 if problem.max_normal_force_n is not None else 5
+    n_legs = len(phase.legs)
+    node = np.zeros((per_leg * n_legs, 3 * n_legs))
+    rhs = np.zeros(per_leg * n_legs)
+    for i, leg in enumerate(phase.legs):
+        normal = phase.normals[leg]
+        rows = [friction_pyramid_rows(normal, problem.friction), -normal[None, :]]
+        if problem.max_normal_force_n is not None:
+            rows.append(normal[None, :])
+            rhs[per_leg * i + 5] = problem.max_normal_force_n / scale
+        node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = np.vstack(rows)
+    ineq.add(*_repeat_block(node, n_nodes, 0, forces.start), np.tile(rhs, n_nodes))
+
+
+def _add_bound_rows(ineq: _Rows, l_dot: slice, sample_map, ref_scaled, bound: float) -> None:
+    """|sample_map @ l - ref| <= bound per axis at the samples (scaled units)."""
+    m = np.kron(sample_map, np.eye(3))
+    centre = ref_scaled.reshape(-1)
+    ineq.add(*_dense_block(np.vstack([m, -m]), 0, l_dot.start), np.concatenate([bound + centre, bound - centre]))
+
+
+class _Cost:
+    """Accumulates 1/2 z'Pz + q'z + r = sum ||L_dot - ref||^2 + ||c''||^2 over the samples."""
+
+    def __init__(self) -> None:
+        self.x_quad, self.x_lin, self.constant = 0.0, np.zeros(3), 0.0
+        self.blocks = []
+
+    def add_acceleration(self, acc_a: np.ndarray, acc_b: np.ndarray) -> None:
+        """c''(t_k) = A_k + B_k x at the samples."""
+        self.x_quad += float(acc_b @ acc_b)
+        self.x_lin = self.x_lin + acc_b @ acc_a
+        self.constant += float(np.sum(acc_a**2))
+
+    def add_tracking(self, l_dot: slice, sample_map, ref, scale: float) -> None:
+        """||M l s - ref||^2 with L_dot at the samples = s * M @ l (scaled variables l)."""
+        m = np.kron(sample_map, np.eye(3))
+        self.blocks.append((l_dot, 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))))
+        self.constant += float(np.sum(ref**2))
+
+    def matrices(self, n: int) -> tuple[sp.csc_matrix, np.ndarray]:
+        q = np.zeros(n)
+        q[:3] = 2.0 * self.x_lin
+        parts = [_dense_block(np.eye(3) * 2.0 * self.x_quad, 0, 0)]
+        for cols, hessian, linear in self.blocks:
+            i, j = np.nonzero(hessian)
+            parts.append((cols.start + i, cols.start + j, hessian[i, j]))
+            q[cols] = linear
+        rows, cols, vals = _concat(*parts)
+        return sp.csc_matrix((vals, (rows, cols)), shape=(n, n)), q
+
+
+def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):
+    """Build and solve the convex formulation; returns a :class:`TransitionResult`."""
+    from .result import result_from_convex
+
+    build = build_convex(problem)
+    solution = solve_qp(build.qp, solver, time_limit_s)
+    return result_from_convex(build, solution)

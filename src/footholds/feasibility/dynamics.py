@@ -1,0 +1,172 @@
+"""Single rigid body dynamics (paper Sec. III): wrench, contact matrix, Euler ZYX rates, L_dot.
+
+Conventions: world frame z up, gravity g = (0, 0, -9.81) m/s^2. The base orientation is
+Theta = (roll phi, pitch theta, yaw psi) with R = Rz(psi) Ry(theta) Rx(phi) (ZYX), and the
+angular velocity in the world frame is omega = T(Theta) Theta_dot.
+
+The SRBD wrench balance (paper eq. 1) is
+
+    w = [ m (c'' - g) ; m c x (c'' - g) + L_dot ] = A f,    A = [ I_3 ... I_3 ; [p_1]x ... [p_j]x ].
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from .bezier import Bezier, BoundaryCurve, elevation_matrix, product_weights
+
+GRAVITY_W = np.array([0.0, 0.0, -9.81])
+"""Gravity in the world frame [m/s^2]."""
+
+
+def skew(v) -> np.ndarray:
+    """[v]x, the matrix of the cross product v x (.), vectorized over leading axes."""
+    v = np.asarray(v, dtype=float)
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
+
+
+def rotation_zyx(theta) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) for Theta = (roll, pitch, yaw); vectorized: (..., 3, 3)."""
+    theta = np.asarray(theta, dtype=float)
+    cr, sr = np.cos(theta[..., 0]), np.sin(theta[..., 0])
+    cp, sp = np.cos(theta[..., 1]), np.sin(theta[..., 1])
+    cy, sy = np.cos(theta[..., 2]), np.sin(theta[..., 2])
+    r = np.empty(theta.shape[:-1] + (3, 3))
+    r[..., 0, 0], r[..., 0, 1], r[..., 0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+    r[..., 1, 0], r[..., 1, 1], r[..., 1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+    r[..., 2, 0], r[..., 2, 1], r[..., 2, 2] = -sp, cp * sr, cp * cr
+    return r
+
+
+def euler_rate_matrix(theta) -> np.ndarray:
+    """T(pitch, yaw) with omega_world = T Theta_dot (ZYX Euler angles); (..., 3, 3)."""
+    theta = np.asarray(theta, dtype=float)
+    cp, sp = np.cos(theta[..., 1]), np.sin(theta[..., 1])
+    cy, sy = np.cos(theta[..., 2]), np.sin(theta[..., 2])
+    t = np.zeros(theta.shape[:-1] + (3, 3))
+    t[..., 0, 0], t[..., 0, 1] = cy * cp, -sy
+    t[..., 1, 0], t[..., 1, 1] = sy * cp, cy
+    t[..., 2, 0], t[..., 2, 2] = -sp, 1.0
+    return t
+
+
+def euler_rate_matrix_dot(theta, theta_dot) -> np.ndarray:
+    """dT/dt = dT/dpitch * pitch_dot + dT/dyaw * yaw_dot; (..., 3, 3)."""
+    theta, theta_dot = np.asarray(theta, dtype=float), np.asarray(theta_dot, dtype=float)
+    cp, sp = np.cos(theta[..., 1]), np.sin(theta[..., 1])
+    cy, sy = np.cos(theta[..., 2]), np.sin(theta[..., 2])
+    dp, dy = theta_dot[..., 1], theta_dot[..., 2]
+    t = np.zeros(theta.shape[:-1] + (3, 3))
+    t[..., 0, 0] = -sy * cp * dy - cy * sp * dp
+    t[..., 0, 1] = -cy * dy
+    t[..., 1, 0] = cy * cp * dy - sy * sp * dp
+    t[..., 1, 1] = -sy * dy
+    t[..., 2, 0] = -cp * dp
+    return t
+
+
+def inertia_world(theta, inertia_body) -> np.ndarray:
+    """I_W = R I_B R^T, vectorized over orientations."""
+    r = rotation_zyx(theta)
+    return r @ np.asarray(inertia_body, dtype=float) @ np.swapaxes(r, -1, -2)
+
+
+def angular_momentum_rate(theta, theta_dot, theta_ddot, inertia_body) -> np.ndarray:
+    """L_dot(Theta, Theta_dot, Theta_ddot) about the CoM, world frame (paper eq. 3).
+
+        L_dot = (T Theta_dot) x I_W (T Theta_dot) + I_W (T_dot Theta_dot + T Theta_ddot)
+
+    Vectorized over leading axes; returns (..., 3) [N m].
+    """
+    theta_dot = np.asarray(theta_dot, dtype=float)
+    theta_ddot = np.asarray(theta_ddot, dtype=float)
+    t = euler_rate_matrix(theta)
+    i_w = inertia_world(theta, inertia_body)
+    omega = np.einsum("...ij,...j->...i", t, theta_dot)
+    omega_dot = np.einsum("...ij,...j->...i", euler_rate_matrix_dot(theta, theta_dot), theta_dot)
+    omega_dot = omega_dot + np.einsum("...ij,...j->...i", t, theta_ddot)
+    return np.cross(omega, np.einsum("...ij,...j->...i", i_w, omega)) + np.einsum(
+        "...ij,...j->...i", i_w, omega_dot
+    )
+
+
+def angular_momentum(theta, theta_dot, inertia_body) -> np.ndarray:
+    """L = I_W omega about the CoM, world frame [kg m^2/s]."""
+    omega = np.einsum("...ij,...j->...i", euler_rate_matrix(theta), np.asarray(theta_dot, float))
+    return np.einsum("...ij,...j->...i", inertia_world(theta, inertia_body), omega)
+
+
+def contact_matrix(positions_w) -> np.ndarray:
+    """A = [I_3 ... I_3; [p_1]x ... [p_j]x], shape (6, 3 j), for contact points (j, 3)."""
+    p = np.atleast_2d(np.asarray(positions_w, dtype=float))
+    a = np.zeros((6, 3 * len(p)))
+    for j, pj in enumerate(p):
+        a[:3, 3 * j : 3 * j + 3] = np.eye(3)
+        a[3:, 3 * j : 3 * j + 3] = skew(pj)
+    return a
+
+
+def contact_wrench(positions_w, forces_w) -> np.ndarray:
+    """A f: total force and moment about the world origin of contact forces (j, 3) at (j, 3)."""
+    p, f = np.asarray(positions_w, float), np.asarray(forces_w, float)
+    return np.concatenate([f.sum(axis=-2), np.cross(p, f).sum(axis=-2)], axis=-1)
+
+
+def body_wrench(com_w, com_acc_w, l_dot_w, mass_kg: float) -> np.ndarray:
+    """w = [m (c'' - g); m c x (c'' - g) + L_dot], vectorized: (..., 6)."""
+    lin = mass_kg * (np.asarray(com_acc_w, float) - GRAVITY_W)
+    return np.concatenate([lin, np.cross(np.asarray(com_w, float), lin) + l_dot_w], axis=-1)
+
+
+def contact_frame(normal_w) -> np.ndarray:
+    """Rows (t1, t2, n): an orthonormal frame whose third axis is the unit contact normal."""
+    return _contact_frame(tuple(np.asarray(normal_w, dtype=float).tolist()))
+
+
+@lru_cache(maxsize=1024)
+def _contact_frame(normal: tuple[float, float, float]) -> np.ndarray:
+    n = np.array(normal) / np.linalg.norm(normal)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    t1 = helper - n * (helper @ n)
+    t1 /= np.linalg.norm(t1)
+    frame = np.array([t1, np.cross(n, t1), n])
+    frame.setflags(write=False)
+    return frame
+
+
+def friction_pyramid_rows(normal_w, friction: float) -> np.ndarray:
+    """G with G f <= 0 iff |f.t1| <= mu f.n and |f.t2| <= mu f.n (and so f.n >= 0); (4, 3)."""
+    t1, t2, n = contact_frame(normal_w)
+    return np.array([t1 - friction * n, -t1 - friction * n, t2 - friction * n, -t2 - friction * n])
+
+
+def wrench_curve(curve: BoundaryCurve, mass_kg: float) -> tuple[Bezier, Bezier]:
+    """The gravito-inertial wrench of a one-free-point CoM curve, affine in the free point x.
+
+    Returns Bezier curves ``w0`` (values (6,)) and ``wx`` (values (6, 3)) of degree 2n - 2 with
+    w(t) = w0(t) + wx(t) x, where w omits L_dot. The cross product is affine because b and B
+    are scalar curves (C-CROC):
+
+        c x (c'' - g) = a x A' + (B [a]x - b [A']x) x,    A' = A - g.
+    """
+    n = curve.degree
+    a, b = curve.affine_curves(0)
+    acc, acc_b = curve.affine_curves(2)
+    acc_g = acc.control_points - GRAVITY_W  # A' = A - g (partition of unity)
+    w = product_weights(n, n - 2)  # (2n - 1, n + 1, n - 1)
+    k = w.shape[0]
+    cross_aa = w.reshape(k, -1) @ np.cross(a.control_points[:, None], acc_g[None, :]).reshape(-1, 3)
+    b_skew_a = ((w @ acc_b.control_points) @ skew(a.control_points).reshape(n + 1, 9)).reshape(k, 3, 3)
+    b_skew_acc = ((b.control_points @ w) @ skew(acc_g).reshape(n - 1, 9)).reshape(k, 3, 3)
+    lin_elevate = elevation_matrix(n - 2, 2 * n - 2)
+    w0 = np.concatenate([lin_elevate @ acc_g, cross_aa], axis=1) * mass_kg
+    wx = np.zeros((2 * n - 1, 6, 3))
+    wx[:, :3, :] = (lin_elevate @ acc_b.control_points)[:, None, None] * np.eye(3)
+    wx[:, 3:, :] = b_skew_a - b_skew_acc
+    return Bezier(w0, curve.duration_s), Bezier(wx * mass_kg, curve.duration_s)

@@ -1,0 +1,278 @@
+"""Typed, frozen, validated description of one transition-feasibility problem (paper Sec. III).
+
+A problem is a sequence of contact phases (fixed footholds, a duration each), the CoM and base
+orientation at both ends, the robot's mass and inertia, the friction coefficient and force
+limit, and how the problem is posed (which boundary derivatives are fixed, the angular mode,
+the constraint mode). The JSON form is in :mod:`footholds.io`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from types import MappingProxyType
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..validation import (
+    MAX_ABS_COORDINATE_M,
+    array,
+    choice,
+    field_prefix,
+    number,
+    symmetric_positive_definite,
+)
+from .bezier import BOUNDARY_ORDERS
+
+LEGS = ("LF", "RF", "LH", "RH")
+ANGULAR_MODES = ("zero", "tracked", "bounded")
+CONSTRAINT_MODES = ("sampled", "continuous")
+MAX_PHASE_DURATION_S = 100.0
+MIN_PHASE_DURATION_S = 1e-3
+MAX_SAMPLES_PER_PHASE = 1000
+
+
+def _vector3(value, name: str) -> np.ndarray:
+    return array(value, name, (3,), max_abs=MAX_ABS_COORDINATE_M)
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One contact phase: which feet touch the ground, where, and for how long.
+
+    Attributes:
+        duration_s: Phase duration [s].
+        contacts: Foot name -> contact point in the world frame [m].
+        normals: Foot name -> unit terrain normal in the world frame (default +z).
+    """
+
+    duration_s: float
+    contacts: Mapping[str, np.ndarray]
+    normals: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        duration = number(self.duration_s, "duration", low=0.0, low_open=True)
+        if not MIN_PHASE_DURATION_S <= duration <= MAX_PHASE_DURATION_S:
+            raise ProblemError(
+                "duration",
+                f"must be within [{MIN_PHASE_DURATION_S}, {MAX_PHASE_DURATION_S}] s, got {duration}",
+            )
+        if not isinstance(self.contacts, Mapping) or not self.contacts:
+            raise ProblemError("contacts", f"a phase needs at least one contact among {list(LEGS)}")
+        contacts, normals = {}, {}
+        for leg in sorted(self.contacts, key=_leg_order):
+            _check_leg(leg, "contacts")
+            contacts[leg] = _vector3(self.contacts[leg], f"contacts.{leg}")
+        if not isinstance(self.normals, Mapping):
+            raise ProblemError("normals", "must map foot names to normal vectors")
+        for leg, normal in self.normals.items():
+            _check_leg(leg, "normals")
+            if leg not in contacts:
+                raise ProblemError(f"normals.{leg}", f"{leg} has no contact in this phase")
+            n = array(normal, f"normals.{leg}", (3,))
+            norm = float(np.linalg.norm(n))
+            if norm < 1e-9:
+                raise ProblemError(f"normals.{leg}", "must be a nonzero vector (the terrain normal)")
+            normals[leg] = n / norm
+        for leg in contacts:
+            normals.setdefault(leg, np.array([0.0, 0.0, 1.0]))
+            normals[leg].setflags(write=False)
+        object.__setattr__(self, "duration_s", duration)
+        object.__setattr__(self, "contacts", MappingProxyType(contacts))
+        object.__setattr__(self, "normals", MappingProxyType({k: normals[k] for k in contacts}))
+
+    @property
+    def legs(self) -> tuple[str, ...]:
+        return tuple(self.contacts)
+
+    @property
+    def contact_points_w(self) -> np.ndarray:
+        return np.array([self.contacts[leg] for leg in self.legs])
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Phase) and _state_key(self) == _state_key(other)
+
+    __hash__ = None
+
+
+def _leg_order(leg) -> int:
+    return LEGS.index(leg) if leg in LEGS else len(LEGS)
+
+
+def _check_leg(leg, where: str) -> None:
+    if leg not in LEGS:
+        raise ProblemError(f"{where}.{leg}", f"unknown leg {leg!r}; allowed legs are {list(LEGS)}")
+
+
+@dataclass(frozen=True)
+class BoundaryState:
+    """CoM and base-orientation state at one end of the horizon (world frame).
+
+    Attributes:
+        com: CoM position [m]. com_vel [m/s], com_acc [m/s^2], com_jerk [m/s^3].
+        orientation: ZYX Euler angles (roll, pitch, yaw) [rad]; orientation_rate [rad/s].
+    """
+
+    com: np.ndarray
+    com_vel: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    com_acc: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    com_jerk: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    orientation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    orientation_rate: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            object.__setattr__(self, f.name, _vector3(getattr(self, f.name), f.name))
+
+    def com_derivatives(self, count: int) -> np.ndarray:
+        """Rows position, velocity, acceleration, jerk: the first ``count``."""
+        return np.array([self.com, self.com_vel, self.com_acc, self.com_jerk][:count])
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, BoundaryState) and _state_key(self) == _state_key(other)
+
+    __hash__ = None
+
+
+@dataclass(frozen=True)
+class TransitionProblem:
+    """A transition-feasibility problem over consecutive contact phases (one CoM curve).
+
+    Attributes:
+        phases: The contact phases, in time order; time starts at 0 with the first phase.
+        initial, final: Boundary states at t = 0 and t = T.
+        mass_kg: Robot mass [kg]. inertia_body: inertia about the CoM, body frame [kg m^2].
+        friction: Pyramid coefficient: |f_t1|, |f_t2| <= friction * f_n per contact.
+        max_normal_force_n: Upper bound on f_n [N]; None = unbounded.
+        boundary: CoM derivatives fixed at both ends (a prefix of position..jerk); the CoM
+            Bezier has degree 2 * len(boundary) with one free control point.
+        angular: "zero" (L_dot = 0, C-CROC), "tracked" (L_dot free, tracking L_dot_ref from a
+            designed orientation curve; the paper) or "bounded" (tracked with
+            |L_dot - L_dot_ref| <= angular_bound_nm per axis).
+        constraints: "sampled" (at samples_per_phase times per phase, both ends included; the
+            paper) or "continuous" (for every t, through the Bezier control points).
+        samples_per_phase: Samples per phase for the constraints ("sampled") and the cost.
+        robot: Name of the robot the mass and inertia came from. name: a label.
+    """
+
+    phases: tuple[Phase, ...]
+    initial: BoundaryState
+    final: BoundaryState
+    mass_kg: float
+    inertia_body: np.ndarray
+    friction: float
+    max_normal_force_n: float | None = None
+    boundary: tuple[str, ...] = BOUNDARY_ORDERS
+    angular: str = "tracked"
+    angular_bound_nm: float | None = None
+    constraints: str = "sampled"
+    samples_per_phase: int = 10
+    robot: str = "hyq"
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        phases = tuple(self.phases)
+        if not phases:
+            raise ProblemError("phases", "must be a non-empty list of contact phases")
+        for i, phase in enumerate(phases):
+            if not isinstance(phase, Phase):
+                raise ProblemError(f"phases[{i}]", "must be a Phase")
+        for end in ("initial", "final"):
+            if not isinstance(getattr(self, end), BoundaryState):
+                raise ProblemError(end, "must be a BoundaryState")
+        object.__setattr__(self, "phases", phases)
+        object.__setattr__(self, "mass_kg", number(self.mass_kg, "mass", low=0.0, low_open=True, high=1e5))
+        object.__setattr__(self, "inertia_body", symmetric_positive_definite(self.inertia_body, "inertia"))
+        object.__setattr__(self, "friction", number(self.friction, "friction", low=0.0, low_open=True, high=100.0))
+        if self.max_normal_force_n is not None:
+            f_max = number(self.max_normal_force_n, "max_normal_force", low=0.0, low_open=True)
+            object.__setattr__(self, "max_normal_force_n", f_max)
+        object.__setattr__(self, "boundary", _boundary_orders(self.boundary))
+        choice(self.angular, "angular", ANGULAR_MODES)
+        choice(self.constraints, "constraints", CONSTRAINT_MODES)
+        if self.angular == "bounded":
+            if self.angular_bound_nm is None:
+                raise ProblemError("angular_bound", 'is required when angular is "bounded" [N m]')
+        if self.angular_bound_nm is not None:
+            bound = number(self.angular_bound_nm, "angular_bound", low=0.0)
+            object.__setattr__(self, "angular_bound_nm", bound)
+        samples = number(self.samples_per_phase, "samples_per_phase", low=2, high=MAX_SAMPLES_PER_PHASE, integer=True)
+        object.__setattr__(self, "samples_per_phase", samples)
+        if not isinstance(self.robot, str):
+            raise ProblemError("robot", "must be a robot name")
+        if self.name is not None and not isinstance(self.name, str):
+            raise ProblemError("name", "must be a string")
+
+    @property
+    def duration_s(self) -> float:
+        return float(sum(p.duration_s for p in self.phases))
+
+    @property
+    def phase_start_times_s(self) -> np.ndarray:
+        """Start time of each phase, and the end of the horizon last: (n_phases + 1,)."""
+        return np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
+
+    @property
+    def curve_degree(self) -> int:
+        return 2 * len(self.boundary)
+
+    def sample_times_s(self) -> list[np.ndarray]:
+        """Per phase, ``samples_per_phase`` times spanning the closed phase interval."""
+        starts = self.phase_start_times_s
+        return [np.linspace(starts[i], starts[i + 1], self.samples_per_phase) for i in range(len(self.phases))]
+
+    def replace(self, **changes) -> TransitionProblem:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def translated(self, offset_w) -> TransitionProblem:
+        """The same problem with every position moved by ``offset_w`` [m]."""
+        offset = np.asarray(offset_w, dtype=float)
+        phases = tuple(
+            Phase(p.duration_s, {k: v + offset for k, v in p.contacts.items()}, dict(p.normals))
+            for p in self.phases
+        )
+        return replace(
+            self,
+            phases=phases,
+            initial=replace(self.initial, com=self.initial.com + offset),
+            final=replace(self.final, com=self.final.com + offset),
+        )
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, TransitionProblem) and _state_key(self) == _state_key(other)
+
+    __hash__ = None
+
+
+def _boundary_orders(value) -> tuple[str, ...]:
+    if isinstance(value, str) or not isinstance(value, (list, tuple)) or not value:
+        raise ProblemError("boundary", f"must be a non-empty list drawn from {list(BOUNDARY_ORDERS)}")
+    with field_prefix("boundary"):
+        for item in value:
+            choice(item, f"[{list(value).index(item)}]", BOUNDARY_ORDERS)
+    count = len(set(value))
+    if count != len(value) or set(value) != set(BOUNDARY_ORDERS[:count]):
+        raise ProblemError(
+            "boundary",
+            f"must fix consecutive derivatives from position up, e.g. {list(BOUNDARY_ORDERS[:2])} "
+            f"(degree 4) or {list(BOUNDARY_ORDERS)} (degree 8); got {list(value)}",
+        )
+    return BOUNDARY_ORDERS[:count]
+
+
+def _state_key(obj):
+    """Comparable snapshot of a frozen dataclass holding numpy arrays."""
+    def key(v):
+        if isinstance(v, np.ndarray):
+            return ("array", v.shape, tuple(v.ravel().tolist()))
+        if isinstance(v, Mapping):
+            return ("map", tuple((k, key(x)) for k, x in v.items()))
+        if isinstance(v, tuple):
+            return ("tuple", tuple(key(x) for x in v))
+        if hasattr(v, "__dataclass_fields__"):
+            return _state_key(v)
+        return v
+
+    return tuple((f.name, key(getattr(obj, f.name))) for f in fields(obj))

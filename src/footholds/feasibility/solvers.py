@@ -1,0 +1,172 @@
+"""QP backends behind one small interface, chosen by name and imported lazily.
+
+The problem form is
+
+    min_z  1/2 z^T P z + q^T z + r    s.t.   A_eq z = b_eq,   G z <= h,   lb <= z <= ub.
+
+``piqp`` (proximal interior point, sparse; the fastest on these problems) and ``clarabel``
+(interior point) are called directly; both return infeasibility certificates. Any other name
+is passed to qpsolvers (osqp, daqp, proxqp, ...).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import SolverNotFound
+
+DEFAULT_SOLVER = "piqp"
+
+
+@dataclass(frozen=True)
+class QuadraticProgram:
+    """Sparse QP data; ``r`` is the constant term so that objective values are physical."""
+
+    P: sp.csc_matrix
+    q: np.ndarray
+    A_eq: sp.csc_matrix
+    b_eq: np.ndarray
+    G: sp.csc_matrix
+    h: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    r: float = 0.0
+
+    @property
+    def n_variables(self) -> int:
+        return self.q.shape[0]
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """What a backend returned.
+
+    Attributes:
+        status: "optimal", "infeasible", "max_iterations", "time_limit", "inaccurate",
+            "numerical_error" or "not_solved" (a qpsolvers backend that found no solution).
+        z: Primal solution when status is "optimal", else None.
+    """
+
+    status: str
+    z: np.ndarray | None
+    solver: str
+    solve_time_s: float
+    iterations: int | None = None
+
+    @property
+    def found(self) -> bool:
+        return self.status == "optimal"
+
+
+def available_solvers() -> list[str]:
+    names = []
+    try:
+        import clarabel  # noqa: F401
+
+        names.append("clarabel")
+    except ImportError:
+        pass
+    try:
+        import qpsolvers
+
+        names += [s for s in qpsolvers.available_solvers if s not in names]
+    except ImportError:
+        pass
+    return names
+
+
+def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None) -> QPSolution:
+    """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error."""
+    if solver == "clarabel":
+        solution = _solve_clarabel(qp, time_limit_s)
+    elif solver == "piqp":
+        solution = _solve_piqp(qp, time_limit_s)
+    else:
+        solution = _solve_qpsolvers(qp, solver, time_limit_s)
+    if solution.z is not None and not np.all(np.isfinite(solution.z)):
+        return QPSolution("numerical_error", None, solution.solver, solution.solve_time_s, solution.iterations)
+    return solution
+
+
+_CLARABEL_STATUS = {
+    "Solved": "optimal",
+    "PrimalInfeasible": "infeasible",
+    "AlmostPrimalInfeasible": "infeasible",
+    "MaxIterations": "max_iterations",
+    "MaxTime": "time_limit",
+    "AlmostSolved": "inaccurate",
+}
+
+
+def _bounds_as_rows(qp: QuadraticProgram) -> tuple[sp.csc_matrix, np.ndarray]:
+    """G and h with the finite variable bounds appended as rows."""
+    eye = sp.eye(qp.n_variables, format="csr")
+    low, high = np.isfinite(qp.lb), np.isfinite(qp.ub)
+    g = sp.vstack([qp.G, -eye[low], eye[high]], format="csc")
+    return g, np.concatenate([qp.h, -qp.lb[low], qp.ub[high]])
+
+
+def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
+    try:
+        import clarabel
+    except ImportError:
+        raise SolverNotFound('solver "clarabel" is not installed: pip install clarabel') from None
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    if time_limit_s is not None:
+        settings.time_limit = float(time_limit_s)
+    g, h = _bounds_as_rows(qp)
+    a = sp.vstack([qp.A_eq, g], format="csc")
+    b = np.concatenate([qp.b_eq, h])
+    cones = [clarabel.ZeroConeT(qp.A_eq.shape[0]), clarabel.NonnegativeConeT(g.shape[0])]
+    start = time.perf_counter()
+    result = clarabel.DefaultSolver(sp.triu(qp.P, format="csc"), qp.q, a, b, cones, settings).solve()
+    elapsed = time.perf_counter() - start
+    status = _CLARABEL_STATUS.get(str(result.status), "numerical_error")
+    z = np.array(result.x) if status == "optimal" else None
+    return QPSolution(status, z, "clarabel", elapsed, int(result.iterations))
+
+
+def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
+    try:
+        import piqp
+    except ImportError:
+        raise SolverNotFound('solver "piqp" is not installed: pip install piqp') from None
+    solver = piqp.SparseSolver()
+    solver.settings.verbose = False
+    start = time.perf_counter()
+    solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
+    status = solver.solve()
+    elapsed = time.perf_counter() - start
+    name = {
+        piqp.PIQP_SOLVED: "optimal",
+        piqp.PIQP_PRIMAL_INFEASIBLE: "infeasible",
+        piqp.PIQP_MAX_ITER_REACHED: "max_iterations",
+    }.get(status, "numerical_error")
+    z = np.array(solver.result.x) if name == "optimal" else None
+    return QPSolution(name, z, "piqp", elapsed, int(solver.result.info.iter))
+
+
+def _solve_qpsolvers(qp: QuadraticProgram, solver: str, time_limit_s: float | None) -> QPSolution:
+    try:
+        import qpsolvers
+    except ImportError:
+        raise SolverNotFound("qpsolvers is not installed: pip install qpsolvers") from None
+    if solver not in qpsolvers.available_solvers:
+        raise SolverNotFound(
+            f"QP solver {solver!r} is not available; installed: {available_solvers()} "
+            f"(e.g. pip install {solver} or pip install 'footholds[all]')"
+        )
+    problem = qpsolvers.Problem(
+        qp.P, qp.q, qp.G, qp.h, qp.A_eq, qp.b_eq, np.maximum(qp.lb, -1e20), np.minimum(qp.ub, 1e20)
+    )
+    kwargs = {"time_limit": time_limit_s} if time_limit_s is not None else {}
+    start = time.perf_counter()
+    result = qpsolvers.solve_problem(problem, solver=solver, **kwargs)
+    elapsed = time.perf_counter() - start
+    found = bool(result.found) and result.x is not None
+    return QPSolution("optimal" if found else "not_solved", result.x if found else None, solver, elapsed)

@@ -1,0 +1,200 @@
+"""The JSON problem and result formats (the public contract) and safe file writing.
+
+A problem file holds one JSON object or a list of them; see the README for every field. Each
+object becomes a :class:`~footholds.feasibility.problem.TransitionProblem`. Errors are
+:class:`~footholds.errors.ProblemError` naming the field path, e.g. ``[2].phases[0].duration``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+from .errors import ProblemError, RobotModelError
+from .feasibility.problem import BoundaryState, Phase, TransitionProblem
+from .validation import choice, field_prefix
+
+ROBOTS = ("hyq",)
+PROBLEM_KEYS = {
+    "name", "robot", "mass", "inertia", "friction", "max_normal_force", "phases", "initial",
+    "final", "boundary", "angular", "angular_bound", "constraints", "samples_per_phase",
+}
+REQUIRED_KEYS = ("friction", "phases", "initial", "final")
+PHASE_KEYS = {"duration", "contacts", "normals"}
+STATE_KEYS = {"com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate"}
+
+
+def _check_keys(data, allowed: set[str], required=(), what: str = "") -> None:
+    if not isinstance(data, Mapping):
+        raise ProblemError("", f"{what or 'value'} must be a JSON object, got {type(data).__name__}")
+    for key in data:
+        if key not in allowed:
+            raise ProblemError(str(key), f"unknown field; allowed fields are {sorted(allowed)}")
+    for key in required:
+        if key not in data:
+            raise ProblemError(key, "is required")
+
+
+def _state_from_dict(data) -> BoundaryState:
+    _check_keys(data, STATE_KEYS, ("com",), "a boundary state")
+    return BoundaryState(**{key: data[key] for key in data})
+
+
+def _phase_from_dict(data) -> Phase:
+    _check_keys(data, PHASE_KEYS, ("duration", "contacts"), "a phase")
+    for key in ("contacts", "normals"):
+        if key in data and not isinstance(data[key], Mapping):
+            raise ProblemError(key, 'must map foot names to [x, y, z], e.g. {"LF": [0.37, 0.32, 0.0]}')
+    return Phase(data["duration"], data["contacts"], data.get("normals", {}))
+
+
+def _robot_mass_inertia(data: Mapping):
+    """Mass and inertia: the explicit overrides, else the named robot's model."""
+    name = choice(data.get("robot", "hyq"), "robot", ROBOTS)
+    mass, inertia = data.get("mass"), data.get("inertia")
+    if mass is None or inertia is None:
+        from .robot import hyq
+
+        try:
+            model = hyq()
+        except RobotModelError as error:
+            raise ProblemError("robot", str(error)) from None
+        mass = model.mass_kg if mass is None else mass
+        inertia = model.inertia_body if inertia is None else inertia
+    return name, mass, inertia
+
+
+def problem_from_dict(data) -> TransitionProblem:
+    """Validate a JSON-like mapping and build the problem it describes."""
+    _check_keys(data, PROBLEM_KEYS, REQUIRED_KEYS, "a problem")
+    phases = data["phases"]
+    if not isinstance(phases, list) or not phases:
+        raise ProblemError("phases", "must be a non-empty list of phases")
+    parsed = []
+    for i, phase in enumerate(phases):
+        with field_prefix(f"phases[{i}]"):
+            parsed.append(_phase_from_dict(phase))
+    states = {}
+    for end in ("initial", "final"):
+        with field_prefix(end):
+            states[end] = _state_from_dict(data[end])
+    robot, mass, inertia = _robot_mass_inertia(data)
+    optional = {
+        "max_normal_force_n": data.get("max_normal_force"),
+        "angular_bound_nm": data.get("angular_bound"),
+        "name": data.get("name"),
+    }
+    for key, attr in (("boundary", "boundary"), ("angular", "angular"), ("constraints", "constraints"),
+                      ("samples_per_phase", "samples_per_phase")):
+        if key in data:
+            optional[attr] = data[key]
+    return TransitionProblem(
+        phases=tuple(parsed), initial=states["initial"], final=states["final"], mass_kg=mass,
+        inertia_body=inertia, friction=data["friction"], robot=robot, **optional,
+    )
+
+
+def problem_to_dict(problem: TransitionProblem) -> dict:
+    """The JSON form of a problem (mass and inertia written explicitly)."""
+    def state(s: BoundaryState) -> dict:
+        return {key: getattr(s, key).tolist() for key in sorted(STATE_KEYS)}
+
+    out = {
+        "robot": problem.robot,
+        "mass": problem.mass_kg,
+        "inertia": problem.inertia_body.tolist(),
+        "friction": problem.friction,
+        "max_normal_force": problem.max_normal_force_n,
+        "phases": [
+            {
+                "duration": p.duration_s,
+                "contacts": {leg: v.tolist() for leg, v in p.contacts.items()},
+                "normals": {leg: v.tolist() for leg, v in p.normals.items()},
+            }
+            for p in problem.phases
+        ],
+        "initial": state(problem.initial),
+        "final": state(problem.final),
+        "boundary": list(problem.boundary),
+        "angular": problem.angular,
+        "constraints": problem.constraints,
+        "samples_per_phase": problem.samples_per_phase,
+    }
+    if problem.angular_bound_nm is not None:
+        out["angular_bound"] = problem.angular_bound_nm
+    if problem.name is not None:
+        out["name"] = problem.name
+    return out
+
+
+def read_json(path) -> object:
+    """Parse a JSON file; any failure is a ProblemError naming the file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ProblemError(str(path), "file not found") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ProblemError(str(path), f"cannot read the file: {error}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ProblemError(str(path), f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+    except RecursionError:
+        raise ProblemError(str(path), "JSON nested too deeply") from None
+
+
+def load_problems(source) -> list[TransitionProblem]:
+    """Problems from a file path, a mapping, a TransitionProblem or a list of those.
+
+    Always returns a list (one entry for a single object). Field paths in errors start with
+    ``[i]`` when the source is a list.
+    """
+    if isinstance(source, (str, os.PathLike)):
+        source = read_json(source)
+    single = not isinstance(source, list)
+    items = [source] if single else source
+    if not items:
+        raise ProblemError("", "the list of problems is empty")
+    problems = []
+    for i, item in enumerate(items):
+        if isinstance(item, TransitionProblem):
+            problems.append(item)
+            continue
+        if single:
+            problems.append(problem_from_dict(item))
+        else:
+            with field_prefix(f"[{i}]"):
+                problems.append(problem_from_dict(item))
+    return problems
+
+
+def _json_safe(value):
+    """Replace non-finite floats by None so the output is strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def write_json_atomic(path, data) -> None:
+    """Write JSON to a temporary file beside ``path`` and rename: never a half-written file."""
+    path = Path(path)
+    text = json.dumps(_json_safe(data), indent=2, allow_nan=False)
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -1,0 +1,84 @@
+"""Small validators shared by the problem, robot and gait data: each names the field it checks."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from numbers import Real
+
+import numpy as np
+
+from .errors import ProblemError
+
+MAX_ABS_COORDINATE_M = 1.0e4
+"""Coordinates beyond 10 km are almost surely a unit mistake (mm instead of m)."""
+
+
+def number(value, field: str, *, low=None, high=None, low_open=False, integer=False) -> float:
+    """A finite real (or int) within [low, high] (``low_open``: (low, high])."""
+    if isinstance(value, bool) or not isinstance(value, Real):
+        kind = "an integer" if integer else "a number"
+        raise ProblemError(field, f"must be {kind}, got {type(value).__name__} {value!r}")
+    if integer and int(value) != value:
+        raise ProblemError(field, f"must be an integer, got {value!r}")
+    value = int(value) if integer else float(value)
+    if not np.isfinite(value):
+        raise ProblemError(field, f"must be finite, got {value!r}")
+    if low is not None and (value <= low if low_open else value < low):
+        bound = f"> {low}" if low_open else f">= {low}"
+        raise ProblemError(field, f"must be {bound}, got {value!r}")
+    if high is not None and value > high:
+        raise ProblemError(field, f"must be <= {high}, got {value!r}")
+    return value
+
+
+def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = None) -> np.ndarray:
+    """A finite float array of the given shape, returned as a read-only copy."""
+    expected = "x".join(map(str, shape))
+    try:
+        out = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ProblemError(field, f"must be a {expected} array of numbers, got {value!r}") from None
+    if out.shape != shape or _has_bools(value):
+        what = f"a list of {shape[0]} numbers" if len(shape) == 1 else f"a {expected} array"
+        raise ProblemError(field, f"must be {what}, got {value!r}")
+    if not np.all(np.isfinite(out)):
+        raise ProblemError(field, f"must contain finite numbers only, got {value!r}")
+    if max_abs is not None and np.max(np.abs(out), initial=0.0) > max_abs:
+        raise ProblemError(field, f"values must be within +-{max_abs:g}, got {value!r}")
+    out.setflags(write=False)
+    return out
+
+
+def _has_bools(value) -> bool:
+    if isinstance(value, bool | np.bool_):
+        return True
+    if isinstance(value, list | tuple):
+        return any(_has_bools(v) for v in value)
+    return False
+
+
+def choice(value, field: str, allowed) -> str:
+    if not isinstance(value, str) or value not in allowed:
+        options = ", ".join(f'"{a}"' for a in allowed)
+        raise ProblemError(field, f"must be one of {options}, got {value!r}")
+    return value
+
+
+def symmetric_positive_definite(value, field: str) -> np.ndarray:
+    matrix = array(value, field, (3, 3))
+    if not np.allclose(matrix, matrix.T, rtol=1e-6, atol=1e-9):
+        raise ProblemError(field, "must be symmetric")
+    if np.min(np.linalg.eigvalsh(matrix)) <= 0.0:
+        raise ProblemError(field, "must be positive definite (all eigenvalues > 0)")
+    return matrix
+
+
+@contextmanager
+def field_prefix(prefix: str):
+    """Re-raise ProblemErrors from nested data with the enclosing field path in front."""
+    try:
+        yield
+    except ProblemError as error:
+        inner = error.field
+        joined = prefix if not inner else f"{prefix}{'' if inner.startswith('[') else '.'}{inner}"
+        raise ProblemError(joined, error.reason) from None
