@@ -36,7 +36,7 @@ def _parser() -> argparse.ArgumentParser:
     source.add_argument("--example", choices=["crawl"], help="evaluate a built-in problem instead of a file")
     check.add_argument("-o", "--output", metavar="RESULTS.json", help="write the results (a list if the input was a list)")
     check.add_argument("--formulation", default="convex", choices=["convex"], help="optimization formulation (default: convex)")
-    check.add_argument("--solver", default=None, help="QP solver: piqp (default), clarabel, or any qpsolvers backend")
+    check.add_argument("--solver", default=None, help="QP solver: auto (default: piqp, clarabel where piqp does not settle), piqp, clarabel, or any qpsolvers backend")
     check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
     check.add_argument("--angular-bound", type=float, metavar="NM", help="override angular_bound [N m] (for --angular bounded)")
     check.add_argument("--constraints", choices=CONSTRAINT_MODES, help="override every problem's constraint mode")

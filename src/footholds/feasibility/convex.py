@@ -14,7 +14,9 @@ points of each phase's piece of the wrench and force curves ("continuous": by th
 property the constraints then hold for every t in the phase, as in C-CROC). The cost always
 sums over the samples (samples_per_phase per phase, both ends included).
 
-Forces and L_dot are scaled by m |g| inside the QP so that every row is O(1).
+Forces and L_dot are scaled by m |g| inside the QP so that every row is O(1), and moments are
+taken about the initial CoM (not the world origin) so that the QP's numbers, and so the
+solver's path, do not depend on where the problem sits in the world.
 """
 
 from __future__ import annotations
@@ -73,15 +75,21 @@ class ConvexBuild:
     sample_times_s: tuple[np.ndarray, ...]
     l_dot_ref: tuple[np.ndarray, ...]
     scale_n: float
+    origin_w: np.ndarray
     build_time_s: float
 
 
-def com_curve(problem: TransitionProblem) -> BoundaryCurve:
-    """The problem's CoM curve with its one free control point (degree 2 * len(boundary))."""
+def com_curve(problem: TransitionProblem, origin_w=None) -> BoundaryCurve:
+    """The problem's CoM curve with its one free control point (degree 2 * len(boundary)).
+
+    Positions are relative to ``origin_w`` when given.
+    """
     k = len(problem.boundary)
-    return BoundaryCurve.from_boundary(
-        problem.initial.com_derivatives(k), problem.final.com_derivatives(k), problem.duration_s
-    )
+    start, end = problem.initial.com_derivatives(k), problem.final.com_derivatives(k)
+    if origin_w is not None:
+        start[0] -= origin_w
+        end[0] -= origin_w
+    return BoundaryCurve.from_boundary(start, end, problem.duration_s)
 
 
 def orientation_reference(problem: TransitionProblem) -> Bezier:
@@ -106,7 +114,8 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     """Assemble the QP of the convex formulation (no solver involved)."""
     start = time.perf_counter()
     scale = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
-    curve = com_curve(problem)
+    origin = np.array(problem.initial.com)
+    curve = com_curve(problem, origin)
     orientation = orientation_reference(problem)
     w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
     times = problem.sample_times_s()
@@ -132,7 +141,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
         offset = l_dot.stop if tracked else forces.stop
         blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map))
-        _add_dynamics_rows(eq, phase, w0, wx, forces, l_dot, scale)
+        _add_dynamics_rows(eq, phase.contact_points_w - origin, w0, wx, forces, l_dot, scale)
         _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
         ref = refs[j]
         if tracked:
@@ -158,7 +167,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         ub[cols] = value
     qp = QuadraticProgram(p, q, a_eq, b_eq, g, h, lb, ub, cost.constant)
     return ConvexBuild(
-        problem, qp, curve, orientation, tuple(blocks), tuple(times), tuple(refs), scale,
+        problem, qp, curve, orientation, tuple(blocks), tuple(times), tuple(refs), scale, origin,
         time.perf_counter() - start,
     )
 
@@ -203,11 +212,11 @@ def _concat(*triplets):
     return tuple(np.concatenate(parts) for parts in zip(*triplets))
 
 
-def _add_dynamics_rows(eq: _Rows, phase, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
+def _add_dynamics_rows(eq: _Rows, points, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
     """Rows of  wx x / s + [0; l] - A f = -w0 / s  at every node (scaled by s = m |g|)."""
     n_nodes = w0.shape[0]
     parts = [_dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
-    parts.append(_repeat_block(-contact_matrix(phase.contact_points_w), n_nodes, 0, forces.start))
+    parts.append(_repeat_block(-contact_matrix(points), n_nodes, 0, forces.start))
     if l_dot is not None:
         select = np.zeros((6, 3))
         select[3:] = np.eye(3)

@@ -156,7 +156,8 @@ def result_from_convex(build, solution) -> TransitionResult:
     if not solution.found:
         return TransitionResult(False, solution.status, None, **common)
     z = solution.z
-    curve = build.curve.curve(z[:3])
+    local = build.curve.curve(z[:3])  # relative to build.origin_w; accelerations are the same
+    curve = Bezier(local.control_points + build.origin_w, local.duration_s)
     samples, cost = [], 0.0
     for j, (block, times, ref) in enumerate(zip(build.blocks, build.sample_times_s, build.l_dot_ref)):
         forces = block.forces_at_samples(z, build.scale_n)

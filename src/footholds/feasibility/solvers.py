@@ -5,21 +5,23 @@ The problem form is
     min_z  1/2 z^T P z + q^T z + r    s.t.   A_eq z = b_eq,   G z <= h,   lb <= z <= ub.
 
 ``piqp`` (proximal interior point, sparse; the fastest on these problems) and ``clarabel``
-(interior point) are called directly; both return infeasibility certificates. Any other name
+(interior point) are called directly; both return infeasibility certificates. ``auto`` (the
+default) runs piqp and hands the few problems it does not settle to clarabel. Any other name
 is passed to qpsolvers (osqp, daqp, proxqp, ...).
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
 from ..errors import SolverNotFound
 
-DEFAULT_SOLVER = "piqp"
+DEFAULT_SOLVER = "auto"
+"""piqp, and clarabel for the rare problems piqp does not settle (max iterations, numerics)."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,13 @@ def available_solvers() -> list[str]:
 
 def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None) -> QPSolution:
     """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error."""
+    if solver == "auto":
+        first = solve_qp(qp, "piqp", time_limit_s)
+        if first.status in ("optimal", "infeasible", "time_limit"):
+            return first
+        remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
+        second = solve_qp(qp, "clarabel", remaining)
+        return replace(second, solver="piqp>clarabel", solve_time_s=first.solve_time_s + second.solve_time_s)
     if solver == "clarabel":
         solution = _solve_clarabel(qp, time_limit_s)
     elif solver == "piqp":
@@ -89,6 +98,10 @@ def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: f
         solution = _solve_qpsolvers(qp, solver, time_limit_s)
     if solution.z is not None and not np.all(np.isfinite(solution.z)):
         return QPSolution("numerical_error", None, solution.solver, solution.solve_time_s, solution.iterations)
+    if time_limit_s is not None and solution.solve_time_s > time_limit_s:
+        # Backends without a clock of their own (piqp) are judged afterwards: a late answer
+        # is no answer for an online planner.
+        return QPSolution("time_limit", None, solution.solver, solution.solve_time_s, solution.iterations)
     return solution
 
 

@@ -1,0 +1,195 @@
+"""Properties of the convex formulation's verdicts (paper Sec. IV-A) and of their re-check."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import HYQ_MASS_KG, problem_family, stance_problem, step_problem
+
+from footholds.feasibility.convex import build_convex, l_dot_reference, orientation_reference, solve_convex
+from footholds.feasibility.problem import BoundaryState
+from footholds.feasibility.solvers import solve_qp
+
+MODES = [("zero", None), ("bounded", 5.0), ("bounded", 30.0), ("tracked", None)]
+WEIGHT_N = HYQ_MASS_KG * 9.81
+
+
+@pytest.mark.parametrize("angular,bound", MODES)
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_static_stance_inside_support_is_feasible(angular, bound, constraints):
+    result = solve_convex(stance_problem((0.05, -0.03), angular=angular, angular_bound_nm=bound, constraints=constraints))
+    assert result.feasible, result.status
+    assert result.verify().ok
+    # Standing still: the feet carry the weight and nothing accelerates.
+    total = sum(f for s in result.samples[:1] for f in s.forces.values())
+    np.testing.assert_allclose(total, [0, 0, WEIGHT_N], rtol=1e-5, atol=1e-3)
+
+
+@pytest.mark.parametrize("angular,bound", [("zero", None), ("bounded", 5.0)])
+def test_static_stance_far_outside_support_is_infeasible(angular, bound):
+    result = solve_convex(stance_problem((0.8, 0.0), angular=angular, angular_bound_nm=bound))
+    assert not result.feasible
+    assert result.status == "infeasible"
+    assert result.cost is None and result.samples == ()
+
+
+def test_tracked_mode_alone_only_tests_the_linear_dynamics():
+    # With L_dot free the angular balance can always be met: even a CoM 80 cm outside the
+    # feet is "feasible" in tracked mode, paid for by a huge L_dot (see the README).
+    result = solve_convex(stance_problem((0.8, 0.0), angular="tracked"))
+    assert result.feasible
+    assert max(abs(s.l_dot[1]) for s in result.samples) > 0.3 * WEIGHT_N
+
+
+def test_force_limit_below_a_quarter_of_the_weight_cannot_hold_four_feet():
+    assert not solve_convex(stance_problem(max_normal_force_n=0.24 * WEIGHT_N)).feasible
+    assert solve_convex(stance_problem(max_normal_force_n=0.26 * WEIGHT_N)).feasible
+
+
+def test_low_friction_on_a_slope_is_infeasible_and_high_friction_is_feasible():
+    tilted = {leg: [0.0, np.sin(0.3), np.cos(0.3)] for leg in ("LF", "RF", "LH", "RH")}
+    base = stance_problem()
+    slope = replace(base, phases=(replace(base.phases[0], normals=tilted),))
+    assert not solve_convex(replace(slope, friction=0.2, angular="zero")).feasible  # tan(0.3) = 0.31
+    assert solve_convex(replace(slope, friction=0.5, angular="zero")).feasible
+
+
+@pytest.mark.parametrize("angular,bound", MODES)
+def test_verdicts_and_costs_do_not_change_when_the_problem_is_translated(angular, bound):
+    offset = np.array([3.0, -2.0, 0.7])
+    for problem in problem_family(8, seed=1, angular=angular, angular_bound_nm=bound):
+        here, there = solve_convex(problem), solve_convex(problem.translated(offset))
+        assert here.feasible == there.feasible
+        if here.feasible:
+            assert there.cost == pytest.approx(here.cost, rel=1e-5, abs=1e-6)
+
+
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_feasible_sets_nest_zero_bounded_tracked(constraints):
+    # L_dot_ref = 0 here (no orientation change), so "zero" is "bounded" with bound 0.
+    verdicts = {}
+    for angular, bound in MODES:
+        family = problem_family(24, angular=angular, angular_bound_nm=bound, constraints=constraints)
+        verdicts[(angular, bound)] = np.array([solve_convex(p).feasible for p in family])
+    chain = [verdicts[m] for m in MODES]
+    for smaller, larger in zip(chain, chain[1:]):
+        assert np.all(~smaller | larger)
+    assert chain[0].sum() < chain[-1].sum()  # the nesting is strict on this family
+
+
+@pytest.mark.parametrize("angular,bound", MODES)
+def test_continuous_feasibility_implies_sampled_feasibility(angular, bound):
+    for problem in problem_family(16, seed=2, angular=angular, angular_bound_nm=bound):
+        continuous = solve_convex(replace(problem, constraints="continuous"))
+        if continuous.feasible:
+            assert solve_convex(problem).feasible
+
+
+@pytest.mark.parametrize("angular,bound", MODES)
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_every_feasible_result_passes_the_independent_check(angular, bound, constraints):
+    count = 0
+    for problem in problem_family(10, seed=3, angular=angular, angular_bound_nm=bound, constraints=constraints):
+        result = solve_convex(problem)
+        if result.feasible:
+            report = result.verify(dense_per_phase=8)
+            assert report.ok, report
+            count += 1
+    assert count > 0
+
+
+def test_continuous_mode_holds_between_samples_where_sampled_mode_may_not():
+    gaps = 0
+    for problem in problem_family(24, angular="zero"):
+        sampled = solve_convex(problem)
+        if sampled.feasible:
+            report = sampled.verify(dense_per_phase=20)
+            assert report.ok
+            gaps += not report.dense_ok  # a residual between the samples: not promised
+        continuous = solve_convex(replace(problem, constraints="continuous"))
+        if continuous.feasible:
+            report = continuous.verify(dense_per_phase=20)
+            assert report.ok and report.dense_ok
+    assert gaps >= 1
+
+
+def test_verify_rejects_a_tampered_result():
+    result = solve_convex(step_problem(com_shift=(0.0, 0.06)))
+    assert result.feasible and result.verify().ok
+    sample = result.samples[5]
+    forces = {leg: f * 1.2 for leg, f in sample.forces.items()}
+    broken = replace(result, samples=result.samples[:5] + (replace(sample, forces=forces),) + result.samples[6:])
+    assert not broken.verify().ok
+    segment = result.com[0]
+    moved = replace(segment, control_points=segment.control_points + [0.0, 0.0, 0.01])
+    assert not replace(result, com=(moved,)).verify().ok
+
+
+def test_both_interior_point_solvers_agree_on_verdicts_and_costs():
+    for problem in problem_family(12, seed=4, angular="bounded", angular_bound_nm=30.0):
+        a, b = solve_convex(problem, solver="piqp"), solve_convex(problem, solver="clarabel")
+        assert a.feasible == b.feasible
+        if a.feasible:
+            assert a.cost == pytest.approx(b.cost, rel=1e-4)
+
+
+def test_reported_cost_is_the_qp_objective_at_the_solution():
+    build = build_convex(step_problem())
+    solution = solve_qp(build.qp)
+    z = solution.z
+    objective = 0.5 * z @ (build.qp.P @ z) + build.qp.q @ z + build.qp.r
+    result = solve_convex(step_problem())
+    assert result.cost == pytest.approx(objective, rel=1e-6)
+
+
+def test_samples_cover_every_phase_with_the_forces_of_its_contacts():
+    problem = step_problem(samples_per_phase=7)
+    result = solve_convex(problem)
+    assert len(result.samples) == 7 * len(problem.phases)
+    for s in result.samples:
+        assert tuple(s.forces) == problem.phases[s.phase].legs
+    times = [s.t_s for s in result.samples]
+    assert times[0] == 0.0 and times[-1] == pytest.approx(problem.duration_s)
+
+
+def test_zero_mode_has_no_angular_momentum_rate_and_tracked_mode_follows_the_designed_turn():
+    zero = solve_convex(step_problem(angular="zero", com_shift=(0.0, 0.06)))
+    assert zero.feasible and all(np.all(s.l_dot == 0.0) for s in zero.samples)
+    turning = step_problem(angular="tracked")
+    turning = replace(turning, final=replace(turning.final, orientation=np.array([0.0, 0.1, 0.2])))
+    result = solve_convex(turning)
+    ref = l_dot_reference(turning, orientation_reference(turning), [s.t_s for s in result.samples])
+    np.testing.assert_allclose([s.l_dot_ref for s in result.samples], ref)
+    assert np.max(np.abs(ref)) > 1.0  # a real turn asks for angular momentum
+
+
+def test_the_orientation_reference_meets_both_boundary_orientations():
+    problem = step_problem()
+    problem = replace(problem, initial=replace(problem.initial, orientation=np.array([0.1, 0.0, 0.0])),
+                      final=replace(problem.final, orientation=np.array([0.0, -0.1, 0.3])))
+    theta = orientation_reference(problem)
+    np.testing.assert_allclose(theta.evaluate(0.0)[0], [0.1, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(theta.evaluate(problem.duration_s)[0], [0.0, -0.1, 0.3], atol=1e-12)
+
+
+def test_position_velocity_boundary_gives_a_degree_four_curve_with_more_freedom():
+    problem = step_problem(angular="zero", com_shift=(0.0, 0.0))
+    low = replace(problem, boundary=("position", "velocity"))
+    assert build_convex(low).curve.degree == 4
+    result = solve_convex(low)
+    assert result.com[0].control_points.shape == (5, 3)
+    assert result.feasible and result.verify().ok
+
+
+@pytest.mark.parametrize("solver", ["piqp", "clarabel"])
+def test_a_time_limit_that_is_exceeded_is_reported_and_never_feasible(solver):
+    result = solve_convex(step_problem(), solver=solver, time_limit_s=1e-7)
+    assert result.status == "time_limit"
+    assert not result.feasible
+
+
+def test_the_initial_state_itself_must_be_balanced():
+    # Starting at rest with the CoM far outside the feet: no trajectory can fix t = 0.
+    problem = stance_problem((0.0, 0.0), angular="zero")
+    shifted = replace(problem, initial=BoundaryState(com=np.array([0.9, 0.0, 0.55])))
+    assert not solve_convex(shifted).feasible
