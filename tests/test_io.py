@@ -124,12 +124,6 @@ def test_problem_with_tilted_normals_survives_json_round_trip_up_to_rounding(cra
     assert again.replace(phases=problem.phases) == problem
 
 
-@pytest.mark.xfail(
-    reason="Phase.__post_init__ (feasibility/problem.py:77) re-normalizes normals that are already unit, "
-    "so n/|n| written by problem_to_dict reads back 1 ulp different and __eq__ fails",
-    raises=AssertionError,
-    strict=True,
-)
 @pytest.mark.parametrize("normal", [[0.3, -0.2, 0.9], [1.0, 0.0, 1.0], [1.0, 2.0, 2.0]])
 def test_problem_with_tilted_normal_survives_json_round_trip_exactly(crawl_dict, normal):
     data = fresh(crawl_dict)
@@ -233,12 +227,6 @@ def test_invalid_problem_field_is_rejected_naming_its_path(crawl_dict, mutate, f
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf")], ids=["NaN", "Infinity"])
-@pytest.mark.xfail(
-    reason="validation.number (validation.py:21) calls int(value) before the finiteness check: "
-    "ValueError/OverflowError escapes instead of ProblemError",
-    raises=(ValueError, OverflowError),
-    strict=True,
-)
 def test_non_finite_samples_per_phase_is_a_problem_error(crawl_dict, value):
     data = fresh(crawl_dict)
     data["samples_per_phase"] = value
@@ -256,13 +244,6 @@ def test_non_finite_samples_per_phase_is_a_problem_error(crawl_dict, value):
         (_set(["samples_per_phase"], 10**400), "samples_per_phase"),
     ],
     ids=["mass", "duration", "com", "samples_per_phase"],
-)
-@pytest.mark.xfail(
-    reason="an integer too large for a float (valid JSON, e.g. 1 followed by 400 zeros) raises "
-    "OverflowError/TypeError in validation.number (float()/np.isfinite, lines 23-24) and "
-    "validation.array (np.array, line 38 catches only TypeError/ValueError) instead of ProblemError",
-    raises=(OverflowError, TypeError),
-    strict=True,
 )
 def test_integer_too_large_for_a_float_is_a_problem_error(crawl_dict, mutate, field):
     data = fresh(crawl_dict)
@@ -468,11 +449,6 @@ def test_load_problems_rejects_a_file_holding_a_json_string(tmp_path, crawl_dict
         load_problems(path)
 
 
-@pytest.mark.xfail(
-    reason="api.check reads a path (api.py:44) and hands the parsed value to load_problems, which treats "
-    "a str as another path (io.py:157): a file whose JSON is a string is replaced by the file it names",
-    strict=True,
-)
 def test_check_rejects_a_file_holding_a_json_string(tmp_path, crawl_dict):
     target = tmp_path / "real.json"
     target.write_text(json.dumps(crawl_dict))
@@ -562,20 +538,24 @@ def test_write_json_atomic_keeps_the_old_file_when_the_data_cannot_be_serialized
     assert sorted(os.listdir(tmp_path)) == ["out.json"]
 
 
-def test_write_json_atomic_removes_its_temporary_file_when_the_rename_fails(tmp_path):
+def test_write_json_atomic_refuses_a_folder_as_target(tmp_path):
     target = tmp_path / "is_a_dir"
     (target / "child").mkdir(parents=True)
-    with pytest.raises(OSError):
+    with pytest.raises(ProblemError, match="folder"):
         write_json_atomic(target, {"x": 1})
     assert sorted(os.listdir(tmp_path)) == ["is_a_dir"]
 
 
-@pytest.mark.xfail(
-    reason="write_json_atomic (io.py:192) writes through tempfile.mkstemp, whose file mode 0600 survives "
-    "os.replace: results files are unreadable to group/others regardless of the umask",
-    raises=AssertionError,
-    strict=True,
-)
+def test_write_json_atomic_removes_its_temporary_file_when_the_rename_fails(tmp_path, monkeypatch):
+    def failing_replace(src, dst):
+        raise OSError("disk went away")
+
+    monkeypatch.setattr(os, "replace", failing_replace)
+    with pytest.raises(OSError, match="disk went away"):
+        write_json_atomic(tmp_path / "out.json", {"x": 1})
+    assert os.listdir(tmp_path) == []
+
+
 def test_write_json_atomic_creates_files_with_the_usual_umask_permissions(tmp_path):
     old = os.umask(0o022)
     try:

@@ -8,8 +8,8 @@ from .errors import ProblemError
 from .feasibility.convex import solve_convex
 from .feasibility.result import TransitionResult
 from .feasibility.solvers import DEFAULT_SOLVER
-from .io import load_problems, read_json
-from .validation import choice, number
+from .io import problems_from_data, read_json
+from .validation import choice, field_prefix, number
 
 FORMULATIONS = ("convex",)
 OVERRIDABLE = {"angular": "angular", "angular_bound": "angular_bound_nm", "constraints": "constraints",
@@ -44,7 +44,7 @@ def check(
     if isinstance(problems, (str, os.PathLike)):
         problems = read_json(problems)
     single = not isinstance(problems, list)
-    items = load_problems(problems)
+    items = problems_from_data(problems)
     changes = {}
     for key, value in overrides.items():
         if key not in OVERRIDABLE:
@@ -52,6 +52,10 @@ def check(
         if value is not None:
             changes[OVERRIDABLE[key]] = value
     if changes:
-        items = [p.replace(**changes) for p in items]
+        replaced = []
+        for i, problem in enumerate(items):
+            with field_prefix("" if single else f"[{i}]"):
+                replaced.append(problem.replace(**changes))
+        items = replaced
     results = [solve_convex(p, solver=solver, time_limit_s=time_limit_s) for p in items]
     return results[0] if single else results

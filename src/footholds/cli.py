@@ -75,9 +75,17 @@ def _check(args) -> int:
     from .api import check
     from .examples import example_problem
     from .feasibility.solvers import DEFAULT_SOLVER
-    from .io import read_json, write_json_atomic
+    from .io import check_writable, problems_from_data, read_json, write_json_atomic
 
-    data = [example_problem(args.example)] if args.example else read_json(args.problems)
+    if args.output:
+        check_writable(args.output)  # before any work: a bad path is a usage error
+    if args.example:
+        data = example_problem(args.example)
+    else:
+        data = read_json(args.problems)
+        if not isinstance(data, (dict, list)):
+            raise ProblemError(args.problems, "must hold a JSON object (one problem) or a list of objects")
+        data = problems_from_data(data) if isinstance(data, list) else problems_from_data(data)[0]
     results = check(
         data, args.formulation, solver=args.solver or DEFAULT_SOLVER, time_limit_s=args.time_limit,
         angular=args.angular, angular_bound=args.angular_bound, constraints=args.constraints,
@@ -94,7 +102,7 @@ def _check(args) -> int:
         rows.append(entry)
     print(_table(rows))
     if args.output:
-        write_json_atomic(args.output, rows if (as_list and not args.example) else rows[0])
+        write_json_atomic(args.output, rows if as_list else rows[0])
         print(f"results written to {args.output}")
     return EXIT_OK
 

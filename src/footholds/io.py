@@ -156,8 +156,13 @@ def load_problems(source) -> list[TransitionProblem]:
     """
     if isinstance(source, (str, os.PathLike)):
         source = read_json(source)
-    single = not isinstance(source, list)
-    items = [source] if single else source
+    return problems_from_data(source)
+
+
+def problems_from_data(data) -> list[TransitionProblem]:
+    """Problems from parsed JSON (an object or a list of objects) or TransitionProblems."""
+    single = not isinstance(data, list)
+    items = [data] if single else data
     if not items:
         raise ProblemError("", "the list of problems is empty")
     problems = []
@@ -165,11 +170,11 @@ def load_problems(source) -> list[TransitionProblem]:
         if isinstance(item, TransitionProblem):
             problems.append(item)
             continue
-        if single:
+        if not isinstance(item, Mapping):
+            where = "" if single else f"[{i}]"
+            raise ProblemError(where, f"a problem must be a JSON object, got {type(item).__name__}")
+        with field_prefix("" if single else f"[{i}]"):
             problems.append(problem_from_dict(item))
-        else:
-            with field_prefix(f"[{i}]"):
-                problems.append(problem_from_dict(item))
     return problems
 
 
@@ -188,13 +193,36 @@ def write_json_atomic(path, data) -> None:
     """Write JSON to a temporary file beside ``path`` and rename: never a half-written file."""
     path = Path(path)
     text = json.dumps(_json_safe(data), indent=2, allow_nan=False)
-    directory = path.parent if str(path.parent) else Path(".")
+    directory = check_writable(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text + "\n")
+        os.chmod(tmp, _file_mode(path))
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def check_writable(path) -> Path:
+    """The folder ``path`` will be written in; a ProblemError if it cannot be."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise ProblemError(str(path), f"cannot write: the folder {str(directory)!r} does not exist")
+    if path.is_dir():
+        raise ProblemError(str(path), "cannot write: it is a folder, give a file name")
+    if not os.access(directory, os.W_OK):
+        raise ProblemError(str(path), f"cannot write: no permission in {str(directory)!r}")
+    return directory
+
+
+def _file_mode(path: Path) -> int:
+    """The mode of the file being replaced, else what the umask gives a new file."""
+    if path.exists():
+        return path.stat().st_mode & 0o777
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask

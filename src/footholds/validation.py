@@ -18,11 +18,15 @@ def number(value, field: str, *, low=None, high=None, low_open=False, integer=Fa
     if isinstance(value, bool) or not isinstance(value, Real):
         kind = "an integer" if integer else "a number"
         raise ProblemError(field, f"must be {kind}, got {type(value).__name__} {value!r}")
-    if integer and int(value) != value:
-        raise ProblemError(field, f"must be an integer, got {value!r}")
-    value = int(value) if integer else float(value)
-    if not np.isfinite(value):
+    try:
+        as_float = float(value)
+    except OverflowError:
+        raise ProblemError(field, f"is too large: {_short(value)}") from None
+    if not np.isfinite(as_float):
         raise ProblemError(field, f"must be finite, got {value!r}")
+    if integer and int(as_float) != value:
+        raise ProblemError(field, f"must be an integer, got {value!r}")
+    value = int(as_float) if integer else as_float
     if low is not None and (value <= low if low_open else value < low):
         bound = f"> {low}" if low_open else f">= {low}"
         raise ProblemError(field, f"must be {bound}, got {value!r}")
@@ -36,8 +40,8 @@ def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = 
     expected = "x".join(map(str, shape))
     try:
         out = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ProblemError(field, f"must be a {expected} array of numbers, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ProblemError(field, f"must be a {expected} array of finite numbers, got {_short(value)}") from None
     if out.shape != shape or _has_bools(value):
         what = f"a list of {shape[0]} numbers" if len(shape) == 1 else f"a {expected} array"
         raise ProblemError(field, f"must be {what}, got {value!r}")
@@ -47,6 +51,11 @@ def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = 
         raise ProblemError(field, f"values must be within +-{max_abs:g}, got {value!r}")
     out.setflags(write=False)
     return out
+
+
+def _short(value, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _has_bools(value) -> bool:
@@ -80,5 +89,8 @@ def field_prefix(prefix: str):
         yield
     except ProblemError as error:
         inner = error.field
-        joined = prefix if not inner else f"{prefix}{'' if inner.startswith('[') else '.'}{inner}"
+        if not prefix or not inner:
+            joined = prefix or inner
+        else:
+            joined = f"{prefix}{'' if inner.startswith('[') else '.'}{inner}"
         raise ProblemError(joined, error.reason) from None

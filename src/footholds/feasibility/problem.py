@@ -74,7 +74,8 @@ class Phase:
             norm = float(np.linalg.norm(n))
             if norm < 1e-9:
                 raise ProblemError(f"normals.{leg}", "must be a nonzero vector (the terrain normal)")
-            normals[leg] = n / norm
+            # Normalize only what is not unit already, so JSON round trips are exact.
+            normals[leg] = n if abs(norm - 1.0) < 1e-12 else n / norm
         for leg in contacts:
             normals.setdefault(leg, np.array([0.0, 0.0, 1.0]))
             normals[leg].setflags(write=False)

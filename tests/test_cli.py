@@ -1,0 +1,475 @@
+"""The ``footholds`` command line: exit codes, messages, the summary table and the results file."""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from footholds.cli import main
+from footholds.examples import crawl_transition
+from footholds.io import problem_to_dict
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+CHECK_OPTIONS = ["--example", "-o", "--output", "--formulation", "--solver", "--angular", "--angular-bound",
+                 "--constraints", "--samples", "--time-limit", "--no-verify", "PROBLEMS.json"]
+
+
+@pytest.fixture(scope="module")
+def valid() -> dict:
+    return problem_to_dict(crawl_transition())
+
+
+def problem(valid) -> dict:
+    return copy.deepcopy(valid)
+
+
+def infeasible(valid) -> dict:
+    data = problem(valid)
+    data["max_normal_force"] = 10.0  # cannot carry ~87 kg on four feet
+    data["name"] = "too weak"
+    return data
+
+
+def write(path: Path, data) -> Path:
+    path.write_text(data if isinstance(data, str) else json.dumps(data))
+    return path
+
+
+def run_check(capsys, *args):
+    code = main(["check", *map(str, args)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def read_strict(path: Path):
+    def refuse(token):
+        raise ValueError(f"non-standard JSON constant {token}")
+
+    return json.loads(path.read_text(), parse_constant=refuse)
+
+
+# --------------------------------------------------------------------------- good inputs
+
+
+def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", problem(valid))
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    assert code == 0, err
+    assert err == ""
+    header = out.splitlines()[0]
+    for column in ("name", "feasible", "status", "cost", "build ms", "solve ms", "verified"):
+        assert column in header
+    row = out.splitlines()[2]
+    assert "crawl RF step 0.2 m" in row and "true" in row and "optimal" in row and "yes" in row
+    assert f"results written to {out_path}" in out
+    result = read_strict(out_path)
+    assert isinstance(result, dict)
+    assert result["feasible"] is True and result["status"] == "optimal"
+    assert result["verification"]["ok"] is True
+    assert result["com"]["segments"] and result["samples"]
+    assert sorted(os.listdir(tmp_path)) == ["out.json", "p.json"]
+
+
+def test_infeasible_problem_is_a_valid_answer_and_exits_0(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", infeasible(valid))
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    assert code == 0, err
+    row = out.splitlines()[2]
+    assert "too weak" in row and "false" in row and "infeasible" in row
+    result = read_strict(out_path)
+    assert result["feasible"] is False and result["status"] == "infeasible"
+    assert result["cost"] is None
+    assert "com" not in result and "samples" not in result
+
+
+def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, valid):
+    source = write(tmp_path / "many.json", [problem(valid), infeasible(valid), problem(valid)])
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    assert code == 0, err
+    rows = out.splitlines()[2:5]
+    assert [r.split()[0] for r in rows] == ["0", "1", "2"]
+    results = read_strict(out_path)
+    assert isinstance(results, list) and len(results) == 3
+    assert [r["feasible"] for r in results] == [True, False, True]
+    for entry in results:
+        if entry["feasible"]:
+            assert entry["verification"]["ok"] is True
+        else:
+            assert "verification" not in entry
+
+
+def test_single_element_list_input_still_gives_a_list(tmp_path, capsys, valid):
+    source = write(tmp_path / "one.json", [infeasible(valid)])
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, source, "-o", out_path)
+    assert code == 0, err
+    results = read_strict(out_path)
+    assert isinstance(results, list) and len(results) == 1
+
+
+def test_no_verify_leaves_out_the_verification(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", problem(valid))
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "--no-verify", "-o", out_path)
+    assert code == 0, err
+    assert "verification" not in read_strict(out_path)
+    assert out.splitlines()[2].rstrip().endswith("-")
+
+
+def test_without_output_option_nothing_is_written(tmp_path, capsys, valid, monkeypatch):
+    source = write(tmp_path / "p.json", infeasible(valid))
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run_check(capsys, source)
+    assert code == 0
+    assert "results written" not in out
+    assert os.listdir(tmp_path) == ["p.json"]
+
+
+def test_angular_and_constraints_overrides_are_reflected_in_the_results(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", problem(valid))
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, source, "--angular", "zero", "--constraints", "continuous", "-o", out_path)
+    assert code == 0, err
+    result = read_strict(out_path)
+    assert result["angular"] == "zero" and result["constraints"] == "continuous"
+    assert result["feasible"] and result["verification"]["ok"]
+    assert all(sample["L_dot"] == [0.0, 0.0, 0.0] or max(map(abs, sample["L_dot"])) < 1e-6
+               for sample in result["samples"])
+
+
+def test_bounded_override_with_bound_and_samples_override_are_applied(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", [problem(valid)])
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, source, "--angular", "bounded", "--angular-bound", "5",
+                             "--samples", "4", "-o", out_path)
+    assert code == 0, err
+    [result] = read_strict(out_path)
+    assert result["angular"] == "bounded" and result["constraints"] == "sampled"
+    assert len(result["samples"]) == 4 * len(valid["phases"])
+    for sample in result["samples"]:
+        assert all(abs(a - b) <= 5.0 + 1e-6 for a, b in zip(sample["L_dot"], sample["L_dot_ref"]))
+
+
+def test_bounded_override_without_any_bound_exits_2_naming_angular_bound(tmp_path, capsys, valid):
+    source = write(tmp_path / "p.json", problem(valid))
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, source, "--angular", "bounded", "-o", out_path)
+    assert code == 2
+    assert "angular_bound" in err
+    assert not out_path.exists()
+
+
+def test_unknown_solver_exits_2_listing_the_installed_ones(tmp_path, capsys):
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, "--example", "crawl", "--solver", "nosuch", "-o", out_path)
+    assert code == 2
+    assert "nosuch" in err and "installed" in err and "piqp" in err
+    assert not out_path.exists()
+
+
+def test_non_positive_time_limit_exits_2(capsys):
+    code, _, err = run_check(capsys, "--example", "crawl", "--time-limit", "0")
+    assert code == 2
+    assert "time_limit" in err
+
+
+# --------------------------------------------------------------------------- examples
+
+
+def test_example_prints_json_that_check_accepts(tmp_path, capsys):
+    assert main(["example"]) == 0
+    printed, _ = capsys.readouterr()
+    data = json.loads(printed)
+    assert data == problem_to_dict(crawl_transition())
+    source = write(tmp_path / "example.json", printed)
+    out_path = tmp_path / "out.json"
+    code, _, err = run_check(capsys, source, "-o", out_path)
+    assert code == 0, err
+    assert read_strict(out_path)["verification"]["ok"] is True
+
+
+def test_example_output_option_writes_the_same_json(tmp_path, capsys):
+    assert main(["example", "crawl"]) == 0
+    printed, _ = capsys.readouterr()
+    path = tmp_path / "crawl.json"
+    assert main(["example", "crawl", "-o", str(path)]) == 0
+    out, _ = capsys.readouterr()
+    assert str(path) in out
+    assert read_strict(path) == json.loads(printed)
+
+
+def test_check_example_crawl_exits_0_and_writes_one_result(tmp_path, capsys):
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, "--example", "crawl", "-o", out_path)
+    assert code == 0, err
+    assert "crawl" in out
+    result = read_strict(out_path)
+    assert isinstance(result, dict) and result["verification"]["ok"] is True
+
+
+def test_unknown_example_name_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["example", "gallop"])
+    assert info.value.code == 2
+    assert "crawl" in capsys.readouterr().err
+
+
+def test_check_requires_a_file_or_an_example_but_not_both(capsys):
+    for argv in (["check"], ["check", "p.json", "--example", "crawl"]):
+        with pytest.raises(SystemExit) as info:
+            main(argv)
+        assert info.value.code == 2
+    capsys.readouterr()
+
+
+def test_check_help_exits_0_and_mentions_every_option(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["check", "--help"])
+    assert info.value.code in (0, None)
+    out = capsys.readouterr().out
+    for option in CHECK_OPTIONS:
+        assert option in out, option
+    for mode in ("zero", "tracked", "bounded", "sampled", "continuous"):
+        assert mode in out
+
+
+# --------------------------------------------------------------------------- bad inputs
+
+
+def _set(path, value):
+    def mutate(d):
+        node = d
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+    return mutate
+
+
+def _delete(path):
+    def mutate(d):
+        node = d
+        for key in path[:-1]:
+            node = node[key]
+        del node[path[-1]]
+    return mutate
+
+
+def _text(replace_from, replace_to):
+    """Edit the JSON text (for what json.dumps cannot write, e.g. NaN literals on purpose)."""
+    def make(valid):
+        text = json.dumps(valid)
+        assert replace_from in text
+        return text.replace(replace_from, replace_to, 1)
+    return make
+
+
+def _dict(mutate):
+    def make(valid):
+        data = copy.deepcopy(valid)
+        mutate(data)
+        return json.dumps(data)
+    return make
+
+
+def _raw(text):
+    return lambda valid: text
+
+
+# (id, builder(valid) -> file text, field path expected in stderr, what is allowed)
+BAD_INPUTS = [
+    ("missing friction", _dict(_delete(["friction"])), "friction", "required"),
+    ("missing phases", _dict(_delete(["phases"])), "phases", "required"),
+    ("missing initial", _dict(_delete(["initial"])), "initial", "required"),
+    ("missing final", _dict(_delete(["final"])), "final", "required"),
+    ("missing initial.com", _dict(_delete(["initial", "com"])), "initial.com", "required"),
+    ("unknown top-level field", _dict(_set(["frictoin"], 0.6)), "frictoin", "allowed fields"),
+    ("unknown phase field", _dict(_set(["phases", 2, "swing"], "RF")), "phases[2].swing", "allowed fields"),
+    ("NaN literal", _text('"friction": 0.6', '"friction": NaN'), "friction", "finite"),
+    ("Infinity literal", _text('"max_normal_force": 1500.0', '"max_normal_force": Infinity'),
+     "max_normal_force", "finite"),
+    ("-Infinity in a vector", _dict(_set(["final", "com_vel"], [0.0, 0.0, float("-inf")])), "final.com_vel", "finite"),
+    ("com of 2 numbers", _dict(_set(["initial", "com"], [0.0, 0.5])), "initial.com", "3 numbers"),
+    ("boolean mass", _dict(_set(["mass"], True)), "mass", "number"),
+    ("boolean duration", _dict(_set(["phases", 1, "duration"], False)), "phases[1].duration", "number"),
+    ("string friction", _dict(_set(["friction"], "0.6")), "friction", "number"),
+    ("zero duration", _dict(_set(["phases", 0, "duration"], 0)), "phases[0].duration", "> 0"),
+    ("negative duration", _dict(_set(["phases", 1, "duration"], -0.4)), "phases[1].duration", "> 0"),
+    ("phase without contacts", _dict(_set(["phases", 0, "contacts"], {})), "phases[0].contacts", "at least one"),
+    ("zero normal", _dict(_set(["phases", 2, "normals", "RF"], [0.0, 0.0, 0.0])), "phases[2].normals.RF", "nonzero"),
+    ("zero friction", _dict(_set(["friction"], 0.0)), "friction", "> 0"),
+    ("negative friction", _dict(_set(["friction"], -0.1)), "friction", "> 0"),
+    ("unknown leg", _dict(_set(["phases", 1, "contacts", "XX"], [0.0, 0.0, 0.0])), "phases[1].contacts.XX",
+     "'LF', 'RF', 'LH', 'RH'"),
+    ("normal for a lifted foot", _dict(_set(["phases", 1, "normals", "RF"], [0, 0, 1])), "phases[1].normals.RF",
+     "no contact"),
+    ("bounded without angular_bound", _dict(_set(["angular"], "bounded")), "angular_bound", "required"),
+    ("invalid angular", _dict(_set(["angular"], "free")), "angular", '"zero", "tracked", "bounded"'),
+    ("invalid constraints", _dict(_set(["constraints"], "dense")), "constraints", '"sampled", "continuous"'),
+    ("boundary not a prefix", _dict(_set(["boundary"], ["position", "acceleration"])), "boundary", "position"),
+    ("samples_per_phase 1", _dict(_set(["samples_per_phase"], 1)), "samples_per_phase", ">= 2"),
+    ("samples_per_phase fractional", _dict(_set(["samples_per_phase"], 4.5)), "samples_per_phase", "integer"),
+    ("samples_per_phase string", _dict(_set(["samples_per_phase"], "10")), "samples_per_phase", "integer"),
+    ("non-symmetric inertia", _dict(_set(["inertia"], [[4, 0, 1], [0, 11, 0], [0, 0, 12]])), "inertia", "symmetric"),
+    ("negative mass", _dict(_set(["mass"], -1.0)), "mass", "> 0"),
+    ("unknown robot", _dict(_set(["robot"], "spot")), "robot", '"hyq"'),
+    ("empty list file", _raw("[]"), "", "empty"),
+    ("top-level number", _raw("42"), "", "JSON object"),
+    ("not JSON", _raw("{'friction': 0.6}"), "in.json", "not valid JSON"),
+    ("empty file", _raw(""), "in.json", "not valid JSON"),
+]
+
+
+def _assert_usage_error(code, out, err, field, allowed, out_path):
+    assert code == 2, err
+    assert err.startswith("footholds: error: ")
+    assert field in err
+    assert allowed in err
+    assert "Traceback" not in err and "internal error" not in err
+    assert "results written" not in out
+    assert not out_path.exists()
+
+
+@pytest.mark.parametrize("build, field, allowed", [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS])
+def test_bad_problem_file_exits_2_naming_the_field_and_writes_nothing(tmp_path, capsys, valid, build, field, allowed):
+    source = write(tmp_path / "in.json", build(valid))
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, f"{field}: " if field else "", allowed, out_path)
+    assert os.listdir(tmp_path) == ["in.json"]
+
+
+def test_missing_file_exits_2_naming_the_file(tmp_path, capsys):
+    source = tmp_path / "absent.json"
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, str(source), "file not found", out_path)
+
+
+@pytest.mark.parametrize("value", ["NaN", "Infinity"])
+def test_non_finite_samples_per_phase_exits_2(tmp_path, capsys, valid, value):
+    text = json.dumps(valid).replace('"samples_per_phase": 10', f'"samples_per_phase": {value}')
+    source = write(tmp_path / "in.json", text)
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, "samples_per_phase: ", "finite", out_path)
+
+
+def test_integer_too_large_for_a_float_exits_2(tmp_path, capsys, valid):
+    text = json.dumps(valid).replace('"friction": 0.6', '"friction": 1' + "0" * 400)
+    source = write(tmp_path / "in.json", text)
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, "friction: ", "", out_path)
+
+
+def test_file_holding_a_json_string_exits_2(tmp_path, capsys, valid):
+    real = write(tmp_path / "real.json", problem(valid))
+    source = write(tmp_path / "in.json", json.dumps(str(real)))
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, "", "JSON object", out_path)
+
+
+def test_bad_element_of_a_list_is_named_with_its_index(tmp_path, capsys, valid):
+    bad = problem(valid)
+    bad["phases"][0]["duration"] = -0.3
+    source = write(tmp_path / "in.json", [problem(valid), bad, infeasible(valid)])
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, "[1].phases[0].duration: ", "> 0", out_path)
+    assert out == ""  # nothing was solved
+
+
+@pytest.mark.parametrize(
+    "index, mutate, field",
+    [
+        (0, _set(["initial", "com"], [1.0, 2.0]), "[0].initial.com: "),
+        (2, _delete(["friction"]), "[2].friction: "),
+        (1, _set(["phases", 2, "contacts", "XX"], [0, 0, 0]), "[1].phases[2].contacts.XX: "),
+        (2, _set(["colour"], 1), "[2].colour: "),
+    ],
+    ids=["initial.com", "friction", "unknown leg", "unknown field"],
+)
+def test_list_error_paths_start_with_the_element_index(tmp_path, capsys, valid, index, mutate, field):
+    items = [problem(valid) for _ in range(3)]
+    mutate(items[index])
+    source = write(tmp_path / "in.json", items)
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, field, "", out_path)
+
+
+def test_list_element_that_is_not_an_object_is_named(tmp_path, capsys, valid):
+    source = write(tmp_path / "in.json", [problem(valid), 3])
+    out_path = tmp_path / "out.json"
+    code, out, err = run_check(capsys, source, "-o", out_path)
+    _assert_usage_error(code, out, err, "[1]: ", "JSON object", out_path)
+
+
+def test_existing_output_file_is_untouched_when_the_input_is_bad(tmp_path, capsys, valid):
+    out_path = tmp_path / "out.json"
+    out_path.write_text('{"previous": "results"}\n')
+    before = out_path.stat().st_mtime_ns
+    bad = problem(valid)
+    del bad["initial"]["com"]
+    source = write(tmp_path / "in.json", bad)
+    code, _, err = run_check(capsys, source, "-o", out_path)
+    assert code == 2 and "initial.com" in err
+    assert out_path.read_text() == '{"previous": "results"}\n'
+    assert out_path.stat().st_mtime_ns == before
+    assert sorted(os.listdir(tmp_path)) == ["in.json", "out.json"]
+
+
+def test_existing_output_file_is_replaced_when_the_input_is_good(tmp_path, capsys, valid):
+    out_path = tmp_path / "out.json"
+    out_path.write_text("stale")
+    source = write(tmp_path / "in.json", infeasible(valid))
+    code, _, _ = run_check(capsys, source, "-o", out_path)
+    assert code == 0
+    assert read_strict(out_path)["feasible"] is False
+    assert sorted(os.listdir(tmp_path)) == ["in.json", "out.json"]
+
+
+def test_output_in_a_missing_directory_is_a_usage_error(tmp_path, capsys, valid):
+    source = write(tmp_path / "in.json", infeasible(valid))
+    out_path = tmp_path / "no" / "such" / "dir" / "out.json"
+    code, _, err = run_check(capsys, source, "-o", out_path)
+    assert code == 2
+    assert "internal error" not in err and str(out_path) in err
+
+
+# --------------------------------------------------------------------------- real process
+
+
+def test_module_entry_point_returns_real_exit_codes_without_tracebacks(tmp_path, valid):
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    good = write(tmp_path / "good.json", [problem(valid), infeasible(valid)])
+    bad = problem(valid)
+    bad["phases"][1]["duration"] = -1.0
+    bad_path = write(tmp_path / "bad.json", [problem(valid), bad])
+    out_path = tmp_path / "out.json"
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "footholds.cli", "check", *map(str, args)],
+                              capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+
+    ok = run(good, "-o", out_path)
+    assert ok.returncode == 0, ok.stderr
+    assert "Traceback" not in ok.stderr
+    assert [r["feasible"] for r in read_strict(out_path)] == [True, False]
+
+    out_path.unlink()
+    failed = run(bad_path, "-o", out_path)
+    assert failed.returncode == 2
+    assert "Traceback" not in failed.stderr
+    assert "[1].phases[1].duration" in failed.stderr
+    assert not out_path.exists()
