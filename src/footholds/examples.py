@@ -50,7 +50,8 @@ def crawl_transition(
         robot: A RobotModel (default: HyQ from its URDF).
         gait: A crawl-like gait (default :func:`footholds.gait.crawl`).
         landing_w: Explicit landing point [m] of the swing foot (overrides step_m for the
-            foot, not for the base motion) — used to sweep landing candidates.
+            foot, not for the base motion, which follows the nominal landing) — used to sweep
+            landing candidates.
         sway: Fraction of the way the CoM leans towards the coming support triangle.
         **problem_fields: Any other TransitionProblem field (angular, constraints, ...).
     """
@@ -68,8 +69,11 @@ def crawl_transition(
     sub = subs[index]
     before, after = (_swing_leg(subs[(index + k) % len(subs)], leg) for k in (-1, 1))
     start = standing_footholds_w(robot)
-    landed = dict(start)
-    landed[leg] = np.asarray(landing_w, float) if landing_w is not None else start[leg] + [step_m, 0.0, 0.0]
+    nominal = dict(start)
+    nominal[leg] = start[leg] + [step_m, 0.0, 0.0]
+    landed = dict(nominal)
+    if landing_w is not None:
+        landed[leg] = np.asarray(landing_w, dtype=float)
     phases, lifted = [], False
     for phase in sub.phases:
         lifted = lifted or leg not in phase.stance
@@ -80,7 +84,7 @@ def crawl_transition(
     com = standing_com_w(robot)
     velocity = np.array([speed, 0.0, 0.0])
     start_com = _sway(com, start, (before, leg), sway)
-    end_com = _sway(com, landed, (leg, after), sway) + velocity * duration
+    end_com = _sway(com, nominal, (leg, after), sway) + velocity * duration  # not the candidate's
     fields = dict(
         mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
         max_normal_force_n=max_normal_force_n, robot=robot.name,

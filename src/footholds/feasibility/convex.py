@@ -110,25 +110,69 @@ def l_dot_reference(problem: TransitionProblem, orientation: Bezier, times_s) ->
     return angular_momentum_rate(theta, theta_dot, theta_ddot, problem.inertia_body)
 
 
-def build_convex(problem: TransitionProblem) -> ConvexBuild:
-    """Assemble the QP of the convex formulation (no solver involved)."""
-    start = time.perf_counter()
+@dataclass(frozen=True)
+class TrajectoryTerms:
+    """The part of the QP that does not depend on the footholds.
+
+    It depends only on the timing, the boundary states, mass and inertia and the modes, so all
+    candidates of a foothold patch share it (:func:`trajectory_terms` caches it).
+
+    Attributes:
+        curve: The CoM curve, positions relative to ``origin_w`` (the initial CoM).
+        nodes: Per phase (w0, wx, sample_map): the wrench w = w0 + wx x at the constraint
+            nodes (without L_dot) and the map from node values to sample values.
+        x_quad, x_lin, constant: sum_k ||c''_k||^2 = x_quad |x|^2 + 2 x_lin.x + constant.
+    """
+
+    curve: BoundaryCurve
+    orientation: Bezier
+    sample_times_s: tuple[np.ndarray, ...]
+    l_dot_ref: tuple[np.ndarray, ...]
+    nodes: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...]
+    x_quad: float
+    x_lin: np.ndarray
+    constant: float
+    origin_w: np.ndarray
+    scale_n: float
+
+
+_TERMS_CACHE: dict[bytes, TrajectoryTerms] = {}
+_TERMS_CACHE_SIZE = 64
+
+
+def trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
+    """The foothold-independent terms of ``problem``, computed once per distinct trajectory."""
+    key = _trajectory_key(problem)
+    terms = _TERMS_CACHE.get(key)
+    if terms is None:
+        terms = _compute_trajectory_terms(problem)
+        if len(_TERMS_CACHE) >= _TERMS_CACHE_SIZE:
+            _TERMS_CACHE.pop(next(iter(_TERMS_CACHE)))
+        _TERMS_CACHE[key] = terms
+    return terms
+
+
+def _trajectory_key(problem: TransitionProblem) -> bytes:
+    numbers = [problem.mass_kg, *(p.duration_s for p in problem.phases)]
+    arrays = [problem.inertia_body] + [getattr(s, f) for s in (problem.initial, problem.final)
+                                      for f in ("com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate")]
+    text = f"{problem.boundary}|{problem.samples_per_phase}|{problem.constraints}".encode()
+    return text + np.array(numbers).tobytes() + b"".join(a.tobytes() for a in arrays)
+
+
+def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     scale = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
     origin = np.array(problem.initial.com)
+    origin.setflags(write=False)
     curve = com_curve(problem, origin)
     orientation = orientation_reference(problem)
     w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
     times = problem.sample_times_s()
     starts = problem.phase_start_times_s
-    tracked = problem.angular != "zero"
-    continuous = problem.constraints == "continuous"
-
-    blocks, eq, ineq, lower, upper = [], _Rows(), _Rows(), [], []
-    cost = _Cost()
-    offset = 3
     refs = np.split(l_dot_reference(problem, orientation, np.concatenate(times)), len(times))
-    for j, phase in enumerate(problem.phases):
-        if continuous:
+    nodes = []
+    for j in range(len(problem.phases)):
+        if problem.constraints == "continuous":
             t0, t1 = starts[j], starts[j + 1]
             w0 = w0_curve.restrict(t0, t1).control_points
             wx = wx_curve.restrict(t0, t1).control_points
@@ -136,6 +180,28 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         else:
             w0, wx = w0_curve.evaluate(times[j]), wx_curve.evaluate(times[j])
             sample_map = np.eye(len(times[j]))
+        nodes.append((w0, wx, sample_map))
+    acc_a, acc_b = curve.affine(np.concatenate(times), order=2)
+    for array in [*times, *refs, *(a for node in nodes for a in node)]:
+        array.setflags(write=False)  # shared by every problem with the same trajectory
+    return TrajectoryTerms(
+        curve, orientation, tuple(times), tuple(refs), tuple(nodes), float(acc_b @ acc_b),
+        acc_b @ acc_a, float(np.sum(acc_a**2)), origin, scale,
+    )
+
+
+def build_convex(problem: TransitionProblem) -> ConvexBuild:
+    """Assemble the QP of the convex formulation (no solver involved)."""
+    start = time.perf_counter()
+    terms = trajectory_terms(problem)
+    scale, origin = terms.scale_n, terms.origin_w
+    tracked = problem.angular != "zero"
+    continuous = problem.constraints == "continuous"
+
+    blocks, eq, ineq, lower, upper = [], _Rows(), _Rows(), [], []
+    cost = _Cost(terms.x_quad, terms.x_lin, terms.constant)
+    offset = 3
+    for phase, (w0, wx, sample_map), ref in zip(problem.phases, terms.nodes, terms.l_dot_ref):
         n_nodes, n_legs = w0.shape[0], len(phase.legs)
         forces = slice(offset, offset + 3 * n_legs * n_nodes)
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
@@ -143,7 +209,6 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map))
         _add_dynamics_rows(eq, phase.contact_points_w - origin, w0, wx, forces, l_dot, scale)
         _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
-        ref = refs[j]
         if tracked:
             cost.add_tracking(l_dot, sample_map, ref, scale)
             if problem.angular == "bounded":
@@ -155,7 +220,6 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
                     upper.append((l_dot, ref.reshape(-1) / scale + bound))
         else:
             cost.constant += float(np.sum(ref**2))  # L_dot = 0: the tracking term is a constant
-        cost.add_acceleration(*curve.affine(times[j], order=2))
 
     a_eq, b_eq = eq.matrix(offset)
     g, h = ineq.matrix(offset)
@@ -167,8 +231,8 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         ub[cols] = value
     qp = QuadraticProgram(p, q, a_eq, b_eq, g, h, lb, ub, cost.constant)
     return ConvexBuild(
-        problem, qp, curve, orientation, tuple(blocks), tuple(times), tuple(refs), scale, origin,
-        time.perf_counter() - start,
+        problem, qp, terms.curve, terms.orientation, tuple(blocks), terms.sample_times_s,
+        terms.l_dot_ref, scale, origin, time.perf_counter() - start,
     )
 
 
@@ -225,17 +289,20 @@ def _add_dynamics_rows(eq: _Rows, points, w0, wx, forces: slice, l_dot: slice | 
 
 
 def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
-    """Friction pyramid and 0 <= f.n <= f_max of every contact at every node (G f <= h)."""
-    per_leg = 6 if problem.max_normal_force_n is not None else 5
+    """Friction pyramid and f.n <= f_max of every contact at every node (G f <= h).
+
+    f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
+    """
+    per_leg = 5 if problem.max_normal_force_n is not None else 4
     n_legs = len(phase.legs)
     node = np.zeros((per_leg * n_legs, 3 * n_legs))
     rhs = np.zeros(per_leg * n_legs)
     for i, leg in enumerate(phase.legs):
         normal = phase.normals[leg]
-        rows = [friction_pyramid_rows(normal, problem.friction), -normal[None, :]]
+        rows = [friction_pyramid_rows(normal, problem.friction)]
         if problem.max_normal_force_n is not None:
             rows.append(normal[None, :])
-            rhs[per_leg * i + 5] = problem.max_normal_force_n / scale
+            rhs[per_leg * i + 4] = problem.max_normal_force_n / scale
         node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = np.vstack(rows)
     ineq.add(*_repeat_block(node, n_nodes, 0, forces.start), np.tile(rhs, n_nodes))
 
@@ -250,15 +317,10 @@ def _add_bound_rows(ineq: _Rows, l_dot: slice, sample_map, ref_scaled, bound: fl
 class _Cost:
     """Accumulates 1/2 z'Pz + q'z + r = sum ||L_dot - ref||^2 + ||c''||^2 over the samples."""
 
-    def __init__(self) -> None:
-        self.x_quad, self.x_lin, self.constant = 0.0, np.zeros(3), 0.0
+    def __init__(self, x_quad: float, x_lin: np.ndarray, constant: float) -> None:
+        """Start from sum ||c''||^2 = x_quad |x|^2 + 2 x_lin.x + constant."""
+        self.x_quad, self.x_lin, self.constant = x_quad, x_lin, constant
         self.blocks = []
-
-    def add_acceleration(self, acc_a: np.ndarray, acc_b: np.ndarray) -> None:
-        """c''(t_k) = A_k + B_k x at the samples."""
-        self.x_quad += float(acc_b @ acc_b)
-        self.x_lin = self.x_lin + acc_b @ acc_a
-        self.constant += float(np.sum(acc_a**2))
 
     def add_tracking(self, l_dot: slice, sample_map, ref, scale: float) -> None:
         """||M l s - ref||^2 with L_dot at the samples = s * M @ l (scaled variables l)."""

@@ -160,16 +160,12 @@ def result_from_convex(build, solution) -> TransitionResult:
     curve = Bezier(local.control_points + build.origin_w, local.duration_s)
     samples, cost = [], 0.0
     for j, (block, times, ref) in enumerate(zip(build.blocks, build.sample_times_s, build.l_dot_ref)):
-        forces = block.forces_at_samples(z, build.scale_n)
-        l_dot = block.l_dot_at_samples(z, build.scale_n)
+        forces = _frozen(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
+        l_dot = _frozen(block.l_dot_at_samples(z, build.scale_n))
         acc = curve.evaluate(times, order=2)
         cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
         for k, t in enumerate(times):
-            samples.append(
-                Sample(
-                    float(t), j, _frozen(l_dot[k]), _frozen(ref[k]),
-                    MappingProxyType({leg: _frozen(forces[k, i]) for i, leg in enumerate(block.legs)}),
-                )
-            )
+            per_leg = MappingProxyType(dict(zip(block.legs, forces[k])))
+            samples.append(Sample(float(t), j, l_dot[k], ref[k], per_leg))
     segment = ComSegment(0.0, problem.duration_s, _frozen(curve.control_points))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
