@@ -47,6 +47,13 @@ def run_check(capsys, *args):
     return code, out, err
 
 
+def table(out: str) -> list[str]:
+    """The summary table's lines (header, rule, rows), wherever it starts in the output."""
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith("#  name"))
+    return lines[start:]
+
+
 def read_strict(path: Path):
     def refuse(token):
         raise ValueError(f"non-standard JSON constant {token}")
@@ -63,10 +70,10 @@ def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tm
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
     assert err == ""
-    header = out.splitlines()[0]
+    header = table(out)[0]
     for column in ("name", "feasible", "status", "cost", "build ms", "solve ms", "verified"):
         assert column in header
-    row = out.splitlines()[2]
+    row = table(out)[2]
     assert "crawl RF step 0.2 m" in row and "true" in row and "optimal" in row and "yes" in row
     assert f"results written to {out_path}" in out
     result = read_strict(out_path)
@@ -77,12 +84,20 @@ def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tm
     assert sorted(os.listdir(tmp_path)) == ["out.json", "p.json"]
 
 
+def test_a_single_problem_gets_an_account_of_its_answer(tmp_path, capsys, valid):
+    code, out, err = run_check(capsys, write(tmp_path / "p.json", problem(valid)))
+    assert code == 0, err
+    assert "verdict: FEASIBLE" in out
+    assert "verification: ok" in out
+    assert "peak vertical force" in out
+
+
 def test_infeasible_problem_is_a_valid_answer_and_exits_0(tmp_path, capsys, valid):
     source = write(tmp_path / "p.json", infeasible(valid))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
-    row = out.splitlines()[2]
+    row = table(out)[2]
     assert "too weak" in row and "false" in row and "infeasible" in row
     result = read_strict(out_path)
     assert result["feasible"] is False and result["status"] == "infeasible"
@@ -95,7 +110,7 @@ def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, valid):
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
-    rows = out.splitlines()[2:5]
+    rows = table(out)[2:5]
     assert [r.split()[0] for r in rows] == ["0", "1", "2"]
     results = read_strict(out_path)
     assert isinstance(results, list) and len(results) == 3
@@ -122,7 +137,7 @@ def test_no_verify_leaves_out_the_verification(tmp_path, capsys, valid):
     code, out, err = run_check(capsys, source, "--no-verify", "-o", out_path)
     assert code == 0, err
     assert "verification" not in read_strict(out_path)
-    assert out.splitlines()[2].rstrip().endswith("-")
+    assert table(out)[2].rstrip().endswith("-")
 
 
 def test_without_output_option_nothing_is_written(tmp_path, capsys, valid, monkeypatch):
