@@ -36,19 +36,23 @@ def patch_problems(grid: int = 15, half_width_m: float = 0.15, **fields) -> list
     ]
 
 
-def median_ms(fn, repeats: int) -> float:
+def timings_ms(fn, repeats: int) -> np.ndarray:
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return 1e3 * float(np.median(times))
+    return 1e3 * np.array(times)
+
+
+def median_ms(fn, repeats: int) -> float:
+    return float(np.median(timings_ms(fn, repeats)))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=200, help="repetitions of the single check")
-    parser.add_argument("--patch-repeats", type=int, default=5, help="repetitions of the patch")
+    parser.add_argument("--patch-repeats", type=int, default=7, help="repetitions of the patch")
     parser.add_argument("--angular", default="tracked", choices=["zero", "tracked", "bounded"])
     parser.add_argument("--angular-bound", type=float, default=30.0)
     parser.add_argument("--constraints", default="sampled", choices=["sampled", "continuous"])
@@ -72,12 +76,19 @@ def main() -> None:
     }
     problems = patch_problems(**fields)
     results = footholds.check(problems, solver=args.solver)
-    patch_ms = median_ms(lambda: footholds.check(problems, solver=args.solver), args.patch_repeats)
+    patch_runs = timings_ms(lambda: footholds.check(problems, solver=args.solver), args.patch_repeats)
+    per_candidate = np.concatenate(
+        [timings_ms(lambda p=p: footholds.check(p, solver=args.solver), 1) for p in problems]
+    )
+    patch_ms = float(np.median(patch_runs))
     patch = {
         "candidates": len(problems),
         "feasible": int(sum(r.feasible for r in results)),
         "total_ms": patch_ms,
+        "total_ms_best": float(patch_runs.min()),
         "per_candidate_ms": patch_ms / len(problems),
+        "per_candidate_ms_median": float(np.median(per_candidate)),
+        "per_candidate_ms_p90": float(np.percentile(per_candidate, 90)),
     }
     report = {
         "machine": f"{platform.machine()} {platform.processor() or ''} python {platform.python_version()}".strip(),
@@ -95,8 +106,11 @@ def main() -> None:
           f"{single['inequalities']} inequalities")
     print(f"  one candidate (build + solve + read back): {single['check_ms']:.2f} ms median "
           f"(build {single['build_ms']:.2f} ms, solve {single['solve_ms']:.2f} ms)")
-    print(f"  15x15 RF patch: {patch_ms:.1f} ms total, {patch['per_candidate_ms']:.2f} ms per candidate, "
+    print(f"  15x15 RF patch: {patch_ms:.1f} ms total (median of {args.patch_repeats} runs; best "
+          f"{patch['total_ms_best']:.1f} ms) = {patch['per_candidate_ms']:.2f} ms per candidate; "
           f"{patch['feasible']}/{patch['candidates']} feasible")
+    print(f"  per candidate, timed one by one over the patch: median {patch['per_candidate_ms_median']:.2f} ms, "
+          f"90th percentile {patch['per_candidate_ms_p90']:.2f} ms")
     print(f"  paper: {PAPER_CONVEX_S:.2f} s per optimization -> {report['speedup_vs_paper']:.0f}x faster")
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:

@@ -118,10 +118,10 @@ def test_verify_rejects_a_tampered_result():
     assert result.feasible and result.verify().ok
     sample = result.samples[5]
     forces = {leg: f * 1.2 for leg, f in sample.forces.items()}
-    broken = replace(result, samples=result.samples[:5] + (replace(sample, forces=forces),) + result.samples[6:])
+    broken = replace(result, samples=result.samples[:5] + (sample._replace(forces=forces),) + result.samples[6:])
     assert not broken.verify().ok
     segment = result.com[0]
-    moved = replace(segment, control_points=segment.control_points + [0.0, 0.0, 0.01])
+    moved = segment._replace(control_points=segment.control_points + [0.0, 0.0, 0.01])
     assert not replace(result, com=(moved,)).verify().ok
 
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
@@ -76,6 +77,7 @@ class ConvexBuild:
     l_dot_ref: tuple[np.ndarray, ...]
     scale_n: float
     origin_w: np.ndarray
+    acceleration: tuple[tuple[np.ndarray, np.ndarray], ...]
     build_time_s: float
 
 
@@ -122,6 +124,9 @@ class TrajectoryTerms:
         nodes: Per phase (w0, wx, sample_map): the wrench w = w0 + wx x at the constraint
             nodes (without L_dot) and the map from node values to sample values.
         x_quad, x_lin, constant: sum_k ||c''_k||^2 = x_quad |x|^2 + 2 x_lin.x + constant.
+        tracking: Per phase (hessian, linear, constant) of ||L_dot - L_dot_ref||^2 at the
+            samples in the scaled L_dot node variables (for the tracked/bounded modes).
+        acceleration: Per phase (A, B) with c''(t_k) = A_k + B_k x at the samples.
     """
 
     curve: BoundaryCurve
@@ -134,6 +139,8 @@ class TrajectoryTerms:
     constant: float
     origin_w: np.ndarray
     scale_n: float
+    tracking: tuple[tuple[np.ndarray, np.ndarray, float], ...]
+    acceleration: tuple[tuple[np.ndarray, np.ndarray], ...]
 
 
 _TERMS_CACHE: dict[bytes, TrajectoryTerms] = {}
@@ -182,11 +189,18 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
             sample_map = np.eye(len(times[j]))
         nodes.append((w0, wx, sample_map))
     acc_a, acc_b = curve.affine(np.concatenate(times), order=2)
-    for array in [*times, *refs, *(a for node in nodes for a in node)]:
+    splits = np.cumsum([len(t) for t in times])[:-1]
+    acceleration = tuple(zip(np.split(acc_a, splits), np.split(acc_b, splits)))
+    tracking = []
+    for (_, _, sample_map), ref in zip(nodes, refs):
+        m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
+        tracking.append((2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1)), float(np.sum(ref**2))))
+    shared = [*times, *refs, *(a for node in nodes for a in node), *(t[i] for t in tracking for i in (0, 1))]
+    for array in shared + [a for pair in acceleration for a in pair]:
         array.setflags(write=False)  # shared by every problem with the same trajectory
     return TrajectoryTerms(
         curve, orientation, tuple(times), tuple(refs), tuple(nodes), float(acc_b @ acc_b),
-        acc_b @ acc_a, float(np.sum(acc_a**2)), origin, scale,
+        acc_b @ acc_a, float(np.sum(acc_a**2)), origin, scale, tuple(tracking), acceleration,
     )
 
 
@@ -201,7 +215,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     blocks, eq, ineq, lower, upper = [], _Rows(), _Rows(), [], []
     cost = _Cost(terms.x_quad, terms.x_lin, terms.constant)
     offset = 3
-    for phase, (w0, wx, sample_map), ref in zip(problem.phases, terms.nodes, terms.l_dot_ref):
+    for phase, (w0, wx, sample_map), ref, tracking in zip(problem.phases, terms.nodes, terms.l_dot_ref, terms.tracking):
         n_nodes, n_legs = w0.shape[0], len(phase.legs)
         forces = slice(offset, offset + 3 * n_legs * n_nodes)
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
@@ -210,7 +224,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         _add_dynamics_rows(eq, phase.contact_points_w - origin, w0, wx, forces, l_dot, scale)
         _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
         if tracked:
-            cost.add_tracking(l_dot, sample_map, ref, scale)
+            cost.add_tracking(l_dot, *tracking)
             if problem.angular == "bounded":
                 bound = problem.angular_bound_nm / scale
                 if continuous:
@@ -232,7 +246,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     qp = QuadraticProgram(p, q, a_eq, b_eq, g, h, lb, ub, cost.constant)
     return ConvexBuild(
         problem, qp, terms.curve, terms.orientation, tuple(blocks), terms.sample_times_s,
-        terms.l_dot_ref, scale, origin, time.perf_counter() - start,
+        terms.l_dot_ref, scale, origin, terms.acceleration, time.perf_counter() - start,
     )
 
 
@@ -253,13 +267,44 @@ class _Rows:
     def matrix(self, n_cols: int) -> tuple[sp.csc_matrix, np.ndarray]:
         if not self.rhs:
             return sp.csc_matrix((0, n_cols)), np.zeros(0)
-        coo = (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols)))
-        return sp.csc_matrix(coo, shape=(self.height, n_cols)), np.concatenate(self.rhs)
+        rows, cols, vals = (np.concatenate(x) for x in (self.rows, self.cols, self.vals))
+        return _csc(rows, cols, vals, (self.height, n_cols)), np.concatenate(self.rhs)
 
 
-def _repeat_block(block: np.ndarray, count: int, row0: int, col0: int):
-    """COO triplets of kron(I_count, block) placed at (row0, col0)."""
-    i, j = np.nonzero(block)
+_CSC_ORDER_CACHE: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+def _csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape) -> sp.csc_matrix:
+    """CSC matrix from COO triplets without duplicates.
+
+    The sparsity pattern only depends on the problem's structure (which feet, how many nodes,
+    which modes), never on its numbers, so the CSC ordering is computed once per pattern and
+    reused: every candidate of a patch then shares one pattern.
+    """
+    key = np.array(shape).tobytes() + rows.tobytes() + cols.tobytes()
+    cached = _CSC_ORDER_CACHE.get(key)
+    if cached is None:
+        order = np.lexsort((rows, cols))
+        indptr = np.searchsorted(cols[order], np.arange(shape[1] + 1))
+        cached = (order, rows[order].astype(np.int32), indptr.astype(np.int32))
+        if len(_CSC_ORDER_CACHE) >= 256:
+            _CSC_ORDER_CACHE.pop(next(iter(_CSC_ORDER_CACHE)))
+        _CSC_ORDER_CACHE[key] = cached
+    order, indices, indptr = cached
+    return sp.csc_matrix((vals[order], indices, indptr), shape=shape)
+
+
+def _nonzero_pattern(block: np.ndarray) -> np.ndarray:
+    return block != 0.0
+
+
+def _repeat_block(block: np.ndarray, count: int, row0: int, col0: int, pattern: np.ndarray | None = None):
+    """COO triplets of kron(I_count, block) at (row0, col0), entries where ``pattern`` is True.
+
+    ``pattern`` is the block's structural sparsity (default: dense), so that the triplets do not
+    depend on the values: a contact at y = 0 has the same pattern as one at y = 0.1.
+    """
+    i, j = np.nonzero(pattern) if pattern is not None else np.indices(block.shape).reshape(2, -1)
     k = np.arange(count)[:, None]
     rows = (row0 + k * block.shape[0] + i).ravel()
     cols = (col0 + k * block.shape[1] + j).ravel()
@@ -268,8 +313,7 @@ def _repeat_block(block: np.ndarray, count: int, row0: int, col0: int):
 
 def _dense_block(block: np.ndarray, row0: int, col0: int):
     """COO triplets of a dense block placed at (row0, col0)."""
-    i, j = np.indices(block.shape)
-    return (row0 + i).ravel(), (col0 + j).ravel(), block.ravel()
+    return _repeat_block(block, 1, row0, col0)
 
 
 def _concat(*triplets):
@@ -279,13 +323,30 @@ def _concat(*triplets):
 def _add_dynamics_rows(eq: _Rows, points, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
     """Rows of  wx x / s + [0; l] - A f = -w0 / s  at every node (scaled by s = m |g|)."""
     n_nodes = w0.shape[0]
+    a = contact_matrix(points)
     parts = [_dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
-    parts.append(_repeat_block(-contact_matrix(points), n_nodes, 0, forces.start))
+    parts.append(_repeat_block(-a, n_nodes, 0, forces.start, _contact_matrix_pattern(len(points))))
     if l_dot is not None:
-        select = np.zeros((6, 3))
-        select[3:] = np.eye(3)
-        parts.append(_repeat_block(select, n_nodes, 0, l_dot.start))
+        parts.append(_repeat_block(_L_DOT_SELECT, n_nodes, 0, l_dot.start, _L_DOT_SELECT != 0.0))
     eq.add(*_concat(*parts), -w0.reshape(-1) / scale)
+
+
+_L_DOT_SELECT = np.vstack([np.zeros((3, 3)), np.eye(3)])
+
+
+@lru_cache(maxsize=8)
+def _contact_matrix_pattern(n_legs: int) -> np.ndarray:
+    """Structural nonzeros of A = [I ... I; [p]x ... [p]x]: the identities and off-diagonals."""
+    pattern = contact_matrix(np.ones((n_legs, 3))) != 0.0
+    pattern.setflags(write=False)
+    return pattern
+
+
+@lru_cache(maxsize=32)
+def _block_diagonal_pattern(n_blocks: int, rows: int, cols: int) -> np.ndarray:
+    pattern = np.kron(np.eye(n_blocks, dtype=bool), np.ones((rows, cols), dtype=bool))
+    pattern.setflags(write=False)
+    return pattern
 
 
 def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
@@ -293,18 +354,28 @@ def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: i
 
     f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
     """
-    per_leg = 5 if problem.max_normal_force_n is not None else 4
-    n_legs = len(phase.legs)
+    normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
+    f_max = None if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
+    node, rhs, pattern = _contact_node_block(normals, problem.friction, f_max)
+    ineq.add(*_repeat_block(node, n_nodes, 0, forces.start, pattern), np.tile(rhs, n_nodes))
+
+
+@lru_cache(maxsize=256)
+def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | None):
+    """The rows of one node, block-diagonal over the contacts: (G, h, structural pattern)."""
+    per_leg = 4 if f_max_scaled is None else 5
+    n_legs = len(normals)
     node = np.zeros((per_leg * n_legs, 3 * n_legs))
     rhs = np.zeros(per_leg * n_legs)
-    for i, leg in enumerate(phase.legs):
-        normal = phase.normals[leg]
-        rows = [friction_pyramid_rows(normal, problem.friction)]
-        if problem.max_normal_force_n is not None:
-            rows.append(normal[None, :])
-            rhs[per_leg * i + 4] = problem.max_normal_force_n / scale
+    for i, normal in enumerate(normals):
+        rows = [friction_pyramid_rows(normal, friction)]
+        if f_max_scaled is not None:
+            rows.append(np.array(normal)[None, :])
+            rhs[per_leg * i + 4] = f_max_scaled
         node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = np.vstack(rows)
-    ineq.add(*_repeat_block(node, n_nodes, 0, forces.start), np.tile(rhs, n_nodes))
+    for array in (node, rhs):
+        array.setflags(write=False)
+    return node, rhs, _block_diagonal_pattern(n_legs, per_leg, 3)
 
 
 def _add_bound_rows(ineq: _Rows, l_dot: slice, sample_map, ref_scaled, bound: float) -> None:
@@ -322,22 +393,19 @@ class _Cost:
         self.x_quad, self.x_lin, self.constant = x_quad, x_lin, constant
         self.blocks = []
 
-    def add_tracking(self, l_dot: slice, sample_map, ref, scale: float) -> None:
-        """||M l s - ref||^2 with L_dot at the samples = s * M @ l (scaled variables l)."""
-        m = np.kron(sample_map, np.eye(3))
-        self.blocks.append((l_dot, 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))))
-        self.constant += float(np.sum(ref**2))
+    def add_tracking(self, l_dot: slice, hessian: np.ndarray, linear: np.ndarray, constant: float) -> None:
+        """||L_dot - L_dot_ref||^2 at the samples, in the scaled variables l of ``l_dot``."""
+        self.blocks.append((l_dot, hessian, linear))
+        self.constant += constant
 
     def matrices(self, n: int) -> tuple[sp.csc_matrix, np.ndarray]:
         q = np.zeros(n)
         q[:3] = 2.0 * self.x_lin
-        parts = [_dense_block(np.eye(3) * 2.0 * self.x_quad, 0, 0)]
+        parts = [_repeat_block(np.array([[2.0 * self.x_quad]]), 3, 0, 0)]
         for cols, hessian, linear in self.blocks:
-            i, j = np.nonzero(hessian)
-            parts.append((cols.start + i, cols.start + j, hessian[i, j]))
+            parts.append(_repeat_block(hessian, 1, cols.start, cols.start, _nonzero_pattern(hessian)))
             q[cols] = linear
-        rows, cols, vals = _concat(*parts)
-        return sp.csc_matrix((vals, (rows, cols)), shape=(n, n)), q
+        return _csc(*_concat(*parts), (n, n)), q
 
 
 def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):

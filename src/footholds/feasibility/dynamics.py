@@ -105,11 +105,8 @@ def angular_momentum(theta, theta_dot, inertia_body) -> np.ndarray:
 def contact_matrix(positions_w) -> np.ndarray:
     """A = [I_3 ... I_3; [p_1]x ... [p_j]x], shape (6, 3 j), for contact points (j, 3)."""
     p = np.atleast_2d(np.asarray(positions_w, dtype=float))
-    a = np.zeros((6, 3 * len(p)))
-    for j, pj in enumerate(p):
-        a[:3, 3 * j : 3 * j + 3] = np.eye(3)
-        a[3:, 3 * j : 3 * j + 3] = skew(pj)
-    return a
+    blocks = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), skew(p)], axis=1)  # (j, 6, 3)
+    return blocks.transpose(1, 0, 2).reshape(6, 3 * len(p))
 
 
 def contact_wrench(positions_w, forces_w) -> np.ndarray:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import NamedTuple
 
 import numpy as np
 
@@ -14,8 +15,7 @@ from .problem import TransitionProblem
 FEASIBLE_STATUS = "optimal"
 
 
-@dataclass(frozen=True)
-class ComSegment:
+class ComSegment(NamedTuple):
     """One Bezier piece of the CoM trajectory; times from the start of the first phase [s]."""
 
     t_start_s: float
@@ -26,8 +26,7 @@ class ComSegment:
         return Bezier(self.control_points, self.t_end_s - self.t_start_s)
 
 
-@dataclass(frozen=True)
-class Sample:
+class Sample(NamedTuple):
     """Solution values at one sample time of one phase (world frame).
 
     Attributes:
@@ -159,10 +158,11 @@ def result_from_convex(build, solution) -> TransitionResult:
     local = build.curve.curve(z[:3])  # relative to build.origin_w; accelerations are the same
     curve = Bezier(local.control_points + build.origin_w, local.duration_s)
     samples, cost = [], 0.0
-    for j, (block, times, ref) in enumerate(zip(build.blocks, build.sample_times_s, build.l_dot_ref)):
+    phases = zip(build.blocks, build.sample_times_s, build.l_dot_ref, build.acceleration)
+    for j, (block, times, ref, (acc_a, acc_b)) in enumerate(phases):
         forces = _frozen(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
         l_dot = _frozen(block.l_dot_at_samples(z, build.scale_n))
-        acc = curve.evaluate(times, order=2)
+        acc = acc_a + acc_b[:, None] * z[:3]
         cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
         for k, t in enumerate(times):
             per_leg = MappingProxyType(dict(zip(block.legs, forces[k])))

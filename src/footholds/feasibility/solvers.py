@@ -144,15 +144,41 @@ def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolut
     return QPSolution(status, z, "clarabel", elapsed, int(result.iterations))
 
 
+_PIQP_SOLVERS: dict[bytes, object] = {}
+
+
+def _pattern_key(qp: QuadraticProgram) -> bytes:
+    parts = [qp.P, qp.A_eq, qp.G]
+    return b"|".join(m.indptr.tobytes() + m.indices.tobytes() for m in parts) + np.isfinite(
+        np.concatenate([qp.lb, qp.ub])
+    ).tobytes()
+
+
 def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
+    """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
+
+    Every candidate of a foothold patch has the same pattern, so only the numeric
+    factorization is redone (``update``), not the symbolic analysis.
+    """
     try:
         import piqp
     except ImportError:
         raise SolverNotFound('solver "piqp" is not installed: pip install piqp') from None
-    solver = piqp.SparseSolver()
-    solver.settings.verbose = False
+    key = _pattern_key(qp)
+    solver = _PIQP_SOLVERS.get(key)
     start = time.perf_counter()
-    solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
+    if solver is None:
+        solver = piqp.SparseSolver()
+        solver.settings.verbose = False
+        # The QP is scaled already (forces in m|g|, moments about the initial CoM): three Ruiz
+        # passes instead of ten save ~15% with the same verdicts (benchmarks/bench_convex.py).
+        solver.settings.preconditioner_iter = 3
+        solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
+        if len(_PIQP_SOLVERS) >= 16:
+            _PIQP_SOLVERS.pop(next(iter(_PIQP_SOLVERS)))
+        _PIQP_SOLVERS[key] = solver
+    else:
+        solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
     status = solver.solve()
     elapsed = time.perf_counter() - start
     name = {
