@@ -63,3 +63,23 @@ def problem_family(count=24, seed=0, **fields):
 @pytest.fixture
 def family():
     return problem_family()
+
+
+def set_field(path, value):
+    """A mutation of a problem dict: set the value at the key path (e.g. ["phases", 0, "duration"])."""
+    def mutate(d):
+        node = d
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = value
+    return mutate
+
+
+def delete_field(path):
+    """A mutation of a problem dict: delete the value at the key path."""
+    def mutate(d):
+        node = d
+        for key in path[:-1]:
+            node = node[key]
+        del node[path[-1]]
+    return mutate

@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import delete_field as _delete
+from conftest import set_field as _set
 
 from footholds.cli import main
 from footholds.examples import crawl_transition
@@ -258,24 +260,6 @@ def test_check_help_exits_0_and_mentions_every_option(capsys):
 
 
 # --------------------------------------------------------------------------- bad inputs
-
-
-def _set(path, value):
-    def mutate(d):
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        node[path[-1]] = value
-    return mutate
-
-
-def _delete(path):
-    def mutate(d):
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        del node[path[-1]]
-    return mutate
 
 
 def _text(replace_from, replace_to):

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import delete_field as _delete
+from conftest import set_field as _set
 
 import footholds
 from footholds.errors import ProblemError
@@ -158,24 +160,6 @@ def test_omitted_optional_fields_take_the_documented_defaults(crawl_dict):
 
 
 # --------------------------------------------------------------------------- validation (field paths)
-
-
-def _set(path, value):
-    def mutate(d):
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        node[path[-1]] = value
-    return mutate
-
-
-def _delete(path):
-    def mutate(d):
-        node = d
-        for key in path[:-1]:
-            node = node[key]
-        del node[path[-1]]
-    return mutate
 
 
 BAD_FIELDS = [
@@ -440,22 +424,14 @@ def test_load_problems_rejects_a_top_level_number(tmp_path):
         load_problems(path)
 
 
-def test_load_problems_rejects_a_file_holding_a_json_string(tmp_path, crawl_dict):
+@pytest.mark.parametrize("entry", [load_problems, footholds.check], ids=["load_problems", "check"])
+def test_a_file_holding_a_json_string_is_rejected_not_followed(tmp_path, crawl_dict, entry):
     target = tmp_path / "real.json"
     target.write_text(json.dumps(crawl_dict))
     path = tmp_path / "string.json"
     path.write_text(json.dumps(str(target)))
     with pytest.raises(ProblemError, match="JSON object"):
-        load_problems(path)
-
-
-def test_check_rejects_a_file_holding_a_json_string(tmp_path, crawl_dict):
-    target = tmp_path / "real.json"
-    target.write_text(json.dumps(crawl_dict))
-    path = tmp_path / "string.json"
-    path.write_text(json.dumps(str(target)))
-    with pytest.raises(ProblemError, match="JSON object"):
-        footholds.check(path)
+        entry(path)
 
 
 def test_read_json_names_the_file_when_it_is_missing(tmp_path):
