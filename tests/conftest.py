@@ -83,3 +83,26 @@ def delete_field(path):
             node = node[key]
         del node[path[-1]]
     return mutate
+
+
+def two_step_horizon(**fields) -> TransitionProblem:
+    """Two sub-horizons chained at a way-point: RF steps, then LH steps (a crawl's pair)."""
+    three_rf = {k: v for k, v in FEET_W.items() if k != "RF"}
+    after_rf = dict(FEET_W, RF=FEET_W["RF"] + [0.15, 0.0, 0.0])
+    three_lh = {k: v for k, v in after_rf.items() if k != "LH"}
+    after_lh = dict(after_rf, LH=FEET_W["LH"] + [0.15, 0.0, 0.0])
+    velocity = np.array([0.08, 0.0, 0.0])
+    start = np.array([-0.02, 0.07, 0.55])
+    middle = np.array([0.06, 0.0, 0.55])
+    end = np.array([0.14, -0.07, 0.55])
+    base = dict(mass_kg=HYQ_MASS_KG, inertia_body=HYQ_INERTIA, friction=0.6, max_normal_force_n=1500.0)
+    base.update(fields)
+    return TransitionProblem(
+        phases=(Phase(0.3, FEET_W), Phase(0.4, three_rf), Phase(0.3, after_rf),
+                Phase(0.3, after_rf), Phase(0.4, three_lh), Phase(0.3, after_lh)),
+        initial=BoundaryState(com=start, com_vel=velocity),
+        waypoints=(BoundaryState(com=middle, com_vel=velocity),),
+        final=BoundaryState(com=end, com_vel=velocity),
+        subhorizon_phases=(3, 3),
+        **base,
+    )

@@ -11,7 +11,7 @@ from .feasibility.solvers import DEFAULT_SOLVER
 from .io import problems_from_data, read_json
 from .validation import choice, field_prefix, number
 
-FORMULATIONS = ("convex",)
+FORMULATIONS = ("convex", "nonlinear")
 OVERRIDABLE = {"angular": "angular", "angular_bound": "angular_bound_nm", "constraints": "constraints",
                "samples_per_phase": "samples_per_phase"}
 
@@ -29,8 +29,10 @@ def check(
     Args:
         problems: A TransitionProblem, a JSON-like dict, a path to a problem file, or a list
             of problems/dicts. A list (or a file holding a list) gives a list of results.
-        formulation: "convex" (paper Sec. IV-A).
-        solver: QP backend by name ("piqp", "clarabel", or any qpsolvers backend).
+        formulation: "convex" (paper Sec. IV-A, a QP) or "nonlinear" (Sec. IV-B: way-points
+            and base orientation optimized too; CasADi + IPOPT; sampled constraints only).
+        solver: QP backend by name for the convex formulation ("auto", "piqp", "clarabel",
+            or any qpsolvers backend).
         time_limit_s: Per-solve time limit [s]; hitting it gives status "time_limit".
         **overrides: Replace problem fields for this call: angular, angular_bound,
             constraints, samples_per_phase (JSON names).
@@ -57,5 +59,11 @@ def check(
             with field_prefix("" if single else f"[{i}]"):
                 replaced.append(problem.replace(**changes))
         items = replaced
-    results = [solve_convex(p, solver=solver, time_limit_s=time_limit_s) for p in items]
+    if formulation == "nonlinear":
+        from .feasibility.nonlinear import NonlinearOptions, solve_nonlinear
+
+        options = NonlinearOptions(time_limit_s=time_limit_s)
+        results = [solve_nonlinear(p, options) for p in items]
+    else:
+        results = [solve_convex(p, solver=solver, time_limit_s=time_limit_s) for p in items]
     return results[0] if single else results

@@ -28,20 +28,22 @@ def _parser() -> argparse.ArgumentParser:
         "check",
         help="decide the transition feasibility of problems in a JSON file",
         description="Evaluate one or many transition-feasibility problems (a JSON object or a list) "
-        "with the convex formulation, print a summary table and optionally write the results. "
+        "with the convex or the nonlinear formulation, print a summary table and optionally write the results. "
         "Every feasible result is re-checked independently (verify) unless --no-verify.",
     )
     source = check.add_mutually_exclusive_group(required=True)
     source.add_argument("problems", nargs="?", metavar="PROBLEMS.json", help="problem file (object or list)")
     source.add_argument("--example", choices=["crawl"], help="evaluate a built-in problem instead of a file")
     check.add_argument("-o", "--output", metavar="RESULTS.json", help="write the results (a list if the input was a list)")
-    check.add_argument("--formulation", default="convex", choices=["convex"], help="optimization formulation (default: convex)")
+    check.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
+                       help="convex: the QP of paper Sec. IV-A (default); nonlinear: Sec. IV-B, way-points and "
+                       "base orientation optimized too (CasADi + IPOPT, sampled constraints only)")
     check.add_argument("--solver", default=None, help="QP solver: auto (default: piqp, clarabel where piqp does not settle), piqp, clarabel, or any qpsolvers backend")
     check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
     check.add_argument("--angular-bound", type=float, metavar="NM", help="override angular_bound [N m] (for --angular bounded)")
     check.add_argument("--constraints", choices=CONSTRAINT_MODES, help="override every problem's constraint mode")
     check.add_argument("--samples", type=int, metavar="N", help="override samples_per_phase")
-    check.add_argument("--time-limit", type=float, metavar="S", help="time limit per solve [s]")
+    check.add_argument("--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)")
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
 
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
@@ -159,6 +161,9 @@ def _details(result, verification: dict | None) -> str:
             "  peak vertical force: " + ", ".join(f"{leg} {v:.0f} N" for leg, v in peak.items()),
             f"  peak |L_dot| {l_dot:.2f} N m, peak |L_dot - L_dot_ref| {track:.2f} N m",
         ]
+        if result.waypoint_offsets:
+            moved = max(float(np.max(np.abs(c))) for c, _ in result.waypoint_offsets)
+            lines.append(f"  way-points moved by up to {moved * 100:.1f} cm (enhanced states, nonlinear)")
     if verification is not None:
         v = verification
         lines.append(

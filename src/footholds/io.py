@@ -22,6 +22,7 @@ ROBOTS = ("hyq",)
 PROBLEM_KEYS = {
     "name", "robot", "mass", "inertia", "friction", "max_normal_force", "phases", "initial",
     "final", "boundary", "angular", "angular_bound", "constraints", "samples_per_phase",
+    "waypoints", "subhorizon_phases",
 }
 REQUIRED_KEYS = ("friction", "phases", "initial", "final")
 PHASE_KEYS = {"duration", "contacts", "normals"}
@@ -82,11 +83,20 @@ def problem_from_dict(data) -> TransitionProblem:
     for end in ("initial", "final"):
         with field_prefix(end):
             states[end] = _state_from_dict(data[end])
+    waypoints = data.get("waypoints", [])
+    if not isinstance(waypoints, list):
+        raise ProblemError("waypoints", "must be a list of states, one per junction between sub-horizons")
+    parsed_waypoints = []
+    for i, state in enumerate(waypoints):
+        with field_prefix(f"waypoints[{i}]"):
+            parsed_waypoints.append(_state_from_dict(state))
     robot, mass, inertia = _robot_mass_inertia(data)
     optional = {
         "max_normal_force_n": data.get("max_normal_force"),
         "angular_bound_nm": data.get("angular_bound"),
         "name": data.get("name"),
+        "waypoints": tuple(parsed_waypoints),
+        "subhorizon_phases": data.get("subhorizon_phases"),
     }
     for key, attr in (("boundary", "boundary"), ("angular", "angular"), ("constraints", "constraints"),
                       ("samples_per_phase", "samples_per_phase")):
@@ -128,6 +138,9 @@ def problem_to_dict(problem: TransitionProblem) -> dict:
         out["angular_bound"] = problem.angular_bound_nm
     if problem.name is not None:
         out["name"] = problem.name
+    if problem.n_subhorizons > 1:
+        out["waypoints"] = [state(w) for w in problem.waypoints]
+        out["subhorizon_phases"] = list(problem.subhorizon_phases)
     return out
 
 

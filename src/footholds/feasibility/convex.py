@@ -409,9 +409,18 @@ class _Cost:
 
 
 def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):
-    """Build and solve the convex formulation; returns a :class:`TransitionResult`."""
-    from .result import result_from_convex
+    """Build and solve the convex formulation; returns a :class:`TransitionResult`.
 
-    build = build_convex(problem)
-    solution = solve_qp(build.qp, solver, time_limit_s)
-    return result_from_convex(build, solution)
+    A horizon of several sub-horizons is, with its way-points fixed, a chain of independent
+    problems (continuity X0 = Xf holds by construction): each is solved on its own and the
+    first infeasible one ends the evaluation (its index is in ``failed_subhorizon``).
+    """
+    from .result import chain_results, result_from_convex
+
+    parts = []
+    for sub in problem.subproblems():
+        build = build_convex(sub)
+        parts.append(result_from_convex(build, solve_qp(build.qp, solver, time_limit_s)))
+        if not parts[-1].feasible:
+            break
+    return parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)

@@ -143,6 +143,16 @@ def friction_pyramid_rows(normal_w, friction: float) -> np.ndarray:
     return np.array([t1 - friction * n, -t1 - friction * n, t2 - friction * n, -t2 - friction * n])
 
 
+def friction_pyramid_generators(normal_w, friction: float) -> np.ndarray:
+    """Edges v_g = n + mu (+-t1 +-t2) of the pyramid, (4, 3): f = sum_g lambda_g v_g, lambda >= 0.
+
+    Their cone is exactly {|f.t1| <= mu f.n, |f.t2| <= mu f.n}, and f.n = sum_g lambda_g.
+    """
+    t1, t2, n = contact_frame(normal_w)
+    signs = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
+    return n + friction * (signs[:, :1] * t1 + signs[:, 1:] * t2)
+
+
 def wrench_curve(curve: BoundaryCurve, mass_kg: float) -> tuple[Bezier, Bezier]:
     """The gravito-inertial wrench of a one-free-point CoM curve, affine in the free point x.
 

@@ -155,6 +155,10 @@ class TransitionProblem:
             paper) or "continuous" (for every t, through the Bezier control points).
         samples_per_phase: Samples per phase for the constraints ("sampled") and the cost.
         robot: Name of the robot the mass and inertia came from. name: a label.
+        waypoints: Desired states at the junctions of consecutive sub-horizons (paper Sec.
+            III-A, Fig. 2): one per interior junction. Empty: one curve over all phases.
+        subhorizon_phases: How many consecutive phases each sub-horizon spans (sums to the
+            number of phases); default one sub-horizon holding every phase.
     """
 
     phases: tuple[Phase, ...]
@@ -171,6 +175,8 @@ class TransitionProblem:
     samples_per_phase: int = 10
     robot: str = "hyq"
     name: str | None = None
+    waypoints: tuple[BoundaryState, ...] = ()
+    subhorizon_phases: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         phases = tuple(self.phases)
@@ -204,6 +210,59 @@ class TransitionProblem:
             raise ProblemError("robot", "must be a robot name")
         if self.name is not None and not isinstance(self.name, str):
             raise ProblemError("name", "must be a string")
+        self._check_subhorizons()
+
+    def _check_subhorizons(self) -> None:
+        waypoints = tuple(self.waypoints)
+        for i, w in enumerate(waypoints):
+            if not isinstance(w, BoundaryState):
+                raise ProblemError(f"waypoints[{i}]", "must be a BoundaryState")
+        counts = self.subhorizon_phases
+        if counts is None:
+            counts = (len(self.phases),) if not waypoints else None
+            if counts is None:
+                raise ProblemError("subhorizon_phases", "is required with waypoints: how many phases each sub-horizon spans")
+        if isinstance(counts, (str, bytes)) or not isinstance(counts, (list, tuple)) or not counts:
+            raise ProblemError("subhorizon_phases", "must be a non-empty list of phase counts")
+        counts = tuple(number(c, f"subhorizon_phases[{i}]", low=1, integer=True) for i, c in enumerate(counts))
+        if sum(counts) != len(self.phases):
+            raise ProblemError("subhorizon_phases", f"must add up to the number of phases ({len(self.phases)}), got {list(counts)}")
+        if len(waypoints) != len(counts) - 1:
+            raise ProblemError(
+                "waypoints",
+                f"needs one state per junction between sub-horizons: {len(counts) - 1} for "
+                f"{len(counts)} sub-horizons, got {len(waypoints)}",
+            )
+        object.__setattr__(self, "waypoints", waypoints)
+        object.__setattr__(self, "subhorizon_phases", counts)
+
+    @property
+    def n_subhorizons(self) -> int:
+        return len(self.subhorizon_phases)
+
+    def boundary_states(self) -> tuple[BoundaryState, ...]:
+        """initial, the way-points, final: the ends of the sub-horizons in order."""
+        return (self.initial, *self.waypoints, self.final)
+
+    def subhorizon_phase_ranges(self) -> list[range]:
+        """The phase indices of each sub-horizon."""
+        ends = np.cumsum(self.subhorizon_phases)
+        return [range(int(e - n), int(e)) for n, e in zip(self.subhorizon_phases, ends)]
+
+    def subproblems(self) -> list[TransitionProblem]:
+        """One single-curve problem per sub-horizon, from its start to its end state.
+
+        With the way-points fixed (the convex formulation) the sub-horizons are independent
+        problems and continuity X0 = Xf holds by construction.
+        """
+        if self.n_subhorizons == 1:
+            return [self]
+        states = self.boundary_states()
+        return [
+            replace(self, phases=tuple(self.phases[j] for j in phases), initial=states[i], final=states[i + 1],
+                    waypoints=(), subhorizon_phases=None)
+            for i, phases in enumerate(self.subhorizon_phase_ranges())
+        ]
 
     @property
     def duration_s(self) -> float:
@@ -239,6 +298,7 @@ class TransitionProblem:
             phases=phases,
             initial=replace(self.initial, com=self.initial.com + offset),
             final=replace(self.final, com=self.final.com + offset),
+            waypoints=tuple(replace(w, com=w.com + offset) for w in self.waypoints),
         )
 
     def __eq__(self, other) -> bool:

@@ -33,6 +33,8 @@ class Sample(NamedTuple):
         t_s: Time [s]. phase: Index of the phase the sample belongs to (a time on a phase
             boundary appears once per phase). l_dot, l_dot_ref: [N m].
         forces: Contact force of each foot in contact [N].
+        orientation: (theta, theta_dot, theta_ddot) of the base, ZYX Euler angles [rad,
+            rad/s, rad/s^2], when the formulation optimizes it (nonlinear); else None.
     """
 
     t_s: float
@@ -40,6 +42,7 @@ class Sample(NamedTuple):
     l_dot: np.ndarray
     l_dot_ref: np.ndarray
     forces: Mapping[str, np.ndarray]
+    orientation: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
 @dataclass(frozen=True)
@@ -65,13 +68,24 @@ class TransitionResult:
     iterations: int | None = None
     name: str | None = None
     problem: TransitionProblem | None = field(default=None, compare=False, repr=False)
+    failed_subhorizon: int | None = None
+    orientation_segments: tuple[ComSegment, ...] = ()
+    waypoint_offsets: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
+    solver_state: object = field(default=None, compare=False, repr=False)  # for warm starts
 
-    def com_position(self, times_s, order: int = 0) -> np.ndarray:
-        """CoM position (or its order-th derivative) at times [s], from the segments."""
+    def com_position(self, times_s, order: int = 0, segment: int | None = None) -> np.ndarray:
+        """CoM position (or its order-th derivative) at times [s], from the segments.
+
+        ``segment`` picks the piece to evaluate (e.g. on a junction); by default the first
+        piece whose interval holds the time.
+        """
         times = np.atleast_1d(np.asarray(times_s, dtype=float))
         out = np.empty((len(times), 3))
         for i, t in enumerate(times):
-            seg = next((s for s in self.com if t <= s.t_end_s + 1e-12), self.com[-1])
+            if segment is None:
+                seg = next((s for s in self.com if t <= s.t_end_s + 1e-12), self.com[-1])
+            else:
+                seg = self.com[segment]
             out[i] = seg.curve().evaluate(np.clip(t - seg.t_start_s, 0.0, None), order)[0]
         return out
 
@@ -96,46 +110,66 @@ class TransitionResult:
         }
         if self.name is not None:
             out["name"] = self.name
+        if self.failed_subhorizon is not None:
+            out["failed_subhorizon"] = self.failed_subhorizon
         if self.feasible:
-            out["com"] = {
-                "segments": [
-                    {"t_start": s.t_start_s, "t_end": s.t_end_s, "control_points": s.control_points.tolist()}
-                    for s in self.com
-                ]
-            }
-            out["samples"] = [
-                {
-                    "t": s.t_s,
-                    "phase": s.phase,
-                    "L_dot": s.l_dot.tolist(),
-                    "L_dot_ref": s.l_dot_ref.tolist(),
-                    "forces": {leg: f.tolist() for leg, f in s.forces.items()},
-                }
-                for s in self.samples
-            ]
+            out["com"] = {"segments": [_segment_to_dict(s) for s in self.com]}
+            if self.orientation_segments:
+                out["orientation"] = {"segments": [_segment_to_dict(s) for s in self.orientation_segments]}
+            if self.waypoint_offsets:
+                out["waypoint_offsets"] = [{"com": c.tolist(), "com_acc": a.tolist()} for c, a in self.waypoint_offsets]
+            out["samples"] = [_sample_to_dict(s) for s in self.samples]
         return out
 
     @classmethod
     def from_dict(cls, data: Mapping, problem: TransitionProblem | None = None) -> TransitionResult:
         """Inverse of :meth:`to_dict` (extra keys such as "verification" are ignored)."""
-        segments = tuple(
-            ComSegment(float(s["t_start"]), float(s["t_end"]), _frozen(s["control_points"]))
-            for s in data.get("com", {}).get("segments", [])
-        )
-        samples = tuple(
-            Sample(
-                float(s["t"]), int(s["phase"]), _frozen(s["L_dot"]), _frozen(s["L_dot_ref"]),
-                MappingProxyType({leg: _frozen(f) for leg, f in s["forces"].items()}),
+        def segments(key):
+            return tuple(
+                ComSegment(float(s["t_start"]), float(s["t_end"]), _frozen(s["control_points"]))
+                for s in data.get(key, {}).get("segments", [])
             )
-            for s in data.get("samples", [])
-        )
+
+        samples = tuple(_sample_from_dict(s) for s in data.get("samples", []))
+        offsets = tuple((_frozen(w["com"]), _frozen(w["com_acc"])) for w in data.get("waypoint_offsets", []))
         return cls(
             feasible=bool(data["feasible"]), status=str(data["status"]), cost=data.get("cost"),
             formulation=data["formulation"], angular=data["angular"], constraints=data["constraints"],
             solver=data["solver"], build_time_s=float(data["build_time_s"]),
-            solve_time_s=float(data["solve_time_s"]), com=segments, samples=samples,
+            solve_time_s=float(data["solve_time_s"]), com=segments("com"), samples=samples,
             iterations=data.get("iterations"), name=data.get("name"), problem=problem,
+            failed_subhorizon=data.get("failed_subhorizon"), orientation_segments=segments("orientation"),
+            waypoint_offsets=offsets,
         )
+
+
+def _segment_to_dict(segment: ComSegment) -> dict:
+    return {"t_start": segment.t_start_s, "t_end": segment.t_end_s, "control_points": segment.control_points.tolist()}
+
+
+def _sample_to_dict(s: Sample) -> dict:
+    out = {
+        "t": s.t_s,
+        "phase": s.phase,
+        "L_dot": s.l_dot.tolist(),
+        "L_dot_ref": s.l_dot_ref.tolist(),
+        "forces": {leg: f.tolist() for leg, f in s.forces.items()},
+    }
+    if s.orientation is not None:
+        theta, rate, acc = s.orientation
+        out["orientation"] = {"theta": theta.tolist(), "theta_dot": rate.tolist(), "theta_ddot": acc.tolist()}
+    return out
+
+
+def _sample_from_dict(s: Mapping) -> Sample:
+    orientation = None
+    if "orientation" in s:
+        o = s["orientation"]
+        orientation = (_frozen(o["theta"]), _frozen(o["theta_dot"]), _frozen(o["theta_ddot"]))
+    return Sample(
+        float(s["t"]), int(s["phase"]), _frozen(s["L_dot"]), _frozen(s["L_dot_ref"]),
+        MappingProxyType({leg: _frozen(f) for leg, f in s["forces"].items()}), orientation,
+    )
 
 
 def _frozen(values) -> np.ndarray:
@@ -169,3 +203,31 @@ def result_from_convex(build, solution) -> TransitionResult:
             samples.append(Sample(float(t), j, l_dot[k], ref[k], per_leg))
     segment = ComSegment(0.0, problem.duration_s, _frozen(curve.control_points))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
+
+
+def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:
+    """One result for a horizon from the results of its sub-horizons (in order).
+
+    Times and phase indices become those of the whole horizon; the verdict is feasible only
+    if every sub-horizon is.
+    """
+    starts = problem.phase_start_times_s
+    ranges = problem.subhorizon_phase_ranges()
+    first = parts[0]
+    common = dict(
+        formulation=first.formulation, angular=first.angular, constraints=first.constraints,
+        solver=first.solver, build_time_s=sum(p.build_time_s for p in parts),
+        solve_time_s=sum(p.solve_time_s for p in parts),
+        iterations=sum(p.iterations or 0 for p in parts), name=problem.name, problem=problem,
+    )
+    failed = next((i for i, p in enumerate(parts) if not p.feasible), None)
+    if failed is not None or len(parts) < problem.n_subhorizons:
+        status = parts[failed].status if failed is not None else "not_evaluated"
+        return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
+    segments, samples = [], []
+    for part, phases in zip(parts, ranges):
+        t0, j0 = float(starts[phases.start]), phases.start
+        segments += [seg._replace(t_start_s=seg.t_start_s + t0, t_end_s=seg.t_end_s + t0) for seg in part.com]
+        samples += [s._replace(t_s=s.t_s + t0, phase=s.phase + j0) for s in part.samples]
+    cost = float(sum(p.cost for p in parts))
+    return TransitionResult(True, FEASIBLE_STATUS, cost, com=tuple(segments), samples=tuple(samples), **common)

@@ -1,12 +1,14 @@
 """Independent re-check of a feasible result: does the returned trajectory really work?
 
-Nothing here reuses the QP: the CoM curve is evaluated from the result's control points, the
-wrench from :func:`dynamics.body_wrench`, L_dot_ref from the problem's orientation design, and
-the contact-force existence between samples is an LP per time solved by HiGHS (scipy).
+Nothing here reuses the optimization: the CoM curve is evaluated from the result's control
+points, the wrench from :func:`dynamics.body_wrench`, L_dot_ref from the problem's orientation
+design (convex) or L_dot from the returned orientation by paper eq. 3 (nonlinear), and the
+contact-force existence between samples is an LP per time solved by HiGHS (scipy).
 
 Two levels:
   * at the samples, the returned forces and L_dot are checked directly: wrench residual,
-    friction pyramid, normal-force bounds, the L_dot mode (zero / bound), boundary conditions;
+    friction pyramid, normal-force bounds, the L_dot mode, the boundary and way-point states
+    of every sub-horizon (which also gives continuity at the junctions);
   * at dense times (``dense_per_phase`` per phase, closed intervals), an LP finds the smallest
     wrench residual any admissible forces (and L_dot, per mode) can reach.
 
@@ -22,16 +24,31 @@ import numpy as np
 from scipy.optimize import linprog
 
 from .convex import l_dot_reference, orientation_reference
-from .dynamics import GRAVITY_W, body_wrench, contact_frame, contact_matrix, friction_pyramid_rows
+from .dynamics import (
+    GRAVITY_W,
+    angular_momentum_rate,
+    body_wrench,
+    contact_frame,
+    contact_matrix,
+    friction_pyramid_rows,
+)
 from .problem import TransitionProblem
 
 RELATIVE_TOLERANCE = 1e-5
 """Violations below this fraction of m |g| (about 9 mN for HyQ) count as satisfied."""
 
+BOUNDARY_TOLERANCE = 1e-6
+"""Relative mismatch allowed between a curve's end derivatives and the state it must reach."""
+
 
 @dataclass(frozen=True)
 class VerificationReport:
-    """What the independent check found. Forces in N, moments in N m, positions in m."""
+    """What the independent check found. Forces in N, moments in N m, positions in m.
+
+    ``max_l_dot_ref_error_nm`` compares the returned L_dot_ref with the one recomputed from
+    the orientation design (convex), or the returned L_dot with L_dot(Theta) recomputed from
+    the returned orientation samples (nonlinear).
+    """
 
     ok: bool
     checked: bool
@@ -58,11 +75,14 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     tol = RELATIVE_TOLERANCE * problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
     if not result.feasible:
         return VerificationReport(ok=True, checked=False, tolerance_n=tol, reason="nothing to verify: infeasible")
-    orientation = orientation_reference(problem)
+    if len(result.com) != problem.n_subhorizons:
+        return VerificationReport(False, True, tol, reason=f"{len(result.com)} CoM segments for {problem.n_subhorizons} sub-horizons")
+    context = _Context(result, problem)
     wrench_res = friction = bound = angular = ref_err = 0.0
     for s in result.samples:
         phase = problem.phases[s.phase]
-        com, acc = result.com_position(s.t_s)[0], result.com_position(s.t_s, order=2)[0]
+        i = context.subhorizon_of_phase[s.phase]
+        com, acc = result.com_position(s.t_s, segment=i)[0], result.com_position(s.t_s, 2, segment=i)[0]
         legs = list(phase.legs)
         if sorted(s.forces) != sorted(legs):
             return VerificationReport(False, True, tol, reason=f"sample at t={s.t_s}: forces for {sorted(s.forces)}, contacts {legs}")
@@ -75,12 +95,18 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
             bound = max(bound, -f_n)
             if problem.max_normal_force_n is not None:
                 bound = max(bound, f_n - problem.max_normal_force_n)
-        ref = l_dot_reference(problem, orientation, [s.t_s])[0]
-        ref_err = max(ref_err, float(np.max(np.abs(ref - s.l_dot_ref))))
-        angular = max(angular, _angular_violation(problem, s.l_dot, ref))
-    boundary = _boundary_error(result, problem)
-    samples_ok = max(wrench_res, friction, bound, angular, ref_err) <= tol and boundary <= 1e-6
-    dense_times, dense_res = _dense_check(result, problem, orientation, dense_per_phase)
+        if context.nonlinear:
+            if s.orientation is None:
+                return VerificationReport(False, True, tol, reason=f"sample at t={s.t_s} has no orientation")
+            model = angular_momentum_rate(*s.orientation, problem.inertia_body)
+            ref_err = max(ref_err, float(np.max(np.abs(model - s.l_dot))))
+        else:
+            ref = context.l_dot_ref(i, s.t_s)
+            ref_err = max(ref_err, float(np.max(np.abs(ref - s.l_dot_ref))))
+        angular = max(angular, context.angular_violation(s.l_dot, s.l_dot_ref))
+    boundary = _boundary_error(result, problem, context)
+    samples_ok = max(wrench_res, friction, bound, angular, ref_err) <= tol and boundary <= BOUNDARY_TOLERANCE
+    dense_times, dense_res = _dense_check(result, problem, context, dense_per_phase)
     dense_ok = dense_res <= tol
     ok = samples_ok and (dense_ok or problem.constraints == "sampled")
     reason = "" if ok else ("violations at the samples" if not samples_ok else "violations between the control points")
@@ -90,75 +116,127 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     )
 
 
-def _angular_violation(problem: TransitionProblem, l_dot, ref) -> float:
-    if problem.angular == "zero":
-        return float(np.max(np.abs(l_dot)))
-    if problem.angular == "bounded":
-        return float(np.max(np.abs(l_dot - ref)) - problem.angular_bound_nm)
-    return 0.0
+class _Context:
+    """What the checks need to know about the horizon and the formulation."""
+
+    def __init__(self, result, problem: TransitionProblem):
+        self.problem = problem
+        self.nonlinear = result.formulation == "nonlinear"
+        self.subproblems = problem.subproblems()
+        self.t_start = problem.phase_start_times_s[[r.start for r in problem.subhorizon_phase_ranges()]]
+        self.subhorizon_of_phase = {j: i for i, r in enumerate(problem.subhorizon_phase_ranges()) for j in r}
+        self.orientations = [orientation_reference(p) for p in self.subproblems]
+        self.orientation_segments = result.orientation_segments
+        self.states = _reached_states(result, problem)
+
+    def l_dot_ref(self, i: int, t_s: float) -> np.ndarray:
+        """The convex formulation's L_dot_ref at a time of sub-horizon i."""
+        return l_dot_reference(self.subproblems[i], self.orientations[i], [t_s - self.t_start[i]])[0]
+
+    def angular_violation(self, l_dot, l_dot_ref) -> float:
+        """By how much L_dot leaves what the angular mode allows (<= 0: inside)."""
+        p = self.problem
+        if p.angular == "zero":
+            return float(np.max(np.abs(l_dot)))
+        if p.angular == "bounded":
+            centre = np.zeros(3) if self.nonlinear else l_dot_ref
+            return float(np.max(np.abs(l_dot - centre)) - p.angular_bound_nm)
+        return 0.0
+
+    def l_dot_interval(self, i: int, t_s: float):
+        """Bounds (low, high) on L_dot at a dense time, or None when L_dot is free."""
+        p = self.problem
+        if self.nonlinear:
+            if not self.orientation_segments:
+                return None
+            seg = self.orientation_segments[i]
+            theta = [seg.curve().evaluate(t_s - seg.t_start_s, order)[0] for order in range(3)]
+            value = angular_momentum_rate(*theta, p.inertia_body)
+            return value, value
+        if p.angular == "zero":
+            return np.zeros(3), np.zeros(3)
+        if p.angular == "bounded":
+            ref = self.l_dot_ref(i, t_s)
+            return ref - p.angular_bound_nm, ref + p.angular_bound_nm
+        return None
 
 
-def _boundary_error(result, problem: TransitionProblem) -> float:
-    """Largest mismatch of the fixed CoM derivatives at t = 0 and t = T (relative to scale)."""
+def _reached_states(result, problem: TransitionProblem) -> list[np.ndarray]:
+    """The CoM derivatives each sub-horizon must start and end at: (n + 1) arrays (k, 3).
+
+    The convex formulation reaches the desired states; the nonlinear one may move the
+    way-point and final positions and accelerations by the returned offsets (enhanced states).
+    """
     k = len(problem.boundary)
-    start = np.array([result.com_position(0.0, r)[0] for r in range(k)])
-    end = np.array([result.com_position(problem.duration_s, r)[0] for r in range(k)])
-    wanted = np.concatenate([problem.initial.com_derivatives(k), problem.final.com_derivatives(k)])
-    got = np.concatenate([start, end])
-    return float(np.max(np.abs(got - wanted) / (1.0 + np.abs(wanted))))
+    states = [s.com_derivatives(k).copy() for s in problem.boundary_states()]
+    for state, (d_com, d_acc) in zip(states[1:], result.waypoint_offsets):
+        state[0] += d_com
+        if k > 2:
+            state[2] += d_acc
+    return states
 
 
-def _dense_check(result, problem: TransitionProblem, orientation, per_phase: int) -> tuple[int, float]:
+def _boundary_error(result, problem: TransitionProblem, context: _Context) -> float:
+    """Largest relative mismatch of a sub-horizon's fixed end derivatives (and so continuity)."""
+    k = len(problem.boundary)
+    worst = 0.0
+    for i, seg in enumerate(result.com):
+        curve = seg.curve()
+        start = np.array([curve.evaluate(0.0, r)[0] for r in range(k)])
+        end = np.array([curve.evaluate(curve.duration_s, r)[0] for r in range(k)])
+        for got, wanted in ((start, context.states[i]), (end, context.states[i + 1])):
+            worst = max(worst, float(np.max(np.abs(got - wanted) / (1.0 + np.abs(wanted)))))
+    return worst
+
+
+def _dense_check(result, problem: TransitionProblem, context: _Context, per_phase: int) -> tuple[int, float]:
     """Smallest achievable wrench residual at dense times, worst over all of them."""
     starts = problem.phase_start_times_s
     worst, count = 0.0, 0
     for j, phase in enumerate(problem.phases):
-        times = np.linspace(starts[j], starts[j + 1], per_phase)
-        com, acc = result.com_position(times), result.com_position(times, order=2)
-        refs = l_dot_reference(problem, orientation, times)
-        for t_com, t_acc, ref in zip(com, acc, refs):
-            worst = max(worst, min_wrench_residual(problem, phase, t_com, t_acc, ref))
+        i = context.subhorizon_of_phase[j]
+        if context.nonlinear and not context.orientation_segments:
+            break
+        for t in np.linspace(starts[j], starts[j + 1], per_phase):
+            com = result.com_position(t, segment=i)[0]
+            acc = result.com_position(t, 2, segment=i)[0]
+            worst = max(worst, min_wrench_residual(problem, phase, com, acc, context.l_dot_interval(i, t)))
             count += 1
     return count, worst
 
 
-def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_ref) -> float:
+def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_bounds=None) -> float:
     """min_{f, L_dot admissible} ||A f - w(L_dot)||_inf by LP (HiGHS).
 
-    Admissible: friction pyramids, 0 <= f_n <= f_max, and L_dot = 0 ("zero"), free
-    ("tracked") or within angular_bound of L_dot_ref ("bounded").
+    Admissible: friction pyramids, 0 <= f_n <= f_max, and L_dot within ``l_dot_bounds``
+    (low, high) — equal bounds fix it — or free when None.
     """
     n_f = 3 * len(phase.legs)
-    has_l = problem.angular != "zero"
-    n = n_f + (3 if has_l else 0) + 1  # forces, L_dot, residual bound s
+    n = n_f + 3 + 1  # forces, L_dot, residual bound s
     w_no_l = body_wrench(com, com_acc, np.zeros(3), problem.mass_kg)
     a = np.zeros((6, n))
     a[:, :n_f] = contact_matrix(phase.contact_points_w)
-    if has_l:
-        a[3:, n_f : n_f + 3] = -np.eye(3)  # A f - [0; L_dot] - w_no_l
-    rows, rhs = [], []
+    a[3:, n_f : n_f + 3] = -np.eye(3)  # A f - [0; L_dot] - w_no_l
     ones = np.zeros((6, n))
     ones[:, -1] = 1.0
-    rows += [a - ones, -a - ones]
-    rhs += [w_no_l, -w_no_l]
+    rows, rhs = [a - ones, -a - ones], [w_no_l, -w_no_l]
     for i, leg in enumerate(phase.legs):
+        normal = contact_frame(phase.normals[leg])[2]
         block = np.zeros((5, n))
         block[:4, 3 * i : 3 * i + 3] = friction_pyramid_rows(phase.normals[leg], problem.friction)
-        block[4, 3 * i : 3 * i + 3] = -contact_frame(phase.normals[leg])[2]
+        block[4, 3 * i : 3 * i + 3] = -normal
         rows.append(block)
         rhs.append(np.zeros(5))
         if problem.max_normal_force_n is not None:
             top = np.zeros((1, n))
-            top[0, 3 * i : 3 * i + 3] = contact_frame(phase.normals[leg])[2]
+            top[0, 3 * i : 3 * i + 3] = normal
             rows.append(top)
             rhs.append([problem.max_normal_force_n])
     bounds = [(None, None)] * n_f
-    if has_l:
-        if problem.angular == "bounded":
-            b = problem.angular_bound_nm
-            bounds += [(r - b, r + b) for r in l_dot_ref]
-        else:
-            bounds += [(None, None)] * 3
+    if l_dot_bounds is None:
+        bounds += [(None, None)] * 3
+    else:
+        bounds += [(float(lo), float(hi)) for lo, hi in zip(*l_dot_bounds)]
     bounds.append((0.0, None))
     cost = np.zeros(n)
     cost[-1] = 1.0

@@ -1,0 +1,462 @@
+"""The nonlinear formulation (paper Sec. IV-B): CoM, way-points and base orientation together.
+
+Decision variables, for every sub-horizon i of the horizon:
+  * rho_i, the free control point of the CoM Bezier curve (as in the convex formulation);
+  * the enhanced end state x_bar_i = x_d,i + x_v,i: offsets dc_i of the CoM position and
+    ddc_i of the CoM acceleration at the way-point (and at the final state); the velocity and
+    jerk keep their desired values (paper: "keeping fixed the velocity");
+  * the base orientation Theta_i(t): a Bezier curve (degree 11 by default) whose three first
+    and three last control points are fixed by the desired orientation, rate and (zero)
+    angular acceleration at the way-points, leaving degree - 5 free control points per
+    sub-horizon. This keeps Theta, Theta_dot and Theta_ddot exactly consistent (they are
+    derivatives of one curve, no extra constraints), C2 across way-points, and small (18
+    numbers per sub-horizon). Degree 7 is enough for a crawl but not for a trot, whose body
+    must roll and pitch within each two-foot phase and come back (see the README);
+  * the contact forces at every sample, written on the four edges of each friction pyramid,
+    f = sum_g lambda_g v_g with lambda >= 0 (exactly the pyramid |f.t1|, |f.t2| <= mu f.n),
+    so that friction is a bound on the variables, which IPOPT handles far more cheaply than
+    inequality rows; f.n = sum_g lambda_g makes the force limit one linear row.
+
+Sub-horizon i + 1 starts from exactly the variables sub-horizon i ends with, so the continuity
+X0 = Xf of paper eq. 5 holds by construction (the equality constraint is eliminated, not
+dropped; a test checks it numerically). L_dot = L_dot_f(Theta, Theta_dot, Theta_ddot) (paper
+eq. 3) is substituted into the dynamics. The cost is sum ||L_dot||^2 + ||c''||^2.
+
+The NLP is built once per *structure* (which feet in which phase, phase durations, samples,
+modes) with every other number as a parameter, and solved by IPOPT with exact derivatives from
+CasADi. It starts from the convex solution of the same problem (or from a previous nonlinear
+solution, for a neighbouring foothold). Constraints are sampled only: L_dot_f(Theta) is not a
+polynomial, so the control-point argument of the "continuous" mode does not apply.
+
+Angular modes: "tracked" (the paper: L_dot free, minimized), "zero" (L_dot = 0 at the samples)
+and "bounded" (|L_dot| <= angular_bound per axis).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ProblemError
+from . import symbolic
+from .bezier import Bezier, _boundary_points, basis_matrix
+from .convex import orientation_reference, solve_convex
+from .dynamics import GRAVITY_W, angular_momentum_rate, contact_frame, friction_pyramid_generators
+from .problem import TransitionProblem
+from .result import FEASIBLE_STATUS, ComSegment, Sample, TransitionResult, _frozen
+
+_IPOPT_STATUS = {
+    "Solve_Succeeded": "optimal",
+    "Solved_To_Acceptable_Level": "acceptable",
+    "Infeasible_Problem_Detected": "infeasible",
+    "Maximum_Iterations_Exceeded": "max_iterations",
+    "Maximum_CpuTime_Exceeded": "time_limit",
+    "Maximum_WallTime_Exceeded": "time_limit",
+    "Restoration_Failed": "restoration_failed",
+    "Error_In_Step_Computation": "numerical_error",
+    "Invalid_Number_Detected": "numerical_error",
+}
+
+
+@dataclass(frozen=True)
+class NonlinearOptions:
+    """Knobs of the nonlinear formulation.
+
+    Attributes:
+        orientation_degree: Degree of each sub-horizon's orientation Bezier; its first and
+            last three control points are fixed, the other degree - 5 are free (>= 6).
+            None (default): 7 when every phase has three feet or more (a crawl: fast), 11 when
+            a phase stands on two (a trot: degree 7 cannot roll and pitch the body within a
+            two-foot phase and bring it back; 11 can, at about twice the cost per iteration).
+        max_waypoint_offset_m: Box on each component of the way-point position offsets dc
+            [m]; keeps the enhanced states near the desired ones (the footholds were chosen
+            for them).
+        max_acceleration_offset: Box on the acceleration offsets ddc [m/s^2].
+        tolerance: IPOPT's convergence tolerance.
+        max_iterations: IPOPT's iteration limit (reported as status "max_iterations").
+        time_limit_s: Wall-clock limit per solve (status "time_limit"); None = none.
+    """
+
+    orientation_degree: int | None = None
+    max_waypoint_offset_m: float = 0.15
+    max_acceleration_offset: float = 5.0
+    tolerance: float = 1e-7
+    max_iterations: int = 300
+    time_limit_s: float | None = None
+
+
+@dataclass
+class _Structure:
+    """One built NLP: the IPOPT functions and where everything lives in x and p."""
+
+    x_slices: dict
+    p_size: int
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    solvers: dict = field(default_factory=dict)  # "cold" / "warm" -> casadi Function
+    nlp: dict = field(default_factory=dict)
+    ipopt: dict = field(default_factory=dict)
+    build_time_s: float = 0.0
+
+    def solver(self, warm: bool) -> ca.Function:
+        name = "warm" if warm else "cold"
+        if name not in self.solvers:
+            opts = dict(self.ipopt)
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+                             "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
+            self.solvers[name] = ca.nlpsol(f"footholds_{name}", "ipopt", self.nlp, opts)
+        return self.solvers[name]
+
+
+_STRUCTURES: dict[tuple, _Structure] = {}
+
+
+def _orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
+    if options.orientation_degree is not None:
+        if int(options.orientation_degree) != options.orientation_degree or options.orientation_degree < 6:
+            raise ProblemError("orientation_degree", f"must be an integer >= 6, got {options.orientation_degree!r}")
+        return int(options.orientation_degree)
+    return 7 if min(len(p.legs) for p in problem.phases) >= 3 else 11
+
+
+def _structure_key(problem: TransitionProblem, options: NonlinearOptions) -> tuple:
+    phases = tuple((p.legs, p.duration_s) for p in problem.phases)
+    return (phases, problem.subhorizon_phases, problem.samples_per_phase, len(problem.boundary),
+            problem.angular, problem.max_normal_force_n is None, options)
+
+
+class _Packer:
+    """Lays out named blocks in a flat vector (row-major) and reads them back."""
+
+    def __init__(self) -> None:
+        self.slices, self.size = {}, 0
+
+    def add(self, name, shape) -> slice:
+        count = int(np.prod(shape))
+        self.slices[name] = (slice(self.size, self.size + count), shape)
+        self.size += count
+        return self.slices[name][0]
+
+
+def _sym(vector, packer: _Packer, name):
+    """The block ``name`` of a CasADi vector as a (rows, cols) matrix (row-major layout)."""
+    sl, shape = packer.slices[name]
+    rows, cols = (shape[0], 1) if len(shape) == 1 else (shape[0], int(np.prod(shape[1:])))
+    return ca.reshape(vector[sl], cols, rows).T
+
+
+def _boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Matrices (M_start, M_end), (degree + 1, k): control points = M_start S + M_end E."""
+    eye, zero = np.eye(k), np.zeros((k, k))
+    return _boundary_points(eye, zero, duration_s, degree), _boundary_points(zero, eye, duration_s, degree)
+
+
+def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+    start = time.perf_counter()
+    k, n_sub, n_samples = len(problem.boundary), problem.n_subhorizons, problem.samples_per_phase
+    degree, free = 2 * k, k
+    degree_o = _orientation_degree(problem, options)
+    n_free_o = degree_o + 1 - 6
+    xs, ps = _Packer(), _Packer()
+    xs.add("rho", (n_sub, 3))
+    xs.add("dc", (n_sub, 3))
+    xs.add("dacc", (n_sub, 3))
+    xs.add("theta_free", (n_sub, n_free_o * 3))
+    for j, phase in enumerate(problem.phases):
+        xs.add(f"f{j}", (n_samples, 4 * len(phase.legs)))  # weights on the pyramid edges
+    ps.add("mass", (1,))
+    ps.add("inertia", (3, 3))
+    ps.add("start", (k, 3))
+    ps.add("desired", (n_sub, k * 3))
+    ps.add("orientation", (n_sub + 1, 6))  # Theta, Theta_dot at every boundary state
+    ps.add("bound", (1,))
+    for j, phase in enumerate(problem.phases):
+        ps.add(f"contacts{j}", (len(phase.legs), 3))
+        ps.add(f"edges{j}", (len(phase.legs), 12))
+    ps.add("f_max", (1,))
+    x, p = ca.SX.sym("x", xs.size), ca.SX.sym("p", ps.size)
+    mass, inertia = p[ps.slices["mass"][0]][0], _sym(p, ps, "inertia")
+    g_norm = float(np.linalg.norm(GRAVITY_W))
+    weight = mass * g_norm
+    rho, dc, dacc = _sym(x, xs, "rho"), _sym(x, xs, "dc"), _sym(x, xs, "dacc")
+    theta_free, desired, orient = _sym(x, xs, "theta_free"), _sym(p, ps, "desired"), _sym(p, ps, "orientation")
+    gravity = ca.DM(GRAVITY_W)
+    cost, eqs, ineqs = 0, [], []
+    state = _sym(p, ps, "start")  # (k, 3)
+    for i, phases in enumerate(problem.subhorizon_phase_ranges()):
+        duration = float(sum(problem.phases[j].duration_s for j in phases))
+        end = ca.reshape(desired[i, :], 3, k).T
+        offset = ca.SX.zeros(k, 3)
+        offset[0, :] = dc[i, :]
+        if k > 2:
+            offset[2, :] = dacc[i, :]
+        end = end + offset
+        m_start, m_end = _boundary_maps(k, degree, duration)
+        points = ca.DM(m_start) @ state + ca.DM(m_end) @ end
+        points[free, :] = rho[i, :]
+        o_start = ca.vertcat(orient[i, 0:3], orient[i, 3:6], ca.SX.zeros(1, 3))
+        o_end = ca.vertcat(orient[i + 1, 0:3], orient[i + 1, 3:6], ca.SX.zeros(1, 3))
+        mo_start, mo_end = _boundary_maps(3, degree_o, duration)
+        o_points = ca.DM(mo_start) @ o_start + ca.DM(mo_end) @ o_end
+        for q in range(n_free_o):
+            o_points[3 + q, :] = theta_free[i, 3 * q : 3 * q + 3]
+        t0 = problem.phase_start_times_s[phases.start]
+        for j in phases:
+            phase = problem.phases[j]
+            local = np.linspace(problem.phase_start_times_s[j], problem.phase_start_times_s[j + 1], n_samples) - t0
+            com = ca.DM(basis_matrix(degree, local, duration)) @ points
+            acc = ca.DM(basis_matrix(degree, local, duration, 2)) @ points
+            theta = [ca.DM(basis_matrix(degree_o, local, duration, r)) @ o_points for r in range(3)]
+            forces = _sym(x, xs, f"f{j}")
+            contacts, edges = _sym(p, ps, f"contacts{j}"), _sym(p, ps, f"edges{j}")
+            for s in range(n_samples):
+                l_dot = symbolic.angular_momentum_rate(theta[0][s, :].T, theta[1][s, :].T, theta[2][s, :].T, inertia)
+                acc_g = acc[s, :].T - gravity
+                total, moment = ca.SX.zeros(3), ca.SX.zeros(3)
+                for leg in range(len(phase.legs)):
+                    weights = forces[s, 4 * leg : 4 * leg + 4]
+                    f = (weights @ ca.reshape(edges[leg, :], 3, 4).T).T  # sum_g lambda_g v_g
+                    total += f
+                    moment += ca.cross(contacts[leg, :].T, f)
+                    if problem.max_normal_force_n is not None:  # f.n = sum_g lambda_g
+                        f_max = p[ps.slices["f_max"][0]][0]
+                        ineqs.append((ca.sum2(weights) - f_max / weight, -np.inf, 0.0))
+                eqs.append(acc_g / g_norm - total)
+                eqs.append(ca.cross(com[s, :].T, acc_g) / g_norm + l_dot / weight - moment)
+                if problem.angular == "zero":
+                    eqs.append(l_dot / weight)
+                elif problem.angular == "bounded":
+                    bound = p[ps.slices["bound"][0]][0]
+                    ineqs.append(((l_dot - bound) / weight, -np.inf, 0.0))
+                    ineqs.append(((-l_dot - bound) / weight, -np.inf, 0.0))
+                cost += ca.dot(l_dot, l_dot) + ca.dot(acc[s, :], acc[s, :])
+        state = end
+    g = ca.vertcat(*eqs, *(e for e, _, _ in ineqs))
+    n_eq = int(sum(e.shape[0] for e in eqs))
+    lbg = np.concatenate([np.zeros(n_eq)] + [np.full(e.shape[0], lo) for e, lo, _ in ineqs])
+    ubg = np.concatenate([np.zeros(n_eq)] + [np.full(e.shape[0], hi) for e, _, hi in ineqs])
+    lbx, ubx = np.full(xs.size, -np.inf), np.full(xs.size, np.inf)
+    for j in range(len(problem.phases)):
+        lbx[xs.slices[f"f{j}"][0]] = 0.0  # inside the friction pyramid
+    for name, limit in (("dc", options.max_waypoint_offset_m), ("dacc", options.max_acceleration_offset)):
+        lbx[xs.slices[name][0]], ubx[xs.slices[name][0]] = -limit, limit
+    if k <= 2:
+        lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
+    ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
+             "ipopt.max_iter": options.max_iterations}
+    if options.time_limit_s is not None:
+        ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
+    structure = _Structure(dict(x=xs, p=ps), ps.size, lbx, ubx, lbg, ubg,
+                           nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
+    structure.solver(warm=False)
+    structure.build_time_s = time.perf_counter() - start
+    return structure
+
+
+def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+    key = _structure_key(problem, options)
+    if key not in _STRUCTURES:
+        if len(_STRUCTURES) >= 16:
+            _STRUCTURES.pop(next(iter(_STRUCTURES)))
+        _STRUCTURES[key] = _build_structure(problem, options)
+    return _STRUCTURES[key]
+
+
+def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.ndarray) -> np.ndarray:
+    """The numbers of ``problem`` in the parameter layout; positions relative to ``origin``."""
+    ps = structure.x_slices["p"]
+    k = len(problem.boundary)
+    p = np.zeros(ps.size)
+
+    def put(name, value):
+        p[ps.slices[name][0]] = np.asarray(value, dtype=float).ravel()
+
+    states = problem.boundary_states()
+    shift = np.zeros((k, 3))
+    shift[0] = origin
+    put("mass", [problem.mass_kg])
+    put("inertia", problem.inertia_body)
+    put("start", states[0].com_derivatives(k) - shift)
+    put("desired", [s.com_derivatives(k) - shift for s in states[1:]])
+    put("orientation", [np.concatenate([s.orientation, s.orientation_rate]) for s in states])
+    put("bound", [problem.angular_bound_nm or 0.0])
+    for j, phase in enumerate(problem.phases):
+        put(f"contacts{j}", phase.contact_points_w - origin)
+        put(f"edges{j}", [friction_pyramid_generators(phase.normals[leg], problem.friction) for leg in phase.legs])
+    put("f_max", [problem.max_normal_force_n or 0.0])
+    return p
+
+
+def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np.ndarray, degree_o: int,
+                   start: str) -> np.ndarray:
+    """x0 from the convex formulation (L_dot tracked, way-points fixed) of the same problem
+    (``start="convex"``), or a hover guess (``"hover"``, also the fallback when the convex
+    problem is infeasible): the weight shared evenly by the feet, the CoM's free point midway
+    between the ends. The orientation starts on the designed quintic either way."""
+    xs = structure.x_slices["x"]
+    x0 = np.zeros(xs.size)
+    convex = solve_convex(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else None
+    convex = convex if convex is not None and convex.feasible else replace(_INFEASIBLE, problem=problem)
+    weight = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    k = len(problem.boundary)
+    for i, sub in enumerate(problem.subproblems()):
+        theta = orientation_reference(sub).elevate(degree_o).control_points
+        free = theta[3 : degree_o - 2].ravel()
+        x0[xs.slices["theta_free"][0]][i * free.size : (i + 1) * free.size] = free
+        if convex.feasible:
+            x0[xs.slices["rho"][0]][3 * i : 3 * i + 3] = convex.com[i].control_points[k] - origin
+    for j, phase in enumerate(problem.phases):
+        sl = xs.slices[f"f{j}"][0]
+        if convex.feasible:
+            forces = [(leg, s.forces[leg]) for s in convex.samples if s.phase == j for leg in phase.legs]
+            x0[sl] = np.concatenate([_edge_weights(f / weight, phase.normals[leg], problem.friction) for leg, f in forces])
+        else:  # the weight shared evenly, straight up the normals
+            x0[sl] = 0.25 / len(phase.legs)
+    if not convex.feasible:  # a straight-line CoM between the fixed neighbours of rho
+        for i in range(problem.n_subhorizons):
+            states = problem.boundary_states()
+            x0[xs.slices["rho"][0]][3 * i : 3 * i + 3] = 0.5 * (states[i].com + states[i + 1].com) - origin
+    return x0
+
+
+def _edge_weights(force, normal, friction: float) -> np.ndarray:
+    """lambda >= 0 (as far as possible) with sum_g lambda_g v_g = force, v_g the pyramid edges.
+
+    The edges n + mu (+-t1 +-t2) leave one direction free, (1, -1, -1, 1); it is used to
+    push the smallest weight up. Forces outside the pyramid give clipped (approximate) weights.
+    """
+    t1, t2, n = contact_frame(normal)
+    a, b, c = force @ t1 / friction, force @ t2 / friction, force @ n
+    base = 0.25 * np.array([c + a + b, c + a - b, c - a + b, c - a - b])
+    free = np.array([1.0, -1.0, -1.0, 1.0])
+    shift = 0.5 * (min(base[1], base[2]) - min(base[0], base[3]))  # balance the two pairs
+    return np.maximum(base + shift * free, 1e-9)
+
+
+_INFEASIBLE = TransitionResult(False, "not_solved", None, "convex", "tracked", "sampled", "none", 0.0, 0.0)
+STARTS = ("convex", "hover")
+
+
+@dataclass(frozen=True)
+class NonlinearSolverState:
+    """What a warm start needs: the primal solution and the multipliers."""
+
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+
+
+def solve_nonlinear(
+    problem: TransitionProblem,
+    options: NonlinearOptions | None = None,
+    warm_start: TransitionResult | None = None,
+    start: str = "convex",
+) -> TransitionResult:
+    """Solve the nonlinear formulation.
+
+    Args:
+        options: See :class:`NonlinearOptions`.
+        warm_start: A previous nonlinear result of the same structure (e.g. the neighbouring
+            foothold): its primal and dual solution start IPOPT (warm-start mode).
+        start: Otherwise, where IPOPT starts: "convex" (the convex solution of the same
+            problem; default) or "hover" (see :func:`_initial_guess`).
+    """
+    if start not in STARTS:
+        raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")
+    if problem.constraints != "sampled":
+        raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
+                           "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
+    options = options or NonlinearOptions()
+    start = time.perf_counter()
+    structure = _structure(problem, options)
+    origin = np.array(problem.initial.com)
+    p = _parameters(problem, structure, origin)
+    state = getattr(warm_start, "solver_state", None) if warm_start is not None else None
+    args = dict(p=p, lbx=structure.lbx, ubx=structure.ubx, lbg=structure.lbg, ubg=structure.ubg)
+    if state is not None and state.x.shape == structure.lbx.shape:
+        args.update(x0=state.x, lam_x0=state.lam_x, lam_g0=state.lam_g)
+        solver = structure.solver(warm=True)
+    else:
+        args.update(x0=_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
+        solver = structure.solver(warm=False)
+    build = time.perf_counter() - start
+    solve_start = time.perf_counter()
+    out = solver(**args)
+    solve = time.perf_counter() - solve_start
+    stats = solver.stats()
+    status = _IPOPT_STATUS.get(stats["return_status"], "solver_error")
+    z = np.array(out["x"]).ravel()
+    if status == "optimal" and not np.all(np.isfinite(z)):
+        status = "numerical_error"
+    common = dict(
+        formulation="nonlinear", angular=problem.angular, constraints=problem.constraints,
+        solver="ipopt", build_time_s=build, solve_time_s=solve,
+        iterations=int(stats["iter_count"]), name=problem.name, problem=problem,
+    )
+    if status != FEASIBLE_STATUS:
+        return TransitionResult(False, status, None, **common)
+    solver_state = NonlinearSolverState(z, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel())
+    return _decode(problem, structure, z, origin, common, solver_state, _orientation_degree(problem, options))
+
+
+def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) -> TransitionResult:
+    """Physical trajectories, forces and offsets from the NLP solution."""
+    xs = structure.x_slices["x"]
+    k, n_samples = len(problem.boundary), problem.samples_per_phase
+    degree = 2 * k
+    weight = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    get = lambda name: z[xs.slices[name][0]].reshape(xs.slices[name][1])  # noqa: E731
+    rho, dc, dacc, theta_free = get("rho"), get("dc"), get("dacc"), get("theta_free")
+    states = problem.boundary_states()
+    shift = np.zeros((k, 3))
+    shift[0] = origin
+    start = states[0].com_derivatives(k) - shift
+    com_segments, orientation_segments, samples, offsets = [], [], [], []
+    cost = 0.0
+    for i, phases in enumerate(problem.subhorizon_phase_ranges()):
+        t0 = float(problem.phase_start_times_s[phases.start])
+        duration = float(sum(problem.phases[j].duration_s for j in phases))
+        end = states[i + 1].com_derivatives(k) - shift
+        end[0] += dc[i]
+        if k > 2:
+            end[2] += dacc[i]
+        offsets.append((_frozen(dc[i]), _frozen(dacc[i] if k > 2 else np.zeros(3))))
+        m_start, m_end = _boundary_maps(k, degree, duration)
+        points = m_start @ start + m_end @ end
+        points[k] = rho[i]
+        com = Bezier(points + origin, duration)
+        o_start = np.array([states[i].orientation, states[i].orientation_rate, np.zeros(3)])
+        o_end = np.array([states[i + 1].orientation, states[i + 1].orientation_rate, np.zeros(3)])
+        mo_start, mo_end = _boundary_maps(3, degree_o, duration)
+        o_points = mo_start @ o_start + mo_end @ o_end
+        o_points[3 : 3 + theta_free.shape[1] // 3] = theta_free[i].reshape(-1, 3)
+        orientation = Bezier(o_points, duration)
+        com_segments.append(ComSegment(t0, t0 + duration, com.control_points))
+        orientation_segments.append(ComSegment(t0, t0 + duration, orientation.control_points))
+        for j in phases:
+            phase = problem.phases[j]
+            times = np.linspace(problem.phase_start_times_s[j], problem.phase_start_times_s[j + 1], n_samples)
+            theta = [_frozen(orientation.evaluate(times - t0, r)) for r in range(3)]
+            l_dot = _frozen(angular_momentum_rate(*theta, problem.inertia_body))
+            acc = com.evaluate(times - t0, 2)
+            cost += float(np.sum(l_dot**2) + np.sum(acc**2))
+            edges = np.array([friction_pyramid_generators(phase.normals[leg], problem.friction) for leg in phase.legs])
+            weights = get(f"f{j}").reshape(n_samples, len(phase.legs), 4)
+            forces = _frozen(weight * np.einsum("slg,lgd->sld", weights, edges))
+            zero = _frozen(np.zeros(3))
+            for s, t in enumerate(times):
+                samples.append(Sample(float(t), j, l_dot[s], zero, MappingProxyType(dict(zip(phase.legs, forces[s]))),
+                                      (theta[0][s], theta[1][s], theta[2][s])))
+        start = end
+    return TransitionResult(
+        True, FEASIBLE_STATUS, cost, com=tuple(com_segments), samples=tuple(samples),
+        orientation_segments=tuple(orientation_segments), waypoint_offsets=tuple(offsets),
+        solver_state=solver_state, **common,
+    )

@@ -1,0 +1,9 @@
+"""Horizon planning: turns a gait, a terrain and a velocity command into a TransitionProblem.
+
+Paper Sec. III-A (sub-horizons chained at way-points) and Sec. V (nominal footholds over one
+gait cycle, user-defined desired states).
+"""
+
+from .horizon import FootholdEvent, PlanSetup, plan_problem, plan_setup
+
+__all__ = ["FootholdEvent", "PlanSetup", "plan_problem", "plan_setup"]

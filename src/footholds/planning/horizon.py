@@ -1,0 +1,293 @@
+"""Horizon problem generation: a gait, a terrain and a velocity command -> a TransitionProblem.
+
+Paper Sec. III-A and Sec. V: the horizon (``cycles`` gait periods) is described by its contact
+switches and partitioned into sub-horizons chained at way-points; the footholds are the
+nominal ones of the foothold reference generator (FRG) and the way-points are user-defined
+desired states x_d. Here:
+
+* the base moves at the commanded velocity, b_xy(t) = b_xy(t_start) + v (t - t_start), yaw 0;
+* the footholds at t_start are the standing ones under the base; each leg's foothold changes
+  at its touch-down to :func:`footholds.selection.reference_foothold` (base at touch-down,
+  stance duration duty_factor * period);
+* a desired state at time t (the ends and every junction) has
+  - CoM xy: b_xy(t) + the standing CoM offset, swayed ``sway`` of the way towards the mean of
+    the support centroids of the swing before and the swing after t (a triangle in a crawl,
+    a diagonal pair's midpoint in a trot), as :mod:`footholds.examples` does;
+  - CoM z: mean ground height under the four current footholds + the standing CoM height;
+  - CoM velocity (v, vz) with vz the finite-difference slope of the neighbouring states' CoM
+    heights; acceleration and jerk 0;
+  - orientation (0, pitch, 0), pitch = -atan2(front - hind mean foot height, their x distance)
+    (ZYX: climbing gives a negative pitch), its rate by finite differences.
+
+Everything is computed once in gait time (absolute, from ``t_start_s``); the problem's own
+time starts at 0 with its first phase.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..feasibility.problem import LEGS, BoundaryState, Phase, TransitionProblem
+from ..gait import Gait, SubHorizon
+from ..robot import RobotModel
+from ..selection.reference import EDGE_MARGIN_M, planar, reference_foothold
+from ..terrain import Terrain
+from ..validation import number
+
+FRONT, HIND = ("LF", "RF"), ("LH", "RH")
+MAX_CYCLES = 100
+_TIME_TOL_S = 1e-9  # a foothold placed at a touch-down counts from that instant on
+
+
+class FootholdEvent(NamedTuple):
+    """``leg`` stands on ``foothold_w`` [m] from ``touch_down_time_s`` [s] (gait time) on.
+
+    The footholds the horizon starts from are listed with ``touch_down_time_s = t_start_s``.
+    """
+
+    leg: str
+    touch_down_time_s: float
+    foothold_w: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class PlanSetup:
+    """Everything :func:`plan_setup` decided, for printing and plotting.
+
+    Attributes:
+        problem: The TransitionProblem (its time starts at 0 at ``state_times_s[0]``).
+        footholds: Every foothold, time ordered: the initial ones, then one per touch-down.
+        state_times_s: Gait times [s] of the desired states: t_start, the junctions, the end.
+        states: The desired states at ``state_times_s``: initial, the way-points, final.
+        base_velocity_w: Commanded base velocity, world xy [m/s].
+    """
+
+    problem: TransitionProblem
+    footholds: tuple[FootholdEvent, ...]
+    state_times_s: tuple[float, ...]
+    states: tuple[BoundaryState, ...]
+    base_velocity_w: np.ndarray
+
+    @property
+    def junction_times_s(self) -> tuple[float, ...]:
+        """Gait times [s] of the way-points (interior junctions of the sub-horizons)."""
+        return self.state_times_s[1:-1]
+
+    def footholds_of(self, leg: str) -> tuple[FootholdEvent, ...]:
+        """The footholds of one leg in time order."""
+        return tuple(e for e in self.footholds if e.leg == leg)
+
+    def foothold_at(self, leg: str, t_s: float) -> np.ndarray:
+        """Where ``leg`` stands (or last stood) at gait time ``t_s`` [s]."""
+        current = self.footholds_of(leg)[0]
+        for event in self.footholds_of(leg):
+            if event.touch_down_time_s <= t_s + _TIME_TOL_S:
+                current = event
+        return current.foothold_w
+
+
+def plan_setup(
+    robot: RobotModel,
+    gait: Gait,
+    terrain: Terrain,
+    *,
+    velocity_w=(0.05, 0.0),
+    cycles: int = 1,
+    start_base_xy=(0.0, 0.0),
+    t_start_s: float = 0.0,
+    friction: float = 0.6,
+    max_normal_force_n: float | None = 1500.0,
+    sway: float | None = None,
+    start_from_rest: bool = False,
+    steady_state: bool = True,
+    edge_margin_m: float = EDGE_MARGIN_M,
+    **problem_fields,
+) -> PlanSetup:
+    """The horizon of ``cycles`` gait periods from ``t_start_s``, as a problem and its setup.
+
+    Args:
+        robot: The robot (mass, inertia, standing feet and CoM).
+        gait: The periodic gait (:func:`footholds.gait.crawl`, :func:`footholds.gait.trot`).
+        terrain: The ground (:func:`footholds.terrain.scenario`).
+        velocity_w: Commanded base velocity, world xy [m/s]; the default 0.05 m/s is the 0.2 m
+            crawl step per 4 s period of :mod:`footholds.examples`.
+        cycles: Number of gait periods in the horizon (integer >= 1).
+        start_base_xy: Base position, world xy [m], at ``t_start_s``.
+        t_start_s: Gait time [s] the horizon starts at.
+        friction, max_normal_force_n: Contact limits (see TransitionProblem).
+        sway: Fraction in [0, 1] of the way the CoM leans towards the support polygons.
+            Default: 0.5 for gaits that swing one leg at a time (crawl), 1.0 for gaits that
+            swing pairs (trot): a trot's way-point CoM then sits where the two support
+            diagonals cross, which is what makes its two-foot phases balanceable.
+        start_from_rest: CoM velocity and orientation rate 0 at t_start (default: the robot is
+            already walking at ``velocity_w``).
+        steady_state: The feet at t_start stand where the FRG put them at their last
+            touch-down before t_start, as if the robot had been walking at ``velocity_w``
+            (default). Raibert-style footholds are then centred on each stance, so the CoM
+            crosses a trot's support diagonal at mid-stance. False: the standing footholds.
+        edge_margin_m: Clearance [m] of the FRG footholds from terrain edges.
+        **problem_fields: Any other TransitionProblem field (angular, boundary, name, ...).
+    """
+    _check_types(robot, gait, terrain)
+    velocity = planar(velocity_w, "velocity_w", max_abs=10.0)
+    start_xy = planar(start_base_xy, "start_base_xy")
+    cycles = number(cycles, "cycles", low=1, high=MAX_CYCLES, integer=True)
+    t0 = number(t_start_s, "t_start_s", low=-1e6, high=1e6)
+    if sway is None:
+        sway = 1.0 if any(len(s.switches[0].lift_off) > 1 for s in gait.cycle_subhorizons() if s.switches) else 0.5
+    sway = number(sway, "sway", low=0.0, high=1.0)
+    for flag, value in (("start_from_rest", start_from_rest), ("steady_state", steady_state)):
+        if not isinstance(value, bool):
+            raise ProblemError(flag, f"must be True or False, got {value!r}")
+
+    def base_xy(t_s: float) -> np.ndarray:
+        return start_xy + velocity * (t_s - t0)
+
+    subs = gait.subhorizons(t0, cycles * gait.period_s)
+    if any(not phase.stance for sub in subs for phase in sub.phases):
+        raise ProblemError("gait", f"the {gait.name} gait (duty factor {gait.duty_factor:g}) has flight phases "
+                           "with no foot on the ground, which a TransitionProblem cannot hold; use a "
+                           "duty factor that keeps a foot down (>= 0.5 for a trot)")
+    footholds = _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, cycles * gait.period_s,
+                                edge_margin_m, steady_state and not start_from_rest)
+    timeline = _Footholds(footholds)
+    phases = []
+    for sub in subs:
+        for phase in sub.phases:
+            feet = timeline.at(0.5 * (phase.t_start_s + phase.t_end_s))
+            legs = [leg for leg in LEGS if leg in phase.stance]
+            normals = {leg: terrain.normal(feet[leg][0], feet[leg][1]) for leg in legs}
+            phases.append(Phase(phase.t_end_s - phase.t_start_s, {leg: feet[leg] for leg in legs}, normals))
+    times = [t0] + [s.t_end_s for s in subs]
+    states = _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest)
+    plural = "" if cycles == 1 else "s"
+    data = dict(
+        mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
+        max_normal_force_n=max_normal_force_n, robot=robot.name,
+        name=f"{gait.name} {terrain.name} {cycles} cycle{plural}",
+    )
+    data.update(problem_fields)
+    problem = TransitionProblem(
+        phases=tuple(phases), initial=states[0], final=states[-1], waypoints=tuple(states[1:-1]),
+        subhorizon_phases=tuple(len(s.phases) for s in subs), **data,
+    )
+    velocity.setflags(write=False)
+    return PlanSetup(problem, tuple(footholds), tuple(float(t) for t in times), tuple(states), velocity)
+
+
+def plan_problem(robot: RobotModel, gait: Gait, terrain: Terrain, **options) -> TransitionProblem:
+    """The horizon problem of :func:`plan_setup` (same arguments), without the setup."""
+    return plan_setup(robot, gait, terrain, **options).problem
+
+
+def _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge_margin_m,
+                    steady_state: bool) -> list[FootholdEvent]:
+    """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
+
+    At ``t0`` a leg stands where the FRG put it at its last touch-down of the previous period
+    (``steady_state``), else at its standing foothold.
+    """
+    feet_in_base = robot.standing_feet_in_base()
+    stance_s = gait.duty_factor * gait.period_s
+    footholds = []
+    previous = {leg: w.time_s for w in gait.switches(t0 - gait.period_s, gait.period_s + 1e-9) for leg in w.touch_down}
+    for leg in LEGS:
+        if steady_state and leg in previous and gait.in_stance(leg, t0):
+            p = reference_foothold(robot, leg, base_xy(previous[leg]), velocity, stance_s, terrain,
+                                   edge_margin_m=edge_margin_m)
+        else:
+            p = _on_ground(terrain, base_xy(t0) + feet_in_base[leg][:2])
+        p.setflags(write=False)
+        footholds.append(FootholdEvent(leg, t0, p))
+    for switch in gait.switches(t0, horizon_s):
+        for leg in sorted(switch.touch_down, key=LEGS.index):
+            p = reference_foothold(robot, leg, base_xy(switch.time_s), velocity, stance_s, terrain,
+                                   edge_margin_m=edge_margin_m)
+            p.setflags(write=False)
+            footholds.append(FootholdEvent(leg, switch.time_s, p))
+    return footholds
+
+
+def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest) -> list[BoundaryState]:
+    """The user-defined states x_d at ``times`` (t_start, the junctions, the end); module doc."""
+    swings = [_swinging(s) for s in subs]
+    # The horizon is whole periods: the swing before t_start is the last one, shifted.
+    around = [swings[-1], *swings, swings[0]]
+    com_offset = np.asarray(robot.com_in_base[:2], dtype=float)
+    com, pitch = [], []
+    for i, t in enumerate(times):
+        feet = timeline.at(t)
+        com_xy = base_xy(t) + com_offset
+        targets = [_support_centre(feet, legs) for legs in (around[i], around[i + 1]) if legs]
+        if targets:
+            com_xy = com_xy + sway * (np.mean(targets, axis=0) - com_xy)
+        com.append([*com_xy, np.mean([feet[k][2] for k in LEGS]) + robot.standing_com_height_m])
+        pitch.append(_pitch(feet))
+    com, pitch = np.array(com), np.array(pitch)
+    com_vz, pitch_rate = _slopes(times, com[:, 2]), _slopes(times, pitch)
+    states = []
+    for i in range(len(times)):
+        still = start_from_rest and i == 0
+        states.append(BoundaryState(
+            com=com[i],
+            com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
+            orientation=[0.0, pitch[i], 0.0],
+            orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0],
+        ))
+    return states
+
+
+class _Footholds:
+    """Per-leg foothold timelines: which foothold each leg is on at a gait time."""
+
+    def __init__(self, events: list[FootholdEvent]) -> None:
+        self.events = sorted(events, key=lambda e: e.touch_down_time_s)
+
+    def at(self, t_s: float) -> dict[str, np.ndarray]:
+        return {e.leg: e.foothold_w for e in self.events if e.touch_down_time_s <= t_s + _TIME_TOL_S}
+
+
+def _check_types(robot, gait, terrain) -> None:
+    for name, value, kind, hint in (
+        ("robot", robot, RobotModel, "footholds.robot.hyq() or from_parameters()"),
+        ("gait", gait, Gait, "footholds.gait.crawl() or trot()"),
+        ("terrain", terrain, Terrain, 'footholds.terrain.scenario("flat")'),
+    ):
+        if not isinstance(value, kind):
+            raise ProblemError(name, f"must be a {kind.__name__}, e.g. {hint}; got {type(value).__name__}")
+
+
+def _on_ground(terrain: Terrain, xy: np.ndarray) -> np.ndarray:
+    p = np.array([xy[0], xy[1], float(terrain.height(xy[0], xy[1]))])
+    p.setflags(write=False)
+    return p
+
+
+def _swinging(sub: SubHorizon) -> frozenset[str]:
+    """The legs that are off the ground at some time in the sub-horizon."""
+    return frozenset(leg for phase in sub.phases for leg in LEGS if leg not in phase.stance)
+
+
+def _support_centre(feet: dict[str, np.ndarray], swinging: frozenset[str]) -> np.ndarray:
+    """Mean xy of the feet in stance during a swing: triangle centroid, or diagonal midpoint."""
+    return np.mean([feet[leg][:2] for leg in LEGS if leg not in swinging], axis=0)
+
+
+def _pitch(feet: dict[str, np.ndarray]) -> float:
+    """Base pitch [rad] aligning the body with the front and hind feet (ZYX, + = nose down)."""
+    front, hind = (np.mean([feet[k] for k in legs], axis=0) for legs in (FRONT, HIND))
+    return -math.atan2(front[2] - hind[2], front[0] - hind[0])
+
+
+def _slopes(times_s, values) -> np.ndarray:
+    """d(value)/dt at each time: central differences inside, one-sided at the two ends."""
+    t, v = np.asarray(times_s, dtype=float), np.asarray(values, dtype=float)
+    if len(t) < 2:
+        return np.zeros_like(v)
+    before, after = np.r_[0, np.arange(len(t) - 1)], np.r_[np.arange(1, len(t)), len(t) - 1]
+    return (v[after] - v[before]) / (t[after] - t[before])

@@ -1,0 +1,143 @@
+"""The simple foothold reference generator (FRG, paper Fig. 4 and Sec. V "Implementation details").
+
+The FRG places the next foothold of a leg from the commanded velocity, Raibert style (the rule
+of the IIT-DLS code the paper builds on):
+
+    p_xy = b_xy(t_td) + f_xy + (T_stance / 2) v + sqrt(h / g) (v_actual - v),
+
+with b_xy(t_td) the base position at touch-down, f_xy the leg's standing foot offset in the
+base frame, T_stance the stance duration, v the commanded velocity and h the CoM height. The
+foot then sits under its standing position at mid-stance. The foothold is projected on the
+terrain: z is the ground height at p_xy, the point where the foot sphere touches the ground.
+
+The standing foot offset is used rather than the hip (HAA joint) position: HyQ stands with its
+legs abducted (feet at y = +-0.324 m, hips at +-0.207 m), so a hip-centred rule would pull every
+foot inwards at its first step.
+
+Stand-in for the geometric checks: until the VFA-like checks exist (terrain roughness,
+kinematic reachability, shin collision; Villarreal et al. 2019), a foothold closer than
+``edge_margin_m`` to a terrain edge is moved along x to the nearest point at least the margin
+away from every edge, on the same level if possible. 8 cm is the margin that removed the shin
+collisions of HyQ stepping down stairs in simulation (shared notes).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import ProblemError
+from ..feasibility.problem import LEGS
+from ..terrain import Terrain
+from ..validation import MAX_ABS_COORDINATE_M, array, number
+
+GRAVITY_M_S2 = 9.81
+EDGE_MARGIN_M = 0.08
+"""Default clearance [m] between a foothold and a terrain edge."""
+EDGE_SEARCH_RANGE_M = 1.0
+"""How far along +-x [m] the edge rule looks for a clear point."""
+EDGE_SEARCH_STEP_M = 1e-3
+"""Grid step [m] of the edge rule's search, refined afterwards by bisection."""
+SAME_LEVEL_TOL_M = 1e-3
+"""Two ground heights closer than this [m] are the same tread."""
+
+
+def planar(value: npt.ArrayLike, field: str, *, max_abs: float = MAX_ABS_COORDINATE_M) -> np.ndarray:
+    """A world-frame xy vector: 2 finite numbers (a third, z, is accepted and dropped)."""
+    size = np.size(value) if not isinstance(value, (str, bytes)) else 0
+    out = array(value, field, (size,) if size in (2, 3) else (2,), max_abs=max_abs)
+    return out[:2].copy()
+
+
+def reference_foothold(
+    robot,
+    leg: str,
+    base_xy_at_touchdown: npt.ArrayLike,
+    velocity_w: npt.ArrayLike,
+    stance_duration_s: float,
+    terrain: Terrain,
+    *,
+    com_height_m: float | None = None,
+    velocity_error_w: npt.ArrayLike = (0.0, 0.0),
+    edge_margin_m: float = EDGE_MARGIN_M,
+) -> np.ndarray:
+    """Nominal foothold [m] of ``leg`` touching down with the base at ``base_xy_at_touchdown``.
+
+    Args:
+        robot: A :class:`footholds.robot.RobotModel` (standing foot offsets, CoM height).
+        leg: LF, RF, LH or RH.
+        base_xy_at_touchdown: World xy of the base origin at touch-down [m] (yaw 0).
+        velocity_w: Commanded base velocity, world xy [m/s].
+        stance_duration_s: Stance duration T_stance of the coming stance [s], > 0.
+        terrain: The ground; gives the foothold's z and the edges to keep away from.
+        com_height_m: h of the capture-point term [m] (default: the robot's standing height).
+        velocity_error_w: Actual minus commanded velocity, world xy [m/s] (default 0).
+        edge_margin_m: Minimum horizontal distance to a terrain edge [m] (0 disables the rule).
+
+    Returns:
+        The contact point in the world frame [m], shape (3,).
+
+    Raises:
+        ProblemError: a malformed argument (named), or no point within +-EDGE_SEARCH_RANGE_M
+            along x is ``edge_margin_m`` away from every edge.
+    """
+    if leg not in LEGS:
+        raise ProblemError("leg", f"unknown leg {leg!r}; allowed legs are {list(LEGS)}")
+    if not isinstance(terrain, Terrain):
+        raise ProblemError("terrain", f"must be a Terrain (see footholds.terrain), got {type(terrain).__name__}")
+    base_xy = planar(base_xy_at_touchdown, "base_xy_at_touchdown")
+    velocity = planar(velocity_w, "velocity_w", max_abs=100.0)
+    error = planar(velocity_error_w, "velocity_error_w", max_abs=100.0)
+    stance_s = number(stance_duration_s, "stance_duration_s", low=0.0, low_open=True, high=100.0)
+    height_m = robot.standing_com_height_m if com_height_m is None else com_height_m
+    height_m = number(height_m, "com_height_m", low=0.0, low_open=True, high=100.0)
+    margin_m = number(edge_margin_m, "edge_margin_m", low=0.0, high=EDGE_SEARCH_RANGE_M / 2)
+    offset = np.asarray(robot.standing_feet_in_base()[leg][:2], dtype=float)
+    xy = base_xy + offset + 0.5 * stance_s * velocity + math.sqrt(height_m / GRAVITY_M_S2) * error
+    if margin_m > 0.0:
+        xy = away_from_edges(terrain, xy, margin_m)
+    return np.array([xy[0], xy[1], float(terrain.height(xy[0], xy[1]))])
+
+
+def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.ndarray:
+    """``xy_w`` moved along x to the closest point at least ``margin_m`` from every edge.
+
+    Both directions are searched; a point on the same level (ground height within
+    ``SAME_LEVEL_TOL_M``) is preferred to a closer one on another level. The grid search
+    (``EDGE_SEARCH_STEP_M``) is refined by bisection, so for the analytic stairs the result
+    lies within 1e-9 m of riser +- margin, on the clear side.
+    """
+    x0, y0 = float(xy_w[0]), float(xy_w[1])
+    if float(terrain.edge_distance(x0, y0)) >= margin_m:
+        return np.array([x0, y0])
+    level = float(terrain.height(x0, y0))
+
+    def clear(x: np.ndarray, same_level: bool) -> np.ndarray:
+        ok = terrain.edge_distance(x, y0) >= margin_m
+        return ok & (np.abs(terrain.height(x, y0) - level) <= SAME_LEVEL_TOL_M) if same_level else ok
+
+    count = int(round(EDGE_SEARCH_RANGE_M / EDGE_SEARCH_STEP_M))
+    k = np.arange(1, count + 1)
+    shifts = np.stack([k, -k], axis=1).ravel() * EDGE_SEARCH_STEP_M  # by |shift|, + first
+    for same_level in (True, False):
+        found = np.flatnonzero(clear(x0 + shifts, same_level))
+        if found.size:
+            shift = shifts[found[0]]
+            break
+    else:
+        raise ProblemError(
+            "edge_margin_m",
+            f"no point within +-{EDGE_SEARCH_RANGE_M} m along x of ({x0:.3f}, {y0:.3f}) is {margin_m} m "
+            "away from every terrain edge; use a smaller margin",
+        )
+    # Bisect between the last blocked point (one grid step closer) and the first clear one.
+    blocked, free = shift - math.copysign(EDGE_SEARCH_STEP_M, shift), shift
+    for _ in range(40):
+        middle = 0.5 * (blocked + free)
+        if clear(np.array([x0 + middle]), same_level)[0]:
+            free = middle
+        else:
+            blocked = middle
+    return np.array([x0 + free, y0])

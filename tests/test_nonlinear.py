@@ -1,0 +1,127 @@
+"""The nonlinear formulation (paper Sec. IV-B): dynamics, continuity, cost, warm starts."""
+
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+from conftest import HYQ_INERTIA, step_problem, two_step_horizon
+
+from footholds import ProblemError
+from footholds.feasibility import symbolic
+from footholds.feasibility.convex import solve_convex
+from footholds.feasibility.dynamics import angular_momentum_rate
+from footholds.feasibility.nonlinear import NonlinearOptions, solve_nonlinear
+
+RNG = np.random.default_rng(11)
+FIXED_WAYPOINTS = NonlinearOptions(max_waypoint_offset_m=0.0, max_acceleration_offset=0.0)
+
+
+def test_symbolic_l_dot_equals_the_numeric_one():
+    f = ca.Function("l_dot", [a := ca.SX.sym("a", 3), b := ca.SX.sym("b", 3), c := ca.SX.sym("c", 3)],
+                    [symbolic.angular_momentum_rate(a, b, c, ca.DM(HYQ_INERTIA))])
+    for _ in range(5):
+        theta, rate, acc = RNG.normal(scale=0.5, size=(3, 3))
+        np.testing.assert_allclose(np.array(f(theta, rate, acc)).ravel(),
+                                   angular_momentum_rate(theta, rate, acc, HYQ_INERTIA), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("angular,bound", [("tracked", None), ("zero", None), ("bounded", 5.0)])
+@pytest.mark.parametrize("make", [step_problem, two_step_horizon], ids=["single", "horizon"])
+def test_the_nonlinear_optimum_satisfies_the_dynamics(make, angular, bound):
+    problem = make(angular=angular, angular_bound_nm=bound)
+    result = solve_nonlinear(problem)
+    assert result.feasible, result.status
+    report = result.verify(dense_per_phase=6)
+    assert report.ok, report
+    # L_dot in every sample is L_dot(Theta, Theta_dot, Theta_ddot) of the returned orientation.
+    for s in result.samples:
+        np.testing.assert_allclose(s.l_dot, angular_momentum_rate(*s.orientation, problem.inertia_body), atol=1e-9)
+
+
+def test_with_no_angular_motion_demanded_the_nonlinear_cost_is_at_most_the_convex_zero_l_dot_cost():
+    for problem in (step_problem(angular="zero"), two_step_horizon(angular="zero")):
+        convex = solve_convex(problem)
+        assert convex.feasible
+        for options in (NonlinearOptions(), FIXED_WAYPOINTS):
+            nonlinear = solve_nonlinear(replace(problem, angular="tracked"), options)
+            assert nonlinear.feasible
+            assert nonlinear.cost <= convex.cost * (1 + 1e-6) + 1e-6
+
+
+def test_continuity_holds_at_every_waypoint():
+    problem = two_step_horizon()
+    result = solve_nonlinear(problem)
+    assert result.feasible
+    for pieces in (result.com, result.orientation_segments):
+        first, second = (seg.curve() for seg in pieces)
+        for order in range(3 if pieces is result.orientation_segments else 4):
+            np.testing.assert_allclose(first.evaluate(first.duration_s, order)[0], second.evaluate(0.0, order)[0],
+                                       atol=1e-8)
+
+
+def test_enhanced_states_move_positions_and_accelerations_but_keep_velocities():
+    problem = two_step_horizon()
+    result = solve_nonlinear(problem)
+    assert len(result.waypoint_offsets) == 2  # the way-point and the final state
+    for segment, state, (d_com, d_acc) in zip(result.com, problem.boundary_states()[1:], result.waypoint_offsets):
+        curve = segment.curve()
+        np.testing.assert_allclose(curve.evaluate(curve.duration_s)[0], state.com + d_com, atol=1e-9)
+        np.testing.assert_allclose(curve.evaluate(curve.duration_s, 1)[0], state.com_vel, atol=1e-9)
+        np.testing.assert_allclose(curve.evaluate(curve.duration_s, 2)[0], state.com_acc + d_acc, atol=1e-9)
+        assert np.all(np.abs(d_com) <= NonlinearOptions().max_waypoint_offset_m + 1e-9)
+    start = result.com[0].curve()
+    np.testing.assert_allclose(start.evaluate(0.0)[0], problem.initial.com, atol=1e-12)  # the robot's state
+
+
+def test_verify_catches_an_orientation_that_does_not_produce_the_reported_l_dot():
+    result = solve_nonlinear(step_problem())
+    s = result.samples[7]
+    theta, rate, acc = s.orientation
+    broken = s._replace(orientation=(theta, rate + 0.5, acc))
+    tampered = replace(result, samples=result.samples[:7] + (broken,) + result.samples[8:])
+    assert result.verify().ok and not tampered.verify().ok
+
+
+def test_warm_starting_from_the_neighbouring_solution_reduces_iterations():
+    problem = step_problem()
+    previous = solve_nonlinear(problem)
+    moved = step_problem(landing_dx=0.02)
+    cold, warm = solve_nonlinear(moved), solve_nonlinear(moved, warm_start=previous)
+    assert cold.feasible and warm.feasible
+    assert warm.iterations < cold.iterations
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-5, abs=1e-8)
+
+
+def test_continuous_constraints_are_refused_with_a_reason():
+    with pytest.raises(ProblemError, match="sampled"):
+        solve_nonlinear(step_problem(constraints="continuous"))
+
+
+def test_nonlinear_results_round_trip_through_json_with_orientation_and_offsets():
+    from footholds.feasibility.result import TransitionResult
+
+    problem = two_step_horizon()
+    result = solve_nonlinear(problem)
+    data = result.to_dict()
+    assert set(data["samples"][0]["orientation"]) == {"theta", "theta_dot", "theta_ddot"}
+    assert len(data["waypoint_offsets"]) == 2 and "orientation" in data
+    again = TransitionResult.from_dict(data, problem)
+    assert again.to_dict() == data
+    assert again.verify(dense_per_phase=4).ok
+
+
+def test_the_convex_start_and_a_hover_guess_reach_the_same_optimum():
+    # Starting IPOPT from the convex solution saves few iterations over a hover guess (its
+    # barrier start dominates; see the README); warm starts with multipliers are what pay.
+    from conftest import problem_family
+
+    for problem in problem_family(4, seed=5) + [two_step_horizon()]:
+        convex, hover = solve_nonlinear(problem, start="convex"), solve_nonlinear(problem, start="hover")
+        assert convex.feasible and hover.feasible
+        assert convex.cost == pytest.approx(hover.cost, rel=1e-4, abs=1e-6)
+
+
+def test_an_unknown_start_is_refused():
+    with pytest.raises(ProblemError, match="start"):
+        solve_nonlinear(step_problem(), start="random")
