@@ -472,3 +472,37 @@ def test_module_entry_point_returns_real_exit_codes_without_tracebacks(tmp_path,
     assert "Traceback" not in failed.stderr
     assert "[1].phases[1].duration" in failed.stderr
     assert not out_path.exists()
+
+
+# --------------------------------------------------------------------------- plan
+
+
+def test_plan_writes_a_problem_that_check_replays_to_the_same_verdict(tmp_path, capsys):
+    plan_path, problem_path, replay_path = tmp_path / "plan.json", tmp_path / "problem.json", tmp_path / "replay.json"
+    code = main(["plan", "--scenario", "stairs", "--gait", "crawl", "-o", str(plan_path),
+                 "--emit-problem", str(problem_path)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "verdict: FEASIBLE" in out and "verification: ok" in out
+    plan = read_strict(plan_path)
+    assert plan["scenario"] == "stairs" and plan["result"]["feasible"] is True
+    assert len(plan["result"]["com"]["segments"]) == 4  # one per sub-horizon of the crawl cycle
+    assert {f["leg"] for f in plan["footholds"]} == {"LF", "RF", "LH", "RH"}
+    assert main(["check", str(problem_path), "-o", str(replay_path)]) == 0
+    replay = read_strict(replay_path)
+    assert replay["feasible"] is True
+    assert replay["cost"] == pytest.approx(plan["result"]["cost"], rel=1e-9)
+
+
+@pytest.mark.parametrize("args,field", [
+    (["--cycles", "0"], "cycles"),
+    (["--velocity", "nan"], "velocity_w"),
+    (["--angular", "bounded"], "angular_bound"),
+])
+def test_plan_rejects_bad_settings_with_exit_2(tmp_path, capsys, args, field):
+    out_path = tmp_path / "plan.json"
+    code = main(["plan", *args, "-o", str(out_path)])
+    _, err = capsys.readouterr()
+    assert code == 2
+    assert field in err and "Traceback" not in err
+    assert not out_path.exists()

@@ -9,9 +9,12 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from . import __version__
 from .errors import FootholdsError, ProblemError, SolverNotFound
 from .feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
+from .textreport import details, table
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
 
@@ -46,6 +49,27 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)")
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
 
+    plan = sub.add_parser(
+        "plan",
+        help="build and solve the horizon problem of a gait over a terrain scenario",
+        description="Plan CoM (and, nonlinear, base orientation) trajectories over whole gait cycles: nominal "
+        "footholds from a simple Raibert-style reference generator (kept 8 cm from stair edges), desired "
+        "way-point states from the commanded velocity with the CoM height following the terrain, one "
+        "sub-horizon per swing (paper Sec. III-A), solved with the chosen formulation and re-checked.",
+    )
+    plan.add_argument("--scenario", default="flat", choices=["flat", "stairs"],
+                      help="terrain: flat, or the paper's stairs (two 8 cm steps up, a landing, two down; first riser at x = 0.8 m)")
+    plan.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="crawl (4 s period, duty 0.9) or trot (0.6 s, duty 0.6)")
+    plan.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="as for check (default: convex)")
+    plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
+    plan.add_argument("--velocity", type=float, metavar="V", help="commanded forward speed [m/s] (default: crawl 0.05, trot 0.2)")
+    plan.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0 on flat, 0.3 on stairs: the first cycle climbs the first step)")
+    plan.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode (default: tracked)")
+    plan.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
+    plan.add_argument("-o", "--output", metavar="OUT.json", help="write the plan: settings, footholds and the result")
+    plan.add_argument("--emit-problem", metavar="PROBLEM.json", help="write the exact problem solved (replay it with footholds check)")
+    plan.add_argument("--no-verify", action="store_true", help="skip the independent re-check")
+
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
                              description="Write a built-in problem file to start from.")
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
@@ -58,6 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "check":
             return _check(args)
+        if args.command == "plan":
+            return _plan(args)
         return _example(args)
     except (ProblemError, SolverNotFound) as error:
         print(f"footholds: error: {error}", file=sys.stderr)
@@ -103,79 +129,58 @@ def _check(args) -> int:
             entry["verification"] = report.to_dict()
         rows.append(entry)
     if len(results) == 1:
-        print(_details(results[0], rows[0].get("verification")))
-    print(_table(rows))
+        print(details(results[0], rows[0].get("verification")))
+    print(table(rows))
     if args.output:
         write_json_atomic(args.output, rows if as_list else rows[0])
         print(f"results written to {args.output}")
     return EXIT_OK
 
 
-def _table(rows: list[dict]) -> str:
-    header = f"{'#':>3}  {'name':<28} {'feasible':<8} {'status':<15} {'cost':>12} {'build ms':>9} {'solve ms':>9}  verified"
-    lines = [header, "-" * len(header)]
-    for i, row in enumerate(rows):
-        cost = f"{row['cost']:.4g}" if row["cost"] is not None else "-"
-        verified = "-"
-        if "verification" in row:
-            v = row["verification"]
-            verified = "yes" if v["ok"] else f"NO ({v['reason']})"
-            if v["ok"] and not v["dense_ok"]:
-                verified += " (at samples; violated between them)"
-        name = (row.get("name") or "")[:28]
-        lines.append(
-            f"{i:>3}  {name:<28} {str(row['feasible']).lower():<8} {row['status']:<15} {cost:>12} "
-            f"{row['build_time_s'] * 1e3:>9.2f} {row['solve_time_s'] * 1e3:>9.2f}  {verified}"
-        )
-    return "\n".join(lines)
+PLAN_DEFAULT_SPEED = {"crawl": 0.05, "trot": 0.2}
+PLAN_DEFAULT_START_X = {"flat": 0.0, "stairs": 0.3}
 
 
-def _details(result, verification: dict | None) -> str:
-    """A readable account of one problem and its answer."""
-    import numpy as np
+def _plan(args) -> int:
+    from .api import check
+    from .gait import gait_by_name
+    from .io import check_writable, problem_to_dict, write_json_atomic
+    from .planning import plan_setup
+    from .robot import hyq
+    from .terrain import scenario
 
-    problem = result.problem
-    phases = " | ".join(f"{p.duration_s:.2f} s {' '.join(p.legs)}" for p in problem.phases)
-    lines = [
-        f"problem {problem.name or ''!r}: {problem.robot} {problem.mass_kg:.2f} kg, friction {problem.friction:g}, "
-        f"max normal force {problem.max_normal_force_n or 'unbounded'}",
-        f"  phases: {phases}",
-        f"  CoM Bezier of degree {problem.curve_degree} ({', '.join(problem.boundary)} fixed at both ends), "
-        f"angular {problem.angular}"
-        + (f" (bound {problem.angular_bound_nm:g} N m)" if problem.angular == "bounded" else "")
-        + f", constraints {problem.constraints}, {problem.samples_per_phase} samples per phase",
-        f"verdict: {'FEASIBLE' if result.feasible else 'INFEASIBLE'} ({result.status}, solver {result.solver}, "
-        f"{result.iterations} iterations)" + (f", cost {result.cost:.4g}" if result.feasible else ""),
-    ]
-    if result.feasible:
-        start, end = result.com_position([0.0, problem.duration_s])
-        acc = np.array([np.linalg.norm(result.com_position(s.t_s, 2)) for s in result.samples])
-        peak = {}
-        for s in result.samples:
-            for leg, f in s.forces.items():
-                peak[leg] = max(peak.get(leg, 0.0), float(f[2]))
-        track = max(float(np.max(np.abs(s.l_dot - s.l_dot_ref))) for s in result.samples)
-        l_dot = max(float(np.max(np.abs(s.l_dot))) for s in result.samples)
-        lines += [
-            f"  CoM {np.round(start, 3).tolist()} -> {np.round(end, 3).tolist()} m, peak |c''| {acc.max():.2f} m/s^2",
-            "  peak vertical force: " + ", ".join(f"{leg} {v:.0f} N" for leg, v in peak.items()),
-            f"  peak |L_dot| {l_dot:.2f} N m, peak |L_dot - L_dot_ref| {track:.2f} N m",
-        ]
-        if result.waypoint_offsets:
-            moved = max(float(np.max(np.abs(c))) for c, _ in result.waypoint_offsets)
-            lines.append(f"  way-points moved by up to {moved * 100:.1f} cm (enhanced states, nonlinear)")
-    if verification is not None:
-        v = verification
-        lines.append(
-            f"verification: {'ok' if v['ok'] else 'FAILED: ' + v['reason']} — at the samples: wrench residual "
-            f"{v['max_wrench_residual']:.1e} N|N m, friction {v['max_friction_violation_n']:.1e} N, force bounds "
-            f"{v['max_force_bound_violation_n']:.1e} N (tolerance {v['tolerance_n']:.1e} N); between them "
-            f"({v['dense_times_checked']} LP checks): best residual {v['dense_max_wrench_residual']:.1e}"
-        )
-        if not v["dense_ok"]:
-            lines.append("  (the constraints fail between the samples, which sampled mode does not promise; "
-                         "--constraints continuous makes them hold for every t)")
-    return "\n".join(lines)
+    for path in (args.output, args.emit_problem):
+        if path:
+            check_writable(path)
+    speed = PLAN_DEFAULT_SPEED[args.gait] if args.velocity is None else args.velocity
+    start_x = PLAN_DEFAULT_START_X[args.scenario] if args.start_x is None else args.start_x
+    setup = plan_setup(
+        hyq(), gait_by_name(args.gait), scenario(args.scenario), velocity_w=(speed, 0.0), cycles=args.cycles,
+        start_base_xy=(start_x, 0.0), angular=args.angular, angular_bound_nm=args.angular_bound,
+    )
+    problem = setup.problem
+    result = check(problem, args.formulation)
+    entry = result.to_dict()
+    if result.feasible and not args.no_verify:
+        entry["verification"] = result.verify().to_dict()
+    print(f"plan: {args.gait} on {args.scenario}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
+          f"{problem.n_subhorizons} sub-horizons ({len(problem.phases)} phases), formulation {args.formulation}")
+    for event in setup.footholds:
+        print(f"  {event.leg} at t = {event.touch_down_time_s:5.2f} s: {np.round(event.foothold_w, 3).tolist()}")
+    print(details(result, entry.get("verification")))
+    if args.emit_problem:
+        write_json_atomic(args.emit_problem, problem_to_dict(problem))
+        print(f"problem written to {args.emit_problem}")
+    if args.output:
+        write_json_atomic(args.output, {
+            "scenario": args.scenario, "gait": args.gait, "formulation": args.formulation, "cycles": args.cycles,
+            "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
+            "footholds": [{"leg": e.leg, "t_touch_down": e.touch_down_time_s, "position": e.foothold_w.tolist()}
+                          for e in setup.footholds],
+            "result": entry,
+        })
+        print(f"plan written to {args.output}")
+    return EXIT_OK
 
 
 def _example(args) -> int:

@@ -30,8 +30,14 @@ def bernstein_basis(degree: int, s: np.ndarray) -> np.ndarray:
     """Bernstein polynomials B_i^n(s) for i = 0..n, shape ``(len(s), n + 1)``."""
     s = np.atleast_1d(np.asarray(s, dtype=float))
     i = np.arange(degree + 1)
-    binom = np.array([comb(degree, k) for k in i], dtype=float)
-    return binom * s[:, None] ** i * (1.0 - s[:, None]) ** (degree - i)
+    return _binomials(degree) * s[:, None] ** i * (1.0 - s[:, None]) ** (degree - i)
+
+
+@lru_cache(maxsize=64)
+def _binomials(degree: int) -> np.ndarray:
+    out = np.array([comb(degree, k) for k in range(degree + 1)], dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 @lru_cache(maxsize=64)
@@ -155,13 +161,22 @@ class Bezier:
         m = basis_matrix(self.degree, np.atleast_1d(times_s), self.duration_s, order)
         return _apply(m, self.control_points)
 
+    @classmethod
+    def _trusted(cls, control_points: np.ndarray, duration_s: float) -> Bezier:
+        """A curve from points computed here from a valid curve: no validation, no copy."""
+        curve = object.__new__(cls)
+        control_points.setflags(write=False)
+        object.__setattr__(curve, "control_points", control_points)
+        object.__setattr__(curve, "duration_s", float(duration_s))
+        return curve
+
     def derivative(self, order: int = 1) -> Bezier:
         d = derivative_matrix(self.degree, order, self.duration_s)
-        return Bezier(_apply(d, self.control_points), self.duration_s)
+        return Bezier._trusted(_apply(d, self.control_points), self.duration_s)
 
     def elevate(self, target_degree: int) -> Bezier:
         e = elevation_matrix(self.degree, target_degree)
-        return Bezier(_apply(e, self.control_points), self.duration_s)
+        return Bezier._trusted(_apply(e, self.control_points), self.duration_s)
 
     def restrict(self, t_start_s: float, t_end_s: float) -> Bezier:
         """The same curve on [t_start, t_end], as a Bezier over its own local time."""
