@@ -93,8 +93,7 @@ class NonlinearOptions:
 class _Structure:
     """One built NLP: the IPOPT functions and where everything lives in x and p."""
 
-    x_slices: dict
-    p_size: int
+    layout: dict  # "x" / "p" -> _Packer: where each block lives in the variables / parameters
     lbx: np.ndarray
     ubx: np.ndarray
     lbg: np.ndarray
@@ -253,7 +252,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
              "ipopt.max_iter": options.max_iterations}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
-    structure = _Structure(dict(x=xs, p=ps), ps.size, lbx, ubx, lbg, ubg,
+    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
                            nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
     structure.solver(warm=False)
     structure.build_time_s = time.perf_counter() - start
@@ -271,7 +270,7 @@ def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Struct
 
 def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.ndarray) -> np.ndarray:
     """The numbers of ``problem`` in the parameter layout; positions relative to ``origin``."""
-    ps = structure.x_slices["p"]
+    ps = structure.layout["p"]
     k = len(problem.boundary)
     p = np.zeros(ps.size)
 
@@ -300,7 +299,7 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
     (``start="convex"``), or a hover guess (``"hover"``, also the fallback when the convex
     problem is infeasible): the weight shared evenly by the feet, the CoM's free point midway
     between the ends. The orientation starts on the designed quintic either way."""
-    xs = structure.x_slices["x"]
+    xs = structure.layout["x"]
     x0 = np.zeros(xs.size)
     convex = solve_convex(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else None
     convex = convex if convex is not None and convex.feasible else replace(_INFEASIBLE, problem=problem)
@@ -408,7 +407,7 @@ def solve_nonlinear(
 
 def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) -> TransitionResult:
     """Physical trajectories, forces and offsets from the NLP solution."""
-    xs = structure.x_slices["x"]
+    xs = structure.layout["x"]
     k, n_samples = len(problem.boundary), problem.samples_per_phase
     degree = 2 * k
     weight = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
