@@ -70,6 +70,29 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--emit-problem", metavar="PROBLEM.json", help="write the exact problem solved (replay it with footholds check)")
     plan.add_argument("--no-verify", action="store_true", help="skip the independent re-check")
 
+    patch = sub.add_parser(
+        "patch",
+        help="evaluate a patch of footholds around a leg's nominal foothold (the paper's Fig. 6)",
+        description="Plan two gait cycles, lay a patch of cells around the leg's next nominal foothold, check "
+        "every cell geometrically (VFA: terrain roughness/edges, kinematic reachability over the stance, shin "
+        "collision, swing collision) and, where safe, dynamically over the sub-horizons that foothold affects; "
+        "select a foothold; write DIR/patch.png (geometric map left, cost map right, infeasible black) and "
+        "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
+    )
+    patch.add_argument("--scenario", default="stairs", choices=["flat", "stairs"], help="terrain (default: stairs)")
+    patch.add_argument("--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)")
+    patch.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="dynamic check (default: convex)")
+    patch.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="gait (default crawl)")
+    patch.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode of the dynamic check (default tracked)")
+    patch.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
+    patch.add_argument("--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)")
+    patch.add_argument("--resolution", type=float, default=0.02, metavar="M", help="cell size [m] (default 0.02)")
+    patch.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0.35 on stairs, 0 on flat)")
+    patch.add_argument("--rule", default="closest", choices=["closest", "cost"],
+                       help="selection: closest = the safe feasible cell nearest the nominal (default); cost = the cheapest")
+    patch.add_argument("--all-cells", action="store_true", help="check every cell dynamically, not only the safe ones")
+    patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
+
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
                              description="Write a built-in problem file to start from.")
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
@@ -84,6 +107,8 @@ def main(argv: list[str] | None = None) -> int:
             return _check(args)
         if args.command == "plan":
             return _plan(args)
+        if args.command == "patch":
+            return _patch(args)
         return _example(args)
     except (ProblemError, SolverNotFound) as error:
         print(f"footholds: error: {error}", file=sys.stderr)
@@ -180,6 +205,57 @@ def _plan(args) -> int:
             "result": entry,
         })
         print(f"plan written to {args.output}")
+    return EXIT_OK
+
+
+def _progress(done: int, total: int) -> None:
+    if done == total or done % max(1, total // 20) == 0:
+        print(f"\r  dynamic evaluation: {done}/{total} cells", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _patch(args) -> int:
+    from pathlib import Path
+
+    from .gait import gait_by_name
+    from .io import write_json_atomic
+    from .robot import hyq
+    from .selection.evaluate import evaluate_foothold_patch
+    from .terrain import scenario
+    from .viz.patch import plot_patch
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ProblemError("--out", f"{out} exists and is not a folder")
+    speed = PLAN_DEFAULT_SPEED[args.gait]
+    start_x = {"flat": 0.0, "stairs": 0.35}[args.scenario] if args.start_x is None else args.start_x
+    result = evaluate_foothold_patch(
+        hyq(), gait_by_name(args.gait), scenario(args.scenario), args.leg, formulation=args.formulation,
+        cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
+        evaluate_all=args.all_cells, rule=args.rule, progress=_progress, angular=args.angular,
+        angular_bound_nm=args.angular_bound,
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    settings = {"scenario": args.scenario, "gait": args.gait, "leg": args.leg, "formulation": args.formulation,
+                "angular": args.angular, "angular_bound": args.angular_bound, "cells": args.cells,
+                "resolution_m": args.resolution, "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
+                "rule": args.rule, "all_cells": args.all_cells}
+    data = {**result.to_dict(), "settings": settings}
+    title = (f"{args.leg} foothold on {args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
+             f"{int(result.geometry.safe.sum())} safe, {int(result.dynamics.feasible.sum())} safe and feasible")
+    plot_patch(out / "patch.png", result.cells_w, result.geometry.safe, result.dynamics.evaluated,
+               result.dynamics.feasible, result.dynamics.cost, result.nominal_w, result.selected_w, title)
+    write_json_atomic(out / "patch.json", data)
+    safe, feasible = result.geometry.safe, result.dynamics.feasible
+    print(f"patch of {safe.size} cells around {args.leg}'s foothold at t = {result.touch_down_time_s:.2f} s, "
+          f"nominal {np.round(result.nominal_w, 3).tolist()}")
+    for name, mask in result.geometry.masks.items():
+        print(f"  {name:<16} safe {int(mask.sum()):>4}/{mask.size}")
+    print(f"  geometrically safe {int(safe.sum())}; dynamically feasible among them {int((feasible & safe).sum())} "
+          f"({args.formulation}, sub-horizons {result.dynamics.subhorizons.start}-{result.dynamics.subhorizons.stop - 1}, "
+          f"{result.dynamics.solve_time_s:.2f} s)")
+    chosen = "none" if result.selected is None else np.round(result.selected_w, 3).tolist()
+    print(f"  selected ({args.rule}): {chosen}")
+    print(f"wrote {out / 'patch.png'} and {out / 'patch.json'}")
     return EXIT_OK
 
 

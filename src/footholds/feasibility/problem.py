@@ -249,6 +249,19 @@ class TransitionProblem:
         ends = np.cumsum(self.subhorizon_phases)
         return [range(int(e - n), int(e)) for n, e in zip(self.subhorizon_phases, ends)]
 
+    def subhorizon_slice(self, first: int, stop: int) -> TransitionProblem:
+        """The horizon made of sub-horizons ``first`` .. ``stop - 1``, from state ``first``."""
+        if not 0 <= first < stop <= self.n_subhorizons:
+            raise ProblemError("subhorizons", f"need 0 <= first < stop <= {self.n_subhorizons}, got {first}, {stop}")
+        ranges = self.subhorizon_phase_ranges()
+        states = self.boundary_states()
+        return replace(
+            self,
+            phases=self.phases[ranges[first].start : ranges[stop - 1].stop],
+            initial=states[first], final=states[stop], waypoints=states[first + 1 : stop],
+            subhorizon_phases=self.subhorizon_phases[first:stop],
+        )
+
     def subproblems(self) -> list[TransitionProblem]:
         """One single-curve problem per sub-horizon, from its start to its end state.
 

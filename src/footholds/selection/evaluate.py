@@ -1,0 +1,114 @@
+"""One foothold evaluation, end to end (paper Fig. 4's FRG -> VFA -> dynamic optimizer):
+
+the horizon is planned with nominal footholds, a patch of cells is laid around the leg's next
+nominal foothold, every cell is checked geometrically (VFA) and, where safe, dynamically over
+the sub-horizons that foothold affects, and one cell is selected.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..feasibility.problem import LEGS
+from ..gait import Gait
+from ..planning import PlanSetup, plan_setup
+from ..robot import RobotModel
+from ..terrain import Terrain
+from ..validation import choice
+from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
+from .patch import SELECTION_RULES, DynamicMaps, evaluate_patch, select_foothold
+
+
+@dataclass(frozen=True, eq=False)
+class FootholdPatch:
+    """Everything one patch evaluation found (see :func:`evaluate_foothold_patch`)."""
+
+    leg: str
+    touch_down_time_s: float
+    nominal_w: np.ndarray
+    cells_w: np.ndarray
+    geometry: GeometricMaps
+    dynamics: DynamicMaps
+    selected: tuple[int, ...] | None
+    rule: str
+    setup: PlanSetup
+
+    @property
+    def selected_w(self) -> np.ndarray | None:
+        return None if self.selected is None else self.cells_w[self.selected]
+
+    def to_dict(self) -> dict:
+        """The patch.json contract: cells, masks, cost (null where not feasible/evaluated)."""
+        def grid(values):
+            return np.asarray(values).tolist()
+
+        cost = [[None if not np.isfinite(c) else float(c) for c in row] for row in self.dynamics.cost]
+        return {
+            "leg": self.leg,
+            "touch_down_time_s": self.touch_down_time_s,
+            "cells": grid(self.cells_w),
+            "masks": {name: grid(mask) for name, mask in self.geometry.masks.items()},
+            "safe": grid(self.geometry.safe),
+            "evaluated": grid(self.dynamics.evaluated),
+            "feasible": grid(self.dynamics.feasible),
+            "cost": cost,
+            "nominal": self.nominal_w.tolist(),
+            "selected": None if self.selected is None else {"index": list(self.selected), "position": self.selected_w.tolist()},
+            "rule": self.rule,
+            "formulation": self.dynamics.formulation,
+            "subhorizons": [self.dynamics.subhorizons.start, self.dynamics.subhorizons.stop],
+            "dynamic_time_s": self.dynamics.solve_time_s,
+        }
+
+
+def evaluate_foothold_patch(
+    robot: RobotModel,
+    gait: Gait,
+    terrain: Terrain,
+    leg: str,
+    *,
+    formulation: str = "convex",
+    cells: int = 15,
+    resolution_m: float = 0.02,
+    velocity_w=(0.05, 0.0),
+    start_base_xy=(0.0, 0.0),
+    cycles: int = 2,
+    evaluate_all: bool = False,
+    rule: str = "closest",
+    geometric: GeometricSettings | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **problem_fields,
+) -> FootholdPatch:
+    """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
+
+    ``cycles`` should leave room after the touch-down: the foothold matters for every
+    sub-horizon in which the leg stands on it, up to its next lift-off.
+    """
+    choice(leg, "leg", LEGS)
+    choice(rule, "rule", SELECTION_RULES)
+    setup = plan_setup(robot, gait, terrain, velocity_w=velocity_w, cycles=cycles,
+                       start_base_xy=start_base_xy, **problem_fields)
+    t0 = setup.state_times_s[0]
+    steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0 + 1e-9]
+    if not steps:
+        raise ProblemError("leg", f"{leg} does not touch down in the planned horizon")
+    step = steps[0]
+    nominal = np.asarray(step.foothold_w, dtype=float)
+    grid = PatchGrid(nominal, cells=cells, resolution_m=resolution_m)
+    cells_w = grid.cells_w(terrain)
+    previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
+    stance_s = gait.duty_factor * gait.period_s
+    base_xy = np.asarray(start_base_xy, float)[:2] + np.asarray(velocity_w, float)[:2] * (step.touch_down_time_s - t0)
+    geometry = evaluate_geometry(
+        robot, terrain, leg, grid, lift_off_w=previous.foothold_w, base_xy_at_touchdown=base_xy,
+        velocity_w=velocity_w, stance_duration_s=stance_s, settings=geometric or GeometricSettings(),
+    )
+    mask = None if evaluate_all else geometry.safe
+    dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
+                              progress=progress)
+    selected = select_foothold(cells_w, geometry.safe, dynamics, nominal, rule)
+    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup)

@@ -1,0 +1,132 @@
+"""Dynamic evaluation of a foothold patch (paper Sec. V-B, Fig. 6) and the selection rule.
+
+For each candidate cell the leg's nominal foothold is replaced by the cell in the horizon
+problem, and the transition feasibility is decided for the sub-horizons that the foothold
+affects: from the one in which the leg lands to the last one in which it is still standing
+there. With the way-points fixed (convex) these are independent problems, so only they are
+solved; the nonlinear formulation solves their chain as one horizon, warm-started from the
+neighbouring cell's solution. The result is a feasibility mask and a cost map (the sum of the
+affected sub-horizons' costs) over the patch.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..feasibility.convex import solve_convex
+from ..feasibility.problem import Phase, TransitionProblem
+from ..validation import choice
+
+SELECTION_RULES = ("closest", "cost")
+"""closest: the safe and feasible cell closest to the nominal foothold (ties: lower cost) —
+VFA's own rule with the dynamic check as a filter, which keeps the gait's rhythm and the
+kinematic margin the nominal foothold was chosen for; cost: the safe and feasible cell of
+lowest cost (ties: closer), which follows the paper's "quality" map but drifts to the patch
+border for marginal gains."""
+
+
+def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w) -> TransitionProblem:
+    """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``."""
+    nominal, candidate = np.asarray(nominal_w, float), np.asarray(candidate_w, float)
+    phases = []
+    for phase in problem.phases:
+        contacts = dict(phase.contacts)
+        if leg in contacts and np.allclose(contacts[leg], nominal, atol=1e-9):
+            contacts[leg] = candidate
+        phases.append(Phase(phase.duration_s, contacts, dict(phase.normals)))
+    return problem.replace(phases=tuple(phases))
+
+
+def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> range:
+    """The sub-horizons whose phases stand ``leg`` on ``nominal_w`` (a contiguous range)."""
+    nominal = np.asarray(nominal_w, float)
+    hits = [
+        i for i, phases in enumerate(problem.subhorizon_phase_ranges())
+        if any(leg in problem.phases[j].contacts and np.allclose(problem.phases[j].contacts[leg], nominal, atol=1e-9)
+               for j in phases)
+    ]
+    if not hits:
+        raise ProblemError("nominal", f"{leg} never stands on {nominal.round(4).tolist()} in this problem")
+    return range(hits[0], hits[-1] + 1)
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicMaps:
+    """Feasibility and cost over the patch cells (shape of the cell grid).
+
+    Attributes:
+        evaluated: Cells that were checked (the safe ones, or all).
+        feasible: Feasible cells (False where not evaluated).
+        cost: Sum of the affected sub-horizons' costs; NaN where infeasible or not evaluated.
+        subhorizons: The affected sub-horizons (indices into the horizon problem).
+        solve_time_s: Wall time of the whole sweep [s].
+    """
+
+    evaluated: np.ndarray
+    feasible: np.ndarray
+    cost: np.ndarray
+    subhorizons: range
+    formulation: str
+    solve_time_s: float
+
+
+def evaluate_patch(
+    problem: TransitionProblem,
+    leg: str,
+    nominal_w,
+    cells_w: np.ndarray,
+    *,
+    formulation: str = "convex",
+    mask: np.ndarray | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> DynamicMaps:
+    """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True."""
+    choice(formulation, "formulation", ("convex", "nonlinear"))
+    cells = np.asarray(cells_w, dtype=float)
+    shape = cells.shape[:-1]
+    mask = np.ones(shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    if mask.shape != shape:
+        raise ProblemError("mask", f"must have the patch's shape {shape}, got {mask.shape}")
+    span = affected_subhorizons(problem, leg, nominal_w)
+    local = problem.subhorizon_slice(span.start, span.stop)
+    feasible = np.zeros(shape, dtype=bool)
+    cost = np.full(shape, np.nan)
+    todo = [index for index in np.ndindex(shape) if mask[index]]
+    start = time.perf_counter()
+    previous = None
+    for count, index in enumerate(todo):
+        candidate = with_foothold(local, leg, nominal_w, cells[index])
+        if formulation == "convex":
+            result = solve_convex(candidate)
+        else:
+            from ..feasibility.nonlinear import solve_nonlinear
+
+            result = solve_nonlinear(candidate, warm_start=previous)
+            previous = result if result.feasible else previous
+        feasible[index] = result.feasible
+        if result.feasible:
+            cost[index] = result.cost
+        if progress is not None:
+            progress(count + 1, len(todo))
+    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps, nominal_w,
+                    rule: str = "closest") -> tuple[int, ...] | None:
+    """The chosen cell's index by ``rule`` (see SELECTION_RULES), or None if no cell is both
+    geometrically safe and dynamically feasible."""
+    choice(rule, "rule", SELECTION_RULES)
+    ok = np.asarray(safe, dtype=bool) & dynamic.feasible
+    if not ok.any():
+        return None
+    distance = np.linalg.norm(np.asarray(cells_w)[..., :2] - np.asarray(nominal_w, float)[:2], axis=-1)
+    cost = np.where(ok, dynamic.cost, np.inf)
+    distance = np.where(ok, distance, np.inf)
+    keys = (cost.ravel(), distance.ravel()) if rule == "closest" else (distance.ravel(), cost.ravel())
+    flat = np.lexsort(keys)[0]  # lexsort sorts by the last key first
+    return tuple(int(i) for i in np.unravel_index(flat, ok.shape))

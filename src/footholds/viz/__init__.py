@@ -1,0 +1,1 @@
+"""Figures (matplotlib, imported lazily): nothing in the math core plots."""

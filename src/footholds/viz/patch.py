@@ -1,0 +1,67 @@
+"""The paper's Fig. 6: geometric (VFA) map beside the dynamic cost map of one foothold patch."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, selected_w=None, title: str = "") -> None:
+    """Write a PNG: left safe (green) / unsafe (black); right the cost of feasible cells on a
+    colour scale, infeasible cells black, unevaluated (geometrically unsafe) cells grey.
+
+    Cells are drawn in world coordinates (x forward to the right, y to the left upwards).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    cells = np.asarray(cells_w)
+    x, y = cells[..., 0], cells[..., 1]
+    step = float(np.abs(x[1, 0] - x[0, 0])) if x.shape[0] > 1 else 0.02
+    extent = [float(x.min() - step / 2), float(x.max() + step / 2), float(y.min() - step / 2), float(y.max() + step / 2)]
+    # rows of the grid follow x, columns y: imshow wants rows = y (top = largest y)
+    def image(values):
+        return np.asarray(values).T[::-1]
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
+    left.imshow(image(np.asarray(safe, float)), extent=extent, cmap=ListedColormap(["black", "#3cb44b"]), vmin=0, vmax=1)
+    left.set_title("geometric evaluation (VFA): green safe, black unsafe")
+    background = np.where(np.asarray(evaluated), 0.0, 1.0)  # black infeasible, grey not evaluated
+    right.imshow(image(background), extent=extent, cmap=ListedColormap(["black", "#9e9e9e"]), vmin=0, vmax=1)
+    shown = np.where(np.asarray(feasible), cost, np.nan)
+    if np.isfinite(shown).any():
+        heat = right.imshow(image(shown), extent=extent, cmap="viridis")
+        fig.colorbar(heat, ax=right, label="cost  Σ‖L̇−L̇ref‖² + ‖c̈‖²")
+    right.set_title("dynamic evaluation: cost; black infeasible, grey not evaluated")
+    for ax in (left, right):
+        ax.plot(nominal_w[0], nominal_w[1], "x", color="red", markersize=11, markeredgewidth=2.5, label="nominal")
+        if selected_w is not None:
+            ax.plot(selected_w[0], selected_w[1], "o", markerfacecolor="none", markeredgecolor="white",
+                    markersize=13, markeredgewidth=2.5, label="selected")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    left.legend(loc="upper right", fontsize=8, framealpha=0.8)
+    if title:
+        fig.suptitle(title)
+    _save_atomic(fig, path)
+    plt.close(fig)
+
+
+def _save_atomic(fig, path) -> None:
+    """Render to a temporary file beside ``path``, then rename: no half-written figure."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -1,0 +1,84 @@
+"""Dynamic evaluation of a foothold patch and the selection rule (paper Sec. V-B, Fig. 6)."""
+
+import numpy as np
+import pytest
+from conftest import two_step_horizon
+
+from footholds import ProblemError
+from footholds.feasibility.convex import solve_convex
+from footholds.selection.patch import DynamicMaps, affected_subhorizons, evaluate_patch, select_foothold, with_foothold
+
+
+def _rf_landing(problem):
+    return problem.phases[2].contacts["RF"]  # RF lands at the end of the first sub-horizon
+
+
+def test_the_foothold_affects_every_subhorizon_it_is_stood_on_and_only_those():
+    problem = two_step_horizon()
+    assert affected_subhorizons(problem, "RF", _rf_landing(problem)) == range(0, 2)
+    assert affected_subhorizons(problem, "LH", problem.phases[5].contacts["LH"]) == range(1, 2)
+    with pytest.raises(ProblemError, match="never stands"):
+        affected_subhorizons(problem, "RF", [9.0, 9.0, 0.0])
+
+
+def test_replacing_the_foothold_moves_it_in_every_phase_and_nothing_else():
+    problem = two_step_horizon()
+    nominal = _rf_landing(problem)
+    moved = with_foothold(problem, "RF", nominal, nominal + [0.05, 0.01, 0.0])
+    for before, after in zip(problem.phases, moved.phases):
+        for leg, p in before.contacts.items():
+            expected = p + [0.05, 0.01, 0.0] if leg == "RF" and np.allclose(p, nominal) else p
+            np.testing.assert_allclose(after.contacts[leg], expected)
+
+
+def test_the_patch_verdict_of_a_cell_is_the_verdict_of_its_problem():
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    # RF moved back and under the body shrinks the next support triangle (LF, RF, RH)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in (0.0, 0.3, 0.45)] for dx in (-0.4, 0.0, 0.1)])
+    maps = evaluate_patch(problem, "RF", nominal, cells)
+    for index in np.ndindex(maps.feasible.shape):
+        direct = solve_convex(with_foothold(problem, "RF", nominal, cells[index]))
+        assert maps.feasible[index] == direct.feasible
+        if direct.feasible:
+            assert maps.cost[index] == pytest.approx(direct.cost)
+        else:
+            assert np.isnan(maps.cost[index])
+    assert maps.feasible.any() and not maps.feasible.all()
+
+
+def test_unsafe_cells_are_not_evaluated():
+    problem = two_step_horizon()
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in (0.0, 0.02)] for dx in (0.0, 0.02)])
+    mask = np.array([[True, False], [False, True]])
+    maps = evaluate_patch(problem, "RF", nominal, cells, mask=mask)
+    assert np.array_equal(maps.evaluated, mask)
+    assert not maps.feasible[0, 1] and np.isnan(maps.cost[1, 0])
+
+
+def _maps(feasible, cost):
+    feasible = np.asarray(feasible)
+    return DynamicMaps(np.ones_like(feasible), feasible, np.asarray(cost, float), range(0, 1), "convex", 0.0)
+
+
+def test_selection_returns_a_safe_feasible_cell_by_its_rule_or_none():
+    cells = np.array([[[x, y, 0.0] for y in (-0.02, 0.0, 0.02)] for x in (-0.02, 0.0, 0.02)])
+    nominal = np.zeros(3)
+    safe = np.ones((3, 3), dtype=bool)
+    feasible = np.ones((3, 3), dtype=bool)
+    cost = np.arange(9.0).reshape(3, 3)
+    assert select_foothold(cells, safe, _maps(feasible, cost), nominal, "closest") == (1, 1)
+    assert select_foothold(cells, safe, _maps(feasible, cost), nominal, "cost") == (0, 0)
+    unsafe_centre = safe.copy()
+    unsafe_centre[1, 1] = False
+    chosen = select_foothold(cells, unsafe_centre, _maps(feasible, cost), nominal, "closest")
+    assert chosen == (0, 1)  # among the four nearest, the cheapest
+    assert select_foothold(cells, safe, _maps(np.zeros((3, 3), bool), np.full((3, 3), np.nan)), nominal) is None
+    rng = np.random.default_rng(0)
+    for _ in range(20):  # whatever the maps, the choice is safe and feasible
+        s, f = rng.random((3, 3)) < 0.5, rng.random((3, 3)) < 0.5
+        chosen = select_foothold(cells, s, _maps(f, np.where(f, rng.random((3, 3)), np.nan)), nominal)
+        assert (chosen is None) == (not (s & f).any())
+        if chosen is not None:
+            assert s[chosen] and f[chosen]
