@@ -32,6 +32,7 @@ from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
 from .dynamics import GRAVITY_W, angular_momentum_rate, contact_matrix, friction_pyramid_rows, wrench_curve
 from .problem import TransitionProblem
 from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
+from .sparse import Rows, concat, csc, dense_block, nonzero_pattern, repeat_block
 
 
 @dataclass(frozen=True)
@@ -212,7 +213,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     tracked = problem.angular != "zero"
     continuous = problem.constraints == "continuous"
 
-    blocks, eq, ineq, lower, upper = [], _Rows(), _Rows(), [], []
+    blocks, eq, ineq, lower, upper = [], Rows(), Rows(), [], []
     cost = _Cost(terms.x_quad, terms.x_lin, terms.constant)
     offset = 3
     for phase, (w0, wx, sample_map), ref, tracking in zip(problem.phases, terms.nodes, terms.l_dot_ref, terms.tracking):
@@ -250,85 +251,15 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     )
 
 
-class _Rows:
-    """Accumulates sparse constraint rows as COO triplets; one conversion at the end."""
-
-    def __init__(self) -> None:
-        self.rows, self.cols, self.vals, self.rhs = [], [], [], []
-        self.height = 0
-
-    def add(self, rows, cols, vals, rhs) -> None:
-        self.rows.append(np.asarray(rows) + self.height)
-        self.cols.append(np.asarray(cols))
-        self.vals.append(np.asarray(vals, dtype=float))
-        self.rhs.append(np.asarray(rhs, dtype=float))
-        self.height += len(self.rhs[-1])
-
-    def matrix(self, n_cols: int) -> tuple[sp.csc_matrix, np.ndarray]:
-        if not self.rhs:
-            return sp.csc_matrix((0, n_cols)), np.zeros(0)
-        rows, cols, vals = (np.concatenate(x) for x in (self.rows, self.cols, self.vals))
-        return _csc(rows, cols, vals, (self.height, n_cols)), np.concatenate(self.rhs)
-
-
-_CSC_ORDER_CACHE: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-
-
-def _csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape) -> sp.csc_matrix:
-    """CSC matrix from COO triplets without duplicates.
-
-    The sparsity pattern only depends on the problem's structure (which feet, how many nodes,
-    which modes), never on its numbers, so the CSC ordering is computed once per pattern and
-    reused: every candidate of a patch then shares one pattern.
-    """
-    key = np.array(shape).tobytes() + rows.tobytes() + cols.tobytes()
-    cached = _CSC_ORDER_CACHE.get(key)
-    if cached is None:
-        order = np.lexsort((rows, cols))
-        indptr = np.searchsorted(cols[order], np.arange(shape[1] + 1))
-        cached = (order, rows[order].astype(np.int32), indptr.astype(np.int32))
-        if len(_CSC_ORDER_CACHE) >= 256:
-            _CSC_ORDER_CACHE.pop(next(iter(_CSC_ORDER_CACHE)))
-        _CSC_ORDER_CACHE[key] = cached
-    order, indices, indptr = cached
-    return sp.csc_matrix((vals[order], indices, indptr), shape=shape)
-
-
-def _nonzero_pattern(block: np.ndarray) -> np.ndarray:
-    return block != 0.0
-
-
-def _repeat_block(block: np.ndarray, count: int, row0: int, col0: int, pattern: np.ndarray | None = None):
-    """COO triplets of kron(I_count, block) at (row0, col0), entries where ``pattern`` is True.
-
-    ``pattern`` is the block's structural sparsity (default: dense), so that the triplets do not
-    depend on the values: a contact at y = 0 has the same pattern as one at y = 0.1.
-    """
-    i, j = np.nonzero(pattern) if pattern is not None else np.indices(block.shape).reshape(2, -1)
-    k = np.arange(count)[:, None]
-    rows = (row0 + k * block.shape[0] + i).ravel()
-    cols = (col0 + k * block.shape[1] + j).ravel()
-    return rows, cols, np.tile(block[i, j], count)
-
-
-def _dense_block(block: np.ndarray, row0: int, col0: int):
-    """COO triplets of a dense block placed at (row0, col0)."""
-    return _repeat_block(block, 1, row0, col0)
-
-
-def _concat(*triplets):
-    return tuple(np.concatenate(parts) for parts in zip(*triplets))
-
-
-def _add_dynamics_rows(eq: _Rows, points, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
+def _add_dynamics_rows(eq: Rows, points, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
     """Rows of  wx x / s + [0; l] - A f = -w0 / s  at every node (scaled by s = m |g|)."""
     n_nodes = w0.shape[0]
     a = contact_matrix(points)
-    parts = [_dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
-    parts.append(_repeat_block(-a, n_nodes, 0, forces.start, _contact_matrix_pattern(len(points))))
+    parts = [dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
+    parts.append(repeat_block(-a, n_nodes, 0, forces.start, _contact_matrix_pattern(len(points))))
     if l_dot is not None:
-        parts.append(_repeat_block(_L_DOT_SELECT, n_nodes, 0, l_dot.start, _L_DOT_SELECT != 0.0))
-    eq.add(*_concat(*parts), -w0.reshape(-1) / scale)
+        parts.append(repeat_block(_L_DOT_SELECT, n_nodes, 0, l_dot.start, _L_DOT_SELECT != 0.0))
+    eq.add(*concat(*parts), -w0.reshape(-1) / scale)
 
 
 _L_DOT_SELECT = np.vstack([np.zeros((3, 3)), np.eye(3)])
@@ -349,7 +280,7 @@ def _block_diagonal_pattern(n_blocks: int, rows: int, cols: int) -> np.ndarray:
     return pattern
 
 
-def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
+def _add_contact_rows(ineq: Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
     """Friction pyramid and f.n <= f_max of every contact at every node (G f <= h).
 
     f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
@@ -357,7 +288,7 @@ def _add_contact_rows(ineq: _Rows, problem: TransitionProblem, phase, n_nodes: i
     normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
     f_max = None if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
     node, rhs, pattern = _contact_node_block(normals, problem.friction, f_max)
-    ineq.add(*_repeat_block(node, n_nodes, 0, forces.start, pattern), np.tile(rhs, n_nodes))
+    ineq.add(*repeat_block(node, n_nodes, 0, forces.start, pattern), np.tile(rhs, n_nodes))
 
 
 @lru_cache(maxsize=256)
@@ -378,11 +309,11 @@ def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | N
     return node, rhs, _block_diagonal_pattern(n_legs, per_leg, 3)
 
 
-def _add_bound_rows(ineq: _Rows, l_dot: slice, sample_map, ref_scaled, bound: float) -> None:
+def _add_bound_rows(ineq: Rows, l_dot: slice, sample_map, ref_scaled, bound: float) -> None:
     """|sample_map @ l - ref| <= bound per axis at the samples (scaled units)."""
     m = np.kron(sample_map, np.eye(3))
     centre = ref_scaled.reshape(-1)
-    ineq.add(*_dense_block(np.vstack([m, -m]), 0, l_dot.start), np.concatenate([bound + centre, bound - centre]))
+    ineq.add(*dense_block(np.vstack([m, -m]), 0, l_dot.start), np.concatenate([bound + centre, bound - centre]))
 
 
 class _Cost:
@@ -401,11 +332,11 @@ class _Cost:
     def matrices(self, n: int) -> tuple[sp.csc_matrix, np.ndarray]:
         q = np.zeros(n)
         q[:3] = 2.0 * self.x_lin
-        parts = [_repeat_block(np.array([[2.0 * self.x_quad]]), 3, 0, 0)]
+        parts = [repeat_block(np.array([[2.0 * self.x_quad]]), 3, 0, 0)]
         for cols, hessian, linear in self.blocks:
-            parts.append(_repeat_block(hessian, 1, cols.start, cols.start, _nonzero_pattern(hessian)))
+            parts.append(repeat_block(hessian, 1, cols.start, cols.start, nonzero_pattern(hessian)))
             q[cols] = linear
-        return _csc(*_concat(*parts), (n, n)), q
+        return csc(*concat(*parts), (n, n)), q
 
 
 def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):

@@ -1,0 +1,251 @@
+"""The NLP of the nonlinear formulation, built once per structure (see :mod:`.nonlinear`).
+
+The structure is what fixes the expression graph: which feet stand in which phase, the phase
+durations, the samples, the boundary orders and the angular mode. Every other number (states,
+footholds, normals, friction, force limit, mass, inertia, bound) is a CasADi parameter.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ProblemError
+from . import symbolic
+from .bezier import _boundary_points, basis_matrix
+from .dynamics import GRAVITY_W, friction_pyramid_generators
+from .problem import TransitionProblem
+
+
+@dataclass(frozen=True)
+class NonlinearOptions:
+    """Knobs of the nonlinear formulation.
+
+    Attributes:
+        orientation_degree: Degree of each sub-horizon's orientation Bezier; its first and
+            last three control points are fixed, the other degree - 5 are free (>= 6).
+            None (default): 7 when every phase has three feet or more (a crawl: fast), 11 when
+            a phase stands on two (a trot: degree 7 cannot roll and pitch the body within a
+            two-foot phase and bring it back; 11 can, at about twice the cost per iteration).
+        max_waypoint_offset_m: Box on each component of the way-point position offsets dc
+            [m]; keeps the enhanced states near the desired ones (the footholds were chosen
+            for them).
+        max_acceleration_offset: Box on the acceleration offsets ddc [m/s^2].
+        tolerance: IPOPT's convergence tolerance.
+        max_iterations: IPOPT's iteration limit (reported as status "max_iterations").
+        time_limit_s: Wall-clock limit per solve (status "time_limit"); None = none.
+    """
+
+    orientation_degree: int | None = None
+    max_waypoint_offset_m: float = 0.15
+    max_acceleration_offset: float = 5.0
+    tolerance: float = 1e-7
+    max_iterations: int = 300
+    time_limit_s: float | None = None
+
+
+@dataclass
+class _Structure:
+    """One built NLP: the IPOPT functions and where everything lives in x and p."""
+
+    layout: dict  # "x" / "p" -> _Packer: where each block lives in the variables / parameters
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    solvers: dict = field(default_factory=dict)  # "cold" / "warm" -> casadi Function
+    nlp: dict = field(default_factory=dict)
+    ipopt: dict = field(default_factory=dict)
+    build_time_s: float = 0.0
+
+    def solver(self, warm: bool) -> ca.Function:
+        name = "warm" if warm else "cold"
+        if name not in self.solvers:
+            opts = dict(self.ipopt)
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+                             "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
+            self.solvers[name] = ca.nlpsol(f"footholds_{name}", "ipopt", self.nlp, opts)
+        return self.solvers[name]
+
+
+_STRUCTURES: dict[tuple, _Structure] = {}
+
+
+def _orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
+    if options.orientation_degree is not None:
+        if int(options.orientation_degree) != options.orientation_degree or options.orientation_degree < 6:
+            raise ProblemError("orientation_degree", f"must be an integer >= 6, got {options.orientation_degree!r}")
+        return int(options.orientation_degree)
+    return 7 if min(len(p.legs) for p in problem.phases) >= 3 else 11
+
+
+def _structure_key(problem: TransitionProblem, options: NonlinearOptions) -> tuple:
+    phases = tuple((p.legs, p.duration_s) for p in problem.phases)
+    return (phases, problem.subhorizon_phases, problem.samples_per_phase, len(problem.boundary),
+            problem.angular, problem.max_normal_force_n is None, options)
+
+
+class _Packer:
+    """Lays out named blocks in a flat vector (row-major) and reads them back."""
+
+    def __init__(self) -> None:
+        self.slices, self.size = {}, 0
+
+    def add(self, name, shape) -> slice:
+        count = int(np.prod(shape))
+        self.slices[name] = (slice(self.size, self.size + count), shape)
+        self.size += count
+        return self.slices[name][0]
+
+
+def _sym(vector, packer: _Packer, name):
+    """The block ``name`` of a CasADi vector as a (rows, cols) matrix (row-major layout)."""
+    sl, shape = packer.slices[name]
+    rows, cols = (shape[0], 1) if len(shape) == 1 else (shape[0], int(np.prod(shape[1:])))
+    return ca.reshape(vector[sl], cols, rows).T
+
+
+def _boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Matrices (M_start, M_end), (degree + 1, k): control points = M_start S + M_end E."""
+    eye, zero = np.eye(k), np.zeros((k, k))
+    return _boundary_points(eye, zero, duration_s, degree), _boundary_points(zero, eye, duration_s, degree)
+
+
+def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+    start = time.perf_counter()
+    k, n_sub, n_samples = len(problem.boundary), problem.n_subhorizons, problem.samples_per_phase
+    degree, free = 2 * k, k
+    degree_o = _orientation_degree(problem, options)
+    n_free_o = degree_o + 1 - 6
+    xs, ps = _Packer(), _Packer()
+    xs.add("rho", (n_sub, 3))
+    xs.add("dc", (n_sub, 3))
+    xs.add("dacc", (n_sub, 3))
+    xs.add("theta_free", (n_sub, n_free_o * 3))
+    for j, phase in enumerate(problem.phases):
+        xs.add(f"f{j}", (n_samples, 4 * len(phase.legs)))  # weights on the pyramid edges
+    ps.add("mass", (1,))
+    ps.add("inertia", (3, 3))
+    ps.add("start", (k, 3))
+    ps.add("desired", (n_sub, k * 3))
+    ps.add("orientation", (n_sub + 1, 6))  # Theta, Theta_dot at every boundary state
+    ps.add("bound", (1,))
+    for j, phase in enumerate(problem.phases):
+        ps.add(f"contacts{j}", (len(phase.legs), 3))
+        ps.add(f"edges{j}", (len(phase.legs), 12))
+    ps.add("f_max", (1,))
+    x, p = ca.SX.sym("x", xs.size), ca.SX.sym("p", ps.size)
+    mass, inertia = p[ps.slices["mass"][0]][0], _sym(p, ps, "inertia")
+    g_norm = float(np.linalg.norm(GRAVITY_W))
+    weight = mass * g_norm
+    rho, dc, dacc = _sym(x, xs, "rho"), _sym(x, xs, "dc"), _sym(x, xs, "dacc")
+    theta_free, desired, orient = _sym(x, xs, "theta_free"), _sym(p, ps, "desired"), _sym(p, ps, "orientation")
+    gravity = ca.DM(GRAVITY_W)
+    cost, eqs, ineqs = 0, [], []
+    state = _sym(p, ps, "start")  # (k, 3)
+    for i, phases in enumerate(problem.subhorizon_phase_ranges()):
+        duration = float(sum(problem.phases[j].duration_s for j in phases))
+        end = ca.reshape(desired[i, :], 3, k).T
+        offset = ca.SX.zeros(k, 3)
+        offset[0, :] = dc[i, :]
+        if k > 2:
+            offset[2, :] = dacc[i, :]
+        end = end + offset
+        m_start, m_end = _boundary_maps(k, degree, duration)
+        points = ca.DM(m_start) @ state + ca.DM(m_end) @ end
+        points[free, :] = rho[i, :]
+        o_start = ca.vertcat(orient[i, 0:3], orient[i, 3:6], ca.SX.zeros(1, 3))
+        o_end = ca.vertcat(orient[i + 1, 0:3], orient[i + 1, 3:6], ca.SX.zeros(1, 3))
+        mo_start, mo_end = _boundary_maps(3, degree_o, duration)
+        o_points = ca.DM(mo_start) @ o_start + ca.DM(mo_end) @ o_end
+        for q in range(n_free_o):
+            o_points[3 + q, :] = theta_free[i, 3 * q : 3 * q + 3]
+        t0 = problem.phase_start_times_s[phases.start]
+        for j in phases:
+            phase = problem.phases[j]
+            local = np.linspace(problem.phase_start_times_s[j], problem.phase_start_times_s[j + 1], n_samples) - t0
+            com = ca.DM(basis_matrix(degree, local, duration)) @ points
+            acc = ca.DM(basis_matrix(degree, local, duration, 2)) @ points
+            theta = [ca.DM(basis_matrix(degree_o, local, duration, r)) @ o_points for r in range(3)]
+            forces = _sym(x, xs, f"f{j}")
+            contacts, edges = _sym(p, ps, f"contacts{j}"), _sym(p, ps, f"edges{j}")
+            for s in range(n_samples):
+                l_dot = symbolic.angular_momentum_rate(theta[0][s, :].T, theta[1][s, :].T, theta[2][s, :].T, inertia)
+                acc_g = acc[s, :].T - gravity
+                total, moment = ca.SX.zeros(3), ca.SX.zeros(3)
+                for leg in range(len(phase.legs)):
+                    weights = forces[s, 4 * leg : 4 * leg + 4]
+                    f = (weights @ ca.reshape(edges[leg, :], 3, 4).T).T  # sum_g lambda_g v_g
+                    total += f
+                    moment += ca.cross(contacts[leg, :].T, f)
+                    if problem.max_normal_force_n is not None:  # f.n = sum_g lambda_g
+                        f_max = p[ps.slices["f_max"][0]][0]
+                        ineqs.append((ca.sum2(weights) - f_max / weight, -np.inf, 0.0))
+                eqs.append(acc_g / g_norm - total)
+                eqs.append(ca.cross(com[s, :].T, acc_g) / g_norm + l_dot / weight - moment)
+                if problem.angular == "zero":
+                    eqs.append(l_dot / weight)
+                elif problem.angular == "bounded":
+                    bound = p[ps.slices["bound"][0]][0]
+                    ineqs.append(((l_dot - bound) / weight, -np.inf, 0.0))
+                    ineqs.append(((-l_dot - bound) / weight, -np.inf, 0.0))
+                cost += ca.dot(l_dot, l_dot) + ca.dot(acc[s, :], acc[s, :])
+        state = end
+    g = ca.vertcat(*eqs, *(e for e, _, _ in ineqs))
+    n_eq = int(sum(e.shape[0] for e in eqs))
+    lbg = np.concatenate([np.zeros(n_eq)] + [np.full(e.shape[0], lo) for e, lo, _ in ineqs])
+    ubg = np.concatenate([np.zeros(n_eq)] + [np.full(e.shape[0], hi) for e, _, hi in ineqs])
+    lbx, ubx = np.full(xs.size, -np.inf), np.full(xs.size, np.inf)
+    for j in range(len(problem.phases)):
+        lbx[xs.slices[f"f{j}"][0]] = 0.0  # inside the friction pyramid
+    for name, limit in (("dc", options.max_waypoint_offset_m), ("dacc", options.max_acceleration_offset)):
+        lbx[xs.slices[name][0]], ubx[xs.slices[name][0]] = -limit, limit
+    if k <= 2:
+        lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
+    ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
+             "ipopt.max_iter": options.max_iterations}
+    if options.time_limit_s is not None:
+        ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
+    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
+                           nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
+    structure.solver(warm=False)
+    structure.build_time_s = time.perf_counter() - start
+    return structure
+
+
+def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+    key = _structure_key(problem, options)
+    if key not in _STRUCTURES:
+        if len(_STRUCTURES) >= 16:
+            _STRUCTURES.pop(next(iter(_STRUCTURES)))
+        _STRUCTURES[key] = _build_structure(problem, options)
+    return _STRUCTURES[key]
+
+
+def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.ndarray) -> np.ndarray:
+    """The numbers of ``problem`` in the parameter layout; positions relative to ``origin``."""
+    ps = structure.layout["p"]
+    k = len(problem.boundary)
+    p = np.zeros(ps.size)
+
+    def put(name, value):
+        p[ps.slices[name][0]] = np.asarray(value, dtype=float).ravel()
+
+    states = problem.boundary_states()
+    shift = np.zeros((k, 3))
+    shift[0] = origin
+    put("mass", [problem.mass_kg])
+    put("inertia", problem.inertia_body)
+    put("start", states[0].com_derivatives(k) - shift)
+    put("desired", [s.com_derivatives(k) - shift for s in states[1:]])
+    put("orientation", [np.concatenate([s.orientation, s.orientation_rate]) for s in states])
+    put("bound", [problem.angular_bound_nm or 0.0])
+    for j, phase in enumerate(problem.phases):
+        put(f"contacts{j}", phase.contact_points_w - origin)
+        put(f"edges{j}", [friction_pyramid_generators(phase.normals[leg], problem.friction) for leg in phase.legs])
+    put("f_max", [problem.max_normal_force_n or 0.0])
+    return p
