@@ -11,7 +11,7 @@ RISERS_X = (0.8, 1.1, 1.7, 2.0)  # start, + tread, + landing, + tread
 
 
 def test_scenarios_name_flat_and_stairs():
-    assert SCENARIOS == ("flat", "stairs")
+    assert SCENARIOS[:2] == ("flat", "stairs")
     assert isinstance(scenario("flat"), FlatTerrain) and scenario("flat").name == "flat"
     assert scenario("stairs") == STAIRS and STAIRS.name == "stairs"
     assert isinstance(STAIRS, Terrain)

@@ -1,5 +1,37 @@
-"""Terrain block of the paper's pipeline: the ground the footholds are placed on."""
+"""Terrain block of the paper's pipeline: the ground the footholds are placed on.
 
-from .scenarios import SCENARIOS, FlatTerrain, StairsTerrain, Terrain, scenario
+Analytic terrains and the built-in scenarios (:mod:`.scenarios`), grid heightmaps
+(:mod:`.heightmap`); loading and saving terrain files is in :mod:`footholds.terrain.io`, the only
+terrain module that touches files (import it explicitly).
+"""
 
-__all__ = ["SCENARIOS", "FlatTerrain", "StairsTerrain", "Terrain", "scenario"]
+from .heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
+from .scenarios import (
+    RASTER_DEFAULTS,
+    SCENARIOS,
+    FlatTerrain,
+    GapTerrain,
+    RoughBumps,
+    StairsTerrain,
+    SteppingStones,
+    Terrain,
+    scenario,
+    scenario_heightmap,
+    scenario_parameters,
+)
+
+__all__ = [
+    "DEFAULT_EDGE_THRESHOLD_M",
+    "RASTER_DEFAULTS",
+    "SCENARIOS",
+    "FlatTerrain",
+    "GapTerrain",
+    "HeightMap",
+    "RoughBumps",
+    "StairsTerrain",
+    "SteppingStones",
+    "Terrain",
+    "scenario",
+    "scenario_heightmap",
+    "scenario_parameters",
+]

@@ -224,7 +224,8 @@ class HeightMap(Terrain):
             return np.zeros(ci.shape)
         h = self.heights_m[rows, cols]
         # "nearest" repeats border cells, which are in every window they reach: max/min unchanged.
-        spread = ndimage.maximum_filter(h, 2 * k + 1, mode="nearest") - ndimage.minimum_filter(h, 2 * k + 1, mode="nearest")
+        size = 2 * k + 1
+        spread = ndimage.maximum_filter(h, size, mode="nearest") - ndimage.minimum_filter(h, size, mode="nearest")
         return spread[ci - rows.start, cj - cols.start]
 
     # ---- internals ----------------------------------------------------------------------
@@ -308,8 +309,9 @@ def _heights(value) -> np.ndarray:
     bad = ~np.isfinite(heights)
     if np.any(bad):
         row, column = np.argwhere(bad)[0]
-        raise ProblemError("heights_m", f"must be finite: {int(bad.sum())} cells are not, the first is "
-                           f"[{row}, {column}] = {heights[row, column]!r}")
+        count = int(bad.sum())
+        raise ProblemError("heights_m", f"must be finite: {count} cell{'s are' if count > 1 else ' is'} not, "
+                           f"the first is [{row}, {column}] = {float(heights[row, column])}")
     if np.max(np.abs(heights)) > MAX_ABS_COORDINATE_M:
         raise ProblemError("heights_m", f"values must be within +-{MAX_ABS_COORDINATE_M:g} m")
     heights.setflags(write=False)

@@ -1,4 +1,4 @@
-"""Analytic terrains: the ground the footholds are placed on (paper Sec. V, stairs scenario).
+"""Terrains: the ground the footholds are placed on (paper Sec. V, stairs scenario), by name.
 
 The paper evaluates footholds while HyQ climbs "two steps of 8 cm each" and descends them again
 (Sec. V, "Experiments"). :class:`StairsTerrain` is that scenario as a piecewise-constant height
@@ -11,7 +11,12 @@ Every terrain answers three vectorized queries at world ``(x, y)`` [m]:
 * ``edge_distance(x, y)``: horizontal distance [m] to the nearest edge (riser), ``inf`` where
   there is none. The simple foothold generator keeps footholds a margin away from edges with it.
 
-A later grid heightmap implements the same interface (subclass :class:`Terrain`).
+:func:`scenario` builds every built-in terrain by name (``SCENARIOS``): flat, stairs and gap are
+analytic here; stepping_stones and rough are grid heightmaps
+(:class:`~footholds.terrain.heightmap.HeightMap`, same interface) sampled from the exact height
+fields :class:`SteppingStones` and :class:`RoughBumps`. :func:`scenario_heightmap` samples any of
+them on a grid. Every scenario leaves HyQ (feet +-0.37 m in x, +-0.32 m in y of the base) room to
+stand on flat ground with its base at x = 0.
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ from ..errors import ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, number
 
 _UP = np.array([0.0, 0.0, 1.0])
+_BORDER_M = 1e-9
+"""Slack [m] that makes stone borders part of the stone despite rounding."""
 
 
 def _grid(x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -141,21 +148,189 @@ class StairsTerrain(Terrain):
         return np.min(np.abs(x[..., None] - self.risers_x_m), axis=-1)
 
 
-_SCENARIO_TYPES: dict[str, type[Terrain]] = {"flat": FlatTerrain, "stairs": StairsTerrain}
+@dataclass(frozen=True)
+class GapTerrain(Terrain):
+    """A trench across world y: z = -``depth_m`` for x in [``start_x_m``, ``start_x_m + width_m``),
+    z = 0 elsewhere. Its two walls are the edges; the normal is +z (undefined on the walls)."""
+
+    name: ClassVar[str] = "gap"
+    width_m: float = 0.15
+    depth_m: float = 0.30
+    start_x_m: float = 0.8
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("width_m", number(self.width_m, "width_m", low=0.0, low_open=True, high=100.0))
+        put("depth_m", number(self.depth_m, "depth_m", low=0.0, low_open=True, high=100.0))
+        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, _ = _grid(x, y)
+        return np.where((x >= self.start_x_m) & (x < self.start_x_m + self.width_m), -self.depth_m, 0.0)
+
+    def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, _ = _grid(x, y)
+        return np.minimum(np.abs(x - self.start_x_m), np.abs(x - self.start_x_m - self.width_m))
+
+
+@dataclass(frozen=True)
+class SteppingStones:
+    """Square stones on a square grid between a start and an end platform, along world +x.
+
+    The exact height field the "stepping_stones" HeightMap is sampled from (not a Terrain: use
+    ``scenario("stepping_stones")``). Platforms and stone tops are at z = 0, the gaps between
+    stones at -``gap_depth_m``. The start platform ends at ``start_x_m``; stone column k covers
+    x in [start + k * pitch + gap, start + (k + 1) * pitch) with gap = pitch - stone, for
+    k < ``stones_x``; one more gap, then the end platform. Stone rows are centred on
+    y = m * ``pitch_m`` (every integer m), so the field is symmetric about y = 0. Stones are
+    closed (their border, to within 1 nm, is stone), so a grid with cell centres on the borders
+    samples them symmetrically whatever the rounding of the centres. With the
+    defaults HyQ standing at x = 0 has its front feet (x = 0.37) 0.23 m inside the start
+    platform and its feet (y = +-0.32) over the stone rows y = +-0.32.
+    """
+
+    name: ClassVar[str] = "stepping_stones"
+    stone_m: float = 0.22
+    pitch_m: float = 0.32
+    gap_depth_m: float = 0.20
+    stones_x: int = 5
+    start_x_m: float = 0.6
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("stone_m", number(self.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
+        put("pitch_m", number(self.pitch_m, "pitch_m", low=self.stone_m, low_open=True, high=100.0))
+        put("gap_depth_m", number(self.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
+        put("stones_x", number(self.stones_x, "stones_x", low=1, high=1000, integer=True))
+        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, y = _grid(x, y)
+        gap_m = self.pitch_m - self.stone_m
+        along_m = x - self.start_x_m
+        in_field = (along_m >= 0.0) & (along_m < self.stones_x * self.pitch_m + gap_m)
+        into_stone_m = np.mod(along_m - gap_m, self.pitch_m)  # from the start of the stone column
+        on_column = (into_stone_m <= self.stone_m + _BORDER_M) | (into_stone_m >= self.pitch_m - _BORDER_M)
+        on_row = np.abs(y - self.pitch_m * np.rint(y / self.pitch_m)) <= 0.5 * self.stone_m + _BORDER_M
+        return np.where(in_field & ~(on_column & on_row), -self.gap_depth_m, 0.0)
+
+
+@dataclass(frozen=True)
+class RoughBumps:
+    """Smooth seeded random bumps from ``start_x_m`` on, flat ground (z = 0) before.
+
+    The exact height field the "rough" HeightMap is sampled from (not a Terrain: use
+    ``scenario("rough")``): value noise, i.e. values in [-1, 1] at the nodes of a square
+    lattice of spacing ``wavelength_m``, blended with the quintic smoothstep
+    (6t^5 - 15t^4 + 10t^3, so C2), times ``amplitude_m``, faded in over one wavelength after
+    ``start_x_m``: |z| <= ``amplitude_m``. Node values come from an integer hash of ``seed``
+    and the node, so the field is the same at any resolution, on any platform, for one seed.
+    The steepest slope is below 3.75 * amplitude / wavelength (20 deg with the defaults).
+    """
+
+    name: ClassVar[str] = "rough"
+    amplitude_m: float = 0.03
+    wavelength_m: float = 0.30
+    seed: int = 0
+    start_x_m: float = 0.6
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put("amplitude_m", number(self.amplitude_m, "amplitude_m", low=0.0, high=10.0))
+        put("wavelength_m", number(self.wavelength_m, "wavelength_m", low=0.0, low_open=True, high=1000.0))
+        put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
+        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, y = _grid(x, y)
+        s, t = x / self.wavelength_m, y / self.wavelength_m
+        i, j = np.floor(s), np.floor(t)
+        ws, wt = _smoothstep(s - i), _smoothstep(t - j)
+        i, j = i.astype(np.int64), j.astype(np.int64)
+        node = lambda di, dj: _lattice_value(i + di, j + dj, self.seed)  # noqa: E731
+        bottom = node(0, 0) + ws * (node(1, 0) - node(0, 0))
+        top = node(0, 1) + ws * (node(1, 1) - node(0, 1))
+        fade_in = _smoothstep(np.clip((x - self.start_x_m) / self.wavelength_m, 0.0, 1.0))
+        return self.amplitude_m * fade_in * (bottom + wt * (top - bottom)) + 0.0  # no -0.0 on the flat
+
+
+def _smoothstep(t: np.ndarray) -> np.ndarray:
+    return t * t * t * (10.0 + t * (6.0 * t - 15.0))
+
+
+def _lattice_value(i: np.ndarray, j: np.ndarray, seed: int) -> np.ndarray:
+    """A pseudo-random value in [-1, 1) per integer node (i, j): a splitmix64-style hash."""
+    u64 = np.uint64
+    with np.errstate(over="ignore"):
+        z = np.asarray(i).astype(u64) * u64(0x9E3779B97F4A7C15)
+        z = z ^ (np.asarray(j).astype(u64) * u64(0xC2B2AE3D27D4EB4F))
+        z = z ^ (u64(seed) * u64(0x165667B19E3779F9) + u64(0x27D4EB2F165667C5))
+        z = (z ^ (z >> u64(30))) * u64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> u64(27))) * u64(0x94D049BB133111EB)
+        z = z ^ (z >> u64(31))
+    return (z >> u64(11)).astype(float) * 2.0**-52 - 1.0
+
+
+_SCENARIO_TYPES: dict[str, type] = {
+    "flat": FlatTerrain, "stairs": StairsTerrain, "gap": GapTerrain,
+    "stepping_stones": SteppingStones, "rough": RoughBumps,
+}
 SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_TYPES)
+"""Names :func:`scenario` accepts. flat, stairs and gap are analytic terrains; stepping_stones
+and rough are HeightMaps (their scenario also takes the ``RASTER_DEFAULTS`` keywords)."""
+
+RASTER_DEFAULTS: dict[str, object] = {"resolution_m": 0.02, "x_range_m": (-1.0, 3.0), "y_range_m": (-1.0, 1.0)}
+"""Grid of the HeightMap scenarios and of :func:`scenario_heightmap`: 2 cm cells (VFA) over
+x in [-1, 3] m, y in [-1, 1] m, room for HyQ standing at x = 0 and a few metres of walking."""
+
+
+def scenario_parameters(name: str) -> tuple[str, ...]:
+    """The keyword parameters :func:`scenario` accepts for ``name``."""
+    kind = _kind(name)
+    own = tuple(f.name for f in fields(kind))
+    return own if issubclass(kind, Terrain) else own + tuple(RASTER_DEFAULTS)
 
 
 def scenario(name: str, **params) -> Terrain:
     """The built-in terrain ``name`` (one of ``SCENARIOS``) with keyword parameters ``params``.
 
+    flat, stairs and gap are analytic (exact risers and walls); stepping_stones and rough are
+    :class:`~footholds.terrain.heightmap.HeightMap` s sampled on the ``RASTER_DEFAULTS`` grid
+    unless ``resolution_m``, ``x_range_m`` or ``y_range_m`` are given.
+
     Raises:
         ProblemError: unknown scenario (field "scenario"), unknown parameter (field "scenario",
             listing the allowed ones) or an invalid value (field = the parameter's name).
     """
+    kind = _kind(name)
+    _check_parameters(name, params, scenario_parameters(name))
+    if issubclass(kind, Terrain):
+        return kind(**params)
+    raster = {key: params.pop(key) for key in RASTER_DEFAULTS if key in params}
+    return scenario_heightmap(name, **raster, **params)
+
+
+def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3.0), y_range_m=(-1.0, 1.0),
+                       **params):
+    """A :class:`~footholds.terrain.heightmap.HeightMap` of any scenario: its exact height
+    sampled at the cell centres of the given grid (risers and walls become one-cell ramps).
+
+    Raises:
+        ProblemError: as :func:`scenario`, or a bad grid (field = the grid argument's name).
+    """
+    from .heightmap import HeightMap  # heightmap.py builds on Terrain above
+
+    kind = _kind(name)
+    _check_parameters(name, params, tuple(f.name for f in fields(kind)))
+    return HeightMap.from_function(kind(**params).height, x_range_m, y_range_m, resolution_m, name=name)
+
+
+def _kind(name: str) -> type:
     if not isinstance(name, str) or name not in _SCENARIO_TYPES:
         raise ProblemError("scenario", f"unknown terrain scenario {name!r}; allowed: {list(SCENARIOS)}")
-    kind = _SCENARIO_TYPES[name]
-    allowed = [f.name for f in fields(kind)]
+    return _SCENARIO_TYPES[name]
+
+
+def _check_parameters(name: str, params: dict, allowed: tuple[str, ...]) -> None:
     if unknown := sorted(set(params) - set(allowed)):
-        raise ProblemError("scenario", f"unknown parameters {unknown} for {name!r}; allowed: {allowed}")
-    return kind(**params)
+        raise ProblemError("scenario", f"unknown parameters {unknown} for {name!r}; allowed: {list(allowed)}")

@@ -1,0 +1,365 @@
+"""Grid heightmaps (bilinear height, normals, slope, roughness, edges) and the built-in scenarios."""
+
+import math
+
+import numpy as np
+import pytest
+
+from footholds.errors import ProblemError
+from footholds.terrain import (
+    SCENARIOS,
+    GapTerrain,
+    HeightMap,
+    StairsTerrain,
+    Terrain,
+    scenario,
+    scenario_heightmap,
+)
+
+RESOLUTION_M = 0.02
+STAIRS = StairsTerrain()
+HYQ_FEET_XY = np.array([[0.37, 0.32], [0.37, -0.32], [-0.37, 0.32], [-0.37, -0.32]])
+
+
+def plane_map(slope_x=0.3, slope_y=-0.2, offset_m=0.1, shape=(41, 61), origin=(-0.5, -0.4)):
+    """A map of the plane z = offset + slope_x * x + slope_y * y."""
+    y, x = np.indices(shape) * RESOLUTION_M
+    x, y = x + origin[0], y + origin[1]
+    return HeightMap(offset_m + slope_x * x + slope_y * y, RESOLUTION_M, origin)
+
+
+def random_points(heightmap, count=200, seed=1):
+    (x_lo, x_hi), (y_lo, y_hi) = heightmap.bounds
+    rng = np.random.default_rng(seed)
+    return rng.uniform(x_lo, x_hi, count), rng.uniform(y_lo, y_hi, count)
+
+
+# ---- point queries ----------------------------------------------------------------------
+
+def test_bilinear_height_is_exact_at_cell_centres_and_linear_between_them():
+    heights = np.random.default_rng(0).uniform(-0.1, 0.1, (5, 7))
+    m = HeightMap(heights, 0.1, (1.0, -2.0))
+    x, y = np.meshgrid(m.x_m, m.y_m)
+    np.testing.assert_allclose(m.height(x, y), heights, atol=1e-12)
+    t = np.linspace(0.0, 1.0, 11)
+    along_x = m.height(m.x_m[2] + 0.1 * t, m.y_m[3])
+    np.testing.assert_allclose(along_x, heights[3, 2] + t * (heights[3, 3] - heights[3, 2]), atol=1e-12)
+    along_y = m.height(m.x_m[4], m.y_m[1] + 0.1 * t)
+    np.testing.assert_allclose(along_y, heights[1, 4] + t * (heights[2, 4] - heights[1, 4]), atol=1e-12)
+
+
+def test_a_plane_map_reproduces_the_plane_everywhere():
+    m = plane_map()
+    x, y = random_points(m)
+    np.testing.assert_allclose(m.height(x, y), 0.1 + 0.3 * x - 0.2 * y, atol=1e-12)
+
+
+def test_normals_of_a_tilted_plane_equal_the_plane_normal():
+    m = plane_map(slope_x=0.3, slope_y=-0.2)
+    x, y = random_points(m)
+    expected = np.array([-0.3, 0.2, 1.0]) / math.sqrt(1 + 0.3**2 + 0.2**2)
+    np.testing.assert_allclose(m.normal(x, y), np.broadcast_to(expected, (x.size, 3)), atol=1e-12)
+
+
+@pytest.mark.parametrize("heading_rad", [0.0, 0.7, 2.0, -2.5])
+def test_slope_of_a_30_degree_plane_is_30_degrees_whatever_its_heading(heading_rad):
+    rise = math.tan(math.radians(30.0))
+    m = plane_map(rise * math.cos(heading_rad), rise * math.sin(heading_rad))
+    x, y = random_points(m)
+    np.testing.assert_allclose(np.degrees(m.slope_rad(x, y)), 30.0, atol=1e-9)
+
+
+def test_flat_map_normals_point_up_and_slope_is_zero():
+    m = scenario_heightmap("flat")
+    x, y = random_points(m)
+    np.testing.assert_allclose(m.normal(x, y), np.broadcast_to([0.0, 0.0, 1.0], (x.size, 3)))
+    np.testing.assert_array_equal(m.slope_rad(x, y), 0.0)
+
+
+def test_queries_are_vectorized_and_broadcast_like_numpy():
+    m = scenario("rough")
+    x = np.linspace(0.0, 2.5, 12).reshape(3, 4)
+    y = np.linspace(-0.5, 0.5, 4)
+    for query in (m.height, m.edge_distance, m.slope_rad):
+        out = query(x, y)
+        assert out.shape == (3, 4)
+        assert out[1, 2] == query(x[1, 2], y[2])
+    assert m.normal(x, y).shape == (3, 4, 3)
+    for window_query in (m.roughness_m, m.height_range_m):
+        out = window_query(x, y, 0.06)
+        assert out.shape == (3, 4) and out[2, 1] == pytest.approx(window_query(x[2, 1], y[1], 0.06), rel=1e-9)
+    assert np.ndim(m.height(1.0, 0.0)) == 0
+
+
+# ---- window queries ---------------------------------------------------------------------
+
+def brute_force_window(m, x, y, radius_m):
+    """Heights and local coordinates of the window cells of one point, cut at the border."""
+    k = math.floor(radius_m / m.resolution_m + 1e-9)
+    i = round((y - m.origin_xy_m[1]) / m.resolution_m)
+    j = round((x - m.origin_xy_m[0]) / m.resolution_m)
+    rows = range(max(i - k, 0), min(i + k + 1, m.shape[0]))
+    cols = range(max(j - k, 0), min(j + k + 1, m.shape[1]))
+    cells = [(r, c) for r in rows for c in cols]
+    return np.array([m.heights_m[r, c] for r, c in cells]), np.array(cells, dtype=float) * m.resolution_m
+
+
+@pytest.mark.parametrize("slopes", [(0.0, 0.0), (0.5, -0.3), (-1.5, 2.0)])
+@pytest.mark.parametrize("radius_m", [0.02, 0.05, 0.14])
+def test_roughness_is_zero_on_any_plane_even_where_the_window_is_cut_by_the_border(slopes, radius_m):
+    m = plane_map(*slopes)
+    x, y = random_points(m)
+    (x_lo, x_hi), (y_lo, y_hi) = m.bounds
+    x, y = np.append(x, [x_lo, x_hi, x_lo]), np.append(y, [y_lo, y_hi, y_hi])  # corners
+    np.testing.assert_allclose(m.roughness_m(x, y, radius_m), 0.0, atol=1e-9)
+
+
+def test_roughness_is_positive_on_bumps_and_matches_a_direct_plane_fit():
+    m = scenario("rough", amplitude_m=0.05, wavelength_m=0.2)
+    x, y = random_points(m, count=40)
+    x = np.clip(x, 0.9, None)  # on the bumps, past the flat start
+    roughness = m.roughness_m(x, y, 0.1)
+    assert np.all(roughness > 1e-5)
+    for xi, yi, rough in zip(x, y, roughness):
+        heights, yx = brute_force_window(m, xi, yi, 0.1)
+        design = np.column_stack([np.ones(len(heights)), yx])
+        residual = heights - design @ np.linalg.lstsq(design, heights, rcond=None)[0]
+        assert rough == pytest.approx(math.sqrt(np.mean(residual**2)), rel=1e-9, abs=1e-12)
+
+
+def test_height_range_is_the_highest_minus_the_lowest_cell_in_the_window():
+    m = scenario("rough")
+    x, y = random_points(m, count=50)
+    (x_lo, _), (y_lo, _) = m.bounds
+    x, y = np.append(x, x_lo), np.append(y, y_lo)
+    for xi, yi, spread in zip(x, y, m.height_range_m(x, y, 0.1)):
+        heights, _ = brute_force_window(m, xi, yi, 0.1)
+        assert spread == pytest.approx(heights.max() - heights.min(), abs=1e-15)
+
+
+def test_window_smaller_than_a_cell_is_rejected():
+    with pytest.raises(ProblemError) as error:
+        plane_map().roughness_m(0.0, 0.0, 0.5 * RESOLUTION_M)
+    assert error.value.field == "radius_m" and "3 x 3" in error.value.reason
+
+
+# ---- edges --------------------------------------------------------------------------------
+
+def test_edge_distance_is_zero_at_a_rasterized_riser_and_within_a_cell_of_the_analytic_one():
+    m = HeightMap.from_terrain(STAIRS, (-1.0, 3.0), (-0.5, 0.5), RESOLUTION_M)
+    np.testing.assert_array_equal(m.edge_distance(STAIRS.risers_x_m, 0.1), 0.0)
+    x, y = random_points(m, count=300)
+    analytic = STAIRS.edge_distance(x, y)
+    gridded = m.edge_distance(x, y)
+    assert np.all(gridded <= analytic + 1e-9)  # conservative: both cells of a jump are edges
+    assert np.all(analytic - gridded <= RESOLUTION_M + 1e-9)
+
+
+def test_maps_without_height_jumps_have_no_edges():
+    for m in (plane_map(0.5, 0.5), scenario("rough"), scenario_heightmap("flat")):
+        assert not m.edge_cells.any()
+        assert np.all(np.isinf(m.edge_distance(*random_points(m, count=20))))
+
+
+def test_edge_threshold_decides_which_jumps_are_edges():
+    heights = np.zeros((4, 6))
+    heights[:, 3:] = 0.03
+    assert HeightMap(heights, 0.1).edge_cells[:, 2:4].all()
+    assert not HeightMap(heights, 0.1, edge_threshold_m=0.05).edge_cells.any()
+
+
+# ---- the map's domain ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("x, y, field", [(3.01, 0.0, "x"), (-1.2, 0.0, "x"), (0.0, 1.5, "y"), (0.0, -1.01, "y"),
+                                         ([0.0, 5.0], 0.0, "x"), (float("nan"), 0.0, "x")])
+def test_off_map_queries_raise_naming_the_coordinate_and_the_map_extent(x, y, field):
+    m = scenario_heightmap("stairs")
+    np.testing.assert_allclose(m.bounds, [[-1.0, 3.0], [-1.0, 1.0]], atol=1e-12)
+    for query in (m.height, m.normal, m.edge_distance, m.slope_rad, lambda x, y: m.roughness_m(x, y, 0.1)):
+        with pytest.raises(ProblemError) as error:
+            query(x, y)
+        assert error.value.field == field
+    if not np.isnan(np.sum(x)):
+        assert "off the map" in error.value.reason and "x in [-1, 3]" in error.value.reason
+
+
+def test_the_map_answers_up_to_its_outermost_cell_centres():
+    m = scenario_heightmap("stairs")
+    (x_lo, x_hi), (y_lo, y_hi) = m.bounds
+    np.testing.assert_array_equal(m.height([x_lo, x_hi], [y_lo, y_hi]), [0.0, 0.0])
+
+
+# ---- construction and transforms ----------------------------------------------------------
+
+def test_from_terrain_samples_the_analytic_stairs_at_cell_centres():
+    m = HeightMap.from_terrain(STAIRS, (-1.0, 3.0), (-1.0, 1.0), RESOLUTION_M)
+    assert m.shape == (101, 201) and m.name == "stairs" and isinstance(m, Terrain)
+    x, y = np.meshgrid(m.x_m, m.y_m)
+    np.testing.assert_array_equal(m.heights_m, STAIRS.height(x, y))
+    np.testing.assert_allclose(m.height(x, y), STAIRS.height(x, y), atol=1e-12)
+
+
+def test_from_terrain_covers_ranges_that_are_not_a_multiple_of_the_resolution():
+    m = HeightMap.from_terrain(STAIRS, (0.0, 0.05), (0.0, 0.1), RESOLUTION_M)
+    assert m.shape == (6, 4) and m.bounds[0][1] >= 0.05
+
+
+def test_mirrored_y_mirrors_heights_normals_and_edges():
+    m = scenario("stepping_stones", y_range_m=(-0.7, 1.0)).shifted(dy_m=0.05)
+    mirror = m.mirrored_y()
+    assert mirror.bounds[1] == pytest.approx((-m.bounds[1][1], -m.bounds[1][0]))
+    x, y = random_points(m)
+    np.testing.assert_allclose(mirror.height(x, -y), m.height(x, y), atol=1e-12)
+    np.testing.assert_allclose(mirror.edge_distance(x, -y), m.edge_distance(x, y), atol=1e-12)
+    np.testing.assert_allclose(mirror.normal(x, -y), m.normal(x, y) * [1.0, -1.0, 1.0], atol=1e-12)
+    assert mirror.mirrored_y() == m
+
+
+def test_shifted_translates_the_map():
+    m = scenario("rough")
+    moved = m.shifted(0.3, -0.1, 0.05)
+    x, y = random_points(m)
+    x, y = np.clip(x, None, 2.6), np.clip(y, -0.8, None)
+    np.testing.assert_allclose(moved.height(x + 0.3, y - 0.1), m.height(x, y) + 0.05, atol=1e-12)
+
+
+def test_heightmaps_are_frozen_read_only_copies_and_compare_by_value():
+    heights = np.zeros((3, 3))
+    m = HeightMap(heights, 0.1)
+    heights[0, 0] = 1.0
+    assert m.heights_m[0, 0] == 0.0
+    with pytest.raises(ValueError):
+        m.heights_m[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        m.resolution_m = 0.2  # type: ignore[misc]
+    assert m == HeightMap(np.zeros((3, 3)), 0.1) and hash(m) == hash(HeightMap(np.zeros((3, 3)), 0.1))
+    assert m != HeightMap(np.zeros((3, 3)), 0.2)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [(dict(heights_m=np.zeros(5)), "heights_m"), (dict(heights_m=np.zeros((1, 5))), "heights_m"),
+     (dict(heights_m=np.array([[0.0, np.nan], [0.0, 0.0]])), "heights_m"), (dict(heights_m="ab"), "heights_m"),
+     (dict(resolution_m=0.0), "resolution_m"), (dict(resolution_m=-0.02), "resolution_m"),
+     (dict(resolution_m=float("inf")), "resolution_m"), (dict(origin_xy_m=(0.0,)), "origin_xy_m"),
+     (dict(origin_xy_m=(0.0, float("nan"))), "origin_xy_m"), (dict(edge_threshold_m=0.0), "edge_threshold_m"),
+     (dict(name=""), "name")],
+)
+def test_invalid_heightmaps_are_rejected_by_field(kwargs, field):
+    arguments = dict(heights_m=np.zeros((3, 3)), resolution_m=0.02) | kwargs
+    with pytest.raises(ProblemError) as error:
+        HeightMap(**arguments)
+    assert error.value.field == field
+
+
+def test_from_terrain_rejects_bad_grids_by_name():
+    for kwargs, field in [(dict(x_range_m=(1.0, 0.0)), "x_range_m"), (dict(y_range_m=(0.0,)), "y_range_m"),
+                          (dict(resolution_m=0.0), "resolution_m"), (dict(resolution_m=1e-6), "resolution_m")]:
+        arguments = dict(x_range_m=(0.0, 1.0), y_range_m=(0.0, 1.0), resolution_m=0.02) | kwargs
+        with pytest.raises(ProblemError) as error:
+            HeightMap.from_terrain(STAIRS, **arguments)
+        assert error.value.field == field
+    with pytest.raises(ProblemError) as error:
+        HeightMap.from_terrain("stairs", (0, 1), (0, 1), 0.02)
+    assert error.value.field == "terrain"
+
+
+# ---- built-in scenarios -------------------------------------------------------------------
+
+def test_scenarios_name_every_built_in_terrain():
+    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough")
+    assert isinstance(scenario("gap"), GapTerrain)
+    for name in ("stepping_stones", "rough"):
+        assert isinstance(scenario(name), HeightMap) and scenario(name).name == name
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_scenario_rasterizes_to_the_default_grid(name):
+    m = scenario_heightmap(name)
+    assert m.shape == (101, 201) and m.resolution_m == RESOLUTION_M and m.name == name
+    np.testing.assert_allclose(m.bounds, [[-1.0, 3.0], [-1.0, 1.0]], atol=1e-12)
+    coarse = scenario_heightmap(name, resolution_m=0.05, x_range_m=(0.0, 2.0), y_range_m=(-0.5, 0.5))
+    assert coarse.shape == (21, 41)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_scenario_lets_hyq_stand_on_flat_ground_with_its_base_at_the_origin(name):
+    terrain = scenario(name)
+    x, y = HYQ_FEET_XY.T
+    np.testing.assert_array_equal(terrain.height(x, y), 0.0)
+    np.testing.assert_allclose(terrain.normal(x, y), np.broadcast_to([0.0, 0.0, 1.0], (4, 3)))
+    assert np.all(terrain.edge_distance(x, y) >= 0.2)
+
+
+def test_rough_is_the_same_map_for_one_seed_and_another_for_another_seed():
+    assert scenario("rough", seed=7) == scenario("rough", seed=7)
+    assert not np.array_equal(scenario("rough", seed=7).heights_m, scenario("rough", seed=8).heights_m)
+
+
+def test_rough_bumps_stay_within_the_amplitude_and_do_not_depend_on_the_resolution():
+    fine = scenario("rough", amplitude_m=0.05, resolution_m=0.01)
+    coarse = scenario("rough", amplitude_m=0.05, resolution_m=0.04)
+    assert np.max(np.abs(fine.heights_m)) <= 0.05 and np.ptp(fine.heights_m) > 0.05
+    np.testing.assert_allclose(coarse.heights_m, fine.heights_m[::4, ::4], atol=1e-12)
+    points = random_points(fine)
+    longer_waves = scenario("rough", amplitude_m=0.05, wavelength_m=0.6, resolution_m=0.01)
+    assert np.max(longer_waves.slope_rad(*points)) < np.max(fine.slope_rad(*points))
+
+
+def test_stepping_stones_stand_between_gaps_of_the_given_depth():
+    m = scenario("stepping_stones", stone_m=0.2, pitch_m=0.3, gap_depth_m=0.25, stones_x=4, start_x_m=0.5)
+    gap_m = 0.1
+    stone_centres_x = 0.5 + gap_m + 0.1 + 0.3 * np.arange(4)
+    gap_centres_x = 0.5 + 0.5 * gap_m + 0.3 * np.arange(5)
+    for y_row in (0.0, 0.3, -0.3):
+        np.testing.assert_array_equal(m.height(stone_centres_x, y_row), 0.0)
+        np.testing.assert_allclose(m.height(gap_centres_x, y_row), -0.25)
+        np.testing.assert_allclose(m.edge_distance(stone_centres_x, y_row), 0.08, atol=RESOLUTION_M + 1e-9)
+    np.testing.assert_allclose(m.height(stone_centres_x, 0.15), -0.25)  # between stone rows
+    np.testing.assert_array_equal(m.height([0.3, 1.8, 2.5], 0.0), 0.0)  # start and end platforms
+    assert m.mirrored_y() == m  # rows centred on y = 0, map symmetric about it
+
+
+def test_gap_is_a_trench_of_the_given_width_and_depth_analytic_or_rasterized():
+    gap = scenario("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
+    x = np.array([0.9, 1.01, 1.1, 1.19, 1.21, 2.0])
+    np.testing.assert_array_equal(gap.height(x, 0.3), [0.0, -0.25, -0.25, -0.25, 0.0, 0.0])
+    np.testing.assert_allclose(gap.edge_distance(x, 0.3), [0.1, 0.01, 0.1, 0.01, 0.01, 0.8], atol=1e-12)
+    m = scenario_heightmap("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
+    np.testing.assert_array_equal(m.height([1.1, 2.0], 0.3), [-0.25, 0.0])
+    assert np.all(np.abs(m.edge_distance(x, 0.3) - gap.edge_distance(x, 0.3)) <= RESOLUTION_M + 1e-9)
+
+
+@pytest.mark.parametrize(
+    "name, field, value",
+    [("gap", "width_m", 0.0), ("gap", "depth_m", -0.1), ("gap", "start_x_m", float("nan")),
+     ("stepping_stones", "stone_m", 0.0), ("stepping_stones", "pitch_m", 0.2), ("stepping_stones", "gap_depth_m", 0.0),
+     ("stepping_stones", "stones_x", 0), ("stepping_stones", "stones_x", 2.5), ("rough", "amplitude_m", -0.01),
+     ("rough", "wavelength_m", 0.0), ("rough", "seed", -1), ("rough", "seed", 1.5), ("rough", "resolution_m", 0.0),
+     ("rough", "x_range_m", (2.0, 1.0))],
+)
+def test_invalid_scenario_parameters_are_rejected_by_name(name, field, value):
+    with pytest.raises(ProblemError) as error:
+        scenario(name, **{field: value})
+    assert error.value.field == field
+
+
+def test_grid_parameters_belong_to_heightmap_scenarios_only():
+    with pytest.raises(ProblemError) as error:
+        scenario("stairs", resolution_m=0.02)
+    assert error.value.field == "scenario" and "tread_m" in error.value.reason
+    with pytest.raises(ProblemError) as error:
+        scenario_heightmap("rough", wavelength=0.3)
+    assert error.value.field == "scenario" and "wavelength_m" in error.value.reason
+
+
+def test_footholds_planned_on_rasterized_stairs_are_within_a_cell_of_the_analytic_ones():
+    from footholds.gait import gait_by_name
+    from footholds.planning import plan_setup
+    from footholds.robot import hyq
+
+    def footholds(terrain):
+        setup = plan_setup(hyq(), gait_by_name("crawl"), terrain, velocity_w=(0.05, 0.0), start_base_xy=(0.3, 0.0))
+        return np.array([event.foothold_w for event in setup.footholds])
+
+    np.testing.assert_allclose(footholds(scenario_heightmap("stairs")), footholds(STAIRS), atol=RESOLUTION_M + 1e-9)
