@@ -133,3 +133,9 @@ def test_invalid_flat_height_is_rejected_by_name():
 def test_terrains_are_frozen():
     with pytest.raises(AttributeError):
         STAIRS.tread_m = 1.0  # type: ignore[misc]
+
+
+def test_the_cli_offers_every_scenario():
+    from footholds.cli import SCENARIO_NAMES
+
+    assert sorted(SCENARIO_NAMES) == sorted(SCENARIOS)

@@ -17,6 +17,7 @@ from .feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
 from .textreport import details, table
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
+SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough"]  # footholds.terrain.SCENARIOS
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -57,8 +58,9 @@ def _parser() -> argparse.ArgumentParser:
         "way-point states from the commanded velocity with the CoM height following the terrain, one "
         "sub-horizon per swing (paper Sec. III-A), solved with the chosen formulation and re-checked.",
     )
-    plan.add_argument("--scenario", default="flat", choices=["flat", "stairs"],
-                      help="terrain: flat, or the paper's stairs (two 8 cm steps up, a landing, two down; first riser at x = 0.8 m)")
+    plan.add_argument("--scenario", default="flat", choices=SCENARIO_NAMES,
+                      help="terrain: flat; stairs (the paper's: two 8 cm steps up, a landing, two down; first riser at "
+                      "x = 0.8 m); gap; stepping_stones; rough (seeded bumps)")
     plan.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="crawl (4 s period, duty 0.9) or trot (0.6 s, duty 0.6)")
     plan.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="as for check (default: convex)")
     plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
@@ -79,7 +81,7 @@ def _parser() -> argparse.ArgumentParser:
         "select a foothold; write DIR/patch.png (geometric map left, cost map right, infeasible black) and "
         "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
     )
-    patch.add_argument("--scenario", default="stairs", choices=["flat", "stairs"], help="terrain (default: stairs)")
+    patch.add_argument("--scenario", default="stairs", choices=SCENARIO_NAMES, help="terrain (default: stairs)")
     patch.add_argument("--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)")
     patch.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="dynamic check (default: convex)")
     patch.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="gait (default crawl)")
@@ -163,7 +165,7 @@ def _check(args) -> int:
 
 
 PLAN_DEFAULT_SPEED = {"crawl": 0.05, "trot": 0.2}
-PLAN_DEFAULT_START_X = {"flat": 0.0, "stairs": 0.3}
+PLAN_DEFAULT_START_X = {"stairs": 0.3}  # other scenarios start at 0
 
 
 def _plan(args) -> int:
@@ -178,7 +180,7 @@ def _plan(args) -> int:
         if path:
             check_writable(path)
     speed = PLAN_DEFAULT_SPEED[args.gait] if args.velocity is None else args.velocity
-    start_x = PLAN_DEFAULT_START_X[args.scenario] if args.start_x is None else args.start_x
+    start_x = PLAN_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     setup = plan_setup(
         hyq(), gait_by_name(args.gait), scenario(args.scenario), velocity_w=(speed, 0.0), cycles=args.cycles,
         start_base_xy=(start_x, 0.0), angular=args.angular, angular_bound_nm=args.angular_bound,
@@ -208,6 +210,9 @@ def _plan(args) -> int:
     return EXIT_OK
 
 
+PATCH_DEFAULT_START_X = {"stairs": 0.35}  # RF then lands on the first tread, near the second riser
+
+
 def _progress(done: int, total: int) -> None:
     if done == total or done % max(1, total // 20) == 0:
         print(f"\r  dynamic evaluation: {done}/{total} cells", end="\n" if done == total else "", file=sys.stderr, flush=True)
@@ -227,7 +232,7 @@ def _patch(args) -> int:
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
     speed = PLAN_DEFAULT_SPEED[args.gait]
-    start_x = {"flat": 0.0, "stairs": 0.35}[args.scenario] if args.start_x is None else args.start_x
+    start_x = PATCH_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     result = evaluate_foothold_patch(
         hyq(), gait_by_name(args.gait), scenario(args.scenario), args.leg, formulation=args.formulation,
         cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
