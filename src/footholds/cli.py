@@ -214,8 +214,14 @@ PATCH_DEFAULT_START_X = {"stairs": 0.35}  # RF then lands on the first tread, ne
 
 
 def _progress(done: int, total: int) -> None:
-    if done == total or done % max(1, total // 20) == 0:
-        print(f"\r  dynamic evaluation: {done}/{total} cells", end="\n" if done == total else "", file=sys.stderr, flush=True)
+    """A one-line progress bar on a terminal; the final count only otherwise."""
+    if sys.stderr.isatty():
+        if done == total or done % max(1, total // 50) == 0:
+            bar = "#" * (30 * done // max(total, 1))
+            print(f"\r  dynamic evaluation [{bar:<30}] {done}/{total} cells", end="\n" if done == total else "",
+                  file=sys.stderr, flush=True)
+    elif done == total:
+        print(f"  dynamic evaluation: {done}/{total} cells", file=sys.stderr, flush=True)
 
 
 def _patch(args) -> int:

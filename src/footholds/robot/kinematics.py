@@ -1,4 +1,4 @@
-"""One HyQ-type leg: its kinematic data (:class:`LegModel`) and analytic forward kinematics.
+"""One HyQ-type leg: its kinematic data (:class:`LegModel`), analytic forward and inverse kinematics.
 
 A HyQ-type leg is a serial chain base → HAA → HFE → KFE → foot. At the zero configuration, and
 in the base frame, the HAA axis is ``±x``, the HFE and KFE axes are ``±y`` and the three segments
@@ -230,3 +230,89 @@ def _foot_position(hip_in_base, haa_to_hfe_m, upper_leg_m, lower_leg_m, joint_ax
     x = -upper_leg_m * np.sin(b) - lower_leg_m * np.sin(b + c)
     z = -haa_to_hfe_m - upper_leg_m * np.cos(b) - lower_leg_m * np.cos(b + c)
     return hip_in_base + np.stack([x, -z * np.sin(a), z * np.cos(a)], axis=-1)
+
+
+def leg_knee_position(leg: LegModel, joints_rad) -> np.ndarray:
+    """KFE (knee) joint position in the base frame [m], shape ``(3,)`` or ``(N, 3)`` like the input.
+
+    The same chain as :func:`leg_forward_kinematics` without the lower leg: with ``a``, ``b`` as
+    there, ``x = −l1 sin b``, ``z = −d − l1 cos b`` and ``p_knee = hip_in_base + (x, −z sin a, z cos a)``.
+    """
+    return _foot_position(leg.hip_in_base, leg.haa_to_hfe_m, leg.upper_leg_m, 0.0, leg.joint_axis_signs, joints_rad)
+
+
+#: Below this distance [m] from the HAA axis a foot position has no defined HAA angle.
+_IK_AXIS_TOL_M = 1e-12
+
+
+def leg_inverse_kinematics(
+    leg: LegModel, foot_in_base, *, joint_margin_rad: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Joint angles (HAA, HFE, KFE) [rad] that put the foot centre at ``foot_in_base`` [m].
+
+    Inverts :func:`leg_forward_kinematics` in closed form. With ``r = foot_in_base − hip_in_base``
+    and ``ρ = |(r_y, r_z)|``, the HAA rotation about x gives ``z = σρ`` (``σ = −1``: foot below
+    the HAA axis in the leg plane, ``a = atan2(r_y, −r_z)``; ``σ = +1``: above it,
+    ``a = atan2(−r_y, r_z)``). In the sagittal plane of the HFE joint the target is
+    ``(x, w) = (r_x, z + d)``, a two-link problem:
+
+        cos c = (x² + w² − l1² − l2²) / (2 l1 l2),   c = ±acos(·),
+        b = atan2(−x, −w) − atan2(l2 sin c, l1 + l2 cos c),
+
+    and ``q = s ⊙ (a, b, c)`` (``s = leg.joint_axis_signs``). Of the four branches (σ, sign of c)
+    the one inside the joint limits is returned; HyQ-type limits (HAA range < π, KFE range of
+    one sign: front knees ``c < 0``, hind ``c > 0``) make it unique. If none is inside, the
+    branch with the smallest limit violation is returned (ties: foot below the axis, the knee
+    bent like the standing posture).
+
+    Args:
+        leg: The leg.
+        foot_in_base: Foot-centre positions in the base frame [m], shape ``(3,)`` or ``(N, 3)``.
+        joint_margin_rad: ``reachable`` requires every joint at least this far [rad] inside
+            its limits (>= 0).
+
+    Returns:
+        ``(joints_rad, reachable)``: angles of shape ``(3,)``/``(N, 3)`` and booleans of shape
+        ``()``/``(N,)``. ``reachable`` is False where the point is outside the workspace
+        (farther than ``l1 + l2`` from the HFE joint, closer than ``|l1 − l2|``, on the HAA
+        axis, or not finite) — there the angles are NaN — or where the solution violates the
+        (margin-shrunk) joint limits; the angles are then the solution found.
+    """
+    p = np.asarray(foot_in_base, dtype=float)
+    if p.shape[-1:] != (3,) or p.ndim > 2:
+        raise ValueError(f"foot_in_base must have shape (3,) or (N, 3) [m], got {p.shape}")
+    margin = float(joint_margin_rad)
+    if not (np.isfinite(margin) and margin >= 0.0) or np.any(2 * margin >= leg.joint_upper_rad - leg.joint_lower_rad):
+        raise ValueError(
+            f"joint_margin_rad must be >= 0 and < half of every joint range [rad], got {joint_margin_rad!r}"
+        )
+    r = p - leg.hip_in_base
+    d, l1, l2, s = leg.haa_to_hfe_m, leg.upper_leg_m, leg.lower_leg_m, leg.joint_axis_signs
+    rho = np.hypot(r[..., 1], r[..., 2])
+    with np.errstate(invalid="ignore"):
+        candidates, workspace = [], np.isfinite(r).all(axis=-1) & (rho > _IK_AXIS_TOL_M)
+        for sigma in (-1.0, 1.0):
+            a = np.arctan2(-sigma * r[..., 1], sigma * r[..., 2])
+            x, w = r[..., 0], sigma * rho + d
+            cos_c = (x * x + w * w - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+            inside = workspace & (np.abs(cos_c) <= 1.0 + 1e-12)
+            for knee in (-1.0, 1.0):
+                c = knee * np.arccos(np.clip(cos_c, -1.0, 1.0))
+                b = np.arctan2(-x, -w) - np.arctan2(l2 * np.sin(c), l1 + l2 * np.cos(c))
+                b = np.mod(b + np.pi, 2.0 * np.pi) - np.pi
+                q = np.stack([a, b, c], axis=-1) * s
+                candidates.append(np.where(inside[..., None], q, np.nan))
+    q_all = np.stack(candidates)  # (4, ..., 3): (σ, knee) = (−,−), (−,+), (+,−), (+,+)
+    violation = np.sum(
+        np.maximum(leg.joint_lower_rad + margin - q_all, 0.0) + np.maximum(q_all - leg.joint_upper_rad + margin, 0.0),
+        axis=-1,
+    )
+    # Smallest violation first, then the preferred branch: foot below the axis, standing knee.
+    knee_first = -1.0 if leg.standing_joints_rad[2] * s[2] <= 0.0 else 1.0
+    preference = np.array([0.0, 1.0, 2.0, 3.0]) if knee_first < 0 else np.array([1.0, 0.0, 3.0, 2.0])
+    violation = np.where(np.isnan(violation), np.inf, violation)
+    eligible = violation <= np.min(violation, axis=0) + 1e-12
+    best = np.argmin(np.where(eligible, preference.reshape((4,) + (1,) * (violation.ndim - 1)), np.inf), axis=0)
+    joints = np.take_along_axis(q_all, np.repeat(best[None, ..., None], 3, axis=-1), axis=0)[0]
+    reachable = np.take_along_axis(violation, best[None], axis=0)[0] == 0.0
+    return joints, np.asarray(reachable)

@@ -103,9 +103,13 @@ def evaluate_foothold_patch(
     previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
     stance_s = gait.duty_factor * gait.period_s
     base_xy = np.asarray(start_base_xy, float)[:2] + np.asarray(velocity_w, float)[:2] * (step.touch_down_time_s - t0)
+    settings = geometric or GeometricSettings()
+    # The base height along the stance follows the ground under the feet, as the planner's CoM.
+    times = step.touch_down_time_s + np.linspace(0.0, stance_s, settings.stance_samples)
+    heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
     geometry = evaluate_geometry(
         robot, terrain, leg, grid, lift_off_w=previous.foothold_w, base_xy_at_touchdown=base_xy,
-        velocity_w=velocity_w, stance_duration_s=stance_s, settings=geometric or GeometricSettings(),
+        base_height_m=np.array(heights), velocity_w=velocity_w, stance_duration_s=stance_s, settings=settings,
     )
     mask = None if evaluate_all else geometry.safe
     dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,

@@ -27,14 +27,14 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
     left.imshow(image(np.asarray(safe, float)), extent=extent, cmap=ListedColormap(["black", "#3cb44b"]), vmin=0, vmax=1)
-    left.set_title("geometric evaluation (VFA): green safe, black unsafe")
+    left.set_title("geometric (VFA): green safe, black unsafe", fontsize=10)
     background = np.where(np.asarray(evaluated), 0.0, 1.0)  # black infeasible, grey not evaluated
     right.imshow(image(background), extent=extent, cmap=ListedColormap(["black", "#9e9e9e"]), vmin=0, vmax=1)
     shown = np.where(np.asarray(feasible), cost, np.nan)
     if np.isfinite(shown).any():
         heat = right.imshow(image(shown), extent=extent, cmap="viridis")
         fig.colorbar(heat, ax=right, label="cost  Σ‖L̇−L̇ref‖² + ‖c̈‖²")
-    right.set_title("dynamic evaluation: cost; black infeasible, grey not evaluated")
+    right.set_title("dynamic: cost; black infeasible, grey not evaluated", fontsize=10)
     for ax in (left, right):
         ax.plot(nominal_w[0], nominal_w[1], "x", color="red", markersize=11, markeredgewidth=2.5, label="nominal")
         if selected_w is not None:
@@ -44,7 +44,7 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
         ax.set_ylabel("y [m]")
     left.legend(loc="upper right", fontsize=8, framealpha=0.8)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=11)
     _save_atomic(fig, path)
     plt.close(fig)
 

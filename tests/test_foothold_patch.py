@@ -1,0 +1,68 @@
+"""The whole foothold evaluation (FRG -> VFA -> dynamic check -> selection) and `footholds patch`."""
+
+import json
+
+import numpy as np
+import pytest
+
+from footholds.cli import main
+from footholds.gait import crawl
+from footholds.robot import hyq
+from footholds.selection.evaluate import evaluate_foothold_patch
+from footholds.terrain import scenario
+
+STAIRS_START = (0.35, 0.0)
+
+
+@pytest.fixture(scope="module")
+def stairs_zero():
+    return evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", cells=9, resolution_m=0.035,
+                                   start_base_xy=STAIRS_START, angular="zero")
+
+
+def test_on_the_stairs_some_geometrically_safe_cells_are_dynamically_infeasible(stairs_zero):
+    safe, feasible = stairs_zero.geometry.safe, stairs_zero.dynamics.feasible
+    assert safe.any() and (safe & ~feasible).any()  # the paper's observation (Fig. 6)
+    assert not (feasible & ~stairs_zero.dynamics.evaluated).any()
+
+
+def test_the_selected_foothold_is_safe_and_feasible(stairs_zero):
+    chosen = stairs_zero.selected
+    assert chosen is not None
+    assert stairs_zero.geometry.safe[chosen] and stairs_zero.dynamics.feasible[chosen]
+    np.testing.assert_allclose(stairs_zero.selected_w, stairs_zero.cells_w[chosen])
+
+
+def test_on_flat_ground_the_nominal_foothold_is_selected():
+    result = evaluate_foothold_patch(hyq(), crawl(), scenario("flat"), "LF", cells=5, resolution_m=0.04)
+    centre = (2, 2)
+    assert all(mask[centre] for mask in result.geometry.masks.values())
+    assert result.selected == centre
+
+
+def test_patch_json_and_figure_are_written(tmp_path, capsys):
+    out = tmp_path / "patch"
+    code = main(["patch", "--scenario", "stairs", "--leg", "RF", "--cells", "7", "--resolution", "0.04",
+                 "--angular", "zero", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    data = json.loads((out / "patch.json").read_text())
+    assert np.array(data["cells"]).shape == (7, 7, 3)
+    assert set(data["masks"]) == {"roughness", "kinematics", "leg_collision", "swing_collision"}
+    safe = np.array(data["safe"])
+    assert np.array_equal(safe, np.logical_and.reduce([np.array(m) for m in data["masks"].values()]))
+    for i, row in enumerate(data["cost"]):
+        for j, cost in enumerate(row):
+            assert (cost is None) == (not data["feasible"][i][j])
+    assert data["selected"] is None or data["safe"][data["selected"]["index"][0]][data["selected"]["index"][1]]
+    assert data["settings"]["leg"] == "RF" and data["settings"]["formulation"] == "convex"
+    png = (out / "patch.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    assert sorted(p.name for p in out.iterdir()) == ["patch.json", "patch.png"]
+
+
+def test_patch_rejects_an_even_cell_count_with_exit_2(tmp_path, capsys):
+    code = main(["patch", "--cells", "8", "--out", str(tmp_path / "p")])
+    assert code == 2
+    assert "cells" in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()
