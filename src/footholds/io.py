@@ -204,13 +204,22 @@ def _json_safe(value):
 
 def write_json_atomic(path, data) -> None:
     """Write JSON to a temporary file beside ``path`` and rename: never a half-written file."""
-    path = Path(path)
     text = json.dumps(_json_safe(data), indent=2, allow_nan=False)
+    write_bytes_atomic(path, (text + "\n").encode("utf-8"))
+
+
+def write_bytes_atomic(path, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``.
+
+    A reader never sees half a file and a failure leaves no file behind; the file gets the
+    mode of the file it replaces, or what the umask gives a new one.
+    """
+    path = Path(path)
     directory = check_writable(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text + "\n")
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
         os.chmod(tmp, _file_mode(path))
         os.replace(tmp, path)
     except BaseException:

@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
 from collections.abc import Callable, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -39,6 +37,7 @@ from typing import IO, NamedTuple
 import numpy as np
 
 from ..errors import ProblemError
+from ..io import write_bytes_atomic
 from ..validation import field_prefix, number
 from .heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from .scenarios import Terrain, scenario, scenario_parameters
@@ -289,22 +288,4 @@ def _write_atomic(path, write: Callable[[IO[bytes]], None]) -> None:
         raise ProblemError("path", f"cannot write {str(path)!r}: it is a folder, give a file name")
     buffer = io.BytesIO()
     write(buffer)  # encode fully first: a failure leaves no temporary file behind
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(buffer.getvalue())
-        os.chmod(tmp, _new_file_mode(path))
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _new_file_mode(path: Path) -> int:
-    """Keep the mode of the file being replaced; else what the umask gives a new file."""
-    if path.exists():
-        return path.stat().st_mode & 0o777
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
+    write_bytes_atomic(path, buffer.getvalue())

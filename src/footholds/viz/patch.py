@@ -50,18 +50,11 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
 
 
 def _save_atomic(fig, path) -> None:
-    """Render to a temporary file beside ``path``, then rename: no half-written figure."""
-    import os
-    import tempfile
-    from pathlib import Path
+    """Render to memory, then write atomically: no half-written figure."""
+    import io
 
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    from ..io import write_bytes_atomic
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    write_bytes_atomic(path, buffer.getvalue())
