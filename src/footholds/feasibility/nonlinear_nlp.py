@@ -206,8 +206,10 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         lbx[xs.slices[name][0]], ubx[xs.slices[name][0]] = -limit, limit
     if k <= 2:
         lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
+    # mu_init 1e-2 (IPOPT's default is 0.1): the start (the convex solution) is already good;
+    # ~15% fewer iterations on crawl cycles with the same optima (benchmarks/bench_horizon.py).
     ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
-             "ipopt.max_iter": options.max_iterations}
+             "ipopt.max_iter": options.max_iterations, "ipopt.mu_init": 1e-2}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
     structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
