@@ -82,3 +82,15 @@ def test_selection_returns_a_safe_feasible_cell_by_its_rule_or_none():
         assert (chosen is None) == (not (s & f).any())
         if chosen is not None:
             assert s[chosen] and f[chosen]
+
+
+def test_the_verdicts_do_not_depend_on_the_number_of_worker_processes():
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    offsets = np.linspace(-0.35, 0.1, 6)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(0.0, 0.45, 6)] for dx in offsets])
+    one = evaluate_patch(problem, "RF", nominal, cells, workers=1)
+    two = evaluate_patch(problem, "RF", nominal, cells, workers=2)
+    assert one.feasible.any() and not one.feasible.all()
+    np.testing.assert_array_equal(one.feasible, two.feasible)
+    np.testing.assert_allclose(one.cost, two.cost, equal_nan=True)

@@ -7,6 +7,7 @@ the field and what is allowed), 1 an internal error. Output files are written at
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 import numpy as np
@@ -93,6 +94,8 @@ def _parser() -> argparse.ArgumentParser:
     patch.add_argument("--rule", default="closest", choices=["closest", "cost"],
                        help="selection: closest = the safe feasible cell nearest the nominal (default); cost = the cheapest")
     patch.add_argument("--all-cells", action="store_true", help="check every cell dynamically, not only the safe ones")
+    patch.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="processes for the dynamic checks (default: the machine's cores)")
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
 
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
@@ -238,18 +241,19 @@ def _patch(args) -> int:
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
     speed = PLAN_DEFAULT_SPEED[args.gait]
+    workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 8))
     start_x = PATCH_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     result = evaluate_foothold_patch(
         hyq(), gait_by_name(args.gait), scenario(args.scenario), args.leg, formulation=args.formulation,
         cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
-        evaluate_all=args.all_cells, rule=args.rule, progress=_progress, angular=args.angular,
+        evaluate_all=args.all_cells, rule=args.rule, progress=_progress, workers=workers, angular=args.angular,
         angular_bound_nm=args.angular_bound,
     )
     out.mkdir(parents=True, exist_ok=True)
     settings = {"scenario": args.scenario, "gait": args.gait, "leg": args.leg, "formulation": args.formulation,
                 "angular": args.angular, "angular_bound": args.angular_bound, "cells": args.cells,
                 "resolution_m": args.resolution, "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
-                "rule": args.rule, "all_cells": args.all_cells}
+                "rule": args.rule, "all_cells": args.all_cells, "workers": workers}
     data = {**result.to_dict(), "settings": settings}
     title = (f"{args.leg} foothold on {args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
              f"{int(result.geometry.safe.sum())} safe, {int(result.dynamics.feasible.sum())} safe and feasible")

@@ -81,12 +81,14 @@ def evaluate_foothold_patch(
     rule: str = "closest",
     geometric: GeometricSettings | None = None,
     progress: Callable[[int, int], None] | None = None,
+    workers: int = 1,
     **problem_fields,
 ) -> FootholdPatch:
     """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
 
     ``cycles`` should leave room after the touch-down: the foothold matters for every
-    sub-horizon in which the leg stands on it, up to its next lift-off.
+    sub-horizon in which the leg stands on it, up to its next lift-off. ``workers`` processes
+    share the dynamic checks (see :func:`~footholds.selection.patch.evaluate_patch`).
     """
     choice(leg, "leg", LEGS)
     choice(rule, "rule", SELECTION_RULES)
@@ -113,6 +115,6 @@ def evaluate_foothold_patch(
     )
     mask = None if evaluate_all else geometry.safe
     dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
-                              progress=progress)
+                              progress=progress, workers=workers)
     selected = select_foothold(cells_w, geometry.safe, dynamics, nominal, rule)
     return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup)

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..feasibility.convex import solve_convex
 from ..feasibility.problem import Phase, TransitionProblem
-from ..validation import choice
+from ..validation import choice, number
 
 SELECTION_RULES = ("closest", "cost")
 """closest: the safe and feasible cell closest to the nominal foothold (ties: lower cost) —
@@ -84,9 +84,15 @@ def evaluate_patch(
     formulation: str = "convex",
     mask: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
+    workers: int = 1,
 ) -> DynamicMaps:
-    """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True."""
+    """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True.
+
+    ``workers`` > 1 splits the cells into contiguous chunks evaluated by forked processes (the
+    verdicts do not depend on it; the nonlinear warm starts run within each chunk).
+    """
     choice(formulation, "formulation", ("convex", "nonlinear"))
+    workers = number(workers, "workers", low=1, high=64, integer=True)
     cells = np.asarray(cells_w, dtype=float)
     shape = cells.shape[:-1]
     mask = np.ones(shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
@@ -94,13 +100,29 @@ def evaluate_patch(
         raise ProblemError("mask", f"must have the patch's shape {shape}, got {mask.shape}")
     span = affected_subhorizons(problem, leg, nominal_w)
     local = problem.subhorizon_slice(span.start, span.stop)
-    feasible = np.zeros(shape, dtype=bool)
-    cost = np.full(shape, np.nan)
     todo = [index for index in np.ndindex(shape) if mask[index]]
     start = time.perf_counter()
-    previous = None
-    for count, index in enumerate(todo):
-        candidate = with_foothold(local, leg, nominal_w, cells[index])
+    job = (local, leg, np.asarray(nominal_w, float), [cells[i] for i in todo], formulation)
+    if workers == 1 or len(todo) < 8 * workers:
+        answers = _evaluate_cells(job, progress)
+    else:
+        answers = _evaluate_in_processes(job, workers, progress)
+    feasible = np.zeros(shape, dtype=bool)
+    cost = np.full(shape, np.nan)
+    for index, (ok, value) in zip(todo, answers):
+        feasible[index] = ok
+        if ok:
+            cost[index] = value
+    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+def _evaluate_cells(job, progress=None, offset: int = 0, total: int | None = None) -> list[tuple[bool, float]]:
+    """(feasible, cost) of each candidate of ``job`` in order; warm starts chain along them."""
+    local, leg, nominal, candidates, formulation = job
+    total = len(candidates) if total is None else total
+    answers, previous = [], None
+    for count, candidate_w in enumerate(candidates):
+        candidate = with_foothold(local, leg, nominal, candidate_w)
         if formulation == "convex":
             result = solve_convex(candidate)
         else:
@@ -108,12 +130,40 @@ def evaluate_patch(
 
             result = solve_nonlinear(candidate, warm_start=previous)
             previous = result if result.feasible else previous
-        feasible[index] = result.feasible
-        if result.feasible:
-            cost[index] = result.cost
+        answers.append((bool(result.feasible), float(result.cost) if result.feasible else float("nan")))
         if progress is not None:
-            progress(count + 1, len(todo))
-    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+            progress(offset + count + 1, total)
+    return answers
+
+
+_JOB = None  # the job a forked worker evaluates a chunk of (inherited, never pickled)
+
+
+def _chunk(bounds: tuple[int, int]) -> list[tuple[bool, float]]:
+    local, leg, nominal, candidates, formulation = _JOB
+    return _evaluate_cells((local, leg, nominal, candidates[bounds[0] : bounds[1]], formulation))
+
+
+def _evaluate_in_processes(job, workers: int, progress) -> list[tuple[bool, float]]:
+    """Contiguous chunks on ``workers`` forked processes; progress is reported per chunk."""
+    import multiprocessing
+
+    global _JOB
+    n = len(job[3])
+    edges = np.linspace(0, n, 4 * workers + 1).astype(int)
+    chunks = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    _JOB = job
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            answers, done = [], 0
+            for (a, b), part in zip(chunks, pool.imap(_chunk, chunks)):
+                answers += part
+                done += b - a
+                if progress is not None:
+                    progress(done, n)
+    finally:
+        _JOB = None
+    return answers
 
 
 def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps, nominal_w,
