@@ -106,7 +106,11 @@ def evaluate_patch(
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
-        answers = _evaluate_in_processes(job, workers, progress)
+        # The first cell here: the NLP, the solver patterns and the shared trajectory terms are
+        # then built once and inherited by the forked workers.
+        first = _evaluate_cells((*job[:3], job[3][:1], formulation), progress, 0, len(todo))
+        rest = _evaluate_in_processes((*job[:3], job[3][1:], formulation), workers, progress, 1, len(todo))
+        answers = first + rest
     feasible = np.zeros(shape, dtype=bool)
     cost = np.full(shape, np.nan)
     for index, (ok, value) in zip(todo, answers):
@@ -144,7 +148,7 @@ def _chunk(bounds: tuple[int, int]) -> list[tuple[bool, float]]:
     return _evaluate_cells((local, leg, nominal, candidates[bounds[0] : bounds[1]], formulation))
 
 
-def _evaluate_in_processes(job, workers: int, progress) -> list[tuple[bool, float]]:
+def _evaluate_in_processes(job, workers: int, progress, offset: int, total: int) -> list[tuple[bool, float]]:
     """Contiguous chunks on ``workers`` forked processes; progress is reported per chunk."""
     import multiprocessing
 
@@ -155,12 +159,12 @@ def _evaluate_in_processes(job, workers: int, progress) -> list[tuple[bool, floa
     _JOB = job
     try:
         with multiprocessing.get_context("fork").Pool(workers) as pool:
-            answers, done = [], 0
+            answers, done = [], offset
             for (a, b), part in zip(chunks, pool.imap(_chunk, chunks)):
                 answers += part
                 done += b - a
                 if progress is not None:
-                    progress(done, n)
+                    progress(done, total)
     finally:
         _JOB = None
     return answers
