@@ -4,7 +4,10 @@ the geometric checks (VFA) over a patch of candidate cells around each nominal f
 :func:`reference_foothold` places the nominal foothold (keeping a margin from terrain edges);
 :func:`evaluate_geometry` labels the cells of a :class:`PatchGrid` by terrain roughness,
 kinematic reachability, shin collision and swing collision; :func:`closest_safe_cell` is the
-VFA's choice among them.
+VFA's choice among them. The dynamic evaluation of a patch and the selection rule are in
+:mod:`footholds.selection.patch`, the whole pipeline (plan, patch, checks, selection) in
+:mod:`footholds.selection.evaluate` (import them explicitly: they use the planner, which uses
+this package).
 """
 
 from .geometric import (
