@@ -125,3 +125,14 @@ def test_the_convex_start_and_a_hover_guess_reach_the_same_optimum():
 def test_an_unknown_start_is_refused():
     with pytest.raises(ProblemError, match="start"):
         solve_nonlinear(step_problem(), start="random")
+
+
+def test_the_start_option_decides_where_ipopt_starts(monkeypatch):
+    import footholds.feasibility.nonlinear as nonlinear
+
+    seen = []
+    original = nonlinear._initial_guess
+    monkeypatch.setattr(nonlinear, "_initial_guess", lambda *a: seen.append(a[-1]) or original(*a))
+    for start in ("convex", "hover"):
+        solve_nonlinear(step_problem(), start=start)
+    assert seen == ["convex", "hover"]

@@ -141,7 +141,7 @@ def solve_nonlinear(
         raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
                            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
     options = options or NonlinearOptions()
-    start = time.perf_counter()
+    t_begin = time.perf_counter()
     structure = _structure(problem, options)
     origin = np.array(problem.initial.com)
     p = _parameters(problem, structure, origin)
@@ -153,7 +153,7 @@ def solve_nonlinear(
     else:
         args.update(x0=_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
         solver = structure.solver(warm=False)
-    build = time.perf_counter() - start
+    build = time.perf_counter() - t_begin
     solve_start = time.perf_counter()
     out = solver(**args)
     solve = time.perf_counter() - solve_start
