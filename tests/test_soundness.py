@@ -1,0 +1,72 @@
+"""Soundness of the convex verdicts on random but physical problems (hypothesis, derandomized).
+
+Every feasible verdict passes the independent check; more friction or a higher force limit never
+turns a feasible problem infeasible; the same input gives the same verdict and cost.
+"""
+
+from dataclasses import replace
+
+from conftest import step_problem
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from footholds.feasibility.convex import solve_convex
+
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+problems = st.builds(
+    lambda dx, dy, sx, sy, d0, d1, d2, mu, f_max, mode, constraints: step_problem(
+        landing_dx=dx, landing_dy=dy, com_shift=(sx, sy), durations=(d0, d1, d2), friction=mu,
+        max_normal_force_n=f_max, angular=mode[0], angular_bound_nm=mode[1], constraints=constraints,
+    ),
+    st.floats(-0.2, 0.2), st.floats(-0.2, 0.2), st.floats(-0.06, 0.06), st.floats(-0.05, 0.12),
+    st.floats(0.1, 0.5), st.floats(0.25, 0.7), st.floats(0.1, 0.5), st.floats(0.2, 1.0),
+    st.one_of(st.none(), st.floats(250.0, 1500.0)),
+    st.sampled_from([("zero", None), ("tracked", None), ("bounded", 5.0), ("bounded", 30.0)]),
+    st.sampled_from(["sampled", "continuous"]),
+)
+
+
+@SETTINGS
+@given(problems)
+def test_every_feasible_verdict_passes_the_independent_check(problem):
+    result = solve_convex(problem)
+    if result.feasible:
+        report = result.verify(dense_per_phase=4)
+        assert report.ok, report
+
+
+@SETTINGS
+@given(problems, st.floats(1.05, 2.0))
+def test_more_friction_never_makes_a_feasible_problem_infeasible(problem, factor):
+    if solve_convex(problem).feasible:
+        assert solve_convex(replace(problem, friction=problem.friction * factor)).feasible
+
+
+@SETTINGS
+@given(problems, st.floats(1.05, 3.0))
+def test_a_higher_force_limit_never_makes_a_feasible_problem_infeasible(problem, factor):
+    if problem.max_normal_force_n is not None and solve_convex(problem).feasible:
+        assert solve_convex(replace(problem, max_normal_force_n=problem.max_normal_force_n * factor)).feasible
+        assert solve_convex(replace(problem, max_normal_force_n=None)).feasible
+
+
+@SETTINGS
+@given(problems)
+def test_the_same_problem_gives_the_same_verdict_and_cost(problem):
+    a, b = solve_convex(problem), solve_convex(problem)
+    assert a.feasible == b.feasible and a.status == b.status
+    assert a.cost == b.cost
+
+
+def test_the_random_problems_mix_feasible_and_infeasible_verdicts():
+    verdicts = []
+
+    @SETTINGS
+    @given(problems)
+    def collect(problem):
+        verdicts.append(solve_convex(problem).feasible)
+
+    collect()
+    assert 0.2 < sum(verdicts) / len(verdicts) < 0.8  # the properties above are not vacuous
