@@ -71,11 +71,12 @@ class Phase:
             if leg not in contacts:
                 raise ProblemError(f"normals.{leg}", f"{leg} has no contact in this phase")
             n = array(normal, f"normals.{leg}", (3,))
-            norm = float(np.linalg.norm(n))
+            scale = float(np.max(np.abs(n)))  # scaled first: huge components must not overflow
+            norm = scale * float(np.linalg.norm(n / scale)) if scale > 0.0 else 0.0
             if norm < 1e-9:
                 raise ProblemError(f"normals.{leg}", "must be a nonzero vector (the terrain normal)")
             # Normalize only what is not unit already, so JSON round trips are exact.
-            normals[leg] = n if abs(norm - 1.0) < 1e-12 else n / norm
+            normals[leg] = n if abs(norm - 1.0) < 1e-12 else (n / scale) / np.linalg.norm(n / scale)
         for leg in contacts:
             normals.setdefault(leg, np.array([0.0, 0.0, 1.0]))
             normals[leg].setflags(write=False)
