@@ -30,6 +30,8 @@ def _mutate(data, rng: random.Random):
     data = copy.deepcopy(data)
     for _ in range(rng.choice([1, 1, 2, 3])):
         paths = [p for p in _paths(data) if p]
+        if not paths:
+            break
         path = rng.choice(paths)
         parent = data
         for key in path[:-1]:
@@ -71,3 +73,40 @@ def test_a_thousand_malformed_problem_files_end_with_a_message_and_exit_2(tmp_pa
             assert output.exists()
         codes[code] += 1
     assert codes[2] > 800  # nearly every mutation breaks the problem, and each is caught
+
+
+def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys):
+    import numpy as np
+
+    np.save(tmp_path / "map.npy", np.zeros((60, 200)))
+    valid = [
+        {"scenario": "stairs", "params": {"step_height_m": 0.08, "tread_m": 0.3}},
+        {"heightmap": "map.npy", "resolution_m": 0.02, "origin_xy_m": [-1.0, -0.6]},
+    ]
+    rng = random.Random(7)
+    source, output = tmp_path / "terrain.json", tmp_path / "plan.json"
+    caught = 0
+    for case in range(300):
+        data = _mutate(valid[case % 2], rng)
+        source.write_text(json.dumps(data, allow_nan=True))
+        if output.exists():
+            output.unlink()
+        code = main(["plan", "--terrain", str(source), "-o", str(output), "--no-verify"])
+        _, err = capsys.readouterr()
+        assert code in (0, 2), f"case {case}: exit {code}: {err}"
+        assert "Traceback" not in err and "internal error" not in err, f"case {case}: {err}"
+        if code == 2:
+            assert err.startswith("footholds: error: ") and not output.exists()
+            caught += 1
+    assert caught > 200
+
+
+def test_plan_reads_a_terrain_file(tmp_path, capsys):
+    source = tmp_path / "steps.yaml"
+    source.write_text("scenario: stairs\nparams:\n  step_height_m: 0.06\n  tread_m: 0.35\n")
+    out = tmp_path / "plan.json"
+    assert main(["plan", "--terrain", str(source), "--start-x", "0.3", "-o", str(out)]) == 0
+    plan = json.loads(out.read_text())
+    assert plan["terrain_file"] == str(source) and plan["scenario"] is None
+    heights = {round(f["position"][2], 3) for f in plan["footholds"]}
+    assert 0.06 in heights  # a foot lands on the 6 cm first step

@@ -62,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--scenario", default="flat", choices=SCENARIO_NAMES,
                       help="terrain: flat; stairs (the paper's: two 8 cm steps up, a landing, two down; first riser at "
                       "x = 0.8 m); gap; stepping_stones; rough (seeded bumps)")
+    plan.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario: .json/.yaml scenario "
+                      "or height-map description, or .npz saved by footholds.terrain.io")
     plan.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="crawl (4 s period, duty 0.9) or trot (0.6 s, duty 0.6)")
     plan.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="as for check (default: convex)")
     plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
@@ -83,6 +85,7 @@ def _parser() -> argparse.ArgumentParser:
         "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
     )
     patch.add_argument("--scenario", default="stairs", choices=SCENARIO_NAMES, help="terrain (default: stairs)")
+    patch.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario (as for plan)")
     patch.add_argument("--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)")
     patch.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="dynamic check (default: convex)")
     patch.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="gait (default crawl)")
@@ -124,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("footholds: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except Exception as error:  # a bug: say so, without a traceback
         print(f"footholds: internal error (please report it): {type(error).__name__}: {error}", file=sys.stderr)
         return EXIT_INTERNAL
@@ -168,6 +174,17 @@ def _check(args) -> int:
 
 
 PLAN_DEFAULT_SPEED = {"crawl": 0.05, "trot": 0.2}
+
+
+def _terrain(args):
+    """The terrain of --terrain FILE if given, else the built-in --scenario."""
+    from .terrain import scenario
+
+    if args.terrain:
+        from .terrain.io import load_terrain
+
+        return load_terrain(args.terrain)
+    return scenario(args.scenario)
 PLAN_DEFAULT_START_X = {"stairs": 0.3}  # other scenarios start at 0
 
 
@@ -177,7 +194,6 @@ def _plan(args) -> int:
     from .io import check_writable, problem_to_dict, write_json_atomic
     from .planning import plan_setup
     from .robot import hyq
-    from .terrain import scenario
 
     for path in (args.output, args.emit_problem):
         if path:
@@ -185,7 +201,7 @@ def _plan(args) -> int:
     speed = PLAN_DEFAULT_SPEED[args.gait] if args.velocity is None else args.velocity
     start_x = PLAN_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     setup = plan_setup(
-        hyq(), gait_by_name(args.gait), scenario(args.scenario), velocity_w=(speed, 0.0), cycles=args.cycles,
+        hyq(), gait_by_name(args.gait), _terrain(args), velocity_w=(speed, 0.0), cycles=args.cycles,
         start_base_xy=(start_x, 0.0), angular=args.angular, angular_bound_nm=args.angular_bound,
     )
     problem = setup.problem
@@ -193,7 +209,8 @@ def _plan(args) -> int:
     entry = result.to_dict()
     if result.feasible and not args.no_verify:
         entry["verification"] = result.verify().to_dict()
-    print(f"plan: {args.gait} on {args.scenario}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
+    where = args.terrain or args.scenario
+    print(f"plan: {args.gait} on {where}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
           f"{problem.n_subhorizons} sub-horizons ({len(problem.phases)} phases), formulation {args.formulation}")
     for event in setup.footholds:
         print(f"  {event.leg} at t = {event.touch_down_time_s:5.2f} s: {np.round(event.foothold_w, 3).tolist()}")
@@ -203,7 +220,8 @@ def _plan(args) -> int:
         print(f"problem written to {args.emit_problem}")
     if args.output:
         write_json_atomic(args.output, {
-            "scenario": args.scenario, "gait": args.gait, "formulation": args.formulation, "cycles": args.cycles,
+            "scenario": None if args.terrain else args.scenario, "terrain_file": args.terrain, "gait": args.gait,
+            "formulation": args.formulation, "cycles": args.cycles,
             "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
             "footholds": [{"leg": e.leg, "t_touch_down": e.touch_down_time_s, "position": e.foothold_w.tolist()}
                           for e in setup.footholds],
@@ -234,7 +252,6 @@ def _patch(args) -> int:
     from .io import write_json_atomic
     from .robot import hyq
     from .selection.evaluate import evaluate_foothold_patch
-    from .terrain import scenario
     from .viz.patch import plot_patch
 
     out = Path(args.out)
@@ -244,24 +261,24 @@ def _patch(args) -> int:
     workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 8))
     start_x = PATCH_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     result = evaluate_foothold_patch(
-        hyq(), gait_by_name(args.gait), scenario(args.scenario), args.leg, formulation=args.formulation,
+        hyq(), gait_by_name(args.gait), _terrain(args), args.leg, formulation=args.formulation,
         cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
         evaluate_all=args.all_cells, rule=args.rule, progress=_progress, workers=workers, angular=args.angular,
         angular_bound_nm=args.angular_bound,
     )
     out.mkdir(parents=True, exist_ok=True)
-    settings = {"scenario": args.scenario, "gait": args.gait, "leg": args.leg, "formulation": args.formulation,
+    settings = {"scenario": args.scenario if not args.terrain else None, "terrain_file": args.terrain, "gait": args.gait, "leg": args.leg, "formulation": args.formulation,
                 "angular": args.angular, "angular_bound": args.angular_bound, "cells": args.cells,
                 "resolution_m": args.resolution, "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
                 "rule": args.rule, "all_cells": args.all_cells, "workers": workers}
     data = {**result.to_dict(), "settings": settings}
-    title = (f"{args.leg} foothold on {args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
+    title = (f"{args.leg} foothold on {args.terrain or args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
              f"{int(result.geometry.safe.sum())} safe, {int(result.dynamics.feasible.sum())} safe and feasible")
     plot_patch(out / "patch.png", result.cells_w, result.geometry.safe, result.dynamics.evaluated,
                result.dynamics.feasible, result.dynamics.cost, result.nominal_w, result.selected_w, title)
     write_json_atomic(out / "patch.json", data)
     safe, feasible = result.geometry.safe, result.dynamics.feasible
-    print(f"patch of {safe.size} cells around {args.leg}'s foothold at t = {result.touch_down_time_s:.2f} s, "
+    print(f"patch of {safe.size} cells on {args.terrain or args.scenario} around {args.leg}'s foothold at t = {result.touch_down_time_s:.2f} s, "
           f"nominal {np.round(result.nominal_w, 3).tolist()}")
     for name, mask in result.geometry.masks.items():
         print(f"  {name:<16} safe {int(mask.sum()):>4}/{mask.size}")
