@@ -59,18 +59,10 @@ def _parser() -> argparse.ArgumentParser:
         "way-point states from the commanded velocity with the CoM height following the terrain, one "
         "sub-horizon per swing (paper Sec. III-A), solved with the chosen formulation and re-checked.",
     )
-    plan.add_argument("--scenario", default="flat", choices=SCENARIO_NAMES,
-                      help="terrain: flat; stairs (the paper's: two 8 cm steps up, a landing, two down; first riser at "
-                      "x = 0.8 m); gap; stepping_stones; rough (seeded bumps)")
-    plan.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario: .json/.yaml scenario "
-                      "or height-map description, or .npz saved by footholds.terrain.io")
-    plan.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="crawl (4 s period, duty 0.9) or trot (0.6 s, duty 0.6)")
-    plan.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="as for check (default: convex)")
+    _add_walking_options(plan, default_scenario="flat")
     plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
     plan.add_argument("--velocity", type=float, metavar="V", help="commanded forward speed [m/s] (default: crawl 0.05, trot 0.2)")
     plan.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0 on flat, 0.3 on stairs: the first cycle climbs the first step)")
-    plan.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode (default: tracked)")
-    plan.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     plan.add_argument("-o", "--output", metavar="OUT.json", help="write the plan: settings, footholds and the result")
     plan.add_argument("--emit-problem", metavar="PROBLEM.json", help="write the exact problem solved (replay it with footholds check)")
     plan.add_argument("--no-verify", action="store_true", help="skip the independent re-check")
@@ -84,13 +76,8 @@ def _parser() -> argparse.ArgumentParser:
         "select a foothold; write DIR/patch.png (geometric map left, cost map right, infeasible black) and "
         "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
     )
-    patch.add_argument("--scenario", default="stairs", choices=SCENARIO_NAMES, help="terrain (default: stairs)")
-    patch.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario (as for plan)")
+    _add_walking_options(patch, default_scenario="stairs")
     patch.add_argument("--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)")
-    patch.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"], help="dynamic check (default: convex)")
-    patch.add_argument("--gait", default="crawl", choices=["crawl", "trot"], help="gait (default crawl)")
-    patch.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode of the dynamic check (default tracked)")
-    patch.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     patch.add_argument("--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)")
     patch.add_argument("--resolution", type=float, default=0.02, metavar="M", help="cell size [m] (default 0.02)")
     patch.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0.35 on stairs, 0 on flat)")
@@ -106,6 +93,21 @@ def _parser() -> argparse.ArgumentParser:
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
     example.add_argument("-o", "--output", metavar="PROBLEM.json", help="write to a file instead of printing")
     return parser
+
+
+def _add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) -> None:
+    """Terrain, gait and dynamic-check options shared by plan and patch."""
+    parser.add_argument("--scenario", default=default_scenario, choices=SCENARIO_NAMES,
+                        help=f"terrain (default: {default_scenario}): flat; stairs (the paper's: two 8 cm steps up, a "
+                        "landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)")
+    parser.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario: .json/.yaml scenario "
+                        "or height-map description, or .npz saved by footholds.terrain.io")
+    parser.add_argument("--gait", default="crawl", choices=["crawl", "trot"],
+                        help="crawl (4 s period, duty 0.9; default) or trot (0.6 s, duty 0.6)")
+    parser.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
+                        help="dynamic check, as for check (default: convex)")
+    parser.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode (default: tracked)")
+    parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
 
 
 def main(argv: list[str] | None = None) -> int:
