@@ -264,12 +264,29 @@ def interpolating_curve(start_derivatives, end_derivatives, duration_s: float) -
 
 
 def _boundary_points(start: np.ndarray, end: np.ndarray, duration_s: float, degree: int) -> np.ndarray:
-    """Control points fixed by derivatives 0..k0-1 at t = 0 and 0..k1-1 at t = T.
+    """Control points fixed by derivatives 0..k0-1 at t = 0 and 0..k1-1 at t = T (rows of
+    ``start`` and ``end``); points that no condition fixes are zero. See :func:`boundary_maps`."""
+    m_start, m_end = boundary_maps(start.shape[0], end.shape[0], degree, float(duration_s))
+    return m_start @ start + m_end @ end
 
-    Inverts c^(r)(0) = n!/(n-r)!/T^r sum_i (-1)^(r-i) C(r,i) P_i for P_r, and
-    c^(r)(T) = n!/(n-r)!/T^r sum_i (-1)^(r-i) C(r,i) P_(n-r+i) for P_(n-r). Points that no
-    condition fixes are left at zero.
+
+@lru_cache(maxsize=256)
+def boundary_maps(k_start: int, k_end: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Matrices (M_start, M_end), (degree + 1, k): control points = M_start S + M_end E.
+
+    The map from boundary derivatives to control points is linear, so it is computed once per
+    (orders, degree, duration) from unit inputs and cached.
     """
+    m_start = _solve_points(np.eye(k_start), np.zeros((k_end, k_start)), duration_s, degree)
+    m_end = _solve_points(np.zeros((k_start, k_end)), np.eye(k_end), duration_s, degree)
+    for m in (m_start, m_end):
+        m.setflags(write=False)
+    return m_start, m_end
+
+
+def _solve_points(start: np.ndarray, end: np.ndarray, duration_s: float, degree: int) -> np.ndarray:
+    """Inverts c^(r)(0) = n!/(n-r)!/T^r sum_i (-1)^(r-i) C(r,i) P_i for P_r, and
+    c^(r)(T) = n!/(n-r)!/T^r sum_i (-1)^(r-i) C(r,i) P_(n-r+i) for P_(n-r)."""
     n = degree
     points = np.zeros((n + 1, start.shape[1]))
     for r in range(start.shape[0]):

@@ -109,6 +109,8 @@ def orientation_reference(problem: TransitionProblem) -> Bezier:
 
 def l_dot_reference(problem: TransitionProblem, orientation: Bezier, times_s) -> np.ndarray:
     """L_dot_ref(t) from the designed orientation by paper eq. 3, shape (len(t), 3) [N m]."""
+    if np.all(orientation.control_points == orientation.control_points[0]):
+        return np.zeros((np.size(times_s), 3))  # a constant orientation: no angular momentum
     theta, theta_dot, theta_ddot = (orientation.evaluate(times_s, order) for order in range(3))
     return angular_momentum_rate(theta, theta_dot, theta_ddot, problem.inertia_body)
 
@@ -194,8 +196,12 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     acceleration = tuple(zip(np.split(acc_a, splits), np.split(acc_b, splits)))
     tracking = []
     for (_, _, sample_map), ref in zip(nodes, refs):
-        m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
-        tracking.append((2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1)), float(np.sum(ref**2))))
+        if problem.constraints == "sampled":  # the nodes are the samples: m = I
+            hessian, linear = 2.0 * scale**2 * np.eye(ref.size), -2.0 * scale * ref.reshape(-1)
+        else:
+            m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
+            hessian, linear = 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))
+        tracking.append((hessian, linear, float(np.sum(ref**2))))
     shared = [*times, *refs, *(a for node in nodes for a in node), *(t[i] for t in tracking for i in (0, 1))]
     for array in shared + [a for pair in acceleration for a in pair]:
         array.setflags(write=False)  # shared by every problem with the same trajectory

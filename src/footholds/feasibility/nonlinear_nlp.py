@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from . import symbolic
-from .bezier import _boundary_points, basis_matrix
+from .bezier import basis_matrix, boundary_maps
 from .dynamics import GRAVITY_W, friction_pyramid_generators
 from .problem import TransitionProblem
 
@@ -110,9 +110,8 @@ def _sym(vector, packer: _Packer, name):
 
 
 def _boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Matrices (M_start, M_end), (degree + 1, k): control points = M_start S + M_end E."""
-    eye, zero = np.eye(k), np.zeros((k, k))
-    return _boundary_points(eye, zero, duration_s, degree), _boundary_points(zero, eye, duration_s, degree)
+    """(M_start, M_end) for k orders fixed at both ends (see :func:`bezier.boundary_maps`)."""
+    return boundary_maps(k, k, degree, float(duration_s))
 
 
 def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
