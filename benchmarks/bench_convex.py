@@ -15,6 +15,7 @@ import argparse
 import json
 import platform
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -66,7 +67,13 @@ def main() -> None:
     footholds.check(problem, solver=args.solver)  # warm up imports and caches
 
     build = build_convex(problem)
+    # New problems, nothing cached: the start moves by 0.1 mm each time.
+    fresh = [replace(problem, initial=replace(problem.initial, com=problem.initial.com + [1e-4 * i, 0.0, 0.0]))
+             for i in range(1, args.repeats + 1)]
+    fresh_ms = float(np.median(np.concatenate(
+        [timings_ms(lambda p=p: footholds.check(p, solver=args.solver), 1) for p in fresh])))
     single = {
+        "fresh_check_ms": fresh_ms,
         "check_ms": median_ms(lambda: footholds.check(problem, solver=args.solver), args.repeats),
         "build_ms": median_ms(lambda: build_convex(problem), args.repeats),
         "solve_ms": median_ms(lambda: solve_qp(build.qp, args.solver), args.repeats),
@@ -105,7 +112,8 @@ def main() -> None:
     print(f"  QP size: {single['variables']} variables, {single['equalities']} equalities, "
           f"{single['inequalities']} inequalities")
     print(f"  one candidate (build + solve + read back): {single['check_ms']:.2f} ms median "
-          f"(build {single['build_ms']:.2f} ms, solve {single['solve_ms']:.2f} ms)")
+          f"(build {single['build_ms']:.2f} ms, solve {single['solve_ms']:.2f} ms); a new problem each time "
+          f"(nothing cached): {single['fresh_check_ms']:.2f} ms")
     print(f"  15x15 RF patch: {patch_ms:.1f} ms total (median of {args.patch_repeats} runs; best "
           f"{patch['total_ms_best']:.1f} ms) = {patch['per_candidate_ms']:.2f} ms per candidate; "
           f"{patch['feasible']}/{patch['candidates']} feasible")
