@@ -136,3 +136,17 @@ def test_the_start_option_decides_where_ipopt_starts(monkeypatch):
     for start in ("convex", "hover"):
         solve_nonlinear(step_problem(), start=start)
     assert seen == ["convex", "hover"]
+
+
+def test_warm_starting_from_the_convex_solution_reduces_iterations_on_crawl_cycles():
+    # Modestly (about one iteration in fifteen): IPOPT's barrier start dominates its path.
+    from footholds.gait import crawl
+    from footholds.planning import plan_problem
+    from footholds.robot import hyq
+    from footholds.terrain import scenario
+
+    cycles = [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(3)]
+    convex = [solve_nonlinear(p, start="convex") for p in cycles]
+    hover = [solve_nonlinear(p, start="hover") for p in cycles]
+    assert all(r.feasible for r in convex + hover)
+    assert sum(r.iterations for r in convex) < sum(r.iterations for r in hover)
