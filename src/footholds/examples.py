@@ -15,6 +15,7 @@ import numpy as np
 from .errors import ProblemError
 from .feasibility.problem import LEGS, BoundaryState, Phase, TransitionProblem
 from .gait import Gait, crawl
+from .planning import support_centre, swinging_legs
 
 EXAMPLES = ("crawl",)
 
@@ -67,7 +68,7 @@ def crawl_transition(
     if index is None:
         raise ProblemError("leg", f"{leg} does not swing in one cycle of the {gait.name} gait")
     sub = subs[index]
-    before, after = (_swing_leg(subs[(index + k) % len(subs)], leg) for k in (-1, 1))
+    before, after = (swinging_legs(subs[(index + k) % len(subs)]) for k in (-1, 1))
     start = standing_footholds_w(robot)
     nominal = dict(start)
     nominal[leg] = start[leg] + [step_m, 0.0, 0.0]
@@ -83,8 +84,8 @@ def crawl_transition(
     duration = sum(p.duration_s for p in phases)
     com = standing_com_w(robot)
     velocity = np.array([speed, 0.0, 0.0])
-    start_com = _sway(com, start, (before, leg), sway)
-    end_com = _sway(com, nominal, (leg, after), sway) + velocity * duration  # not the candidate's
+    start_com = _sway(com, start, (before, frozenset({leg})), sway)
+    end_com = _sway(com, nominal, (frozenset({leg}), after), sway) + velocity * duration  # not the candidate's
     fields = dict(
         mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
         max_normal_force_n=max_normal_force_n, robot=robot.name,
@@ -99,16 +100,11 @@ def crawl_transition(
     )
 
 
-def _swing_leg(sub, default: str) -> str:
-    lifted = [leg for w in sub.switches for leg in sorted(w.lift_off)]
-    return lifted[0] if lifted else default
-
-
-def _sway(com_w: np.ndarray, feet_w: dict, swing_legs: tuple[str, str], fraction: float) -> np.ndarray:
-    """The CoM moved horizontally ``fraction`` of the way to the mean support-triangle centroid."""
-    centroids = [np.mean([p for k, p in feet_w.items() if k != leg], axis=0) for leg in swing_legs]
+def _sway(com_w: np.ndarray, feet_w: dict, swings: tuple[frozenset, frozenset], fraction: float) -> np.ndarray:
+    """The CoM moved horizontally ``fraction`` of the way to the mean support centre of two swings."""
+    centres = [support_centre(feet_w, legs) for legs in swings]
     out = com_w.copy()
-    out[:2] += fraction * (np.mean(centroids, axis=0)[:2] - com_w[:2])
+    out[:2] += fraction * (np.mean(centres, axis=0) - com_w[:2])
     return out
 
 

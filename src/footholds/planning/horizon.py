@@ -215,7 +215,7 @@ def _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge
 
 def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest) -> list[BoundaryState]:
     """The user-defined states x_d at ``times`` (t_start, the junctions, the end); module doc."""
-    swings = [_swinging(s) for s in subs]
+    swings = [swinging_legs(s) for s in subs]
     # The horizon is whole periods: the swing before t_start is the last one, shifted.
     around = [swings[-1], *swings, swings[0]]
     com_offset = np.asarray(robot.com_in_base[:2], dtype=float)
@@ -223,7 +223,7 @@ def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start
     for i, t in enumerate(times):
         feet = timeline.at(t)
         com_xy = base_xy(t) + com_offset
-        targets = [_support_centre(feet, legs) for legs in (around[i], around[i + 1]) if legs]
+        targets = [support_centre(feet, legs) for legs in (around[i], around[i + 1]) if legs]
         if targets:
             com_xy = com_xy + sway * (np.mean(targets, axis=0) - com_xy)
         com.append([*com_xy, np.mean([feet[k][2] for k in LEGS]) + robot.standing_com_height_m])
@@ -268,12 +268,12 @@ def _on_ground(terrain: Terrain, xy: np.ndarray) -> np.ndarray:
     return p
 
 
-def _swinging(sub: SubHorizon) -> frozenset[str]:
+def swinging_legs(sub: SubHorizon) -> frozenset[str]:
     """The legs that are off the ground at some time in the sub-horizon."""
     return frozenset(leg for phase in sub.phases for leg in LEGS if leg not in phase.stance)
 
 
-def _support_centre(feet: dict[str, np.ndarray], swinging: frozenset[str]) -> np.ndarray:
+def support_centre(feet: dict[str, np.ndarray], swinging: frozenset[str]) -> np.ndarray:
     """Mean xy of the feet in stance during a swing: triangle centroid, or diagonal midpoint."""
     return np.mean([feet[leg][:2] for leg in LEGS if leg not in swinging], axis=0)
 
