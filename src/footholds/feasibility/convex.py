@@ -45,6 +45,9 @@ class PhaseBlock:
         forces: Slice of z holding the scaled forces, reshaped (n_nodes, n_legs, 3).
         l_dot: Slice holding scaled L_dot, reshaped (n_nodes, 3); None in "zero" mode.
         sample_map: (n_samples, n_nodes): values at the samples = sample_map @ node values.
+        dynamics_rows: Rows of A_eq holding this phase's dynamics, 6 per node.
+        contact_rows: Rows of G holding its contacts' friction (and force bound) rows, node
+            by node, contact by contact.
     """
 
     legs: tuple[str, ...]
@@ -52,6 +55,8 @@ class PhaseBlock:
     forces: slice
     l_dot: slice | None
     sample_map: np.ndarray
+    dynamics_rows: slice
+    contact_rows: slice
 
     def forces_at_samples(self, z: np.ndarray, scale_n: float) -> np.ndarray:
         """Contact forces [N] at the samples, (n_samples, n_legs, 3)."""
@@ -227,9 +232,11 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         forces = slice(offset, offset + 3 * n_legs * n_nodes)
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
         offset = l_dot.stop if tracked else forces.stop
-        blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map))
+        eq_start, ineq_start = eq.height, ineq.height
         _add_dynamics_rows(eq, phase.contact_points_w - origin, w0, wx, forces, l_dot, scale)
         _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
+        blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map,
+                                 slice(eq_start, eq.height), slice(ineq_start, ineq.height)))
         if tracked:
             cost.add_tracking(l_dot, *tracking)
             if problem.angular == "bounded":
@@ -292,9 +299,19 @@ def _add_contact_rows(ineq: Rows, problem: TransitionProblem, phase, n_nodes: in
     f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
     """
     normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
-    f_max = None if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
-    node, rhs, pattern = _contact_node_block(normals, problem.friction, f_max)
+    node, rhs, pattern = _contact_node_block(normals, problem.friction, scaled_force_bound(problem, scale))
     ineq.add(*repeat_block(node, n_nodes, 0, forces.start, pattern), np.tile(rhs, n_nodes))
+
+
+def scaled_force_bound(problem: TransitionProblem, scale: float) -> float | None:
+    """The normal-force bound in the QP's scaled units (None: unbounded)."""
+    return None if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
+
+
+def contact_rows(normal_w, friction: float, f_max_scaled: float | None) -> np.ndarray:
+    """One contact's rows of G: its friction pyramid, then f.n <= f_max when bounded."""
+    rows = friction_pyramid_rows(normal_w, friction)
+    return rows if f_max_scaled is None else np.vstack([rows, np.asarray(normal_w, float)[None, :]])
 
 
 @lru_cache(maxsize=256)
@@ -305,11 +322,9 @@ def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | N
     node = np.zeros((per_leg * n_legs, 3 * n_legs))
     rhs = np.zeros(per_leg * n_legs)
     for i, normal in enumerate(normals):
-        rows = [friction_pyramid_rows(normal, friction)]
         if f_max_scaled is not None:
-            rows.append(np.array(normal)[None, :])
             rhs[per_leg * i + 4] = f_max_scaled
-        node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = np.vstack(rows)
+        node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = contact_rows(normal, friction, f_max_scaled)
     for array in (node, rhs):
         array.setflags(write=False)
     return node, rhs, _block_diagonal_pattern(n_legs, per_leg, 3)

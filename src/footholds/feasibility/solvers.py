@@ -154,38 +154,56 @@ def _pattern_key(qp: QuadraticProgram) -> bytes:
     ).tobytes()
 
 
+def _import_piqp():
+    try:
+        import piqp
+    except ImportError:
+        raise SolverNotFound('solver "piqp" is not installed: pip install piqp') from None
+    return piqp
+
+
+def piqp_solver(qp: QuadraticProgram):
+    """A PIQP sparse solver set up for ``qp``; new values of the same pattern go to ``update``."""
+    piqp = _import_piqp()
+    solver = piqp.SparseSolver()
+    solver.settings.verbose = False
+    # The QP is scaled already (forces in m|g|, moments about the initial CoM): three Ruiz
+    # passes instead of ten save ~15% with the same verdicts (benchmarks/bench_convex.py).
+    solver.settings.preconditioner_iter = 3
+    solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
+    solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
+    return solver
+
+
+def piqp_status(code) -> str:
+    """PIQP's status as one of QPSolution's names."""
+    piqp = _import_piqp()
+    return {
+        piqp.PIQP_SOLVED: "optimal",
+        piqp.PIQP_PRIMAL_INFEASIBLE: "infeasible",
+        piqp.PIQP_MAX_ITER_REACHED: "max_iterations",
+    }.get(code, "numerical_error")
+
+
 def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
     Every candidate of a foothold patch has the same pattern, so only the numeric
     factorization is redone (``update``), not the symbolic analysis.
     """
-    try:
-        import piqp
-    except ImportError:
-        raise SolverNotFound('solver "piqp" is not installed: pip install piqp') from None
+    _import_piqp()
     key = _pattern_key(qp)
     solver = _PIQP_SOLVERS.get(key)
     start = time.perf_counter()
     if solver is None:
-        solver = piqp.SparseSolver()
-        solver.settings.verbose = False
-        # The QP is scaled already (forces in m|g|, moments about the initial CoM): three Ruiz
-        # passes instead of ten save ~15% with the same verdicts (benchmarks/bench_convex.py).
-        solver.settings.preconditioner_iter = 3
-        solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
+        solver = piqp_solver(qp)
         if len(_PIQP_SOLVERS) >= 16:
             _PIQP_SOLVERS.pop(next(iter(_PIQP_SOLVERS)))
         _PIQP_SOLVERS[key] = solver
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
-    status = solver.solve()
+    name = piqp_status(solver.solve())
     elapsed = time.perf_counter() - start
-    name = {
-        piqp.PIQP_SOLVED: "optimal",
-        piqp.PIQP_PRIMAL_INFEASIBLE: "infeasible",
-        piqp.PIQP_MAX_ITER_REACHED: "max_iterations",
-    }.get(status, "numerical_error")
     z = np.array(solver.result.x) if name == "optimal" else None
     return QPSolution(name, z, "piqp", elapsed, int(solver.result.info.iter))
 

@@ -79,3 +79,18 @@ def dense_block(block: np.ndarray, row0: int, col0: int):
 
 def concat(*triplets):
     return tuple(np.concatenate(parts) for parts in zip(*triplets))
+
+
+def data_positions(matrix: sp.csc_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Indices into ``matrix.data`` of the entries (rows[i], cols[i]), which must be structural.
+
+    ``matrix`` comes from :func:`csc` (row indices sorted within each column).
+    """
+    n_rows = matrix.shape[0]
+    entry_cols = np.repeat(np.arange(matrix.shape[1]), np.diff(matrix.indptr))
+    keys = entry_cols.astype(np.int64) * n_rows + matrix.indices
+    wanted = np.asarray(cols, np.int64) * n_rows + np.asarray(rows, np.int64)
+    positions = np.searchsorted(keys, wanted)
+    if np.any(positions >= keys.size) or np.any(keys[np.minimum(positions, keys.size - 1)] != wanted):
+        raise ValueError("an entry is not in the matrix's sparsity pattern")
+    return positions

@@ -20,7 +20,8 @@ from ..robot import RobotModel
 from ..terrain import Terrain
 from ..validation import choice
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
-from .patch import SELECTION_RULES, DynamicMaps, evaluate_patch, select_foothold
+from ..feasibility.verify import VerificationReport
+from .patch import SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +37,7 @@ class FootholdPatch:
     selected: tuple[int, ...] | None
     rule: str
     setup: PlanSetup
+    verification: VerificationReport | None = None
 
     @property
     def selected_w(self) -> np.ndarray | None:
@@ -57,7 +59,10 @@ class FootholdPatch:
             "feasible": grid(self.dynamics.feasible),
             "cost": cost,
             "nominal": self.nominal_w.tolist(),
-            "selected": None if self.selected is None else {"index": list(self.selected), "position": self.selected_w.tolist()},
+            "selected": None if self.selected is None else {
+                "index": list(self.selected), "position": self.selected_w.tolist(),
+                "verified": bool(self.verification is not None and self.verification.ok),
+            },
             "rule": self.rule,
             "formulation": self.dynamics.formulation,
             "subhorizons": [self.dynamics.subhorizons.start, self.dynamics.subhorizons.stop],
@@ -116,5 +121,5 @@ def evaluate_foothold_patch(
     mask = None if evaluate_all else geometry.safe
     dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
                               progress=progress, workers=workers)
-    selected = select_foothold(cells_w, geometry.safe, dynamics, nominal, rule)
-    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup)
+    selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule)
+    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup, report)

@@ -4,22 +4,26 @@ For each candidate cell the leg's nominal foothold is replaced by the cell in th
 problem, and the transition feasibility is decided for the sub-horizons that the foothold
 affects: from the one in which the leg lands to the last one in which it is still standing
 there. With the way-points fixed (convex) these are independent problems, so only they are
-solved; the nonlinear formulation solves their chain as one horizon, warm-started from the
-neighbouring cell's solution. The result is a feasibility mask and a cost map (the sum of the
-affected sub-horizons' costs) over the patch.
+solved, by a :class:`~footholds.feasibility.candidates.CandidateEvaluator` that builds their
+QPs once and only rewrites the foothold's numbers per cell; the nonlinear formulation solves
+their chain as one horizon, warm-started from the neighbouring cell's solution. The result is a
+feasibility mask and a cost map (the sum of the affected sub-horizons' costs) over the patch.
+The selected cell is then solved in full and re-checked independently (:func:`confirm_selection`).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ProblemError
+from ..feasibility.candidates import CandidateEvaluator
 from ..feasibility.convex import solve_convex
 from ..feasibility.problem import Phase, TransitionProblem
+from ..feasibility.verify import verify
 from ..validation import choice, number
 
 SELECTION_RULES = ("closest", "cost")
@@ -102,14 +106,16 @@ def evaluate_patch(
     local = problem.subhorizon_slice(span.start, span.stop)
     todo = [index for index in np.ndindex(shape) if mask[index]]
     start = time.perf_counter()
-    job = (local, leg, np.asarray(nominal_w, float), [cells[i] for i in todo], formulation)
+    nominal = np.asarray(nominal_w, float)
+    # Built here, before any fork: the convex QPs and their solvers, or (with the first cell)
+    # the NLP, are then set up once and inherited by the workers.
+    evaluator = CandidateEvaluator(local, leg, nominal) if formulation == "convex" and todo else None
+    job = _Job(local, leg, nominal, [cells[i] for i in todo], formulation, evaluator)
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
-        # The first cell here: the NLP, the solver patterns and the shared trajectory terms are
-        # then built once and inherited by the forked workers.
-        first = _evaluate_cells((*job[:3], job[3][:1], formulation), progress, 0, len(todo))
-        rest = _evaluate_in_processes((*job[:3], job[3][1:], formulation), workers, progress, 1, len(todo))
+        first = _evaluate_cells(replace(job, candidates=job.candidates[:1]), progress, 0, len(todo))
+        rest = _evaluate_in_processes(replace(job, candidates=job.candidates[1:]), workers, progress, 1, len(todo))
         answers = first + rest
     feasible = np.zeros(shape, dtype=bool)
     cost = np.full(shape, np.nan)
@@ -120,40 +126,50 @@ def evaluate_patch(
     return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
 
 
-def _evaluate_cells(job, progress=None, offset: int = 0, total: int | None = None) -> list[tuple[bool, float]]:
+@dataclass(frozen=True, eq=False)
+class _Job:
+    """Candidates of one patch to evaluate (inherited by forked workers, never pickled)."""
+
+    local: TransitionProblem
+    leg: str
+    nominal: np.ndarray
+    candidates: list
+    formulation: str
+    evaluator: CandidateEvaluator | None
+
+
+def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None = None) -> list[tuple[bool, float]]:
     """(feasible, cost) of each candidate of ``job`` in order; warm starts chain along them."""
-    local, leg, nominal, candidates, formulation = job
-    total = len(candidates) if total is None else total
+    total = len(job.candidates) if total is None else total
     answers, previous = [], None
-    for count, candidate_w in enumerate(candidates):
-        candidate = with_foothold(local, leg, nominal, candidate_w)
-        if formulation == "convex":
-            result = solve_convex(candidate)
+    for count, candidate_w in enumerate(job.candidates):
+        if job.evaluator is not None:
+            verdict = job.evaluator.evaluate(candidate_w)
+            answers.append((verdict.feasible, verdict.cost))
         else:
             from ..feasibility.nonlinear import solve_nonlinear
 
-            result = solve_nonlinear(candidate, warm_start=previous)
+            result = solve_nonlinear(with_foothold(job.local, job.leg, job.nominal, candidate_w), warm_start=previous)
             previous = result if result.feasible else previous
-        answers.append((bool(result.feasible), float(result.cost) if result.feasible else float("nan")))
+            answers.append((bool(result.feasible), float(result.cost) if result.feasible else float("nan")))
         if progress is not None:
             progress(offset + count + 1, total)
     return answers
 
 
-_JOB = None  # the job a forked worker evaluates a chunk of (inherited, never pickled)
+_JOB: _Job | None = None  # the job a forked worker evaluates a chunk of
 
 
 def _chunk(bounds: tuple[int, int]) -> list[tuple[bool, float]]:
-    local, leg, nominal, candidates, formulation = _JOB
-    return _evaluate_cells((local, leg, nominal, candidates[bounds[0] : bounds[1]], formulation))
+    return _evaluate_cells(replace(_JOB, candidates=_JOB.candidates[bounds[0] : bounds[1]]))
 
 
-def _evaluate_in_processes(job, workers: int, progress, offset: int, total: int) -> list[tuple[bool, float]]:
+def _evaluate_in_processes(job: _Job, workers: int, progress, offset: int, total: int) -> list[tuple[bool, float]]:
     """Contiguous chunks on ``workers`` forked processes; progress is reported per chunk."""
     import multiprocessing
 
     global _JOB
-    n = len(job[3])
+    n = len(job.candidates)
     edges = np.linspace(0, n, 4 * workers + 1).astype(int)
     chunks = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
     _JOB = job
@@ -184,3 +200,37 @@ def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps,
     keys = (cost.ravel(), distance.ravel()) if rule == "closest" else (distance.ravel(), cost.ravel())
     flat = np.lexsort(keys)[0]  # lexsort sorts by the last key first
     return tuple(int(i) for i in np.unravel_index(flat, ok.shape))
+
+
+def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
+                      dynamic: DynamicMaps, rule: str = "closest"):
+    """Select by ``rule``, then solve the chosen cell's problem in full and re-check it.
+
+    The chosen cell's sub-horizons (``dynamic.subhorizons`` of ``problem``) are solved by the
+    straightforward path of the formulation (``solve_convex`` / ``solve_nonlinear``) and the
+    result is re-checked by :func:`~footholds.feasibility.verify.verify` (at dense times too
+    in the continuous constraint mode). A cell that fails
+    either is marked infeasible and the next one by the rule is chosen.
+
+    Returns:
+        (index or None, the dynamic maps with any rejected cells marked, the verification of
+        the chosen cell or None).
+    """
+    local = problem.subhorizon_slice(dynamic.subhorizons.start, dynamic.subhorizons.stop)
+    while (index := select_foothold(cells_w, safe, dynamic, nominal_w, rule)) is not None:
+        candidate = with_foothold(local, leg, nominal_w, np.asarray(cells_w)[index])
+        if dynamic.formulation == "convex":
+            result = solve_convex(candidate)
+        else:
+            from ..feasibility.nonlinear import solve_nonlinear
+
+            result = solve_nonlinear(candidate)
+        # Sampled constraints promise nothing between the samples: no dense check needed.
+        dense = 0 if candidate.constraints == "sampled" else 20
+        report = verify(result, candidate, dense_per_phase=dense) if result.feasible else None
+        if report is not None and report.ok:
+            return index, dynamic, report
+        feasible, cost = dynamic.feasible.copy(), dynamic.cost.copy()
+        feasible[index], cost[index] = False, np.nan
+        dynamic = replace(dynamic, feasible=feasible, cost=cost)
+    return None, dynamic, None
