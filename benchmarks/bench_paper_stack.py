@@ -37,61 +37,15 @@ import time
 import numpy as np
 
 import footholds
+from footholds.bench.paper_stack import PAPER_S, available, cvxpy_solver, solve_cvxpy
 from footholds.examples import crawl_transition
-from footholds.feasibility.convex import _compute_trajectory_terms, trajectory_terms
-from footholds.feasibility.dynamics import contact_matrix, friction_pyramid_rows
+from footholds.feasibility.convex import _compute_trajectory_terms
 
-try:
-    import cvxpy as cp
-except ImportError:
-    cp = None
-
-PAPER_CONVEX_S = 2.90
+PAPER_CONVEX_S = PAPER_S["convex"]
 # RF landing offsets [m] from the nominal landing: near ones (all feasible, mostly the same
 # cost) and far ones (costly when tracked, infeasible with angular="zero").
 OFFSETS = [(0.0, 0.0), (0.1, 0.1), (-0.1, -0.1), (0.0, 0.3), (0.0, 0.4),
            (-0.4, 0.3), (0.4, 0.5), (0.0, 0.6), (-0.6, 0.0), (0.8, 0.6)]
-
-
-def cvxpy_solver() -> str:
-    return "ECOS" if "ECOS" in cp.installed_solvers() else "CLARABEL"
-
-
-def solve_cvxpy(problem, solver: str) -> tuple[bool, float | None, str, float]:
-    """Model ``problem`` in CVXPY from scratch and solve it: (feasible, cost, status, solver s)."""
-    terms = trajectory_terms(problem)  # cached Bezier algebra, shared with footholds
-    tracked = problem.angular != "zero"
-    if problem.constraints != "sampled" or problem.angular not in ("zero", "tracked"):
-        raise ValueError("this benchmark models the sampled zero/tracked formulation only")
-    x = cp.Variable(3)  # free CoM control point, relative to the initial CoM
-    constraints, cost, constant = [], 0, 0.0
-    f_max = problem.max_normal_force_n
-    for phase, (w0, wx, _), ref, (acc_a, acc_b) in zip(
-        problem.phases, terms.nodes, terms.l_dot_ref, terms.acceleration
-    ):
-        n = w0.shape[0]  # samples of this phase (sampled mode: nodes = samples)
-        points = phase.contact_points_w - terms.origin_w
-        forces = cp.Variable((n, 3 * len(phase.legs)))
-        wrench = w0 + sum(wx[:, :, i] * x[i] for i in range(3))  # (n, 6), affine in x
-        if tracked:
-            l_dot = cp.Variable((n, 3))
-            wrench = wrench + cp.hstack([np.zeros((n, 3)), l_dot])
-            cost = cost + cp.sum_squares(l_dot - ref)
-        else:
-            constant += float(np.sum(ref**2))  # L_dot = 0
-        constraints.append(wrench == forces @ contact_matrix(points).T)
-        for i, leg in enumerate(phase.legs):
-            f = forces[:, 3 * i : 3 * i + 3]
-            constraints.append(f @ friction_pyramid_rows(phase.normals[leg], problem.friction).T <= 0)
-            if f_max is not None:
-                constraints.append(f @ phase.normals[leg] <= f_max)
-        cost = cost + cp.sum_squares(acc_a + cp.outer(acc_b, x))  # ||c''||^2 at the samples
-    prob = cp.Problem(cp.Minimize(cost), constraints)
-    prob.solve(solver=solver)
-    feasible = prob.status == cp.OPTIMAL
-    solve_s = (prob.solver_stats.solve_time or 0.0) if prob.solver_stats else 0.0
-    return feasible, (prob.value + constant) if feasible else None, prob.status, solve_s
-
 
 def median_s(fn, repeats: int) -> float:
     times = []
@@ -107,10 +61,12 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=5, help="timed runs per problem and side")
     parser.add_argument("--json", metavar="OUT", help="also write the figures as JSON")
     args = parser.parse_args()
-    if cp is None:
+    if not available():
         print("cvxpy is not installed: `pip install cvxpy` (and `pip install ecos` for the paper's "
               "solver) to run this benchmark.")
         return 0
+    import cvxpy
+
     solver = cvxpy_solver()
     nominal = crawl_transition().phases[-1].contacts["RF"]
     rows = []
@@ -136,7 +92,7 @@ def main() -> int:
             rows[-1]["cvxpy_solver_s"] = float(np.median(solve_times))
     terms_s = median_s(lambda: _compute_trajectory_terms(crawl_transition()), args.repeats)
 
-    print(f"footholds.check vs CVXPY rebuilt per solve + {solver} (CVXPY {cp.__version__}); "
+    print(f"footholds.check vs CVXPY rebuilt per solve + {solver} (CVXPY {cvxpy.__version__}); "
           f"median of {args.repeats} runs per problem")
     print(f"{'angular':8} {'offset [m]':>12} {'verdicts':>14} {'cost':>10} {'rel diff':>9} "
           f"{'footholds':>10} {'CVXPY':>9} {'(solver)':>9} {'ratio':>6}")
@@ -167,7 +123,7 @@ def main() -> int:
     if args.json:
         report = {"machine": f"{platform.machine()} {platform.processor() or ''} python "
                              f"{platform.python_version()}".strip(),
-                  "cvxpy_solver": solver, "cvxpy_version": cp.__version__, "repeats": args.repeats,
+                  "cvxpy_solver": solver, "cvxpy_version": cvxpy.__version__, "repeats": args.repeats,
                   "paper_convex_s": PAPER_CONVEX_S, "summary": summary, "problems": rows}
         with open(args.json, "w", encoding="utf-8") as handle:
             json.dump(report, handle, indent=2)

@@ -218,6 +218,11 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     return structure
 
 
+def clear_structures() -> None:
+    """Forget every built NLP (the next solve of each structure builds it again)."""
+    _STRUCTURES.clear()
+
+
 def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
     key = _structure_key(problem, options)
     if key not in _STRUCTURES:

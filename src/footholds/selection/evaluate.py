@@ -21,7 +21,7 @@ from ..terrain import Terrain
 from ..validation import choice
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
 from ..feasibility.verify import VerificationReport
-from .patch import SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch
+from .patch import SEARCH_MODES, SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch, search_nearest_first
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +84,7 @@ def evaluate_foothold_patch(
     cycles: int = 2,
     evaluate_all: bool = False,
     rule: str = "closest",
+    search: str = "full",
     geometric: GeometricSettings | None = None,
     progress: Callable[[int, int], None] | None = None,
     workers: int = 1,
@@ -97,6 +98,9 @@ def evaluate_foothold_patch(
     """
     choice(leg, "leg", LEGS)
     choice(rule, "rule", SELECTION_RULES)
+    choice(search, "search", SEARCH_MODES)
+    if search == "nearest_first" and (rule != "closest" or evaluate_all):
+        raise ProblemError("search", 'nearest_first serves the rule "closest" on the safe cells only')
     setup = plan_setup(robot, gait, terrain, velocity_w=velocity_w, cycles=cycles,
                        start_base_xy=start_base_xy, **problem_fields)
     t0 = setup.state_times_s[0]
@@ -118,8 +122,12 @@ def evaluate_foothold_patch(
         robot, terrain, leg, grid, lift_off_w=previous.foothold_w, base_xy_at_touchdown=base_xy,
         base_height_m=np.array(heights), velocity_w=velocity_w, stance_duration_s=stance_s, settings=settings,
     )
-    mask = None if evaluate_all else geometry.safe
-    dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
-                              progress=progress, workers=workers)
-    selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule)
+    if search == "nearest_first":
+        selected, dynamics, report = search_nearest_first(setup.problem, leg, nominal, cells_w, geometry.safe,
+                                                          formulation=formulation)
+    else:
+        mask = None if evaluate_all else geometry.safe
+        dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
+                                  progress=progress, workers=workers)
+        selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule)
     return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup, report)

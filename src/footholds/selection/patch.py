@@ -26,6 +26,13 @@ from ..feasibility.problem import Phase, TransitionProblem
 from ..feasibility.verify import verify
 from ..validation import choice, number
 
+SEARCH_MODES = ("full", "nearest_first")
+"""full: every (safe) cell is checked, giving the whole feasibility and cost maps (paper Fig. 6);
+nearest_first: for the rule "closest", the safe cells are checked ring by ring outwards from
+the nominal foothold (the cells at one distance together) until a ring holds a feasible cell
+that passes the re-check: the same selection as on the full maps, for a fraction of the checks
+(what an online planner needs)."""
+
 SELECTION_RULES = ("closest", "cost")
 """closest: the safe and feasible cell closest to the nominal foothold (ties: lower cost) —
 VFA's own rule with the dynamic check as a filter, which keeps the gait's rhythm and the
@@ -200,6 +207,43 @@ def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps,
     keys = (cost.ravel(), distance.ravel()) if rule == "closest" else (distance.ravel(), cost.ravel())
     flat = np.lexsort(keys)[0]  # lexsort sorts by the last key first
     return tuple(int(i) for i in np.unravel_index(flat, ok.shape))
+
+
+def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
+                         *, formulation: str = "convex"):
+    """The selection of the rule "closest" without the full maps (see SEARCH_MODES).
+
+    Returns:
+        (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
+        verification of the chosen cell or None), as :func:`confirm_selection`.
+    """
+    choice(formulation, "formulation", ("convex", "nonlinear"))
+    cells, nominal = np.asarray(cells_w, dtype=float), np.asarray(nominal_w, dtype=float)
+    shape = cells.shape[:-1]
+    safe = np.asarray(safe, dtype=bool)
+    if safe.shape != shape:
+        raise ProblemError("safe", f"must have the patch's shape {shape}, got {safe.shape}")
+    span = affected_subhorizons(problem, leg, nominal)
+    local = problem.subhorizon_slice(span.start, span.stop)
+    distance = np.round(np.linalg.norm(cells[..., :2] - nominal[:2], axis=-1), 9)
+    evaluated, feasible, cost = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.full(shape, np.nan)
+    elapsed, evaluator = 0.0, None
+    for ring in np.unique(distance[safe]):
+        start = time.perf_counter()
+        if evaluator is None and formulation == "convex":
+            evaluator = CandidateEvaluator(local, leg, nominal)
+        members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
+        answers = _evaluate_cells(_Job(local, leg, nominal, [cells[i] for i in members], formulation, evaluator))
+        for index, (ok, value) in zip(members, answers):
+            evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
+        elapsed += time.perf_counter() - start
+        if feasible.any():
+            maps = DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed)
+            index, maps, report = confirm_selection(problem, leg, nominal, cells, safe, maps, "closest")
+            if index is not None:
+                return index, maps, report
+            feasible, cost = maps.feasible.copy(), maps.cost.copy()  # the ring failed the re-check
+    return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
 
 
 def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,

@@ -1,0 +1,413 @@
+"""``footholds bench``: the speed figures of the evaluator, measured in one process, side by side.
+
+Every section runs on the same machine in the same run, on the same problems:
+
+  * convex patch: a 15 x 15 patch (2 cm) of RF landing candidates of the built-in crawl
+    transition in the default mode (L_dot tracked, force bound, sampled, degree 8), by the fast
+    candidate path (one core, and ``workers`` processes) and by the straightforward path;
+  * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
+    (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
+    on exactly those problems, with the agreement of the verdicts;
+  * the paper's stack: the convex QP modelled in CVXPY and solved by ECOS (Clarabel where ECOS
+    is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
+  * our nonlinear path per warm-started candidate and per crawl cycle on the stairs;
+  * one planning step (reference footholds, geometric checks, convex patch with the selected
+    foothold re-checked, nonlinear refinement over the affected sub-horizons);
+  * how the time grows with the number of candidates and with the horizon length;
+  * the peak memory (resident set) of a stairs patch sweep, in a fresh process.
+
+Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from . import ccroc, paper_stack
+
+TARGETS_MS = {
+    "convex_patch_ms": 50.0,
+    "nonlinear_candidate_ms": 10.0,
+    "nonlinear_cycle_ms": 50.0,
+    "planning_step_ms": 100.0,
+}
+TARGET_MEMORY_MB = 300.0
+TARGET_CCROC_RATIO = 2.0
+
+
+def _ms(seconds: float) -> float:
+    return 1e3 * float(seconds)
+
+
+def _timed(fn: Callable):
+    start = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - start
+
+
+def _patch_candidates(nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
+    from ..selection.patch_grid import PatchGrid
+
+    xy = PatchGrid(nominal_w, cells, 0.02).xy_w.reshape(-1, 2)
+    return [np.array([x, y, nominal_w[2]]) for x, y in xy]
+
+
+def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
+    """The fast path on ``candidates``: serially (per candidate) and on ``workers`` processes."""
+    from ..feasibility.candidates import CandidateEvaluator
+    from ..selection.patch import evaluate_patch
+
+    evaluator, build_s = _timed(lambda: CandidateEvaluator(problem, leg, nominal_w))
+    verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
+    cells = np.array(candidates)[None, :, :]
+    maps = evaluate_patch(problem, leg, nominal_w, cells, workers=workers)  # builds its own evaluator
+    return {
+        "candidates": len(candidates),
+        "feasible": int(sum(v.feasible for v in verdicts)),
+        "per_candidate_ms": float(np.median([_ms(v.solve_time_s) for v in verdicts])),
+        "build_ms": _ms(build_s),
+        "patch_serial_ms": _ms(build_s + serial_s),
+        "patch_parallel_ms": _ms(maps.solve_time_s),
+        "workers": workers,
+        "verdicts": [bool(v.feasible) for v in verdicts],
+    }
+
+
+def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
+    """Default-mode landing patch: fast path vs the straightforward path (a subset)."""
+    from ..examples import crawl_transition
+    from ..feasibility.convex import solve_convex
+    from ..selection.patch import with_foothold
+
+    problem = crawl_transition(robot=robot)
+    nominal = problem.phases[-1].contacts["RF"]
+    candidates = _patch_candidates(nominal, cells)
+    fast = _fast_patch(problem, "RF", nominal, candidates, workers)
+    index = list(range(0, len(candidates), max(1, len(candidates) // straightforward)))[:straightforward]
+    runs = [_timed(lambda c=candidates[i]: solve_convex(with_foothold(problem, "RF", nominal, c))) for i in index]
+    agree = sum(r.feasible == fast["verdicts"][i] for (r, _), i in zip(runs, index))
+    fast["straightforward"] = {
+        "candidates": len(runs), "per_candidate_ms": float(np.median([_ms(s) for _, s in runs])),
+        "verdicts_agree": int(agree),
+    }
+    fast["mode"] = {"angular": problem.angular, "constraints": problem.constraints,
+                    "degree": problem.curve_degree, "max_normal_force_n": problem.max_normal_force_n}
+    del fast["verdicts"]
+    return fast
+
+
+def versus_ccroc(robot, cells: int, workers: int) -> dict:
+    """C-CROC and our fast path on the same landing candidates in C-CROC's terms."""
+    if not ccroc.available():
+        return {"available": False, "install": ccroc.INSTALL}
+    nominal = ccroc.nominal_landing_w(robot)
+    problems = ccroc.landing_patch_problems(cells, robot=robot)
+    ccroc.solve_ccroc(problems[0])  # loads the library
+    results = {}
+    for shared in (False, True):
+        cache = {} if shared else None
+        runs, wall = _timed(lambda cache=cache: [ccroc.solve_ccroc(p, cwc_cache=cache) for p in problems])
+        results[shared] = (runs, wall)
+    runs, wall = results[False]
+    ours = _fast_patch(ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(nominal, cells), workers)
+    agree = sum(a == b.feasible for a, b in zip(ours.pop("verdicts"), runs))
+    return {
+        "available": True,
+        "candidates": len(problems),
+        "feasible": int(sum(r.feasible for r in runs)),
+        "per_candidate_solve_ms": float(np.median([_ms(r.solve_time_s) for r in runs])),
+        "per_candidate_ms": float(np.median([_ms(r.solve_time_s + r.build_time_s) for r in runs])),
+        "patch_ms": _ms(wall),
+        "patch_shared_cones_ms": _ms(results[True][1]),
+        "verdicts_agree": int(agree),
+        "ours_same_problems": ours,
+    }
+
+
+def versus_paper_stack(robot, count: int) -> dict:
+    """CVXPY + ECOS rebuilt per solve, and the NLP rebuilt per solve, vs our paths."""
+    from ..examples import crawl_transition
+    from ..feasibility.convex import solve_convex
+
+    if not paper_stack.available():
+        return {"available": False, "install": paper_stack.INSTALL}
+    solver = paper_stack.cvxpy_solver()
+    nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
+    offsets = [(0.02 * i, -0.02 * i, 0.0) for i in range(count)]
+    problems = [crawl_transition(robot=robot, landing_w=nominal + np.array(o)) for o in offsets]
+    paper_stack.solve_cvxpy(problems[0], solver)  # imports and CVXPY's own caches
+    runs = [_timed(lambda p=p: paper_stack.solve_cvxpy(p, solver)) for p in problems]
+    ours = [solve_convex(p) for p in problems]
+    rebuilt = [paper_stack.solve_nonlinear_rebuilt(problems[i]) for i in range(min(2, count))]
+    return {
+        "available": True, "solver": solver, "problems": count,
+        "cvxpy_per_solve_ms": float(np.median([_ms(s) for _, s in runs])),
+        "verdicts_agree": int(sum(r[0] == o.feasible for (r, _), o in zip(runs, ours))),
+        "nonlinear_rebuilt_per_solve_ms": float(np.median([_ms(s) for _, s in rebuilt])),
+        "paper_s": paper_stack.PAPER_S,
+    }
+
+
+def nonlinear(robot, repeats: int) -> dict:
+    """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
+    from ..examples import crawl_transition
+    from ..feasibility.nonlinear import solve_nonlinear
+    from ..gait import crawl
+    from ..planning import plan_problem
+    from ..terrain import scenario
+
+    nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
+    cells = [crawl_transition(robot=robot, landing_w=nominal + [0.02 * i, 0.0, 0.0]) for i in range(repeats + 1)]
+    previous, warm = solve_nonlinear(cells[0]), []
+    for problem in cells[1:]:
+        result, seconds = _timed(lambda p=problem, w=previous: solve_nonlinear(p, warm_start=w))
+        warm.append((seconds, result.iterations, result.feasible))
+        previous = result if result.feasible else previous
+    stairs = scenario("stairs")
+    cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    solve_nonlinear(cycles[0])  # builds the NLP of the cycle's structure
+    runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
+    return {
+        "candidate_warm_ms": float(np.median([_ms(s) for s, _, _ in warm])),
+        "candidate_warm_iterations": float(np.median([i for _, i, _ in warm])),
+        "candidate_feasible": int(sum(f for _, _, f in warm)), "candidates": len(warm),
+        "cycle_ms": float(np.median([_ms(s) for _, s in runs])),
+        "cycle_iterations": float(np.median([r.iterations for r, _ in runs])),
+        "cycle_feasible": int(sum(r.feasible for r, _ in runs)), "cycles": len(runs),
+        "cycle_subhorizons": cycles[0].n_subhorizons,
+    }
+
+
+def planning_step(robot, workers: int) -> dict:
+    """FRG + VFA + convex patch (+ re-check of the choice) + nonlinear refinement, stairs RF."""
+    from ..feasibility.nonlinear import solve_nonlinear
+    from ..gait import crawl
+    from ..selection.evaluate import evaluate_foothold_patch
+    from ..selection.patch import with_foothold
+    from ..terrain import scenario
+
+    stairs = scenario("stairs")
+    evaluate_foothold_patch(robot, crawl(), stairs, "RF", cells=5, workers=1)  # warms the caches
+    patch, patch_s = _timed(lambda: evaluate_foothold_patch(robot, crawl(), stairs, "RF", workers=workers))
+    span = patch.dynamics.subhorizons
+    local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
+    chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
+    solve_nonlinear(chosen)  # builds the NLP of this structure (once per gait, not per step)
+    refined, refine_s = _timed(lambda: solve_nonlinear(chosen))
+    dynamic_s = patch.dynamics.solve_time_s
+    return {
+        "total_ms": _ms(patch_s + refine_s),
+        "patch_ms": _ms(patch_s), "convex_patch_ms": _ms(dynamic_s),
+        "plan_geometry_recheck_ms": _ms(patch_s - dynamic_s),
+        "nonlinear_refinement_ms": _ms(refine_s), "refined_feasible": bool(refined.feasible),
+        "safe_cells": int(patch.geometry.safe.sum()), "feasible_cells": int(patch.dynamics.feasible.sum()),
+        "subhorizons": len(span), "workers": workers,
+    }
+
+
+def scaling(robot, quick: bool) -> dict:
+    """Convex patch time vs candidates; convex and nonlinear time vs horizon length."""
+    from ..examples import crawl_transition
+    from ..feasibility.candidates import CandidateEvaluator
+    from ..feasibility.convex import solve_convex
+    from ..feasibility.nonlinear import solve_nonlinear
+    from ..gait import crawl
+    from ..planning import plan_problem
+    from ..terrain import scenario
+
+    problem = crawl_transition(robot=robot)
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    by_candidates = []
+    for cells in (3, 5, 9) if quick else (3, 5, 9, 15):
+        candidates = _patch_candidates(nominal, cells)
+        _, seconds = _timed(lambda c=candidates: [evaluator.evaluate(x) for x in c])
+        by_candidates.append({"candidates": len(candidates), "serial_ms": _ms(seconds)})
+    horizon = plan_problem(robot, crawl(), scenario("flat"), cycles=2)
+    by_length = []
+    for n in (1, 2, 4) if quick else (1, 2, 4, 8):
+        part = horizon.subhorizon_slice(0, n)
+        solve_nonlinear(part)  # builds this structure's NLP
+        _, convex_s = _timed(lambda p=part: solve_convex(p))
+        _, nonlinear_s = _timed(lambda p=part: solve_nonlinear(p))
+        switches = sum(len(horizon.phases[j].legs) != len(horizon.phases[j + 1].legs)
+                       for j in range(sum(horizon.subhorizon_phases[:n]) - 1))
+        by_length.append({"subhorizons": n, "contact_switches": int(switches), "convex_ms": _ms(convex_s),
+                          "nonlinear_ms": _ms(nonlinear_s)})
+    return {"by_candidates": by_candidates, "by_horizon": by_length}
+
+
+# VmHWM (the high-water mark of this process's resident set) is reset by exec, unlike
+# getrusage's ru_maxrss, which a child started from a big process inherits.
+_MEMORY_SCRIPT = """
+import re, resource, sys
+from footholds.gait import crawl
+from footholds.robot import hyq
+from footholds.selection.evaluate import evaluate_foothold_patch
+from footholds.terrain import scenario
+evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", workers=int(sys.argv[1]))
+with open("/proc/self/status") as status:
+    own_kb = int(re.search(r"VmHWM:\\s+(\\d+)", status.read()).group(1))
+print(own_kb, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+"""
+
+
+def memory(workers: int) -> dict:
+    """Peak resident set [MB] of a fresh process evaluating the stairs patch (and of its workers).
+
+    The workers are forks of that process: most of their pages are shared with it.
+    """
+    out = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, str(workers)], capture_output=True, text=True,
+                         check=True, timeout=600)
+    own_kb, children_kb = (int(v) for v in out.stdout.split()[-2:])
+    return {"patch_peak_rss_mb": own_kb / 1024.0, "worker_peak_rss_mb": children_kb / 1024.0, "workers": workers}
+
+
+def run(quick: bool = False, workers: int | None = None, progress: Callable[[str], None] | None = None) -> dict:
+    """Every section; ``quick`` uses smaller patches and fewer repeats (about a minute)."""
+    from .. import __version__
+    from ..robot import hyq
+
+    workers = workers or min(2, os.cpu_count() or 1)
+    say = progress or (lambda _: None)
+    robot = hyq()
+    cells = 9 if quick else 15
+    report = {
+        "footholds": __version__,
+        "machine": {"platform": platform.platform(), "python": platform.python_version(), "cpus": os.cpu_count()},
+        "quick": quick,
+    }
+    sections = [
+        ("convex_patch", lambda: convex_patch(robot, cells, workers, 10 if quick else 30)),
+        ("ccroc", lambda: versus_ccroc(robot, cells, workers)),
+        ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
+        ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
+        ("planning_step", lambda: planning_step(robot, workers)),
+        ("scaling", lambda: scaling(robot, quick)),
+        ("memory", lambda: memory(workers)),
+    ]
+    for name, section in sections:
+        say(name)
+        report[name] = section()
+    report["targets"] = targets(report)
+    return report
+
+
+def targets(report: dict) -> list[dict]:
+    """The issue's targets next to the measured figures."""
+    rows = []
+
+    def add(name, measured, target, smaller_is_better=True):
+        met = None if measured is None else (measured <= target if smaller_is_better else measured >= target)
+        rows.append({"target": name, "goal": target, "measured": measured, "met": met})
+
+    patch = report["convex_patch"]
+    add("15x15 convex patch, default mode [ms]", patch["patch_parallel_ms"], TARGETS_MS["convex_patch_ms"])
+    cc = report["ccroc"]
+    ratio = cc["patch_ms"] / patch["patch_parallel_ms"] if cc.get("available") else None
+    add("C-CROC patch time / ours (default mode)", ratio, TARGET_CCROC_RATIO, smaller_is_better=False)
+    add("nonlinear per warm-started candidate [ms]", report["nonlinear"]["candidate_warm_ms"], TARGETS_MS["nonlinear_candidate_ms"])
+    add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
+    add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
+    add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
+    return rows
+
+
+def format_report(report: dict) -> str:
+    """The human-readable table of :func:`run`'s report."""
+    lines = []
+    p = report["convex_patch"]
+    s = p["straightforward"]
+    lines += [
+        f"convex patch, {p['candidates']} RF landing candidates, default mode "
+        f"({p['mode']['angular']}, {p['mode']['constraints']}, degree {p['mode']['degree']}, "
+        f"f_max {p['mode']['max_normal_force_n']} N), {p['feasible']} feasible:",
+        f"  fast path     {p['per_candidate_ms']:8.2f} ms/candidate  patch {p['patch_serial_ms']:8.1f} ms (1 core)"
+        f"  {p['patch_parallel_ms']:8.1f} ms ({p['workers']} workers)",
+        f"  straightforward {s['per_candidate_ms']:6.2f} ms/candidate  -> {s['per_candidate_ms'] / p['per_candidate_ms']:.1f}x;"
+        f" verdicts agree {s['verdicts_agree']}/{s['candidates']}",
+    ]
+    c = report["ccroc"]
+    if c.get("available"):
+        o = c["ours_same_problems"]
+        lines += [
+            f"C-CROC (hpp-bezier-com-traj) on the same {c['candidates']} candidates in its terms (L_dot 0, no f_max, "
+            f"degree 6, continuous): verdicts agree {c['verdicts_agree']}/{c['candidates']}",
+            f"  C-CROC        {c['per_candidate_ms']:8.2f} ms/candidate (solve {c['per_candidate_solve_ms']:.2f})  patch "
+            f"{c['patch_ms']:8.1f} ms ({c['patch_shared_cones_ms']:.1f} ms with shared cones)",
+            f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (1 core)"
+            f"  {o['patch_parallel_ms']:8.1f} ms ({o['workers']} workers)",
+            f"  C-CROC patch / ours default-mode patch ({p['workers']} workers): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
+        ]
+    else:
+        lines.append(f"C-CROC: not installed ({c['install']})")
+    st = report["paper_stack"]
+    if st.get("available"):
+        lines += [
+            f"paper's stack, rebuilt per solve: CVXPY + {st['solver']} {st['cvxpy_per_solve_ms']:.1f} ms/solve "
+            f"(ours {s['per_candidate_ms']:.2f} straightforward, {p['per_candidate_ms']:.2f} fast -> "
+            f"{st['cvxpy_per_solve_ms'] / p['per_candidate_ms']:.0f}x; verdicts agree {st['verdicts_agree']}/{st['problems']}); "
+            f"NLP rebuilt {st['nonlinear_rebuilt_per_solve_ms']:.0f} ms/solve; paper {st['paper_s']['convex']} s / "
+            f"{st['paper_s']['nonlinear']} s",
+        ]
+    else:
+        lines.append(f"paper's stack: cvxpy not installed ({st['install']})")
+    n = report["nonlinear"]
+    lines += [
+        f"nonlinear: {n['candidate_warm_ms']:.1f} ms per warm-started candidate ({n['candidate_warm_iterations']:.0f} it), "
+        f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
+        f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms)",
+    ]
+    ps = report["planning_step"]
+    lines += [
+        f"planning step (stairs RF, {ps['safe_cells']} safe cells x {ps['subhorizons']} sub-horizons): {ps['total_ms']:.0f} ms ="
+        f" convex patch {ps['convex_patch_ms']:.0f} + plan/VFA/re-check {ps['plan_geometry_recheck_ms']:.0f}"
+        f" + nonlinear refinement {ps['nonlinear_refinement_ms']:.0f}",
+    ]
+    sc = report["scaling"]
+    lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))
+    lines.append("scaling, sub-horizons (switches) -> convex / nonlinear ms: " + ", ".join(
+        f"{r['subhorizons']} ({r['contact_switches']}): {r['convex_ms']:.0f} / {r['nonlinear_ms']:.0f}" for r in sc["by_horizon"]))
+    m = report["memory"]
+    lines.append(f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
+                 f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)")
+    lines.append("")
+    lines.append(f"{'target':46} {'goal':>8} {'measured':>10}  met")
+    for row in report["targets"]:
+        measured = "-" if row["measured"] is None else f"{row['measured']:.1f}"
+        met = "n/a" if row["met"] is None else ("yes" if row["met"] else "NO")
+        lines.append(f"{row['target']:46} {row['goal']:8.1f} {measured:>10}  {met}")
+    return "\n".join(lines)
+
+
+def plot_scaling(report: dict, path) -> None:
+    """Time vs candidates and vs horizon length (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sc = report["scaling"]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
+    left.plot([r["candidates"] for r in sc["by_candidates"]], [r["serial_ms"] for r in sc["by_candidates"]], "o-")
+    left.set(xlabel="candidates", ylabel="convex patch, one core [ms]", title="time vs candidates")
+    n = [r["subhorizons"] for r in sc["by_horizon"]]
+    right.plot(n, [r["convex_ms"] for r in sc["by_horizon"]], "o-", label="convex")
+    right.plot(n, [r["nonlinear_ms"] for r in sc["by_horizon"]], "s-", label="nonlinear")
+    right.set(xlabel="sub-horizons", ylabel="solve [ms]", title="time vs horizon length")
+    right.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def to_json(report: dict) -> str:
+    return json.dumps(report, indent=2)
