@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from footholds import ProblemError
 from footholds.cli import main
 from footholds.gait import crawl
 from footholds.robot import hyq
@@ -66,3 +67,12 @@ def test_patch_rejects_an_even_cell_count_with_exit_2(tmp_path, capsys):
     assert code == 2
     assert "cells" in capsys.readouterr().err
     assert not (tmp_path / "p").exists()
+
+
+def test_the_nearest_first_search_picks_the_same_stairs_foothold(stairs_zero):
+    lazy = evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", cells=9, resolution_m=0.035,
+                                   start_base_xy=STAIRS_START, angular="zero", search="nearest_first")
+    assert lazy.selected == stairs_zero.selected and lazy.verification.ok
+    assert lazy.dynamics.evaluated.sum() < stairs_zero.dynamics.evaluated.sum()
+    with pytest.raises(ProblemError, match="search"):
+        evaluate_foothold_patch(hyq(), crawl(), scenario("flat"), "RF", cells=5, rule="cost", search="nearest_first")

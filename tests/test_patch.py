@@ -6,7 +6,15 @@ from conftest import two_step_horizon
 
 from footholds import ProblemError
 from footholds.feasibility.convex import solve_convex
-from footholds.selection.patch import DynamicMaps, affected_subhorizons, evaluate_patch, select_foothold, with_foothold
+from footholds.selection.patch import (
+    DynamicMaps,
+    affected_subhorizons,
+    confirm_selection,
+    evaluate_patch,
+    search_nearest_first,
+    select_foothold,
+    with_foothold,
+)
 
 
 def _rf_landing(problem):
@@ -94,3 +102,21 @@ def test_the_verdicts_do_not_depend_on_the_number_of_worker_processes():
     assert one.feasible.any() and not one.feasible.all()
     np.testing.assert_array_equal(one.feasible, two.feasible)
     np.testing.assert_allclose(one.cost, two.cost, equal_nan=True)
+
+
+def test_nearest_first_selects_what_the_full_maps_select_with_fewer_checks():
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(-0.1, 0.45, 6)] for dx in np.linspace(-0.45, 0.1, 6)])
+    full = evaluate_patch(problem, "RF", nominal, cells)
+    assert full.feasible.any() and not full.feasible.all()
+    rng = np.random.default_rng(3)
+    for safe in [np.ones((6, 6), bool), ~full.feasible | (rng.random((6, 6)) < 0.2), rng.random((6, 6)) < 0.5]:
+        expected, _, _ = confirm_selection(problem, "RF", nominal, cells, safe, full, "closest")
+        chosen, maps, report = search_nearest_first(problem, "RF", nominal, cells, safe)
+        assert chosen == expected
+        assert not (maps.evaluated & ~safe).any()
+        checked = maps.evaluated
+        np.testing.assert_array_equal(maps.feasible[checked], full.feasible[checked])
+        if chosen is not None:
+            assert report.ok and checked.sum() < safe.sum()

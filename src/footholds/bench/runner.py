@@ -186,8 +186,13 @@ def nonlinear(robot, repeats: int) -> dict:
     }
 
 
-def planning_step(robot, workers: int) -> dict:
-    """FRG + VFA + convex patch (+ re-check of the choice) + nonlinear refinement, stairs RF."""
+def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int = 2) -> dict:
+    """Planning steps on the stairs (RF), each a new problem (the start moves 1 cm a step):
+    FRG + VFA + the nearest-first convex search with the chosen cell re-solved and verified +
+    the nonlinear refinement of the chosen foothold over ``refine_subhorizons`` sub-horizons from
+    the landing (2: a CSH of four switches). One step before the timed ones builds what a
+    planner builds once per gait (solver patterns, the NLP). The full-map patch of the first
+    step (``workers`` processes) is timed for comparison."""
     from ..feasibility.nonlinear import solve_nonlinear
     from ..gait import crawl
     from ..selection.evaluate import evaluate_foothold_patch
@@ -195,21 +200,34 @@ def planning_step(robot, workers: int) -> dict:
     from ..terrain import scenario
 
     stairs = scenario("stairs")
-    evaluate_foothold_patch(robot, crawl(), stairs, "RF", cells=5, workers=1)  # warms the caches
-    patch, patch_s = _timed(lambda: evaluate_foothold_patch(robot, crawl(), stairs, "RF", workers=workers))
-    span = patch.dynamics.subhorizons
-    local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
-    chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
-    solve_nonlinear(chosen)  # builds the NLP of this structure (once per gait, not per step)
-    refined, refine_s = _timed(lambda: solve_nonlinear(chosen))
-    dynamic_s = patch.dynamics.solve_time_s
+
+    def step(i: int):
+        start = (0.01 * i, 0.0)
+        patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", search="nearest_first", start_base_xy=start)
+        span = patch.dynamics.subhorizons
+        local = patch.setup.problem.subhorizon_slice(span.start, min(span.start + refine_subhorizons, span.stop))
+        chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
+        return patch, solve_nonlinear(chosen), local.n_subhorizons
+
+    step(steps)  # not timed: builds the solver patterns and the NLP of this structure
+    full = evaluate_foothold_patch(robot, crawl(), stairs, "RF", workers=workers)
+    runs = []
+    for i in range(steps):
+        (patch, refined, refined_n), seconds = _timed(lambda i=i: step(i))
+        runs.append((patch, refined, seconds))
+    first = runs[0][0]
     return {
-        "total_ms": _ms(patch_s + refine_s),
-        "patch_ms": _ms(patch_s), "convex_patch_ms": _ms(dynamic_s),
-        "plan_geometry_recheck_ms": _ms(patch_s - dynamic_s),
-        "nonlinear_refinement_ms": _ms(refine_s), "refined_feasible": bool(refined.feasible),
-        "safe_cells": int(patch.geometry.safe.sum()), "feasible_cells": int(patch.dynamics.feasible.sum()),
-        "subhorizons": len(span), "workers": workers,
+        "total_ms": float(np.median([_ms(s) for _, _, s in runs])),
+        "total_max_ms": float(max(_ms(s) for _, _, s in runs)),
+        "convex_search_ms": float(np.median([_ms(p.dynamics.solve_time_s) for p, _, _ in runs])),
+        "nonlinear_refinement_ms": float(np.median([_ms(r.solve_time_s + r.build_time_s) for _, r, _ in runs])),
+        "cells_checked": int(max(p.dynamics.evaluated.sum() for p, _, _ in runs)),
+        "refined_subhorizons": refined_n, "steps": steps,
+        "refined_feasible": int(sum(r.feasible for _, r, _ in runs)),
+        "same_selection_as_full_map": first.selected == full.selected,
+        "safe_cells": int(first.geometry.safe.sum()), "subhorizons": len(first.dynamics.subhorizons),
+        "full_map_convex_ms": _ms(full.dynamics.solve_time_s), "full_map_feasible_cells": int(full.dynamics.feasible.sum()),
+        "workers": workers,
     }
 
 
@@ -290,7 +308,7 @@ def run(quick: bool = False, workers: int | None = None, progress: Callable[[str
         ("ccroc", lambda: versus_ccroc(robot, cells, workers)),
         ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
         ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
-        ("planning_step", lambda: planning_step(robot, workers)),
+        ("planning_step", lambda: planning_step(robot, workers, 3 if quick else 8)),
         ("scaling", lambda: scaling(robot, quick)),
         ("memory", lambda: memory(workers)),
     ]
@@ -368,9 +386,13 @@ def format_report(report: dict) -> str:
     ]
     ps = report["planning_step"]
     lines += [
-        f"planning step (stairs RF, {ps['safe_cells']} safe cells x {ps['subhorizons']} sub-horizons): {ps['total_ms']:.0f} ms ="
-        f" convex patch {ps['convex_patch_ms']:.0f} + plan/VFA/re-check {ps['plan_geometry_recheck_ms']:.0f}"
-        f" + nonlinear refinement {ps['nonlinear_refinement_ms']:.0f}",
+        f"planning step (stairs RF, {ps['safe_cells']} safe cells, {ps['subhorizons']} affected sub-horizons): "
+        f"median {ps['total_ms']:.0f} ms (max {ps['total_max_ms']:.0f}) over {ps['steps']} steps; of it nearest-first "
+        f"convex with re-check {ps['convex_search_ms']:.0f} (at most {ps['cells_checked']} cells; same choice as the full "
+        f"map: {ps['same_selection_as_full_map']}) and nonlinear over {ps['refined_subhorizons']} sub-horizons "
+        f"{ps['nonlinear_refinement_ms']:.0f} ({ps['refined_feasible']}/{ps['steps']} feasible)",
+        f"  the full map of that patch ({ps['workers']} workers): {ps['full_map_convex_ms']:.0f} ms, "
+        f"{ps['full_map_feasible_cells']} feasible",
     ]
     sc = report["scaling"]
     lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))

@@ -80,13 +80,15 @@ class TransitionResult:
         piece whose interval holds the time.
         """
         times = np.atleast_1d(np.asarray(times_s, dtype=float))
+        if segment is None:
+            ends = np.array([s.t_end_s for s in self.com]) + 1e-12
+            pieces = np.minimum(np.searchsorted(ends, times), len(self.com) - 1)
+        else:
+            pieces = np.full(len(times), segment)
         out = np.empty((len(times), 3))
-        for i, t in enumerate(times):
-            if segment is None:
-                seg = next((s for s in self.com if t <= s.t_end_s + 1e-12), self.com[-1])
-            else:
-                seg = self.com[segment]
-            out[i] = seg.curve().evaluate(np.clip(t - seg.t_start_s, 0.0, None), order)[0]
+        for piece in np.unique(pieces):
+            seg, here = self.com[piece], pieces == piece
+            out[here] = seg.curve().evaluate(np.clip(times[here] - seg.t_start_s, 0.0, None), order)
         return out
 
     def verify(self, problem: TransitionProblem | None = None, **options):

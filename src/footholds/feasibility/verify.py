@@ -79,31 +79,36 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         return VerificationReport(False, True, tol, reason=f"{len(result.com)} CoM segments for {problem.n_subhorizons} sub-horizons")
     context = _Context(result, problem)
     wrench_res = friction = bound = angular = ref_err = 0.0
-    for s in result.samples:
-        phase = problem.phases[s.phase]
-        i = context.subhorizon_of_phase[s.phase]
-        com, acc = result.com_position(s.t_s, segment=i)[0], result.com_position(s.t_s, 2, segment=i)[0]
-        legs = list(phase.legs)
-        if sorted(s.forces) != sorted(legs):
-            return VerificationReport(False, True, tol, reason=f"sample at t={s.t_s}: forces for {sorted(s.forces)}, contacts {legs}")
-        forces = np.array([s.forces[leg] for leg in legs])
-        w = body_wrench(com, acc, s.l_dot, problem.mass_kg)
-        wrench_res = max(wrench_res, float(np.max(np.abs(contact_matrix(phase.contact_points_w) @ forces.ravel() - w))))
-        for leg, f in zip(legs, forces):
-            friction = max(friction, float(np.max(friction_pyramid_rows(phase.normals[leg], problem.friction) @ f)))
-            f_n = float(contact_frame(phase.normals[leg])[2] @ f)
-            bound = max(bound, -f_n)
+    coms, accs, refs = _at_samples(result, context)
+    phase_of = np.array([s.phase for s in result.samples], dtype=int)
+    for j in np.unique(phase_of):  # the samples of one phase share its contacts: checked together
+        phase, members = problem.phases[j], np.flatnonzero(phase_of == j)
+        group, legs = [result.samples[k] for k in members], list(phase.legs)
+        wrong = next((s for s in group if sorted(s.forces) != sorted(legs)), None)
+        if wrong is not None:
+            return VerificationReport(False, True, tol, reason=f"sample at t={wrong.t_s}: forces for {sorted(wrong.forces)}, contacts {legs}")
+        forces = np.array([[s.forces[leg] for leg in legs] for s in group])  # (samples, legs, 3)
+        l_dot = np.array([s.l_dot for s in group])
+        l_dot_ref = np.array([s.l_dot_ref for s in group])
+        w = body_wrench(coms[members], accs[members], l_dot, problem.mass_kg)
+        total = forces.reshape(len(group), -1) @ contact_matrix(phase.contact_points_w).T
+        wrench_res = max(wrench_res, float(np.max(np.abs(total - w))))
+        for i, leg in enumerate(legs):
+            f = forces[:, i, :]
+            friction = max(friction, float(np.max(f @ friction_pyramid_rows(phase.normals[leg], problem.friction).T)))
+            f_n = f @ contact_frame(phase.normals[leg])[2]
+            bound = max(bound, float(np.max(-f_n)))
             if problem.max_normal_force_n is not None:
-                bound = max(bound, f_n - problem.max_normal_force_n)
+                bound = max(bound, float(np.max(f_n - problem.max_normal_force_n)))
         if context.nonlinear:
-            if s.orientation is None:
-                return VerificationReport(False, True, tol, reason=f"sample at t={s.t_s} has no orientation")
-            model = angular_momentum_rate(*s.orientation, problem.inertia_body)
-            ref_err = max(ref_err, float(np.max(np.abs(model - s.l_dot))))
+            if any(s.orientation is None for s in group):
+                return VerificationReport(False, True, tol, reason=f"a sample of phase {j} has no orientation")
+            theta, theta_dot, theta_ddot = (np.array([s.orientation[r] for s in group]) for r in range(3))
+            model = angular_momentum_rate(theta, theta_dot, theta_ddot, problem.inertia_body)
+            ref_err = max(ref_err, float(np.max(np.abs(model - l_dot))))
         else:
-            ref = context.l_dot_ref(i, s.t_s)
-            ref_err = max(ref_err, float(np.max(np.abs(ref - s.l_dot_ref))))
-        angular = max(angular, context.angular_violation(s.l_dot, s.l_dot_ref))
+            ref_err = max(ref_err, float(np.max(np.abs(refs[members] - l_dot_ref))))
+        angular = max(angular, context.angular_violation(l_dot, l_dot_ref))
     boundary = _boundary_error(result, problem, context)
     samples_ok = max(wrench_res, friction, bound, angular, ref_err) <= tol and boundary <= BOUNDARY_TOLERANCE
     dense_times, dense_res = _dense_check(result, problem, context, dense_per_phase)
@@ -114,6 +119,22 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         ok, True, tol, wrench_res, friction, bound, angular, ref_err, boundary,
         dense_times, dense_res, dense_ok, reason,
     )
+
+
+def _at_samples(result, context: "_Context"):
+    """CoM, CoM acceleration and (convex) L_dot_ref at every sample, from the curves and the
+    problem's orientation design, evaluated one sub-horizon at a time."""
+    samples = result.samples
+    times = np.array([s.t_s for s in samples])
+    pieces = np.array([context.subhorizon_of_phase[s.phase] for s in samples], dtype=int)
+    coms, accs, refs = (np.zeros((len(samples), 3)) for _ in range(3))
+    for i in np.unique(pieces):
+        here = pieces == i
+        coms[here] = result.com_position(times[here], segment=i)
+        accs[here] = result.com_position(times[here], 2, segment=i)
+        if not context.nonlinear:
+            refs[here] = context.l_dot_ref(i, times[here])
+    return coms, accs, refs
 
 
 class _Context:
@@ -129,9 +150,10 @@ class _Context:
         self.orientation_segments = result.orientation_segments
         self.states = _reached_states(result, problem)
 
-    def l_dot_ref(self, i: int, t_s: float) -> np.ndarray:
-        """The convex formulation's L_dot_ref at a time of sub-horizon i."""
-        return l_dot_reference(self.subproblems[i], self.orientations[i], [t_s - self.t_start[i]])[0]
+    def l_dot_ref(self, i: int, times_s) -> np.ndarray:
+        """The convex formulation's L_dot_ref at times of sub-horizon i, (len(times), 3)."""
+        times = np.atleast_1d(np.asarray(times_s, dtype=float))
+        return l_dot_reference(self.subproblems[i], self.orientations[i], times - self.t_start[i])
 
     def angular_violation(self, l_dot, l_dot_ref) -> float:
         """By how much L_dot leaves what the angular mode allows (<= 0: inside)."""
@@ -156,7 +178,7 @@ class _Context:
         if p.angular == "zero":
             return np.zeros(3), np.zeros(3)
         if p.angular == "bounded":
-            ref = self.l_dot_ref(i, t_s)
+            ref = self.l_dot_ref(i, t_s)[0]
             return ref - p.angular_bound_nm, ref + p.angular_bound_nm
         return None
 

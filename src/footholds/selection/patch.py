@@ -99,8 +99,8 @@ def evaluate_patch(
 ) -> DynamicMaps:
     """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True.
 
-    ``workers`` > 1 splits the cells into contiguous chunks evaluated by forked processes (the
-    verdicts do not depend on it; the nonlinear warm starts run within each chunk).
+    ``workers`` > 1 shares the cells between this process and ``workers`` - 1 forked ones (the
+    verdicts do not depend on it; the nonlinear warm starts run within each share).
     """
     choice(formulation, "formulation", ("convex", "nonlinear"))
     workers = number(workers, "workers", low=1, high=64, integer=True)
@@ -164,33 +164,58 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
     return answers
 
 
-_JOB: _Job | None = None  # the job a forked worker evaluates a chunk of
-
-
-def _chunk(bounds: tuple[int, int]) -> list[tuple[bool, float]]:
-    return _evaluate_cells(replace(_JOB, candidates=_JOB.candidates[bounds[0] : bounds[1]]))
-
-
 def _evaluate_in_processes(job: _Job, workers: int, progress, offset: int, total: int) -> list[tuple[bool, float]]:
-    """Contiguous chunks on ``workers`` forked processes; progress is reported per chunk."""
+    """The candidates split among this process and ``workers`` - 1 forked ones.
+
+    The forks inherit the built QPs and solvers (or the NLP). Convex candidates are dealt out
+    in turn (their costs vary along the patch); nonlinear ones in contiguous runs, so that each
+    process warm-starts from neighbouring cells. Progress is reported for this process's share.
+    """
     import multiprocessing
 
-    global _JOB
     n = len(job.candidates)
-    edges = np.linspace(0, n, 4 * workers + 1).astype(int)
-    chunks = [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-    _JOB = job
-    try:
-        with multiprocessing.get_context("fork").Pool(workers) as pool:
-            answers, done = [], offset
-            for (a, b), part in zip(chunks, pool.imap(_chunk, chunks)):
-                answers += part
-                done += b - a
-                if progress is not None:
-                    progress(done, total)
-    finally:
-        _JOB = None
+    if job.formulation == "convex":
+        shares = [list(range(w, n, workers)) for w in range(workers)]
+    else:
+        edges = np.linspace(0, n, workers + 1).astype(int)
+        shares = [list(range(a, b)) for a, b in zip(edges[:-1], edges[1:])]
+    context = multiprocessing.get_context("fork")
+    children = []
+    for share in shares[1:]:
+        receive, send = context.Pipe(duplex=False)
+        child = context.Process(target=_evaluate_share, args=(job, share, send), daemon=True)
+        child.start()
+        send.close()
+        children.append((share, child, receive))
+    answers: list = [None] * n
+    own = _evaluate_cells(replace(job, candidates=[job.candidates[i] for i in shares[0]]), progress, offset, total)
+    done = offset + len(own)
+    for i, answer in zip(shares[0], own):
+        answers[i] = answer
+    for share, child, receive in children:
+        try:
+            kind, payload = receive.recv()
+        except EOFError:
+            kind, payload = "error", f"a worker process died (exit code {child.exitcode})"
+        child.join()
+        if kind == "error":
+            raise RuntimeError(f"patch worker failed: {payload}")
+        for i, answer in zip(share, payload):
+            answers[i] = answer
+        done += len(share)
+        if progress is not None:
+            progress(done, total)
     return answers
+
+
+def _evaluate_share(job: _Job, share: list[int], connection) -> None:
+    """A forked worker: evaluate the candidates ``share`` and send the answers back."""
+    try:
+        connection.send(("ok", _evaluate_cells(replace(job, candidates=[job.candidates[i] for i in share]))))
+    except BaseException as error:  # reported by the parent, which raises
+        connection.send(("error", f"{type(error).__name__}: {error}"))
+    finally:
+        connection.close()
 
 
 def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps, nominal_w,
@@ -230,9 +255,18 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
     elapsed, evaluator = 0.0, None
     for ring in np.unique(distance[safe]):
         start = time.perf_counter()
+        members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
+        if len(members) == 1:  # (the nominal cell, typically) solved in full and verified at once
+            index = members[0]
+            result, report = _solve_and_verify(local, leg, nominal, cells[index], formulation)
+            ok = report is not None and report.ok
+            evaluated[index], feasible[index], cost[index] = True, ok, result.cost if ok else np.nan
+            elapsed += time.perf_counter() - start
+            if ok:
+                return index, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), report
+            continue
         if evaluator is None and formulation == "convex":
             evaluator = CandidateEvaluator(local, leg, nominal)
-        members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
         answers = _evaluate_cells(_Job(local, leg, nominal, [cells[i] for i in members], formulation, evaluator))
         for index, (ok, value) in zip(members, answers):
             evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
@@ -244,6 +278,21 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
                 return index, maps, report
             feasible, cost = maps.feasible.copy(), maps.cost.copy()  # the ring failed the re-check
     return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
+
+
+def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str):
+    """The cell's problem solved by the straightforward path and, if feasible, re-checked:
+    (result, verification or None)."""
+    candidate = with_foothold(local, leg, nominal_w, cell_w)
+    if formulation == "convex":
+        result = solve_convex(candidate)
+    else:
+        from ..feasibility.nonlinear import solve_nonlinear
+
+        result = solve_nonlinear(candidate)
+    # Sampled constraints promise nothing between the samples: no dense check needed.
+    dense = 0 if candidate.constraints == "sampled" else 20
+    return result, (verify(result, candidate, dense_per_phase=dense) if result.feasible else None)
 
 
 def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
@@ -262,16 +311,7 @@ def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: 
     """
     local = problem.subhorizon_slice(dynamic.subhorizons.start, dynamic.subhorizons.stop)
     while (index := select_foothold(cells_w, safe, dynamic, nominal_w, rule)) is not None:
-        candidate = with_foothold(local, leg, nominal_w, np.asarray(cells_w)[index])
-        if dynamic.formulation == "convex":
-            result = solve_convex(candidate)
-        else:
-            from ..feasibility.nonlinear import solve_nonlinear
-
-            result = solve_nonlinear(candidate)
-        # Sampled constraints promise nothing between the samples: no dense check needed.
-        dense = 0 if candidate.constraints == "sampled" else 20
-        report = verify(result, candidate, dense_per_phase=dense) if result.feasible else None
+        _, report = _solve_and_verify(local, leg, nominal_w, np.asarray(cells_w)[index], dynamic.formulation)
         if report is not None and report.ok:
             return index, dynamic, report
         feasible, cost = dynamic.feasible.copy(), dynamic.cost.copy()
