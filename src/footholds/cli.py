@@ -1,4 +1,4 @@
-"""The ``footholds`` command line: ``check`` problems, ``plan``, ``patch``, ``sweep``, print an ``example``.
+"""The ``footholds`` command line: ``check`` problems, ``plan``, ``patch``, ``sweep``, ``bench``, print an ``example``.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
 the field and what is allowed), 1 an internal error. Output files are written atomically.
@@ -89,6 +89,7 @@ def _parser() -> argparse.ArgumentParser:
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
 
     _add_sweep(sub)
+    _add_bench(sub)
 
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
                              description="Write a built-in problem file to start from.")
@@ -162,6 +163,24 @@ def _add_sweep(sub) -> None:
     run.add_argument("--retry-errors", action="store_true", help="evaluate again the items recorded as errors by an earlier run")
 
 
+def _add_bench(sub) -> None:
+    bench = sub.add_parser(
+        "bench",
+        help="measure the evaluator's speed next to C-CROC and the paper's stack, in one run",
+        description="Run every speed benchmark in this process, side by side on the same problems: the convex "
+        "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
+        "the same candidates when installed, the paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
+        "solve) when cvxpy is installed (pip install \"footholds[bench]\"), the nonlinear path per candidate and per "
+        "crawl cycle, one planning step, the scaling with candidates and horizon length, and the peak memory of a "
+        "patch in a fresh process. Prints a table with the ratios and the targets.",
+    )
+    bench.add_argument("--quick", action="store_true", help="9x9 patches and fewer repeats (about 20 s instead of a minute)")
+    bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
+    bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
+    bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "
+                       "on a one-core machine)")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -173,6 +192,8 @@ def main(argv: list[str] | None = None) -> int:
             return _patch(args)
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "bench":
+            return _bench(args)
         return _example(args)
     except (ProblemError, SolverNotFound) as error:
         print(f"footholds: error: {error}", file=sys.stderr)
@@ -189,6 +210,26 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as error:  # a bug: say so, without a traceback
         print(f"footholds: internal error (please report it): {type(error).__name__}: {error}", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _bench(args) -> int:
+    from .bench.runner import format_report, run
+    from .io import check_writable, write_json_atomic
+    from .validation import number
+
+    for path in (args.json, args.plot):
+        if path:
+            check_writable(path)
+    workers = None if args.workers is None else number(args.workers, "--workers", low=1, high=64, integer=True)
+    report = run(quick=args.quick, workers=workers, progress=lambda name: print(f"bench: {name}", file=sys.stderr))
+    print(format_report(report))
+    if args.json:
+        write_json_atomic(args.json, report)
+    if args.plot:
+        from .viz.bench import plot_scaling
+
+        plot_scaling(report, args.plot)
+    return EXIT_OK
 
 
 def _check(args) -> int:

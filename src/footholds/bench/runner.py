@@ -21,7 +21,6 @@ Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores sha
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import subprocess
@@ -410,26 +409,3 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def plot_scaling(report: dict, path) -> None:
-    """Time vs candidates and vs horizon length (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    sc = report["scaling"]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
-    left.plot([r["candidates"] for r in sc["by_candidates"]], [r["serial_ms"] for r in sc["by_candidates"]], "o-")
-    left.set(xlabel="candidates", ylabel="convex patch, one core [ms]", title="time vs candidates")
-    n = [r["subhorizons"] for r in sc["by_horizon"]]
-    right.plot(n, [r["convex_ms"] for r in sc["by_horizon"]], "o-", label="convex")
-    right.plot(n, [r["nonlinear_ms"] for r in sc["by_horizon"]], "s-", label="nonlinear")
-    right.set(xlabel="sub-horizons", ylabel="solve [ms]", title="time vs horizon length")
-    right.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def to_json(report: dict) -> str:
-    return json.dumps(report, indent=2)
