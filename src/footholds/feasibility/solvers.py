@@ -170,8 +170,8 @@ def piqp_solver(qp: QuadraticProgram):
     # The QP is scaled already (forces in m|g|, moments about the initial CoM): three Ruiz
     # passes instead of ten save ~15% with the same verdicts (benchmarks/bench_convex.py).
     solver.settings.preconditioner_iter = 3
-    # Scaling the cost too takes ~10 instead of ~11 iterations here (verdicts unchanged).
-    solver.settings.preconditioner_scale_cost = True
+    # (preconditioner_scale_cost would save an iteration, but then an updated solver's answer
+    # depends on what it solved before: results would not be reproducible.)
     solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
     solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
     return solver
