@@ -84,6 +84,11 @@ def _parser() -> argparse.ArgumentParser:
     patch.add_argument("--rule", default="closest", choices=["closest", "cost"],
                        help="selection: closest = the safe feasible cell nearest the nominal (default); cost = the cheapest")
     patch.add_argument("--all-cells", action="store_true", help="check every cell dynamically, not only the safe ones")
+    patch.add_argument("--search", default="full", choices=["full", "nearest_first"],
+                       help="full: check every safe cell, the whole cost map (default); nearest_first: with --rule "
+                       "closest, check the safe cells ring by ring outwards from the nominal foothold and stop at the "
+                       "first ring with a feasible cell that passes the re-check (the same choice, a fraction of the "
+                       "checks: what an online planner needs; unchecked cells are left out of the maps)")
     patch.add_argument("--workers", type=int, default=None, metavar="N",
                        help="processes for the dynamic checks (default: the machine's cores)")
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
@@ -360,7 +365,8 @@ def _patch(args) -> int:
     result = evaluate_foothold_patch(
         hyq(), gait_by_name(args.gait), _terrain(args), args.leg, formulation=args.formulation,
         cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
-        evaluate_all=args.all_cells, rule=args.rule, progress=_progress, workers=workers, angular=args.angular,
+        evaluate_all=args.all_cells, rule=args.rule, search=args.search, progress=_progress, workers=workers,
+        angular=args.angular,
         angular_bound_nm=args.angular_bound,
     )
     out.mkdir(parents=True, exist_ok=True)
@@ -379,7 +385,8 @@ def _patch(args) -> int:
           f"nominal {np.round(result.nominal_w, 3).tolist()}")
     for name, mask in result.geometry.masks.items():
         print(f"  {name:<16} safe {int(mask.sum()):>4}/{mask.size}")
-    print(f"  geometrically safe {int(safe.sum())}; dynamically feasible among them {int((feasible & safe).sum())} "
+    checked = "" if args.search == "full" else f" of {int(result.dynamics.evaluated.sum())} checked nearest first"
+    print(f"  geometrically safe {int(safe.sum())}; dynamically feasible among them {int((feasible & safe).sum())}{checked} "
           f"({args.formulation}, sub-horizons {result.dynamics.subhorizons.start}-{result.dynamics.subhorizons.stop - 1}, "
           f"{result.dynamics.solve_time_s:.2f} s)")
     chosen = "none" if result.selected is None else np.round(result.selected_w, 3).tolist()

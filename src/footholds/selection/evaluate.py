@@ -38,6 +38,7 @@ class FootholdPatch:
     rule: str
     setup: PlanSetup
     verification: VerificationReport | None = None
+    search: str = "full"
 
     @property
     def selected_w(self) -> np.ndarray | None:
@@ -64,6 +65,7 @@ class FootholdPatch:
                 "verified": bool(self.verification is not None and self.verification.ok),
             },
             "rule": self.rule,
+            "search": self.search,
             "formulation": self.dynamics.formulation,
             "subhorizons": [self.dynamics.subhorizons.start, self.dynamics.subhorizons.stop],
             "dynamic_time_s": self.dynamics.solve_time_s,
@@ -130,4 +132,5 @@ def evaluate_foothold_patch(
         dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
                                   progress=progress, workers=workers)
         selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule)
-    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup, report)
+    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup,
+                         report, search)
