@@ -324,3 +324,22 @@ def _numbers(data) -> np.ndarray:
     if isinstance(data, (int, float)) and not isinstance(data, bool):
         return np.array([float(data)])
     return np.zeros(0)
+
+
+def test_given_initial_footholds_and_state_start_the_horizon():
+    from footholds.feasibility.problem import BoundaryState
+
+    robot, terrain = ROBOT, FLAT
+    base = plan_setup(robot, crawl(), terrain, t_start_s=0.0)
+    moved = {leg: base.foothold_at(leg, 0.0) + [0.03, -0.02, 0.0] for leg in ("LF", "LH")}
+    state = BoundaryState(com=base.states[0].com + [0.01, 0.0, 0.0], com_vel=[0.04, 0.0, 0.0])
+    setup = plan_setup(robot, crawl(), terrain, t_start_s=0.0, initial_footholds=moved, initial_state=state)
+    for leg in ("LF", "LH"):
+        np.testing.assert_allclose(setup.foothold_at(leg, 0.0), moved[leg])
+        assert all(np.allclose(p.contacts[leg], moved[leg]) for p in setup.problem.phases[:1] if leg in p.contacts)
+    for leg in ("RF", "RH"):
+        np.testing.assert_allclose(setup.foothold_at(leg, 0.0), base.foothold_at(leg, 0.0))
+    np.testing.assert_allclose(setup.problem.initial.com, state.com)
+    np.testing.assert_allclose(setup.base_xy_at(2.0), base.base_xy_at(2.0))
+    with pytest.raises(ProblemError, match="initial_footholds.XX"):
+        plan_setup(robot, crawl(), terrain, initial_footholds={"XX": [0, 0, 0]})

@@ -37,7 +37,7 @@ from ..gait import Gait, SubHorizon
 from ..robot import RobotModel
 from ..selection.reference import EDGE_MARGIN_M, planar, reference_foothold
 from ..terrain import Terrain
-from ..validation import number
+from ..validation import MAX_ABS_COORDINATE_M, array, number
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100
@@ -65,6 +65,7 @@ class PlanSetup:
         state_times_s: Gait times [s] of the desired states: t_start, the junctions, the end.
         states: The desired states at ``state_times_s``: initial, the way-points, final.
         base_velocity_w: Commanded base velocity, world xy [m/s].
+        start_base_xy: Base position, world xy [m], at ``state_times_s[0]``.
     """
 
     problem: TransitionProblem
@@ -72,6 +73,11 @@ class PlanSetup:
     state_times_s: tuple[float, ...]
     states: tuple[BoundaryState, ...]
     base_velocity_w: np.ndarray
+    start_base_xy: np.ndarray
+
+    def base_xy_at(self, t_s: float) -> np.ndarray:
+        """The planned base position, world xy [m], at gait time ``t_s`` [s]."""
+        return self.start_base_xy + self.base_velocity_w * (t_s - self.state_times_s[0])
 
     @property
     def junction_times_s(self) -> tuple[float, ...]:
@@ -106,6 +112,8 @@ def plan_setup(
     start_from_rest: bool = False,
     steady_state: bool = True,
     edge_margin_m: float = EDGE_MARGIN_M,
+    initial_footholds=None,
+    initial_state: BoundaryState | None = None,
     **problem_fields,
 ) -> PlanSetup:
     """The horizon of ``cycles`` gait periods from ``t_start_s``, as a problem and its setup.
@@ -131,6 +139,11 @@ def plan_setup(
             (default). Raibert-style footholds are then centred on each stance, so the CoM
             crosses a trot's support diagonal at mid-stance. False: the standing footholds.
         edge_margin_m: Clearance [m] of the FRG footholds from terrain edges.
+        initial_footholds: Where legs stand at t_start (leg -> contact point, world [m]), e.g.
+            where a robot's feet really landed; they replace the steady-state or standing
+            footholds of those legs.
+        initial_state: The CoM and orientation state at t_start (e.g. the previous plan's
+            reference there), instead of the desired one.
         **problem_fields: Any other TransitionProblem field (angular, boundary, name, ...).
     """
     _check_types(robot, gait, terrain)
@@ -153,8 +166,11 @@ def plan_setup(
         raise ProblemError("gait", f"the {gait.name} gait (duty factor {gait.duty_factor:g}) has flight phases "
                            "with no foot on the ground, which a TransitionProblem cannot hold; use a "
                            "duty factor that keeps a foot down (>= 0.5 for a trot)")
+    given = _initial_footholds(initial_footholds)
+    if initial_state is not None and not isinstance(initial_state, BoundaryState):
+        raise ProblemError("initial_state", f"must be a BoundaryState, got {type(initial_state).__name__}")
     footholds = _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, cycles * gait.period_s,
-                                edge_margin_m, steady_state and not start_from_rest)
+                                edge_margin_m, steady_state and not start_from_rest, given)
     timeline = _Footholds(footholds)
     phases = []
     for sub in subs:
@@ -165,6 +181,8 @@ def plan_setup(
             phases.append(Phase(phase.t_end_s - phase.t_start_s, {leg: feet[leg] for leg in legs}, normals))
     times = [t0] + [s.t_end_s for s in subs]
     states = _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest)
+    if initial_state is not None:
+        states[0] = initial_state
     plural = "" if cycles == 1 else "s"
     data = dict(
         mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
@@ -177,7 +195,8 @@ def plan_setup(
         subhorizon_phases=tuple(len(s.phases) for s in subs), **data,
     )
     velocity.setflags(write=False)
-    return PlanSetup(problem, tuple(footholds), tuple(float(t) for t in times), tuple(states), velocity)
+    start_xy.setflags(write=False)
+    return PlanSetup(problem, tuple(footholds), tuple(float(t) for t in times), tuple(states), velocity, start_xy)
 
 
 def plan_problem(robot: RobotModel, gait: Gait, terrain: Terrain, **options) -> TransitionProblem:
@@ -185,19 +204,35 @@ def plan_problem(robot: RobotModel, gait: Gait, terrain: Terrain, **options) -> 
     return plan_setup(robot, gait, terrain, **options).problem
 
 
+def _initial_footholds(value) -> dict[str, np.ndarray]:
+    if value is None:
+        return {}
+    if not hasattr(value, "items"):
+        raise ProblemError("initial_footholds", f"must map legs {list(LEGS)} to points [m], got {type(value).__name__}")
+    out = {}
+    for leg, point in value.items():
+        if leg not in LEGS:
+            raise ProblemError(f"initial_footholds.{leg}", f"unknown leg {leg!r}; allowed legs are {list(LEGS)}")
+        out[leg] = array(point, f"initial_footholds.{leg}", (3,), max_abs=MAX_ABS_COORDINATE_M)
+        out[leg].setflags(write=False)
+    return out
+
+
 def _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge_margin_m,
-                    steady_state: bool) -> list[FootholdEvent]:
+                    steady_state: bool, given: dict) -> list[FootholdEvent]:
     """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
 
-    At ``t0`` a leg stands where the FRG put it at its last touch-down of the previous period
-    (``steady_state``), else at its standing foothold.
+    At ``t0`` a leg stands on its ``given`` foothold, else where the FRG put it at its last
+    touch-down of the previous period (``steady_state``), else at its standing foothold.
     """
     feet_in_base = robot.standing_feet_in_base()
     stance_s = gait.duty_factor * gait.period_s
     footholds = []
     previous = {leg: w.time_s for w in gait.switches(t0 - gait.period_s, gait.period_s + 1e-9) for leg in w.touch_down}
     for leg in LEGS:
-        if steady_state and leg in previous and gait.in_stance(leg, t0):
+        if leg in given:
+            p = given[leg]
+        elif steady_state and leg in previous and gait.in_stance(leg, t0):
             p = reference_foothold(robot, leg, base_xy(previous[leg]), velocity, stance_s, terrain,
                                    edge_margin_m=edge_margin_m)
         else:

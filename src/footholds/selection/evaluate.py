@@ -90,21 +90,29 @@ def evaluate_foothold_patch(
     geometric: GeometricSettings | None = None,
     progress: Callable[[int, int], None] | None = None,
     workers: int = 1,
+    setup: PlanSetup | None = None,
     **problem_fields,
 ) -> FootholdPatch:
     """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
 
     ``cycles`` should leave room after the touch-down: the foothold matters for every
     sub-horizon in which the leg stands on it, up to its next lift-off. ``workers`` processes
-    share the dynamic checks (see :func:`~footholds.selection.patch.evaluate_patch`).
+    share the dynamic checks (see :func:`~footholds.selection.patch.evaluate_patch`). A given
+    ``setup`` (from :func:`~footholds.planning.plan_setup`, e.g. with the robot's real footholds)
+    is evaluated instead of planning one; ``velocity_w``, ``start_base_xy``, ``cycles`` and
+    ``problem_fields`` are then not used.
     """
     choice(leg, "leg", LEGS)
     choice(rule, "rule", SELECTION_RULES)
     choice(search, "search", SEARCH_MODES)
     if search == "nearest_first" and (rule != "closest" or evaluate_all):
         raise ProblemError("search", 'nearest_first serves the rule "closest" on the safe cells only')
-    setup = plan_setup(robot, gait, terrain, velocity_w=velocity_w, cycles=cycles,
-                       start_base_xy=start_base_xy, **problem_fields)
+    if setup is None:
+        setup = plan_setup(robot, gait, terrain, velocity_w=velocity_w, cycles=cycles,
+                           start_base_xy=start_base_xy, **problem_fields)
+    elif not isinstance(setup, PlanSetup):
+        raise ProblemError("setup", f"must be a PlanSetup from footholds.planning.plan_setup, got {type(setup).__name__}")
+    velocity_w = setup.base_velocity_w
     t0 = setup.state_times_s[0]
     steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0 + 1e-9]
     if not steps:
@@ -115,7 +123,7 @@ def evaluate_foothold_patch(
     cells_w = grid.cells_w(terrain)
     previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
     stance_s = gait.duty_factor * gait.period_s
-    base_xy = np.asarray(start_base_xy, float)[:2] + np.asarray(velocity_w, float)[:2] * (step.touch_down_time_s - t0)
+    base_xy = setup.base_xy_at(step.touch_down_time_s)
     settings = geometric or GeometricSettings()
     # The base height along the stance follows the ground under the feet, as the planner's CoM.
     times = step.touch_down_time_s + np.linspace(0.0, stance_s, settings.stance_samples)
