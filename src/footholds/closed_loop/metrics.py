@@ -1,0 +1,54 @@
+"""What a closed-loop run achieved, from its log: the metrics.json contract of ``footholds simulate``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..feasibility.dynamics import euler_rate_matrix
+from .simulate import LoopResult
+
+MIN_BASE_HEIGHT_M = 0.3
+"""Below this height above the ground under it the base counts as fallen (HyQ stands at 0.6 m)."""
+
+
+def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:
+    """Theta_dot from the world angular velocity: T(Theta)^-1 omega, per row; the pitch column."""
+    return np.array([np.linalg.solve(euler_rate_matrix(theta), w)[1] for theta, w in zip(rpy, ang_vel_w)])
+
+
+def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: float | None = None) -> dict:
+    """The run's figures. ``goal_x_m``: the base must get past this x (crossing the stairs);
+    without it, a run succeeds if it does not fall and covers its whole ``duration_s``."""
+    log = result.log
+    walking = log["t_s"] >= 0.0
+    if not walking.any():
+        raise ValueError("the run has no walking samples")
+    t = log["t_s"][walking]
+    com, com_ref = log["com"][walking], log["com_ref"][walking]
+    rpy, rpy_ref = log["rpy"][walking], log["rpy_ref"][walking]
+    height = log["base_height"][walking]
+    fell = bool(result.trunk_contact or height.min() < MIN_BASE_HEIGHT_M)
+    distance = float(com[-1, 0] - com[0, 0])
+    full_time = duration_s is None or t[-1] >= duration_s - 0.01
+    reached = True if goal_x_m is None else bool(com[-1, 0] >= goal_x_m)
+    pitch_rate = pitch_rates(rpy, log["ang_vel"][walking])
+    settled = t >= min(1.0, t[-1])  # the start-up transient aside
+    lateral = log["com_vel"][walking][settled, 1]
+    planning = np.array([p.planning_time_s for p in result.plans]) if result.plans else np.zeros(1)
+    return {
+        "success": bool(not fell and reached and full_time),
+        "fell": fell,
+        "trunk_contact": bool(result.trunk_contact),
+        "distance_m": distance,
+        "duration_s": float(t[-1]),
+        "com_tracking_rms_m": float(np.sqrt(np.mean(np.sum((com - com_ref) ** 2, axis=1)))),
+        "pitch_tracking_rms_rad": float(np.sqrt(np.mean((rpy[:, 1] - rpy_ref[:, 1]) ** 2))),
+        "peak_pitch_rate_rad_s": float(np.max(np.abs(pitch_rate))),
+        "lateral_velocity_amplitude_m_s": float(0.5 * (lateral.max() - lateral.min())) if lateral.size else 0.0,
+        "min_base_height_m": float(height.min()),
+        "planner_time_per_step_s": {"median": float(np.median(planning)), "max": float(np.max(planning))},
+        "planning_steps": len(result.plans),
+        "fallback_steps": int(sum(p.fallback for p in result.plans)),
+        "unverified_steps": int(sum(p.leg is not None and not p.verified for p in result.plans)),
+        "real_time_factor": float(result.sim_time_s / result.wall_time_s) if result.wall_time_s > 0 else None,
+    }

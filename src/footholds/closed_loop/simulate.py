@@ -1,0 +1,179 @@
+"""The closed loop (paper Fig. 4): planner → references → whole-body controller → HyQ in MuJoCo.
+
+Time is gait time from 0 (the robot standing). Every sub-horizon boundary the
+:class:`~footholds.closed_loop.planner.StepPlanner` re-plans from where the feet are; between
+boundaries the controller runs every ``control_period_s`` with
+
+* the stance legs of the gait schedule, their forces from the WBC's QP tracking the plan's CoM
+  and orientation references (feedback + feed-forward);
+* the swing leg following a swing trajectory from where it lifted off to the chosen foothold
+  (clearance over the terrain under the way), through inverse kinematics and joint impedance.
+
+The log holds the references and the measured state at every control step; the metrics are
+computed from it (:mod:`footholds.closed_loop.metrics`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..feasibility.problem import LEGS, BoundaryState
+from ..gait import Gait
+from ..robot import RobotModel
+from ..terrain import Terrain
+from .planner import PlannerSettings, StepPlan, StepPlanner
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """The closed loop's timing and the swing.
+
+    Attributes:
+        duration_s: Simulated time [s].
+        control_period_s: Controller period [s] (a multiple of the 1 ms physics step).
+        swing_clearance_m: Apex of the swing above the higher end and the terrain under it [m].
+        start_xy_w: Where the base starts, world xy [m].
+        settle_s: Standing time before the gait starts [s].
+    """
+
+    duration_s: float = 8.0
+    control_period_s: float = 0.002
+    swing_clearance_m: float = 0.08
+    start_xy_w: tuple[float, float] = (0.0, 0.0)
+    settle_s: float = 0.5
+
+
+@dataclass(eq=False)
+class Log:
+    """Time series of the loop, one row per control step (world frame, SI units)."""
+
+    t_s: list = field(default_factory=list)
+    com_ref: list = field(default_factory=list)
+    com: list = field(default_factory=list)
+    com_vel_ref: list = field(default_factory=list)
+    com_vel: list = field(default_factory=list)
+    rpy_ref: list = field(default_factory=list)
+    rpy: list = field(default_factory=list)
+    ang_vel: list = field(default_factory=list)
+    base_height: list = field(default_factory=list)
+    feet_z: list = field(default_factory=list)
+    stance: list = field(default_factory=list)
+    contact: list = field(default_factory=list)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {name: np.asarray(values, dtype=float) for name, values in vars(self).items()}
+
+
+@dataclass(frozen=True, eq=False)
+class LoopResult:
+    """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time."""
+
+    log: dict[str, np.ndarray]
+    plans: tuple[StepPlan, ...]
+    trunk_contact: bool
+    wall_time_s: float
+    sim_time_s: float
+
+
+def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: PlannerSettings | None = None,
+                    loop: LoopSettings | None = None, *, friction: float = 0.8,
+                    progress: Callable[[float, float], None] | None = None) -> LoopResult:
+    """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``."""
+    from ..control import BaseReference, SwingTarget, WholeBodyController, swing_trajectory
+    from ..sim.simulator import HyqSim
+
+    loop = loop or LoopSettings()
+    sim = HyqSim(robot, terrain, friction=friction)
+    start_xy = np.asarray(loop.start_xy_w, float)
+    ground = float(terrain.height(start_xy[0], start_xy[1]))
+    sim.reset(base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005])
+    wbc = WholeBodyController(robot)
+    steps = StepPlanner(robot, gait, terrain, planner)
+    physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
+    dt = physics_steps * sim.model.opt.timestep
+    radius = robot.foot_radius_m
+    log, plans = Log(), []
+    began = time.perf_counter()
+
+    def contact_points(state) -> dict[str, np.ndarray]:
+        return {leg: np.asarray(state.foot_pos_w[leg]) - [0.0, 0.0, radius] for leg in LEGS}
+
+    state = sim.state()
+    hold = BaseReference(np.asarray(state.com_w), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    boundaries = [s.t_start_s for s in gait.subhorizons(0.0, loop.duration_s + gait.period_s)]
+    next_boundary, plan, swings = 0, None, {}
+    trunk_contact = False
+    t_gait = -loop.settle_s
+    while t_gait < loop.duration_s - 1e-9:
+        state = sim.state()
+        if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
+            t0 = boundaries[next_boundary]
+            start = (plan.reference.boundary_state(t0, 4) if plan is not None and plan.reference is not None
+                     else BoundaryState(com=np.asarray(state.com_w)))
+            # The base path of the plans: start + v t. (The measured base sways with the CoM;
+            # re-planning from it would walk the footholds sideways step after step.)
+            base_xy = start_xy + np.asarray(steps.settings.velocity_w) * t0
+            feet = {leg: p for leg, p in contact_points(state).items() if gait.in_stance(leg, t0)}
+            new = steps.plan(t0, base_xy, feet, start)
+            plans.append(new)
+            if new.reference is not None:
+                plan = new
+            next_boundary += 1
+        if t_gait < 0.0 or plan is None or plan.reference is None:
+            reference, stance = hold, {leg: True for leg in LEGS}
+        else:
+            reference = plan.reference.at(t_gait)
+            stance = {leg: bool(gait.in_stance(leg, t_gait)) for leg in LEGS}
+        targets = {}
+        for leg in LEGS:
+            if stance[leg]:
+                swings.pop(leg, None)
+                continue
+            if leg not in swings:  # lift-off: from here to the chosen foothold
+                landing = next((p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None)
+                lift = contact_points(state)[leg]
+                end = _swing_end(gait, leg, t_gait)
+                goal = lift if landing is None else np.asarray(landing)
+                swings[leg] = (t_gait, swing_trajectory(lift + [0, 0, radius], goal + [0, 0, radius], end - t_gait,
+                                                        loop.swing_clearance_m, terrain, foot_radius_m=radius))
+            t_lift, curve = swings[leg]
+            pos, vel, _ = curve.at(t_gait - t_lift)
+            targets[leg] = SwingTarget(pos, vel)
+        q, v = sim.pinocchio_state(state)
+        out = wbc.compute(q, v, stance, reference, targets)
+        sim.step(out.torques, physics_steps)
+        trunk_contact = trunk_contact or state.trunk_contact
+        _record(log, t_gait, reference, state, stance, terrain)
+        t_gait += dt
+        if progress is not None and t_gait >= 0.0:
+            progress(min(t_gait, loop.duration_s), loop.duration_s)
+        if trunk_contact or state.base_pos_w[2] - terrain.height(state.base_pos_w[0], state.base_pos_w[1]) < 0.25:
+            break  # fallen: nothing more to learn
+    return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0))
+
+
+def _swing_end(gait: Gait, leg: str, t_s: float) -> float:
+    """The gait time [s] of ``leg``'s next touch-down after ``t_s``."""
+    for switch in gait.switches(t_s - gait.period_s, 2 * gait.period_s):
+        if leg in switch.touch_down and switch.time_s > t_s:
+            return switch.time_s
+    return t_s + gait.swing_duration_s
+
+
+def _record(log: Log, t_s: float, reference, state, stance, terrain) -> None:
+    log.t_s.append(t_s)
+    log.com_ref.append(reference.com_w)
+    log.com.append(state.com_w)
+    log.com_vel_ref.append(reference.com_vel_w)
+    log.com_vel.append(state.com_vel_w)
+    log.rpy_ref.append(reference.rpy)
+    log.rpy.append(state.base_rpy)
+    log.ang_vel.append(state.base_ang_vel_w)
+    log.base_height.append(state.base_pos_w[2] - float(terrain.height(state.base_pos_w[0], state.base_pos_w[1])))
+    log.feet_z.append([state.foot_pos_w[leg][2] for leg in LEGS])
+    log.stance.append([stance[leg] for leg in LEGS])
+    log.contact.append([state.foot_contact[leg] for leg in LEGS])

@@ -1,0 +1,166 @@
+"""The ground-reaction-force QP of the WBC: build (pure), solve (thin), and the fallback.
+
+Over the stance forces f = (f_1 … f_k) (world frame, 3 per stance foot):
+
+    min_f  ‖A f − w_des‖²_W + ε ‖f‖²
+    s.t.   G_i f_i <= 0                      friction pyramid about the foot's normal n_i (μ)
+           f_min <= n_i·f_i <= f_max          normal-force bounds
+           |h_i − J_iᵀ f_i| <= τ_max          joint torques of stance leg i
+
+with ``A`` the contact map about the CoM (:mod:`.wrench`), ``J_i`` the 3×3 block of foot i's
+linear Jacobian (LOCAL_WORLD_ALIGNED) on its own leg's joints and ``h_i`` that leg's rows of the
+nonlinear effects h(q, v): the stance torque ``τ_i = h_i − J_iᵀ f_i`` is then within the
+limits by construction. The feet are the foot-sphere centres: the contact point is one radius
+lower, and the moment of the tangential forces about that offset (r × f_t, ~1 N m on HyQ) is
+neglected. The variables are scaled, ``z = f / s`` with ``s`` the robot's weight
+[N], so that every entry is of order one; the cost is divided by ``s²`` (same minimizer).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..feasibility.dynamics import contact_matrix, friction_pyramid_rows
+from .settings import WbcSettings
+
+ROWS_PER_FOOT = 12
+"""4 friction-pyramid faces, 2 normal-force bounds, 6 torque bounds (3 joints, ±)."""
+
+FEASIBILITY_TOL = 1e-5
+"""Largest constraint violation [in units of the weight s] accepted from a backend (~0.01 N on HyQ)."""
+
+
+@dataclass(frozen=True, eq=False)
+class ForceProblem:
+    """The force QP in scaled variables: ``min ½ zᵀ P z + qᵀ z  s.t.  G z <= h``, ``f = s z``.
+
+    Attributes:
+        legs: Stance legs, in the order of the force blocks.
+        P, q, G, h: QP data (dense); G has :data:`ROWS_PER_FOOT` rows per foot.
+        contact_map_w: A (6, 3k): ``A f`` = (total force, moment about the CoM) [N, N m].
+        desired_wrench_w: w_des (6,) [N, N m].
+        force_scale_n: s [N].
+    """
+
+    legs: tuple[str, ...]
+    P: np.ndarray
+    q: np.ndarray
+    G: np.ndarray
+    h: np.ndarray
+    contact_map_w: np.ndarray
+    desired_wrench_w: np.ndarray
+    force_scale_n: float
+
+    def max_violation_n(self, forces_w: np.ndarray) -> float:
+        """Largest violation of ``G z <= h`` by ``forces_w`` (k, 3) [N for force rows, N m for torques]."""
+        z = np.asarray(forces_w, dtype=float).reshape(-1) / self.force_scale_n
+        return float(np.max(self.G @ z - self.h, initial=0.0) * self.force_scale_n)
+
+
+@dataclass(frozen=True, eq=False)
+class ForceSolution:
+    """What the force QP returned.
+
+    Attributes:
+        status: "optimal", or "not_solved" (the backend found no solution: infeasible or failed),
+            or "inaccurate" (it returned a point violating the constraints by more than
+            :data:`FEASIBILITY_TOL`).
+        forces_w: (k, 3) world-frame forces [N] when optimal, else None.
+        solver: Backend name.
+        solve_time_s: Wall time of the backend call [s].
+    """
+
+    status: str
+    forces_w: np.ndarray | None
+    solver: str
+    solve_time_s: float
+
+
+def build_force_qp(
+    legs: tuple[str, ...],
+    feet_rel_com_w: np.ndarray,
+    normals_w: np.ndarray,
+    leg_jacobians_w: np.ndarray,
+    leg_bias_torques_nm: np.ndarray,
+    torque_limits_nm: np.ndarray,
+    desired_wrench_w: np.ndarray,
+    settings: WbcSettings,
+    force_scale_n: float,
+) -> ForceProblem:
+    """The force QP (module docstring) for k stance feet.
+
+    Args:
+        legs: The k stance legs.
+        feet_rel_com_w: Foot positions minus the CoM (k, 3) [m].
+        normals_w: Unit terrain normals under the feet (k, 3).
+        leg_jacobians_w: J_i (k, 3, 3): rows world x, y, z; columns the leg's HAA, HFE, KFE.
+        leg_bias_torques_nm: h_i (k, 3) [N m].
+        torque_limits_nm: τ_max per joint (k, 3) [N m], > 0.
+        desired_wrench_w: w_des (6,) [N, N m] about the CoM.
+        settings: μ, force bounds, W and ε.
+        force_scale_n: s [N], > 0.
+    """
+    k = len(legs)
+    s = float(force_scale_n)
+    a = contact_matrix(feet_rel_com_w)
+    aw = a.T * settings.wrench_weights  # Aᵀ W
+    p = 2.0 * (aw @ a + settings.force_regularization * np.eye(3 * k))
+    q = -2.0 * aw @ (np.asarray(desired_wrench_w, dtype=float) / s)
+    jt = np.swapaxes(np.asarray(leg_jacobians_w, dtype=float), 1, 2)  # (k, 3 joints, 3 axes)
+    blocks = np.empty((k, ROWS_PER_FOOT, 3))
+    for i in range(k):
+        blocks[i, :6] = _force_rows(tuple(np.asarray(normals_w[i], dtype=float).tolist()), settings.friction)
+    blocks[:, 6:9], blocks[:, 9:] = -jt, jt
+    g = np.zeros((k, ROWS_PER_FOOT, k, 3))
+    g[np.arange(k), :, np.arange(k), :] = blocks  # block diagonal
+    bias, limit = np.asarray(leg_bias_torques_nm, dtype=float), np.asarray(torque_limits_nm, dtype=float)
+    h = np.zeros((k, ROWS_PER_FOOT))
+    h[:, 4], h[:, 5] = -settings.min_normal_force_n, settings.max_normal_force_n
+    h[:, 6:9], h[:, 9:] = limit - bias, limit + bias
+    return ForceProblem(
+        tuple(legs), p, q, g.reshape(ROWS_PER_FOOT * k, 3 * k), h.reshape(-1) / s, a,
+        np.asarray(desired_wrench_w, dtype=float), s,
+    )
+
+
+@lru_cache(maxsize=256)
+def _force_rows(normal_w: tuple[float, float, float], friction: float) -> np.ndarray:
+    """The 6 rows of a foot's force constraints: pyramid faces (<= 0), −n·f <= −f_min, n·f <= f_max."""
+    n = np.array(normal_w)
+    rows = np.vstack([friction_pyramid_rows(n, friction), -n, n])
+    rows.setflags(write=False)
+    return rows
+
+
+def solve_force_qp(problem: ForceProblem, solver: str) -> ForceSolution:
+    """Solve with the named qpsolvers backend; the answer is re-checked against G z <= h."""
+    import qpsolvers
+
+    start = time.perf_counter()
+    z = qpsolvers.solve_qp(problem.P, problem.q, problem.G, problem.h, solver=solver)
+    elapsed = time.perf_counter() - start
+    if z is None or not np.all(np.isfinite(z)):
+        return ForceSolution("not_solved", None, solver, elapsed)
+    if np.max(problem.G @ z - problem.h, initial=0.0) > FEASIBILITY_TOL:
+        return ForceSolution("inaccurate", None, solver, elapsed)
+    return ForceSolution("optimal", z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
+
+
+def gravity_sharing_forces(feet_rel_com_w: np.ndarray, weight_n: float, settings: WbcSettings) -> np.ndarray:
+    """Vertical forces (k, 3) [N] that carry the weight with no moment about the CoM, if possible.
+
+    The fallback when the QP fails: the least-norm vertical loads λ with Σ λ = weight and
+    Σ λ_i (p_i − c)_xy = 0 (least squares when the CoM is outside the support), clipped to the
+    normal-force bounds. It ignores the torque limits and the normals' tilt.
+    """
+    p = np.asarray(feet_rel_com_w, dtype=float)
+    system = np.vstack([np.ones(len(p)), p[:, 0], p[:, 1]])
+    loads, *_ = np.linalg.lstsq(system, np.array([weight_n, 0.0, 0.0]), rcond=None)
+    loads = np.clip(loads, settings.min_normal_force_n, settings.max_normal_force_n)
+    forces = np.zeros((len(p), 3))
+    forces[:, 2] = loads
+    return forces

@@ -1,0 +1,194 @@
+"""The robot's rigid-body model (pinocchio, free-flyer base) and the quantities the WBC reads from it.
+
+The state is a pinocchio pair ``(q, v)`` for ``pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())``:
+``q = [base position (world), base quaternion (x, y, z, w), joints in pinocchio's order]`` and
+``v = [base linear velocity (base frame), base angular velocity (base frame), joint velocities]``.
+Pinocchio orders HyQ's joints lf, lh, rf, rh; the controller's 12-vectors are in
+:data:`JOINT_NAMES` order (lf, rf, lh, rh). The two are mapped by joint name, never by position.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ProblemError, RobotModelError
+from ..robot.model import DEFAULT_FOOT_FRAMES, LEG_NAMES, RobotModel
+
+JOINT_NAMES: tuple[str, ...] = tuple(
+    f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe")
+)
+"""Order of every 12-vector of joint positions, velocities and torques (shared with the simulator)."""
+
+
+@dataclass(frozen=True, eq=False)
+class RobotState:
+    """What the WBC needs at one instant, computed from ``(q, v)``; world axes unless stated.
+
+    Attributes:
+        base_pos_w: Base origin [m].
+        R_base_to_world: Base orientation (3, 3).
+        base_lin_vel_w: Base-origin velocity [m/s].
+        base_ang_vel_w: Base angular velocity ω [rad/s].
+        com_w: Whole-body CoM [m].
+        com_vel_w: Whole-body CoM velocity [m/s].
+        inertia_com_w: Composite rigid-body inertia about the CoM, world axes [kg m²] (pinocchio ``Ig``).
+        nonlinear_effects: h(q, v) = Coriolis, centrifugal and gravity terms (18,), pinocchio's
+            v order (base rows are a spatial force in the base frame).
+        mass_matrix: M(q) (18, 18), symmetric.
+        feet_w: Foot-frame (sphere centre) positions [m] per leg.
+        foot_jacobians_w: Linear foot Jacobians (3, 18), LOCAL_WORLD_ALIGNED: ``ṗ_foot_w = J v``.
+        joint_pos_rad: Joint positions (12,), :data:`JOINT_NAMES` order.
+        joint_vel_rad_s: Joint velocities (12,), :data:`JOINT_NAMES` order.
+        q: The configuration the state was computed at (19,), quaternion normalized.
+        v: The generalized velocity the state was computed at (18,).
+    """
+
+    base_pos_w: np.ndarray
+    R_base_to_world: np.ndarray
+    base_lin_vel_w: np.ndarray
+    base_ang_vel_w: np.ndarray
+    com_w: np.ndarray
+    com_vel_w: np.ndarray
+    inertia_com_w: np.ndarray
+    nonlinear_effects: np.ndarray
+    mass_matrix: np.ndarray
+    feet_w: Mapping[str, np.ndarray]
+    foot_jacobians_w: Mapping[str, np.ndarray]
+    joint_pos_rad: np.ndarray
+    joint_vel_rad_s: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+
+
+class RigidBodyModel:
+    """Pinocchio model of a quadruped read from ``robot.urdf_path``, with the name-based index maps.
+
+    Attributes:
+        robot: The :class:`RobotModel` (analytic legs, limits).
+        model, data: Pinocchio model and its work data (the data is overwritten by every call).
+        mass_kg: Total mass [kg] (``pin.computeTotalMass``).
+        gravity_w: Gravity [m/s²] of the pinocchio model.
+        joint_idx_q, joint_idx_v: For each name of :data:`JOINT_NAMES`, its index in q and in v.
+        leg_idx_v: Per leg, the v indices of its (HAA, HFE, KFE) joints.
+        leg_slice: Per leg, its slice of a :data:`JOINT_NAMES`-ordered 12-vector.
+        foot_frame_ids: Per leg, the pinocchio frame id of its foot.
+    """
+
+    def __init__(self, robot: RobotModel, foot_frames: Mapping[str, str] | None = None):
+        if robot.urdf_path is None:
+            raise RobotModelError(
+                f"robot {robot.name!r} has no urdf_path; the whole-body controller needs the URDF "
+                "(use footholds.robot.hyq() or from_urdf)"
+            )
+        try:
+            import pinocchio as pin
+        except ImportError as exc:
+            raise RobotModelError(
+                "the whole-body controller needs pinocchio: pip install pin example-robot-data-loaders"
+            ) from exc
+        self._pin = pin
+        self.robot = robot
+        self.model = pin.buildModelFromUrdf(robot.urdf_path, pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        self.mass_kg = float(pin.computeTotalMass(self.model))
+        self.gravity_w = np.array(self.model.gravity.linear, dtype=float)
+        missing = [n for n in JOINT_NAMES if not self.model.existJointName(n)]
+        if missing:
+            raise RobotModelError(
+                f"URDF {robot.urdf_path!r} lacks joints {missing}; it has {list(self.model.names)[1:]}"
+            )
+        joints = [self.model.joints[self.model.getJointId(n)] for n in JOINT_NAMES]
+        if any(j.nq != 1 or j.nv != 1 for j in joints):
+            raise RobotModelError(f"every joint of {JOINT_NAMES} must be 1-dof (revolute)")
+        self.joint_idx_q = np.array([j.idx_q for j in joints])
+        self.joint_idx_v = np.array([j.idx_v for j in joints])
+        self.leg_slice = {leg: slice(3 * k, 3 * k + 3) for k, leg in enumerate(LEG_NAMES)}
+        self.leg_idx_v = {leg: self.joint_idx_v[self.leg_slice[leg]] for leg in LEG_NAMES}
+        frames = dict(DEFAULT_FOOT_FRAMES if foot_frames is None else foot_frames)
+        for leg in LEG_NAMES:
+            if leg not in frames or not self.model.existFrame(frames[leg]):
+                raise RobotModelError(f"foot frame of leg {leg} ({frames.get(leg)!r}) is not in the URDF")
+        self.foot_frame_ids = {leg: self.model.getFrameId(frames[leg]) for leg in LEG_NAMES}
+
+    def configuration(self, base_pos_w, quat_xyzw, joint_pos_rad) -> np.ndarray:
+        """q from a base pose and joints in :data:`JOINT_NAMES` order."""
+        q = np.zeros(self.model.nq)
+        q[:3], q[3:7] = base_pos_w, quat_xyzw
+        q[self.joint_idx_q] = joint_pos_rad
+        return q
+
+    def velocity(self, base_lin_vel_b, base_ang_vel_b, joint_vel_rad_s) -> np.ndarray:
+        """v from base velocities in the base frame and joint velocities in :data:`JOINT_NAMES` order."""
+        v = np.zeros(self.model.nv)
+        v[:3], v[3:6] = base_lin_vel_b, base_ang_vel_b
+        v[self.joint_idx_v] = joint_vel_rad_s
+        return v
+
+    def standing_configuration(self) -> np.ndarray:
+        """q with the robot's standing joints, base level at ``standing_base_height_m``, at x = y = 0."""
+        joints = np.concatenate([self.robot.legs[leg].standing_joints_rad for leg in LEG_NAMES])
+        return self.configuration((0.0, 0.0, self.robot.standing_base_height_m), (0.0, 0.0, 0.0, 1.0), joints)
+
+    def check_state(self, q, v) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, v)`` as float arrays of the model's sizes, finite, quaternion normalized."""
+        q = np.array(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if q.shape != (self.model.nq,) or v.shape != (self.model.nv,):
+            raise ProblemError(
+                "state", f"q must have shape ({self.model.nq},) and v ({self.model.nv},), got {q.shape} and {v.shape}"
+            )
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise ProblemError("state", "q and v must be finite")
+        norm = float(np.linalg.norm(q[3:7]))
+        if not 0.5 < norm < 2.0:
+            raise ProblemError("state", f"q[3:7] must be a unit quaternion (x, y, z, w), got norm {norm:.3g}")
+        q[3:7] /= norm
+        return q, v
+
+    def evaluate(self, q, v) -> RobotState:
+        """Every quantity of :class:`RobotState` at ``(q, v)`` (one ``computeAllTerms`` pass)."""
+        pin, model, data = self._pin, self.model, self.data
+        q, v = self.check_state(q, v)
+        pin.computeAllTerms(model, data, q, v)  # FK, joint Jacobians, M, h, CoM, vcom, Ig
+        pin.updateFramePlacements(model, data)
+        rotation = data.oMi[1].rotation.copy()
+        feet = {leg: data.oMf[fid].translation.copy() for leg, fid in self.foot_frame_ids.items()}
+        jacobians = {
+            leg: pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3].copy()
+            for leg, fid in self.foot_frame_ids.items()
+        }
+        # computeAllTerms fills both triangles of M in pinocchio 3 (crba alone fills the upper
+        # one); tests/test_control.py checks the symmetry.
+        mass_matrix = data.M.copy()
+        return RobotState(
+            base_pos_w=q[:3].copy(),
+            R_base_to_world=rotation,
+            base_lin_vel_w=rotation @ v[:3],
+            base_ang_vel_w=rotation @ v[3:6],
+            com_w=data.com[0].copy(),
+            com_vel_w=data.vcom[0].copy(),
+            inertia_com_w=data.Ig.inertia.copy(),
+            nonlinear_effects=data.nle.copy(),
+            mass_matrix=mass_matrix,
+            feet_w=feet,
+            foot_jacobians_w=jacobians,
+            joint_pos_rad=q[self.joint_idx_q],
+            joint_vel_rad_s=v[self.joint_idx_v],
+            q=q,
+            v=v.copy(),
+        )
+
+    def feet_drift_acceleration_w(self, state: RobotState) -> dict[str, np.ndarray]:
+        """J̇ v of every foot at ``state`` [m/s²] (classical acceleration at v̇ = 0), world axes.
+
+        Re-runs the forward kinematics with v̇ = 0; the other fields of ``data`` are untouched.
+        """
+        pin = self._pin
+        pin.forwardKinematics(self.model, self.data, state.q, state.v, np.zeros(self.model.nv))
+        return {
+            leg: np.array(pin.getFrameClassicalAcceleration(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED).linear)
+            for leg, fid in self.foot_frame_ids.items()
+        }

@@ -1,0 +1,89 @@
+"""The base task of the WBC: the centroidal wrench that tracks the CoM and orientation references.
+
+In the spirit of Focchi et al. 2016 (the WBC of the paper's Fig. "control scheme"), the desired
+wrench about the CoM, world axes, is
+
+    w_des = [ m (c̈_ref + Kp (c_ref − c) + Kd (ċ_ref − ċ) − g) ;
+              I_W ω̇_des + ω × I_W ω ],
+
+    ω̇_des = T(Θ_ref) Θ̈_ref + Ṫ(Θ_ref, Θ̇_ref) Θ̇_ref
+            + R (Kp_rot ⊙ log(Rᵀ R_ref) + Kd_rot ⊙ Rᵀ (ω_ref − ω)),      ω_ref = T(Θ_ref) Θ̇_ref,
+
+with R = R_base_to_world, R_ref = rotation_zyx(Θ_ref), ``log`` the rotation-matrix logarithm
+(axis × angle, base axes: no Euler-angle differences, no wrap-around at ±π) and the orientation
+gains applied about the base axes. The contact forces f produce ``A f`` with
+``A = [I … I; [p_1 − c]× … [p_k − c]×]`` (the paper's eq. 1 about the CoM;
+:func:`footholds.feasibility.dynamics.contact_matrix` of the feet relative to the CoM).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..feasibility.dynamics import euler_rate_matrix, euler_rate_matrix_dot, rotation_zyx
+from .references import BaseReference
+from .rigid_body import RobotState
+from .settings import WbcSettings
+
+_SMALL_ANGLE_RAD = 1e-8
+_NEAR_PI_RAD = 1e-4
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b for 3-vectors (np.cross costs ~15 µs per call; this ~1 µs)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _vee(m: np.ndarray) -> np.ndarray:
+    return np.array([m[2, 1], m[0, 2], m[1, 0]])
+
+
+def rotation_log(rotation: np.ndarray) -> np.ndarray:
+    """log(R) as a rotation vector θ n [rad] (|θ| <= π) with exp([θ n]×) = R, also near θ = π."""
+    r = np.asarray(rotation, dtype=float)
+    # Python floats and math: numpy's scalar clip/arccos cost microseconds each at 1 kHz.
+    cos_angle = min(1.0, max(-1.0, 0.5 * (float(r[0, 0] + r[1, 1] + r[2, 2]) - 1.0)))
+    angle = math.acos(cos_angle)
+    antisymmetric = _vee(r - r.T)  # 2 sin θ n
+    if angle < _SMALL_ANGLE_RAD:
+        return 0.5 * antisymmetric
+    if np.pi - angle > _NEAR_PI_RAD:
+        return angle / (2.0 * math.sin(angle)) * antisymmetric
+    # Near π, sin θ vanishes: take n from the symmetric part, (R + Rᵀ)/2 = cos θ I + (1 − cos θ) n nᵀ,
+    # and its sign from the antisymmetric part.
+    outer = (0.5 * (r + r.T) - cos_angle * np.eye(3)) / (1.0 - cos_angle)
+    k = int(np.argmax(np.diag(outer)))
+    axis = outer[:, k] / math.sqrt(max(outer[k, k], 1e-300))
+    axis /= np.linalg.norm(axis)
+    if axis @ antisymmetric < 0.0:
+        axis = -axis
+    return angle * axis
+
+
+def desired_angular_acceleration_w(state: RobotState, reference: BaseReference, settings: WbcSettings) -> np.ndarray:
+    """ω̇_des [rad/s²], world frame: feed-forward of the Euler references plus PD (module docstring)."""
+    rotation = state.R_base_to_world
+    t_ref = euler_rate_matrix(reference.rpy)
+    omega_ref_w = t_ref @ reference.rpy_rate
+    t_dot_ref = euler_rate_matrix_dot(reference.rpy, reference.rpy_rate)
+    feed_forward = t_ref @ reference.rpy_acc + t_dot_ref @ reference.rpy_rate
+    error_b = rotation_log(rotation.T @ rotation_zyx(reference.rpy))
+    rate_error_b = rotation.T @ (omega_ref_w - state.base_ang_vel_w)
+    return feed_forward + rotation @ (settings.kp_rot * error_b + settings.kd_rot * rate_error_b)
+
+
+def desired_wrench_w(
+    state: RobotState, reference: BaseReference, settings: WbcSettings, mass_kg: float, gravity_w: np.ndarray
+) -> np.ndarray:
+    """w_des (6,): force [N] and moment about the CoM [N m], world axes (module docstring)."""
+    com_acc_w = (
+        reference.com_acc_w
+        + settings.kp_com * (reference.com_w - state.com_w)
+        + settings.kd_com * (reference.com_vel_w - state.com_vel_w)
+    )
+    inertia, omega = state.inertia_com_w, state.base_ang_vel_w
+    moment = inertia @ desired_angular_acceleration_w(state, reference, settings) + _cross(omega, inertia @ omega)
+    return np.concatenate([mass_kg * (com_acc_w - gravity_w), moment])
+

@@ -1,0 +1,342 @@
+"""Stepping HyQ in MuJoCo with joint torques, and reading its state in the planner's conventions.
+
+:class:`HyqSim` owns one ``MjModel``/``MjData`` pair from :func:`~footholds.sim.model.build_model`.
+:meth:`HyqSim.state` returns a :class:`SimState` whose every quantity belongs to the same instant:
+after stepping, MuJoCo's derived quantities (body poses, contacts, forces) still describe the
+start of the last step, so ``state()`` first runs ``mj_forward`` at the current ``qpos, qvel``
+(once per change of state). The contact forces it reports are therefore those of the current
+configuration under the last commanded torques.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..feasibility.dynamics import rotation_zyx
+from ..robot.model import LEG_NAMES, RobotModel
+from ..validation import array, number
+from .model import (
+    BASE_BODY,
+    FOOT_FRAMES,
+    FREE_JOINT,
+    JOINT_NAMES,
+    TRUNK_BODY,
+    SimulatorError,
+    build_model,
+    import_mujoco,
+)
+from .terrain_geometry import TerrainLike
+
+_TERRAIN, _OTHER = -1, len(LEG_NAMES)  # geom roles besides a leg index 0..3 for the foot spheres
+
+
+@dataclass(frozen=True)
+class SimState:
+    """The robot at time ``t_s``, world frame unless stated (arrays read-only).
+
+    Attributes:
+        t_s: Simulated time [s].
+        base_pos_w: Base (``base_link`` = trunk frame) origin [m], (3,).
+        base_quat_wxyz: Base orientation, unit quaternion (w, x, y, z), (4,).
+        base_rpy: ZYX Euler angles (roll, pitch, yaw) [rad] with R = Rz Ry Rx, as
+            :func:`footholds.feasibility.dynamics.rotation_zyx`; pitch in [-pi/2, pi/2].
+        base_lin_vel_w: Velocity of the base origin [m/s], (3,).
+        base_ang_vel_w: Angular velocity of the base [rad/s], world frame, (3,).
+        joint_pos, joint_vel: (12,) in ``JOINT_NAMES`` order [rad], [rad/s].
+        com_w, com_vel_w: Whole-body centre of mass [m] and its velocity [m/s].
+        foot_pos_w: Foot sphere centre [m] per leg.
+        foot_contact: Whether the leg's foot sphere touches the terrain.
+        foot_force_w: Force of the terrain on the foot [N] (sum over its contacts; zero in swing).
+        trunk_contact: Any robot geom other than a foot sphere (trunk box, leg capsules)
+            touches the terrain: a fall, or a shin or knee hitting an edge.
+    """
+
+    t_s: float
+    base_pos_w: np.ndarray
+    base_quat_wxyz: np.ndarray
+    base_rpy: np.ndarray
+    base_lin_vel_w: np.ndarray
+    base_ang_vel_w: np.ndarray
+    joint_pos: np.ndarray
+    joint_vel: np.ndarray
+    com_w: np.ndarray
+    com_vel_w: np.ndarray
+    foot_pos_w: Mapping[str, np.ndarray]
+    foot_contact: Mapping[str, bool]
+    foot_force_w: Mapping[str, np.ndarray]
+    trunk_contact: bool
+
+    def __post_init__(self) -> None:
+        for field, size in _VECTOR_SIZES.items():
+            object.__setattr__(self, field, _read_only(getattr(self, field), field, (size,)))
+        for field in ("foot_pos_w", "foot_force_w"):
+            per_leg = getattr(self, field)
+            per_leg = {leg: _read_only(per_leg[leg], f"{field}[{leg!r}]", (3,)) for leg in LEG_NAMES}
+            object.__setattr__(self, field, MappingProxyType(per_leg))
+        object.__setattr__(self, "foot_contact", MappingProxyType({leg: bool(self.foot_contact[leg]) for leg in LEG_NAMES}))
+        object.__setattr__(self, "t_s", float(self.t_s))
+        object.__setattr__(self, "trunk_contact", bool(self.trunk_contact))
+
+    @property
+    def R_base_to_world(self) -> np.ndarray:
+        """Rotation matrix of the base, (3, 3), from the quaternion (no gimbal lock)."""
+        return matrix_from_quat_wxyz(self.base_quat_wxyz)
+
+
+_VECTOR_SIZES = {"base_pos_w": 3, "base_quat_wxyz": 4, "base_rpy": 3, "base_lin_vel_w": 3, "base_ang_vel_w": 3,
+                 "joint_pos": 12, "joint_vel": 12, "com_w": 3, "com_vel_w": 3}
+
+
+def _read_only(value, field: str, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only float array of ``shape``: ``value`` itself if it already is one that owns its
+    data (what :meth:`HyqSim.state` passes, so the 1 kHz loop copies nothing twice), else a copy."""
+    if not (isinstance(value, np.ndarray) and value.dtype == np.float64 and value.flags.owndata
+            and not value.flags.writeable):
+        value = np.array(value, dtype=float)
+        value.setflags(write=False)
+    if value.shape != shape:
+        raise ProblemError(field, f"must have shape {shape}, got {value.shape}")
+    return value
+
+
+def _frozen(value: np.ndarray) -> np.ndarray:
+    """``value`` (a fresh array) made read-only."""
+    value.setflags(write=False)
+    return value
+
+
+def matrix_from_quat_wxyz(quat_wxyz) -> np.ndarray:
+    """The rotation matrix (3, 3) of a unit quaternion (w, x, y, z)."""
+    w, x, y, z = quat_wxyz
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) [rad] with R = Rz(yaw) Ry(pitch) Rx(roll), the inverse of ``rotation_zyx``
+    (pitch in [-pi/2, pi/2])."""
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    pitch = math.asin(min(1.0, max(-1.0, -r20)))
+    return np.array([math.atan2(r21, r22), pitch, math.atan2(r10, r00)])
+
+
+class HyqSim:
+    """HyQ in MuJoCo on a terrain, driven by joint torques (see the module docstring).
+
+    Attributes:
+        robot: The robot model the simulator was built from.
+        terrain: The terrain.
+        model, data: The ``mujoco.MjModel`` and ``mujoco.MjData``.
+        torque_limit_nm: Per-joint torque bound [N m], (12,) in ``JOINT_NAMES`` order.
+    """
+
+    def __init__(self, robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0.001, friction: float = 0.8,
+                 render: bool = False):
+        """Build the model (:func:`~footholds.sim.model.build_model`) and reset to standing at x = y = 0.
+
+        ``render=True`` creates the offscreen renderer now (so a missing GL backend fails here
+        rather than at the first :meth:`render_frame`; set ``MUJOCO_GL=egl`` headless).
+        """
+        self._mujoco = mujoco = import_mujoco()
+        self.robot, self.terrain = robot, terrain
+        self.model = build_model(robot, terrain, timestep_s=timestep_s, friction=friction)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        joint_ids = [m.joint(name).id for name in JOINT_NAMES]
+        self._qpos_index = np.array([m.jnt_qposadr[j] for j in joint_ids])
+        self._qvel_index = np.array([m.jnt_dofadr[j] for j in joint_ids])
+        free = m.joint(FREE_JOINT).id
+        self._free_qpos, self._free_qvel = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
+        actuators = [m.actuator(name.replace("_joint", "_motor")).id for name in JOINT_NAMES]
+        if actuators != list(range(len(JOINT_NAMES))):
+            raise SimulatorError(f"actuators must be in JOINT_NAMES order, found ids {actuators}")
+        self.torque_limit_nm = np.concatenate([robot.legs[leg].torque_limit_nm for leg in LEG_NAMES])
+        self.torque_limit_nm.setflags(write=False)
+        self._base_id, self._trunk_id = m.body(BASE_BODY).id, m.body(TRUNK_BODY).id
+        self._foot_body = {leg: m.body(FOOT_FRAMES[leg]).id for leg in LEG_NAMES}
+        roles = np.where(m.geom_bodyid == 0, _TERRAIN, _OTHER)
+        for k, leg in enumerate(LEG_NAMES):
+            roles[m.geom(f"{FOOT_FRAMES[leg]}_geom").id] = k
+        self._geom_role = roles
+        self._push_end_s = -np.inf
+        self._fresh = False
+        self._renderer = None
+        if render:
+            self._make_renderer(480, 640)
+        self.reset((0.0, 0.0, robot.standing_base_height_m + float(np.asarray(terrain.height(0.0, 0.0)))))
+
+    # ---- driving ----------------------------------------------------------------------------
+
+    def reset(self, base_pos_w, base_rpy=(0.0, 0.0, 0.0), joint_pos=None) -> None:
+        """Time 0, the base at ``base_pos_w`` [m] with ZYX angles ``base_rpy`` [rad], the joints
+        at ``joint_pos`` [rad] (``JOINT_NAMES`` order; default the robot's standing pose), all
+        velocities, torques and pushes zero."""
+        mujoco, m, d = self._mujoco, self.model, self.data
+        base_pos_w = array(base_pos_w, "base_pos_w", (3,))
+        base_rpy = array(base_rpy, "base_rpy", (3,))
+        if joint_pos is None:
+            joint_pos = np.concatenate([self.robot.legs[leg].standing_joints_rad for leg in LEG_NAMES])
+        joint_pos = array(joint_pos, "joint_pos", (12,))
+        mujoco.mj_resetData(m, d)
+        quat_wxyz = np.zeros(4)
+        mujoco.mju_mat2Quat(quat_wxyz, rotation_zyx(base_rpy).ravel())
+        d.qpos[self._free_qpos:self._free_qpos + 7] = np.concatenate([base_pos_w, quat_wxyz])
+        d.qpos[self._qpos_index] = joint_pos
+        self._push_end_s = -np.inf
+        mujoco.mj_forward(m, d)
+        self._fresh = True
+
+    def step(self, torques, n: int = 1) -> None:
+        """Apply joint ``torques`` [N m] (``JOINT_NAMES`` order, clipped to the robot's limits,
+        +-150 N m for HyQ) and advance ``n`` physics steps with them held."""
+        torques = array(torques, "torques", (12,))
+        n = number(n, "n", low=1, integer=True)
+        self.data.ctrl[:] = np.clip(torques, -self.torque_limit_nm, self.torque_limit_nm)
+        mujoco, m, d = self._mujoco, self.model, self.data
+        while n > 0:
+            if np.isfinite(self._push_end_s):
+                steps = max(1, int(np.ceil((self._push_end_s - d.time) / m.opt.timestep - 1e-6)))
+                k = min(n, steps)
+                mujoco.mj_step(m, d, k)
+                if d.time >= self._push_end_s - 1e-6 * m.opt.timestep:
+                    d.xfrc_applied[self._trunk_id, :] = 0.0
+                    self._push_end_s = -np.inf
+            else:
+                k = n
+                mujoco.mj_step(m, d, k)
+            n -= k
+        self._fresh = False
+
+    def apply_push(self, force_w, duration_s: float) -> None:
+        """Push the trunk (at its centre of mass) with ``force_w`` [N], world frame, for the next
+        ``duration_s`` [s] of stepping (rounded up to whole physics steps); replaces any push."""
+        force_w = array(force_w, "force_w", (3,))
+        duration_s = number(duration_s, "duration_s", low=0.0, low_open=True, high=1e6)
+        self.data.xfrc_applied[self._trunk_id, :] = np.concatenate([force_w, np.zeros(3)])
+        self._push_end_s = self.data.time + duration_s
+        self._fresh = False
+
+    def forward(self) -> None:
+        """Recompute MuJoCo's derived quantities now: call after writing ``data`` (e.g. ``qvel``) directly."""
+        self._mujoco.mj_forward(self.model, self.data)
+        self._fresh = True
+
+    # ---- reading ----------------------------------------------------------------------------
+
+    def state(self) -> SimState:
+        """The current :class:`SimState` (runs ``mj_forward`` first if the state has changed)."""
+        mujoco, m, d = self._mujoco, self.model, self.data
+        if not self._fresh:
+            mujoco.mj_forward(m, d)
+            self._fresh = True
+        mujoco.mj_subtreeVel(m, d)
+        R = d.xmat[self._base_id].reshape(3, 3)
+        free_v = d.qvel[self._free_qvel:self._free_qvel + 6]
+        forces = np.zeros((len(LEG_NAMES), 3))
+        touching = np.zeros(len(LEG_NAMES), dtype=bool)
+        trunk_contact = False
+        if d.ncon:
+            contact = d.contact  # one view: each attribute access of d.contact builds a new one
+            roles = self._geom_role[contact.geom]  # (ncon, 2)
+            terrain_is_geom1 = roles[:, 0] == _TERRAIN
+            with_terrain = terrain_is_geom1 != (roles[:, 1] == _TERRAIN)
+            robot_role = np.where(terrain_is_geom1, roles[:, 1], roles[:, 0])
+            trunk_contact = bool(np.any(with_terrain & (robot_role == _OTHER)))
+            frames = contact.frame.reshape(-1, 3, 3)
+            wrench = np.zeros(6)
+            for i in np.flatnonzero(with_terrain & (robot_role != _OTHER)):
+                mujoco.mj_contactForce(m, d, i, wrench)
+                # The contact frame's first row is the normal, from geom1 to geom2; the force
+                # mj_contactForce returns is the one geom1 exerts on geom2, in that frame.
+                on_geom2_w = frames[i].T @ wrench[:3]
+                role = robot_role[i]
+                touching[role] = True
+                forces[role] += on_geom2_w if terrain_is_geom1[i] else -on_geom2_w
+        quat = d.qpos[self._free_qpos + 3:self._free_qpos + 7]
+        return SimState(
+            t_s=float(d.time),
+            base_pos_w=_frozen(d.qpos[self._free_qpos:self._free_qpos + 3].copy()),
+            base_quat_wxyz=_frozen(quat / math.sqrt(quat @ quat)),
+            base_rpy=_frozen(rpy_from_matrix(R)),
+            base_lin_vel_w=_frozen(free_v[:3].copy()),
+            base_ang_vel_w=_frozen(R @ free_v[3:]),
+            joint_pos=_frozen(d.qpos[self._qpos_index]),
+            joint_vel=_frozen(d.qvel[self._qvel_index]),
+            com_w=_frozen(d.subtree_com[self._base_id].copy()),
+            com_vel_w=_frozen(d.subtree_linvel[self._base_id].copy()),
+            foot_pos_w={leg: _frozen(d.xpos[body].copy()) for leg, body in self._foot_body.items()},
+            foot_contact=dict(zip(LEG_NAMES, touching.tolist())),
+            foot_force_w={leg: _frozen(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
+            trunk_contact=trunk_contact,
+        )
+
+    def pinocchio_state(self, state: SimState | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) of ``state`` (default: the current one) for the pinocchio model
+        ``pin.buildModelFromUrdf(robot.urdf_path, pin.JointModelFreeFlyer())``.
+
+        q = [base position [m], quaternion (x, y, z, w), joints in pinocchio's order], v =
+        [base linear velocity [m/s] and angular velocity [rad/s], both in the BASE frame,
+        joint velocities]: pinocchio's free-flyer convention. Joints are placed by name.
+        """
+        state = self.state() if state is None else state
+        nq, nv, q_index, v_index = _pinocchio_layout(self.robot.urdf_path)
+        R = state.R_base_to_world
+        w, x, y, z = state.base_quat_wxyz
+        q, v = np.zeros(nq), np.zeros(nv)
+        q[:7] = [*state.base_pos_w, x, y, z, w]
+        q[q_index] = state.joint_pos
+        v[:3], v[3:6] = R.T @ state.base_lin_vel_w, R.T @ state.base_ang_vel_w
+        v[v_index] = state.joint_vel
+        return q, v
+
+    def render_frame(self, width: int = 640, height: int = 480, *, distance_m: float = 2.5,
+                     azimuth_deg: float = 135.0, elevation_deg: float = -20.0) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 from a camera looking at the base.
+
+        Offscreen: set ``MUJOCO_GL=egl`` (or ``osmesa``) before importing mujoco when there is
+        no display.
+        """
+        mujoco = self._mujoco
+        if self._renderer is None or (self._renderer.height, self._renderer.width) != (height, width):
+            self._make_renderer(height, width)
+        if not self._fresh:
+            self.forward()
+        camera = mujoco.MjvCamera()
+        camera.lookat[:] = self.data.xpos[self._base_id]
+        camera.distance, camera.azimuth, camera.elevation = distance_m, azimuth_deg, elevation_deg
+        self._renderer.update_scene(self.data, camera=camera)
+        return self._renderer.render()
+
+    def _make_renderer(self, height: int, width: int) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+        self.model.vis.global_.offwidth = max(self.model.vis.global_.offwidth, width)
+        self.model.vis.global_.offheight = max(self.model.vis.global_.offheight, height)
+        try:
+            self._renderer = self._mujoco.Renderer(self.model, height=height, width=width)
+        except Exception as exc:  # GL backends raise many kinds of errors
+            raise SimulatorError(f"cannot create MuJoCo's offscreen renderer ({exc}); headless, set MUJOCO_GL=egl "
+                                 "before importing mujoco") from exc
+
+
+@functools.lru_cache(maxsize=4)
+def _pinocchio_layout(urdf_path: str) -> tuple[int, int, np.ndarray, np.ndarray]:
+    """(nq, nv, q indices, v indices) of the ``JOINT_NAMES`` joints in pinocchio's free-flyer model."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(urdf_path, pin.JointModelFreeFlyer())
+    if missing := [name for name in JOINT_NAMES if not model.existJointName(name)]:
+        raise SimulatorError(f"pinocchio's model of {urdf_path!r} lacks the joints {missing}")
+    joints = [model.joints[model.getJointId(name)] for name in JOINT_NAMES]
+    q_index, v_index = np.array([j.idx_q for j in joints]), np.array([j.idx_v for j in joints])
+    q_index.setflags(write=False)
+    v_index.setflags(write=False)
+    return model.nq, model.nv, q_index, v_index

@@ -1,0 +1,48 @@
+"""The closed loop's tracking figure (paper Fig. 7 and 8): references against the robot."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from ..feasibility.problem import LEGS
+
+
+def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
+    """CoM x and y (reference vs actual), CoM velocities, pitch, and the feet heights over time (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import write_bytes_atomic
+
+    t = log["t_s"]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    for axis, label in ((0, "x"), (1, "y")):
+        axes[0].plot(t, log["com_ref"][:, axis], "--", label=f"CoM {label} reference")
+        axes[0].plot(t, log["com"][:, axis], label=f"CoM {label}")
+    axes[0].set_ylabel("CoM [m]")
+    for axis, label in ((0, "x"), (1, "y")):
+        axes[1].plot(t, log["com_vel_ref"][:, axis], "--", label=f"v{label} reference")
+        axes[1].plot(t, log["com_vel"][:, axis], label=f"v{label}")
+    axes[1].set_ylabel("CoM velocity [m/s]")
+    axes[2].plot(t, np.degrees(log["rpy_ref"][:, 1]), "--", label="pitch reference")
+    axes[2].plot(t, np.degrees(log["rpy"][:, 1]), label="pitch")
+    axes[2].plot(t, np.degrees(log["rpy"][:, 0]), ":", label="roll")
+    axes[2].set_ylabel("angle [deg]")
+    for i, leg in enumerate(LEGS):
+        axes[3].plot(t, log["feet_z"][:, i], label=leg)
+    axes[3].set_ylabel("foot height [m]")
+    axes[3].set_xlabel("time [s]")
+    for axis in axes:
+        axis.legend(fontsize=7, ncol=4, loc="upper left")
+        axis.grid(alpha=0.3)
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    write_bytes_atomic(path, buffer.getvalue())
