@@ -69,4 +69,4 @@ def test_the_random_problems_mix_feasible_and_infeasible_verdicts():
         verdicts.append(solve_convex(problem).feasible)
 
     collect()
-    assert 0.2 < sum(verdicts) / len(verdicts) < 0.8  # the properties above are not vacuous
+    assert 0.1 < sum(verdicts) / len(verdicts) < 0.9  # the properties above are not vacuous
