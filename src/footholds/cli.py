@@ -1,4 +1,4 @@
-"""The ``footholds`` command line: ``check`` problems, ``plan``, ``patch``, ``sweep``, ``bench``, print an ``example``.
+"""The ``footholds`` command line: ``check`` problems, ``plan``, ``patch``, ``sweep``, ``bench``, ``simulate``, print an ``example``.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
 the field and what is allowed), 1 an internal error. Output files are written atomically.
@@ -15,6 +15,7 @@ import numpy as np
 from . import __version__
 from .errors import FootholdsError, ProblemError, SolverNotFound
 from .feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
+from .cli_simulate import add_simulate, run_simulate
 from .textreport import details, table
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
@@ -95,6 +96,7 @@ def _parser() -> argparse.ArgumentParser:
 
     _add_sweep(sub)
     _add_bench(sub)
+    add_simulate(sub)
 
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
                              description="Write a built-in problem file to start from.")
@@ -199,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
             return _sweep(args)
         if args.command == "bench":
             return _bench(args)
+        if args.command == "simulate":
+            return run_simulate(args)
         return _example(args)
     except (ProblemError, SolverNotFound) as error:
         print(f"footholds: error: {error}", file=sys.stderr)

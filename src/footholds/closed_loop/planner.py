@@ -21,7 +21,7 @@ tried (it only asks the linear dynamics), and the step is marked ``fallback``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,6 +31,7 @@ from ..gait import Gait
 from ..planning import plan_setup
 from ..robot import RobotModel
 from ..selection.evaluate import evaluate_foothold_patch
+from ..selection.geometric import GeometricSettings
 from ..selection.patch import with_foothold
 from ..terrain import Terrain
 from .reference import PlanReference
@@ -49,6 +50,10 @@ class PlannerSettings:
             coming swing and the next one).
         patch_cells, patch_resolution_m: The foothold patch.
         friction: Friction coefficient the planner assumes.
+        geometric: The VFA settings. The default keeps the shin 5 cm (not 3 cm) above the
+            ground: the geometric check models a level base, while the plans pitch the base
+            on stairs, which brings the hind shins closer to the next riser's edge (seen in
+            simulation with 3 cm).
     """
 
     formulation: str = "convex"
@@ -59,6 +64,7 @@ class PlannerSettings:
     patch_cells: int = 15
     patch_resolution_m: float = 0.02
     friction: float = 0.6
+    geometric: GeometricSettings = field(default_factory=lambda: GeometricSettings(shin_clearance_m=0.05))
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,7 +115,7 @@ class StepPlanner:
             nominal, touch_down = np.asarray(steps[0].foothold_w), steps[0].touch_down_time_s
             patch = evaluate_foothold_patch(self.robot, self.gait, self.terrain, leg, setup=setup,
                                             cells=s.patch_cells, resolution_m=s.patch_resolution_m,
-                                            search="nearest_first", formulation="convex")
+                                            search="nearest_first", formulation="convex", geometric=s.geometric)
             chosen = nominal if patch.selected_w is None else np.asarray(patch.selected_w)
             verified = patch.verification is not None and patch.verification.ok
             problem = with_foothold(problem, leg, nominal, chosen)

@@ -28,6 +28,9 @@ from ..terrain import Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
 
+FRAMES_PER_S = 25
+
+
 @dataclass(frozen=True)
 class LoopSettings:
     """The closed loop's timing and the swing.
@@ -81,8 +84,12 @@ class LoopResult:
 
 def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: PlannerSettings | None = None,
                     loop: LoopSettings | None = None, *, friction: float = 0.8,
-                    progress: Callable[[float, float], None] | None = None) -> LoopResult:
-    """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``."""
+                    progress: Callable[[float, float], None] | None = None, frames: list | None = None) -> LoopResult:
+    """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``.
+
+    ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
+    rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
+    """
     from ..control import BaseReference, SwingTarget, WholeBodyController, swing_trajectory
     from ..sim.simulator import HyqSim
 
@@ -148,6 +155,8 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
         sim.step(out.torques, physics_steps)
         trunk_contact = trunk_contact or state.trunk_contact
         _record(log, t_gait, reference, state, stance, terrain)
+        if frames is not None and len(frames) <= (t_gait + loop.settle_s) * FRAMES_PER_S:
+            frames.append(sim.render_frame(480, 360))
         t_gait += dt
         if progress is not None and t_gait >= 0.0:
             progress(min(t_gait, loop.duration_s), loop.duration_s)

@@ -1,0 +1,128 @@
+"""``footholds simulate``: the closed loop in MuJoCo, its metrics, figure, log and (optionally) video."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ProblemError
+from .feasibility.problem import ANGULAR_MODES
+
+SIMULATE_SCENARIOS = ["flat", "stairs", "gap", "stepping_stones", "rough"]
+DEFAULT_DURATION_S = {"stairs": 44.0}
+"""Stairs: long enough at 0.05 m/s to cross both steps up and down (otherwise 8 s)."""
+START_X_M = {"stairs": 0.35}
+STAIRS_CLEAR_M = 0.5
+"""A stairs run succeeds when the CoM ends this far past the last riser (the hind feet over it)."""
+
+
+def add_simulate(sub) -> None:
+    parser = sub.add_parser(
+        "simulate",
+        help="walk HyQ in MuJoCo with the closed loop: planner, whole-body controller, physics",
+        description="Run the paper's closed loop (Fig. 4) around MuJoCo: at every sub-horizon the planner "
+        "re-plans one gait cycle from where the feet are, picks the next foothold (VFA, then the dynamic check "
+        "nearest first, re-checked) and solves the coming sub-horizons; a whole-body controller tracks the CoM and "
+        "orientation references with a force QP (friction and torque limits) and moves the swing leg by inverse "
+        "kinematics. Writes DIR/metrics.json, DIR/tracking.png (references vs robot), DIR/log.npz and, with "
+        "--video, DIR/video.mp4.",
+    )
+    parser.add_argument("--scenario", default="stairs", choices=SIMULATE_SCENARIOS,
+                        help="terrain (default: stairs, the paper's two 8 cm steps up and down; first riser at x = 0.8 m)")
+    parser.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
+                        help="the reference trajectories: convex (default) or nonlinear (base orientation optimized)")
+    parser.add_argument("--angular", default="tracked", choices=ANGULAR_MODES,
+                        help="angular mode of the convex problems (default: tracked)")
+    parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
+    parser.add_argument("--gait", default="crawl", choices=["crawl"], help="crawl (4 s period, duty 0.9; the only one so far)")
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)")
+    parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
+    parser.add_argument("--video", action="store_true",
+                        help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl; needs pip install \"footholds[video]\")")
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    from .closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+    from .gait import gait_by_name
+    from .io import write_bytes_atomic, write_json_atomic
+    from .robot import hyq
+    from .terrain import scenario
+    from .validation import number
+    from .viz.tracking import plot_tracking
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ProblemError("--out", f"{out} exists and is not a folder")
+    duration = DEFAULT_DURATION_S.get(args.scenario, 8.0) if args.duration is None else args.duration
+    duration = number(duration, "--duration", low=0.5, high=600.0)
+    if args.angular == "bounded" and args.angular_bound is None:
+        raise ProblemError("--angular-bound", "--angular bounded needs a bound [N m]")
+    if args.video:
+        _video_writer()  # fails now, not after the run, if the encoder is missing
+    terrain = scenario(args.scenario)
+    start_x = START_X_M.get(args.scenario, 0.0)
+    planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
+    loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
+    frames = [] if args.video else None
+    result = run_closed_loop(hyq(), gait_by_name(args.gait), terrain, planner, loop, progress=_progress, frames=frames)
+    goal = float(terrain.risers_x_m[-1]) + STAIRS_CLEAR_M if args.scenario == "stairs" else None
+    figures = metrics(result, goal_x_m=goal, duration_s=duration)
+    figures["settings"] = {"scenario": args.scenario, "formulation": args.formulation, "angular": args.angular,
+                           "angular_bound_nm": args.angular_bound, "gait": args.gait, "duration_s": duration,
+                           "start_x_m": start_x, "goal_x_m": goal}
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / "metrics.json", figures)
+    plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {args.angular}")
+    import io
+
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **result.log)
+    write_bytes_atomic(out / "log.npz", buffer.getvalue())
+    written = ["metrics.json", "tracking.png", "log.npz"]
+    if frames is not None:
+        _write_video(out / "video.mp4", frames)
+        written.append("video.mp4")
+    verdict = ("crossed" if args.scenario == "stairs" else "success") if figures["success"] else "FAILED"
+    print(f"{args.scenario}: {verdict} — {figures['distance_m']:.2f} m in {figures['duration_s']:.1f} s, CoM tracking "
+          f"RMS {100 * figures['com_tracking_rms_m']:.2f} cm, pitch RMS {figures['pitch_tracking_rms_rad']:.4f} rad, "
+          f"planner {1e3 * figures['planner_time_per_step_s']['median']:.0f} ms/step (max "
+          f"{1e3 * figures['planner_time_per_step_s']['max']:.0f}), {figures['real_time_factor']:.2f}x real time")
+    print(f"wrote {', '.join(str(out / name) for name in written)}")
+    return 0
+
+
+def _progress(done_s: float, total_s: float) -> None:
+    if sys.stderr.isatty() and (int(done_s * 1000) % 500 == 0 or done_s >= total_s):
+        bar = "#" * int(30 * done_s / max(total_s, 1e-9))
+        print(f"\r  simulating [{bar:<30}] {done_s:5.1f}/{total_s:.1f} s", end="\n" if done_s >= total_s else "",
+              file=sys.stderr, flush=True)
+
+
+def _video_writer():
+    try:
+        import imageio.v2 as imageio
+    except ImportError:
+        raise ProblemError("--video", 'needs imageio and its ffmpeg plugin: pip install "footholds[video]"') from None
+    return imageio
+
+
+def _write_video(path: Path, frames: list) -> None:
+    import os
+    import tempfile
+
+    imageio = _video_writer()
+    handle, temporary = tempfile.mkstemp(suffix=".mp4", dir=path.parent)
+    os.close(handle)
+    try:
+        imageio.mimwrite(temporary, frames, fps=25, macro_block_size=1)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a user's file gets
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)

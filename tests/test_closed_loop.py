@@ -1,0 +1,80 @@
+"""The closed loop: HyQ in MuJoCo under the whole-body controller, with receding-horizon plans."""
+
+import numpy as np
+import pytest
+
+from footholds.cli import main
+from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+from footholds.closed_loop.simulate import LoopResult
+from footholds.control import BaseReference, WholeBodyController
+from footholds.feasibility.dynamics import friction_pyramid_rows
+from footholds.feasibility.problem import LEGS
+from footholds.gait import crawl
+from footholds.robot import hyq
+from footholds.sim.simulator import HyqSim
+from footholds.terrain import scenario
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return hyq()
+
+
+def test_the_robot_stands_for_2_s_with_forces_and_torques_in_their_limits(robot):
+    sim = HyqSim(robot, scenario("flat"))
+    sim.reset(base_pos_w=[0.0, 0.0, robot.standing_base_height_m + 0.005])
+    wbc = WholeBodyController(robot)
+    start = sim.state()
+    hold = BaseReference(np.asarray(start.com_w))
+    stance = {leg: True for leg in LEGS}
+    worst_friction, worst_torque = -np.inf, 0.0
+    for _ in range(1000):  # 2 s at 2 ms
+        out = wbc.compute(*sim.pinocchio_state(), stance, hold)
+        for force in out.forces_w.values():
+            worst_friction = max(worst_friction, float(np.max(friction_pyramid_rows([0, 0, 1], 0.6) @ force)))
+        worst_torque = max(worst_torque, float(np.max(np.abs(out.torques))))
+        sim.step(out.torques, 2)
+    end = sim.state()
+    assert not end.trunk_contact and all(end.foot_contact.values())
+    assert np.linalg.norm(end.com_w - start.com_w) < 0.01
+    assert worst_friction <= 1e-6 and worst_torque <= 150.0 + 1e-9
+
+
+@pytest.fixture(scope="module")
+def flat_crawl(robot):
+    return run_closed_loop(robot, crawl(), scenario("flat"), PlannerSettings(), LoopSettings(duration_s=2.0))
+
+
+def test_a_short_flat_crawl_succeeds_and_tracks_its_references(flat_crawl):
+    figures = metrics(flat_crawl, duration_s=2.0)
+    assert figures["success"] and not figures["fell"]
+    assert figures["distance_m"] > 0.03  # it walked (from rest, 0.05 m/s commanded)
+    assert figures["com_tracking_rms_m"] < 0.03 and figures["pitch_tracking_rms_rad"] < 0.05
+    assert len(flat_crawl.plans) == 2 and all(p.verified and p.feasible for p in flat_crawl.plans)
+    lifted = flat_crawl.log["feet_z"].max(axis=0) - flat_crawl.log["feet_z"].min(axis=0)
+    assert (lifted > 0.05).sum() == 2  # two legs swung (clearance 8 cm), two stood
+
+
+def test_each_plan_starts_where_the_previous_reference_was(flat_crawl):
+    first, second = flat_crawl.plans
+    a, b = first.reference.at(second.t0_s), second.reference.at(second.t0_s)
+    np.testing.assert_allclose(a.com_w, b.com_w, atol=1e-9)
+    np.testing.assert_allclose(a.com_vel_w, b.com_vel_w, atol=1e-9)
+
+
+def test_a_run_whose_base_drops_is_a_failure(flat_crawl):
+    log = {k: v.copy() for k, v in flat_crawl.log.items()}
+    log["base_height"][-10:] = 0.1
+    fallen = LoopResult(log, flat_crawl.plans, False, flat_crawl.wall_time_s, flat_crawl.sim_time_s)
+    assert not metrics(fallen, duration_s=2.0)["success"]
+    assert not metrics(flat_crawl, duration_s=2.0, goal_x_m=5.0)["success"]  # did not get there
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "--duration", "0"], "--duration"),
+    (["simulate", "--angular", "bounded"], "--angular-bound"),
+])
+def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err and not out.exists()
