@@ -78,3 +78,14 @@ def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, messa
     out = tmp_path / "out"
     assert main([*argv, "--out", str(out)]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("formulation", ["convex", "nonlinear"])
+def test_hyq_crosses_the_stairs(robot, formulation):  # about 25-45 s each: pytest -m slow
+    stairs = scenario("stairs")
+    result = run_closed_loop(robot, crawl(), stairs, PlannerSettings(formulation=formulation),
+                             LoopSettings(duration_s=44.0, start_xy_w=(0.35, 0.0)))
+    figures = metrics(result, goal_x_m=float(stairs.risers_x_m[-1]) + 0.5, duration_s=44.0)
+    assert figures["success"], figures
+    assert figures["com_tracking_rms_m"] <= 0.03 and figures["pitch_tracking_rms_rad"] <= 0.05

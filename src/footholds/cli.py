@@ -1,4 +1,5 @@
-"""The ``footholds`` command line: ``check`` problems, ``plan``, ``patch``, ``sweep``, ``bench``, ``simulate``, print an ``example``.
+"""The ``footholds`` command line: ``check``, ``plan``, ``patch``, ``sweep``, ``bench``, ``simulate``,
+``reproduce`` and ``example``.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
 the field and what is allowed), 1 an internal error. Output files are written atomically.
@@ -15,7 +16,7 @@ import numpy as np
 from . import __version__
 from .errors import FootholdsError, ProblemError, SolverNotFound
 from .feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from .cli_simulate import add_simulate, run_simulate
+from .cli_simulate import add_reproduce, add_simulate, run_reproduce, run_simulate
 from .textreport import details, table
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
@@ -97,6 +98,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_sweep(sub)
     _add_bench(sub)
     add_simulate(sub)
+    add_reproduce(sub)
 
     example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
                              description="Write a built-in problem file to start from.")
@@ -203,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
             return _bench(args)
         if args.command == "simulate":
             return run_simulate(args)
+        if args.command == "reproduce":
+            return run_reproduce(args)
         return _example(args)
     except (ProblemError, SolverNotFound) as error:
         print(f"footholds: error: {error}", file=sys.stderr)

@@ -45,6 +45,36 @@ def add_simulate(sub) -> None:
                         help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl; needs pip install \"footholds[video]\")")
 
 
+def add_reproduce(sub) -> None:
+    parser = sub.add_parser(
+        "reproduce",
+        help="re-run the paper's comparisons in simulation and write a report with figures",
+        description="Run the stairs crossing with L_dot = 0, with the nonlinear formulation and with the convex one "
+        "(L_dot tracked), and the RF foothold patch; write DIR/report.md with the paper's Fig. 5 (pitch rate), Fig. 6 "
+        "(patch), Fig. 7 (convex vs nonlinear), the computation times next to the paper's, and whether each run "
+        "crossed the two steps up and down; DIR/metrics.json holds every run's metrics.",
+    )
+    parser.add_argument("--out", default="reproduce_out", metavar="DIR", help="output folder (default: reproduce_out)")
+    parser.add_argument("--quick", action="store_true", help="climb the two steps only (30 s simulated instead of 44)")
+
+
+def run_reproduce(args: argparse.Namespace) -> int:
+    from .closed_loop.reproduce import reproduce, write_report
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ProblemError("--out", f"{out} exists and is not a folder")
+    rep = reproduce(quick=args.quick, progress=lambda name: print(f"reproduce: {name}", file=sys.stderr, flush=True))
+    out.mkdir(parents=True, exist_ok=True)
+    written = write_report(rep, out)
+    for name, m in rep.figures.items():
+        print(f"  {name:10} crossed {'yes' if m['success'] else 'no '}  peak pitch rate {m['peak_pitch_rate_rad_s']:.3f} rad/s  "
+              f"lateral velocity amplitude {m['lateral_velocity_amplitude_m_s']:.3f} m/s  "
+              f"planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step")
+    print(f"wrote {', '.join(str(out / name) for name in written)}")
+    return 0
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     from .closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
     from .gait import gait_by_name

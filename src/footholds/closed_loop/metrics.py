@@ -44,6 +44,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "com_tracking_rms_m": float(np.sqrt(np.mean(np.sum((com - com_ref) ** 2, axis=1)))),
         "pitch_tracking_rms_rad": float(np.sqrt(np.mean((rpy[:, 1] - rpy_ref[:, 1]) ** 2))),
         "peak_pitch_rate_rad_s": float(np.max(np.abs(pitch_rate))),
+        "pitch_rate_rms_rad_s": float(np.sqrt(np.mean(pitch_rate**2))),
         "lateral_velocity_amplitude_m_s": float(0.5 * (lateral.max() - lateral.min())) if lateral.size else 0.0,
         "min_base_height_m": float(height.min()),
         "planner_time_per_step_s": {"median": float(np.median(planning)), "max": float(np.max(planning))},

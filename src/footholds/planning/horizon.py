@@ -178,7 +178,11 @@ def plan_setup(
             feet = timeline.at(0.5 * (phase.t_start_s + phase.t_end_s))
             legs = [leg for leg in LEGS if leg in phase.stance]
             normals = {leg: terrain.normal(feet[leg][0], feet[leg][1]) for leg in legs}
-            phases.append(Phase(phase.t_end_s - phase.t_start_s, {leg: feet[leg] for leg in legs}, normals))
+            # Rounded to the nanosecond: t_end - t_start of absolute gait times carries round-off that
+            # differs from one start time to the next, and the NLP's structure (and the convex
+            # terms' cache) is keyed by the durations: a receding-horizon planner would rebuild it.
+            duration = round(phase.t_end_s - phase.t_start_s, 9)
+            phases.append(Phase(duration, {leg: feet[leg] for leg in legs}, normals))
     times = [t0] + [s.t_end_s for s in subs]
     states = _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest)
     if initial_state is not None:

@@ -46,3 +46,38 @@ def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     fig.savefig(buffer, format="png", dpi=100)
     plt.close(fig)
     write_bytes_atomic(path, buffer.getvalue())
+
+
+def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("pitch_rate", "com_vel_y")) -> None:
+    """Several runs over time, one panel per quantity (PNG): "pitch_rate" [rad/s] (from the
+    angular velocity, as the metrics), "com_vel_y" [m/s], "pitch" [rad], "com_y" [m]."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..closed_loop.metrics import pitch_rates
+    from ..io import write_bytes_atomic
+
+    labels = {"pitch_rate": "pitch rate [rad/s]", "com_vel_y": "lateral CoM velocity [m/s]", "pitch": "pitch [rad]",
+              "com_y": "CoM y [m]"}
+    fig, axes = plt.subplots(len(quantities), 1, figsize=(8, 2.6 * len(quantities)), sharex=True, squeeze=False)
+    for name, log in logs.items():
+        values = {
+            "pitch_rate": lambda: pitch_rates(log["rpy"], log["ang_vel"]),
+            "com_vel_y": lambda: log["com_vel"][:, 1],
+            "pitch": lambda: log["rpy"][:, 1],
+            "com_y": lambda: log["com"][:, 1],
+        }
+        for axis, quantity in zip(axes[:, 0], quantities):
+            axis.plot(log["t_s"], values[quantity](), label=name, lw=1)
+    for axis, quantity in zip(axes[:, 0], quantities):
+        axis.set_ylabel(labels[quantity])
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    write_bytes_atomic(path, buffer.getvalue())

@@ -1,0 +1,160 @@
+"""The paper's comparisons (Sec. V), re-run in simulation: what ``footholds reproduce`` writes.
+
+Runs on the stairs scenario (two 8 cm steps up, a landing, two down), crawl at 0.05 m/s:
+
+* ``zero``: convex references with L̇ = 0 (paper Fig. 5, left);
+* ``nonlinear``: nonlinear references, the base orientation optimized (Fig. 5 right, Fig. 7);
+* ``convex``: convex references with L̇ tracked, the paper's convex formulation (Fig. 7);
+
+and the RF foothold patch on the first step (Fig. 6). The report puts the measured figures next
+to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
+CoM velocity amplitudes (convex vs nonlinear), the time per optimization next to 2.90 s and
+12.78 s, and whether each run crossed the steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..gait import crawl
+from ..robot import hyq
+from ..terrain import scenario
+from .metrics import metrics
+from .planner import PlannerSettings
+from .simulate import LoopSettings, run_closed_loop
+
+RUNS = {
+    "zero": PlannerSettings(angular="zero"),
+    "nonlinear": PlannerSettings(formulation="nonlinear"),
+    "convex": PlannerSettings(angular="tracked"),
+}
+PAPER = {"convex_s": 2.90, "nonlinear_s": 12.78}
+CROSS_S, QUICK_S = 44.0, 30.0
+"""Simulated time: the whole crossing, or (quick) the two steps up."""
+START_X_M, CLEAR_M = 0.35, 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Reproduction:
+    """The runs' metrics and logs, the patch, and the figures' file names."""
+
+    figures: dict[str, dict]
+    logs: dict[str, dict]
+    patch: object
+    duration_s: float
+    quick: bool
+
+
+def reproduce(quick: bool = False, progress=None) -> Reproduction:
+    """Run the comparisons (module doc); ``quick`` climbs the two steps only."""
+    from ..selection.evaluate import evaluate_foothold_patch
+
+    robot, stairs = hyq(), scenario("stairs")
+    duration = QUICK_S if quick else CROSS_S
+    goal = float(stairs.risers_x_m[1] if quick else stairs.risers_x_m[-1]) + CLEAR_M
+    figures, logs = {}, {}
+    for name, settings in RUNS.items():
+        if progress is not None:
+            progress(name)
+        result = run_closed_loop(robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(START_X_M, 0.0)))
+        figures[name] = metrics(result, goal_x_m=goal, duration_s=duration)
+        logs[name] = result.log
+    if progress is not None:
+        progress("patch")
+    patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", start_base_xy=(START_X_M, 0.0), angular="zero", workers=2)
+    return Reproduction(figures, logs, patch, duration, quick)
+
+
+def write_report(rep: Reproduction, out: Path) -> list[str]:
+    """DIR/report.md and its figures; returns the file names written."""
+    from ..io import write_bytes_atomic, write_json_atomic
+    from ..viz.patch import plot_patch
+    from ..viz.tracking import plot_comparison, plot_tracking
+
+    plot_comparison({"L_dot = 0 (convex)": rep.logs["zero"], "nonlinear": rep.logs["nonlinear"]}, out / "fig5_pitch_rate.png",
+                    ("pitch_rate", "pitch"))
+    plot_comparison({"convex (L_dot tracked)": rep.logs["convex"], "nonlinear": rep.logs["nonlinear"]},
+                    out / "fig7_convex_vs_nonlinear.png", ("com_y", "com_vel_y", "pitch"))
+    p = rep.patch
+    plot_patch(out / "fig6_patch.png", p.cells_w, p.geometry.safe, p.dynamics.evaluated, p.dynamics.feasible,
+               p.dynamics.cost, p.nominal_w, p.selected_w, "stairs, RF, L_dot = 0")
+    for name, log in rep.logs.items():
+        plot_tracking(log, out / f"tracking_{name}.png", f"stairs, {name}")
+    write_json_atomic(out / "metrics.json", rep.figures)
+    write_bytes_atomic(out / "report.md", _markdown(rep).encode("utf-8"))
+    return ["report.md", "metrics.json", "fig5_pitch_rate.png", "fig6_patch.png", "fig7_convex_vs_nonlinear.png",
+            *(f"tracking_{name}.png" for name in rep.logs)]
+
+
+def _markdown(rep: Reproduction) -> str:
+    f = rep.figures
+    zero, nl, cv = f["zero"], f["nonlinear"], f["convex"]
+    pitch_ratio = zero["peak_pitch_rate_rad_s"] / max(nl["peak_pitch_rate_rad_s"], 1e-12)
+    rms_ratio = zero["pitch_rate_rms_rad_s"] / max(nl["pitch_rate_rms_rad_s"], 1e-12)
+    lateral_ratio = cv["lateral_velocity_amplitude_m_s"] / max(nl["lateral_velocity_amplitude_m_s"], 1e-12)
+    safe = rep.patch.geometry.safe
+    infeasible = int((safe & ~rep.patch.dynamics.feasible).sum())
+    what = "the two steps up" if rep.quick else "two steps up and two down"
+    rows = "\n".join(
+        f"| {name} | {'yes' if m['success'] else 'no'} | {m['distance_m']:.2f} | {100 * m['com_tracking_rms_m']:.2f} | "
+        f"{m['pitch_tracking_rms_rad']:.4f} | {m['peak_pitch_rate_rad_s']:.3f} | {m['lateral_velocity_amplitude_m_s']:.3f} | "
+        f"{1e3 * m['planner_time_per_step_s']['median']:.0f} / {1e3 * m['planner_time_per_step_s']['max']:.0f} | "
+        f"{m['real_time_factor']:.2f} |"
+        for name, m in f.items()
+    )
+    return f"""# The paper's comparisons in simulation
+
+HyQ (example-robot-data URDF) in MuJoCo, crawl at 0.05 m/s over the stairs scenario ({what};
+{rep.duration_s:.0f} s simulated), the closed loop of `footholds simulate`: re-planning at every
+sub-horizon from the real footholds, the foothold chosen by VFA + the convex check nearest first,
+references from the named formulation, a whole-body controller (force QP) at 500 Hz.
+
+| run | crossed | distance [m] | CoM RMS [cm] | pitch RMS [rad] | peak pitch rate [rad/s] | lateral velocity amplitude [m/s] | planner ms/step (median / max) | real-time factor |
+|---|---|---|---|---|---|---|---|---|
+{rows}
+
+## Fig. 5: pitch rate, L̇ = 0 against the nonlinear formulation
+
+![pitch rate](fig5_pitch_rate.png)
+
+The ratio of peak pitch rates is **{pitch_ratio:.2f}** (L̇ = 0 / nonlinear); the ratio of RMS pitch
+rates is **{rms_ratio:.2f}** ({zero['pitch_rate_rms_rad_s']:.3f} against {nl['pitch_rate_rms_rad_s']:.3f} rad/s).
+The paper shows a visibly larger pitch rate with L̇ = 0. A peak ratio far from the RMS ratio
+comes from single spikes (touch-down impacts), not from the whole motion. Here both references
+pitch the base with the stairs: the convex one follows the designed orientation, the nonlinear
+one optimizes it but stays close to it. The controller tracks the orientation reference in
+both cases, even when the convex plan assumed L̇ = 0, so the difference between the runs is
+small.
+
+## Fig. 6: the RF patch on the first step (L̇ = 0)
+
+![patch](fig6_patch.png)
+
+{int(safe.sum())} cells are geometrically safe; {infeasible} of them are dynamically infeasible
+(black), which is the paper's observation.
+
+## Fig. 7: convex against nonlinear on the stairs
+
+![convex vs nonlinear](fig7_convex_vs_nonlinear.png)
+
+The ratio of lateral CoM velocity amplitudes is **{lateral_ratio:.2f}** (convex / nonlinear). In the
+paper the nonlinear formulation moves the way-points and reduces the lateral motion.
+
+## Computation times
+
+The planner's median time per step is {1e3 * cv['planner_time_per_step_s']['median']:.0f} ms with the
+convex formulation and {1e3 * nl['planner_time_per_step_s']['median']:.0f} ms with the nonlinear one.
+Each step includes the geometric checks, the dynamic foothold check and the reference solve over
+two sub-horizons. The paper reports {PAPER['convex_s']} s and {PAPER['nonlinear_s']} s per
+optimization.
+
+## Where this differs from the paper
+
+These runs use this project's planner (FRG footholds, sway toward the support triangles, way-point
+states from the commanded velocity) and controller. The paper used IIT's own planner and controller
+on its HyQ simulation. Figures that depend on those choices are reported as measured, whether or
+not they match the paper's. The tracking numbers come from a rigid controller that tracks the
+references closely. How much the formulations differ therefore shows in the references themselves
+(pitch rate, lateral velocity), not in tracking errors.
+"""
