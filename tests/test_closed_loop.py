@@ -89,3 +89,25 @@ def test_hyq_crosses_the_stairs(robot, formulation):  # about 25-45 s each: pyte
     figures = metrics(result, goal_x_m=float(stairs.risers_x_m[-1]) + 0.5, duration_s=44.0)
     assert figures["success"], figures
     assert figures["com_tracking_rms_m"] <= 0.03 and figures["pitch_tracking_rms_rad"] <= 0.05
+
+
+def test_simulate_writes_its_files_and_a_video(tmp_path):
+    import subprocess
+    import sys
+
+    pytest.importorskip("imageio_ffmpeg", reason='the video needs pip install "footholds[video]"')
+    out = tmp_path / "sim"
+    run = subprocess.run([sys.executable, "-m", "footholds.cli", "simulate", "--scenario", "flat", "--duration", "0.6",
+                          "--out", str(out), "--video"], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    import json
+
+    figures = json.loads((out / "metrics.json").read_text())
+    assert figures["success"] and figures["settings"]["scenario"] == "flat"
+    log = np.load(out / "log.npz")
+    assert log["t_s"][-1] >= 0.59 and log["com"].shape == (len(log["t_s"]), 3)
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(out / "video.mp4", memtest=False)
+    assert len(frames) >= 25 and frames[0].ndim == 3  # 25 per second, settling included
+    assert (out / "tracking.png").stat().st_size > 10_000

@@ -42,7 +42,8 @@ def add_simulate(sub) -> None:
                         help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)")
     parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
     parser.add_argument("--video", action="store_true",
-                        help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl; needs pip install \"footholds[video]\")")
+                        help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl unless set or a display is there; "
+                        "needs pip install \"footholds[video]\")")
 
 
 def add_reproduce(sub) -> None:
@@ -76,6 +77,10 @@ def run_reproduce(args: argparse.Namespace) -> int:
 
 
 def run_simulate(args: argparse.Namespace) -> int:
+    import os
+
+    if args.video and "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"  # offscreen; must be set before mujoco is imported
     from .closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
     from .gait import gait_by_name
     from .io import write_bytes_atomic, write_json_atomic
