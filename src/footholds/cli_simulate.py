@@ -41,6 +41,12 @@ def add_simulate(sub) -> None:
     parser.add_argument("--duration", type=float, metavar="S",
                         help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)")
     parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
+    parser.add_argument("--trials", type=int, metavar="N",
+                        help="with --randomize (stairs only): run N seeded variations (friction 0.5-1.0, step height "
+                        "6-10 cm, tread depth +-20%%, a lateral push of up to 50 N for 0.1 s, noise on the base state) "
+                        "and write the success rate and the failures' seeds to DIR/metrics.json")
+    parser.add_argument("--randomize", action="store_true", help="randomize each trial (see --trials)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
     parser.add_argument("--video", action="store_true",
                         help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl unless set or a display is there; "
                         "needs pip install \"footholds[video]\")")
@@ -98,6 +104,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         raise ProblemError("--angular-bound", "--angular bounded needs a bound [N m]")
     if args.video:
         _video_writer()  # fails now, not after the run, if the encoder is missing
+    if args.trials is not None or args.randomize:
+        return _run_trials(args, out)
     terrain = scenario(args.scenario)
     start_x = START_X_M.get(args.scenario, 0.0)
     planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
@@ -127,6 +135,36 @@ def run_simulate(args: argparse.Namespace) -> int:
           f"planner {1e3 * figures['planner_time_per_step_s']['median']:.0f} ms/step (max "
           f"{1e3 * figures['planner_time_per_step_s']['max']:.0f}), {figures['real_time_factor']:.2f}x real time")
     print(f"wrote {', '.join(str(out / name) for name in written)}")
+    return 0
+
+
+def _run_trials(args: argparse.Namespace, out: Path) -> int:
+    from .closed_loop import PlannerSettings
+    from .closed_loop.trials import run_trials
+    from .gait import gait_by_name
+    from .io import write_json_atomic
+    from .robot import hyq
+    from .validation import number
+
+    if args.trials is None or not args.randomize:
+        raise ProblemError("--trials", "--trials N and --randomize go together")
+    if args.scenario != "stairs":
+        raise ProblemError("--scenario", f"randomized trials vary the stairs; got {args.scenario!r}")
+    if args.video or args.duration is not None:
+        raise ProblemError("--trials", "trials choose their own duration and write no video")
+    count = number(args.trials, "--trials", low=1, high=1000, integer=True)
+    planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
+
+    def report(done: int, total: int, ok: bool) -> None:
+        print(f"  trial {done}/{total} (seed {args.seed + done - 1}): {'crossed' if ok else 'FAILED'}", file=sys.stderr, flush=True)
+
+    summary = run_trials(hyq(), gait_by_name(args.gait), planner, count, args.seed, progress=report)
+    summary["settings"] = {"scenario": "stairs", "formulation": args.formulation, "angular": args.angular,
+                           "angular_bound_nm": args.angular_bound, "gait": args.gait, "seed": args.seed}
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / "metrics.json", summary)
+    print(f"{summary['successes']}/{count} crossings ({args.formulation}); failed seeds: {summary['failed_seeds'] or 'none'}")
+    print(f"wrote {out / 'metrics.json'}")
     return 0
 
 

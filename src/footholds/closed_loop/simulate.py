@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from ..feasibility.problem import LEGS, BoundaryState
 from ..gait import Gait
@@ -29,6 +30,26 @@ from .planner import PlannerSettings, StepPlan, StepPlanner
 
 
 FRAMES_PER_S = 25
+
+
+@dataclass(frozen=True)
+class Disturbances:
+    """What a randomized trial does to the robot (all optional).
+
+    Attributes:
+        push_force_w: A push on the trunk [N], world frame, at ``push_time_s`` for ``push_duration_s``.
+        state_noise: Standard deviations of the Gaussian noise on the base state the controller
+            sees: position [m], orientation [rad] (about the world axes), linear [m/s] and
+            angular velocity [rad/s]; drawn every control step from ``seed``.
+        controller_friction: The friction coefficient the controller assumes (default its own).
+    """
+
+    push_force_w: tuple[float, float, float] | None = None
+    push_time_s: float = 0.0
+    push_duration_s: float = 0.1
+    state_noise: tuple[float, float, float, float] | None = None
+    seed: int = 0
+    controller_friction: float | None = None
 
 
 @dataclass(frozen=True)
@@ -84,13 +105,14 @@ class LoopResult:
 
 def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: PlannerSettings | None = None,
                     loop: LoopSettings | None = None, *, friction: float = 0.8,
-                    progress: Callable[[float, float], None] | None = None, frames: list | None = None) -> LoopResult:
+                    progress: Callable[[float, float], None] | None = None, frames: list | None = None,
+                    disturbances: Disturbances | None = None) -> LoopResult:
     """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``.
 
     ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
     rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
     """
-    from ..control import BaseReference, SwingTarget, WholeBodyController, swing_trajectory
+    from ..control import BaseReference, SwingTarget, WbcSettings, WholeBodyController, swing_trajectory
     from ..sim.simulator import HyqSim
 
     loop = loop or LoopSettings()
@@ -98,7 +120,11 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     start_xy = np.asarray(loop.start_xy_w, float)
     ground = float(terrain.height(start_xy[0], start_xy[1]))
     sim.reset(base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005])
-    wbc = WholeBodyController(robot)
+    disturb = disturbances or Disturbances()
+    rng = np.random.default_rng(disturb.seed)
+    wbc_settings = WbcSettings() if disturb.controller_friction is None else WbcSettings(friction=disturb.controller_friction)
+    wbc = WholeBodyController(robot, wbc_settings)
+    pushed = disturb.push_force_w is None
     steps = StepPlanner(robot, gait, terrain, planner)
     physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
     dt = physics_steps * sim.model.opt.timestep
@@ -150,7 +176,12 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
             t_lift, curve = swings[leg]
             pos, vel, _ = curve.at(t_gait - t_lift)
             targets[leg] = SwingTarget(pos, vel)
+        if not pushed and t_gait >= disturb.push_time_s:
+            sim.apply_push(disturb.push_force_w, disturb.push_duration_s)
+            pushed = True
         q, v = sim.pinocchio_state(state)
+        if disturb.state_noise is not None:
+            q, v = _noisy(q, v, disturb.state_noise, rng)
         out = wbc.compute(q, v, stance, reference, targets)
         sim.step(out.torques, physics_steps)
         trunk_contact = trunk_contact or state.trunk_contact
@@ -163,6 +194,19 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
         if trunk_contact or state.base_pos_w[2] - terrain.height(state.base_pos_w[0], state.base_pos_w[1]) < 0.25:
             break  # fallen: nothing more to learn
     return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0))
+
+
+def _noisy(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio (q, v) with Gaussian noise on the base pose and twist (sigma: position [m],
+    orientation [rad], linear and angular velocity); the quaternion stays unit."""
+    position, orientation, linear, angular = sigma
+    q, v = q.copy(), v.copy()
+    q[:3] += rng.normal(0.0, position, 3)
+    turn = Rotation.from_rotvec(rng.normal(0.0, orientation, 3))  # about the world axes
+    q[3:7] = (turn * Rotation.from_quat(q[3:7])).as_quat()  # pinocchio's xyzw, as scipy's
+    v[:3] += rng.normal(0.0, linear, 3)
+    v[3:6] += rng.normal(0.0, angular, 3)
+    return q, v
 
 
 def _swing_end(gait: Gait, leg: str, t_s: float) -> float:

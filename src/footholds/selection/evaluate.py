@@ -128,9 +128,11 @@ def evaluate_foothold_patch(
     # The base height along the stance follows the ground under the feet, as the planner's CoM.
     times = step.touch_down_time_s + np.linspace(0.0, stance_s, settings.stance_samples)
     heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
+    # ... and its pitch follows the planned way-point orientations (the stairs pitch the base).
+    pitches = np.interp(times, setup.state_times_s, [state.orientation[1] for state in setup.states])
     geometry = evaluate_geometry(
         robot, terrain, leg, grid, lift_off_w=previous.foothold_w, base_xy_at_touchdown=base_xy,
-        base_height_m=np.array(heights), velocity_w=velocity_w, stance_duration_s=stance_s, settings=settings,
+        base_height_m=np.array(heights), base_pitch=pitches, velocity_w=velocity_w, stance_duration_s=stance_s, settings=settings,
     )
     if search == "nearest_first":
         selected, dynamics, report = search_nearest_first(setup.problem, leg, nominal, cells_w, geometry.safe,

@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
+from ..feasibility.dynamics import rotation_zyx
 from ..robot import RobotModel
 from ..robot.kinematics import (
     leg_forward_kinematics,
@@ -175,6 +176,7 @@ def evaluate_geometry(
     lift_off_w: npt.ArrayLike,
     base_xy_at_touchdown: npt.ArrayLike,
     base_yaw: float = 0.0,
+    base_pitch: float | npt.ArrayLike = 0.0,
     base_height_m: float | npt.ArrayLike | None = None,
     velocity_w: npt.ArrayLike = (0.0, 0.0),
     stance_duration_s: float,
@@ -189,7 +191,9 @@ def evaluate_geometry(
         grid: The candidate cells.
         lift_off_w: Where the swing starts: the current foothold, world frame [m], (3,).
         base_xy_at_touchdown: Base origin at touch-down, world xy [m].
-        base_yaw: Base yaw [rad] during the stance (roll = pitch = 0: a level base).
+        base_yaw: Base yaw [rad] during the stance.
+        base_pitch: Base pitch [rad] (ZYX, climbing < 0) along the stance: one number, or one
+            per stance sample, as the planner pitches the base with the stairs (roll = 0).
         base_height_m: Base-origin height [m] along the stance: one number, or one per stance
             sample (``settings.stance_samples``) for a base that follows the terrain. Default:
             ground height under the base at touch-down + ``robot.standing_base_height_m``.
@@ -199,9 +203,9 @@ def evaluate_geometry(
         settings: Thresholds (:class:`GeometricSettings`).
 
     The base at stance sample ``k`` (time ``t_k``, evenly in ``[0, stance_duration_s]``) is
-    at ``b_k = (base_xy + v t_k, h_k)`` with yaw ``ψ``; the foot centre of a cell ``p`` (contact
-    point + foot radius along the normal) is fixed in the world, so the leg must reach
-    ``R_z(ψ)ᵀ (p − b_k)`` in the base frame for every ``k``.
+    at ``b_k = (base_xy + v t_k, h_k)`` with yaw ``ψ`` and pitch ``θ_k``; the foot centre of a
+    cell ``p`` (contact point + foot radius along the normal) is fixed in the world, so the leg
+    must reach ``R_kᵀ (p − b_k)`` in the base frame for every ``k``, R_k = R_z(ψ) R_y(θ_k).
 
     Raises:
         ProblemError: an unknown leg or a malformed argument, named.
@@ -234,12 +238,16 @@ def evaluate_geometry(
     centres_w = flat + radius_m * terrain.normal(flat[:, 0], flat[:, 1])  # foot centres, (C, 3)
     times_s = np.linspace(0.0, stance_s, samples)
     base_w = np.column_stack([base_xy + times_s[:, None] * velocity, heights])  # (K, 3)
-    yaw_to_world = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0, 0, 1.0]])
-    feet_in_base = (centres_w[:, None, :] - base_w[None]) @ yaw_to_world  # R^T (p - b), (C, K, 3)
+    if np.ndim(base_pitch) == 0:
+        pitches = np.full(samples, number(base_pitch, "base_pitch", low=-math.pi / 2, high=math.pi / 2))
+    else:
+        pitches = array(base_pitch, "base_pitch", (samples,), max_abs=math.pi / 2)
+    base_to_world = np.array([rotation_zyx([0.0, pitch, yaw]) for pitch in pitches])  # (K, 3, 3)
+    feet_in_base = np.einsum("ckj,kji->cki", centres_w[:, None, :] - base_w[None], base_to_world)  # R_k^T (p - b_k)
     joints, reachable = leg_inverse_kinematics(
         model, feet_in_base.reshape(-1, 3), joint_margin_rad=settings.joint_margin_rad
     )
-    shin = _shin_clear(model, terrain, joints, base_w, yaw_to_world, settings)
+    shin = _shin_clear(model, terrain, joints, base_w, base_to_world, settings)
 
     lift_off_centre = lift_off + radius_m * terrain.normal(lift_off[0], lift_off[1])
     masks = {
@@ -327,16 +335,18 @@ def _roughness_ok(terrain: Terrain, cells_w: np.ndarray, settings: GeometricSett
     return ok
 
 
-def _shin_clear(model, terrain, joints, base_w, yaw_to_world, settings) -> np.ndarray:
+def _shin_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.ndarray:
     """Per (cell, stance sample) pair, flattened: the checked part of the lower leg is clear.
 
     Pairs without an IK solution (outside the workspace) count as clear: ``kinematics`` rejects
     them already, and the masks stay separate criteria.
     """
     solved = ~np.isnan(joints).any(axis=-1)  # (C K,), pairs ordered cell-major
-    base = np.tile(base_w, (joints.shape[0] // base_w.shape[0], 1))[solved]
-    knee_w = leg_knee_position(model, joints[solved]) @ yaw_to_world.T + base
-    foot_w = leg_forward_kinematics(model, joints[solved]) @ yaw_to_world.T + base
+    cells = joints.shape[0] // base_w.shape[0]
+    base = np.tile(base_w, (cells, 1))[solved]
+    rotation = np.tile(base_to_world, (cells, 1, 1))[solved]
+    knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base
+    foot_w = np.einsum("nij,nj->ni", rotation, leg_forward_kinematics(model, joints[solved])) + base
     top = 1.0 - min(settings.shin_foot_exclusion_m / model.lower_leg_m, 1.0)
     u = np.linspace(0.0, top, settings.shin_samples)[:, None]
     points = knee_w[:, None, :] + u * (foot_w - knee_w)[:, None, :]  # (solved pairs, n, 3)
