@@ -111,3 +111,47 @@ def test_simulate_writes_its_files_and_a_video(tmp_path):
     frames = imageio.mimread(out / "video.mp4", memtest=False)
     assert len(frames) >= 25 and frames[0].ndim == 3  # 25 per second, settling included
     assert (out / "tracking.png").stat().st_size > 10_000
+
+
+def test_randomized_trials_draw_reproducible_setups_within_their_ranges():
+    from footholds.closed_loop.trials import draw
+
+    setups = [draw(seed, 44.0) for seed in range(50)]
+    assert draw(7, 44.0) == setups[7]  # seeded
+    assert all(0.5 <= s.friction <= 1.0 and 0.06 <= s.step_height_m <= 0.10 and 0.24 <= s.tread_m <= 0.36
+               and abs(s.push_force_n) <= 50.0 and 1.0 <= s.push_time_s <= 42.0 for s in setups)
+    assert len({round(s.friction, 6) for s in setups}) == 50
+
+
+def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
+    from footholds.closed_loop.simulate import _noisy
+
+    rng = np.random.default_rng(0)
+    q, v = np.r_[0.0, 0.0, 0.6, 0.0, 0.0, 0.0, 1.0, np.zeros(12)], np.zeros(18)
+    draws = [_noisy(q, v, (0.002, 0.005, 0.01, 0.02), rng) for _ in range(2000)]
+    np.testing.assert_allclose([np.linalg.norm(a[3:7]) for a, _ in draws], 1.0, atol=1e-12)
+    assert np.std([a[0] for a, _ in draws]) == pytest.approx(0.002, rel=0.1)
+    assert np.std([b[4] for _, b in draws]) == pytest.approx(0.02, rel=0.1)
+    assert np.std([2 * a[3] for a, _ in draws]) == pytest.approx(0.005, rel=0.1)  # roll ~ 2 q_x
+
+
+def test_a_lateral_push_moves_the_robot_and_it_keeps_walking(robot, flat_crawl):
+    from footholds.closed_loop.simulate import Disturbances
+
+    push = Disturbances(push_force_w=(0.0, 50.0, 0.0), push_time_s=0.5, push_duration_s=0.1)
+    pushed = run_closed_loop(robot, crawl(), scenario("flat"), PlannerSettings(), LoopSettings(duration_s=2.0),
+                             disturbances=push)
+    assert metrics(pushed, duration_s=2.0)["success"]
+    after = pushed.log["t_s"] > 0.6
+    deviation = np.abs(pushed.log["com"][after, 1] - flat_crawl.log["com"][after, 1]).max()
+    assert deviation > 1e-4  # 50 N for 0.1 s: 0.06 m/s of lateral velocity, fought by the controller
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "--trials", "3"], "--randomize"),
+    (["simulate", "--trials", "3", "--randomize", "--scenario", "flat"], "--scenario"),
+    (["simulate", "--trials", "0", "--randomize"], "--trials"),
+])
+def test_trials_reject_bad_options(argv, message, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    assert message in capsys.readouterr().err and not (tmp_path / "out").exists()
