@@ -39,6 +39,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "success": bool(not fell and reached and full_time),
         "fell": fell,
         "trunk_contact": bool(result.trunk_contact),
+        "leg_contact_s": float(result.leg_contact_s),
         "distance_m": distance,
         "duration_s": float(t[-1]),
         "com_tracking_rms_m": float(np.sqrt(np.mean(np.sum((com - com_ref) ** 2, axis=1)))),

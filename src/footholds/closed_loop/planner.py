@@ -37,6 +37,10 @@ from ..terrain import Terrain
 from .reference import PlanReference
 
 
+SHIN_CLEARANCE_M = 0.05
+"""The closed loop's shin clearance in the geometric check (the patch command's default is 3 cm)."""
+
+
 @dataclass(frozen=True)
 class PlannerSettings:
     """How each step is planned.
@@ -64,7 +68,7 @@ class PlannerSettings:
     patch_cells: int = 15
     patch_resolution_m: float = 0.02
     friction: float = 0.6
-    geometric: GeometricSettings = field(default_factory=lambda: GeometricSettings(shin_clearance_m=0.05))
+    geometric: GeometricSettings = field(default_factory=lambda: GeometricSettings(shin_clearance_m=SHIN_CLEARANCE_M))
 
 
 @dataclass(frozen=True, eq=False)

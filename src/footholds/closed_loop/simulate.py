@@ -94,13 +94,15 @@ class Log:
 
 @dataclass(frozen=True, eq=False)
 class LoopResult:
-    """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time."""
+    """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time,
+    and for how long [s] a leg (shin, knee) touched it."""
 
     log: dict[str, np.ndarray]
     plans: tuple[StepPlan, ...]
     trunk_contact: bool
     wall_time_s: float
     sim_time_s: float
+    leg_contact_s: float = 0.0
 
 
 def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: PlannerSettings | None = None,
@@ -139,7 +141,7 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     hold = BaseReference(np.asarray(state.com_w), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
     boundaries = [s.t_start_s for s in gait.subhorizons(0.0, loop.duration_s + gait.period_s)]
     next_boundary, plan, swings = 0, None, {}
-    trunk_contact = False
+    trunk_contact, leg_contact_s = False, 0.0
     t_gait = -loop.settle_s
     while t_gait < loop.duration_s - 1e-9:
         state = sim.state()
@@ -185,6 +187,7 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
         out = wbc.compute(q, v, stance, reference, targets)
         sim.step(out.torques, physics_steps)
         trunk_contact = trunk_contact or state.trunk_contact
+        leg_contact_s += dt if state.leg_contact else 0.0
         _record(log, t_gait, reference, state, stance, terrain)
         if frames is not None and len(frames) <= (t_gait + loop.settle_s) * FRAMES_PER_S:
             frames.append(sim.render_frame(480, 360))
@@ -193,7 +196,8 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
             progress(min(t_gait, loop.duration_s), loop.duration_s)
         if trunk_contact or state.base_pos_w[2] - terrain.height(state.base_pos_w[0], state.base_pos_w[1]) < 0.25:
             break  # fallen: nothing more to learn
-    return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0))
+    return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0),
+                      leg_contact_s)
 
 
 def _noisy(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:

@@ -34,7 +34,8 @@ from .model import (
 )
 from .terrain_geometry import TerrainLike
 
-_TERRAIN, _OTHER = -1, len(LEG_NAMES)  # geom roles besides a leg index 0..3 for the foot spheres
+# Geom roles besides a leg index 0..3 for the foot spheres: terrain, leg capsules, trunk.
+_TERRAIN, _OTHER, _TRUNK = -1, len(LEG_NAMES), len(LEG_NAMES) + 1
 
 
 @dataclass(frozen=True)
@@ -54,8 +55,9 @@ class SimState:
         foot_pos_w: Foot sphere centre [m] per leg.
         foot_contact: Whether the leg's foot sphere touches the terrain.
         foot_force_w: Force of the terrain on the foot [N] (sum over its contacts; zero in swing).
-        trunk_contact: Any robot geom other than a foot sphere (trunk box, leg capsules)
-            touches the terrain: a fall, or a shin or knee hitting an edge.
+        trunk_contact: The trunk touches the terrain: a fall.
+        leg_contact: A leg capsule (upper leg, shin) touches the terrain: a shin or knee
+            hitting an edge.
     """
 
     t_s: float
@@ -72,6 +74,7 @@ class SimState:
     foot_contact: Mapping[str, bool]
     foot_force_w: Mapping[str, np.ndarray]
     trunk_contact: bool
+    leg_contact: bool = False
 
     def __post_init__(self) -> None:
         for field, size in _VECTOR_SIZES.items():
@@ -83,6 +86,7 @@ class SimState:
         object.__setattr__(self, "foot_contact", MappingProxyType({leg: bool(self.foot_contact[leg]) for leg in LEG_NAMES}))
         object.__setattr__(self, "t_s", float(self.t_s))
         object.__setattr__(self, "trunk_contact", bool(self.trunk_contact))
+        object.__setattr__(self, "leg_contact", bool(self.leg_contact))
 
     @property
     def R_base_to_world(self) -> np.ndarray:
@@ -163,6 +167,7 @@ class HyqSim:
         self._base_id, self._trunk_id = m.body(BASE_BODY).id, m.body(TRUNK_BODY).id
         self._foot_body = {leg: m.body(FOOT_FRAMES[leg]).id for leg in LEG_NAMES}
         roles = np.where(m.geom_bodyid == 0, _TERRAIN, _OTHER)
+        roles[np.isin(m.geom_bodyid, [self._base_id, self._trunk_id])] = _TRUNK
         for k, leg in enumerate(LEG_NAMES):
             roles[m.geom(f"{FOOT_FRAMES[leg]}_geom").id] = k
         self._geom_role = roles
@@ -242,17 +247,18 @@ class HyqSim:
         free_v = d.qvel[self._free_qvel:self._free_qvel + 6]
         forces = np.zeros((len(LEG_NAMES), 3))
         touching = np.zeros(len(LEG_NAMES), dtype=bool)
-        trunk_contact = False
+        trunk_contact = leg_contact = False
         if d.ncon:
             contact = d.contact  # one view: each attribute access of d.contact builds a new one
             roles = self._geom_role[contact.geom]  # (ncon, 2)
             terrain_is_geom1 = roles[:, 0] == _TERRAIN
             with_terrain = terrain_is_geom1 != (roles[:, 1] == _TERRAIN)
             robot_role = np.where(terrain_is_geom1, roles[:, 1], roles[:, 0])
-            trunk_contact = bool(np.any(with_terrain & (robot_role == _OTHER)))
+            trunk_contact = bool(np.any(with_terrain & (robot_role == _TRUNK)))
+            leg_contact = bool(np.any(with_terrain & (robot_role == _OTHER)))
             frames = contact.frame.reshape(-1, 3, 3)
             wrench = np.zeros(6)
-            for i in np.flatnonzero(with_terrain & (robot_role != _OTHER)):
+            for i in np.flatnonzero(with_terrain & (robot_role < _OTHER)):
                 mujoco.mj_contactForce(m, d, i, wrench)
                 # The contact frame's first row is the normal, from geom1 to geom2; the force
                 # mj_contactForce returns is the one geom1 exerts on geom2, in that frame.
@@ -276,6 +282,7 @@ class HyqSim:
             foot_contact=dict(zip(LEG_NAMES, touching.tolist())),
             foot_force_w={leg: _frozen(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
             trunk_contact=trunk_contact,
+            leg_contact=leg_contact,
         )
 
     def pinocchio_state(self, state: SimState | None = None) -> tuple[np.ndarray, np.ndarray]:
