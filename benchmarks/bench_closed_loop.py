@@ -12,7 +12,12 @@ from __future__ import annotations
 import argparse
 import json
 
-from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+from footholds.closed_loop import (
+    LoopSettings,
+    PlannerSettings,
+    metrics,
+    run_closed_loop,
+)
 from footholds.gait import crawl
 from footholds.robot import hyq
 from footholds.terrain import scenario

@@ -84,7 +84,7 @@ def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped
     nominal = problem.phases[-1].contacts["RF"]
     cells = np.array([[nominal, nominal + [-0.6, 0.0, 0.0]]])  # the second is infeasible
     # Maps that (wrongly) call the infeasible cell feasible and cheapest, with the "cost" rule.
-    maps = DynamicMaps(np.ones((1, 2), bool), np.ones((1, 2), bool), np.array([[5.0, 1.0]]), range(0, 1), "convex", 0.0)
+    maps = DynamicMaps(np.ones((1, 2), bool), np.ones((1, 2), bool), np.array([[5.0, 1.0]]), range(1), "convex", 0.0)
     index, checked, report = confirm_selection(problem, "RF", nominal, cells, np.ones((1, 2), bool), maps, "cost")
     assert index == (0, 0) and report.ok
     assert not checked.feasible[0, 1] and np.isnan(checked.cost[0, 1])

@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from footholds.cli import main
-from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+from footholds.closed_loop import (
+    LoopSettings,
+    PlannerSettings,
+    metrics,
+    run_closed_loop,
+)
 from footholds.closed_loop.simulate import LoopResult
 from footholds.control import BaseReference, WholeBodyController
 from footholds.feasibility.dynamics import friction_pyramid_rows

@@ -23,7 +23,7 @@ def _rf_landing(problem):
 
 def test_the_foothold_affects_every_subhorizon_it_is_stood_on_and_only_those():
     problem = two_step_horizon()
-    assert affected_subhorizons(problem, "RF", _rf_landing(problem)) == range(0, 2)
+    assert affected_subhorizons(problem, "RF", _rf_landing(problem)) == range(2)
     assert affected_subhorizons(problem, "LH", problem.phases[5].contacts["LH"]) == range(1, 2)
     with pytest.raises(ProblemError, match="never stands"):
         affected_subhorizons(problem, "RF", [9.0, 9.0, 0.0])
@@ -67,7 +67,7 @@ def test_unsafe_cells_are_not_evaluated():
 
 def _maps(feasible, cost):
     feasible = np.asarray(feasible)
-    return DynamicMaps(np.ones_like(feasible), feasible, np.asarray(cost, float), range(0, 1), "convex", 0.0)
+    return DynamicMaps(np.ones_like(feasible), feasible, np.asarray(cost, float), range(1), "convex", 0.0)
 
 
 def test_selection_returns_a_safe_feasible_cell_by_its_rule_or_none():

@@ -14,9 +14,9 @@ import sys
 import numpy as np
 
 from . import __version__
+from .cli_simulate import add_reproduce, add_simulate, run_reproduce, run_simulate
 from .errors import FootholdsError, ProblemError, SolverNotFound
 from .feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from .cli_simulate import add_reproduce, add_simulate, run_reproduce, run_simulate
 from .textreport import details, table
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2

@@ -63,7 +63,12 @@ from ..feasibility.dynamics import GRAVITY_W, contact_frame
 from ..feasibility.problem import CONSTRAINT_MODES, BoundaryState, TransitionProblem
 from ..feasibility.result import FEASIBLE_STATUS, TransitionResult
 from ..feasibility.solvers import DEFAULT_SOLVER
-from ..feasibility.verify import BOUNDARY_TOLERANCE, RELATIVE_TOLERANCE, VerificationReport, min_wrench_residual
+from ..feasibility.verify import (
+    BOUNDARY_TOLERANCE,
+    RELATIVE_TOLERANCE,
+    VerificationReport,
+    min_wrench_residual,
+)
 from ..validation import choice, number
 
 INSTALL = "pip install hpp-bezier-com-traj hpp-centroidal-dynamics ndcurves"

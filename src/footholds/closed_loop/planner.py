@@ -36,7 +36,6 @@ from ..selection.patch import with_foothold
 from ..terrain import Terrain
 from .reference import PlanReference
 
-
 SHIN_CLEARANCE_M = 0.05
 """The closed loop's shin clearance in the geometric check (the patch command's default is 3 cm)."""
 

@@ -28,7 +28,6 @@ from ..robot import RobotModel
 from ..terrain import Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
-
 FRAMES_PER_S = 25
 
 
@@ -114,7 +113,13 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
     rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
     """
-    from ..control import BaseReference, SwingTarget, WbcSettings, WholeBodyController, swing_trajectory
+    from ..control import (
+        BaseReference,
+        SwingTarget,
+        WbcSettings,
+        WholeBodyController,
+        swing_trajectory,
+    )
     from ..sim.simulator import HyqSim
 
     loop = loop or LoopSettings()

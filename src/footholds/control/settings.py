@@ -70,7 +70,7 @@ class WbcSettings:
     qp_solver: str | None = None
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         for name in ("kp_com", "kd_com", "kp_rot", "kd_rot", "swing_kp", "swing_kd", "wrench_weights"):
             shape = (6,) if name == "wrench_weights" else (3,)
             value = array(getattr(self, name), f"WbcSettings.{name}", shape, max_abs=1e9)

@@ -65,7 +65,7 @@ class SwingCurve:
     xy_margin_fraction: float = DEFAULT_XY_MARGIN_FRACTION
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("lift_off_w", array(self.lift_off_w, "lift_off_w", (3,), max_abs=MAX_ABS_COORDINATE_M))
         put("touch_down_w", array(self.touch_down_w, "touch_down_w", (3,), max_abs=MAX_ABS_COORDINATE_M))
         put("duration_s", number(self.duration_s, "duration_s", low=0.0, low_open=True, high=1e3))

@@ -22,7 +22,11 @@ import math
 
 import numpy as np
 
-from ..feasibility.dynamics import euler_rate_matrix, euler_rate_matrix_dot, rotation_zyx
+from ..feasibility.dynamics import (
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    rotation_zyx,
+)
 from .references import BaseReference
 from .rigid_body import RobotState
 from .settings import WbcSettings

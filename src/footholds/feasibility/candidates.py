@@ -29,7 +29,6 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..errors import ProblemError
 from .convex import build_convex, contact_rows, scaled_force_bound

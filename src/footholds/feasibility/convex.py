@@ -29,7 +29,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
-from .dynamics import GRAVITY_W, angular_momentum_rate, contact_matrix, friction_pyramid_rows, wrench_curve
+from .dynamics import (
+    GRAVITY_W,
+    angular_momentum_rate,
+    contact_matrix,
+    friction_pyramid_rows,
+    wrench_curve,
+)
 from .problem import TransitionProblem
 from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
 from .sparse import Rows, concat, csc, dense_block, nonzero_pattern, repeat_block

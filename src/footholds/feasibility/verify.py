@@ -121,7 +121,7 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     )
 
 
-def _at_samples(result, context: "_Context"):
+def _at_samples(result, context: _Context):
     """CoM, CoM acceleration and (convex) L_dot_ref at every sample, from the curves and the
     problem's orientation design, evaluated one sub-horizon at a time."""
     samples = result.samples

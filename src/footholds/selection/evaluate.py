@@ -14,14 +14,21 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.problem import LEGS
+from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..planning import PlanSetup, plan_setup
 from ..robot import RobotModel
 from ..terrain import Terrain
 from ..validation import choice
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
-from ..feasibility.verify import VerificationReport
-from .patch import SEARCH_MODES, SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch, search_nearest_first
+from .patch import (
+    SEARCH_MODES,
+    SELECTION_RULES,
+    DynamicMaps,
+    confirm_selection,
+    evaluate_patch,
+    search_nearest_first,
+)
 
 
 @dataclass(frozen=True, eq=False)
