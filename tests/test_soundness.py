@@ -1,7 +1,8 @@
 """Soundness of the convex verdicts on random but physical problems (hypothesis, derandomized).
 
 Every feasible verdict passes the independent check; more friction or a higher force limit never
-turns a feasible problem infeasible; the same input gives the same verdict and cost.
+turns a feasible problem infeasible; zero ⊆ bounded ⊆ tracked; translating a problem keeps its
+verdict; the same input gives the same verdict and cost.
 """
 
 from dataclasses import replace
@@ -70,3 +71,22 @@ def test_the_random_problems_mix_feasible_and_infeasible_verdicts():
 
     collect()
     assert 0.1 < sum(verdicts) / len(verdicts) < 0.9  # the properties above are not vacuous
+
+
+@SETTINGS
+@given(problems, st.floats(1.0, 40.0))
+def test_zero_is_within_bounded_is_within_tracked(problem, bound):
+    # step_problem keeps the orientation constant: L_dot_ref = 0, so L_dot = 0 satisfies any bound.
+    modes = [dict(angular="zero"), dict(angular="bounded", angular_bound_nm=bound),
+             dict(angular="bounded", angular_bound_nm=2.0 * bound), dict(angular="tracked")]
+    verdicts = [solve_convex(replace(problem, **mode)).feasible for mode in modes]
+    assert verdicts == sorted(verdicts)  # once feasible, feasible in every looser mode
+
+
+@SETTINGS
+@given(problems, st.floats(-50.0, 50.0), st.floats(-50.0, 50.0), st.floats(-2.0, 2.0))
+def test_translating_a_problem_does_not_change_its_verdict(problem, dx, dy, dz):
+    a, b = solve_convex(problem), solve_convex(problem.translated([dx, dy, dz]))
+    assert a.feasible == b.feasible
+    if a.feasible:
+        assert abs(a.cost - b.cost) <= 1e-6 * max(1.0, abs(a.cost))
