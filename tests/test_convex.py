@@ -193,3 +193,41 @@ def test_the_initial_state_itself_must_be_balanced():
     problem = stance_problem((0.0, 0.0), angular="zero")
     shifted = replace(problem, initial=BoundaryState(com=np.array([0.9, 0.0, 0.55])))
     assert not solve_convex(shifted).feasible
+
+
+def test_a_non_finite_solution_is_a_numerical_error_and_never_feasible(monkeypatch):
+    from footholds.feasibility import solvers
+
+    def nan_solution(qp, time_limit_s):
+        return solvers.QPSolution("optimal", np.full(qp.n_variables, np.nan), "piqp", 0.0, 3)
+
+    monkeypatch.setattr(solvers, "_solve_piqp", nan_solution)
+    result = solve_convex(step_problem(), solver="piqp")
+    assert result.status == "numerical_error" and not result.feasible
+
+
+def test_a_solver_out_of_iterations_is_reported_and_auto_hands_the_problem_on(monkeypatch):
+    from footholds.feasibility import solvers
+
+    monkeypatch.setattr(solvers, "_solve_piqp", lambda qp, t: solvers.QPSolution("max_iterations", None, "piqp", 0.0, 250))
+    stuck = solve_convex(step_problem(), solver="piqp")
+    assert stuck.status == "max_iterations" and not stuck.feasible
+    rescued = solve_convex(step_problem(), solver="auto")  # clarabel settles it
+    assert rescued.feasible and rescued.solver == "piqp>clarabel" and rescued.verify().ok
+
+
+def test_the_fast_candidate_path_hands_unsettled_qps_to_clarabel_with_the_same_verdicts():
+    from footholds.examples import crawl_transition
+    from footholds.feasibility.candidates import CandidateEvaluator
+    from footholds.selection.patch import with_foothold
+
+    problem = crawl_transition(angular="zero")
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    for sub in evaluator._subhorizons:
+        sub.solver.settings.max_iter = 2  # PIQP cannot settle anything in two iterations
+    for offset in ([0.0, 0.0, 0.0], [-0.6, 0.0, 0.0]):
+        cell = nominal + np.array(offset)
+        fast, slow = evaluator.evaluate(cell), solve_convex(with_foothold(problem, "RF", nominal, cell))
+        assert fast.feasible == slow.feasible
+        assert fast.status in ("optimal", "infeasible")
