@@ -113,13 +113,7 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
     rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
     """
-    from ..control import (
-        BaseReference,
-        SwingTarget,
-        WbcSettings,
-        WholeBodyController,
-        swing_trajectory,
-    )
+    from ..control import BaseReference, WbcSettings, WholeBodyController
     from ..sim.simulator import HyqSim
 
     loop = loop or LoopSettings()
@@ -143,46 +137,25 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
         return {leg: np.asarray(state.foot_pos_w[leg]) - [0.0, 0.0, radius] for leg in LEGS}
 
     state = sim.state()
-    hold = BaseReference(np.asarray(state.com_w), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    hold = BaseReference(np.asarray(state.com_w))  # standing still until the first plan
     boundaries = [s.t_start_s for s in gait.subhorizons(0.0, loop.duration_s + gait.period_s)]
-    next_boundary, plan, swings = 0, None, {}
+    next_boundary, plan = 0, None
+    swing_legs = _SwingLegs(gait, terrain, radius, loop.swing_clearance_m)
     trunk_contact, leg_contact_s = False, 0.0
     t_gait = -loop.settle_s
     while t_gait < loop.duration_s - 1e-9:
         state = sim.state()
         if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
-            t0 = boundaries[next_boundary]
-            start = (plan.reference.boundary_state(t0, 4) if plan is not None and plan.reference is not None
-                     else BoundaryState(com=np.asarray(state.com_w)))
-            # The base path of the plans: start + v t. (The measured base sways with the CoM;
-            # re-planning from it would walk the footholds sideways step after step.)
-            base_xy = start_xy + np.asarray(steps.settings.velocity_w) * t0
-            feet = {leg: p for leg, p in contact_points(state).items() if gait.in_stance(leg, t0)}
-            new = steps.plan(t0, base_xy, feet, start)
+            new = _replan(steps, plan, boundaries[next_boundary], start_xy, contact_points(state), state.com_w)
             plans.append(new)
-            if new.reference is not None:
-                plan = new
+            plan = new if new.reference is not None else plan
             next_boundary += 1
         if t_gait < 0.0 or plan is None or plan.reference is None:
             reference, stance = hold, {leg: True for leg in LEGS}
         else:
             reference = plan.reference.at(t_gait)
             stance = {leg: bool(gait.in_stance(leg, t_gait)) for leg in LEGS}
-        targets = {}
-        for leg in LEGS:
-            if stance[leg]:
-                swings.pop(leg, None)
-                continue
-            if leg not in swings:  # lift-off: from here to the chosen foothold
-                landing = next((p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None)
-                lift = contact_points(state)[leg]
-                end = _swing_end(gait, leg, t_gait)
-                goal = lift if landing is None else np.asarray(landing)
-                swings[leg] = (t_gait, swing_trajectory(lift + [0, 0, radius], goal + [0, 0, radius], end - t_gait,
-                                                        loop.swing_clearance_m, terrain, foot_radius_m=radius))
-            t_lift, curve = swings[leg]
-            pos, vel, _ = curve.at(t_gait - t_lift)
-            targets[leg] = SwingTarget(pos, vel)
+        targets = swing_legs.targets(t_gait, stance, contact_points(state), plans)
         if not pushed and t_gait >= disturb.push_time_s:
             sim.apply_push(disturb.push_force_w, disturb.push_duration_s)
             pushed = True
@@ -203,6 +176,48 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
             break  # fallen: nothing more to learn
     return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0),
                       leg_contact_s)
+
+
+def _replan(steps: StepPlanner, plan: StepPlan | None, t0_s: float, start_xy_w: np.ndarray, feet_w: dict,
+            com_w) -> StepPlan:
+    """The plan from sub-horizon boundary ``t0_s``: from the previous reference (or the measured
+    CoM at rest), the feet in stance where they are, the base on its planned path."""
+    start = (plan.reference.boundary_state(t0_s, 4) if plan is not None and plan.reference is not None
+             else BoundaryState(com=np.asarray(com_w)))
+    # The base path of the plans: start + v t. (The measured base sways with the CoM; re-planning
+    # from it would walk the footholds sideways step after step.)
+    base_xy = start_xy_w + np.asarray(steps.settings.velocity_w) * t0_s
+    stance = {leg: p for leg, p in feet_w.items() if steps.gait.in_stance(leg, t0_s)}
+    return steps.plan(t0_s, base_xy, stance, start)
+
+
+class _SwingLegs:
+    """The swing trajectories in progress: each from where its foot lifted off to the foothold
+    the latest plan chose for it (or back down where it was, if none did)."""
+
+    def __init__(self, gait: Gait, terrain: Terrain, foot_radius_m: float, clearance_m: float) -> None:
+        self.gait, self.terrain, self.radius, self.clearance = gait, terrain, foot_radius_m, clearance_m
+        self.curves: dict = {}
+
+    def targets(self, t_s: float, stance: dict, contacts_w: dict, plans: list) -> dict:
+        from ..control import SwingTarget, swing_trajectory
+
+        lift = np.array([0.0, 0.0, self.radius])  # contact point -> foot centre
+        out = {}
+        for leg in LEGS:
+            if stance[leg]:
+                self.curves.pop(leg, None)
+                continue
+            if leg not in self.curves:  # lift-off
+                landing = next((p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None)
+                goal = contacts_w[leg] if landing is None else np.asarray(landing)
+                duration = _swing_end(self.gait, leg, t_s) - t_s
+                self.curves[leg] = (t_s, swing_trajectory(contacts_w[leg] + lift, goal + lift, duration, self.clearance,
+                                                          self.terrain, foot_radius_m=self.radius))
+            t_lift, curve = self.curves[leg]
+            pos, vel, _ = curve.at(t_s - t_lift)
+            out[leg] = SwingTarget(pos, vel)
+        return out
 
 
 def _noisy(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:
