@@ -2,7 +2,7 @@
 
 Every feasible verdict passes the independent check; more friction or a higher force limit never
 turns a feasible problem infeasible; zero ⊆ bounded ⊆ tracked; translating a problem keeps its
-verdict; the same input gives the same verdict and cost.
+verdict, and so does mirroring it; the same input gives the same verdict and cost.
 """
 
 from dataclasses import replace
@@ -87,6 +87,37 @@ def test_zero_is_within_bounded_is_within_tracked(problem, bound):
 @given(problems, st.floats(-50.0, 50.0), st.floats(-50.0, 50.0), st.floats(-2.0, 2.0))
 def test_translating_a_problem_does_not_change_its_verdict(problem, dx, dy, dz):
     a, b = solve_convex(problem), solve_convex(problem.translated([dx, dy, dz]))
+    assert a.feasible == b.feasible
+    if a.feasible:
+        assert abs(a.cost - b.cost) <= 1e-6 * max(1.0, abs(a.cost))
+
+
+def _mirrored(problem):
+    """The problem mirrored in the xz-plane: y -> -y, left and right legs swapped."""
+    import numpy as np
+
+    from footholds.feasibility.problem import Phase
+
+    flip = np.array([1.0, -1.0, 1.0])
+    swap = {"LF": "RF", "RF": "LF", "LH": "RH", "RH": "LH"}
+
+    def state(s):
+        rpy_flip = np.array([-1.0, 1.0, -1.0])  # roll and yaw change sign, pitch does not
+        return replace(s, com=s.com * flip, com_vel=s.com_vel * flip, com_acc=s.com_acc * flip,
+                       com_jerk=s.com_jerk * flip, orientation=s.orientation * rpy_flip,
+                       orientation_rate=s.orientation_rate * rpy_flip)
+
+    phases = tuple(Phase(p.duration_s, {swap[k]: v * flip for k, v in p.contacts.items()},
+                         {swap[k]: n * flip for k, n in p.normals.items()}) for p in problem.phases)
+    inertia = np.diag(flip) @ problem.inertia_body @ np.diag(flip)
+    return replace(problem, phases=phases, initial=state(problem.initial), final=state(problem.final),
+                   waypoints=tuple(state(w) for w in problem.waypoints), inertia_body=inertia)
+
+
+@SETTINGS
+@given(problems)
+def test_mirroring_a_problem_does_not_change_its_verdict(problem):
+    a, b = solve_convex(problem), solve_convex(_mirrored(problem))
     assert a.feasible == b.feasible
     if a.feasible:
         assert abs(a.cost - b.cost) <= 1e-6 * max(1.0, abs(a.cost))
