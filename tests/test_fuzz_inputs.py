@@ -86,7 +86,7 @@ def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys)
     rng = random.Random(7)
     source, output = tmp_path / "terrain.json", tmp_path / "plan.json"
     caught = 0
-    for case in range(300):
+    for case in range(1000):
         data = _mutate(valid[case % 2], rng)
         source.write_text(json.dumps(data, allow_nan=True))
         if output.exists():
@@ -98,7 +98,7 @@ def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys)
         if code == 2:
             assert err.startswith("footholds: error: ") and not output.exists()
             caught += 1
-    assert caught > 200
+    assert caught > 700
 
 
 def test_plan_reads_a_terrain_file(tmp_path, capsys):
