@@ -18,6 +18,7 @@ from footholds.closed_loop import (
     metrics,
     run_closed_loop,
 )
+from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.gait import crawl
 from footholds.robot import hyq
 from footholds.terrain import scenario
@@ -28,11 +29,11 @@ def main() -> None:
     parser.add_argument("--json", metavar="OUT")
     args = parser.parse_args()
     robot, stairs = hyq(), scenario("stairs")
-    goal = float(stairs.risers_x_m[-1]) + 0.5
+    goal = stairs_goal_x_m(stairs)
     report = {}
     for formulation in ("convex", "nonlinear"):
         result = run_closed_loop(robot, crawl(), stairs, PlannerSettings(formulation=formulation),
-                                 LoopSettings(duration_s=44.0, start_xy_w=(0.35, 0.0)))
+                                 LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)))
         m = report[formulation] = metrics(result, goal_x_m=goal, duration_s=44.0)
         print(f"{formulation:9}: crossed {m['success']}, CoM RMS {100 * m['com_tracking_rms_m']:.2f} cm (<= 3), "
               f"pitch RMS {m['pitch_tracking_rms_rad']:.4f} rad (<= 0.05), real time {m['real_time_factor']:.2f}x "

@@ -10,6 +10,7 @@ from footholds.closed_loop import (
     metrics,
     run_closed_loop,
 )
+from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.closed_loop.simulate import LoopResult
 from footholds.control import BaseReference, WholeBodyController
 from footholds.feasibility.dynamics import friction_pyramid_rows
@@ -90,8 +91,8 @@ def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, messa
 def test_hyq_crosses_the_stairs(robot, formulation):  # about 25-45 s each: pytest -m slow
     stairs = scenario("stairs")
     result = run_closed_loop(robot, crawl(), stairs, PlannerSettings(formulation=formulation),
-                             LoopSettings(duration_s=44.0, start_xy_w=(0.35, 0.0)))
-    figures = metrics(result, goal_x_m=float(stairs.risers_x_m[-1]) + 0.5, duration_s=44.0)
+                             LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)))
+    figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs), duration_s=44.0)
     assert figures["success"], figures
     assert figures["com_tracking_rms_m"] <= 0.03 and figures["pitch_tracking_rms_rad"] <= 0.05
 

@@ -14,9 +14,6 @@ from .feasibility.problem import ANGULAR_MODES
 SIMULATE_SCENARIOS = ["flat", "stairs", "gap", "stepping_stones", "rough"]
 DEFAULT_DURATION_S = {"stairs": 44.0}
 """Stairs: long enough at 0.05 m/s to cross both steps up and down (otherwise 8 s)."""
-START_X_M = {"stairs": 0.35}
-STAIRS_CLEAR_M = 0.5
-"""A stairs run succeeds when the CoM ends this far past the last riser (the hind feet over it)."""
 
 
 def add_simulate(sub) -> None:
@@ -88,6 +85,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.video and "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
         os.environ["MUJOCO_GL"] = "egl"  # offscreen; must be set before mujoco is imported
     from .closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+    from .closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
     from .gait import gait_by_name
     from .io import write_bytes_atomic, write_json_atomic
     from .robot import hyq
@@ -107,12 +105,12 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.trials is not None or args.randomize:
         return _run_trials(args, out)
     terrain = scenario(args.scenario)
-    start_x = START_X_M.get(args.scenario, 0.0)
+    start_x = STAIRS_START_X_M if args.scenario == "stairs" else 0.0
     planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
     frames = [] if args.video else None
     result = run_closed_loop(hyq(), gait_by_name(args.gait), terrain, planner, loop, progress=_progress, frames=frames)
-    goal = float(terrain.risers_x_m[-1]) + STAIRS_CLEAR_M if args.scenario == "stairs" else None
+    goal = stairs_goal_x_m(terrain) if args.scenario == "stairs" else None
     figures = metrics(result, goal_x_m=goal, duration_s=duration)
     figures["settings"] = {"scenario": args.scenario, "formulation": args.formulation, "angular": args.angular,
                            "angular_bound_nm": args.angular_bound, "gait": args.gait, "duration_s": duration,
@@ -184,18 +182,8 @@ def _video_writer():
 
 
 def _write_video(path: Path, frames: list) -> None:
-    import os
-    import tempfile
+    from .closed_loop.simulate import FRAMES_PER_S
+    from .io import write_bytes_atomic
 
-    imageio = _video_writer()
-    handle, temporary = tempfile.mkstemp(suffix=".mp4", dir=path.parent)
-    os.close(handle)
-    try:
-        imageio.mimwrite(temporary, frames, fps=25, macro_block_size=1)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is not what a user's file gets
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+    encoded = _video_writer().mimwrite("<bytes>", frames, format="mp4", fps=FRAMES_PER_S, macro_block_size=1)
+    write_bytes_atomic(path, encoded)

@@ -5,10 +5,18 @@ from __future__ import annotations
 import numpy as np
 
 from ..feasibility.dynamics import euler_rate_matrix
-from .simulate import LoopResult
+from .simulate import MIN_BASE_HEIGHT_M, LoopResult
 
-MIN_BASE_HEIGHT_M = 0.3
-"""Below this height above the ground under it the base counts as fallen (HyQ stands at 0.6 m)."""
+STAIRS_START_X_M = 0.35
+"""Where the base starts on the stairs [m] (as ``footholds patch``: RF lands on the first tread)."""
+STAIRS_CLEAR_M = 0.5
+"""The CoM has crossed the stairs this far past their last riser (the hind feet over it) [m]."""
+
+
+def stairs_goal_x_m(stairs, risers: int | None = None) -> float:
+    """The CoM x [m] that counts as crossing ``stairs`` (or its first ``risers`` risers)."""
+    crossed = stairs.risers_x_m if risers is None else stairs.risers_x_m[:risers]
+    return float(crossed[-1]) + STAIRS_CLEAR_M
 
 
 def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:

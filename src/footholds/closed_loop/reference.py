@@ -59,12 +59,10 @@ class PlanReference:
         """The reference at ``t_s`` as the initial state of the next plan (``orders`` CoM
         derivatives from the curves: position, velocity, acceleration, jerk)."""
         local = float(np.clip(t_s - self.t0_s, 0.0, self.com[-1][1]))
-        derivatives = [_evaluate(self.com, local, order) for order in range(max(orders, 2))]
-        jerk = _evaluate(self.com, local, 3) if orders > 3 else np.zeros(3)
+        com = [_evaluate(self.com, local, order) if order < max(orders, 2) else np.zeros(3) for order in range(4)]
         return BoundaryState(
-            com=derivatives[0], com_vel=derivatives[1], com_acc=derivatives[2] if orders > 2 else np.zeros(3),
-            com_jerk=jerk, orientation=_evaluate(self.orientation, local, 0),
-            orientation_rate=_evaluate(self.orientation, local, 1),
+            com=com[0], com_vel=com[1], com_acc=com[2], com_jerk=com[3],
+            orientation=_evaluate(self.orientation, local, 0), orientation_rate=_evaluate(self.orientation, local, 1),
         )
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 from ..gait import crawl
 from ..robot import hyq
 from ..terrain import scenario
-from .metrics import metrics
+from .metrics import STAIRS_START_X_M, metrics, stairs_goal_x_m
 from .planner import PlannerSettings
 from .simulate import LoopSettings, run_closed_loop
 
@@ -32,7 +32,6 @@ RUNS = {
 PAPER = {"convex_s": 2.90, "nonlinear_s": 12.78}
 CROSS_S, QUICK_S = 44.0, 30.0
 """Simulated time: the whole crossing, or (quick) the two steps up."""
-START_X_M, CLEAR_M = 0.35, 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,17 +51,17 @@ def reproduce(quick: bool = False, progress=None) -> Reproduction:
 
     robot, stairs = hyq(), scenario("stairs")
     duration = QUICK_S if quick else CROSS_S
-    goal = float(stairs.risers_x_m[1] if quick else stairs.risers_x_m[-1]) + CLEAR_M
+    goal = stairs_goal_x_m(stairs, risers=2 if quick else None)
     figures, logs = {}, {}
     for name, settings in RUNS.items():
         if progress is not None:
             progress(name)
-        result = run_closed_loop(robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(START_X_M, 0.0)))
+        result = run_closed_loop(robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0)))
         figures[name] = metrics(result, goal_x_m=goal, duration_s=duration)
         logs[name] = result.log
     if progress is not None:
         progress("patch")
-    patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", start_base_xy=(START_X_M, 0.0), angular="zero", workers=2)
+    patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", start_base_xy=(STAIRS_START_X_M, 0.0), angular="zero", workers=2)
     return Reproduction(figures, logs, patch, duration, quick)
 
 

@@ -29,6 +29,8 @@ from ..terrain import Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
 FRAMES_PER_S = 25
+MIN_BASE_HEIGHT_M = 0.3
+"""Below this height above the ground under it the base counts as fallen (HyQ stands at 0.6 m)."""
 
 
 @dataclass(frozen=True)
@@ -172,8 +174,8 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
         t_gait += dt
         if progress is not None and t_gait >= 0.0:
             progress(min(t_gait, loop.duration_s), loop.duration_s)
-        if trunk_contact or state.base_pos_w[2] - terrain.height(state.base_pos_w[0], state.base_pos_w[1]) < 0.25:
-            break  # fallen: nothing more to learn
+        if trunk_contact or log.base_height[-1] < MIN_BASE_HEIGHT_M:
+            break  # fallen (as the metrics judge it): nothing more to learn
     return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0),
                       leg_contact_s)
 

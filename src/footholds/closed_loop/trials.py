@@ -21,15 +21,13 @@ import numpy as np
 from ..gait import Gait
 from ..robot import RobotModel
 from ..terrain.scenarios import StairsTerrain
-from .metrics import metrics
+from .metrics import STAIRS_START_X_M, metrics, stairs_goal_x_m
 from .planner import PlannerSettings
 from .simulate import Disturbances, LoopSettings, run_closed_loop
 
 ASSUMED_FRICTION = 0.5
 STATE_NOISE = (0.002, 0.005, 0.01, 0.02)
-CLEAR_M = 0.5
 SPEED_M_S = 0.05
-START_X_M = 0.35
 
 
 @dataclass(frozen=True)
@@ -56,7 +54,7 @@ def draw(seed: int, duration_s: float) -> TrialSetup:
 
 def crossing_time_s(stairs: StairsTerrain) -> float:
     """Simulated time [s] the crawl needs to get the CoM past the stairs, with some margin."""
-    distance = stairs.risers_x_m[-1] + CLEAR_M - START_X_M
+    distance = stairs_goal_x_m(stairs) - STAIRS_START_X_M
     return float(np.ceil(distance / SPEED_M_S * 1.05 / 4.0) * 4.0)  # whole gait cycles
 
 
@@ -68,9 +66,9 @@ def run_trial(robot: RobotModel, gait: Gait, setup: TrialSetup, planner: Planner
     disturbances = Disturbances(push_force_w=(0.0, setup.push_force_n, 0.0), push_time_s=setup.push_time_s,
                                 push_duration_s=0.1, state_noise=STATE_NOISE, seed=setup.seed,
                                 controller_friction=ASSUMED_FRICTION)
-    result = run_closed_loop(robot, gait, stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(START_X_M, 0.0)),
+    result = run_closed_loop(robot, gait, stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0)),
                              friction=setup.friction, disturbances=disturbances)
-    figures = metrics(result, goal_x_m=float(stairs.risers_x_m[-1]) + CLEAR_M, duration_s=duration)
+    figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs), duration_s=duration)
     return {"setup": asdict(setup), **figures}
 
 

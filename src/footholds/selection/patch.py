@@ -102,15 +102,9 @@ def evaluate_patch(
     ``workers`` > 1 shares the cells between this process and ``workers`` - 1 forked ones (the
     verdicts do not depend on it; the nonlinear warm starts run within each share).
     """
-    choice(formulation, "formulation", ("convex", "nonlinear"))
     workers = number(workers, "workers", low=1, high=64, integer=True)
-    cells = np.asarray(cells_w, dtype=float)
-    shape = cells.shape[:-1]
-    mask = np.ones(shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-    if mask.shape != shape:
-        raise ProblemError("mask", f"must have the patch's shape {shape}, got {mask.shape}")
-    span = affected_subhorizons(problem, leg, nominal_w)
-    local = problem.subhorizon_slice(span.start, span.stop)
+    cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
+    shape = mask.shape
     todo = [index for index in np.ndindex(shape) if mask[index]]
     start = time.perf_counter()
     nominal = np.asarray(nominal_w, float)
@@ -131,6 +125,19 @@ def evaluate_patch(
         if ok:
             cost[index] = value
     return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+def _patch_scope(problem: TransitionProblem, leg: str, nominal_w, cells_w, mask, mask_name: str, formulation: str):
+    """The checked inputs of a patch evaluation: (cells, boolean mask of the patch's shape (all
+    True if None), the affected sub-horizons, the horizon slice they make)."""
+    choice(formulation, "formulation", ("convex", "nonlinear"))
+    cells = np.asarray(cells_w, dtype=float)
+    shape = cells.shape[:-1]
+    mask = np.ones(shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    if mask.shape != shape:
+        raise ProblemError(mask_name, f"must have the patch's shape {shape}, got {mask.shape}")
+    span = affected_subhorizons(problem, leg, nominal_w)
+    return cells, mask, span, problem.subhorizon_slice(span.start, span.stop)
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,14 +249,8 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
         (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
         verification of the chosen cell or None), as :func:`confirm_selection`.
     """
-    choice(formulation, "formulation", ("convex", "nonlinear"))
-    cells, nominal = np.asarray(cells_w, dtype=float), np.asarray(nominal_w, dtype=float)
-    shape = cells.shape[:-1]
-    safe = np.asarray(safe, dtype=bool)
-    if safe.shape != shape:
-        raise ProblemError("safe", f"must have the patch's shape {shape}, got {safe.shape}")
-    span = affected_subhorizons(problem, leg, nominal)
-    local = problem.subhorizon_slice(span.start, span.stop)
+    cells, safe, span, local = _patch_scope(problem, leg, nominal_w, cells_w, safe, "safe", formulation)
+    nominal, shape = np.asarray(nominal_w, dtype=float), safe.shape
     distance = np.round(np.linalg.norm(cells[..., :2] - nominal[:2], axis=-1), 9)
     evaluated, feasible, cost = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.full(shape, np.nan)
     elapsed, evaluator = 0.0, None
