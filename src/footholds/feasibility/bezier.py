@@ -59,11 +59,29 @@ def derivative_matrix(degree: int, order: int, duration_s: float) -> np.ndarray:
 
 
 def basis_matrix(degree: int, times_s: np.ndarray, duration_s: float, order: int = 0) -> np.ndarray:
-    """Matrix M with c^(order)(t_k) = (M @ P)[k], shape ``(len(times), n + 1)``."""
-    s = np.asarray(times_s, dtype=float) / duration_s
-    if order > degree:
-        return np.zeros((np.size(s), degree + 1))
-    return bernstein_basis(degree - order, s) @ derivative_matrix(degree, order, duration_s)
+    """Matrix M with c^(order)(t_k) = (M @ P)[k], shape ``(len(times), n + 1)``, read-only.
+
+    Remembered for the last few hundred (degree, times, duration, order): a receding-horizon
+    planner evaluates curves of the same timing over and over.
+    """
+    times = np.ascontiguousarray(times_s, dtype=float)
+    key = (degree, order, float(duration_s), times.tobytes())
+    m = _BASIS_CACHE.get(key)
+    if m is None:
+        s = times / duration_s
+        if order > degree:
+            m = np.zeros((np.size(s), degree + 1))
+        else:
+            m = bernstein_basis(degree - order, s) @ derivative_matrix(degree, order, duration_s)
+        m.setflags(write=False)
+        if len(_BASIS_CACHE) >= _BASIS_CACHE_SIZE:
+            _BASIS_CACHE.pop(next(iter(_BASIS_CACHE)))
+        _BASIS_CACHE[key] = m
+    return m
+
+
+_BASIS_CACHE: dict[tuple, np.ndarray] = {}
+_BASIS_CACHE_SIZE = 512
 
 
 @lru_cache(maxsize=64)

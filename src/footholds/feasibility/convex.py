@@ -34,6 +34,7 @@ from .dynamics import (
     angular_momentum_rate,
     contact_matrix,
     friction_pyramid_rows,
+    wrench_at,
     wrench_curve,
 )
 from .problem import TransitionProblem
@@ -187,21 +188,21 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     origin.setflags(write=False)
     curve = com_curve(problem, origin)
     orientation = orientation_reference(problem)
-    w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
     times = problem.sample_times_s()
     starts = problem.phase_start_times_s
     refs = np.split(l_dot_reference(problem, orientation, np.concatenate(times)), len(times))
     nodes = []
-    for j in range(len(problem.phases)):
-        if problem.constraints == "continuous":
+    if problem.constraints == "continuous":  # the nodes: each phase's piece of the wrench curve
+        w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
+        for j in range(len(problem.phases)):
             t0, t1 = starts[j], starts[j + 1]
             w0 = w0_curve.restrict(t0, t1).control_points
             wx = wx_curve.restrict(t0, t1).control_points
-            sample_map = bernstein_basis(w0.shape[0] - 1, (times[j] - t0) / (t1 - t0))
-        else:
-            w0, wx = w0_curve.evaluate(times[j]), wx_curve.evaluate(times[j])
-            sample_map = np.eye(len(times[j]))
-        nodes.append((w0, wx, sample_map))
+            nodes.append((w0, wx, bernstein_basis(w0.shape[0] - 1, (times[j] - t0) / (t1 - t0))))
+    else:  # the nodes are the samples
+        w0, wx = wrench_at(curve, problem.mass_kg, np.concatenate(times))
+        splits = np.cumsum([len(t) for t in times])[:-1]
+        nodes = [(a, b, np.eye(len(t))) for a, b, t in zip(np.split(w0, splits), np.split(wx, splits), times)]
     acc_a, acc_b = curve.affine(np.concatenate(times), order=2)
     splits = np.cumsum([len(t) for t in times])[:-1]
     acceleration = tuple(zip(np.split(acc_a, splits), np.split(acc_b, splits)))

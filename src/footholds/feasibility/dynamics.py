@@ -84,16 +84,13 @@ def angular_momentum_rate(theta, theta_dot, theta_ddot, inertia_body) -> np.ndar
 
     Vectorized over leading axes; returns (..., 3) [N m].
     """
-    theta_dot = np.asarray(theta_dot, dtype=float)
-    theta_ddot = np.asarray(theta_ddot, dtype=float)
+    theta_dot = np.asarray(theta_dot, dtype=float)[..., None]
+    theta_ddot = np.asarray(theta_ddot, dtype=float)[..., None]
     t = euler_rate_matrix(theta)
     i_w = inertia_world(theta, inertia_body)
-    omega = np.einsum("...ij,...j->...i", t, theta_dot)
-    omega_dot = np.einsum("...ij,...j->...i", euler_rate_matrix_dot(theta, theta_dot), theta_dot)
-    omega_dot = omega_dot + np.einsum("...ij,...j->...i", t, theta_ddot)
-    return np.cross(omega, np.einsum("...ij,...j->...i", i_w, omega)) + np.einsum(
-        "...ij,...j->...i", i_w, omega_dot
-    )
+    omega = t @ theta_dot
+    omega_dot = euler_rate_matrix_dot(theta, theta_dot[..., 0]) @ theta_dot + t @ theta_ddot
+    return np.cross(omega[..., 0], (i_w @ omega)[..., 0]) + (i_w @ omega_dot)[..., 0]
 
 
 def angular_momentum(theta, theta_dot, inertia_body) -> np.ndarray:
@@ -151,6 +148,36 @@ def friction_pyramid_generators(normal_w, friction: float) -> np.ndarray:
     t1, t2, n = contact_frame(normal_w)
     signs = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
     return n + friction * (signs[:, :1] * t1 + signs[:, 1:] * t2)
+
+
+def phase_edges(phase, friction: float) -> np.ndarray:
+    """The pyramid edges of every foot of ``phase``, (n_legs, 4, 3), legs in ``phase.legs`` order."""
+    return np.array([friction_pyramid_generators(phase.normals[leg], friction) for leg in phase.legs])
+
+
+def wrench_generators(phase, friction: float, origin_w) -> np.ndarray:
+    """The contact wrench [f; (p - o) x f] of a unit weight on each pyramid edge, (6, 4 n_legs).
+
+    Columns leg by leg (``phase.legs`` order), edge by edge: the wrench of the phase's feet is
+    this matrix times the edge weights lambda >= 0.
+    """
+    edges = phase_edges(phase, friction)
+    arms = phase.contact_points_w - np.asarray(origin_w, dtype=float)
+    moments = np.cross(arms[:, None, :], edges)
+    return np.concatenate([edges, moments], axis=2).reshape(-1, 6).T
+
+
+def wrench_at(curve: BoundaryCurve, mass_kg: float, times_s) -> tuple[np.ndarray, np.ndarray]:
+    """The values of :func:`wrench_curve`'s ``w0`` (K, 6) and ``wx`` (K, 6, 3) at ``times_s``,
+    from the curve's affine forms c = a + b x and c'' = A + B x there (no curve products)."""
+    a, b = curve.affine(times_s, 0)
+    acc, acc_b = curve.affine(times_s, 2)
+    acc_g = acc - GRAVITY_W
+    w0 = np.concatenate([acc_g, np.cross(a, acc_g)], axis=1) * mass_kg
+    wx = np.zeros((len(b), 6, 3))
+    wx[:, :3, :] = acc_b[:, None, None] * np.eye(3)
+    wx[:, 3:, :] = skew(acc_b[:, None] * a - b[:, None] * acc_g)
+    return w0, wx * mass_kg
 
 
 def wrench_curve(curve: BoundaryCurve, mass_kg: float) -> tuple[Bezier, Bezier]:

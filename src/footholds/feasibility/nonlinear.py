@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import ProblemError
 from .bezier import Bezier
 from .convex import orientation_reference, solve_convex
-from .dynamics import GRAVITY_W, angular_momentum_rate, contact_frame, friction_pyramid_generators
+from .dynamics import GRAVITY_W, angular_momentum_rate, contact_frame, phase_edges
 from .nonlinear_nlp import NonlinearOptions, _boundary_maps, _orientation_degree, _parameters, _structure, _Structure
 from .problem import TransitionProblem
 from .result import FEASIBLE_STATUS, ComSegment, Sample, TransitionResult, _frozen
@@ -82,8 +82,9 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
     for j, phase in enumerate(problem.phases):
         sl = xs.slices[f"f{j}"][0]
         if convex.feasible:
-            forces = [(leg, s.forces[leg]) for s in convex.samples if s.phase == j for leg in phase.legs]
-            x0[sl] = np.concatenate([_edge_weights(f / weight, phase.normals[leg], problem.friction) for leg, f in forces])
+            forces = np.array([[s.forces[leg] for leg in phase.legs] for s in convex.samples if s.phase == j]) / weight
+            weights = [_edge_weights(forces[:, i], phase.normals[leg], problem.friction) for i, leg in enumerate(phase.legs)]
+            x0[sl] = np.stack(weights, axis=1).ravel()  # (sample, leg, edge), as the layout
         else:  # the weight shared evenly, straight up the normals
             x0[sl] = 0.25 / len(phase.legs)
     if not convex.feasible:  # a straight-line CoM between the fixed neighbours of rho
@@ -93,18 +94,18 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
     return x0
 
 
-def _edge_weights(force, normal, friction: float) -> np.ndarray:
-    """lambda >= 0 (as far as possible) with sum_g lambda_g v_g = force, v_g the pyramid edges.
+def _edge_weights(forces, normal, friction: float) -> np.ndarray:
+    """lambda >= 0 (as far as possible) with sum_g lambda_g v_g = force, v_g the pyramid edges;
+    ``forces`` (..., 3) -> (..., 4).
 
     The edges n + mu (+-t1 +-t2) leave one direction free, (1, -1, -1, 1); it is used to
     push the smallest weight up. Forces outside the pyramid give clipped (approximate) weights.
     """
     t1, t2, n = contact_frame(normal)
-    a, b, c = force @ t1 / friction, force @ t2 / friction, force @ n
-    base = 0.25 * np.array([c + a + b, c + a - b, c - a + b, c - a - b])
-    free = np.array([1.0, -1.0, -1.0, 1.0])
-    shift = 0.5 * (min(base[1], base[2]) - min(base[0], base[3]))  # balance the two pairs
-    return np.maximum(base + shift * free, 1e-9)
+    a, b, c = forces @ t1 / friction, forces @ t2 / friction, forces @ n
+    base = 0.25 * np.stack([c + a + b, c + a - b, c - a + b, c - a - b], axis=-1)
+    shift = 0.5 * (np.minimum(base[..., 1], base[..., 2]) - np.minimum(base[..., 0], base[..., 3]))
+    return np.maximum(base + shift[..., None] * np.array([1.0, -1.0, -1.0, 1.0]), 1e-9)
 
 
 _INFEASIBLE = TransitionResult(False, "not_solved", None, "convex", "tracked", "sampled", "none", 0.0, 0.0)
@@ -214,7 +215,7 @@ def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) 
             l_dot = _frozen(angular_momentum_rate(*theta, problem.inertia_body))
             acc = com.evaluate(times - t0, 2)
             cost += float(np.sum(l_dot**2) + np.sum(acc**2))
-            edges = np.array([friction_pyramid_generators(phase.normals[leg], problem.friction) for leg in phase.legs])
+            edges = phase_edges(phase, problem.friction)
             weights = get(f"f{j}").reshape(n_samples, len(phase.legs), 4)
             forces = _frozen(weight * np.einsum("slg,lgd->sld", weights, edges))
             zero = _frozen(np.zeros(3))

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import ProblemError
 from . import symbolic
 from .bezier import basis_matrix, boundary_maps
-from .dynamics import GRAVITY_W, friction_pyramid_generators
+from .dynamics import GRAVITY_W, wrench_generators
 from .problem import TransitionProblem
 
 
@@ -134,8 +134,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     ps.add("orientation", (n_sub + 1, 6))  # Theta, Theta_dot at every boundary state
     ps.add("bound", (1,))
     for j, phase in enumerate(problem.phases):
-        ps.add(f"contacts{j}", (len(phase.legs), 3))
-        ps.add(f"edges{j}", (len(phase.legs), 12))
+        ps.add(f"generators{j}", (6, 4 * len(phase.legs)))  # the wrench of each pyramid edge
     ps.add("f_max", (1,))
     x, p = ca.SX.sym("x", xs.size), ca.SX.sym("p", ps.size)
     mass, inertia = p[ps.slices["mass"][0]][0], _sym(p, ps, "inertia")
@@ -171,28 +170,27 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
             acc = ca.DM(basis_matrix(degree, local, duration, 2)) @ points
             theta = [ca.DM(basis_matrix(degree_o, local, duration, r)) @ o_points for r in range(3)]
             forces = _sym(x, xs, f"f{j}")
-            contacts, edges = _sym(p, ps, f"contacts{j}"), _sym(p, ps, f"edges{j}")
+            generators = _sym(p, ps, f"generators{j}")
             for s in range(n_samples):
-                l_dot = symbolic.angular_momentum_rate(theta[0][s, :].T, theta[1][s, :].T, theta[2][s, :].T, inertia)
+                orientation = theta[0][s, :].T
+                l_dot_b = symbolic.angular_momentum_rate_body(orientation, theta[1][s, :].T, theta[2][s, :].T, inertia)
+                l_dot = symbolic.rotation_zyx(orientation) @ l_dot_b  # world frame
                 acc_g = acc[s, :].T - gravity
-                total, moment = ca.SX.zeros(3), ca.SX.zeros(3)
-                for leg in range(len(phase.legs)):
-                    weights = forces[s, 4 * leg : 4 * leg + 4]
-                    f = (weights @ ca.reshape(edges[leg, :], 3, 4).T).T  # sum_g lambda_g v_g
-                    total += f
-                    moment += ca.cross(contacts[leg, :].T, f)
-                    if problem.max_normal_force_n is not None:  # f.n = sum_g lambda_g
-                        f_max = p[ps.slices["f_max"][0]][0]
-                        ineqs.append((ca.sum2(weights) - f_max / weight, -np.inf, 0.0))
+                wrench = generators @ forces[s, :].T  # sum_g lambda_g [v_g; p x v_g]
+                total, moment = wrench[:3], wrench[3:]
+                if problem.max_normal_force_n is not None:  # f.n = sum_g lambda_g
+                    f_max = p[ps.slices["f_max"][0]][0]
+                    for leg in range(len(phase.legs)):
+                        ineqs.append((ca.sum2(forces[s, 4 * leg : 4 * leg + 4]) - f_max / weight, -np.inf, 0.0))
                 eqs.append(acc_g / g_norm - total)
                 eqs.append(ca.cross(com[s, :].T, acc_g) / g_norm + l_dot / weight - moment)
-                if problem.angular == "zero":
-                    eqs.append(l_dot / weight)
+                if problem.angular == "zero":  # R^T L_dot = 0 <=> L_dot = 0
+                    eqs.append(l_dot_b / weight)
                 elif problem.angular == "bounded":
                     bound = p[ps.slices["bound"][0]][0]
                     ineqs.append(((l_dot - bound) / weight, -np.inf, 0.0))
                     ineqs.append(((-l_dot - bound) / weight, -np.inf, 0.0))
-                cost += ca.dot(l_dot, l_dot) + ca.dot(acc[s, :], acc[s, :])
+                cost += ca.dot(l_dot_b, l_dot_b) + ca.dot(acc[s, :], acc[s, :])  # |R^T L_dot| = |L_dot|
         state = end
     g = ca.vertcat(*eqs, *(e for e, _, _ in ineqs))
     n_eq = int(sum(e.shape[0] for e in eqs))
@@ -251,7 +249,6 @@ def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.nd
     put("orientation", [np.concatenate([s.orientation, s.orientation_rate]) for s in states])
     put("bound", [problem.angular_bound_nm or 0.0])
     for j, phase in enumerate(problem.phases):
-        put(f"contacts{j}", phase.contact_points_w - origin)
-        put(f"edges{j}", [friction_pyramid_generators(phase.normals[leg], problem.friction) for leg in phase.legs])
+        put(f"generators{j}", wrench_generators(phase, problem.friction, origin))
     put("f_max", [problem.max_normal_force_n or 0.0])
     return p

@@ -273,10 +273,21 @@ class TransitionProblem:
             return [self]
         states = self.boundary_states()
         return [
-            replace(self, phases=tuple(self.phases[j] for j in phases), initial=states[i], final=states[i + 1],
-                    waypoints=(), subhorizon_phases=None)
+            self._derived(phases=tuple(self.phases[j] for j in phases), initial=states[i], final=states[i + 1],
+                          waypoints=(), subhorizon_phases=(len(phases),))
             for i, phases in enumerate(self.subhorizon_phase_ranges())
         ]
+
+    def _derived(self, **changes) -> TransitionProblem:
+        """A copy with fields changed to values that are valid by construction (validated parts
+        of this problem, one sub-horizon's worth): no second validation, which a receding-horizon
+        planner would otherwise pay on every solve."""
+        derived = object.__new__(TransitionProblem)
+        for f in fields(self):
+            object.__setattr__(derived, f.name, changes.pop(f.name, getattr(self, f.name)))
+        if changes:
+            raise TypeError(f"not fields of TransitionProblem: {sorted(changes)}")
+        return derived
 
     @property
     def duration_s(self) -> float:
