@@ -11,7 +11,7 @@ from footholds import ProblemError
 from footholds.feasibility import symbolic
 from footholds.feasibility.convex import solve_convex
 from footholds.feasibility.dynamics import angular_momentum_rate
-from footholds.feasibility.nonlinear import NonlinearOptions, solve_nonlinear
+from footholds.feasibility.nonlinear import NonlinearOptions, nonlinear_verdict, solve_nonlinear
 
 RNG = np.random.default_rng(11)
 FIXED_WAYPOINTS = NonlinearOptions(max_waypoint_offset_m=0.0, max_acceleration_offset=0.0)
@@ -91,6 +91,19 @@ def test_warm_starting_from_the_neighbouring_solution_reduces_iterations():
     assert cold.feasible and warm.feasible
     assert warm.iterations < cold.iterations
     assert warm.cost == pytest.approx(cold.cost, rel=1e-5, abs=1e-8)
+
+
+def test_the_verdict_alone_is_the_full_solve_verdict_and_warm_starts_the_same_way():
+    problem, moved = step_problem(), step_problem(landing_dx=0.02)
+    full, verdict = solve_nonlinear(problem), nonlinear_verdict(problem)
+    assert verdict.feasible and verdict.status == full.status == "optimal"
+    assert verdict.cost == pytest.approx(full.cost, rel=1e-9)
+    assert verdict.iterations == full.iterations
+    warm = nonlinear_verdict(moved, warm_start=verdict)
+    assert warm.iterations < full.iterations
+    assert warm.cost == pytest.approx(solve_nonlinear(moved).cost, rel=1e-5, abs=1e-8)
+    infeasible = nonlinear_verdict(step_problem(max_normal_force_n=100.0))  # the weight is 850 N
+    assert not infeasible.feasible and np.isnan(infeasible.cost) and infeasible.solver_state is None
 
 
 def test_continuous_constraints_are_refused_with_a_reason():

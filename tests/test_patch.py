@@ -1,13 +1,18 @@
 """Dynamic evaluation of a foothold patch and the selection rule (paper Sec. V-B, Fig. 6)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import two_step_horizon
 
 from footholds import ProblemError
 from footholds.feasibility.convex import solve_convex
+from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.feasibility.verify import verify
 from footholds.selection.patch import (
     DynamicMaps,
+    _serpentine,
     affected_subhorizons,
     confirm_selection,
     evaluate_patch,
@@ -120,3 +125,31 @@ def test_nearest_first_selects_what_the_full_maps_select_with_fewer_checks():
         np.testing.assert_array_equal(maps.feasible[checked], full.feasible[checked])
         if chosen is not None:
             assert report.ok and checked.sum() < safe.sum()
+
+
+def test_the_nonlinear_patch_gives_each_cell_the_verdict_and_cost_of_its_own_solve():
+    # Cells are visited in a serpentine and warm-started from the previous one, with and
+    # without a second worker; each answer is that of a cold, full solve of the cell's problem.
+    turning = two_step_horizon()  # the base yaws 0.2 rad: L_dot and the cost are not zero
+    problem = turning.replace(final=replace(turning.final, orientation=np.array([0.0, 0.0, 0.2])))
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in (0.0, 0.3, 0.45)] for dx in (-0.4, 0.0, 0.1)])
+    one = evaluate_patch(problem, "RF", nominal, cells, formulation="nonlinear", workers=1)
+    two = evaluate_patch(problem, "RF", nominal, cells, formulation="nonlinear", workers=2)
+    assert one.feasible.all() and np.all(one.cost > 1.0)
+    assert one.cost[0, 2] > one.cost[1, 1] * (1 + 1e-5)  # RF far back and out: more effort
+    np.testing.assert_array_equal(one.feasible, two.feasible)
+    np.testing.assert_allclose(one.cost, two.cost, rtol=1e-6)
+    for index in [(0, 2), (1, 1), (2, 0)]:
+        cell_problem = with_foothold(problem, "RF", nominal, cells[index])
+        direct = solve_nonlinear(cell_problem)
+        assert direct.feasible and verify(direct, cell_problem).ok
+        assert one.cost[index] == pytest.approx(direct.cost, rel=1e-6)
+
+
+def test_the_serpentine_visits_every_cell_once_through_neighbours():
+    for shape in [(3,), (2, 3), (3, 4), (2, 2, 3)]:
+        order = list(_serpentine(shape))
+        assert sorted(order) == list(np.ndindex(shape))
+        if len(shape) == 2:  # consecutive cells of a patch are grid neighbours
+            assert all(sum(abs(a - b) for a, b in zip(p, q)) == 1 for p, q in zip(order, order[1:]))

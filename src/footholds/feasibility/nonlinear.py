@@ -35,7 +35,7 @@ and "bounded" (|L_dot| <= angular_bound per axis).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -136,24 +136,89 @@ def solve_nonlinear(
         start: Otherwise, where IPOPT starts: "convex" (the convex solution of the same
             problem; default) or "hover" (see :func:`_initial_guess`).
     """
+    options = options or NonlinearOptions()
+    run = _run(problem, options, getattr(warm_start, "solver_state", None), start)
+    common = dict(
+        formulation="nonlinear", angular=problem.angular, constraints=problem.constraints,
+        solver="ipopt", build_time_s=run.build_time_s, solve_time_s=run.solve_time_s,
+        iterations=run.iterations, name=problem.name, problem=problem,
+    )
+    if run.status != FEASIBLE_STATUS:
+        return TransitionResult(False, run.status, None, **common)
+    return _decode(problem, run.structure, run.state.x, run.origin, common, run.state, _orientation_degree(problem, options))
+
+
+@dataclass(frozen=True)
+class NonlinearVerdict:
+    """The nonlinear verdict on a problem without the trajectories (see :func:`nonlinear_verdict`).
+
+    Attributes:
+        feasible: IPOPT reported an optimal solution.
+        cost: Its objective, sum ||L_dot||^2 + ||c''||^2 at the samples (NaN when infeasible).
+        status: As :attr:`TransitionResult.status`.
+        iterations: IPOPT iterations. solve_time_s: Wall time of the IPOPT call [s].
+        solver_state: The primal-dual solution, to warm-start a neighbouring problem (None
+            when infeasible).
+    """
+
+    feasible: bool
+    cost: float
+    status: str
+    iterations: int
+    solve_time_s: float
+    solver_state: NonlinearSolverState | None = field(default=None, compare=False, repr=False)
+
+
+def nonlinear_verdict(
+    problem: TransitionProblem,
+    options: NonlinearOptions | None = None,
+    warm_start: NonlinearVerdict | TransitionResult | None = None,
+) -> NonlinearVerdict:
+    """:func:`solve_nonlinear`'s verdict and cost only: no trajectories are read back.
+
+    For the many candidates of a foothold patch; the chosen one is solved again in full and
+    checked by :func:`footholds.feasibility.verify` (see
+    :func:`footholds.selection.patch.confirm_selection`).
+    """
+    run = _run(problem, options or NonlinearOptions(), getattr(warm_start, "solver_state", None), "convex")
+    feasible = run.status == FEASIBLE_STATUS
+    return NonlinearVerdict(feasible, run.cost if feasible else float("nan"), run.status, run.iterations,
+                            run.solve_time_s, run.state if feasible else None)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """One IPOPT call and what its callers read from it."""
+
+    status: str
+    cost: float
+    iterations: int
+    state: NonlinearSolverState | None
+    structure: _Structure
+    origin: np.ndarray
+    build_time_s: float
+    solve_time_s: float
+
+
+def _run(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None, start: str) -> _Run:
+    """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
+    when it is of the same structure, else from ``start``."""
     if start not in STARTS:
         raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")
     if problem.constraints != "sampled":
         raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
                            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
-    options = options or NonlinearOptions()
     t_begin = time.perf_counter()
     structure = _structure(problem, options)
     origin = np.array(problem.initial.com)
-    p = _parameters(problem, structure, origin)
-    state = getattr(warm_start, "solver_state", None) if warm_start is not None else None
-    args = dict(p=p, lbx=structure.lbx, ubx=structure.ubx, lbg=structure.lbg, ubg=structure.ubg)
-    if state is not None and state.x.shape == structure.lbx.shape:
+    args = dict(p=_parameters(problem, structure, origin), lbx=structure.lbx, ubx=structure.ubx,
+                lbg=structure.lbg, ubg=structure.ubg)
+    warm = state is not None and state.x.shape == structure.lbx.shape and state.lam_g.shape == structure.lbg.shape
+    if warm:
         args.update(x0=state.x, lam_x0=state.lam_x, lam_g0=state.lam_g)
-        solver = structure.solver(warm=True)
     else:
         args.update(x0=_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
-        solver = structure.solver(warm=False)
+    solver = structure.solver(warm=warm)
     build = time.perf_counter() - t_begin
     solve_start = time.perf_counter()
     out = solver(**args)
@@ -163,15 +228,10 @@ def solve_nonlinear(
     z = np.array(out["x"]).ravel()
     if status == "optimal" and not np.all(np.isfinite(z)):
         status = "numerical_error"
-    common = dict(
-        formulation="nonlinear", angular=problem.angular, constraints=problem.constraints,
-        solver="ipopt", build_time_s=build, solve_time_s=solve,
-        iterations=int(stats["iter_count"]), name=problem.name, problem=problem,
-    )
-    if status != FEASIBLE_STATUS:
-        return TransitionResult(False, status, None, **common)
-    solver_state = NonlinearSolverState(z, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel())
-    return _decode(problem, structure, z, origin, common, solver_state, _orientation_degree(problem, options))
+    state = None
+    if status == FEASIBLE_STATUS:
+        state = NonlinearSolverState(z, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel())
+    return _Run(status, float(out["f"]), int(stats["iter_count"]), state, structure, origin, build, solve)
 
 
 def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) -> TransitionResult:

@@ -65,12 +65,24 @@ class _Structure:
         name = "warm" if warm else "cold"
         if name not in self.solvers:
             opts = dict(self.ipopt)
-            if warm:
-                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+            if warm:  # from a neighbour's primal-dual optimum: start (almost) on the central path's end
+                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": WARM_MU_INIT,
                              "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
+            if self.solvers:  # the derivatives of the other solver: no second differentiation
+                other = next(iter(self.solvers.values()))
+                opts.update({option: other.get_function(function) for option, function in _DERIVATIVES})
             self.solvers[name] = ca.nlpsol(f"footholds_{name}", "ipopt", self.nlp, opts)
         return self.solvers[name]
 
+
+_DERIVATIVES = (("grad_f", "nlp_grad_f"), ("jac_g", "nlp_jac_g"), ("hess_lag", "nlp_hess_l"))
+"""nlpsol's options for the derivative functions, and the names a built solver gives them."""
+
+
+WARM_MU_INIT = 1e-8
+"""IPOPT's initial barrier parameter for warm starts. From a neighbouring cell's optimum,
+1e-8 takes a stairs patch's cells 3.3 IPOPT iterations on average where 1e-5 took 6.7, to the
+same optima (benchmarks/bench_horizon.py, ``footholds patch --formulation nonlinear``)."""
 
 _STRUCTURES: dict[tuple, _Structure] = {}
 
@@ -205,8 +217,11 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
     # mu_init 1e-2 (IPOPT's default is 0.1): the start (the convex solution) is already good;
     # ~15% fewer iterations on crawl cycles with the same optima (benchmarks/bench_horizon.py).
+    # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
+    # and the scaling passes cost ~15% of a crawl cycle, with the same iterations and optima.
     ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
-             "ipopt.max_iter": options.max_iterations, "ipopt.mu_init": 1e-2}
+             "ipopt.max_iter": options.max_iterations, "ipopt.mu_init": 1e-2,
+             "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
     structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,

@@ -278,6 +278,18 @@ class TransitionProblem:
             for i, phases in enumerate(self.subhorizon_phase_ranges())
         ]
 
+    def with_phases(self, phases) -> TransitionProblem:
+        """A copy with ``phases`` in place of the problem's: the same feet for the same
+        durations, only contact points and normals may differ (each Phase validated them). The
+        problem's other checks hold by construction and are not run again."""
+        phases = tuple(phases)
+        if len(phases) != len(self.phases) or any(
+            not isinstance(new, Phase) or new.legs != old.legs or new.duration_s != old.duration_s
+            for new, old in zip(phases, self.phases)
+        ):
+            raise ProblemError("phases", "must be Phases with the feet and durations of the problem's phases")
+        return self._derived(phases=phases)
+
     def _derived(self, **changes) -> TransitionProblem:
         """A copy with fields changed to values that are valid by construction (validated parts
         of this problem, one sub-horizon's worth): no second validation, which a receding-horizon

@@ -46,11 +46,10 @@ def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w) 
     nominal, candidate = np.asarray(nominal_w, float), np.asarray(candidate_w, float)
     phases = []
     for phase in problem.phases:
-        contacts = dict(phase.contacts)
-        if leg in contacts and np.allclose(contacts[leg], nominal, atol=1e-9):
-            contacts[leg] = candidate
-        phases.append(Phase(phase.duration_s, contacts, dict(phase.normals)))
-    return problem.replace(phases=tuple(phases))
+        if leg in phase.contacts and np.allclose(phase.contacts[leg], nominal, atol=1e-9):
+            phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate}, dict(phase.normals))
+        phases.append(phase)
+    return problem.with_phases(phases)
 
 
 def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> range:
@@ -105,18 +104,20 @@ def evaluate_patch(
     workers = number(workers, "workers", low=1, high=64, integer=True)
     cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
     shape = mask.shape
-    todo = [index for index in np.ndindex(shape) if mask[index]]
+    todo = [index for index in _serpentine(shape) if mask[index]]
     start = time.perf_counter()
     nominal = np.asarray(nominal_w, float)
-    # Built here, before any fork: the convex QPs and their solvers, or (with the first cell)
+    # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
     # the NLP, are then set up once and inherited by the workers.
     evaluator = CandidateEvaluator(local, leg, nominal) if formulation == "convex" and todo else None
     job = _Job(local, leg, nominal, [cells[i] for i in todo], formulation, evaluator)
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
-        first = _evaluate_cells(replace(job, candidates=job.candidates[:1]), progress, 0, len(todo))
-        rest = _evaluate_in_processes(replace(job, candidates=job.candidates[1:]), workers, progress, 1, len(todo))
+        # Nonlinear: a cold and a warm-started cell, so that both IPOPT solvers exist before the fork.
+        n_first = 2 if formulation == "nonlinear" else 1
+        first = _evaluate_cells(replace(job, candidates=job.candidates[:n_first]), progress, 0, len(todo))
+        rest = _evaluate_in_processes(replace(job, candidates=job.candidates[n_first:]), workers, progress, n_first, len(todo))
         answers = first + rest
     feasible = np.zeros(shape, dtype=bool)
     cost = np.full(shape, np.nan)
@@ -125,6 +126,18 @@ def evaluate_patch(
         if ok:
             cost[index] = value
     return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+def _serpentine(shape: tuple[int, ...]):
+    """The indices of an array of ``shape`` row by row, every other row backwards: consecutive
+    cells are neighbours, so each nonlinear solve warm-starts from the cell next to it."""
+    if not shape:
+        yield ()
+        return
+    for index in np.ndindex(shape[:-1]):
+        row = range(shape[-1]) if sum(index) % 2 == 0 else range(shape[-1] - 1, -1, -1)
+        for last in row:
+            yield (*index, last)
 
 
 def _patch_scope(problem: TransitionProblem, leg: str, nominal_w, cells_w, mask, mask_name: str, formulation: str):
@@ -161,11 +174,11 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
             verdict = job.evaluator.evaluate(candidate_w)
             answers.append((verdict.feasible, verdict.cost))
         else:
-            from ..feasibility.nonlinear import solve_nonlinear
+            from ..feasibility.nonlinear import nonlinear_verdict
 
-            result = solve_nonlinear(with_foothold(job.local, job.leg, job.nominal, candidate_w), warm_start=previous)
-            previous = result if result.feasible else previous
-            answers.append((bool(result.feasible), float(result.cost) if result.feasible else float("nan")))
+            verdict = nonlinear_verdict(with_foothold(job.local, job.leg, job.nominal, candidate_w), warm_start=previous)
+            previous = verdict if verdict.feasible else previous
+            answers.append((verdict.feasible, verdict.cost))
         if progress is not None:
             progress(offset + count + 1, total)
     return answers
