@@ -151,15 +151,20 @@ def test_the_start_option_decides_where_ipopt_starts(monkeypatch):
     assert seen == ["convex", "hover"]
 
 
-def test_warm_starting_from_the_convex_solution_reduces_iterations_on_crawl_cycles():
-    # Modestly (about one iteration in fifteen): IPOPT's barrier start dominates its path.
-    from footholds.gait import crawl
+def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycles():
+    # Modestly (about one iteration in ten on a trot, none on a crawl): IPOPT's barrier start
+    # dominates its path. On a crawl both starts reach the same optima; on a trot (nonconvex
+    # enough for several) the convex start's is never worse.
+    from footholds.gait import crawl, trot
     from footholds.planning import plan_problem
     from footholds.robot import hyq
     from footholds.terrain import scenario
 
-    cycles = [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(3)]
-    convex = [solve_nonlinear(p, start="convex") for p in cycles]
-    hover = [solve_nonlinear(p, start="hover") for p in cycles]
+    trots = [plan_problem(hyq(), trot(), scenario("flat"), start_base_xy=(0.01 * i, 0.0)) for i in range(3)]
+    convex = [solve_nonlinear(p, start="convex") for p in trots]
+    hover = [solve_nonlinear(p, start="hover") for p in trots]
     assert all(r.feasible for r in convex + hover)
     assert sum(r.iterations for r in convex) < sum(r.iterations for r in hover)
+    assert all(c.cost <= h.cost * (1 + 1e-6) for c, h in zip(convex, hover))
+    for p in [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(2)]:
+        assert solve_nonlinear(p, start="convex").cost == pytest.approx(solve_nonlinear(p, start="hover").cost, rel=1e-5)

@@ -201,13 +201,38 @@ class _Run:
 
 
 def _run(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None, start: str) -> _Run:
-    """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
-    when it is of the same structure, else from ``start``."""
+    """Solve ``problem``'s NLP, its normal-force limit added only when needed.
+
+    As in the convex formulation, the NLP without the limit (a tenth fewer rows) is solved
+    first; its optimum, when every normal force is within the limit, is an optimum with it
+    (the limit's multipliers are zero). Otherwise the NLP with the limit is solved.
+    """
     if start not in STARTS:
         raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")
     if problem.constraints != "sampled":
         raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
                            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
+    if problem.max_normal_force_n is None:
+        return _run_structure(problem, options, state, start)
+    relaxed = _run_structure(problem._derived(max_normal_force_n=None), options, state, start)
+    if relaxed.status == FEASIBLE_STATUS and _max_normal_force(problem, relaxed) <= problem.max_normal_force_n:
+        return relaxed
+    full = _run_structure(problem, options, state, start)
+    return replace(full, build_time_s=full.build_time_s + relaxed.build_time_s + relaxed.solve_time_s,
+                   iterations=full.iterations + relaxed.iterations)
+
+
+def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
+    """The largest normal force [N] of a solution: f.n = m |g| sum_g lambda_g per foot."""
+    xs = run.structure.layout["x"]
+    weights = [run.state.x[xs.slices[f"f{j}"][0]].reshape(-1, 4).sum(axis=1) for j in range(len(problem.phases))]
+    return float(np.max(np.concatenate(weights))) * problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+
+
+def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None,
+                   start: str) -> _Run:
+    """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
+    when it is of the same structure, else from ``start``."""
     t_begin = time.perf_counter()
     structure = _structure(problem, options)
     origin = np.array(problem.initial.com)

@@ -278,6 +278,18 @@ class TransitionProblem:
             for i, phases in enumerate(self.subhorizon_phase_ranges())
         ]
 
+    def with_foothold(self, leg: str, nominal_w, candidate_w, normal_w=None) -> TransitionProblem:
+        """A copy with ``leg`` standing on ``candidate_w`` [m] wherever it stood on ``nominal_w``
+        (with terrain normal ``normal_w`` there; default: the normal it had)."""
+        nominal = np.asarray(nominal_w, float)
+        phases = []
+        for phase in self.phases:
+            if leg in phase.contacts and np.allclose(phase.contacts[leg], nominal, atol=1e-9):
+                normals = dict(phase.normals) if normal_w is None else {**phase.normals, leg: normal_w}
+                phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate_w}, normals)
+            phases.append(phase)
+        return self.with_phases(phases)
+
     def with_phases(self, phases) -> TransitionProblem:
         """A copy with ``phases`` in place of the problem's: the same feet for the same
         durations, only contact points and normals may differ (each Phase validated them). The

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..feasibility.candidates import CandidateEvaluator
 from ..feasibility.convex import solve_convex
-from ..feasibility.problem import Phase, TransitionProblem
+from ..feasibility.problem import TransitionProblem
 from ..feasibility.verify import verify
 from ..validation import choice, number
 
@@ -42,14 +42,9 @@ border for marginal gains."""
 
 
 def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w) -> TransitionProblem:
-    """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``."""
-    nominal, candidate = np.asarray(nominal_w, float), np.asarray(candidate_w, float)
-    phases = []
-    for phase in problem.phases:
-        if leg in phase.contacts and np.allclose(phase.contacts[leg], nominal, atol=1e-9):
-            phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate}, dict(phase.normals))
-        phases.append(phase)
-    return problem.with_phases(phases)
+    """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``
+    (see :meth:`TransitionProblem.with_foothold`)."""
+    return problem.with_foothold(leg, nominal_w, candidate_w)
 
 
 def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> range:
