@@ -168,3 +168,20 @@ def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycle
     assert all(c.cost <= h.cost * (1 + 1e-6) for c, h in zip(convex, hover))
     for p in [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(2)]:
         assert solve_nonlinear(p, start="convex").cost == pytest.approx(solve_nonlinear(p, start="hover").cost, rel=1e-5)
+
+
+@pytest.mark.parametrize("angular", ["tracked", "bounded", "zero"])
+def test_the_hessian_over_the_curved_variables_is_the_whole_lagrangian_hessian(angular):
+    from footholds.feasibility import nonlinear_nlp
+
+    problem = two_step_horizon(angular=angular, angular_bound_nm=5.0 if angular == "bounded" else None)
+    structure = nonlinear_nlp._structure(problem, NonlinearOptions())
+    x, p, f, g = (structure.nlp[k] for k in ("x", "p", "f", "g"))
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
+    full = ca.Function("full", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        args = [rng.normal(size=x.shape[0]), rng.normal(size=p.shape[0]), rng.normal(), rng.normal(size=g.shape[0])]
+        expected = full(*args).full()
+        assert np.abs(expected).max() > 1.0  # a curved Lagrangian
+        np.testing.assert_allclose(structure.ipopt["hess_lag"](*args).full(), expected, rtol=1e-9, atol=1e-9)

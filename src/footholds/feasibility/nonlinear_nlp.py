@@ -58,7 +58,7 @@ class _Structure:
     ubg: np.ndarray
     solvers: dict = field(default_factory=dict)  # "cold" / "warm" -> casadi Function
     nlp: dict = field(default_factory=dict)
-    ipopt: dict = field(default_factory=dict)
+    ipopt: dict = field(default_factory=dict)  # options shared by both solvers, derivatives included
     build_time_s: float = 0.0
 
     def solver(self, warm: bool) -> ca.Function:
@@ -68,15 +68,27 @@ class _Structure:
             if warm:  # from a neighbour's primal-dual optimum: start (almost) on the central path's end
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": WARM_MU_INIT,
                              "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
-            if self.solvers:  # the derivatives of the other solver: no second differentiation
-                other = next(iter(self.solvers.values()))
-                opts.update({option: other.get_function(function) for option, function in _DERIVATIVES})
             self.solvers[name] = ca.nlpsol(f"footholds_{name}", "ipopt", self.nlp, opts)
         return self.solvers[name]
 
 
-_DERIVATIVES = (("grad_f", "nlp_grad_f"), ("jac_g", "nlp_jac_g"), ("hess_lag", "nlp_hess_l"))
-"""nlpsol's options for the derivative functions, and the names a built solver gives them."""
+def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -> dict:
+    """nlpsol's derivative functions, built once and shared by the cold and warm solvers.
+
+    The Lagrangian is linear in every variable but the ``curved`` ones (the CoM points, the
+    way-point offsets and the orientation: the edge weights enter the dynamics linearly and
+    not the cost), so its Hessian is taken with respect to those only: the same matrix as
+    CasADi's (a test checks it), built in about half the time.
+    """
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
+    hessian = ca.SX(x.shape[0], x.shape[0])
+    hessian[curved, curved] = ca.hessian(lam_f * cost + ca.dot(lam_g, g), x[curved])[0]
+    return {
+        "grad_f": ca.Function("footholds_grad_f", [x, p], [cost, ca.gradient(cost, x)], ["x", "p"], ["f", "grad_f_x"]),
+        "jac_g": ca.Function("footholds_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"]),
+        "hess_lag": ca.Function("footholds_hess_lag", [x, p, lam_f, lam_g], [ca.triu(hessian)],
+                                ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
+    }
 
 
 WARM_MU_INIT = 1e-8
@@ -224,6 +236,8 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
              "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
+    curved = [int(i) for name in ("rho", "dc", "dacc", "theta_free") for i in np.arange(xs.size)[xs.slices[name][0]]]
+    ipopt.update(_derivatives(x, p, cost, g, curved))
     structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
                            nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
     structure.solver(warm=False)
