@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import HYQ_MASS_KG, problem_family, stance_problem, step_problem
 
-from footholds.feasibility.convex import build_convex, l_dot_reference, max_normal_force, orientation_reference, solve_convex
+from footholds.feasibility.convex import build_convex, l_dot_reference, orientation_reference, solve_convex
 from footholds.feasibility.problem import BoundaryState
 from footholds.feasibility.solvers import solve_qp
 
@@ -216,7 +216,7 @@ def test_a_solver_out_of_iterations_is_reported_and_auto_hands_the_problem_on(mo
     assert rescued.feasible and rescued.solver == "piqp>clarabel" and rescued.verify().ok
 
 
-def test_the_fast_candidate_path_hands_unsettled_qps_to_the_straightforward_path_with_the_same_verdicts():
+def test_the_fast_candidate_path_hands_unsettled_qps_to_clarabel_with_the_same_verdicts():
     from footholds.examples import crawl_transition
     from footholds.feasibility.candidates import CandidateEvaluator
     from footholds.selection.patch import with_foothold
@@ -233,25 +233,25 @@ def test_the_fast_candidate_path_hands_unsettled_qps_to_the_straightforward_path
         assert fast.status in ("optimal", "infeasible")
 
 
+def _largest_normal_force(result) -> float:
+    return max(float(f[2]) for s in result.samples for f in s.forces.values())  # flat ground: n = +z
+
+
 def _binding_force_limit_problem():
     """step_problem with the normal-force limit at 97% of the largest force it needs without it."""
-    free = step_problem(max_normal_force_n=None)
-    build = build_convex(free)
-    largest = max_normal_force(build, solve_qp(build.qp, "piqp").z)
+    largest = _largest_normal_force(solve_convex(step_problem(max_normal_force_n=None)))
     return step_problem(max_normal_force_n=0.97 * largest), largest
 
 
-def test_a_binding_force_limit_is_added_and_met_and_an_idle_one_changes_nothing():
+def test_a_binding_force_limit_is_met_at_a_higher_cost_and_an_idle_one_changes_nothing():
     limited, largest = _binding_force_limit_problem()
+    free = solve_convex(step_problem(max_normal_force_n=None))
     result = solve_convex(limited)
     assert result.feasible and result.verify().ok
-    assert max(f @ [0.0, 0.0, 1.0] for s in result.samples for f in s.forces.values()) <= limited.max_normal_force_n * (1 + 1e-6)
-    full = build_convex(limited)  # the QP with the limit's rows, solved directly
-    z, qp = solve_qp(full.qp, "piqp").z, full.qp
-    assert result.cost == pytest.approx(0.5 * z @ (qp.P @ z) + qp.q @ z + qp.r, rel=1e-6)
-    assert result.cost > solve_convex(step_problem(max_normal_force_n=None)).cost * (1 + 1e-6)
+    assert _largest_normal_force(result) <= limited.max_normal_force_n * (1 + 1e-6)
+    assert result.cost > free.cost * (1 + 1e-6)
     idle = solve_convex(step_problem(max_normal_force_n=2.0 * largest))
-    assert idle.cost == pytest.approx(solve_convex(step_problem(max_normal_force_n=None)).cost, rel=1e-9)
+    assert idle.cost == pytest.approx(free.cost, rel=1e-6)
 
 
 def test_the_fast_candidate_path_meets_a_binding_force_limit_as_the_straightforward_path():

@@ -8,17 +8,15 @@ nominal foothold, and records where the foothold's numbers sit in the sparse dat
 
   * its moment arms -[p - o]x in the dynamics rows of every node where the leg stands on it
     (o is the sub-horizon's initial CoM, about which moments are taken), and
-  * its friction-pyramid rows, which depend on the terrain normal there.
+  * its friction-pyramid and force-bound rows, which depend on the terrain normal there.
 
 Per candidate it writes only those entries and re-solves with a PIQP solver set up once per
 sub-horizon (numeric refactorization only, no symbolic analysis, no Python-level assembly), going
 through the sub-horizons in order and stopping at the first infeasible one, as
-:func:`~footholds.feasibility.convex.solve_convex` does. Like it, it solves the QPs without the
-normal-force limit first, and keeps an optimum only when every normal force is within the
-limit. The numbers handed to the solver are exactly those ``build_convex`` makes for the
-candidate's problem, so the verdicts and costs are the straightforward path's (tested); a
-candidate whose relaxed optimum breaks the limit, or whose QP PIQP does not settle (max
-iterations, numerics), is handed to ``solve_convex`` itself.
+:func:`~footholds.feasibility.convex.solve_convex` does. The numbers handed to the solver are
+exactly those ``build_convex`` makes for the candidate's problem, so the verdicts and costs are
+the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
+it is handed to Clarabel, as the "auto" solver does.
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
@@ -28,15 +26,15 @@ the chosen foothold is re-solved in full and re-checked by :func:`footholds.feas
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ProblemError
-from .convex import build_convex, contact_rows, solve_convex
+from .convex import build_convex, contact_rows, scaled_force_bound
 from .dynamics import skew
 from .problem import TransitionProblem
-from .solvers import piqp_solver, piqp_status
+from .solvers import piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
@@ -68,18 +66,13 @@ class _SubhorizonQP:
     """One sub-horizon's QP with the positions of the candidate's entries in its data."""
 
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w: np.ndarray) -> None:
-        # The QP without the normal-force limit, as solve_convex solves first (see _solve_single).
-        self.problem, self.leg, self.nominal_w = problem, leg, nominal_w
-        self.f_max_n = problem.max_normal_force_n
-        build = build_convex(problem if self.f_max_n is None else problem._derived(max_normal_force_n=None))
-        self.build, self.qp, self.origin_w = build, build.qp, build.origin_w
+        build = build_convex(problem)
+        self.qp, self.origin_w = build.qp, build.origin_w
         self.friction = problem.friction
+        self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
         eq_rows, eq_cols, g_rows, g_cols, normals = [], [], [], [], []
-        self.stands = []  # per phase: the index of the leg among its feet when it stands on the foothold
         for phase, block in zip(problem.phases, build.blocks):
-            stands = leg in phase.contacts and np.allclose(phase.contacts[leg], nominal_w, atol=1e-9)
-            self.stands.append(block.legs.index(leg) if stands else None)
-            if not stands:
+            if leg not in phase.contacts or not np.allclose(phase.contacts[leg], nominal_w, atol=1e-9):
                 continue
             normals.append(phase.normals[leg])
             i, n_legs = block.legs.index(leg), len(block.legs)
@@ -105,27 +98,18 @@ class _SubhorizonQP:
         a_eq, g = self._a_eq, self._g
         arm = -skew(foothold_w - self.origin_w)[_SKEW_ENTRIES]  # -[p - o]x, as in -A f
         a_eq.data[self.eq_positions] = np.tile(arm, self.n_nodes)
-        g.data[self.g_positions] = np.tile(contact_rows(normal_w, self.friction, None).ravel(), self.n_nodes)
+        g.data[self.g_positions] = np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
         self.solver.update(A=a_eq, G=g)
         status = piqp_status(self.solver.solve())
         iterations = int(self.solver.result.info.iter)
-        if status == "optimal" and self.f_max_n is not None and self._max_normal_force(normal_w) > self.f_max_n:
-            status = "force_limit"  # the relaxation's optimum breaks the limit: solve with it
-        if status not in ("optimal", "infeasible"):  # as solve_convex: the straightforward path settles the rest
-            moved = self.problem.with_foothold(self.leg, self.nominal_w, foothold_w, normal_w)
-            result = solve_convex(moved)
-            return result.status, result.cost if result.feasible else float("nan"), iterations + (result.iterations or 0)
+        if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
+            fallback = solve_qp(replace(self.qp, A_eq=a_eq.copy(), G=g.copy()), "clarabel")
+            status, iterations = fallback.status, iterations + (fallback.iterations or 0)
+            if fallback.found:
+                z = fallback.z
+                return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations
         cost = float(self.solver.result.info.primal_obj + self.qp.r) if status == "optimal" else float("nan")
         return status, cost, iterations
-
-    def _max_normal_force(self, normal_w: np.ndarray) -> float:
-        """The largest normal force [N] of the last solution, the leg on a cell of normal ``normal_w``."""
-        z, largest = np.asarray(self.solver.result.x), 0.0
-        for phase, block, stands in zip(self.problem.phases, self.build.blocks, self.stands):
-            normals = np.array([normal_w if i == stands else phase.normals[leg] for i, leg in enumerate(block.legs)])
-            forces = z[block.forces].reshape(block.n_nodes, len(block.legs), 3)
-            largest = max(largest, float(np.max(np.einsum("kld,ld->kl", forces, normals))))
-        return largest * self.build.scale_n
 
 
 class CandidateEvaluator:

@@ -374,41 +374,12 @@ def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_
     problems (continuity X0 = Xf holds by construction): each is solved on its own and the
     first infeasible one ends the evaluation (its index is in ``failed_subhorizon``).
     """
-    from .result import chain_results
+    from .result import chain_results, result_from_convex
 
     parts = []
     for sub in problem.subproblems():
-        parts.append(_solve_single(sub, solver, time_limit_s))
+        build = build_convex(sub)
+        parts.append(result_from_convex(build, solve_qp(build.qp, solver, time_limit_s)))
         if not parts[-1].feasible:
             break
     return parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)
-
-
-def _solve_single(problem: TransitionProblem, solver: str, time_limit_s: float | None):
-    """One sub-horizon's QP, its normal-force limit added only when needed.
-
-    The QP without the limit is solved first (a fifth fewer rows). Its optimum, when it keeps
-    every normal force within the limit, is the optimum with it; when it is infeasible, so is
-    the problem with the limit (a relaxation). Only otherwise is the full QP solved.
-    """
-    from .result import result_from_convex
-
-    if problem.max_normal_force_n is not None:
-        build = build_convex(problem._derived(max_normal_force_n=None))
-        solution = solve_qp(build.qp, solver, time_limit_s)
-        if solution.status == "infeasible" or (
-            solution.found and max_normal_force(build, solution.z) <= problem.max_normal_force_n
-        ):
-            return result_from_convex(build, solution, problem)
-    build = build_convex(problem)
-    return result_from_convex(build, solve_qp(build.qp, solver, time_limit_s))
-
-
-def max_normal_force(build: ConvexBuild, z: np.ndarray) -> float:
-    """The largest normal force [N] of a QP solution ``z`` over every contact and node."""
-    largest = 0.0
-    for phase, block in zip(build.problem.phases, build.blocks):
-        forces = z[block.forces].reshape(block.n_nodes, len(block.legs), 3)
-        normals = np.array([phase.normals[leg] for leg in block.legs])
-        largest = max(largest, float(np.max(np.einsum("kld,ld->kl", forces, normals))))
-    return largest * build.scale_n

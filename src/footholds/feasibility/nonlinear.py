@@ -203,9 +203,11 @@ class _Run:
 def _run(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None, start: str) -> _Run:
     """Solve ``problem``'s NLP, its normal-force limit added only when needed.
 
-    As in the convex formulation, the NLP without the limit (a tenth fewer rows) is solved
-    first; its optimum, when every normal force is within the limit, is an optimum with it
-    (the limit's multipliers are zero). Otherwise the NLP with the limit is solved.
+    The NLP without the limit is solved first (a crawl cycle's 1160 rows become 720; IPOPT
+    then takes about one iteration fewer, each ~10% cheaper). Its optimum, when every normal
+    force is within the limit, is an optimum with it (the limit's multipliers are zero);
+    otherwise the NLP with the limit is solved. (The convex QP keeps its limit rows: PIQP
+    needs more iterations without them, 14 instead of 11 on a landing patch.)
     """
     if start not in STARTS:
         raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")

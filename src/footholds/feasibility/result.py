@@ -180,13 +180,9 @@ def _frozen(values) -> np.ndarray:
     return out
 
 
-def result_from_convex(build, solution, problem: TransitionProblem | None = None) -> TransitionResult:
-    """Read a QP solution back into physical quantities (forces and L_dot in N, N m).
-
-    ``problem``: the problem the result answers when it is not ``build.problem`` (the QP of a
-    relaxation of it whose optimum turned out feasible for it; see ``solve_convex``).
-    """
-    problem = build.problem if problem is None else problem
+def result_from_convex(build, solution) -> TransitionResult:
+    """Read a QP solution back into physical quantities (forces and L_dot in N, N m)."""
+    problem = build.problem
     common = dict(
         formulation="convex", angular=problem.angular, constraints=problem.constraints,
         solver=solution.solver, build_time_s=build.build_time_s, solve_time_s=solution.solve_time_s,
