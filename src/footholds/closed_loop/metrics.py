@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..feasibility.dynamics import euler_rate_matrix
+from ..terrain.scenarios import STAIRS_START_X_M  # noqa: F401 (where the metrics' stairs walks start)
 from .simulate import MIN_BASE_HEIGHT_M, LoopResult
 
-STAIRS_START_X_M = 0.35
-"""Where the base starts on the stairs [m] (as ``footholds patch``: RF lands on the first tread)."""
 STAIRS_CLEAR_M = 0.5
 """The CoM has crossed the stairs this far past their last riser (the hind feet over it) [m]."""
 

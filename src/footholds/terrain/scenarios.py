@@ -81,6 +81,12 @@ class FlatTerrain(Terrain):
         return np.full(x.shape, self.height_m)
 
 
+STAIRS_START_X_M = 0.35
+"""Where a walk on the built-in stairs starts: the base at x = 0.35 m, 0.45 m before the first
+riser (``footholds patch`` then finds RF landing on the first tread; ``footholds simulate``,
+``reproduce`` and the randomized trials start there)."""
+
+
 @dataclass(frozen=True)
 class StairsTerrain(Terrain):
     """Steps up, a landing, steps down, along world +x (the paper's stairs, Sec. V "Experiments").

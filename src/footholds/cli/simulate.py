@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ProblemError
-from .feasibility.problem import ANGULAR_MODES
+from ..errors import ProblemError
+from ..feasibility.problem import ANGULAR_MODES
 
 SIMULATE_SCENARIOS = ["flat", "stairs", "gap", "stepping_stones", "rough"]
 DEFAULT_DURATION_S = {"stairs": 44.0}
@@ -63,7 +63,7 @@ def add_reproduce(sub) -> None:
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
-    from .closed_loop.reproduce import reproduce, write_report
+    from ..closed_loop.reproduce import reproduce, write_report
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -84,14 +84,14 @@ def run_simulate(args: argparse.Namespace) -> int:
 
     if args.video and "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
         os.environ["MUJOCO_GL"] = "egl"  # offscreen; must be set before mujoco is imported
-    from .closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
-    from .closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
-    from .gait import gait_by_name
-    from .io import write_bytes_atomic, write_json_atomic
-    from .robot import hyq
-    from .terrain import scenario
-    from .validation import number
-    from .viz.tracking import plot_tracking
+    from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+    from ..closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
+    from ..gait import gait_by_name
+    from ..io import write_bytes_atomic, write_json_atomic
+    from ..robot import hyq
+    from ..terrain import scenario
+    from ..validation import number
+    from ..viz.tracking import plot_tracking
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -137,12 +137,12 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 
 def _run_trials(args: argparse.Namespace, out: Path) -> int:
-    from .closed_loop import PlannerSettings
-    from .closed_loop.trials import run_trials
-    from .gait import gait_by_name
-    from .io import write_json_atomic
-    from .robot import hyq
-    from .validation import number
+    from ..closed_loop import PlannerSettings
+    from ..closed_loop.trials import run_trials
+    from ..gait import gait_by_name
+    from ..io import write_json_atomic
+    from ..robot import hyq
+    from ..validation import number
 
     if args.trials is None or not args.randomize:
         raise ProblemError("--trials", "--trials N and --randomize go together")
@@ -182,8 +182,8 @@ def _video_writer():
 
 
 def _write_video(path: Path, frames: list) -> None:
-    from .closed_loop.simulate import FRAMES_PER_S
-    from .io import write_bytes_atomic
+    from ..closed_loop.simulate import FRAMES_PER_S
+    from ..io import write_bytes_atomic
 
     encoded = _video_writer().mimwrite("<bytes>", frames, format="mp4", fps=FRAMES_PER_S, macro_block_size=1)
     write_bytes_atomic(path, encoded)

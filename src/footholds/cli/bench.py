@@ -1,0 +1,45 @@
+"""``footholds bench``: every speed figure and target in one run."""
+
+from __future__ import annotations
+
+import sys
+
+from .common import EXIT_OK
+
+
+def add_bench(sub) -> None:
+    bench = sub.add_parser(
+        "bench",
+        help="measure the evaluator's speed next to C-CROC and the paper's stack, in one run",
+        description="Run every speed benchmark in this process, side by side on the same problems: the convex "
+        "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
+        "the same candidates when installed, the paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
+        "solve) when cvxpy is installed (pip install \"footholds[bench]\"), the nonlinear path per candidate and per "
+        "crawl cycle, one planning step, the scaling with candidates and horizon length, and the peak memory of a "
+        "patch in a fresh process. Prints a table with the ratios and the targets.",
+    )
+    bench.add_argument("--quick", action="store_true", help="9x9 patches and fewer repeats (about 20 s instead of a minute)")
+    bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
+    bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
+    bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "
+                       "on a one-core machine)")
+
+
+def run_bench(args) -> int:
+    from ..bench.runner import format_report, run
+    from ..io import check_writable, write_json_atomic
+    from ..validation import number
+
+    for path in (args.json, args.plot):
+        if path:
+            check_writable(path)
+    workers = None if args.workers is None else number(args.workers, "--workers", low=1, high=64, integer=True)
+    report = run(quick=args.quick, workers=workers, progress=lambda name: print(f"bench: {name}", file=sys.stderr))
+    print(format_report(report))
+    if args.json:
+        write_json_atomic(args.json, report)
+    if args.plot:
+        from ..viz.bench import plot_scaling
+
+        plot_scaling(report, args.plot)
+    return EXIT_OK
