@@ -41,12 +41,16 @@ def terrain(args):
     return scenario(args.scenario)
 
 
+def draw_bar(label: str, done: float, total: float, count: str) -> None:
+    """One progress line on stderr, redrawn in place: ``  label [####    ] count``."""
+    bar = "#" * int(30 * done / max(total, 1e-9))
+    print(f"\r  {label} [{bar:<30}] {count}", end="\n" if done >= total else "", file=sys.stderr, flush=True)
+
+
 def progress(done: int, total: int) -> None:
-    """A one-line progress bar on a terminal; the final count only otherwise."""
+    """The patch's dynamic checks: a bar on a terminal; the final count only otherwise."""
     if sys.stderr.isatty():
         if done == total or done % max(1, total // 50) == 0:
-            bar = "#" * (30 * done // max(total, 1))
-            print(f"\r  dynamic evaluation [{bar:<30}] {done}/{total} cells", end="\n" if done == total else "",
-                  file=sys.stderr, flush=True)
+            draw_bar("dynamic evaluation", done, total, f"{done}/{total} cells")
     elif done == total:
         print(f"  dynamic evaluation: {done}/{total} cells", file=sys.stderr, flush=True)

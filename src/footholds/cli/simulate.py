@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
+from .common import SCENARIO_NAMES, draw_bar
 
-SIMULATE_SCENARIOS = ["flat", "stairs", "gap", "stepping_stones", "rough"]
 DEFAULT_DURATION_S = {"stairs": 44.0}
 """Stairs: long enough at 0.05 m/s to cross both steps up and down (otherwise 8 s)."""
 
@@ -27,7 +27,7 @@ def add_simulate(sub) -> None:
         "kinematics. Writes DIR/metrics.json, DIR/tracking.png (references vs robot), DIR/log.npz and, with "
         "--video, DIR/video.mp4.",
     )
-    parser.add_argument("--scenario", default="stairs", choices=SIMULATE_SCENARIOS,
+    parser.add_argument("--scenario", default="stairs", choices=SCENARIO_NAMES,
                         help="terrain (default: stairs, the paper's two 8 cm steps up and down; first riser at x = 0.8 m)")
     parser.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
                         help="the reference trajectories: convex (default) or nonlinear (base orientation optimized)")
@@ -168,9 +168,7 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
 
 def _progress(done_s: float, total_s: float) -> None:
     if sys.stderr.isatty() and (int(done_s * 1000) % 500 == 0 or done_s >= total_s):
-        bar = "#" * int(30 * done_s / max(total_s, 1e-9))
-        print(f"\r  simulating [{bar:<30}] {done_s:5.1f}/{total_s:.1f} s", end="\n" if done_s >= total_s else "",
-              file=sys.stderr, flush=True)
+        draw_bar("simulating", done_s, total_s, f"{done_s:5.1f}/{total_s:.1f} s")
 
 
 def _video_writer():

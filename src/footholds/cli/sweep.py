@@ -7,7 +7,13 @@ import sys
 
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
-from .common import EXIT_OK, PATCH_DEFAULT_START_X, PLAN_DEFAULT_SPEED, SCENARIO_NAMES
+from .common import (
+    EXIT_OK,
+    PATCH_DEFAULT_START_X,
+    PLAN_DEFAULT_SPEED,
+    SCENARIO_NAMES,
+    draw_bar,
+)
 
 
 def add_sweep(sub) -> None:
@@ -187,9 +193,7 @@ def _sweep_progress(header: str, items: int, out):
             return
         if sys.stderr.isatty():
             if done == total or done % max(1, total // 50) == 0:
-                bar = "#" * (30 * done // max(total, 1))
-                print(f"\r  sweep [{bar:<30}] {done}/{total} items", end="\n" if done == total else "",
-                      file=sys.stderr, flush=True)
+                draw_bar("sweep", done, total, f"{done}/{total} items")
         elif done == total or done * 10 // total > (done - 1) * 10 // total:
             print(f"  sweep: {done}/{total} items", file=sys.stderr, flush=True)
     return report
