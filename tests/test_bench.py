@@ -29,9 +29,10 @@ def test_targets_are_met_only_by_figures_on_the_right_side():
     report = {
         "convex_patch": {"patch_parallel_ms": 40.0},
         "ccroc": {"available": True, "patch_ms": 60.0},
-        "nonlinear": {"candidate_warm_ms": 12.0, "cycle_ms": 50.0},
+        "nonlinear": {"candidate_warm_ms": 12.0, "cycle_ms": 50.0, "cycle_convex_ms": 5.5},
         "planning_step": {"total_ms": 99.0},
         "memory": {"patch_peak_rss_mb": 301.0},
+        "stairs_patch": {"convex_ms": 90.0, "nonlinear_ms": None},
     }
     met = {row["target"]: row["met"] for row in runner.targets(report)}
     assert met == {
@@ -41,6 +42,11 @@ def test_targets_are_met_only_by_figures_on_the_right_side():
         "nonlinear per crawl cycle [ms]": True,
         "one planning step [ms]": True,
         "peak memory of a patch sweep [MB]": False,
+        "horizon issue: convex crawl cycle [ms]": False,
+        "horizon issue: nonlinear crawl cycle [ms]": True,
+        "horizon issue: nonlinear re-solve [ms]": True,  # 12 <= 20, though > 10 above
+        "foothold issue: stairs patch, convex [ms]": True,
+        "foothold issue: stairs patch, nonlinear [ms]": None,  # --quick: not run
     }
     report["ccroc"] = {"available": False}
     assert runner.targets(report)[1]["met"] is None  # not measured is not "missed"

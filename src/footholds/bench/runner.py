@@ -37,6 +37,13 @@ TARGETS_MS = {
     "nonlinear_candidate_ms": 10.0,
     "nonlinear_cycle_ms": 50.0,
     "planning_step_ms": 100.0,
+    # the horizon issue's: one crawl cycle on the stairs, and a per-candidate re-solve
+    "convex_cycle_ms": 5.0,
+    "nonlinear_cycle_horizon_ms": 100.0,
+    "nonlinear_resolve_ms": 20.0,
+    # the foothold issue's: the 15 x 15 stairs patch of one leg (footholds patch)
+    "stairs_patch_convex_ms": 100.0,
+    "stairs_patch_nonlinear_ms": 5000.0,
 }
 TARGET_MEMORY_MB = 300.0
 TARGET_CCROC_RATIO = 2.0
@@ -158,6 +165,7 @@ def versus_paper_stack(robot, count: int) -> dict:
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
     from ..examples import crawl_transition
+    from ..feasibility.convex import solve_convex
     from ..feasibility.nonlinear import solve_nonlinear
     from ..gait import crawl
     from ..planning import plan_problem
@@ -174,7 +182,10 @@ def nonlinear(robot, repeats: int) -> dict:
     cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
     solve_nonlinear(cycles[0])  # builds the NLP of the cycle's structure
     runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
+    convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in cycles[1:]]
     return {
+        "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
+        "cycle_convex_feasible": int(sum(r.feasible for r, _ in convex_runs)),
         "candidate_warm_ms": float(np.median([_ms(s) for s, _, _ in warm])),
         "candidate_warm_iterations": float(np.median([i for _, i, _ in warm])),
         "candidate_feasible": int(sum(f for _, _, f in warm)), "candidates": len(warm),
@@ -228,6 +239,32 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
         "full_map_convex_ms": _ms(full.dynamics.solve_time_s), "full_map_feasible_cells": int(full.dynamics.feasible.sum()),
         "workers": workers,
     }
+
+
+def stairs_patch(robot, workers: int, nonlinear: bool) -> dict:
+    """The 15 x 15 RF patch of ``footholds patch --scenario stairs`` (its start, every safe
+    cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
+    nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
+    fresh ``footholds patch --formulation nonlinear`` does."""
+    from ..feasibility.nonlinear_nlp import clear_structures
+    from ..gait import crawl
+    from ..selection.evaluate import evaluate_foothold_patch
+    from ..terrain import scenario
+    from ..terrain.scenarios import STAIRS_START_X_M
+
+    def patch(formulation):
+        return evaluate_foothold_patch(robot, crawl(), scenario("stairs"), "RF", formulation=formulation,
+                                       start_base_xy=(STAIRS_START_X_M, 0.0), workers=workers)
+
+    convex = patch("convex")
+    out = {"safe_cells": int(convex.geometry.safe.sum()), "subhorizons": len(convex.dynamics.subhorizons),
+           "workers": workers, "convex_ms": _ms(convex.dynamics.solve_time_s),
+           "convex_feasible": int(convex.dynamics.feasible.sum()), "nonlinear_ms": None, "nonlinear_feasible": None}
+    if nonlinear:
+        clear_structures()
+        result = patch("nonlinear")
+        out.update(nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum()))
+    return out
 
 
 def scaling(robot, quick: bool) -> dict:
@@ -308,6 +345,7 @@ def run(quick: bool = False, workers: int | None = None, progress: Callable[[str
         ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
         ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
         ("planning_step", lambda: planning_step(robot, workers, 3 if quick else 8)),
+        ("stairs_patch", lambda: stairs_patch(robot, workers, nonlinear=not quick)),
         ("scaling", lambda: scaling(robot, quick)),
         ("memory", lambda: memory(workers)),
     ]
@@ -335,6 +373,13 @@ def targets(report: dict) -> list[dict]:
     add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
     add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
     add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
+    n = report["nonlinear"]
+    add("horizon issue: convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
+    add("horizon issue: nonlinear crawl cycle [ms]", n["cycle_ms"], TARGETS_MS["nonlinear_cycle_horizon_ms"])
+    add("horizon issue: nonlinear re-solve [ms]", n["candidate_warm_ms"], TARGETS_MS["nonlinear_resolve_ms"])
+    sp = report.get("stairs_patch", {})
+    add("foothold issue: stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
+    add("foothold issue: stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
     return rows
 
 
@@ -381,7 +426,8 @@ def format_report(report: dict) -> str:
     lines += [
         f"nonlinear: {n['candidate_warm_ms']:.1f} ms per warm-started candidate ({n['candidate_warm_iterations']:.0f} it), "
         f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
-        f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms)",
+        f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms); "
+        f"the same cycles convex {n['cycle_convex_ms']:.1f} ms",
     ]
     ps = report["planning_step"]
     lines += [
@@ -393,6 +439,11 @@ def format_report(report: dict) -> str:
         f"  the full map of that patch ({ps['workers']} workers): {ps['full_map_convex_ms']:.0f} ms, "
         f"{ps['full_map_feasible_cells']} feasible",
     ]
+    sp = report["stairs_patch"]
+    nonlinear_patch = "not run (--quick)" if sp["nonlinear_ms"] is None else (
+        f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
+    lines.append(f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
+                 f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}")
     sc = report["scaling"]
     lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))
     lines.append("scaling, sub-horizons (switches) -> convex / nonlinear ms: " + ", ".join(
@@ -401,11 +452,11 @@ def format_report(report: dict) -> str:
     lines.append(f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
                  f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)")
     lines.append("")
-    lines.append(f"{'target':46} {'goal':>8} {'measured':>10}  met")
+    lines.append(f"{'target':48} {'goal':>8} {'measured':>10}  met")
     for row in report["targets"]:
         measured = "-" if row["measured"] is None else f"{row['measured']:.1f}"
         met = "n/a" if row["met"] is None else ("yes" if row["met"] else "NO")
-        lines.append(f"{row['target']:46} {row['goal']:8.1f} {measured:>10}  {met}")
+        lines.append(f"{row['target']:48} {row['goal']:8.1f} {measured:>10}  {met}")
     return "\n".join(lines)
 
 

@@ -15,10 +15,13 @@ def add_bench(sub) -> None:
         "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
         "the same candidates when installed, the paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
         "solve) when cvxpy is installed (pip install \"footholds[bench]\"), the nonlinear path per candidate and per "
-        "crawl cycle, one planning step, the scaling with candidates and horizon length, and the peak memory of a "
-        "patch in a fresh process. Prints a table with the ratios and the targets.",
+        "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
+        "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
+        "a patch in a fresh process. Prints a table with the ratios and the targets of the speed, horizon and "
+        "foothold issues.",
     )
-    bench.add_argument("--quick", action="store_true", help="9x9 patches and fewer repeats (about 20 s instead of a minute)")
+    bench.add_argument("--quick", action="store_true",
+                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (about 30 s instead of 1-2 minutes)")
     bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
     bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
     bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "
