@@ -49,6 +49,9 @@ def test_patch_json_and_figure_are_written(tmp_path, capsys):
     assert code == 0, captured.err
     data = json.loads((out / "patch.json").read_text())
     assert np.array(data["cells"]).shape == (7, 7, 3)
+    normals = np.array(data["normals"])  # each cell's terrain normal: unit, up on the treads
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0)
+    assert np.allclose(normals[np.array(data["safe"])], [0.0, 0.0, 1.0])
     assert set(data["masks"]) == {"roughness", "kinematics", "leg_collision", "swing_collision"}
     safe = np.array(data["safe"])
     assert np.array_equal(safe, np.logical_and.reduce([np.array(m) for m in data["masks"].values()]))

@@ -153,3 +153,29 @@ def test_the_serpentine_visits_every_cell_once_through_neighbours():
         assert sorted(order) == list(np.ndindex(shape))
         if len(shape) == 2:  # consecutive cells of a patch are grid neighbours
             assert all(sum(abs(a - b) for a, b in zip(p, q)) == 1 for p, q in zip(order, order[1:]))
+
+
+def test_each_cell_stands_on_its_own_terrain_normal_in_every_path():
+    # 60 degree slopes (steeper than the friction cone, atan 0.6 = 31 degrees) under the cells of
+    # the last two columns: some cells that are feasible on level ground are not there.
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in (0.0, 0.2, 0.4)] for dx in (-0.3, 0.0, 0.1)])
+    tilt = np.radians(60.0)
+    normals = np.zeros(cells.shape)
+    normals[..., 2] = 1.0
+    normals[:, 1] = [0.0, np.sin(tilt), np.cos(tilt)]
+    normals[:, 2] = [np.sin(tilt), 0.0, np.cos(tilt)]
+    sloped = evaluate_patch(problem, "RF", nominal, cells, normals_w=normals)
+    level = evaluate_patch(problem, "RF", nominal, cells)
+    for index in np.ndindex(sloped.feasible.shape):
+        direct = solve_convex(with_foothold(problem, "RF", nominal, cells[index], normals[index]))
+        assert sloped.feasible[index] == direct.feasible
+        if direct.feasible:
+            assert sloped.cost[index] == pytest.approx(direct.cost, rel=1e-6)
+    np.testing.assert_array_equal(sloped.feasible[:, 0], level.feasible[:, 0])  # level cells: as before
+    assert (level.feasible & ~sloped.feasible).any() and not (sloped.feasible & ~level.feasible).any()
+    chosen, maps, report = search_nearest_first(problem, "RF", nominal, cells, np.ones((3, 3), bool), normals_w=normals)
+    assert chosen is not None and sloped.feasible[chosen] and report.ok
+    with pytest.raises(ProblemError, match="normals"):
+        evaluate_patch(problem, "RF", nominal, cells, normals_w=normals[:, :1])

@@ -46,6 +46,7 @@ class FootholdPatch:
     setup: PlanSetup
     verification: VerificationReport | None = None
     search: str = "full"
+    normals_w: np.ndarray | None = None  # the terrain normal at each cell: its friction pyramid's axis
 
     @property
     def selected_w(self) -> np.ndarray | None:
@@ -61,6 +62,7 @@ class FootholdPatch:
             "leg": self.leg,
             "touch_down_time_s": self.touch_down_time_s,
             "cells": grid(self.cells_w),
+            "normals": None if self.normals_w is None else grid(self.normals_w),
             "masks": {name: grid(mask) for name, mask in self.geometry.masks.items()},
             "safe": grid(self.geometry.safe),
             "evaluated": grid(self.dynamics.evaluated),
@@ -128,6 +130,7 @@ def evaluate_foothold_patch(
     nominal = np.asarray(step.foothold_w, dtype=float)
     grid = PatchGrid(nominal, cells=cells, resolution_m=resolution_m)
     cells_w = grid.cells_w(terrain)
+    normals_w = terrain.normal(cells_w[..., 0], cells_w[..., 1])  # each cell's friction pyramid stands on it
     previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
     stance_s = gait.duty_factor * gait.period_s
     base_xy = setup.base_xy_at(step.touch_down_time_s)
@@ -143,11 +146,12 @@ def evaluate_foothold_patch(
     )
     if search == "nearest_first":
         selected, dynamics, report = search_nearest_first(setup.problem, leg, nominal, cells_w, geometry.safe,
-                                                          formulation=formulation)
+                                                          formulation=formulation, normals_w=normals_w)
     else:
         mask = None if evaluate_all else geometry.safe
         dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
-                                  progress=progress, workers=workers)
-        selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule)
+                                  progress=progress, workers=workers, normals_w=normals_w)
+        selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule,
+                                                       normals_w)
     return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup,
-                         report, search)
+                         report, search, normals_w)

@@ -41,10 +41,11 @@ lowest cost (ties: closer), which follows the paper's "quality" map but drifts t
 border for marginal gains."""
 
 
-def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w) -> TransitionProblem:
-    """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``
-    (see :meth:`TransitionProblem.with_foothold`)."""
-    return problem.with_foothold(leg, nominal_w, candidate_w)
+def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w, normal_w=None) -> TransitionProblem:
+    """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``,
+    on terrain of normal ``normal_w`` there (default: the nominal's; see
+    :meth:`TransitionProblem.with_foothold`)."""
+    return problem.with_foothold(leg, nominal_w, candidate_w, normal_w)
 
 
 def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> range:
@@ -90,14 +91,18 @@ def evaluate_patch(
     mask: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
     workers: int = 1,
+    normals_w: np.ndarray | None = None,
 ) -> DynamicMaps:
     """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True.
 
-    ``workers`` > 1 shares the cells between this process and ``workers`` - 1 forked ones (the
-    verdicts do not depend on it; the nonlinear warm starts run within each share).
+    ``normals_w`` (..., 3): the terrain normal at each cell, which orients its friction
+    pyramid (default: the nominal foothold's normal for every cell). ``workers`` > 1 shares the
+    cells between this process and ``workers`` - 1 forked ones (the verdicts do not depend on
+    it; the nonlinear warm starts run within each share).
     """
     workers = number(workers, "workers", low=1, high=64, integer=True)
     cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
+    normals = _cell_normals(normals_w, cells)
     shape = mask.shape
     todo = [index for index in _serpentine(shape) if mask[index]]
     start = time.perf_counter()
@@ -105,7 +110,7 @@ def evaluate_patch(
     # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
     # the NLP, are then set up once and inherited by the workers.
     evaluator = CandidateEvaluator(local, leg, nominal) if formulation == "convex" and todo else None
-    job = _Job(local, leg, nominal, [cells[i] for i in todo], formulation, evaluator)
+    job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in todo], formulation, evaluator)
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
@@ -135,6 +140,23 @@ def _serpentine(shape: tuple[int, ...]):
             yield (*index, last)
 
 
+def _cell_normals(normals_w, cells: np.ndarray) -> np.ndarray:
+    """Unit normals of the cells (..., 3), or an array of None (the nominal's normal) if not given."""
+    if normals_w is None:
+        return np.full(cells.shape[:-1], None, dtype=object)
+    normals = np.asarray(normals_w, dtype=float)
+    if normals.shape != cells.shape:
+        raise ProblemError("normals", f"must have the cells' shape {cells.shape}, got {normals.shape}")
+    norms = np.linalg.norm(normals, axis=-1, keepdims=True)
+    if not np.all(np.isfinite(normals)) or np.any(norms < 1e-9):
+        raise ProblemError("normals", "must be finite nonzero vectors (the terrain normal at each cell)")
+    unit = normals / norms
+    out = np.empty(cells.shape[:-1], dtype=object)
+    for index in np.ndindex(out.shape):
+        out[index] = unit[index]
+    return out
+
+
 def _patch_scope(problem: TransitionProblem, leg: str, nominal_w, cells_w, mask, mask_name: str, formulation: str):
     """The checked inputs of a patch evaluation: (cells, boolean mask of the patch's shape (all
     True if None), the affected sub-horizons, the horizon slice they make)."""
@@ -155,7 +177,7 @@ class _Job:
     local: TransitionProblem
     leg: str
     nominal: np.ndarray
-    candidates: list
+    candidates: list  # (cell [m], its normal or None for the nominal's)
     formulation: str
     evaluator: CandidateEvaluator | None
 
@@ -164,14 +186,15 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
     """(feasible, cost) of each candidate of ``job`` in order; warm starts chain along them."""
     total = len(job.candidates) if total is None else total
     answers, previous = [], None
-    for count, candidate_w in enumerate(job.candidates):
+    for count, (candidate_w, normal_w) in enumerate(job.candidates):
         if job.evaluator is not None:
-            verdict = job.evaluator.evaluate(candidate_w)
+            verdict = job.evaluator.evaluate(candidate_w, normal_w)
             answers.append((verdict.feasible, verdict.cost))
         else:
             from ..feasibility.nonlinear import nonlinear_verdict
 
-            verdict = nonlinear_verdict(with_foothold(job.local, job.leg, job.nominal, candidate_w), warm_start=previous)
+            moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w)
+            verdict = nonlinear_verdict(moved, warm_start=previous)
             previous = verdict if verdict.feasible else previous
             answers.append((verdict.feasible, verdict.cost))
         if progress is not None:
@@ -250,14 +273,16 @@ def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps,
 
 
 def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
-                         *, formulation: str = "convex"):
-    """The selection of the rule "closest" without the full maps (see SEARCH_MODES).
+                         *, formulation: str = "convex", normals_w: np.ndarray | None = None):
+    """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
+    normals as for :func:`evaluate_patch`.
 
     Returns:
         (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
         verification of the chosen cell or None), as :func:`confirm_selection`.
     """
     cells, safe, span, local = _patch_scope(problem, leg, nominal_w, cells_w, safe, "safe", formulation)
+    normals = _cell_normals(normals_w, cells)
     nominal, shape = np.asarray(nominal_w, dtype=float), safe.shape
     distance = np.round(np.linalg.norm(cells[..., :2] - nominal[:2], axis=-1), 9)
     evaluated, feasible, cost = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.full(shape, np.nan)
@@ -267,7 +292,7 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
         members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
         if len(members) == 1:  # (the nominal cell, typically) solved in full and verified at once
             index = members[0]
-            result, report = _solve_and_verify(local, leg, nominal, cells[index], formulation)
+            result, report = _solve_and_verify(local, leg, nominal, cells[index], formulation, normals[index])
             ok = report is not None and report.ok
             evaluated[index], feasible[index], cost[index] = True, ok, result.cost if ok else np.nan
             elapsed += time.perf_counter() - start
@@ -276,23 +301,24 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
             continue
         if evaluator is None and formulation == "convex":
             evaluator = CandidateEvaluator(local, leg, nominal)
-        answers = _evaluate_cells(_Job(local, leg, nominal, [cells[i] for i in members], formulation, evaluator))
+        job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in members], formulation, evaluator)
+        answers = _evaluate_cells(job)
         for index, (ok, value) in zip(members, answers):
             evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
         elapsed += time.perf_counter() - start
         if feasible.any():
             maps = DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed)
-            index, maps, report = confirm_selection(problem, leg, nominal, cells, safe, maps, "closest")
+            index, maps, report = confirm_selection(problem, leg, nominal, cells, safe, maps, "closest", normals_w)
             if index is not None:
                 return index, maps, report
             feasible, cost = maps.feasible.copy(), maps.cost.copy()  # the ring failed the re-check
     return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
 
 
-def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str):
+def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str, normal_w=None):
     """The cell's problem solved by the straightforward path and, if feasible, re-checked:
     (result, verification or None)."""
-    candidate = with_foothold(local, leg, nominal_w, cell_w)
+    candidate = with_foothold(local, leg, nominal_w, cell_w, normal_w)
     if formulation == "convex":
         result = solve_convex(candidate)
     else:
@@ -305,8 +331,9 @@ def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, for
 
 
 def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
-                      dynamic: DynamicMaps, rule: str = "closest"):
-    """Select by ``rule``, then solve the chosen cell's problem in full and re-check it.
+                      dynamic: DynamicMaps, rule: str = "closest", normals_w: np.ndarray | None = None):
+    """Select by ``rule``, then solve the chosen cell's problem in full and re-check it
+    (on its terrain normal, ``normals_w`` as for :func:`evaluate_patch`).
 
     The chosen cell's sub-horizons (``dynamic.subhorizons`` of ``problem``) are solved by the
     straightforward path of the formulation (``solve_convex`` / ``solve_nonlinear``) and the
@@ -319,8 +346,10 @@ def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: 
         the chosen cell or None).
     """
     local = problem.subhorizon_slice(dynamic.subhorizons.start, dynamic.subhorizons.stop)
+    normals = _cell_normals(normals_w, np.asarray(cells_w, dtype=float))
     while (index := select_foothold(cells_w, safe, dynamic, nominal_w, rule)) is not None:
-        _, report = _solve_and_verify(local, leg, nominal_w, np.asarray(cells_w)[index], dynamic.formulation)
+        cell = np.asarray(cells_w)[index]
+        _, report = _solve_and_verify(local, leg, nominal_w, cell, dynamic.formulation, normals[index])
         if report is not None and report.ok:
             return index, dynamic, report
         feasible, cost = dynamic.feasible.copy(), dynamic.cost.copy()
