@@ -86,3 +86,12 @@ def test_friction_pyramid_holds_in_the_contact_frame(normal):
     assert np.all(rows @ inside <= 1e-9)
     assert np.any(rows @ outside > 0)
     assert np.any(rows @ pulling > 0)
+
+
+def test_the_fast_cross_product_is_numpys_with_broadcasting():
+    from footholds.feasibility.dynamics import cross
+
+    rng = np.random.default_rng(1)
+    for a_shape, b_shape in [((3,), (3,)), ((5, 3), (3,)), ((4, 1, 3), (2, 3)), ((7, 3), (7, 3))]:
+        a, b = rng.normal(size=a_shape), rng.normal(size=b_shape)
+        np.testing.assert_allclose(cross(a, b), np.cross(a, b), rtol=1e-14, atol=1e-14)

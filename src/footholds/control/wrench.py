@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from ..feasibility.dynamics import (
+    cross,
     euler_rate_matrix,
     euler_rate_matrix_dot,
     rotation_zyx,
@@ -33,11 +34,6 @@ from .settings import WbcSettings
 
 _SMALL_ANGLE_RAD = 1e-8
 _NEAR_PI_RAD = 1e-4
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b for 3-vectors (np.cross costs ~15 µs per call; this ~1 µs)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def _vee(m: np.ndarray) -> np.ndarray:
@@ -88,6 +84,6 @@ def desired_wrench_w(
         + settings.kd_com * (reference.com_vel_w - state.com_vel_w)
     )
     inertia, omega = state.inertia_com_w, state.base_ang_vel_w
-    moment = inertia @ desired_angular_acceleration_w(state, reference, settings) + _cross(omega, inertia @ omega)
+    moment = inertia @ desired_angular_acceleration_w(state, reference, settings) + cross(omega, inertia @ omega)
     return np.concatenate([mass_kg * (com_acc_w - gravity_w), moment])
 

@@ -21,6 +21,15 @@ GRAVITY_W = np.array([0.0, 0.0, -9.81])
 """Gravity in the world frame [m/s^2]."""
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b over the last axis, broadcast (np.cross's own overhead, ~15 us a call, dominated
+    the planner's many small products)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def skew(v) -> np.ndarray:
     """[v]x, the matrix of the cross product v x (.), vectorized over leading axes."""
     v = np.asarray(v, dtype=float)
@@ -90,7 +99,7 @@ def angular_momentum_rate(theta, theta_dot, theta_ddot, inertia_body) -> np.ndar
     i_w = inertia_world(theta, inertia_body)
     omega = t @ theta_dot
     omega_dot = euler_rate_matrix_dot(theta, theta_dot[..., 0]) @ theta_dot + t @ theta_ddot
-    return np.cross(omega[..., 0], (i_w @ omega)[..., 0]) + (i_w @ omega_dot)[..., 0]
+    return cross(omega[..., 0], (i_w @ omega)[..., 0]) + (i_w @ omega_dot)[..., 0]
 
 
 def angular_momentum(theta, theta_dot, inertia_body) -> np.ndarray:
@@ -109,13 +118,13 @@ def contact_matrix(positions_w) -> np.ndarray:
 def contact_wrench(positions_w, forces_w) -> np.ndarray:
     """A f: total force and moment about the world origin of contact forces (j, 3) at (j, 3)."""
     p, f = np.asarray(positions_w, float), np.asarray(forces_w, float)
-    return np.concatenate([f.sum(axis=-2), np.cross(p, f).sum(axis=-2)], axis=-1)
+    return np.concatenate([f.sum(axis=-2), cross(p, f).sum(axis=-2)], axis=-1)
 
 
 def body_wrench(com_w, com_acc_w, l_dot_w, mass_kg: float) -> np.ndarray:
     """w = [m (c'' - g); m c x (c'' - g) + L_dot], vectorized: (..., 6)."""
     lin = mass_kg * (np.asarray(com_acc_w, float) - GRAVITY_W)
-    return np.concatenate([lin, np.cross(np.asarray(com_w, float), lin) + l_dot_w], axis=-1)
+    return np.concatenate([lin, cross(com_w, lin) + l_dot_w], axis=-1)
 
 
 def contact_frame(normal_w) -> np.ndarray:
@@ -129,7 +138,7 @@ def _contact_frame(normal: tuple[float, float, float]) -> np.ndarray:
     helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     t1 = helper - n * (helper @ n)
     t1 /= np.linalg.norm(t1)
-    frame = np.array([t1, np.cross(n, t1), n])
+    frame = np.array([t1, cross(n, t1), n])
     frame.setflags(write=False)
     return frame
 
@@ -163,7 +172,7 @@ def wrench_generators(phase, friction: float, origin_w) -> np.ndarray:
     """
     edges = phase_edges(phase, friction)
     arms = phase.contact_points_w - np.asarray(origin_w, dtype=float)
-    moments = np.cross(arms[:, None, :], edges)
+    moments = cross(arms[:, None, :], edges)
     return np.concatenate([edges, moments], axis=2).reshape(-1, 6).T
 
 
@@ -173,7 +182,7 @@ def wrench_at(curve: BoundaryCurve, mass_kg: float, times_s) -> tuple[np.ndarray
     a, b = curve.affine(times_s, 0)
     acc, acc_b = curve.affine(times_s, 2)
     acc_g = acc - GRAVITY_W
-    w0 = np.concatenate([acc_g, np.cross(a, acc_g)], axis=1) * mass_kg
+    w0 = np.concatenate([acc_g, cross(a, acc_g)], axis=1) * mass_kg
     wx = np.zeros((len(b), 6, 3))
     wx[:, :3, :] = acc_b[:, None, None] * np.eye(3)
     wx[:, 3:, :] = skew(acc_b[:, None] * a - b[:, None] * acc_g)
@@ -195,7 +204,7 @@ def wrench_curve(curve: BoundaryCurve, mass_kg: float) -> tuple[Bezier, Bezier]:
     acc_g = acc.control_points - GRAVITY_W  # A' = A - g (partition of unity)
     w = product_weights(n, n - 2)  # (2n - 1, n + 1, n - 1)
     k = w.shape[0]
-    cross_aa = w.reshape(k, -1) @ np.cross(a.control_points[:, None], acc_g[None, :]).reshape(-1, 3)
+    cross_aa = w.reshape(k, -1) @ cross(a.control_points[:, None], acc_g[None, :]).reshape(-1, 3)
     b_skew_a = ((w @ acc_b.control_points) @ skew(a.control_points).reshape(n + 1, 9)).reshape(k, 3, 3)
     b_skew_acc = ((b.control_points @ w) @ skew(acc_g).reshape(n - 1, 9)).reshape(k, 3, 3)
     lin_elevate = elevation_matrix(n - 2, 2 * n - 2)
