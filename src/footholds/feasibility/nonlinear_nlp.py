@@ -78,7 +78,7 @@ def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -
     The Lagrangian is linear in every variable but the ``curved`` ones (the CoM points, the
     way-point offsets and the orientation: the edge weights enter the dynamics linearly and
     not the cost), so its Hessian is taken with respect to those only: the same matrix as
-    CasADi's (a test checks it), built in about half the time.
+    CasADi's (a test checks it), with a third less build time for a crawl cycle's NLP.
     """
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
     hessian = ca.SX(x.shape[0], x.shape[0])
