@@ -325,6 +325,26 @@ def memory(workers: int) -> dict:
     return {"patch_peak_rss_mb": own_kb / 1024.0, "worker_peak_rss_mb": children_kb / 1024.0, "workers": workers}
 
 
+def calibration() -> dict:
+    """A fixed workload timed before and after the sections: this machine's speed at the time.
+
+    The same 200 re-solves of the built-in crawl transition's QP (PIQP, set up once) and the
+    same 200 builds of it (numpy and Python): shared machines run the same code up to ~40%
+    slower at times, and this says how fast the machine was during a run, so that two runs
+    can be compared (a slow run shows a larger calibration time).
+    """
+    from ..examples import crawl_transition
+    from ..feasibility.convex import build_convex
+    from ..feasibility.solvers import piqp_solver
+
+    problem = crawl_transition()
+    solver = piqp_solver(build_convex(problem).qp)
+    _, solve_s = _timed(lambda: [solver.solve() for _ in range(200)])
+    variants = [problem.translated([0.001 * i, 0.0, 0.0]) for i in range(200)]  # new numbers: no cache hits
+    _, build_s = _timed(lambda: [build_convex(v) for v in variants])
+    return {"qp_solve_ms": _ms(solve_s) / 200, "qp_build_ms": _ms(build_s) / 200}
+
+
 def run(quick: bool = False, workers: int | None = None, progress: Callable[[str], None] | None = None) -> dict:
     """Every section; ``quick`` uses smaller patches and fewer repeats (about a minute)."""
     from .. import __version__
@@ -349,9 +369,12 @@ def run(quick: bool = False, workers: int | None = None, progress: Callable[[str
         ("scaling", lambda: scaling(robot, quick)),
         ("memory", lambda: memory(workers)),
     ]
+    say("calibration")
+    before = calibration()
     for name, section in sections:
         say(name)
         report[name] = section()
+    report["calibration"] = {"before": before, "after": calibration()}
     report["targets"] = targets(report)
     return report
 
@@ -448,6 +471,11 @@ def format_report(report: dict) -> str:
     lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))
     lines.append("scaling, sub-horizons (switches) -> convex / nonlinear ms: " + ", ".join(
         f"{r['subhorizons']} ({r['contact_switches']}): {r['convex_ms']:.0f} / {r['nonlinear_ms']:.0f}" for r in sc["by_horizon"]))
+    cal = report.get("calibration")
+    if cal:
+        b, a = cal["before"], cal["after"]
+        lines.append(f"calibration (the machine's speed; larger = slower): one QP solve {b['qp_solve_ms']:.2f} ms "
+                     f"before, {a['qp_solve_ms']:.2f} after; one QP build {b['qp_build_ms']:.2f} / {a['qp_build_ms']:.2f} ms")
     m = report["memory"]
     lines.append(f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
                  f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)")

@@ -18,7 +18,8 @@ def add_bench(sub) -> None:
         "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
         "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
         "a patch in a fresh process. Prints a table with the ratios and the targets of the speed, horizon and "
-        "foothold issues.",
+        "foothold issues, and a calibration (a fixed workload timed before and after: the machine's speed "
+        "during the run).",
     )
     bench.add_argument("--quick", action="store_true",
                        help="9x9 patches, fewer repeats and no nonlinear stairs patch (about 30 s instead of 1-2 minutes)")
