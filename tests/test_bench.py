@@ -50,6 +50,8 @@ def test_targets_are_met_only_by_figures_on_the_right_side():
     }
     report["ccroc"] = {"available": False}
     assert runner.targets(report)[1]["met"] is None  # not measured is not "missed"
+    report["quick"] = True  # a 9 x 9 patch says nothing about the 15 x 15 target
+    assert runner.targets(report)[0]["met"] is None
 
 
 @pytest.mark.parametrize("argv, message", [

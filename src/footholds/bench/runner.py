@@ -388,7 +388,9 @@ def targets(report: dict) -> list[dict]:
         rows.append({"target": name, "goal": target, "measured": measured, "met": met})
 
     patch = report["convex_patch"]
-    add("15x15 convex patch, default mode [ms]", patch["patch_parallel_ms"], TARGETS_MS["convex_patch_ms"])
+    full_size = not report.get("quick", False)  # --quick times a 9 x 9 patch: not the target's figure
+    add("15x15 convex patch, default mode [ms]", patch["patch_parallel_ms"] if full_size else None,
+        TARGETS_MS["convex_patch_ms"])
     cc = report["ccroc"]
     ratio = cc["patch_ms"] / patch["patch_parallel_ms"] if cc.get("available") else None
     add("C-CROC patch time / ours (default mode)", ratio, TARGET_CCROC_RATIO, smaller_is_better=False)
