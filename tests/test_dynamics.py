@@ -15,6 +15,7 @@ from footholds.feasibility.dynamics import (
     euler_rate_matrix_dot,
     friction_pyramid_rows,
     rotation_zyx,
+    wrench_at,
     wrench_curve,
 )
 
@@ -32,6 +33,9 @@ def test_affine_cross_product_form_equals_the_direct_cross_product(k):
     c = curve.curve(x)
     direct = body_wrench(c.evaluate(t), c.evaluate(t, 2), np.zeros(3), 87.0)
     np.testing.assert_allclose(affine, direct, rtol=1e-10, atol=1e-8)
+    at_w0, at_wx = wrench_at(curve, 87.0, t)  # the sampled mode's values, from the affine forms directly
+    np.testing.assert_allclose(at_w0, w0.evaluate(t), rtol=1e-10, atol=1e-8)
+    np.testing.assert_allclose(at_wx, wx.evaluate(t), rtol=1e-10, atol=1e-8)
 
 
 def _orientation_curve():

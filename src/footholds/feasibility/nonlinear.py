@@ -214,12 +214,21 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
     if problem.constraints != "sampled":
         raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
                            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
+    guess = []
+
+    def initial_guess(structure: _Structure, origin: np.ndarray) -> np.ndarray:
+        """x0 from ``start`` for ``problem`` as given (its convex start keeps the force limit),
+        computed once: the NLPs with and without the limit share the variables' layout."""
+        if not guess:
+            guess.append(_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
+        return guess[0]
+
     if problem.max_normal_force_n is None:
-        return _run_structure(problem, options, state, start)
-    relaxed = _run_structure(problem._derived(max_normal_force_n=None), options, state, start)
+        return _run_structure(problem, options, state, initial_guess)
+    relaxed = _run_structure(problem._derived(max_normal_force_n=None), options, state, initial_guess)
     if relaxed.status == FEASIBLE_STATUS and _max_normal_force(problem, relaxed) <= problem.max_normal_force_n:
         return relaxed
-    full = _run_structure(problem, options, state, start)
+    full = _run_structure(problem, options, state, initial_guess)
     return replace(full, build_time_s=full.build_time_s + relaxed.build_time_s + relaxed.solve_time_s,
                    iterations=full.iterations + relaxed.iterations)
 
@@ -232,9 +241,9 @@ def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
 
 
 def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None,
-                   start: str) -> _Run:
+                   initial_guess) -> _Run:
     """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
-    when it is of the same structure, else from ``start``."""
+    when it is of the same structure, else from ``initial_guess(structure, origin)``."""
     t_begin = time.perf_counter()
     structure = _structure(problem, options)
     origin = np.array(problem.initial.com)
@@ -244,7 +253,7 @@ def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state:
     if warm:
         args.update(x0=state.x, lam_x0=state.lam_x, lam_g0=state.lam_g)
     else:
-        args.update(x0=_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
+        args.update(x0=initial_guess(structure, origin))
     solver = structure.solver(warm=warm)
     build = time.perf_counter() - t_begin
     solve_start = time.perf_counter()

@@ -177,11 +177,12 @@ def plan_setup(
         for phase in sub.phases:
             feet = timeline.at(0.5 * (phase.t_start_s + phase.t_end_s))
             legs = [leg for leg in LEGS if leg in phase.stance]
+            normals = {}
             for leg in legs:
                 key = (float(feet[leg][0]), float(feet[leg][1]))
                 if key not in normal_at:
                     normal_at[key] = terrain.normal(*key)
-            normals = {leg: normal_at[(float(feet[leg][0]), float(feet[leg][1]))] for leg in legs}
+                normals[leg] = normal_at[key]
             # Rounded to the nanosecond: t_end - t_start of absolute gait times carries round-off that
             # differs from one start time to the next, and the NLP's structure (and the convex
             # terms' cache) is keyed by the durations: a receding-horizon planner would rebuild it.
