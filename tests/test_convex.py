@@ -265,3 +265,32 @@ def test_the_fast_candidate_path_meets_a_binding_force_limit_as_the_straightforw
         fast, slow = evaluator.evaluate(cell), solve_convex(limited.with_foothold("RF", nominal, cell))
         assert fast.feasible == slow.feasible
         assert fast.cost == pytest.approx(slow.cost, rel=1e-6, nan_ok=True)
+
+
+def _qp_arrays(problem):
+    qp = build_convex(problem).qp
+    return [m.toarray() for m in (qp.P, qp.A_eq, qp.G)] + [qp.q, qp.b_eq, qp.h, qp.lb, qp.ub, np.array([qp.r])]
+
+
+def test_a_build_from_a_shared_sparsity_pattern_equals_a_build_from_its_own():
+    # Every mode and force-bound setting, and problems that share a structure but not their
+    # numbers (a foothold on y = 0 puts zeros where others have values): a pattern computed
+    # for one problem must assemble every other problem of its structure exactly.
+    import footholds.feasibility.convex as convex
+
+    problems = []
+    for angular, bound in (("zero", None), ("tracked", None), ("bounded", 30.0)):
+        for constraints in ("sampled", "continuous"):
+            for f_max in (None, 600.0):
+                fields = dict(angular=angular, angular_bound_nm=bound, constraints=constraints, max_normal_force_n=f_max)
+                problems += [step_problem(landing_dx=dx, landing_dy=dy, **fields) for dx, dy in ((0.0, 0.32), (0.1, -0.05))]
+    problems.append(step_problem(samples_per_phase=2, constraints="continuous", angular="tracked"))
+    fresh = []
+    for problem in problems:
+        convex._PATTERNS.clear()
+        fresh.append(_qp_arrays(problem))
+    shared = [_qp_arrays(problem) for problem in problems]  # patterns now computed once per structure
+    assert len(convex._PATTERNS) < len(problems)
+    for own, other in zip(fresh, shared):
+        for a, b in zip(own, other):
+            np.testing.assert_array_equal(a, b)

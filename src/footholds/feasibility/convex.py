@@ -39,7 +39,7 @@ from .dynamics import (
 )
 from .problem import TransitionProblem
 from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
-from .sparse import Rows, concat, csc, dense_block, nonzero_pattern, repeat_block
+from .sparse import Pattern, Placement, Rows, entries_of
 
 
 @dataclass(frozen=True)
@@ -139,8 +139,9 @@ class TrajectoryTerms:
         nodes: Per phase (w0, wx, sample_map): the wrench w = w0 + wx x at the constraint
             nodes (without L_dot) and the map from node values to sample values.
         x_quad, x_lin, constant: sum_k ||c''_k||^2 = x_quad |x|^2 + 2 x_lin.x + constant.
-        tracking: Per phase (hessian, linear, constant) of ||L_dot - L_dot_ref||^2 at the
-            samples in the scaled L_dot node variables (for the tracked/bounded modes).
+        tracking: Per phase (hessian, linear, constant, entries) of ||L_dot - L_dot_ref||^2 at
+            the samples in the scaled L_dot node variables (for the tracked/bounded modes);
+            ``entries`` is the hessian's structural pattern.
         acceleration: Per phase (A, B) with c''(t_k) = A_k + B_k x at the samples.
     """
 
@@ -210,10 +211,12 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     for (_, _, sample_map), ref in zip(nodes, refs):
         if problem.constraints == "sampled":  # the nodes are the samples: m = I
             hessian, linear = 2.0 * scale**2 * np.eye(ref.size), -2.0 * scale * ref.reshape(-1)
+            entries = _diagonal_entries(ref.size)
         else:
             m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
             hessian, linear = 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))
-        tracking.append((hessian, linear, float(np.sum(ref**2))))
+            entries = entries_of(np.kron(sample_map.T @ sample_map, np.eye(3)) != 0.0)  # structural: the basis
+        tracking.append((hessian, linear, float(np.sum(ref**2)), entries))
     shared = [*times, *refs, *(a for node in nodes for a in node), *(t[i] for t in tracking for i in (0, 1))]
     for array in shared + [a for pair in acceleration for a in pair]:
         array.setflags(write=False)  # shared by every problem with the same trajectory
@@ -224,7 +227,12 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
 
 
 def build_convex(problem: TransitionProblem) -> ConvexBuild:
-    """Assemble the QP of the convex formulation (no solver involved)."""
+    """Assemble the QP of the convex formulation (no solver involved).
+
+    The matrices' sparsity patterns depend only on the problem's structure
+    (:func:`_structure_key`); they are computed once per structure, after which a build only
+    computes the values.
+    """
     start = time.perf_counter()
     terms = trajectory_terms(problem)
     scale, origin = terms.scale_n, terms.origin_w
@@ -240,8 +248,8 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
         offset = l_dot.stop if tracked else forces.stop
         eq_start, ineq_start = eq.height, ineq.height
-        _add_dynamics_rows(eq, phase.contact_points_w - origin, w0, wx, forces, l_dot, scale)
-        _add_contact_rows(ineq, problem, phase, n_nodes, forces, scale)
+        eq.add(*_dynamics_rows(phase.contact_points_w - origin, w0, wx, forces, l_dot, scale))
+        ineq.add(*_contact_rows(problem, phase, n_nodes, forces, scale))
         blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map,
                                  slice(eq_start, eq.height), slice(ineq_start, ineq.height)))
         if tracked:
@@ -249,65 +257,82 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
             if problem.angular == "bounded":
                 bound = problem.angular_bound_nm / scale
                 if continuous:
-                    _add_bound_rows(ineq, l_dot, sample_map, ref / scale, bound)
+                    ineq.add(*_bound_rows(l_dot, sample_map, ref / scale, bound))
                 else:  # nodes are the samples: a box on the variables
                     lower.append((l_dot, ref.reshape(-1) / scale - bound))
                     upper.append((l_dot, ref.reshape(-1) / scale + bound))
         else:
             cost.constant += float(np.sum(ref**2))  # L_dot = 0: the tracking term is a constant
 
-    a_eq, b_eq = eq.matrix(offset)
-    g, h = ineq.matrix(offset)
-    p, q = cost.matrices(offset)
+    hessian, q = cost.rows(offset)
+    key = _structure_key(problem, terms)
+    patterns = _PATTERNS.get(key)
+    if patterns is None:
+        patterns = (eq.pattern(offset), ineq.pattern(offset), hessian.pattern(offset, n_rows=offset))
+        if len(_PATTERNS) >= 64:
+            _PATTERNS.pop(next(iter(_PATTERNS)))
+        _PATTERNS[key] = patterns
+    a_eq, g, p = (pattern.matrix(rows.values()) for pattern, rows in zip(patterns, (eq, ineq, hessian)))
     lb, ub = np.full(offset, -np.inf), np.full(offset, np.inf)
     for cols, value in lower:
         lb[cols] = value
     for cols, value in upper:
         ub[cols] = value
-    qp = QuadraticProgram(p, q, a_eq, b_eq, g, h, lb, ub, cost.constant)
+    qp = QuadraticProgram(p, q, a_eq, eq.right_hand_side(), g, ineq.right_hand_side(), lb, ub, cost.constant)
     return ConvexBuild(
         problem, qp, terms.curve, terms.orientation, tuple(blocks), terms.sample_times_s,
         terms.l_dot_ref, scale, origin, terms.acceleration, time.perf_counter() - start,
     )
 
 
-def _add_dynamics_rows(eq: Rows, points, w0, wx, forces: slice, l_dot: slice | None, scale: float) -> None:
+_PATTERNS: dict[tuple, tuple[Pattern, Pattern, Pattern]] = {}
+"""The sparsity patterns of A_eq, G and P per problem structure."""
+
+
+def _structure_key(problem: TransitionProblem, terms: TrajectoryTerms) -> tuple:
+    """What the QP's sparsity pattern depends on: the modes, the force bound's presence, the
+    samples, and per phase the number of feet and of constraint nodes."""
+    return (
+        problem.angular, problem.constraints, problem.max_normal_force_n is None, problem.samples_per_phase,
+        tuple(len(phase.legs) for phase in problem.phases), tuple(w0.shape[0] for w0, _, _ in terms.nodes),
+    )
+
+
+def _dynamics_rows(points, w0, wx, forces: slice, l_dot: slice | None, scale: float):
     """Rows of  wx x / s + [0; l] - A f = -w0 / s  at every node (scaled by s = m |g|)."""
     n_nodes = w0.shape[0]
-    a = contact_matrix(points)
-    parts = [dense_block(wx.reshape(6 * n_nodes, 3) / scale, 0, 0)]
-    parts.append(repeat_block(-a, n_nodes, 0, forces.start, _contact_matrix_pattern(len(points))))
+    placements = [
+        Placement(wx.reshape(6 * n_nodes, 3) / scale, 1, 0, 0),
+        Placement(-contact_matrix(points), n_nodes, 0, forces.start, _contact_matrix_entries(len(points))),
+    ]
     if l_dot is not None:
-        parts.append(repeat_block(_L_DOT_SELECT, n_nodes, 0, l_dot.start, _L_DOT_SELECT != 0.0))
-    eq.add(*concat(*parts), -w0.reshape(-1) / scale)
+        placements.append(Placement(_L_DOT_SELECT, n_nodes, 0, l_dot.start, _L_DOT_ENTRIES))
+    return placements, -w0.reshape(-1) / scale
 
 
 _L_DOT_SELECT = np.vstack([np.zeros((3, 3)), np.eye(3)])
+_L_DOT_ENTRIES = entries_of(_L_DOT_SELECT != 0.0)
 
 
 @lru_cache(maxsize=8)
-def _contact_matrix_pattern(n_legs: int) -> np.ndarray:
+def _contact_matrix_entries(n_legs: int) -> tuple[np.ndarray, np.ndarray]:
     """Structural nonzeros of A = [I ... I; [p]x ... [p]x]: the identities and off-diagonals."""
-    pattern = contact_matrix(np.ones((n_legs, 3))) != 0.0
-    pattern.setflags(write=False)
-    return pattern
+    return entries_of(contact_matrix(np.ones((n_legs, 3))) != 0.0)
 
 
 @lru_cache(maxsize=32)
-def _block_diagonal_pattern(n_blocks: int, rows: int, cols: int) -> np.ndarray:
-    pattern = np.kron(np.eye(n_blocks, dtype=bool), np.ones((rows, cols), dtype=bool))
-    pattern.setflags(write=False)
-    return pattern
+def _diagonal_entries(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return entries_of(np.eye(n, dtype=bool))
 
 
-def _add_contact_rows(ineq: Rows, problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float) -> None:
+def _contact_rows(problem: TransitionProblem, phase, n_nodes: int, forces: slice, scale: float):
     """Friction pyramid and f.n <= f_max of every contact at every node (G f <= h).
 
     f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
     """
     normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
-    node, rhs, pattern = _contact_node_block(normals, problem.friction, scaled_force_bound(problem, scale))
-    ineq.add(*repeat_block(node, n_nodes, 0, forces.start, pattern), np.tile(rhs, n_nodes))
+    node, rhs, entries = _contact_node_block(normals, problem.friction, scaled_force_bound(problem, scale))
+    return [Placement(node, n_nodes, 0, forces.start, entries)], np.tile(rhs, n_nodes)
 
 
 def scaled_force_bound(problem: TransitionProblem, scale: float) -> float | None:
@@ -323,7 +348,7 @@ def contact_rows(normal_w, friction: float, f_max_scaled: float | None) -> np.nd
 
 @lru_cache(maxsize=256)
 def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | None):
-    """The rows of one node, block-diagonal over the contacts: (G, h, structural pattern)."""
+    """The rows of one node, block-diagonal over the contacts: (G, h, structural entries)."""
     per_leg = 4 if f_max_scaled is None else 5
     n_legs = len(normals)
     node = np.zeros((per_leg * n_legs, 3 * n_legs))
@@ -334,14 +359,19 @@ def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | N
         node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = contact_rows(normal, friction, f_max_scaled)
     for array in (node, rhs):
         array.setflags(write=False)
-    return node, rhs, _block_diagonal_pattern(n_legs, per_leg, 3)
+    return node, rhs, _block_diagonal_entries(n_legs, per_leg, 3)
 
 
-def _add_bound_rows(ineq: Rows, l_dot: slice, sample_map, ref_scaled, bound: float) -> None:
+@lru_cache(maxsize=32)
+def _block_diagonal_entries(n_blocks: int, rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
+    return entries_of(np.kron(np.eye(n_blocks, dtype=bool), np.ones((rows, cols), dtype=bool)))
+
+
+def _bound_rows(l_dot: slice, sample_map, ref_scaled, bound: float):
     """|sample_map @ l - ref| <= bound per axis at the samples (scaled units)."""
     m = np.kron(sample_map, np.eye(3))
     centre = ref_scaled.reshape(-1)
-    ineq.add(*dense_block(np.vstack([m, -m]), 0, l_dot.start), np.concatenate([bound + centre, bound - centre]))
+    return [Placement(np.vstack([m, -m]), 1, 0, l_dot.start)], np.concatenate([bound + centre, bound - centre])
 
 
 class _Cost:
@@ -352,19 +382,22 @@ class _Cost:
         self.x_quad, self.x_lin, self.constant = x_quad, x_lin, constant
         self.blocks = []
 
-    def add_tracking(self, l_dot: slice, hessian: np.ndarray, linear: np.ndarray, constant: float) -> None:
+    def add_tracking(self, l_dot: slice, hessian: np.ndarray, linear: np.ndarray, constant: float, entries) -> None:
         """||L_dot - L_dot_ref||^2 at the samples, in the scaled variables l of ``l_dot``."""
-        self.blocks.append((l_dot, hessian, linear))
+        self.blocks.append((l_dot, hessian, linear, entries))
         self.constant += constant
 
-    def matrices(self, n: int) -> tuple[sp.csc_matrix, np.ndarray]:
+    def rows(self, n: int) -> tuple[Rows, np.ndarray]:
+        """P as placements (n x n) and q."""
         q = np.zeros(n)
         q[:3] = 2.0 * self.x_lin
-        parts = [repeat_block(np.array([[2.0 * self.x_quad]]), 3, 0, 0)]
-        for cols, hessian, linear in self.blocks:
-            parts.append(repeat_block(hessian, 1, cols.start, cols.start, nonzero_pattern(hessian)))
+        placements = [Placement(np.array([[2.0 * self.x_quad]]), 3, 0, 0)]
+        for cols, hessian, linear, entries in self.blocks:
+            placements.append(Placement(hessian, 1, cols.start, cols.start, entries))
             q[cols] = linear
-        return csc(*concat(*parts), (n, n)), q
+        hessian = Rows()
+        hessian.add(placements, np.zeros(0))
+        return hessian, q
 
 
 def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):

@@ -1,90 +1,129 @@
 """Sparse assembly for QPs whose sparsity pattern depends only on their structure.
 
-Blocks are accumulated as COO triplets whose positions never depend on the numbers (structural
-patterns, not ``np.nonzero`` of the values), so problems of the same structure — every
-candidate of a foothold patch — share one pattern; the CSC ordering is computed once per pattern.
+A QP's matrices are described as :class:`Placement` s — a block repeated along a diagonal at
+some offset, with a *structural* pattern (never ``np.nonzero`` of the values), so problems of
+the same structure (which feet, how many nodes, which modes) have the same entries in the same
+order. :class:`Rows` accumulates them; the CSC :class:`Pattern` (the ordering from the
+placements' order to CSC order) is computed once per structure, after which assembling a new
+problem of that structure only computes the values.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
 
 
+@lru_cache(maxsize=128)
+def _dense_entries(rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
+    entries = np.indices((rows, cols)).reshape(2, -1)
+    entries.setflags(write=False)
+    return entries[0], entries[1]
+
+
+def entries_of(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The (row, column) index arrays of a boolean structural pattern, read-only."""
+    i, j = np.nonzero(pattern)
+    for array in (i, j):
+        array.setflags(write=False)
+    return i, j
+
+
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """kron(I_count, block) with its top-left corner at (row0, col0), restricted to ``entries``.
+
+    Attributes:
+        block: The block's values.
+        count: How many times it repeats down the diagonal.
+        row0, col0: Where the first copy sits.
+        entries: Structural (row, column) indices within the block (None: every entry), so
+            that a contact at y = 0 has the same pattern as one at y = 0.1.
+    """
+
+    block: np.ndarray
+    count: int
+    row0: int
+    col0: int
+    entries: tuple[np.ndarray, np.ndarray] | None = None
+
+    def values(self) -> np.ndarray:
+        v = self.block.reshape(-1) if self.entries is None else self.block[self.entries]
+        return v if self.count == 1 else np.tile(v, self.count)
+
+    def indices(self) -> tuple[np.ndarray, np.ndarray]:
+        i, j = self.entries if self.entries is not None else _dense_entries(*self.block.shape)
+        k = np.arange(self.count)[:, None]
+        rows = (self.row0 + k * self.block.shape[0] + i).ravel()
+        cols = (self.col0 + k * self.block.shape[1] + j).ravel()
+        return rows, cols
+
+
 class Rows:
-    """Accumulates sparse constraint rows as COO triplets; one conversion at the end."""
+    """Accumulates constraint rows as placements (row offsets relative to the rows so far)."""
 
     def __init__(self) -> None:
-        self.rows, self.cols, self.vals, self.rhs = [], [], [], []
+        self.placements: list[tuple[int, Placement]] = []
+        self.rhs: list[np.ndarray] = []
         self.height = 0
 
-    def add(self, rows, cols, vals, rhs) -> None:
-        self.rows.append(np.asarray(rows) + self.height)
-        self.cols.append(np.asarray(cols))
-        self.vals.append(np.asarray(vals, dtype=float))
+    def add(self, placements, rhs) -> None:
+        self.placements.extend((self.height, p) for p in placements)
         self.rhs.append(np.asarray(rhs, dtype=float))
         self.height += len(self.rhs[-1])
 
-    def matrix(self, n_cols: int) -> tuple[sp.csc_matrix, np.ndarray]:
-        if not self.rhs:
-            return sp.csc_matrix((0, n_cols)), np.zeros(0)
-        rows, cols, vals = (np.concatenate(x) for x in (self.rows, self.cols, self.vals))
-        return csc(rows, cols, vals, (self.height, n_cols)), np.concatenate(self.rhs)
+    def values(self) -> np.ndarray:
+        """The entries' values, in placement order (the order :meth:`pattern` maps from)."""
+        return np.concatenate([p.values() for _, p in self.placements]) if self.placements else np.zeros(0)
+
+    def right_hand_side(self) -> np.ndarray:
+        return np.concatenate(self.rhs) if self.rhs else np.zeros(0)
+
+    def pattern(self, n_cols: int, n_rows: int | None = None) -> Pattern:
+        """The CSC pattern of these rows (computed from the placements' indices); ``n_rows``
+        overrides the height (a square matrix such as a Hessian, whose placements have no
+        right-hand side)."""
+        shape = (self.height if n_rows is None else n_rows, n_cols)
+        if not self.placements:
+            return Pattern.of(np.zeros(0, int), np.zeros(0, int), shape)
+        rows, cols = [], []
+        for height, p in self.placements:
+            r, c = p.indices()
+            rows.append(r + height)
+            cols.append(c)
+        return Pattern.of(np.concatenate(rows), np.concatenate(cols), shape)
 
 
-_CSC_ORDER_CACHE: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+@dataclass(frozen=True, eq=False)
+class Pattern:
+    """A CSC sparsity pattern and the permutation from the placements' entry order to it."""
 
+    order: np.ndarray
+    indices: np.ndarray
+    indptr: np.ndarray
+    shape: tuple[int, int]
 
-def csc(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape) -> sp.csc_matrix:
-    """CSC matrix from COO triplets without duplicates.
-
-    The sparsity pattern only depends on the problem's structure (which feet, how many nodes,
-    which modes), never on its numbers, so the CSC ordering is computed once per pattern and
-    reused: every candidate of a patch then shares one pattern.
-    """
-    key = np.array(shape).tobytes() + rows.tobytes() + cols.tobytes()
-    cached = _CSC_ORDER_CACHE.get(key)
-    if cached is None:
+    @classmethod
+    def of(cls, rows: np.ndarray, cols: np.ndarray, shape) -> Pattern:
+        """From COO entries without duplicates (rows sorted within each column)."""
         order = np.lexsort((rows, cols))
         indptr = np.searchsorted(cols[order], np.arange(shape[1] + 1))
-        cached = (order, rows[order].astype(np.int32), indptr.astype(np.int32))
-        if len(_CSC_ORDER_CACHE) >= 256:
-            _CSC_ORDER_CACHE.pop(next(iter(_CSC_ORDER_CACHE)))
-        _CSC_ORDER_CACHE[key] = cached
-    order, indices, indptr = cached
-    return sp.csc_matrix((vals[order], indices, indptr), shape=shape)
+        return cls(order, rows[order].astype(np.int32), indptr.astype(np.int32), tuple(shape))
 
-
-def nonzero_pattern(block: np.ndarray) -> np.ndarray:
-    return block != 0.0
-
-
-def repeat_block(block: np.ndarray, count: int, row0: int, col0: int, pattern: np.ndarray | None = None):
-    """COO triplets of kron(I_count, block) at (row0, col0), entries where ``pattern`` is True.
-
-    ``pattern`` is the block's structural sparsity (default: dense), so that the triplets do not
-    depend on the values: a contact at y = 0 has the same pattern as one at y = 0.1.
-    """
-    i, j = np.nonzero(pattern) if pattern is not None else np.indices(block.shape).reshape(2, -1)
-    k = np.arange(count)[:, None]
-    rows = (row0 + k * block.shape[0] + i).ravel()
-    cols = (col0 + k * block.shape[1] + j).ravel()
-    return rows, cols, np.tile(block[i, j], count)
-
-
-def dense_block(block: np.ndarray, row0: int, col0: int):
-    """COO triplets of a dense block placed at (row0, col0)."""
-    return repeat_block(block, 1, row0, col0)
-
-
-def concat(*triplets):
-    return tuple(np.concatenate(parts) for parts in zip(*triplets))
+    def matrix(self, values: np.ndarray) -> sp.csc_matrix:
+        """The CSC matrix with these values (in placement order)."""
+        if values.shape != self.order.shape:
+            raise ValueError(f"{values.size} values for a pattern of {self.order.size} entries")
+        return sp.csc_matrix((values[self.order], self.indices, self.indptr), shape=self.shape)
 
 
 def data_positions(matrix: sp.csc_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """Indices into ``matrix.data`` of the entries (rows[i], cols[i]), which must be structural.
 
-    ``matrix`` comes from :func:`csc` (row indices sorted within each column).
+    ``matrix`` comes from a :class:`Pattern` (row indices sorted within each column).
     """
     n_rows = matrix.shape[0]
     entry_cols = np.repeat(np.arange(matrix.shape[1]), np.diff(matrix.indptr))
