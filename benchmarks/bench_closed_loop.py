@@ -10,7 +10,6 @@ Runs `footholds simulate --scenario stairs` with the convex and the nonlinear fo
 from __future__ import annotations
 
 import argparse
-import json
 
 from footholds.closed_loop import (
     LoopSettings,
@@ -20,6 +19,7 @@ from footholds.closed_loop import (
 )
 from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.gait import crawl
+from footholds.io import write_json_atomic
 from footholds.robot import hyq
 from footholds.terrain import scenario
 
@@ -39,8 +39,7 @@ def main() -> None:
               f"pitch RMS {m['pitch_tracking_rms_rad']:.4f} rad (<= 0.05), real time {m['real_time_factor']:.2f}x "
               f"(>= 1 convex), planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step")
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump(report, handle, indent=2)
+        write_json_atomic(args.json, report)  # never a half-written file
 
 
 if __name__ == "__main__":

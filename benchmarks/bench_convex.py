@@ -12,7 +12,6 @@ timed. The paper reports 2.90 s per optimization (CVXPY + ECOS on an i7-8700).
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import time
 from dataclasses import replace
@@ -23,6 +22,7 @@ import footholds
 from footholds.examples import crawl_transition
 from footholds.feasibility.convex import build_convex
 from footholds.feasibility.solvers import solve_qp
+from footholds.io import write_json_atomic
 
 PAPER_CONVEX_S = 2.90
 
@@ -121,8 +121,7 @@ def main() -> None:
           f"90th percentile {patch['per_candidate_ms_p90']:.2f} ms")
     print(f"  paper: {PAPER_CONVEX_S:.2f} s per optimization -> {report['speedup_vs_paper']:.0f}x faster")
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump(report, handle, indent=2)
+        write_json_atomic(args.json, report)  # never a half-written file
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ The paper reports 2.90 s (convex) and 12.78 s (nonlinear) per optimization on an
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
@@ -24,6 +23,7 @@ from footholds.examples import crawl_transition
 from footholds.feasibility.convex import solve_convex
 from footholds.feasibility.nonlinear import solve_nonlinear
 from footholds.gait import crawl
+from footholds.io import write_json_atomic
 from footholds.planning import plan_problem
 from footholds.robot import hyq
 from footholds.terrain import scenario
@@ -89,8 +89,7 @@ def main() -> None:
           f"{r['warm_median_ms']:.1f} ms median ({r['warm_iterations_median']:.0f} iterations), "
           f"from the convex start {r['cold_median_ms']:.1f} ms; {r['feasible']}/{r['solves']} feasible")
     if args.json:
-        with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump(report, handle, indent=2)
+        write_json_atomic(args.json, report)  # never a half-written file
 
 
 if __name__ == "__main__":

@@ -29,7 +29,6 @@ the RF landing moved around the nominal landing, each with angular="tracked" and
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -40,6 +39,7 @@ import footholds
 from footholds.bench.paper_stack import PAPER_S, available, cvxpy_solver, solve_cvxpy
 from footholds.examples import crawl_transition
 from footholds.feasibility.convex import _compute_trajectory_terms
+from footholds.io import write_json_atomic
 
 PAPER_CONVEX_S = PAPER_S["convex"]
 # RF landing offsets [m] from the nominal landing: near ones (all feasible, mostly the same
@@ -125,8 +125,7 @@ def main() -> int:
                              f"{platform.python_version()}".strip(),
                   "cvxpy_solver": solver, "cvxpy_version": cvxpy.__version__, "repeats": args.repeats,
                   "paper_convex_s": PAPER_CONVEX_S, "summary": summary, "problems": rows}
-        with open(args.json, "w", encoding="utf-8") as handle:
-            json.dump(report, handle, indent=2)
+        write_json_atomic(args.json, report)  # never a half-written file
     return 0
 
 
