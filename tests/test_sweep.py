@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -238,6 +239,58 @@ def test_a_line_cut_short_by_a_kill_is_dropped_and_its_item_evaluated_again(prob
     assert (summary.evaluated, summary.skipped) == (2, 3)
     records = lines(out)  # every line parses: the fragment is gone
     assert sorted(r["key"] for r in records) == sorted(item.key() for item in items)
+
+
+def test_a_second_sweep_into_a_folder_in_use_is_refused_and_the_first_finishes(problem_dir, tmp_path):
+    items = folder_items(problem_dir)
+    out = tmp_path / "out"
+    refused = []
+
+    def start_another(done, total):
+        if done == 1:  # the first sweep is half-way: a second one into the same folder
+            with pytest.raises(ProblemError, match="another sweep is writing to this folder") as error:
+                run_sweep(items, out, executor="serial")
+            refused.append(error.value)
+
+    first = run_sweep(items, out, executor="serial", progress=start_another)
+    assert refused and first.complete and first.evaluated == 5
+    assert sorted(r["key"] for r in lines(out)) == sorted(item.key() for item in items)  # no line twice
+    assert run_sweep(items, out, executor="serial").skipped == 5  # the lock went with the first sweep
+
+
+@contextlib.contextmanager
+def lock_held_by_another_process(out: Path):
+    """A process holding ``out``'s sweep lock as a running sweep does; killed on exit."""
+    import subprocess
+
+    out.mkdir(exist_ok=True)
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import fcntl, sys, time; f = open(sys.argv[1], 'a'); "
+         "fcntl.lockf(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)", str(out / ".sweep.lock")],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        yield
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_killed_sweep_leaves_no_lock_behind(problem_dir, tmp_path):
+    out = tmp_path / "out"
+    with lock_held_by_another_process(out):
+        with pytest.raises(ProblemError, match="another sweep"):
+            run_sweep(folder_items(problem_dir), out, executor="serial")
+        assert not (out / "results.jsonl").exists()
+    assert run_sweep(folder_items(problem_dir), out, executor="serial").evaluated == 5
+
+
+def test_cli_a_folder_in_use_exits_2_and_writes_nothing(problem_dir, tmp_path, capsys):
+    out = tmp_path / "out"
+    with lock_held_by_another_process(out):
+        code, stdout, err = run_cli(capsys, problem_dir, "--out", out, "--executor", "serial")
+    assert code == 2 and "another sweep is writing to this folder" in err and "Traceback" not in err
+    assert sorted(p.name for p in out.iterdir()) == [".sweep.lock"]
 
 
 def test_a_changed_problem_file_is_a_new_item(problem_dir, tmp_path, crawl):

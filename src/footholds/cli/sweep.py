@@ -25,7 +25,8 @@ def add_sweep(sub) -> None:
         "terrain x leg x velocity of a grid of foothold patches (as footholds patch). One JSON line per finished "
         "item is appended to DIR/results.jsonl; running the same command again skips the items already there "
         "(resume after an interruption). A failing item is recorded as an error and the others go on; "
-        "DIR/summary.json counts them. Everything is checked before the sweep starts.",
+        "DIR/summary.json counts them. Everything is checked before the sweep starts; a second sweep into a "
+        "folder another sweep is writing to is refused.",
     )
     source = sweep.add_mutually_exclusive_group(required=True)
     source.add_argument("problem_dir", nargs="?", metavar="PROBLEM_DIR",

@@ -4,15 +4,19 @@
 finishes, so a killed sweep loses only the items in flight. A rerun reads the file first and
 skips every item whose key it holds. A last line without its newline is a write the
 interruption cut short: it is dropped and that item evaluated again. Lines of items that are
-not in this sweep are kept and not counted.
+not in this sweep are kept and not counted. One sweep at a time writes to a folder: a second
+one is refused while the first holds the lock of ``OUT/.sweep.lock``, which goes with the
+process: a killed sweep leaves no lock behind.
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -98,6 +102,10 @@ def run_sweep(
         progress: Called with (0, to evaluate) before the first item of this run, then with
             (finished, to evaluate) after each (the items resumed are not counted).
         retry_errors: Evaluate again the items recorded as errors (their lines are replaced).
+
+    Raises:
+        ProblemError: A bad argument, an unreadable earlier run, or another sweep writing to
+            ``out_dir`` (see :func:`_folder_lock`).
     """
     start = time.perf_counter()
     items = tuple(items)
@@ -113,40 +121,93 @@ def run_sweep(
     strategy = make_executor(executor, workers, ray_address)
     out = _output_folder(out_dir)
     results_path = out / RESULTS_FILE
+    _read_results(results_path)  # an unreadable earlier run is an error before anything is written
+    with strategy:
+        out.mkdir(parents=True, exist_ok=True)
+        with _folder_lock(out):
+            summary = _run_locked(items, keys, out, strategy, progress, save_details, retry_errors, start)
+    return summary
+
+
+def _run_locked(items, keys, out: Path, strategy, progress, save_details: bool, retry_errors: bool,
+                start: float) -> SweepSummary:
+    """The sweep proper, with the folder locked: what an earlier run finished is read here,
+    under the lock, so that it is what is really there."""
+    results_path = out / RESULTS_FILE
     lines, records, cut = _read_results(results_path)
     wanted = set(keys)
     retried = {k for k, r in records.items() if k in wanted and retry_errors and r["status"] == "error"}
     done = {k: r for k, r in records.items() if k in wanted and k not in retried}
     todo = [i for i, key in enumerate(keys) if key not in done]
-    with strategy:
-        out.mkdir(parents=True, exist_ok=True)
-        if cut or retried:  # drop the cut-short line and the errors to retry, then append
-            kept = [line for line, key in lines if key not in retried]
-            write_bytes_atomic(results_path, "".join(line + "\n" for line in kept).encode("utf-8"))
-        evaluated = 0
-        if progress is not None:
-            progress(0, len(todo))
-        try:
-            with open(results_path, "a", encoding="utf-8") as log:
-                evaluate = partial(evaluate_item, details=save_details)
-                for finished, (j, outcome) in enumerate(strategy.run(evaluate, [items[i] for i in todo]), 1):
-                    key = keys[todo[j]]
-                    record = {"key": key, **outcome.record}
-                    if outcome.details is not None:  # before the line: a line means its file exists
-                        folder = out / DETAILS_FOLDERS[record["kind"]]
-                        folder.mkdir(exist_ok=True)
-                        write_json_atomic(folder / f"{key}.json", outcome.details)
-                    log.write(json.dumps(_json_safe(record), allow_nan=False) + "\n")
-                    log.flush()
-                    done[key] = record
-                    evaluated += 1
-                    if progress is not None:
-                        progress(finished, len(todo))
-        finally:
-            summary = _summarize(keys, done, evaluated, len(items) - len(todo), time.perf_counter() - start,
-                                 strategy)
-            write_json_atomic(out / SUMMARY_FILE, summary.to_dict())
+    if cut or retried:  # drop the cut-short line and the errors to retry, then append
+        kept = [line for line, key in lines if key not in retried]
+        write_bytes_atomic(results_path, "".join(line + "\n" for line in kept).encode("utf-8"))
+    evaluated = 0
+    if progress is not None:
+        progress(0, len(todo))
+    try:
+        with open(results_path, "a", encoding="utf-8") as log:
+            evaluate = partial(evaluate_item, details=save_details)
+            for finished, (j, outcome) in enumerate(strategy.run(evaluate, [items[i] for i in todo]), 1):
+                key = keys[todo[j]]
+                record = {"key": key, **outcome.record}
+                if outcome.details is not None:  # before the line: a line means its file exists
+                    folder = out / DETAILS_FOLDERS[record["kind"]]
+                    folder.mkdir(exist_ok=True)
+                    write_json_atomic(folder / f"{key}.json", outcome.details)
+                log.write(json.dumps(_json_safe(record), allow_nan=False) + "\n")
+                log.flush()
+                done[key] = record
+                evaluated += 1
+                if progress is not None:
+                    progress(finished, len(todo))
+    finally:
+        summary = _summarize(keys, done, evaluated, len(items) - len(todo), time.perf_counter() - start, strategy)
+        write_json_atomic(out / SUMMARY_FILE, summary.to_dict())
     return summary
+
+
+@contextmanager
+def _folder_lock(folder: Path) -> Iterator[None]:
+    """Hold the exclusive lock of ``folder`` or refuse: another sweep is writing there.
+
+    A POSIX record lock on ``folder/.sweep.lock``: it belongs to this process (the workers it
+    forks do not inherit it) and is released when the process ends, however it ends, so a
+    killed sweep leaves no lock behind (the empty file stays). Such locks do not exclude the
+    process that holds them, so this process's own sweeps are also kept in a set. (Where
+    fcntl does not exist, only the set guards.)
+    """
+    key = str(folder.resolve())
+    try:
+        import fcntl
+    except ImportError:  # not POSIX
+        fcntl = None
+    fd = os.open(folder / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644) if fcntl is not None else None
+    try:
+        busy = key in _SWEEPING
+        if fd is not None and not busy:
+            try:
+                fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as error:
+                if error.errno not in (errno.EACCES, errno.EAGAIN):
+                    raise
+                busy = True
+        if busy:
+            raise ProblemError(str(folder), "another sweep is writing to this folder; wait for it to finish "
+                               "or choose another output folder")
+        _SWEEPING.add(key)
+        try:
+            yield
+        finally:
+            _SWEEPING.discard(key)
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+LOCK_FILE = ".sweep.lock"
+_SWEEPING: set[str] = set()
+"""The output folders this process's sweeps are writing to."""
 
 
 def read_results(out_dir) -> dict[str, dict]:
