@@ -477,6 +477,12 @@ def test_cli_reports_failed_items_and_still_exits_0(problem_dir, tmp_path, capsy
     code, stdout, err = run_cli(capsys, problem_dir, "--out", tmp_path / "out", "--executor", "serial")
     assert code == 0, err
     assert "errors 1" in stdout and "error in x_bad-" in stdout and "empty" in stdout
+    code, stdout, err = run_cli(capsys, problem_dir, "--out", tmp_path / "out", "--executor", "serial", "--strict")
+    assert code == 3, err  # --strict: a failed item fails the command (the rerun resumes, the error is kept)
+    assert "0 evaluated, 6 resumed" in stdout and "errors 1" in stdout
+    (problem_dir / "x_bad.json").unlink()
+    code, stdout, err = run_cli(capsys, problem_dir, "--out", tmp_path / "out2", "--executor", "serial", "--strict")
+    assert code == 0, err
 
 
 @pytest.mark.parametrize("args, field", [

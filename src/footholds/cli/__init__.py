@@ -2,7 +2,8 @@
 ``reproduce`` and ``example``, one module per group of subcommands.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
-the field and what is allowed), 1 an internal error. Output files are written atomically.
+the field and what is allowed), 1 an internal error; ``sweep --strict`` exits 3 when items of
+the sweep failed. Output files are written atomically.
 """
 
 from __future__ import annotations

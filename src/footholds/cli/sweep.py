@@ -65,6 +65,9 @@ def add_sweep(sub) -> None:
     run.add_argument("--save-details", action="store_true", help="also write each item's full result: DIR/checks/<key>.json "
                      "(as check -o) or DIR/patches/<key>.json (as patch.json)")
     run.add_argument("--retry-errors", action="store_true", help="evaluate again the items recorded as errors by an earlier run")
+    run.add_argument("--strict", action="store_true",
+                     help=f"exit with code {EXIT_ITEMS_FAILED} when any item of the sweep is recorded as an error "
+                     "(default: exit 0, the errors are listed and counted in summary.json)")
 
 
 GRID_OPTIONS = {"scenarios": "--scenarios", "terrains": "--terrains", "legs": "--legs", "velocities": "--velocities",
@@ -117,7 +120,11 @@ def run_sweep(args) -> int:
     if summary.errors > 10:
         print(f"  ... and {summary.errors - 10} more in {out / 'summary.json'}")
     print(f"wrote {out / 'results.jsonl'} and {out / 'summary.json'}")
-    return EXIT_OK
+    return EXIT_ITEMS_FAILED if args.strict and summary.errors else EXIT_OK
+
+
+EXIT_ITEMS_FAILED = 3
+"""``--strict``: the sweep ran, and some of its items are recorded as errors."""
 
 
 def _grid_items(args):
