@@ -230,16 +230,20 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         lbx[xs.slices[name][0]], ubx[xs.slices[name][0]] = -limit, limit
     if k <= 2:
         lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
-    # mu_init 1e-4 (IPOPT's default is 0.1) and a barrier that falls as mu^1.8 (default
-    # mu^1.5) once it falls superlinearly: the start (the convex solution) is already good.
-    # Over 31 horizons (crawl cycles up and down the stairs, on flat and rough ground, trots)
-    # this takes 374 iterations where 1e-2 took 437 and 0.1 ~15% more, to the same optima; at
-    # mu_init 1e-6 trots failed (benchmarks/bench_horizon.py for the timings).
+    # The start (the convex solution) is already good: mu_init 1e-4 (IPOPT's default is 0.1)
+    # and a barrier that falls as mu^1.8 (default mu^1.5) once it falls superlinearly; the
+    # dual step the one that minimizes the dual infeasibility (default: the primal step), and
+    # no gradient-based rescaling of the (already scaled) NLP. Over 31 horizons (crawl cycles
+    # up and down the stairs, on flat and rough ground, trots) this takes 327 iterations where
+    # mu_init 1e-2 alone took 437 (trots: 8-10 instead of 14-25), to the same optima (costs
+    # within 1e-6 absolute); at mu_init 1e-6 trots failed, and with the dual step alone a trot
+    # ended in a local optimum 0.2% worse (benchmarks/bench_horizon.py for the timings).
     # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
     # and the scaling passes cost ~15% of a crawl cycle, with the same iterations and optima.
     ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
              "ipopt.max_iter": options.max_iterations, "ipopt.mu_init": COLD_MU_INIT,
-             "ipopt.mu_superlinear_decrease_power": 1.8,
+             "ipopt.mu_superlinear_decrease_power": 1.8, "ipopt.alpha_for_y": "min-dual-infeas",
+             "ipopt.nlp_scaling_method": "none",
              "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
