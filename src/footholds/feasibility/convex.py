@@ -42,6 +42,16 @@ from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
 from .sparse import Pattern, Placement, Rows, entries_of
 
 
+_GRAVITY_N_PER_KG = float(np.linalg.norm(GRAVITY_W))
+
+
+@lru_cache(maxsize=32)
+def _identity(n: int) -> np.ndarray:
+    eye = np.eye(n)
+    eye.setflags(write=False)
+    return eye
+
+
 @dataclass(frozen=True)
 class PhaseBlock:
     """Where one phase's variables live in the QP vector z.
@@ -184,14 +194,20 @@ def _trajectory_key(problem: TransitionProblem) -> bytes:
 
 
 def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
-    scale = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    scale = problem.mass_kg * _GRAVITY_N_PER_KG
     origin = np.array(problem.initial.com)
     origin.setflags(write=False)
     curve = com_curve(problem, origin)
     orientation = orientation_reference(problem)
     times = problem.sample_times_s()
     starts = problem.phase_start_times_s
-    refs = np.split(l_dot_reference(problem, orientation, np.concatenate(times)), len(times))
+    all_times = np.concatenate(times)
+    bounds = np.cumsum([0] + [len(t) for t in times]).tolist()
+
+    def per_phase(values):  # rows of the samples of each phase
+        return [values[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+    refs = per_phase(l_dot_reference(problem, orientation, all_times))
     nodes = []
     if problem.constraints == "continuous":  # the nodes: each phase's piece of the wrench curve
         w0_curve, wx_curve = wrench_curve(curve, problem.mass_kg)
@@ -201,12 +217,10 @@ def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
             wx = wx_curve.restrict(t0, t1).control_points
             nodes.append((w0, wx, bernstein_basis(w0.shape[0] - 1, (times[j] - t0) / (t1 - t0))))
     else:  # the nodes are the samples
-        w0, wx = wrench_at(curve, problem.mass_kg, np.concatenate(times))
-        splits = np.cumsum([len(t) for t in times])[:-1]
-        nodes = [(a, b, np.eye(len(t))) for a, b, t in zip(np.split(w0, splits), np.split(wx, splits), times)]
-    acc_a, acc_b = curve.affine(np.concatenate(times), order=2)
-    splits = np.cumsum([len(t) for t in times])[:-1]
-    acceleration = tuple(zip(np.split(acc_a, splits), np.split(acc_b, splits)))
+        w0, wx = wrench_at(curve, problem.mass_kg, all_times)
+        nodes = [(a, b, _identity(len(t))) for a, b, t in zip(per_phase(w0), per_phase(wx), times)]
+    acc_a, acc_b = curve.affine(all_times, order=2)
+    acceleration = tuple(zip(per_phase(acc_a), per_phase(acc_b)))
     tracking = []
     for (_, _, sample_map), ref in zip(nodes, refs):
         if problem.constraints == "sampled":  # the nodes are the samples: m = I

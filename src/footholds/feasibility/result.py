@@ -200,9 +200,9 @@ def result_from_convex(build, solution) -> TransitionResult:
         l_dot = _frozen(block.l_dot_at_samples(z, build.scale_n))
         acc = acc_a + acc_b[:, None] * z[:3]
         cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
-        for k, t in enumerate(times):
-            per_leg = MappingProxyType(dict(zip(block.legs, forces[k])))
-            samples.append(Sample(float(t), j, l_dot[k], ref[k], per_leg))
+        legs = block.legs
+        samples += [Sample(t, j, l, r, MappingProxyType(dict(zip(legs, f))))
+                    for t, l, r, f in zip(times.tolist(), l_dot, ref, forces)]
     segment = ComSegment(0.0, problem.duration_s, _frozen(curve.control_points))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
 
@@ -230,6 +230,6 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
     for part, phases in zip(parts, ranges):
         t0, j0 = float(starts[phases.start]), phases.start
         segments += [seg._replace(t_start_s=seg.t_start_s + t0, t_end_s=seg.t_end_s + t0) for seg in part.com]
-        samples += [s._replace(t_s=s.t_s + t0, phase=s.phase + j0) for s in part.samples]
+        samples += [Sample(s.t_s + t0, s.phase + j0, *s[2:]) for s in part.samples]  # (faster than _replace)
     cost = float(sum(p.cost for p in parts))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=tuple(segments), samples=tuple(samples), **common)
