@@ -346,7 +346,7 @@ def _contact_rows(problem: TransitionProblem, phase, n_nodes: int, forces: slice
     """
     normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
     node, rhs, entries = _contact_node_block(normals, problem.friction, scaled_force_bound(problem, scale))
-    return [Placement(node, n_nodes, 0, forces.start, entries)], np.tile(rhs, n_nodes)
+    return [Placement(node, n_nodes, 0, forces.start, entries)], np.concatenate([rhs] * n_nodes)
 
 
 def scaled_force_bound(problem: TransitionProblem, scale: float) -> float | None:

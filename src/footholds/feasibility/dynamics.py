@@ -110,9 +110,14 @@ def angular_momentum(theta, theta_dot, inertia_body) -> np.ndarray:
 
 def contact_matrix(positions_w) -> np.ndarray:
     """A = [I_3 ... I_3; [p_1]x ... [p_j]x], shape (6, 3 j), for contact points (j, 3)."""
-    p = np.atleast_2d(np.asarray(positions_w, dtype=float))
-    blocks = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), skew(p)], axis=1)  # (j, 6, 3)
-    return blocks.transpose(1, 0, 2).reshape(6, 3 * len(p))
+    p = np.asarray(positions_w, dtype=float).reshape(-1, 3)
+    x, y, z = p.T
+    a = np.zeros((6, 3 * len(p)))  # column 3 i + k: foot i, force axis k
+    a[0, 0::3] = a[1, 1::3] = a[2, 2::3] = 1.0
+    a[3, 1::3], a[3, 2::3] = -z, y  # [p]x, row by row
+    a[4, 0::3], a[4, 2::3] = z, -x
+    a[5, 0::3], a[5, 1::3] = -y, x
+    return a
 
 
 def contact_wrench(positions_w, forces_w) -> np.ndarray:

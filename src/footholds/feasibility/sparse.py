@@ -52,7 +52,7 @@ class Placement:
 
     def values(self) -> np.ndarray:
         v = self.block.reshape(-1) if self.entries is None else self.block[self.entries]
-        return v if self.count == 1 else np.tile(v, self.count)
+        return v if self.count == 1 else np.concatenate([v] * self.count)  # (np.tile: twice as slow)
 
     def indices(self) -> tuple[np.ndarray, np.ndarray]:
         i, j = self.entries if self.entries is not None else _dense_entries(*self.block.shape)
