@@ -9,6 +9,7 @@ from ..feasibility.problem import ANGULAR_MODES
 from ..terrain.scenarios import STAIRS_START_X_M
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
+EXIT_ITEMS_FAILED = 3  # sweep --strict: the sweep ran, and some of its items are recorded as errors
 SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough"]  # footholds.terrain.SCENARIOS
 PLAN_DEFAULT_SPEED = {"crawl": 0.05, "trot": 0.2}
 PLAN_DEFAULT_START_X = {"stairs": 0.3}  # other scenarios start at 0

@@ -8,6 +8,7 @@ import sys
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
 from .common import (
+    EXIT_ITEMS_FAILED,
     EXIT_OK,
     PATCH_DEFAULT_START_X,
     PLAN_DEFAULT_SPEED,
@@ -121,10 +122,6 @@ def run_sweep(args) -> int:
         print(f"  ... and {summary.errors - 10} more in {out / 'summary.json'}")
     print(f"wrote {out / 'results.jsonl'} and {out / 'summary.json'}")
     return EXIT_ITEMS_FAILED if args.strict and summary.errors else EXIT_OK
-
-
-EXIT_ITEMS_FAILED = 3
-"""``--strict``: the sweep ran, and some of its items are recorded as errors."""
 
 
 def _grid_items(args):
