@@ -151,10 +151,12 @@ def test_the_start_option_decides_where_ipopt_starts(monkeypatch):
     assert seen == ["convex", "hover"]
 
 
-def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycles():
-    # Modestly (about one iteration in ten on a trot, none on a crawl): IPOPT's barrier start
-    # dominates its path. On a crawl both starts reach the same optima; on a trot (nonconvex
-    # enough for several) the convex start's is never worse.
+def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycles(monkeypatch):
+    # With the same IPOPT settings (the convex start's barrier, from 1e-4) the hover guess
+    # takes far more iterations on a trot (it runs out of them on some); with its own barrier
+    # (from 1e-2) it converges too, but the convex start's optimum is never worse (a trot is
+    # nonconvex enough for several). On a crawl both starts reach the same optima.
+    from footholds.feasibility import nonlinear_nlp
     from footholds.gait import crawl, trot
     from footholds.planning import plan_problem
     from footholds.robot import hyq
@@ -164,8 +166,13 @@ def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycle
     convex = [solve_nonlinear(p, start="convex") for p in trots]
     hover = [solve_nonlinear(p, start="hover") for p in trots]
     assert all(r.feasible for r in convex + hover)
-    assert sum(r.iterations for r in convex) < sum(r.iterations for r in hover)
     assert all(c.cost <= h.cost * (1 + 1e-6) for c, h in zip(convex, hover))
+    with monkeypatch.context() as patch:
+        patch.setitem(nonlinear_nlp.COLD_MU_INIT, "hover", nonlinear_nlp.COLD_MU_INIT["convex"])
+        nonlinear_nlp.clear_structures()  # the hover solvers are built again with that barrier
+        same_settings = [solve_nonlinear(p, start="hover") for p in trots]
+    nonlinear_nlp.clear_structures()
+    assert sum(r.iterations for r in convex) < sum(r.iterations for r in same_settings)
     for p in [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(2)]:
         assert solve_nonlinear(p, start="convex").cost == pytest.approx(solve_nonlinear(p, start="hover").cost, rel=1e-5)
 

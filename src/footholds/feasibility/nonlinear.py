@@ -62,11 +62,11 @@ _IPOPT_STATUS = {
 
 
 def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np.ndarray, degree_o: int,
-                   start: str) -> np.ndarray:
-    """x0 from the convex formulation (L_dot tracked, way-points fixed) of the same problem
-    (``start="convex"``), or a hover guess (``"hover"``, also the fallback when the convex
-    problem is infeasible): the weight shared evenly by the feet, the CoM's free point midway
-    between the ends. The orientation starts on the designed quintic either way."""
+                   start: str) -> tuple[np.ndarray, str]:
+    """(x0, the start it is) from the convex formulation (L_dot tracked, way-points fixed) of
+    the same problem (``start="convex"``), or a hover guess (``"hover"``, also the fallback
+    when the convex problem is infeasible): the weight shared evenly by the feet, the CoM's free
+    point midway between the ends. The orientation starts on the designed quintic either way."""
     xs = structure.layout["x"]
     x0 = np.zeros(xs.size)
     convex = solve_convex(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else None
@@ -91,7 +91,7 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
         for i in range(problem.n_subhorizons):
             states = problem.boundary_states()
             x0[xs.slices["rho"][0]][3 * i : 3 * i + 3] = 0.5 * (states[i].com + states[i + 1].com) - origin
-    return x0
+    return x0, "convex" if convex.feasible else "hover"
 
 
 def _edge_weights(forces, normal, friction: float) -> np.ndarray:
@@ -216,9 +216,10 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
                            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
     guess = []
 
-    def initial_guess(structure: _Structure, origin: np.ndarray) -> np.ndarray:
-        """x0 from ``start`` for ``problem`` as given (its convex start keeps the force limit),
-        computed once: the NLPs with and without the limit share the variables' layout."""
+    def initial_guess(structure: _Structure, origin: np.ndarray) -> tuple[np.ndarray, str]:
+        """(x0, the start it is) from ``start`` for ``problem`` as given (its convex start keeps
+        the force limit), computed once: the NLPs with and without the limit share the
+        variables' layout."""
         if not guess:
             guess.append(_initial_guess(problem, structure, origin, _orientation_degree(problem, options), start))
         return guess[0]
@@ -243,7 +244,8 @@ def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
 def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None,
                    initial_guess) -> _Run:
     """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
-    when it is of the same structure, else from ``initial_guess(structure, origin)``."""
+    when it is of the same structure, else from ``initial_guess(structure, origin)`` (x0 and
+    which start it is, which sets IPOPT's initial barrier)."""
     t_begin = time.perf_counter()
     structure = _structure(problem, options)
     origin = np.array(problem.initial.com)
@@ -252,9 +254,10 @@ def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state:
     warm = state is not None and state.x.shape == structure.lbx.shape and state.lam_g.shape == structure.lbg.shape
     if warm:
         args.update(x0=state.x, lam_x0=state.lam_x, lam_g0=state.lam_g)
+        start = "warm"
     else:
-        args.update(x0=initial_guess(structure, origin))
-    solver = structure.solver(warm=warm)
+        args["x0"], start = initial_guess(structure, origin)
+    solver = structure.solver(start)
     build = time.perf_counter() - t_begin
     solve_start = time.perf_counter()
     out = solver(**args)

@@ -56,20 +56,24 @@ class _Structure:
     ubx: np.ndarray
     lbg: np.ndarray
     ubg: np.ndarray
-    solvers: dict = field(default_factory=dict)  # "cold" / "warm" -> casadi Function
+    solvers: dict = field(default_factory=dict)  # "convex" / "hover" / "warm" -> casadi Function
     nlp: dict = field(default_factory=dict)
     ipopt: dict = field(default_factory=dict)  # options shared by both solvers, derivatives included
     build_time_s: float = 0.0
 
-    def solver(self, warm: bool) -> ca.Function:
-        name = "warm" if warm else "cold"
-        if name not in self.solvers:
+    def solver(self, start: str) -> ca.Function:
+        """IPOPT for a start: "convex" or "hover" (a primal guess: the barrier starts at that
+        start's COLD_MU_INIT) or "warm" (a neighbour's primal-dual optimum: it starts (almost)
+        on the central path's end)."""
+        if start not in self.solvers:
             opts = dict(self.ipopt)
-            if warm:  # from a neighbour's primal-dual optimum: start (almost) on the central path's end
+            if start == "warm":
                 opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": WARM_MU_INIT,
                              "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
-            self.solvers[name] = ca.nlpsol(f"footholds_{name}", "ipopt", self.nlp, opts)
-        return self.solvers[name]
+            else:
+                opts["ipopt.mu_init"] = COLD_MU_INIT[start]
+            self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.nlp, opts)
+        return self.solvers[start]
 
 
 def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -> dict:
@@ -91,8 +95,10 @@ def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -
     }
 
 
-COLD_MU_INIT = 1e-4
-"""IPOPT's initial barrier parameter from the convex (or hover) start (see _build_structure)."""
+COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
+"""IPOPT's initial barrier parameter per start. From the convex solution, a good point, 1e-4
+(see _build_structure). From the hover guess, far from the optimum, 1e-2: at 1e-4 two of three
+trot cycles' NLPs ran out of iterations from it."""
 
 WARM_MU_INIT = 1e-8
 """IPOPT's initial barrier parameter for warm starts. From a neighbouring cell's optimum,
@@ -230,8 +236,8 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         lbx[xs.slices[name][0]], ubx[xs.slices[name][0]] = -limit, limit
     if k <= 2:
         lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
-    # The start (the convex solution) is already good: mu_init 1e-4 (IPOPT's default is 0.1)
-    # and a barrier that falls as mu^1.8 (default mu^1.5) once it falls superlinearly; the
+    # From the convex solution, already a good start: mu_init 1e-4 (IPOPT's default is 0.1;
+    # COLD_MU_INIT) and a barrier that falls as mu^1.8 (default mu^1.5) once it falls superlinearly; the
     # dual step the one that minimizes the dual infeasibility (default: the primal step), and
     # no gradient-based rescaling of the (already scaled) NLP. Over 31 horizons (crawl cycles
     # up and down the stairs, on flat and rough ground, trots) this takes 327 iterations where
@@ -241,7 +247,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
     # and the scaling passes cost ~15% of a crawl cycle, with the same iterations and optima.
     ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
-             "ipopt.max_iter": options.max_iterations, "ipopt.mu_init": COLD_MU_INIT,
+             "ipopt.max_iter": options.max_iterations,
              "ipopt.mu_superlinear_decrease_power": 1.8, "ipopt.alpha_for_y": "min-dual-infeas",
              "ipopt.nlp_scaling_method": "none",
              "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
@@ -251,7 +257,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     ipopt.update(_derivatives(x, p, cost, g, curved))
     structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
                            nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
-    structure.solver(warm=False)
+    structure.solver("convex")
     structure.build_time_s = time.perf_counter() - start
     return structure
 
