@@ -59,7 +59,7 @@ import numpy as np
 from ..errors import FootholdsError, ProblemError, SolverNotFound
 from ..feasibility.bezier import BOUNDARY_ORDERS, Bezier
 from ..feasibility.convex import com_curve, solve_convex
-from ..feasibility.dynamics import GRAVITY_W, contact_frame
+from ..feasibility.dynamics import GRAVITY_MPS2, contact_frame
 from ..feasibility.problem import CONSTRAINT_MODES, BoundaryState, TransitionProblem
 from ..feasibility.result import FEASIBLE_STATUS, TransitionResult
 from ..feasibility.solvers import DEFAULT_SOLVER
@@ -368,7 +368,7 @@ class CcrocResult:
         must be the boundary states. "continuous" needs both levels, "sampled" the samples.
         """
         problem = self.problem
-        tol = RELATIVE_TOLERANCE * problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+        tol = RELATIVE_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
         if not self.feasible:
             return VerificationReport(ok=True, checked=False, tolerance_n=tol, reason="nothing to verify: infeasible")
         starts = problem.phase_start_times_s

@@ -26,11 +26,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import scipy.sparse as sp
 
 from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
 from .dynamics import (
-    GRAVITY_W,
+    GRAVITY_MPS2,
     angular_momentum_rate,
     contact_matrix,
     friction_pyramid_rows,
@@ -40,9 +39,6 @@ from .dynamics import (
 from .problem import TransitionProblem
 from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
 from .sparse import Pattern, Placement, Rows, entries_of
-
-
-_GRAVITY_N_PER_KG = float(np.linalg.norm(GRAVITY_W))
 
 
 @lru_cache(maxsize=32)
@@ -194,7 +190,7 @@ def _trajectory_key(problem: TransitionProblem) -> bytes:
 
 
 def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
-    scale = problem.mass_kg * _GRAVITY_N_PER_KG
+    scale = problem.mass_kg * GRAVITY_MPS2
     origin = np.array(problem.initial.com)
     origin.setflags(write=False)
     curve = com_curve(problem, origin)

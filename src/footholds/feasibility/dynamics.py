@@ -20,6 +20,9 @@ from .bezier import Bezier, BoundaryCurve, elevation_matrix, product_weights
 GRAVITY_W = np.array([0.0, 0.0, -9.81])
 """Gravity in the world frame [m/s^2]."""
 
+GRAVITY_MPS2 = float(np.linalg.norm(GRAVITY_W))
+"""|g| [m/s^2]: m |g| is the weight, the unit forces are scaled by."""
+
 
 def cross(a, b) -> np.ndarray:
     """a x b over the last axis, broadcast (np.cross's own overhead, ~15 us a call, dominated

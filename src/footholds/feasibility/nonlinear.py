@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import ProblemError
 from .bezier import Bezier
 from .convex import orientation_reference, solve_convex
-from .dynamics import GRAVITY_W, angular_momentum_rate, contact_frame, phase_edges
+from .dynamics import GRAVITY_MPS2, angular_momentum_rate, contact_frame, phase_edges
 from .nonlinear_nlp import NonlinearOptions, _boundary_maps, _orientation_degree, _parameters, _structure, _Structure
 from .problem import TransitionProblem
 from .result import FEASIBLE_STATUS, ComSegment, Sample, TransitionResult, _frozen
@@ -71,7 +71,7 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
     x0 = np.zeros(xs.size)
     convex = solve_convex(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else None
     convex = convex if convex is not None and convex.feasible else replace(_INFEASIBLE, problem=problem)
-    weight = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    weight = problem.mass_kg * GRAVITY_MPS2
     k = len(problem.boundary)
     for i, sub in enumerate(problem.subproblems()):
         theta = orientation_reference(sub).elevate(degree_o).control_points
@@ -238,7 +238,7 @@ def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
     """The largest normal force [N] of a solution: f.n = m |g| sum_g lambda_g per foot."""
     xs = run.structure.layout["x"]
     weights = [run.state.x[xs.slices[f"f{j}"][0]].reshape(-1, 4).sum(axis=1) for j in range(len(problem.phases))]
-    return float(np.max(np.concatenate(weights))) * problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    return float(np.max(np.concatenate(weights))) * problem.mass_kg * GRAVITY_MPS2
 
 
 def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None,
@@ -278,7 +278,7 @@ def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) 
     xs = structure.layout["x"]
     k, n_samples = len(problem.boundary), problem.samples_per_phase
     degree = 2 * k
-    weight = problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    weight = problem.mass_kg * GRAVITY_MPS2
     get = lambda name: z[xs.slices[name][0]].reshape(xs.slices[name][1])  # noqa: E731
     rho, dc, dacc, theta_free = get("rho"), get("dc"), get("dacc"), get("theta_free")
     states = problem.boundary_states()

@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import ProblemError
 from . import symbolic
 from .bezier import basis_matrix, boundary_maps
-from .dynamics import GRAVITY_W, wrench_generators
+from .dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
 from .problem import TransitionProblem
 
 
@@ -58,7 +58,7 @@ class _Structure:
     ubg: np.ndarray
     solvers: dict = field(default_factory=dict)  # "convex" / "hover" / "warm" -> casadi Function
     nlp: dict = field(default_factory=dict)
-    ipopt: dict = field(default_factory=dict)  # options shared by both solvers, derivatives included
+    ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
     build_time_s: float = 0.0
 
     def solver(self, start: str) -> ca.Function:
@@ -77,7 +77,7 @@ class _Structure:
 
 
 def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -> dict:
-    """nlpsol's derivative functions, built once and shared by the cold and warm solvers.
+    """nlpsol's derivative functions, built once and shared by every solver of the structure.
 
     The Lagrangian is linear in every variable but the ``curved`` ones (the CoM points, the
     way-point offsets and the orientation: the edge weights enter the dynamics linearly and
@@ -171,7 +171,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     ps.add("f_max", (1,))
     x, p = ca.SX.sym("x", xs.size), ca.SX.sym("p", ps.size)
     mass, inertia = p[ps.slices["mass"][0]][0], _sym(p, ps, "inertia")
-    g_norm = float(np.linalg.norm(GRAVITY_W))
+    g_norm = GRAVITY_MPS2
     weight = mass * g_norm
     rho, dc, dacc = _sym(x, xs, "rho"), _sym(x, xs, "dc"), _sym(x, xs, "dacc")
     theta_free, desired, orient = _sym(x, xs, "theta_free"), _sym(p, ps, "desired"), _sym(p, ps, "orientation")
@@ -237,8 +237,8 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     if k <= 2:
         lbx[xs.slices["dacc"][0]] = ubx[xs.slices["dacc"][0]] = 0.0  # acceleration not fixed: no offset
     # From the convex solution, already a good start: mu_init 1e-4 (IPOPT's default is 0.1;
-    # COLD_MU_INIT) and a barrier that falls as mu^1.8 (default mu^1.5) once it falls superlinearly; the
-    # dual step the one that minimizes the dual infeasibility (default: the primal step), and
+    # COLD_MU_INIT) and a barrier that falls as mu^1.8 (default mu^1.5) once it falls
+    # superlinearly; the dual step the one that minimizes the dual infeasibility (default: the primal step), and
     # no gradient-based rescaling of the (already scaled) NLP. Over 31 horizons (crawl cycles
     # up and down the stairs, on flat and rough ground, trots) this takes 327 iterations where
     # mu_init 1e-2 alone took 437 (trots: 8-10 instead of 14-25), to the same optima (costs

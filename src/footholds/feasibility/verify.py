@@ -25,7 +25,7 @@ from scipy.optimize import linprog
 
 from .convex import l_dot_reference, orientation_reference
 from .dynamics import (
-    GRAVITY_W,
+    GRAVITY_MPS2,
     angular_momentum_rate,
     body_wrench,
     contact_frame,
@@ -72,7 +72,7 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     """Re-check ``result`` against ``problem``; infeasible results have nothing to check."""
     if problem is None:
         raise ValueError("verify needs the problem the result answers")
-    tol = RELATIVE_TOLERANCE * problem.mass_kg * float(np.linalg.norm(GRAVITY_W))
+    tol = RELATIVE_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
     if not result.feasible:
         return VerificationReport(ok=True, checked=False, tolerance_n=tol, reason="nothing to verify: infeasible")
     if len(result.com) != problem.n_subhorizons:
