@@ -37,7 +37,7 @@ from .dynamics import (
     wrench_curve,
 )
 from .problem import TransitionProblem
-from .solvers import DEFAULT_SOLVER, QuadraticProgram, solve_qp
+from .solvers import DEFAULT_SOLVER, QPSolution, QuadraticProgram, solve_qp
 from .sparse import Pattern, Placement, Rows, entries_of
 
 
@@ -410,19 +410,29 @@ class _Cost:
         return hessian, q
 
 
-def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):
-    """Build and solve the convex formulation; returns a :class:`TransitionResult`.
+def solve_subhorizons(problem: TransitionProblem, solver: str = DEFAULT_SOLVER,
+                      time_limit_s: float | None = None) -> list[tuple[ConvexBuild, QPSolution]]:
+    """Each sub-horizon's QP built and solved, in order, up to the first infeasible one.
 
     A horizon of several sub-horizons is, with its way-points fixed, a chain of independent
-    problems (continuity X0 = Xf holds by construction): each is solved on its own and the
-    first infeasible one ends the evaluation (its index is in ``failed_subhorizon``).
+    problems (continuity X0 = Xf holds by construction), so each is solved on its own.
     """
-    from .result import chain_results, result_from_convex
-
     parts = []
     for sub in problem.subproblems():
         build = build_convex(sub)
-        parts.append(result_from_convex(build, solve_qp(build.qp, solver, time_limit_s)))
-        if not parts[-1].feasible:
+        parts.append((build, solve_qp(build.qp, solver, time_limit_s)))
+        if not parts[-1][1].found:
             break
+    return parts
+
+
+def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None):
+    """Build and solve the convex formulation; returns a :class:`TransitionResult`.
+
+    The sub-horizons are solved in order (:func:`solve_subhorizons`) and the first infeasible
+    one ends the evaluation (its index is in ``failed_subhorizon``).
+    """
+    from .result import chain_results, result_from_convex
+
+    parts = [result_from_convex(build, solution) for build, solution in solve_subhorizons(problem, solver, time_limit_s)]
     return parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from .bezier import Bezier
-from .convex import orientation_reference, solve_convex
+from .convex import orientation_reference, solve_subhorizons
 from .dynamics import GRAVITY_MPS2, angular_momentum_rate, contact_frame, phase_edges
 from .nonlinear_nlp import NonlinearOptions, _boundary_maps, _orientation_degree, _parameters, _structure, _Structure
 from .problem import TransitionProblem
@@ -69,46 +69,43 @@ def _initial_guess(problem: TransitionProblem, structure: _Structure, origin: np
     point midway between the ends. The orientation starts on the designed quintic either way."""
     xs = structure.layout["x"]
     x0 = np.zeros(xs.size)
-    convex = solve_convex(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else None
-    convex = convex if convex is not None and convex.feasible else replace(_INFEASIBLE, problem=problem)
+    parts = solve_subhorizons(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else []
+    convex = len(parts) == problem.n_subhorizons and all(solution.found for _, solution in parts)
     weight = problem.mass_kg * GRAVITY_MPS2
-    k = len(problem.boundary)
-    for i, sub in enumerate(problem.subproblems()):
-        theta = orientation_reference(sub).elevate(degree_o).control_points
-        free = theta[3 : degree_o - 2].ravel()
-        x0[xs.slices["theta_free"][0]][i * free.size : (i + 1) * free.size] = free
-        if convex.feasible:
-            x0[xs.slices["rho"][0]][3 * i : 3 * i + 3] = convex.com[i].control_points[k] - origin
-    for j, phase in enumerate(problem.phases):
-        sl = xs.slices[f"f{j}"][0]
-        if convex.feasible:
-            forces = np.array([[s.forces[leg] for leg in phase.legs] for s in convex.samples if s.phase == j]) / weight
-            weights = [_edge_weights(forces[:, i], phase.normals[leg], problem.friction) for i, leg in enumerate(phase.legs)]
-            x0[sl] = np.stack(weights, axis=1).ravel()  # (sample, leg, edge), as the layout
-        else:  # the weight shared evenly, straight up the normals
-            x0[sl] = 0.25 / len(phase.legs)
-    if not convex.feasible:  # a straight-line CoM between the fixed neighbours of rho
-        for i in range(problem.n_subhorizons):
-            states = problem.boundary_states()
-            x0[xs.slices["rho"][0]][3 * i : 3 * i + 3] = 0.5 * (states[i].com + states[i + 1].com) - origin
-    return x0, "convex" if convex.feasible else "hover"
+    rho = x0[xs.slices["rho"][0]].reshape(-1, 3)  # views into x0
+    theta_free = x0[xs.slices["theta_free"][0]].reshape(problem.n_subhorizons, -1)
+    states = problem.boundary_states()
+    for i, (sub, phases) in enumerate(zip(problem.subproblems(), problem.subhorizon_phase_ranges())):
+        theta_free[i] = orientation_reference(sub).elevate(degree_o).control_points[3 : degree_o - 2].ravel()
+        if not convex:  # the weight shared evenly, straight up the normals; a straight-line CoM
+            rho[i] = 0.5 * (states[i].com + states[i + 1].com) - origin
+            for j in phases:
+                x0[xs.slices[f"f{j}"][0]] = 0.25 / len(problem.phases[j].legs)
+            continue
+        build, solution = parts[i]
+        rho[i] = solution.z[:3] + build.origin_w - origin  # the QP's x is the free point about its origin
+        for j, block in zip(phases, build.blocks):
+            forces = block.forces_at_samples(solution.z, build.scale_n) / weight  # (sample, leg, 3)
+            frames = np.array([contact_frame(problem.phases[j].normals[leg]) for leg in block.legs])
+            x0[xs.slices[f"f{j}"][0]] = _edge_weights(forces, frames, problem.friction).ravel()  # (sample, leg, edge)
+    return x0, "convex" if convex else "hover"
 
 
-def _edge_weights(forces, normal, friction: float) -> np.ndarray:
+def _edge_weights(forces, frames, friction: float) -> np.ndarray:
     """lambda >= 0 (as far as possible) with sum_g lambda_g v_g = force, v_g the pyramid edges;
-    ``forces`` (..., 3) -> (..., 4).
+    ``forces`` (..., n_legs, 3) and each leg's contact frame (n_legs, 3, 3) (rows t1, t2, n)
+    -> (..., n_legs, 4).
 
     The edges n + mu (+-t1 +-t2) leave one direction free, (1, -1, -1, 1); it is used to
     push the smallest weight up. Forces outside the pyramid give clipped (approximate) weights.
     """
-    t1, t2, n = contact_frame(normal)
-    a, b, c = forces @ t1 / friction, forces @ t2 / friction, forces @ n
+    local = np.einsum("...ld,lkd->...lk", forces, frames)  # (f.t1, f.t2, f.n) per leg
+    a, b, c = local[..., 0] / friction, local[..., 1] / friction, local[..., 2]
     base = 0.25 * np.stack([c + a + b, c + a - b, c - a + b, c - a - b], axis=-1)
     shift = 0.5 * (np.minimum(base[..., 1], base[..., 2]) - np.minimum(base[..., 0], base[..., 3]))
     return np.maximum(base + shift[..., None] * np.array([1.0, -1.0, -1.0, 1.0]), 1e-9)
 
 
-_INFEASIBLE = TransitionResult(False, "not_solved", None, "convex", "tracked", "sampled", "none", 0.0, 0.0)
 STARTS = ("convex", "hover")
 
 
@@ -287,8 +284,10 @@ def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) 
     start = states[0].com_derivatives(k) - shift
     com_segments, orientation_segments, samples, offsets = [], [], [], []
     cost = 0.0
+    sample_times, starts = problem.sample_times_s(), problem.phase_start_times_s
+    zero = _frozen(np.zeros(3))
     for i, phases in enumerate(problem.subhorizon_phase_ranges()):
-        t0 = float(problem.phase_start_times_s[phases.start])
+        t0 = float(starts[phases.start])
         duration = float(sum(problem.phases[j].duration_s for j in phases))
         end = states[i + 1].com_derivatives(k) - shift
         end[0] += dc[i]
@@ -307,19 +306,20 @@ def _decode(problem, structure, z, origin, common, solver_state, degree_o: int) 
         orientation = Bezier(o_points, duration)
         com_segments.append(ComSegment(t0, t0 + duration, com.control_points))
         orientation_segments.append(ComSegment(t0, t0 + duration, orientation.control_points))
-        for j in phases:
+        # The sub-horizon's samples at once (its phases' rows in order), then phase by phase.
+        times = np.concatenate([sample_times[j] for j in phases])
+        theta = [_frozen(orientation.evaluate(times - t0, r)) for r in range(3)]
+        l_dot = _frozen(angular_momentum_rate(*theta, problem.inertia_body))
+        acc = com.evaluate(times - t0, 2)
+        for row, j in zip(range(0, len(times), n_samples), phases):
+            rows = slice(row, row + n_samples)
             phase = problem.phases[j]
-            times = np.linspace(problem.phase_start_times_s[j], problem.phase_start_times_s[j + 1], n_samples)
-            theta = [_frozen(orientation.evaluate(times - t0, r)) for r in range(3)]
-            l_dot = _frozen(angular_momentum_rate(*theta, problem.inertia_body))
-            acc = com.evaluate(times - t0, 2)
-            cost += float(np.sum(l_dot**2) + np.sum(acc**2))
+            cost += float(np.sum(l_dot[rows] ** 2) + np.sum(acc[rows] ** 2))
             edges = phase_edges(phase, problem.friction)
             weights = get(f"f{j}").reshape(n_samples, len(phase.legs), 4)
             forces = _frozen(weight * np.einsum("slg,lgd->sld", weights, edges))
-            zero = _frozen(np.zeros(3))
-            for s, t in enumerate(times):
-                samples.append(Sample(float(t), j, l_dot[s], zero, MappingProxyType(dict(zip(phase.legs, forces[s]))),
+            for s, t in enumerate(times[rows].tolist(), start=row):
+                samples.append(Sample(t, j, l_dot[s], zero, MappingProxyType(dict(zip(phase.legs, forces[s - row]))),
                                       (theta[0][s], theta[1][s], theta[2][s])))
         start = end
     return TransitionResult(

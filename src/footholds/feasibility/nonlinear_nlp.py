@@ -57,7 +57,8 @@ class _Structure:
     lbg: np.ndarray
     ubg: np.ndarray
     solvers: dict = field(default_factory=dict)  # "convex" / "hover" / "warm" -> casadi Function
-    nlp: dict = field(default_factory=dict)
+    nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f, g
+    oracle: ca.Function | None = None  # (x, p) -> (f, g), as nlpsol is handed it
     ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
     build_time_s: float = 0.0
 
@@ -72,7 +73,7 @@ class _Structure:
                              "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
             else:
                 opts["ipopt.mu_init"] = COLD_MU_INIT[start]
-            self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.nlp, opts)
+            self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.oracle, opts)
         return self.solvers[start]
 
 
@@ -88,11 +89,22 @@ def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -
     hessian = ca.SX(x.shape[0], x.shape[0])
     hessian[curved, curved] = ca.hessian(lam_f * cost + ca.dot(lam_g, g), x[curved])[0]
     return {
-        "grad_f": ca.Function("footholds_grad_f", [x, p], [cost, ca.gradient(cost, x)], ["x", "p"], ["f", "grad_f_x"]),
-        "jac_g": ca.Function("footholds_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"]),
-        "hess_lag": ca.Function("footholds_hess_lag", [x, p, lam_f, lam_g], [ca.triu(hessian)],
-                                ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
+        "grad_f": _called(ca.Function("footholds_grad_f", [x, p], [cost, ca.gradient(cost, x)], ["x", "p"], ["f", "grad_f_x"])),
+        "jac_g": _called(ca.Function("footholds_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"])),
+        "hess_lag": _called(ca.Function("footholds_hess_lag", [x, p, lam_f, lam_g], [ca.triu(hessian)],
+                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])),
     }
+
+
+def _called(function: ca.Function) -> ca.Function:
+    """``function`` behind a one-call MX function with the same inputs and outputs.
+
+    nlpsol re-initializes the SX functions it is handed, which for a crawl cycle's NLP costs
+    ~0.1 s per solver (a structure has up to three: one per start); a call node is handed on
+    as it is. The evaluations, and so the iterates, are the same.
+    """
+    inputs = [ca.MX.sym(name, function.sparsity_in(i)) for i, name in enumerate(function.name_in())]
+    return ca.Function(function.name(), inputs, function.call(inputs), function.name_in(), function.name_out())
 
 
 COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
@@ -255,8 +267,9 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
     curved = [int(i) for name in ("rho", "dc", "dacc", "theta_free") for i in np.arange(xs.size)[xs.slices[name][0]]]
     ipopt.update(_derivatives(x, p, cost, g, curved))
-    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
-                           nlp={"x": x, "p": p, "f": cost, "g": g}, ipopt=ipopt)
+    oracle = _called(ca.Function("footholds_nlp", [x, p], [cost, g], ["x", "p"], ["f", "g"]))
+    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg, nlp={"x": x, "p": p, "f": cost, "g": g},
+                           oracle=oracle, ipopt=ipopt)
     structure.solver("convex")
     structure.build_time_s = time.perf_counter() - start
     return structure
