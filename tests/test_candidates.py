@@ -57,6 +57,48 @@ def test_a_foothold_stood_on_over_several_subhorizons_gets_the_straightforward_v
         _agree(problem, "RF", problem.phases[2].contacts["RF"], OFFSETS[:5])
 
 
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_without_the_forces_of_the_untouched_phases_the_verdicts_and_costs_stay(constraints):
+    # C-CROC's problem (L_dot = 0, no force bound): the phases before the touch-down become rows
+    # on x (their contact wrench cones), and the touched phase keeps its forces.
+    problem = crawl_transition(angular="zero", max_normal_force_n=None, constraints=constraints)
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    reduced = evaluator._subhorizons[0].reduced
+    assert reduced is not None
+    assert reduced.qp.n_variables < evaluator._subhorizons[0].qp.n_variables / 2
+    verdicts = _agree(problem, "RF", nominal)
+    assert any(verdicts) and not all(verdicts)
+    horizon = two_step_horizon(angular="zero", max_normal_force_n=None)
+    _agree(horizon, "RF", horizon.phases[2].contacts["RF"], OFFSETS[:5])
+
+
+def test_a_reduced_optimum_that_breaks_a_dropped_row_goes_to_the_full_qp(monkeypatch):
+    from footholds.feasibility import candidates
+
+    problem = crawl_transition(angular="zero", max_normal_force_n=None)
+    nominal = problem.phases[-1].contacts["RF"]
+    calls = []
+    full_solve = candidates.piqp_status
+
+    def counted(code):
+        calls.append(code)
+        return full_solve(code)
+
+    monkeypatch.setattr(candidates._FixedPhasesEliminated, "TOLERANCE", -1.0)  # every check fails
+    monkeypatch.setattr(candidates, "piqp_status", counted)
+    verdicts = _agree(problem, "RF", nominal, OFFSETS[:3])
+    assert all(verdicts)
+    assert len(calls) == 2 * 3  # each feasible candidate: the reduced QP, then the full one
+
+
+def test_the_forces_stay_where_the_untouched_phases_cannot_become_cones():
+    # Tracked L_dot (the cost needs the forces), a force bound (a polytope, not a cone).
+    for fields in (dict(), dict(angular="zero"), dict(angular="bounded", angular_bound_nm=20.0)):
+        problem = crawl_transition(**fields)
+        assert CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])._subhorizons[0].reduced is None
+
+
 def test_a_new_terrain_normal_is_that_of_the_candidate_problem():
     problem = crawl_transition(angular="zero")
     nominal = problem.phases[-1].contacts["RF"]

@@ -18,6 +18,11 @@ exactly those ``build_convex`` makes for the candidate's problem, so the verdict
 the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
 it is handed to Clarabel, as the "auto" solver does.
 
+In the "zero" angular mode without a force bound (C-CROC's problem) the phases the foothold does
+not touch lose their forces altogether: their contact wrench cones become a handful of rows on
+the CoM's free point (:class:`_FixedPhasesEliminated`, :mod:`.wrench_cone`), and each
+candidate's QP is the touched phases' part alone, about a third of the variables.
+
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
 (see :func:`footholds.selection.patch.confirm_selection`).
@@ -29,13 +34,15 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import ProblemError
 from .convex import build_convex, contact_rows, scaled_force_bound
-from .dynamics import skew
+from .dynamics import skew, wrench_generators
 from .problem import TransitionProblem
-from .solvers import piqp_solver, piqp_status, solve_qp
+from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
+from .wrench_cone import cone_facets, irredundant_rows
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
@@ -70,10 +77,11 @@ class _SubhorizonQP:
         self.qp, self.origin_w = build.qp, build.origin_w
         self.friction = problem.friction
         self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
-        eq_rows, eq_cols, g_rows, g_cols, normals = [], [], [], [], []
-        for phase, block in zip(problem.phases, build.blocks):
+        eq_rows, eq_cols, g_rows, g_cols, normals, touched = [], [], [], [], [], []
+        for j, (phase, block) in enumerate(zip(problem.phases, build.blocks)):
             if leg not in phase.contacts or not np.allclose(phase.contacts[leg], nominal_w, atol=1e-9):
                 continue
+            touched.append(j)
             normals.append(phase.normals[leg])
             i, n_legs = block.legs.index(leg), len(block.legs)
             per_leg = (block.contact_rows.stop - block.contact_rows.start) // (block.n_nodes * n_legs)
@@ -88,20 +96,27 @@ class _SubhorizonQP:
         if not normals:
             return
         self.nominal_normal_w = normals[0]
-        self.eq_positions = data_positions(self.qp.A_eq, np.concatenate(eq_rows), np.concatenate(eq_cols))
-        self.g_positions = data_positions(self.qp.G, np.concatenate(g_rows), np.concatenate(g_cols))
+        entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
+        self.eq_positions = data_positions(self.qp.A_eq, entries[0], entries[1])
+        self.g_positions = data_positions(self.qp.G, entries[2], entries[3])
         self.solver = piqp_solver(self.qp)
         self._a_eq, self._g = self.qp.A_eq.copy(), self.qp.G.copy()  # their data is rewritten per candidate
+        self.reduced = _FixedPhasesEliminated.of(problem, build, touched, entries)
 
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray) -> tuple[str, float, int]:
         """(status, cost, iterations) with the leg's foothold at ``foothold_w``."""
+        arm = np.tile(-skew(foothold_w - self.origin_w)[_SKEW_ENTRIES], self.n_nodes)  # -[p - o]x, as in -A f
+        rows = np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
+        iterations = 0
+        if self.reduced is not None:
+            status, cost, iterations = self.reduced.solve(arm, rows)
+            if status in ("optimal", "infeasible"):
+                return status, cost, iterations
         a_eq, g = self._a_eq, self._g
-        arm = -skew(foothold_w - self.origin_w)[_SKEW_ENTRIES]  # -[p - o]x, as in -A f
-        a_eq.data[self.eq_positions] = np.tile(arm, self.n_nodes)
-        g.data[self.g_positions] = np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
+        a_eq.data[self.eq_positions], g.data[self.g_positions] = arm, rows
         self.solver.update(A=a_eq, G=g)
         status = piqp_status(self.solver.solve())
-        iterations = int(self.solver.result.info.iter)
+        iterations += int(self.solver.result.info.iter)
         if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
             fallback = solve_qp(replace(self.qp, A_eq=a_eq.copy(), G=g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
@@ -110,6 +125,96 @@ class _SubhorizonQP:
                 return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations
         cost = float(self.solver.result.info.primal_obj + self.qp.r) if status == "optimal" else float("nan")
         return status, cost, iterations
+
+
+class _FixedPhasesEliminated:
+    """A sub-horizon's QP without the forces of the phases the candidate does not touch.
+
+    For the "zero" angular mode without a force bound (C-CROC's problem), whose cost depends on
+    x alone: the feet of those phases can produce a node's wrench w_k(x) exactly when it lies in
+    their contact wrench cone, ``H w_k(x) <= 0`` (:mod:`.wrench_cone`), rows on x alone. Their
+    forces and dynamics rows go; the few rows that bound x (the facets of the polytope all the
+    nodes' rows make) replace them. What is left is the touched phases' part of the QP: about a
+    third of the variables, three to four times faster to solve.
+
+    The reduced QP is a relaxation (it keeps only some of the rows on x), so its
+    infeasibility is the full QP's; its optimum is the full QP's when x satisfies every node's
+    rows, which is checked, else the full QP is solved.
+    """
+
+    TOLERANCE = 1e-7
+    """Largest violation of a dropped row that still counts as satisfied (rows have unit normals)."""
+
+    def __init__(self, qp: QuadraticProgram, x_rows: np.ndarray, x_rhs: np.ndarray, eq_positions, g_positions) -> None:
+        self.qp, self.x_rows, self.x_rhs = qp, x_rows, x_rhs
+        self.eq_positions, self.g_positions = eq_positions, g_positions
+        self.solver = piqp_solver(qp)
+        self._a_eq, self._g = qp.A_eq.copy(), qp.G.copy()
+
+    @classmethod
+    def of(cls, problem: TransitionProblem, build, touched: list[int], entries) -> _FixedPhasesEliminated | None:
+        """The reduction of ``build``'s QP, or None where it does not apply or does not pay."""
+        fixed = [j for j in range(len(problem.phases)) if j not in touched]
+        if problem.angular != "zero" or problem.max_normal_force_n is not None or not fixed:
+            return None
+        qp, blocks = build.qp, build.blocks
+        a_eq = qp.A_eq.tocsr()
+        x_rows, x_rhs = [], []
+        for j in fixed:
+            try:
+                facets = cone_facets(wrench_generators(problem.phases[j], problem.friction, build.origin_w).T)
+            except ValueError:
+                return None  # a degenerate cone (feet on a line): keep the forces
+            rows = blocks[j].dynamics_rows
+            e = a_eq[rows, :3].toarray().reshape(-1, 6, 3)  # A f = E x - b at each node
+            b = qp.b_eq[rows].reshape(-1, 6)
+            x_rows.append(np.einsum("fd,kdc->kfc", facets, e).reshape(-1, 3))
+            x_rhs.append((b @ facets.T).ravel())
+        x_rows, x_rhs = np.vstack(x_rows), np.concatenate(x_rhs)
+        kept = irredundant_rows(x_rows, x_rhs)
+        if kept is None:
+            return None  # no interior: let the full QP report it
+        cols = np.concatenate([np.arange(3)] + [np.arange(blocks[j].forces.start, blocks[j].forces.stop) for j in touched])
+        eq = np.concatenate([np.arange(blocks[j].dynamics_rows.start, blocks[j].dynamics_rows.stop) for j in touched])
+        g = np.concatenate([np.arange(blocks[j].contact_rows.start, blocks[j].contact_rows.stop) for j in touched])
+        bound = sp.csc_matrix(np.c_[x_rows[kept], np.zeros((len(kept), len(cols) - 3))])
+        reduced = QuadraticProgram(
+            qp.P[cols][:, cols].tocsc(), qp.q[cols], _canonical(qp.A_eq[eq][:, cols]), qp.b_eq[eq],
+            _canonical(sp.vstack([qp.G[g][:, cols], bound])), np.concatenate([qp.h[g], x_rhs[kept]]),
+            qp.lb[cols], qp.ub[cols], qp.r,
+        )
+        col_of, eq_of, g_of = (_inverse(index, size) for index, size in
+                               ((cols, qp.n_variables), (eq, qp.A_eq.shape[0]), (g, qp.G.shape[0])))
+        eq_rows, eq_cols, g_rows, g_cols = entries
+        return cls(reduced, x_rows, x_rhs,
+                   data_positions(reduced.A_eq, eq_of[eq_rows], col_of[eq_cols]),
+                   data_positions(reduced.G, g_of[g_rows], col_of[g_cols]))
+
+    def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, float, int]:
+        """(status, cost, iterations); status "unsettled" hands the candidate to the full QP."""
+        self._a_eq.data[self.eq_positions], self._g.data[self.g_positions] = arm, rows
+        self.solver.update(A=self._a_eq, G=self._g)
+        status = piqp_status(self.solver.solve())
+        iterations = int(self.solver.result.info.iter)
+        if status == "infeasible":
+            return status, float("nan"), iterations
+        x = np.asarray(self.solver.result.x[:3])
+        if status != "optimal" or np.max(self.x_rows @ x - self.x_rhs) > self.TOLERANCE:
+            return "unsettled", float("nan"), iterations
+        return status, float(self.solver.result.info.primal_obj + self.qp.r), iterations
+
+
+def _canonical(matrix) -> sp.csc_matrix:
+    out = sp.csc_matrix(matrix)
+    out.sort_indices()
+    return out
+
+
+def _inverse(index: np.ndarray, size: int) -> np.ndarray:
+    """position[i] = where i sits in ``index`` (-1 where it does not)."""
+    position = np.full(size, -1)
+    position[index] = np.arange(len(index))
+    return position
 
 
 class CandidateEvaluator:
