@@ -38,7 +38,7 @@ import scipy.sparse as sp
 
 from ..errors import ProblemError
 from .convex import build_convex, contact_rows, scaled_force_bound
-from .dynamics import skew, wrench_generators
+from .dynamics import wrench_generators
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
@@ -46,6 +46,9 @@ from .wrench_cone import cone_facets, irredundant_rows
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
+
+_ARM_COMPONENT, _ARM_SIGN = np.array([2, 1, 2, 0, 1, 0]), np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
+"""-[d]x at _SKEW_ENTRIES is d[_ARM_COMPONENT] * _ARM_SIGN."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +99,7 @@ class _SubhorizonQP:
         if not normals:
             return
         self.nominal_normal_w = normals[0]
+        self._nominal_rows = self._contact_rows(self.nominal_normal_w)
         entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
         self.eq_positions = data_positions(self.qp.A_eq, entries[0], entries[1])
         self.g_positions = data_positions(self.qp.G, entries[2], entries[3])
@@ -103,10 +107,14 @@ class _SubhorizonQP:
         self._a_eq, self._g = self.qp.A_eq.copy(), self.qp.G.copy()  # their data is rewritten per candidate
         self.reduced = _FixedPhasesEliminated.of(problem, build, touched, entries)
 
-    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray) -> tuple[str, float, int]:
-        """(status, cost, iterations) with the leg's foothold at ``foothold_w``."""
-        arm = np.tile(-skew(foothold_w - self.origin_w)[_SKEW_ENTRIES], self.n_nodes)  # -[p - o]x, as in -A f
-        rows = np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
+    def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
+        return np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
+
+    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int]:
+        """(status, cost, iterations) with the leg's foothold at ``foothold_w`` and the terrain
+        normal ``normal_w`` there (None: the nominal foothold's)."""
+        arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)  # -[p - o]x, as in -A f
+        rows = self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
         iterations = 0
         if self.reduced is not None:
             status, cost, iterations = self.reduced.solve(arm, rows)
@@ -242,7 +250,7 @@ class CandidateEvaluator:
         normal = None if normal_w is None else np.asarray(normal_w, dtype=float) / np.linalg.norm(normal_w)
         cost, iterations = 0.0, 0
         for index, sub in enumerate(self._subhorizons):
-            status, part, count = sub.solve(foothold, sub.nominal_normal_w if normal is None else normal)
+            status, part, count = sub.solve(foothold, normal)
             iterations += count
             if status != "optimal":
                 return CandidateVerdict(False, float("nan"), status, index, iterations, time.perf_counter() - start)
