@@ -432,6 +432,8 @@ def format_report(report: dict) -> str:
             f"{c['patch_ms']:8.1f} ms ({c['patch_shared_cones_ms']:.1f} ms with shared cones)",
             f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (1 core)"
             f"  {o['patch_parallel_ms']:8.1f} ms ({o['workers']} workers)",
+            f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x ({o['workers']} workers), "
+            f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (1 core)",
             f"  C-CROC patch / ours default-mode patch ({p['workers']} workers): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
         ]
     else:
