@@ -97,16 +97,38 @@ def test_selection_returns_a_safe_feasible_cell_by_its_rule_or_none():
             assert s[chosen] and f[chosen]
 
 
-def test_the_verdicts_do_not_depend_on_the_number_of_worker_processes():
+def _counting_processes(monkeypatch, min_work_s: float) -> list:
+    from footholds.selection import patch
+
+    calls, in_processes = [], patch._evaluate_in_processes
+    monkeypatch.setattr(patch, "PARALLEL_MIN_WORK_S", min_work_s)
+    monkeypatch.setattr(patch, "_evaluate_in_processes", lambda *args: calls.append(1) or in_processes(*args))
+    return calls
+
+
+def test_the_verdicts_do_not_depend_on_the_number_of_worker_processes(monkeypatch):
     problem = two_step_horizon(angular="zero")
     nominal = _rf_landing(problem)
     offsets = np.linspace(-0.35, 0.1, 6)
     cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(0.0, 0.45, 6)] for dx in offsets])
     one = evaluate_patch(problem, "RF", nominal, cells, workers=1)
+    forked = _counting_processes(monkeypatch, 0.0)  # however little the work, share it
     two = evaluate_patch(problem, "RF", nominal, cells, workers=2)
+    assert forked == [1]
     assert one.feasible.any() and not one.feasible.all()
     np.testing.assert_array_equal(one.feasible, two.feasible)
     np.testing.assert_allclose(one.cost, two.cost, equal_nan=True)
+
+
+def test_a_patch_too_small_to_pay_for_a_worker_stays_in_one_process(monkeypatch):
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(0.0, 0.3, 4)] for dx in np.linspace(-0.2, 0.1, 4)])
+    forked = _counting_processes(monkeypatch, 1e3)  # no patch is worth it
+    two = evaluate_patch(problem, "RF", nominal, cells, workers=2)
+    assert forked == []
+    one = evaluate_patch(problem, "RF", nominal, cells, workers=1)
+    np.testing.assert_array_equal(one.feasible, two.feasible)
 
 
 def test_nearest_first_selects_what_the_full_maps_select_with_fewer_checks():

@@ -41,7 +41,8 @@ def add_patch(sub) -> None:
                        "first ring with a feasible cell that passes the re-check (the same choice, a fraction of the "
                        "checks: what an online planner needs; unchecked cells are left out of the maps)")
     patch.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="processes for the dynamic checks (default: the machine's cores)")
+                       help="processes for the dynamic checks (default: the machine's cores; a patch whose "
+                            "checks would take under 0.1 s stays in one process)")
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
 
 

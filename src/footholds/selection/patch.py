@@ -97,8 +97,9 @@ def evaluate_patch(
 
     ``normals_w`` (..., 3): the terrain normal at each cell, which orients its friction
     pyramid (default: the nominal foothold's normal for every cell). ``workers`` > 1 shares the
-    cells between this process and ``workers`` - 1 forked ones (the verdicts do not depend on
-    it; the nonlinear warm starts run within each share).
+    cells between this process and ``workers`` - 1 forked ones when the work is worth their start
+    (more than :data:`PARALLEL_MIN_WORK_S`, estimated from the first cells). The verdicts do not
+    depend on it; the nonlinear warm starts run within each share.
     """
     workers = number(workers, "workers", low=1, high=64, integer=True)
     cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
@@ -114,11 +115,18 @@ def evaluate_patch(
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
-        # Nonlinear: a cold and a warm-started cell, so that both IPOPT solvers exist before the fork.
-        n_first = 2 if formulation == "nonlinear" else 1
+        # A few cells first: the nonlinear ones (a cold and a warm-started cell) so that both
+        # IPOPT solvers exist before the fork, and all of them to time a cell: the rest is
+        # shared with forked workers only when it is worth their start.
+        n_first = 2 if formulation == "nonlinear" else 4
+        first_start = time.perf_counter()
         first = _evaluate_cells(replace(job, candidates=job.candidates[:n_first]), progress, 0, len(todo))
-        rest = _evaluate_in_processes(replace(job, candidates=job.candidates[n_first:]), workers, progress, n_first, len(todo))
-        answers = first + rest
+        rest = replace(job, candidates=job.candidates[n_first:])
+        per_cell_s = (time.perf_counter() - first_start) / n_first
+        if per_cell_s * len(rest.candidates) < PARALLEL_MIN_WORK_S:
+            answers = first + _evaluate_cells(rest, progress, n_first, len(todo))
+        else:
+            answers = first + _evaluate_in_processes(rest, workers, progress, n_first, len(todo))
     feasible = np.zeros(shape, dtype=bool)
     cost = np.full(shape, np.nan)
     for index, (ok, value) in zip(todo, answers):
@@ -126,6 +134,12 @@ def evaluate_patch(
         if ok:
             cost[index] = value
     return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+PARALLEL_MIN_WORK_S = 0.1
+"""evaluate_patch forks workers only for more work than this [s] (estimated from its first
+cells): starting them (fork, then copy-on-write faults as they touch the parent's memory)
+costs 10-50 ms on this project's VM, more than a 225-cell patch of 0.25 ms cells saves."""
 
 
 def _serpentine(shape: tuple[int, ...]):
