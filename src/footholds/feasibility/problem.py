@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
+from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
@@ -317,19 +318,29 @@ class TransitionProblem:
     def duration_s(self) -> float:
         return float(sum(p.duration_s for p in self.phases))
 
-    @property
+    @cached_property
     def phase_start_times_s(self) -> np.ndarray:
-        """Start time of each phase, and the end of the horizon last: (n_phases + 1,)."""
-        return np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
+        """Start time of each phase, and the end of the horizon last: (n_phases + 1,), read-only
+        (computed once: the solvers read it many times)."""
+        starts = np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
+        starts.setflags(write=False)
+        return starts
 
     @property
     def curve_degree(self) -> int:
         return 2 * len(self.boundary)
 
     def sample_times_s(self) -> list[np.ndarray]:
-        """Per phase, ``samples_per_phase`` times spanning the closed phase interval."""
+        """Per phase, ``samples_per_phase`` times spanning the closed phase interval (read-only)."""
+        return list(self._sample_times_s)
+
+    @cached_property
+    def _sample_times_s(self) -> tuple[np.ndarray, ...]:
         starts = self.phase_start_times_s
-        return [np.linspace(starts[i], starts[i + 1], self.samples_per_phase) for i in range(len(self.phases))]
+        times = tuple(np.linspace(starts[i], starts[i + 1], self.samples_per_phase) for i in range(len(self.phases)))
+        for t in times:
+            t.setflags(write=False)
+        return times
 
     def replace(self, **changes) -> TransitionProblem:
         """A copy with some fields changed (validated again)."""
