@@ -71,7 +71,7 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
     from ..feasibility.candidates import CandidateEvaluator
     from ..selection.patch import evaluate_patch
 
-    evaluator, build_s = _timed(lambda: CandidateEvaluator(problem, leg, nominal_w))
+    evaluator, build_s = _timed(lambda: CandidateEvaluator(problem, leg, nominal_w, expected_candidates=len(candidates)))
     verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
     cells = np.array(candidates)[None, :, :]
     maps = evaluate_patch(problem, leg, nominal_w, cells, workers=workers)  # builds its own evaluator

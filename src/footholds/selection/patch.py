@@ -110,7 +110,7 @@ def evaluate_patch(
     nominal = np.asarray(nominal_w, float)
     # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
     # the NLP, are then set up once and inherited by the workers.
-    evaluator = CandidateEvaluator(local, leg, nominal) if formulation == "convex" and todo else None
+    evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(todo)) if formulation == "convex" and todo else None
     job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in todo], formulation, evaluator)
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
@@ -314,7 +314,7 @@ def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_
                 return index, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), report
             continue
         if evaluator is None and formulation == "convex":
-            evaluator = CandidateEvaluator(local, leg, nominal)
+            evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(members))  # a ring or two
         job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in members], formulation, evaluator)
         answers = _evaluate_cells(job)
         for index, (ok, value) in zip(members, answers):
