@@ -57,12 +57,11 @@ def test_a_foothold_stood_on_over_several_subhorizons_gets_the_straightforward_v
         _agree(problem, "RF", problem.phases[2].contacts["RF"], OFFSETS[:5])
 
 
-@pytest.mark.parametrize("constraints, f_max", [("sampled", None), ("continuous", None), ("sampled", 700.0), ("continuous", 1500.0)])
-def test_without_the_forces_of_the_untouched_phases_the_verdicts_and_costs_stay(constraints, f_max):
-    # L_dot = 0 (C-CROC's problem, here also with a force bound): the phases before the
-    # touch-down become rows on x (their contact wrench cones, or polytopes with the bound), and
-    # the touched phase keeps its forces.
-    problem = crawl_transition(angular="zero", max_normal_force_n=f_max, constraints=constraints)
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_without_the_forces_of_the_untouched_phases_the_verdicts_and_costs_stay(constraints):
+    # C-CROC's problem (L_dot = 0, no force bound): the phases before the touch-down become rows
+    # on x (their contact wrench cones), and the touched phase keeps its forces.
+    problem = crawl_transition(angular="zero", max_normal_force_n=None, constraints=constraints)
     nominal = problem.phases[-1].contacts["RF"]
     evaluator = CandidateEvaluator(problem, "RF", nominal)
     reduced = evaluator._subhorizons[0].reduced
@@ -70,23 +69,8 @@ def test_without_the_forces_of_the_untouched_phases_the_verdicts_and_costs_stay(
     assert reduced.qp.n_variables < evaluator._subhorizons[0].qp.n_variables / 2
     verdicts = _agree(problem, "RF", nominal)
     assert any(verdicts) and not all(verdicts)
-    horizon = two_step_horizon(angular="zero", max_normal_force_n=f_max)
+    horizon = two_step_horizon(angular="zero", max_normal_force_n=None)
     _agree(horizon, "RF", horizon.phases[2].contacts["RF"], OFFSETS[:5])
-
-
-def test_the_untouched_phases_keep_their_force_bound(monkeypatch):
-    # 650 N per foot is enough to stand but not to step: the bound of the phases before the
-    # touch-down decides, so their polytopes (not their cones) must stand in for their forces.
-    from footholds.feasibility import candidates
-    from footholds.feasibility.wrench_cone import cone_facets
-
-    problem = crawl_transition(angular="zero", max_normal_force_n=650.0)
-    nominal = problem.phases[-1].contacts["RF"]
-    assert CandidateEvaluator(problem, "RF", nominal)._subhorizons[0].reduced is not None
-    assert not any(_agree(problem, "RF", nominal, OFFSETS[:3]))
-    cones = lambda points: (cone_facets(points[1:]), 0.0)  # noqa: E731  (points[0] is the origin)
-    monkeypatch.setattr(candidates, "polytope_facets", cones)
-    assert CandidateEvaluator(problem, "RF", nominal).evaluate(nominal).feasible  # the bound dropped: wrong
 
 
 def test_a_reduced_optimum_that_breaks_a_dropped_row_goes_to_the_full_qp(monkeypatch):
@@ -111,19 +95,19 @@ def test_a_reduced_optimum_that_breaks_a_dropped_row_goes_to_the_full_qp(monkeyp
 def test_the_forces_are_eliminated_only_for_enough_candidates_to_repay_it():
     from footholds.feasibility.candidates import ELIMINATION_MIN_CANDIDATES
 
-    for f_max, kind in ((None, "cone"), (1500.0, "polytope")):
-        problem = crawl_transition(angular="zero", max_normal_force_n=f_max)
-        nominal = problem.phases[-1].contacts["RF"]
-        few = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES[kind] - 1)
-        many = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES[kind])
-        assert few._subhorizons[0].reduced is None and many._subhorizons[0].reduced is not None
-        cell = nominal + [0.04, -0.06, 0.0]
-        assert few.evaluate(cell).cost == pytest.approx(many.evaluate(cell).cost, rel=1e-6)
+    problem = crawl_transition(angular="zero", max_normal_force_n=None)
+    nominal = problem.phases[-1].contacts["RF"]
+    few = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES - 1)
+    many = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES)
+    assert few._subhorizons[0].reduced is None and many._subhorizons[0].reduced is not None
+    cell = nominal + [0.04, -0.06, 0.0]
+    assert few.evaluate(cell).cost == pytest.approx(many.evaluate(cell).cost, rel=1e-6)
 
 
 def test_the_forces_stay_where_eliminating_them_does_not_pay():
-    # L_dot tracked or bounded: every node keeps its L_dot, its rows on x and L_dot do not collapse.
-    for fields in (dict(), dict(max_normal_force_n=None), dict(angular="bounded", angular_bound_nm=20.0)):
+    # L_dot tracked or bounded: every node keeps its L_dot, its rows on x and L_dot do not
+    # collapse; a force bound: polytopes of up to hundreds of facets (0.3 s of Qhull on stairs).
+    for fields in (dict(), dict(max_normal_force_n=None), dict(angular="bounded", angular_bound_nm=20.0), dict(angular="zero")):
         problem = crawl_transition(**fields)
         assert CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])._subhorizons[0].reduced is None
 

@@ -6,7 +6,7 @@ from scipy.optimize import linprog
 
 from footholds.examples import crawl_transition
 from footholds.feasibility.dynamics import wrench_generators
-from footholds.feasibility.wrench_cone import bounded_wrench_vertices, cone_facets, irredundant_rows, polytope_facets
+from footholds.feasibility.wrench_cone import cone_facets, irredundant_rows
 
 
 def _in_cone_lp(generators, w) -> bool:
@@ -53,23 +53,3 @@ def test_an_empty_or_flat_polytope_is_not_reduced():
     cube = np.vstack([np.eye(3), -np.eye(3)])
     assert irredundant_rows(cube, np.r_[np.ones(3), -2.0 * np.ones(3)]) is None  # x >= 2 and x <= 1
     assert irredundant_rows(cube, np.r_[np.ones(3), np.ones(2), -1.0]) is None  # z = 1 exactly: no interior
-
-
-def test_the_bounded_wrench_polytope_holds_exactly_what_bounded_feet_can_exert():
-    problem = crawl_transition()
-    phase = problem.phases[1]  # three feet
-    generators = wrench_generators(phase, problem.friction, problem.initial.com).T
-    bound = 400.0
-    facets, offsets = polytope_facets(bounded_wrench_vertices(generators, len(phase.legs), bound))
-    per_foot = np.kron(np.eye(len(phase.legs)), np.ones((1, 4)))  # each foot's normal force: its weights' sum
-    rng = np.random.default_rng(5)
-    inside = outside = 0
-    for _ in range(200):
-        w = generators.sum(axis=0) * bound * rng.uniform(0.0, 0.3) + rng.normal(size=6) * 60.0
-        lp = linprog(np.zeros(len(generators)), A_eq=generators.T, b_eq=w, A_ub=per_foot, b_ub=np.full(len(phase.legs), bound),
-                     bounds=[(0, None)] * len(generators), method="highs")
-        by_facets = bool(np.all(facets @ w <= offsets + 1e-6))
-        assert by_facets == (lp.status == 0)
-        inside += by_facets
-        outside += not by_facets
-    assert inside > 20 and outside > 20

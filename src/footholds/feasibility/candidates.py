@@ -18,9 +18,9 @@ exactly those ``build_convex`` makes for the candidate's problem, so the verdict
 the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
 it is handed to Clarabel, as the "auto" solver does.
 
-In the "zero" angular mode (C-CROC's problem) the phases the foothold does not touch lose their
-forces altogether: their contact wrench cones (polytopes with a force bound) become a handful of
-rows on the CoM's free point (:class:`_FixedPhasesEliminated`, :mod:`.wrench_cone`), and each
+In the "zero" angular mode without a force bound (C-CROC's problem) the phases the foothold does
+not touch lose their forces altogether: their contact wrench cones become a handful of rows on
+the CoM's free point (:class:`_FixedPhasesEliminated`, :mod:`.wrench_cone`), and each
 candidate's QP is the touched phases' part alone, about a third of the variables.
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
@@ -42,7 +42,7 @@ from .dynamics import wrench_generators
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
-from .wrench_cone import bounded_wrench_vertices, cone_facets, irredundant_rows, polytope_facets
+from .wrench_cone import cone_facets, irredundant_rows
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
@@ -138,10 +138,9 @@ class _SubhorizonQP:
 class _FixedPhasesEliminated:
     """A sub-horizon's QP without the forces of the phases the candidate does not touch.
 
-    For the "zero" angular mode (C-CROC's problem), whose cost depends on x alone: the feet of
-    those phases can produce a node's wrench w_k(x) exactly when it lies in their contact wrench
-    cone, ``H w_k(x) <= 0`` (:mod:`.wrench_cone`), or, with a normal-force bound, in the polytope
-    ``H w_k(x) <= h`` of their bounded forces: rows on x alone. Their
+    For the "zero" angular mode without a force bound (C-CROC's problem), whose cost depends on
+    x alone: the feet of those phases can produce a node's wrench w_k(x) exactly when it lies in
+    their contact wrench cone, ``H w_k(x) <= 0`` (:mod:`.wrench_cone`), rows on x alone. Their
     forces and dynamics rows go; the few rows that bound x (the facets of the polytope all the
     nodes' rows make) replace them. What is left is the touched phases' part of the QP: about a
     third of the variables, three to four times faster to solve.
@@ -164,27 +163,21 @@ class _FixedPhasesEliminated:
     def of(cls, problem: TransitionProblem, build, touched: list[int], entries) -> _FixedPhasesEliminated | None:
         """The reduction of ``build``'s QP, or None where it does not apply or does not pay."""
         fixed = [j for j in range(len(problem.phases)) if j not in touched]
-        if problem.angular != "zero" or not fixed:
+        if problem.angular != "zero" or problem.max_normal_force_n is not None or not fixed:
             return None
         qp, blocks = build.qp, build.blocks
-        f_max = scaled_force_bound(problem, build.scale_n)
         a_eq = qp.A_eq.tocsr()
         x_rows, x_rhs = [], []
         for j in fixed:
-            phase = problem.phases[j]
-            generators = wrench_generators(phase, problem.friction, build.origin_w).T  # unit normal force per edge
             try:
-                if f_max is None:
-                    facets, offsets = cone_facets(generators), 0.0
-                else:
-                    facets, offsets = polytope_facets(bounded_wrench_vertices(generators, len(phase.legs), f_max))
+                facets = cone_facets(wrench_generators(problem.phases[j], problem.friction, build.origin_w).T)
             except ValueError:
                 return None  # a degenerate cone (feet on a line): keep the forces
             rows = blocks[j].dynamics_rows
             e = a_eq[rows, :3].toarray().reshape(-1, 6, 3)  # A f = E x - b at each node
             b = qp.b_eq[rows].reshape(-1, 6)
             x_rows.append(np.einsum("fd,kdc->kfc", facets, e).reshape(-1, 3))
-            x_rhs.append((b @ facets.T + offsets).ravel())
+            x_rhs.append((b @ facets.T).ravel())
         x_rows, x_rhs = np.vstack(x_rows), np.concatenate(x_rhs)
         kept = irredundant_rows(x_rows, x_rhs)
         if kept is None:
@@ -232,10 +225,10 @@ def _inverse(index: np.ndarray, size: int) -> np.ndarray:
     return position
 
 
-ELIMINATION_MIN_CANDIDATES = {"cone": 16, "polytope": 100}
+ELIMINATION_MIN_CANDIDATES = 16
 """Candidates from which eliminating the untouched phases' forces pays: it saves ~0.7 ms a
-candidate and costs ~6 ms to set up with cones (no force bound), ~50 ms with polytopes (Qhull
-on the 625 vertex sums of a four-foot stance)."""
+candidate and costs ~6 ms to set up (the cones, the rows on x and their facets, a second PIQP
+set-up)."""
 
 
 class CandidateEvaluator:
@@ -244,8 +237,9 @@ class CandidateEvaluator:
     ``problem`` is the horizon (or slice of it) whose sub-horizons the foothold affects, built
     with the nominal foothold; every sub-horizon must stand the leg on it somewhere.
     ``expected_candidates``: how many candidates it will be asked about (None: many). With L_dot
-    = 0 the untouched phases' forces are eliminated (:class:`_FixedPhasesEliminated`) only when
-    that repays its set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates.
+    = 0 and no force bound the untouched phases' forces are eliminated
+    (:class:`_FixedPhasesEliminated`) only when that repays its set-up: from
+    :data:`ELIMINATION_MIN_CANDIDATES` candidates.
     """
 
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None) -> None:
@@ -253,8 +247,7 @@ class CandidateEvaluator:
         if nominal.shape != (3,) or not np.all(np.isfinite(nominal)):
             raise ProblemError("nominal", f"must be a finite 3-vector [m], got {nominal_w!r}")
         self.leg, self.nominal_w = leg, nominal
-        minimum = ELIMINATION_MIN_CANDIDATES["cone" if problem.max_normal_force_n is None else "polytope"]
-        eliminate = expected_candidates is None or expected_candidates >= minimum
+        eliminate = expected_candidates is None or expected_candidates >= ELIMINATION_MIN_CANDIDATES
         self._subhorizons = [_SubhorizonQP(sub, leg, nominal, eliminate) for sub in problem.subproblems()]
         for index, sub in enumerate(self._subhorizons):
             if sub.n_nodes == 0:

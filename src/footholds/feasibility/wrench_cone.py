@@ -2,8 +2,7 @@
 
 The wrenches that the feet of a phase can exert with forces inside their (unbounded) friction
 pyramids form the contact wrench cone (CWC) ``{sum_g lambda_g v_g : lambda >= 0}``, where the
-v_g are the 6D wrenches [e; (p - o) x e] of the pyramid edges e. With a bound on each foot's
-normal force it is a polytope, the Minkowski sum of each foot's truncated pyramid, ``H w <= h``. C-CROC's trick is to write it
+v_g are the 6D wrenches [e; (p - o) x e] of the pyramid edges e. C-CROC's trick is to write it
 as halfspaces ``H w <= 0``: with the wrench affine in the free control point x,
 ``w_k(x) = E_k x - b_k``, the forces of that phase drop out of the problem and every constraint
 node becomes a few rows ``(H E_k) x <= H b_k`` on x alone. In 3D these pile up into a small
@@ -37,34 +36,6 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
         raise ValueError("the cone is not pointed (it contains a line)")
     at_origin = np.any(hull.simplices == 0, axis=1)  # the facets through the apex
     return np.unique(np.round(hull.equations[at_origin, :-1], 12), axis=0)
-
-
-def polytope_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(H, h) with ``H w <= h`` exactly on the convex hull of ``points`` (m, d); unit-normal rows.
-
-    Raises ValueError when the hull is not full-dimensional.
-    """
-    try:
-        hull = ConvexHull(np.asarray(points, dtype=float))
-    except QhullError as error:
-        raise ValueError(f"the polytope is not full-dimensional: {error}".splitlines()[0]) from None
-    facets = np.unique(np.round(hull.equations, 12), axis=0)
-    return facets[:, :-1], -facets[:, -1]
-
-
-def bounded_wrench_vertices(generators: np.ndarray, n_legs: int, bound: float) -> np.ndarray:
-    """The vertices (and some inner points) of the wrench set of ``n_legs`` feet whose edge
-    weights are >= 0 and sum to at most ``bound`` per foot (a normal-force bound when each edge
-    has unit normal component): the Minkowski sum of each foot's simplex {0, bound v_g}.
-
-    ``generators`` (n_legs * 4, d), foot by foot. 5**n_legs points (625 for four feet).
-    """
-    per_leg = np.asarray(generators, dtype=float).reshape(n_legs, -1, generators.shape[1]) * bound
-    corners = np.concatenate([np.zeros((n_legs, 1, per_leg.shape[2])), per_leg], axis=1)  # (legs, 5, d)
-    total = np.zeros((1, per_leg.shape[2]))
-    for leg in corners:
-        total = (total[:, None, :] + leg[None, :, :]).reshape(-1, per_leg.shape[2])
-    return total
 
 
 def irredundant_rows(a: np.ndarray, b: np.ndarray, box: float = 1e3) -> np.ndarray | None:
