@@ -225,7 +225,7 @@ def test_the_fast_candidate_path_hands_unsettled_qps_to_clarabel_with_the_same_v
     nominal = problem.phases[-1].contacts["RF"]
     evaluator = CandidateEvaluator(problem, "RF", nominal)
     for sub in evaluator._subhorizons:
-        sub.solver.settings.max_iter = 2  # PIQP cannot settle anything in two iterations
+        sub.full.solver.settings.max_iter = 2  # PIQP cannot settle anything in two iterations
     for offset in ([0.0, 0.0, 0.0], [-0.6, 0.0, 0.0]):
         cell = nominal + np.array(offset)
         fast, slow = evaluator.evaluate(cell), solve_convex(with_foothold(problem, "RF", nominal, cell))

@@ -72,6 +72,27 @@ class CandidateVerdict:
     solve_time_s: float
 
 
+class _UpdatableQP:
+    """A QP whose candidate entries are rewritten in place and re-solved by a PIQP solver set
+    up once for it (numeric refactorization only)."""
+
+    def __init__(self, qp: QuadraticProgram, eq_positions: np.ndarray, g_positions: np.ndarray) -> None:
+        self.qp, self.eq_positions, self.g_positions = qp, eq_positions, g_positions
+        self.solver = piqp_solver(qp)
+        self.a_eq, self.g = qp.A_eq.copy(), qp.G.copy()  # their data is rewritten per candidate
+
+    def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, int]:
+        """(status, iterations) with the candidate's moment arms and contact rows written in."""
+        self.a_eq.data[self.eq_positions], self.g.data[self.g_positions] = arm, rows
+        self.solver.update(A=self.a_eq, G=self.g)
+        return piqp_status(self.solver.solve()), int(self.solver.result.info.iter)
+
+    @property
+    def cost(self) -> float:
+        """The objective of the last optimal solve (the constant r included)."""
+        return float(self.solver.result.info.primal_obj + self.qp.r)
+
+
 class _SubhorizonQP:
     """One sub-horizon's QP with the positions of the candidate's entries in its data."""
 
@@ -101,10 +122,8 @@ class _SubhorizonQP:
         self.nominal_normal_w = normals[0]
         self._nominal_rows = self._contact_rows(self.nominal_normal_w)
         entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
-        self.eq_positions = data_positions(self.qp.A_eq, entries[0], entries[1])
-        self.g_positions = data_positions(self.qp.G, entries[2], entries[3])
-        self.solver = piqp_solver(self.qp)
-        self._a_eq, self._g = self.qp.A_eq.copy(), self.qp.G.copy()  # their data is rewritten per candidate
+        self.full = _UpdatableQP(self.qp, data_positions(self.qp.A_eq, entries[0], entries[1]),
+                                 data_positions(self.qp.G, entries[2], entries[3]))
         self.reduced = _FixedPhasesEliminated.of(problem, build, touched, entries) if eliminate else None
 
     def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
@@ -120,19 +139,15 @@ class _SubhorizonQP:
             status, cost, iterations = self.reduced.solve(arm, rows)
             if status in ("optimal", "infeasible"):
                 return status, cost, iterations
-        a_eq, g = self._a_eq, self._g
-        a_eq.data[self.eq_positions], g.data[self.g_positions] = arm, rows
-        self.solver.update(A=a_eq, G=g)
-        status = piqp_status(self.solver.solve())
-        iterations += int(self.solver.result.info.iter)
+        status, count = self.full.solve(arm, rows)
+        iterations += count
         if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
-            fallback = solve_qp(replace(self.qp, A_eq=a_eq.copy(), G=g.copy()), "clarabel")
+            fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
                 z = fallback.z
                 return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations
-        cost = float(self.solver.result.info.primal_obj + self.qp.r) if status == "optimal" else float("nan")
-        return status, cost, iterations
+        return status, self.full.cost if status == "optimal" else float("nan"), iterations
 
 
 class _FixedPhasesEliminated:
@@ -155,9 +170,7 @@ class _FixedPhasesEliminated:
 
     def __init__(self, qp: QuadraticProgram, x_rows: np.ndarray, x_rhs: np.ndarray, eq_positions, g_positions) -> None:
         self.qp, self.x_rows, self.x_rhs = qp, x_rows, x_rhs
-        self.eq_positions, self.g_positions = eq_positions, g_positions
-        self.solver = piqp_solver(qp)
-        self._a_eq, self._g = qp.A_eq.copy(), qp.G.copy()
+        self.updatable = _UpdatableQP(qp, eq_positions, g_positions)
 
     @classmethod
     def of(cls, problem: TransitionProblem, build, touched: list[int], entries) -> _FixedPhasesEliminated | None:
@@ -200,16 +213,13 @@ class _FixedPhasesEliminated:
 
     def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, float, int]:
         """(status, cost, iterations); status "unsettled" hands the candidate to the full QP."""
-        self._a_eq.data[self.eq_positions], self._g.data[self.g_positions] = arm, rows
-        self.solver.update(A=self._a_eq, G=self._g)
-        status = piqp_status(self.solver.solve())
-        iterations = int(self.solver.result.info.iter)
+        status, iterations = self.updatable.solve(arm, rows)
         if status == "infeasible":
             return status, float("nan"), iterations
-        x = np.asarray(self.solver.result.x[:3])
+        x = np.asarray(self.updatable.solver.result.x[:3])
         if status != "optimal" or np.max(self.x_rows @ x - self.x_rhs) > self.TOLERANCE:
             return "unsettled", float("nan"), iterations
-        return status, float(self.solver.result.info.primal_obj + self.qp.r), iterations
+        return status, self.updatable.cost, iterations
 
 
 def _canonical(matrix) -> sp.csc_matrix:
