@@ -432,7 +432,8 @@ def solve_convex(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_
     The sub-horizons are solved in order (:func:`solve_subhorizons`) and the first infeasible
     one ends the evaluation (its index is in ``failed_subhorizon``).
     """
-    from .result import chain_results, result_from_convex
+    from .result import chain_results, result_from_convex, subhorizon_offsets
 
-    parts = [result_from_convex(build, solution) for build, solution in solve_subhorizons(problem, solver, time_limit_s)]
+    solved = solve_subhorizons(problem, solver, time_limit_s)
+    parts = [result_from_convex(build, solution, *offsets) for (build, solution), offsets in zip(solved, subhorizon_offsets(problem))]
     return parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)

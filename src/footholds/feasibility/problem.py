@@ -337,10 +337,9 @@ class TransitionProblem:
     @cached_property
     def _sample_times_s(self) -> tuple[np.ndarray, ...]:
         starts = self.phase_start_times_s
-        times = tuple(np.linspace(starts[i], starts[i + 1], self.samples_per_phase) for i in range(len(self.phases)))
-        for t in times:
-            t.setflags(write=False)
-        return times
+        grid = np.linspace(starts[:-1], starts[1:], self.samples_per_phase, axis=1)  # row i: phase i
+        grid.setflags(write=False)
+        return tuple(grid)
 
     def replace(self, **changes) -> TransitionProblem:
         """A copy with some fields changed (validated again)."""

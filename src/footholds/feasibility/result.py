@@ -180,8 +180,12 @@ def _frozen(values) -> np.ndarray:
     return out
 
 
-def result_from_convex(build, solution) -> TransitionResult:
-    """Read a QP solution back into physical quantities (forces and L_dot in N, N m)."""
+def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: int = 0) -> TransitionResult:
+    """Read a QP solution back into physical quantities (forces and L_dot in N, N m).
+
+    Times and phase indices are the build's own, shifted by ``t_offset_s`` and
+    ``phase_offset`` (a sub-horizon's start within its horizon, see :func:`chain_results`).
+    """
     problem = build.problem
     common = dict(
         formulation="convex", angular=problem.angular, constraints=problem.constraints,
@@ -201,20 +205,17 @@ def result_from_convex(build, solution) -> TransitionResult:
         acc = acc_a + acc_b[:, None] * z[:3]
         cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
         legs = block.legs
-        samples += [Sample(t, j, l, r, MappingProxyType(dict(zip(legs, f))))
-                    for t, l, r, f in zip(times.tolist(), l_dot, ref, forces)]
-    segment = ComSegment(0.0, problem.duration_s, _frozen(curve.control_points))
+        samples += [Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
+                    for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)]
+    segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, _frozen(curve.control_points))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
 
 
 def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:
-    """One result for a horizon from the results of its sub-horizons (in order).
-
-    Times and phase indices become those of the whole horizon; the verdict is feasible only
-    if every sub-horizon is.
+    """One result for a horizon from the results of its sub-horizons (in order), whose times
+    and phase indices are already the horizon's (:func:`subhorizon_offsets`); the verdict is
+    feasible only if every sub-horizon is.
     """
-    starts = problem.phase_start_times_s
-    ranges = problem.subhorizon_phase_ranges()
     first = parts[0]
     common = dict(
         formulation=first.formulation, angular=first.angular, constraints=first.constraints,
@@ -226,10 +227,13 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
     if failed is not None or len(parts) < problem.n_subhorizons:
         status = parts[failed].status if failed is not None else "not_evaluated"
         return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
-    segments, samples = [], []
-    for part, phases in zip(parts, ranges):
-        t0, j0 = float(starts[phases.start]), phases.start
-        segments += [seg._replace(t_start_s=seg.t_start_s + t0, t_end_s=seg.t_end_s + t0) for seg in part.com]
-        samples += [Sample(s.t_s + t0, s.phase + j0, *s[2:]) for s in part.samples]  # (faster than _replace)
+    segments = tuple(segment for part in parts for segment in part.com)
+    samples = tuple(sample for part in parts for sample in part.samples)
     cost = float(sum(p.cost for p in parts))
-    return TransitionResult(True, FEASIBLE_STATUS, cost, com=tuple(segments), samples=tuple(samples), **common)
+    return TransitionResult(True, FEASIBLE_STATUS, cost, com=segments, samples=samples, **common)
+
+
+def subhorizon_offsets(problem: TransitionProblem) -> list[tuple[float, int]]:
+    """(start time [s], first phase index) of each sub-horizon within ``problem``."""
+    starts = problem.phase_start_times_s
+    return [(float(starts[phases.start]), phases.start) for phases in problem.subhorizon_phase_ranges()]
