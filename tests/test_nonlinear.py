@@ -192,3 +192,27 @@ def test_the_hessian_over_the_curved_variables_is_the_whole_lagrangian_hessian(a
         expected = full(*args).full()
         assert np.abs(expected).max() > 1.0  # a curved Lagrangian
         np.testing.assert_allclose(structure.ipopt["hess_lag"](*args).full(), expected, rtol=1e-9, atol=1e-9)
+
+
+def test_a_relaxation_that_runs_out_of_iterations_hands_over_to_the_nlp_with_the_force_limit(monkeypatch):
+    # The NLP without the normal-force limit is a shortcut: when it has not converged within
+    # RELAXED_MAX_ITERATIONS, the NLP with the limit decides, to the same optimum.
+    import footholds.feasibility.nonlinear as nonlinear
+    from footholds.feasibility import nonlinear_nlp
+
+    problem = step_problem()
+    reference = solve_nonlinear(problem)
+    runs = []
+    original = nonlinear._run_structure
+    monkeypatch.setattr(nonlinear, "_run_structure",
+                        lambda p, *a: runs.append((p.max_normal_force_n, original(p, *a))) or runs[-1][1])
+    monkeypatch.setattr(nonlinear, "RELAXED_MAX_ITERATIONS", 2)
+    nonlinear_nlp.clear_structures()
+    capped = solve_nonlinear(problem)
+    nonlinear_nlp.clear_structures()
+    (relaxed_limit, relaxed), (full_limit, full) = runs
+    assert relaxed_limit is None and relaxed.status == "max_iterations" and relaxed.iterations == 2
+    assert full_limit == problem.max_normal_force_n and full.status == "optimal"
+    assert capped.feasible and capped.iterations == 2 + full.iterations
+    assert capped.cost == pytest.approx(reference.cost, rel=1e-6)
+    assert capped.verify().ok

@@ -203,8 +203,10 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
     The NLP without the limit is solved first (a crawl cycle's 1160 rows become 720; IPOPT
     then takes about one iteration fewer, each ~10% cheaper). Its optimum, when every normal
     force is within the limit, is an optimum with it (the limit's multipliers are zero);
-    otherwise the NLP with the limit is solved. (The convex QP keeps its limit rows: PIQP
-    needs more iterations without them, 14 instead of 11 on a landing patch.)
+    otherwise the NLP with the limit is solved. That first attempt is given at most
+    :data:`RELAXED_MAX_ITERATIONS`: it is a shortcut, and when it has not converged by then
+    the NLP with the limit decides. (The convex QP keeps its limit rows: PIQP needs more
+    iterations without them, 14 instead of 11 on a landing patch.)
     """
     if start not in STARTS:
         raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")
@@ -223,12 +225,20 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
 
     if problem.max_normal_force_n is None:
         return _run_structure(problem, options, state, initial_guess)
-    relaxed = _run_structure(problem._derived(max_normal_force_n=None), options, state, initial_guess)
+    shortcut = replace(options, max_iterations=min(options.max_iterations, RELAXED_MAX_ITERATIONS))
+    relaxed = _run_structure(problem._derived(max_normal_force_n=None), shortcut, state, initial_guess)
     if relaxed.status == FEASIBLE_STATUS and _max_normal_force(problem, relaxed) <= problem.max_normal_force_n:
         return relaxed
     full = _run_structure(problem, options, state, initial_guess)
     return replace(full, build_time_s=full.build_time_s + relaxed.build_time_s + relaxed.solve_time_s,
                    iterations=full.iterations + relaxed.iterations)
+
+
+RELAXED_MAX_ITERATIONS = 80
+"""IPOPT's iteration limit for the NLP without the normal-force limit (see :func:`_run`).
+Over 35 horizons (crawl cycles up and down the stairs and on rough ground, trots on flat
+ground and on the stairs) it converged in at most 45 iterations, or ran out of 300 (a stairs
+trot from the convex start, which the NLP with the limit then solved in 15)."""
 
 
 def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
