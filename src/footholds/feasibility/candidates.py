@@ -166,7 +166,9 @@ class _FixedPhasesEliminated:
     """
 
     TOLERANCE = 1e-7
-    """Largest violation of a dropped row that still counts as satisfied (rows have unit normals)."""
+    """Largest violation of a dropped row that still counts as satisfied. A row's violation is
+    H w_k(x) for one facet H of the cone, which has a unit normal: a distance in the QP's scaled
+    wrench units (forces in m |g|)."""
 
     def __init__(self, qp: QuadraticProgram, x_rows: np.ndarray, x_rhs: np.ndarray, eq_positions, g_positions) -> None:
         self.qp, self.x_rows, self.x_rhs = qp, x_rows, x_rhs
