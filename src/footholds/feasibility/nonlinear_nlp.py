@@ -14,9 +14,9 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ProblemError
-from . import symbolic
 from .bezier import basis_matrix, boundary_maps
 from .dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
+from .lifted import nlp_functions, substitute_terms
 from .problem import TransitionProblem
 
 
@@ -75,36 +75,6 @@ class _Structure:
                 opts["ipopt.mu_init"] = COLD_MU_INIT[start]
             self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.oracle, opts)
         return self.solvers[start]
-
-
-def _derivatives(x: ca.SX, p: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]) -> dict:
-    """nlpsol's derivative functions, built once and shared by every solver of the structure.
-
-    The Lagrangian is linear in every variable but the ``curved`` ones (the CoM points, the
-    way-point offsets and the orientation: the edge weights enter the dynamics linearly and
-    not the cost), so its Hessian is taken with respect to those only: the same matrix as
-    CasADi's (a test checks it), with a third less build time for a crawl cycle's NLP.
-    """
-    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
-    hessian = ca.SX(x.shape[0], x.shape[0])
-    hessian[curved, curved] = ca.hessian(lam_f * cost + ca.dot(lam_g, g), x[curved])[0]
-    return {
-        "grad_f": _called(ca.Function("footholds_grad_f", [x, p], [cost, ca.gradient(cost, x)], ["x", "p"], ["f", "grad_f_x"])),
-        "jac_g": _called(ca.Function("footholds_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"])),
-        "hess_lag": _called(ca.Function("footholds_hess_lag", [x, p, lam_f, lam_g], [ca.triu(hessian)],
-                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])),
-    }
-
-
-def _called(function: ca.Function) -> ca.Function:
-    """``function`` behind a one-call MX function with the same inputs and outputs.
-
-    nlpsol re-initializes the SX functions it is handed, which for a crawl cycle's NLP costs
-    ~0.1 s per solver (a structure has up to three: one per start); a call node is handed on
-    as it is. The evaluations, and so the iterates, are the same.
-    """
-    inputs = [ca.MX.sym(name, function.sparsity_in(i)) for i, name in enumerate(function.name_in())]
-    return ca.Function(function.name(), inputs, function.call(inputs), function.name_in(), function.name_out())
 
 
 COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
@@ -189,6 +159,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     theta_free, desired, orient = _sym(x, xs, "theta_free"), _sym(p, ps, "desired"), _sym(p, ps, "orientation")
     gravity = ca.DM(GRAVITY_W)
     cost, eqs, ineqs = 0, [], []
+    samples, lifted = [], []  # per sample: v = (Theta, Theta_dot, Theta_ddot) and the symbols of its angular terms
     state = _sym(p, ps, "start")  # (k, 3)
     for i, phases in enumerate(problem.subhorizon_phase_ranges()):
         duration = float(sum(problem.phases[j].duration_s for j in phases))
@@ -217,9 +188,10 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
             forces = _sym(x, xs, f"f{j}")
             generators = _sym(p, ps, f"generators{j}")
             for s in range(n_samples):
-                orientation = theta[0][s, :].T
-                l_dot_b = symbolic.angular_momentum_rate_body(orientation, theta[1][s, :].T, theta[2][s, :].T, inertia)
-                l_dot = symbolic.rotation_zyx(orientation) @ l_dot_b  # world frame
+                samples.append(ca.vertcat(theta[0][s, :].T, theta[1][s, :].T, theta[2][s, :].T))
+                y = ca.SX.sym(f"y{len(samples)}", 6)  # lifted: (R^T L_dot, L_dot) of the sample
+                lifted.append(y)
+                l_dot_b, l_dot = y[0:3], y[3:6]
                 acc_g = acc[s, :].T - gravity
                 wrench = generators @ forces[s, :].T  # sum_g lambda_g [v_g; p x v_g]
                 total, moment = wrench[:3], wrench[3:]
@@ -266,8 +238,11 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
     curved = [int(i) for name in ("rho", "dc", "dacc", "theta_free") for i in np.arange(xs.size)[xs.slices[name][0]]]
-    ipopt.update(_derivatives(x, p, cost, g, curved))
-    oracle = _called(ca.Function("footholds_nlp", [x, p], [cost, g], ["x", "p"], ["f", "g"]))
+    v, y = ca.vertcat(*samples), ca.vertcat(*lifted)
+    functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
+    oracle = functions.pop("oracle")
+    ipopt.update(functions)
+    cost, g = substitute_terms(v, y, inertia, cost, g)
     structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg, nlp={"x": x, "p": p, "f": cost, "g": g},
                            oracle=oracle, ipopt=ipopt)
     structure.solver("convex")
