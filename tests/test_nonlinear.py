@@ -177,21 +177,48 @@ def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycle
         assert solve_nonlinear(p, start="convex").cost == pytest.approx(solve_nonlinear(p, start="hover").cost, rel=1e-5)
 
 
-@pytest.mark.parametrize("angular", ["tracked", "bounded", "zero"])
-def test_the_hessian_over_the_curved_variables_is_the_whole_lagrangian_hessian(angular):
+@pytest.mark.parametrize("angular,f_max", [("tracked", 1500.0), ("bounded", 1500.0), ("zero", 1500.0), ("tracked", None)])
+def test_ipopts_functions_are_casadis_derivatives_of_the_whole_nlp(angular, f_max):
+    # The gradient, the constraint Jacobian and the Lagrangian's Hessian come from the lifted
+    # angular terms by the chain rule (footholds.feasibility.lifted): they must be CasADi's own
+    # derivatives of the NLP's objective and constraints, at any point and multipliers.
     from footholds.feasibility import nonlinear_nlp
 
-    problem = two_step_horizon(angular=angular, angular_bound_nm=5.0 if angular == "bounded" else None)
+    problem = two_step_horizon(angular=angular, angular_bound_nm=5.0 if angular == "bounded" else None,
+                               max_normal_force_n=f_max)
     structure = nonlinear_nlp._structure(problem, NonlinearOptions())
     x, p, f, g = (structure.nlp[k] for k in ("x", "p", "f", "g"))
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
-    full = ca.Function("full", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])
+    casadi = {
+        "oracle": ca.Function("f_g", [x, p], [f, g]),
+        "grad_f": ca.Function("gradient", [x, p], [f, ca.gradient(f, x)]),
+        "jac_g": ca.Function("jacobian", [x, p], [g, ca.jacobian(g, x)]),
+        "hess_lag": ca.Function("full", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])]),
+    }
+    ours = dict(structure.ipopt, oracle=structure.oracle)
     rng = np.random.default_rng(0)
     for _ in range(3):
         args = [rng.normal(size=x.shape[0]), rng.normal(size=p.shape[0]), rng.normal(), rng.normal(size=g.shape[0])]
-        expected = full(*args).full()
-        assert np.abs(expected).max() > 1.0  # a curved Lagrangian
-        np.testing.assert_allclose(structure.ipopt["hess_lag"](*args).full(), expected, rtol=1e-9, atol=1e-9)
+        for name, expected_fn in casadi.items():
+            n_in = expected_fn.n_in()
+            for expected, got in zip(expected_fn.call(args[:n_in]), ours[name].call(args[:n_in])):
+                expected, got = expected.full(), got.full()
+                assert np.abs(expected).max() > 1.0, name  # curved, not trivially zero
+                np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max(), err_msg=name)
+
+
+def test_one_samples_hessian_in_two_stages_is_casadis_hessian():
+    terms, vjp, jacobian, hessian = symbolic.orientation_functions()
+    v, inertia = ca.SX.sym("v", 9), ca.SX.sym("inertia", 3, 3)
+    lam_f, u_w, u_b = ca.SX.sym("lam_f"), ca.SX.sym("u_w", 3), ca.SX.sym("u_b", 3)
+    y = terms(v, inertia)
+    psi = lam_f * ca.sumsqr(y[0:3]) + ca.dot(u_w, y[3:6]) + ca.dot(u_b, y[0:3])
+    direct = ca.Function("direct", [v, inertia, lam_f, u_w, u_b], [ca.hessian(psi, v)[0]])
+    for _ in range(5):
+        args = [RNG.normal(size=9), HYQ_INERTIA, RNG.normal(), RNG.normal(size=3), RNG.normal(size=3)]
+        np.testing.assert_allclose(hessian(*args).full(), direct(*args).full(), rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(vjp(args[0], HYQ_INERTIA, weights := RNG.normal(size=6)).full().ravel(),
+                                   jacobian(args[0], HYQ_INERTIA).full().T @ weights, rtol=1e-12, atol=1e-12)
 
 
 def test_a_relaxation_that_runs_out_of_iterations_hands_over_to_the_nlp_with_the_force_limit(monkeypatch):

@@ -80,11 +80,12 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     mx_v = ca.reshape(_dm(d) @ mx_x + d_p @ mx_p, 9, n)  # column s: v_s
     mx_inertia = ca.Function("inertia", [p], [inertia])(mx_p)
     mx_y = ca.vec(terms.map(n)(mx_v, mx_inertia))
-    lifted_nlp = ca.Function("lifted_nlp", [x, p, y], [cost, g])
-
     # The oracle with CasADi's own (differentiable) terms: nlpsol derives functions from it.
-    vm_terms = symbolic.orientation_functions()[0]
-    f_val, g_val = lifted_nlp(mx_x, mx_p, ca.vec(vm_terms.map(n)(mx_v, mx_inertia)))
+    # f and g are separate calls, so that IPOPT's evaluations of f alone or g alone compute
+    # only what they need.
+    vm_y = ca.vec(symbolic.orientation_functions()[0].map(n)(mx_v, mx_inertia))
+    f_val = ca.Function("lifted_f", [x, p, y], [cost])(mx_x, mx_p, vm_y)
+    g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, vm_y)
     oracle = ca.Function("footholds_nlp", [mx_x, mx_p], [f_val, g_val], ["x", "p"], ["f", "g"])
 
     f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), ca.gradient(cost, y)])(
@@ -162,7 +163,9 @@ def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, mult
                                shape=(len(keys), len(local_rows) * n))
     # rest is linear in the multipliers: its column k is rest at the k-th unit vector.
     unit = ca.Function("rest", [multipliers], [rest.nz[:]]).map(multipliers.shape[0])
-    coefficients = sp.coo_matrix(unit(np.eye(multipliers.shape[0])).sparse())
+    coefficients = sp.csc_matrix(unit(np.eye(multipliers.shape[0])).sparse())
+    coefficients.eliminate_zeros()  # each entry depends on a few multipliers only
+    coefficients = coefficients.tocoo()
     rest_map = sp.csc_matrix((coefficients.data, (np.searchsorted(keys, rest_cols * n_x + rest_rows)[coefficients.row],
                                                   coefficients.col)), shape=(len(keys), multipliers.shape[0]))
     return sparsity, blocks_map, rest_map

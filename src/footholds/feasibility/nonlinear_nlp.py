@@ -230,7 +230,10 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     # ended in a local optimum 0.2% worse (benchmarks/bench_horizon.py for the timings).
     # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
     # and the scaling passes cost ~15% of a crawl cycle, with the same iterations and optima.
-    ipopt = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tolerance,
+    # No multipliers of the parameters (calc_lam_p): nothing reads them, and computing them
+    # after every solve cost ~1 ms, a tenth of a warm-started patch cell.
+    ipopt = {"ipopt.print_level": 0, "print_time": False, "calc_lam_p": False, "ipopt.sb": "yes",
+             "ipopt.tol": options.tolerance,
              "ipopt.max_iter": options.max_iterations,
              "ipopt.mu_superlinear_decrease_power": 1.8, "ipopt.alpha_for_y": "min-dual-infeas",
              "ipopt.nlp_scaling_method": "none",
