@@ -72,8 +72,10 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     dg_dy = ca.jacobian(g, y)
     if ca.depends_on(dg_dy, ca.vertcat(x, y)):
         raise ValueError("the constraints must be linear in the lifted angular terms, with coefficients in p")
-    rest = ca.SX(n_x, n_x)
-    rest[curved, curved] = ca.hessian(lam_f * cost + constraint_part, x[curved])[0]
+    dg_dx = ca.jacobian(g, x)
+    rest = ca.SX(n_x, n_x)  # the Hessian at fixed y, from g's Jacobian: its rows' curvature in x
+    rest[curved, curved] = (ca.hessian(lam_f * cost, x[curved])[0]
+                            + ca.jacobian(dg_dx[:, curved].T @ lam_g, x[curved]))
 
     mx_x, mx_p = ca.MX.sym("x", n_x), ca.MX.sym("p", p.shape[0])
     mx_lam_f, mx_lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
@@ -94,11 +96,11 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     grad_f = ca.Function("footholds_grad_f", [mx_x, mx_p], [f_val, df_dx + _dm(d.T) @ through_y],
                          ["x", "p"], ["f", "grad_f_x"])
 
-    g_val, dg_dx = ca.Function("lifted_jac_g", [x, p, y], [g, ca.jacobian(g, x)])(mx_x, mx_p, mx_y)
+    g_val, mx_dg_dx = ca.Function("lifted_jac_g", [x, p, y], [g, dg_dx])(mx_x, mx_p, mx_y)
     local = jacobian.sparsity_out(0)
     dy_dx_sparsity, dy_dx_map = _chain_map(d, np.array(local.get_triplet()), 6, n)
     dy_dx = ca.MX(dy_dx_sparsity, _dm(dy_dx_map) @ jacobian.map(n)(mx_v, mx_inertia).nz[:])
-    jac = dg_dx + ca.Function("lifted_dg_dy", [p], [dg_dy])(mx_p) @ dy_dx
+    jac = mx_dg_dx + ca.Function("lifted_dg_dy", [p], [dg_dy])(mx_p) @ dy_dx
     jac_g = ca.Function("footholds_jac_g", [mx_x, mx_p], [g_val, jac], ["x", "p"], ["g", "jac_g_x"])
 
     weights = ca.reshape(ca.Function("lifted_weights", [p, lam_g], [ca.gradient(constraint_part, y)])(mx_p, mx_lam_g), 6, n)
@@ -161,11 +163,32 @@ def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, mult
     sparsity = ca.Sparsity.triplet(n_x, n_x, (keys % n_x).tolist(), (keys // n_x).tolist())
     blocks_map = sp.csc_matrix((values, (np.searchsorted(keys, cols * n_x + rows), sources)),
                                shape=(len(keys), len(local_rows) * n))
-    # rest is linear in the multipliers: its column k is rest at the k-th unit vector.
-    unit = ca.Function("rest", [multipliers], [rest.nz[:]]).map(multipliers.shape[0])
-    coefficients = sp.csc_matrix(unit(np.eye(multipliers.shape[0])).sparse())
-    coefficients.eliminate_zeros()  # each entry depends on a few multipliers only
-    coefficients = coefficients.tocoo()
+    coefficients = _linear_coefficients(rest.nz[:], multipliers).tocoo()
     rest_map = sp.csc_matrix((coefficients.data, (np.searchsorted(keys, rest_cols * n_x + rest_rows)[coefficients.row],
                                                   coefficients.col)), shape=(len(keys), multipliers.shape[0]))
     return sparsity, blocks_map, rest_map
+
+
+def _linear_coefficients(expression: ca.SX, symbols: ca.SX) -> sp.csc_matrix:
+    """The constant matrix A with ``expression`` = A ``symbols``, for an expression linear in
+    the symbols and in nothing else (its function fails to build otherwise).
+
+    Evaluated, not differentiated: the symbols are coloured so that no two of one colour share
+    an entry of the expression, and the expression is evaluated once per colour at the sum of
+    that colour's unit vectors (a few dozen evaluations for a few hundred symbols).
+    """
+    pattern = sp.csc_matrix(ca.DM(ca.jacobian_sparsity(expression, symbols), 1).sparse())
+    n = pattern.shape[1]
+    colour, row_colours = np.zeros(n, dtype=int), [set() for _ in range(pattern.shape[0])]
+    for column in range(n):  # greedy: the lowest colour none of its entries has yet
+        rows = pattern.indices[pattern.indptr[column] : pattern.indptr[column + 1]]
+        taken = set().union(*(row_colours[r] for r in rows))
+        colour[column] = next(c for c in range(n + 1) if c not in taken)
+        for r in rows:
+            row_colours[r].add(colour[column])
+    n_colours = int(colour.max()) + 1 if n else 0
+    seeds = np.zeros((n, n_colours))
+    seeds[np.arange(n), colour] = 1.0
+    values = np.array(ca.Function("linear", [symbols], [expression]).map(n_colours)(seeds)).reshape(-1, n_colours)
+    rows, columns = pattern.nonzero()
+    return sp.csc_matrix((values[rows, colour[columns]], (rows, columns)), shape=pattern.shape)
