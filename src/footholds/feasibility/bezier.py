@@ -22,6 +22,8 @@ from math import comb, factorial
 
 import numpy as np
 
+from .cache import BoundedCache
+
 BOUNDARY_ORDERS = ("position", "velocity", "acceleration", "jerk")
 """The CoM derivatives a boundary condition may fix, in order (derivative 0 to 3)."""
 
@@ -74,14 +76,11 @@ def basis_matrix(degree: int, times_s: np.ndarray, duration_s: float, order: int
         else:
             m = bernstein_basis(degree - order, s) @ derivative_matrix(degree, order, duration_s)
         m.setflags(write=False)
-        if len(_BASIS_CACHE) >= _BASIS_CACHE_SIZE:
-            _BASIS_CACHE.pop(next(iter(_BASIS_CACHE)))
-        _BASIS_CACHE[key] = m
+        _BASIS_CACHE.put(key, m)
     return m
 
 
-_BASIS_CACHE: dict[tuple, np.ndarray] = {}
-_BASIS_CACHE_SIZE = 512
+_BASIS_CACHE = BoundedCache(512)
 
 
 @lru_cache(maxsize=64)

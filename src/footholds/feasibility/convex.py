@@ -28,6 +28,7 @@ from functools import lru_cache
 import numpy as np
 
 from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
+from .cache import BoundedCache
 from .dynamics import (
     GRAVITY_MPS2,
     angular_momentum_rate,
@@ -38,7 +39,7 @@ from .dynamics import (
 )
 from .problem import TransitionProblem
 from .solvers import DEFAULT_SOLVER, QPSolution, QuadraticProgram, solve_qp
-from .sparse import Pattern, Placement, Rows, entries_of
+from .sparse import Placement, Rows, entries_of
 
 
 @lru_cache(maxsize=32)
@@ -165,20 +166,12 @@ class TrajectoryTerms:
     acceleration: tuple[tuple[np.ndarray, np.ndarray], ...]
 
 
-_TERMS_CACHE: dict[bytes, TrajectoryTerms] = {}
-_TERMS_CACHE_SIZE = 64
+_TERMS_CACHE = BoundedCache(64)
 
 
 def trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     """The foothold-independent terms of ``problem``, computed once per distinct trajectory."""
-    key = _trajectory_key(problem)
-    terms = _TERMS_CACHE.get(key)
-    if terms is None:
-        terms = _compute_trajectory_terms(problem)
-        if len(_TERMS_CACHE) >= _TERMS_CACHE_SIZE:
-            _TERMS_CACHE.pop(next(iter(_TERMS_CACHE)))
-        _TERMS_CACHE[key] = terms
-    return terms
+    return _TERMS_CACHE.get_or_make(_trajectory_key(problem), lambda: _compute_trajectory_terms(problem))
 
 
 def _trajectory_key(problem: TransitionProblem) -> bytes:
@@ -276,12 +269,8 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
 
     hessian, q = cost.rows(offset)
     key = _structure_key(problem, terms)
-    patterns = _PATTERNS.get(key)
-    if patterns is None:
-        patterns = (eq.pattern(offset), ineq.pattern(offset), hessian.pattern(offset, n_rows=offset))
-        if len(_PATTERNS) >= 64:
-            _PATTERNS.pop(next(iter(_PATTERNS)))
-        _PATTERNS[key] = patterns
+    patterns = _PATTERNS.get_or_make(
+        key, lambda: (eq.pattern(offset), ineq.pattern(offset), hessian.pattern(offset, n_rows=offset)))
     a_eq, g, p = (pattern.matrix(rows.values()) for pattern, rows in zip(patterns, (eq, ineq, hessian)))
     lb, ub = np.full(offset, -np.inf), np.full(offset, np.inf)
     for cols, value in lower:
@@ -295,7 +284,7 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     )
 
 
-_PATTERNS: dict[tuple, tuple[Pattern, Pattern, Pattern]] = {}
+_PATTERNS = BoundedCache(64)
 """The sparsity patterns of A_eq, G and P per problem structure."""
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from .bezier import basis_matrix, boundary_maps
+from .cache import BoundedCache
 from .dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
 from .lifted import nlp_functions, substitute_terms
 from .problem import TransitionProblem
@@ -87,7 +88,7 @@ WARM_MU_INIT = 1e-8
 1e-8 takes a stairs patch's cells 3.3 IPOPT iterations on average where 1e-5 took 6.7, to the
 same optima (benchmarks/bench_horizon.py, ``footholds patch --formulation nonlinear``)."""
 
-_STRUCTURES: dict[tuple, _Structure] = {}
+_STRUCTURES = BoundedCache(16)
 
 
 def _orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
@@ -259,12 +260,7 @@ def clear_structures() -> None:
 
 
 def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
-    key = _structure_key(problem, options)
-    if key not in _STRUCTURES:
-        if len(_STRUCTURES) >= 16:
-            _STRUCTURES.pop(next(iter(_STRUCTURES)))
-        _STRUCTURES[key] = _build_structure(problem, options)
-    return _STRUCTURES[key]
+    return _STRUCTURES.get_or_make(_structure_key(problem, options), lambda: _build_structure(problem, options))
 
 
 def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.ndarray) -> np.ndarray:

@@ -19,6 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import SolverNotFound
+from .cache import BoundedCache
 
 DEFAULT_SOLVER = "auto"
 """piqp, and clarabel for the rare problems piqp does not settle (max iterations, numerics)."""
@@ -144,7 +145,7 @@ def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolut
     return QPSolution(status, z, "clarabel", elapsed, int(result.iterations))
 
 
-_PIQP_SOLVERS: dict[bytes, object] = {}
+_PIQP_SOLVERS = BoundedCache(16)
 
 
 def _pattern_key(qp: QuadraticProgram) -> bytes:
@@ -198,10 +199,7 @@ def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
     solver = _PIQP_SOLVERS.get(key)
     start = time.perf_counter()
     if solver is None:
-        solver = piqp_solver(qp)
-        if len(_PIQP_SOLVERS) >= 16:
-            _PIQP_SOLVERS.pop(next(iter(_PIQP_SOLVERS)))
-        _PIQP_SOLVERS[key] = solver
+        solver = _PIQP_SOLVERS.put(key, piqp_solver(qp))
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
     name = piqp_status(solver.solve())
