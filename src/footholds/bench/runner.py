@@ -167,6 +167,7 @@ def nonlinear(robot, repeats: int) -> dict:
     from ..examples import crawl_transition
     from ..feasibility.convex import solve_convex
     from ..feasibility.nonlinear import solve_nonlinear
+    from ..feasibility.nonlinear_nlp import _STRUCTURES, clear_structures
     from ..gait import crawl
     from ..planning import plan_problem
     from ..terrain import scenario
@@ -180,7 +181,9 @@ def nonlinear(robot, repeats: int) -> dict:
         previous = result if result.feasible else previous
     stairs = scenario("stairs")
     cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
-    solve_nonlinear(cycles[0])  # builds the NLP of the cycle's structure
+    clear_structures()
+    _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
+    build_s = sum(structure.build_time_s for structure in _STRUCTURES.values())
     runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
     convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in cycles[1:]]
     return {
@@ -193,6 +196,7 @@ def nonlinear(robot, repeats: int) -> dict:
         "cycle_iterations": float(np.median([r.iterations for r, _ in runs])),
         "cycle_feasible": int(sum(r.feasible for r, _ in runs)), "cycles": len(runs),
         "cycle_subhorizons": cycles[0].n_subhorizons,
+        "cycle_nlp_build_ms": _ms(build_s), "cycle_first_call_ms": _ms(first_s),
     }
 
 
@@ -455,6 +459,8 @@ def format_report(report: dict) -> str:
         f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
         f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms); "
         f"the same cycles convex {n['cycle_convex_ms']:.1f} ms",
+        f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
+        f"{n['cycle_first_call_ms']:.0f} ms",
     ]
     ps = report["planning_step"]
     lines += [

@@ -241,7 +241,10 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
              "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
-    curved = [int(i) for name in ("rho", "dc", "dacc", "theta_free") for i in np.arange(xs.size)[xs.slices[name][0]]]
+    # The NLP with the angular terms as symbols y: IPOPT's functions by the chain rule through
+    # each sample's v (lifted.py). At fixed y the Lagrangian is curved in the CoM points and the
+    # way-point offsets only (the edge weights enter linearly, the orientation only through y).
+    curved = [int(i) for name in ("rho", "dc", "dacc") for i in np.arange(xs.size)[xs.slices[name][0]]]
     v, y = ca.vertcat(*samples), ca.vertcat(*lifted)
     functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
     oracle = functions.pop("oracle")
