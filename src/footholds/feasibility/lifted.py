@@ -72,6 +72,12 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     dg_dy = ca.jacobian(g, y)
     if ca.depends_on(dg_dy, ca.vertcat(x, y)):
         raise ValueError("the constraints must be linear in the lifted angular terms, with coefficients in p")
+    df_dy = ca.gradient(cost, y)
+    body = np.tile(np.r_[np.ones(3), np.zeros(3)], n)  # the R^T L_dot entries of y
+    d2f_dy2 = ca.jacobian(df_dy, y)
+    if ca.depends_on(ca.vertcat(df_dy, d2f_dy2.nz[:]), ca.vertcat(x, p)) or not np.array_equal(
+            np.array(ca.evalf(d2f_dy2)), np.diag(2.0 * body)):
+        raise ValueError("the cost's angular part must be sum_s |R^T L_dot_s|^2, apart from terms without them")
     dg_dx = ca.jacobian(g, x)
     rest = ca.SX(n_x, n_x)  # the Hessian at fixed y, from g's Jacobian: its rows' curvature in x
     rest[curved, curved] = (ca.hessian(lam_f * cost, x[curved])[0]
@@ -90,8 +96,7 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, vm_y)
     oracle = ca.Function("footholds_nlp", [mx_x, mx_p], [f_val, g_val], ["x", "p"], ["f", "g"])
 
-    f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), ca.gradient(cost, y)])(
-        mx_x, mx_p, mx_y)
+    f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), df_dy])(mx_x, mx_p, mx_y)
     through_y = ca.vec(vjp.map(n)(mx_v, mx_inertia, ca.reshape(df_dy, 6, n)))
     grad_f = ca.Function("footholds_grad_f", [mx_x, mx_p], [f_val, df_dx + _dm(d.T) @ through_y],
                          ["x", "p"], ["f", "grad_f_x"])
