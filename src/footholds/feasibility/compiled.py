@@ -65,8 +65,8 @@ def _load(name: str, functions: tuple[ca.Function, ...], compiler: str) -> tuple
         generator.add(function)
     source = generator.dump()
     key = hashlib.sha256("\0".join([source, compiler, *FLAGS, ca.__version__]).encode()).hexdigest()[:16]
-    library = cache_directory() / f"{name}-{key}.so"
     try:
+        library = cache_directory() / f"{name}-{key}.so"  # Path.home() raises RuntimeError without a home
         if not library.exists():
             _compile(source, compiler, library)
         loaded = tuple(ca.external(f.name(), str(library)) for f in functions)

@@ -133,21 +133,28 @@ def _sample_blocks(d: sp.csr_matrix, n: int):
         yield s, columns, block[:, columns].toarray()
 
 
+def _sparsity_of(shape: tuple[int, int], *entries: tuple[np.ndarray, np.ndarray]):
+    """The CasADi sparsity holding every (rows, cols) of ``entries``, and a function giving the
+    nonzero index (CSC order) of entries (rows, cols)."""
+    n_rows = shape[0]
+    keys = np.unique(np.concatenate([np.asarray(c) * n_rows + np.asarray(r) for r, c in entries]))
+    sparsity = ca.Sparsity.triplet(*shape, (keys % n_rows).tolist(), (keys // n_rows).tolist())
+    return sparsity, lambda rows, cols: np.searchsorted(keys, np.asarray(cols) * n_rows + np.asarray(rows))
+
+
 def _chain_map(d: sp.csr_matrix, local: np.ndarray, rows_per_sample: int, n: int) -> tuple[ca.Sparsity, sp.csc_matrix]:
     """The sparsity of blockdiag(J_s) D, J_s of pattern ``local`` (rows, cols), and the
     constant matrix taking every sample's J_s nonzeros (in order) to its nonzeros."""
     local_rows, local_cols = local
     rows, cols, sources, values = [], [], [], []
     for s, columns, dense in _sample_blocks(d, n):
-        entry, c = np.nonzero(dense[local_cols])  # J_s[a, k] D[9 s + k, column]
+        picked = dense[local_cols]  # row e: D's row of v_s entry k for J_s[a, k]
+        entry, c = np.nonzero(picked)
         rows.append(rows_per_sample * s + local_rows[entry]), cols.append(columns[c])
-        sources.append(len(local_rows) * s + entry), values.append(dense[local_cols][entry, c])
+        sources.append(len(local_rows) * s + entry), values.append(picked[entry, c])
     rows, cols, sources, values = (np.concatenate(a) for a in (rows, cols, sources, values))
-    n_rows = rows_per_sample * n
-    keys = np.unique(cols * n_rows + rows)
-    sparsity = ca.Sparsity.triplet(n_rows, d.shape[1], (keys % n_rows).tolist(), (keys // n_rows).tolist())
-    position = np.searchsorted(keys, cols * n_rows + rows)
-    return sparsity, sp.csc_matrix((values, (position, sources)), shape=(len(keys), len(local_rows) * n))
+    sparsity, position = _sparsity_of((rows_per_sample * n, d.shape[1]), (rows, cols))
+    return sparsity, sp.csc_matrix((values, (position(rows, cols), sources)), shape=(sparsity.nnz(), len(local_rows) * n))
 
 
 def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, multipliers: ca.SX):
@@ -164,13 +171,11 @@ def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, mult
         values.append(products[entry, i, j])
     rows, cols, sources, values = (np.concatenate(a) for a in (rows, cols, sources, values))
     rest_rows, rest_cols = (np.array(a, dtype=int) for a in rest.sparsity().get_triplet())
-    keys = np.unique(np.concatenate([cols * n_x + rows, rest_cols * n_x + rest_rows]))
-    sparsity = ca.Sparsity.triplet(n_x, n_x, (keys % n_x).tolist(), (keys // n_x).tolist())
-    blocks_map = sp.csc_matrix((values, (np.searchsorted(keys, cols * n_x + rows), sources)),
-                               shape=(len(keys), len(local_rows) * n))
+    sparsity, position = _sparsity_of((n_x, n_x), (rows, cols), (rest_rows, rest_cols))
+    blocks_map = sp.csc_matrix((values, (position(rows, cols), sources)), shape=(sparsity.nnz(), len(local_rows) * n))
     coefficients = _linear_coefficients(rest.nz[:], multipliers).tocoo()
-    rest_map = sp.csc_matrix((coefficients.data, (np.searchsorted(keys, rest_cols * n_x + rest_rows)[coefficients.row],
-                                                  coefficients.col)), shape=(len(keys), multipliers.shape[0]))
+    rest_map = sp.csc_matrix((coefficients.data, (position(rest_rows, rest_cols)[coefficients.row], coefficients.col)),
+                             shape=(sparsity.nnz(), multipliers.shape[0]))
     return sparsity, blocks_map, rest_map
 
 

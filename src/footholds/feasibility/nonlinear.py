@@ -24,8 +24,9 @@ eq. 3) is substituted into the dynamics. The cost is sum ||L_dot||^2 + ||c''||^2
 
 The NLP is built once per *structure* (which feet in which phase, phase durations, samples,
 modes) with every other number as a parameter, and solved by IPOPT with exact derivatives
-(CasADi's, taken per sample and assembled by the chain rule: :mod:`.lifted`). It starts from the convex solution of the same problem (or from a previous nonlinear
-solution, for a neighbouring foothold). Constraints are sampled only: L_dot_f(Theta) is not a
+(CasADi's, taken per sample and assembled by the chain rule: :mod:`.lifted`). It starts from
+the convex solution of the same problem (or from a previous nonlinear solution, for a
+neighbouring foothold). Constraints are sampled only: L_dot_f(Theta) is not a
 polynomial, so the control-point argument of the "continuous" mode does not apply.
 
 Angular modes: "tracked" (the paper: L_dot free, minimized), "zero" (L_dot = 0 at the samples)
