@@ -57,26 +57,54 @@ def test_a_foothold_stood_on_over_several_subhorizons_gets_the_straightforward_v
         _agree(problem, "RF", problem.phases[2].contacts["RF"], OFFSETS[:5])
 
 
-@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
-def test_without_the_forces_of_the_untouched_phases_the_verdicts_and_costs_stay(constraints):
-    # C-CROC's problem (L_dot = 0, no force bound): the phases before the touch-down become rows
-    # on x (their contact wrench cones), and the touched phase keeps its forces.
-    problem = crawl_transition(angular="zero", max_normal_force_n=None, constraints=constraints)
+WRENCH_SPACE_MODES = [dict(), dict(angular="bounded", angular_bound_nm=20.0), dict(angular="zero", max_normal_force_n=None),
+                      dict(angular="zero", max_normal_force_n=None, constraints="continuous")]
+WRENCH_SPACE_IDS = ["tracked", "bounded", "ccroc-sampled", "ccroc-continuous"]
+
+
+def _wrench_space(evaluator, index=0):
+    return evaluator._subhorizons[index].reduced
+
+
+@pytest.mark.parametrize("fields", WRENCH_SPACE_MODES, ids=WRENCH_SPACE_IDS)
+def test_in_wrench_space_only_the_candidates_forces_stay_and_the_answers_do_not_change(fields):
+    problem = crawl_transition(**fields)
     nominal = problem.phases[-1].contacts["RF"]
     evaluator = CandidateEvaluator(problem, "RF", nominal)
-    reduced = evaluator._subhorizons[0].reduced
-    assert reduced is not None
-    assert reduced.qp.n_variables < evaluator._subhorizons[0].qp.n_variables / 2
+    solver = _wrench_space(evaluator)
+    assert solver is not None
+    full = evaluator._subhorizons[0].qp
+    touched_nodes = evaluator._subhorizons[0].n_nodes
+    assert len(solver.qp.q) == solver.qp.n_z + 3 * touched_nodes < full.n_variables / 2
+    assert solver.relaxed == "optimal"
     verdicts = _agree(problem, "RF", nominal)
-    assert any(verdicts) and not all(verdicts)
-    horizon = two_step_horizon(angular="zero", max_normal_force_n=None)
-    _agree(horizon, "RF", horizon.phases[2].contacts["RF"], OFFSETS[:5])
+    assert any(verdicts)
+    if fields.get("angular") == "zero":
+        assert not all(verdicts)
 
 
-def test_a_reduced_optimum_that_breaks_a_dropped_row_goes_to_the_full_qp(monkeypatch):
+def test_a_cell_whose_foot_cannot_carry_the_relaxed_optimum_is_solved_in_wrench_space():
+    problem = crawl_transition()
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    solver = _wrench_space(evaluator)
+    near, far = nominal + [0.02, 0.0, 0.0], nominal + [0.0, 0.35, 0.0]
+    relaxed = solver.relaxed_cost
+    carried, moved = evaluator.evaluate(near), evaluator.evaluate(far)
+    assert carried.settled_by == ("relaxation",) and carried.cost == relaxed  # the relaxation's optimum, exactly
+    assert moved.settled_by == ("wrench_space",)
+    assert moved.cost > relaxed * (1 + 1e-6)  # not carried: the wrench-space QP's optimum is worse
+    assert moved.cost == pytest.approx(solve_convex(with_foothold(problem, "RF", nominal, far)).cost, rel=1e-6)
+    solver.check = None  # every cell to the wrench-space QP: the same answers
+    _agree(problem, "RF", nominal, OFFSETS[:4])
+    assert evaluator.evaluate(near).settled_by == ("wrench_space",)
+    assert "full" not in evaluator._subhorizons[0].__dict__  # the QP with forces was never set up
+
+
+def test_a_cell_the_wrench_space_qp_does_not_settle_goes_to_the_qp_with_forces(monkeypatch):
     from footholds.feasibility import candidates
 
-    problem = crawl_transition(angular="zero", max_normal_force_n=None)
+    problem = crawl_transition()
     nominal = problem.phases[-1].contacts["RF"]
     calls = []
     full_solve = candidates.piqp_status
@@ -85,31 +113,66 @@ def test_a_reduced_optimum_that_breaks_a_dropped_row_goes_to_the_full_qp(monkeyp
         calls.append(code)
         return full_solve(code)
 
-    monkeypatch.setattr(candidates._FixedPhasesEliminated, "TOLERANCE", -1.0)  # every check fails
     monkeypatch.setattr(candidates, "piqp_status", counted)
-    verdicts = _agree(problem, "RF", nominal, OFFSETS[:3])
-    assert all(verdicts)
-    assert len(calls) == 2 * 3  # each feasible candidate: the reduced QP, then the full one
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    solver = _wrench_space(evaluator)
+    solver.check = None
+    solver.model.settings = {"iter_limit": 1}  # DAQP stops at its first iteration: unsettled
+    for offset in OFFSETS[:3]:
+        cell = nominal + [offset[0], offset[1], 0.0]
+        fast, slow = evaluator.evaluate(cell), solve_convex(with_foothold(problem, "RF", nominal, cell))
+        assert fast.feasible == slow.feasible and fast.cost == pytest.approx(slow.cost, rel=1e-6)
+        assert fast.settled_by == ("qp",)
+    assert len(calls) == 3  # each cell: the QP with its forces
+
+
+def test_a_relaxation_that_is_infeasible_already_makes_every_cell_infeasible():
+    problem = crawl_transition(angular="zero", friction=0.05)  # the sway before the touch-down slips
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    assert _wrench_space(evaluator).relaxed == "infeasible"
+    assert not any(_agree(problem, "RF", nominal, OFFSETS[:3]))
+
+
+def test_the_answers_do_not_depend_on_the_cells_solved_before():
+    problem = crawl_transition(angular="bounded", angular_bound_nm=20.0)
+    nominal = problem.phases[-1].contacts["RF"]
+    cells = [nominal + [x, y, 0.0] for x, y in OFFSETS[:6]]
+    forwards = [CandidateEvaluator(problem, "RF", nominal).evaluate(c) for c in cells]  # each from a fresh evaluator
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    backwards = [evaluator.evaluate(c) for c in cells[::-1]][::-1]
+    assert [v.feasible for v in forwards] == [v.feasible for v in backwards]
+    # To round-off: DAQP's proximal steps (for the candidate's cost-free forces) start from its last point.
+    np.testing.assert_allclose([v.cost for v in forwards], [v.cost for v in backwards], rtol=1e-11, equal_nan=True)
 
 
 def test_the_forces_are_eliminated_only_for_enough_candidates_to_repay_it():
     from footholds.feasibility.candidates import ELIMINATION_MIN_CANDIDATES
 
-    problem = crawl_transition(angular="zero", max_normal_force_n=None)
+    problem = crawl_transition()
     nominal = problem.phases[-1].contacts["RF"]
     few = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES - 1)
     many = CandidateEvaluator(problem, "RF", nominal, expected_candidates=ELIMINATION_MIN_CANDIDATES)
-    assert few._subhorizons[0].reduced is None and many._subhorizons[0].reduced is not None
+    assert _wrench_space(few) is None and _wrench_space(many) is not None
     cell = nominal + [0.04, -0.06, 0.0]
     assert few.evaluate(cell).cost == pytest.approx(many.evaluate(cell).cost, rel=1e-6)
 
 
-def test_the_forces_stay_where_eliminating_them_does_not_pay():
-    # L_dot tracked or bounded: every node keeps its L_dot, its rows on x and L_dot do not
-    # collapse; a force bound: polytopes of up to hundreds of facets (0.3 s of Qhull on stairs).
-    for fields in (dict(), dict(max_normal_force_n=None), dict(angular="bounded", angular_bound_nm=20.0), dict(angular="zero")):
-        problem = crawl_transition(**fields)
-        assert CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])._subhorizons[0].reduced is None
+def test_the_forces_stay_where_the_wrench_space_form_does_not_apply(monkeypatch):
+    from footholds.feasibility import wrench_space
+
+    # Continuous constraints with L_dot: the cost is not diagonal in L_dot's control points.
+    problem = crawl_transition(constraints="continuous")
+    assert _wrench_space(CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])) is None
+    # Two feet besides the candidate (the second sub-horizon's swing phase): no full-dimensional polytope.
+    horizon = two_step_horizon()
+    evaluator = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])
+    assert _wrench_space(evaluator, 0) is not None and _wrench_space(evaluator, 1) is None
+    # Too many facets for a dense matrix.
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
+    problem = crawl_transition()
+    assert _wrench_space(CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])) is None
+    _agree(problem, "RF", problem.phases[-1].contacts["RF"], OFFSETS[:3])
 
 
 def test_a_new_terrain_normal_is_that_of_the_candidate_problem():

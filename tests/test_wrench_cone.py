@@ -1,4 +1,4 @@
-"""Contact wrench cones in halfspace form and the rows they leave on the CoM's free point."""
+"""Contact wrench cones and polytopes in halfspace form: exactly the wrenches the feet can exert."""
 
 import numpy as np
 import pytest
@@ -6,18 +6,25 @@ from scipy.optimize import linprog
 
 from footholds.examples import crawl_transition
 from footholds.feasibility.dynamics import wrench_generators
-from footholds.feasibility.wrench_cone import cone_facets, irredundant_rows
+from footholds.feasibility.wrench_cone import _cone_facets_through_origin, cone_facets, wrench_polytope
 
 
-def _in_cone_lp(generators, w) -> bool:
-    lp = linprog(np.zeros(len(generators)), A_eq=generators.T, b_eq=w, bounds=[(0, None)] * len(generators), method="highs")
+def _exertable_lp(generators, w, n_legs=None, f_max=None) -> bool:
+    """Is w = sum lambda_g v_g with lambda >= 0 (and each foot's sum <= f_max)? By HiGHS."""
+    bound = {} if f_max is None else dict(A_ub=np.repeat(np.eye(n_legs), 4, axis=1), b_ub=np.full(n_legs, f_max))
+    lp = linprog(np.zeros(len(generators)), A_eq=generators.T, b_eq=w, bounds=[(0, None)] * len(generators),
+                 method="highs", **bound)
     return lp.status == 0
+
+
+def _phase_generators(phase: int) -> np.ndarray:
+    problem = crawl_transition()
+    return wrench_generators(problem.phases[phase], problem.friction, problem.initial.com).T
 
 
 @pytest.mark.parametrize("phase", [0, 1], ids=["four feet", "three feet"])
 def test_the_halfspaces_hold_exactly_the_wrenches_the_feet_can_exert(phase):
-    problem = crawl_transition()
-    generators = wrench_generators(problem.phases[phase], problem.friction, problem.initial.com).T
+    generators = _phase_generators(phase)
     facets = cone_facets(generators)
     assert np.allclose(np.linalg.norm(facets, axis=1), 1.0)
     assert np.all(generators @ facets.T <= 1e-9)  # every edge wrench is inside
@@ -26,10 +33,46 @@ def test_the_halfspaces_hold_exactly_the_wrenches_the_feet_can_exert(phase):
     for _ in range(200):
         w = rng.normal(size=6) + generators.mean(axis=0) * rng.uniform(0.0, 6.0)
         by_facets = bool(np.all(facets @ w <= 1e-9))
-        assert by_facets == _in_cone_lp(generators, w)
+        assert by_facets == _exertable_lp(generators, w)
         inside += by_facets
         outside += not by_facets
     assert inside > 20 and outside > 20  # both sides were tried
+
+
+@pytest.mark.parametrize("phase", [0, 1], ids=["four feet", "three feet"])
+def test_with_a_force_bound_the_polytope_holds_exactly_the_wrenches_within_it(phase):
+    generators = _phase_generators(phase)
+    n_legs, f_max = len(generators) // 4, 0.9  # per foot, in the units of the generators' normal force
+    h_w, h = wrench_polytope(generators, n_legs, f_max)
+    assert np.allclose(np.linalg.norm(h_w, axis=1), 1.0)
+    assert np.all(h_w @ (f_max * generators).T <= h[:, None] + 1e-9)  # a foot at its bound on an edge
+    rng = np.random.default_rng(10 + phase)
+    inside = outside = unbounded_only = 0
+    for _ in range(200):
+        w = rng.normal(size=6) * 0.2 + generators.mean(axis=0) * rng.uniform(0.0, 1.2 * n_legs * f_max)
+        by_facets = bool(np.all(h_w @ w <= h + 1e-9))
+        assert by_facets == _exertable_lp(generators, w, n_legs, f_max)
+        inside += by_facets
+        outside += not by_facets
+        unbounded_only += (not by_facets) and _exertable_lp(generators, w)
+    assert inside > 20 and unbounded_only > 20  # the bound itself was tested, not only the pyramids
+    cone_rows, zeros = wrench_polytope(generators, n_legs, None)
+    assert np.array_equal(cone_rows, cone_facets(generators)) and not zeros.any()
+
+
+def test_the_cut_through_the_cone_and_the_hull_through_its_apex_give_the_same_facets():
+    for phase in (0, 1):
+        rays = _phase_generators(phase)
+        rays = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+        assert np.allclose(cone_facets(rays), _cone_facets_through_origin(rays), atol=1e-9)
+
+
+def test_a_cone_its_mean_direction_does_not_cut_is_found_through_its_apex():
+    rays = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, -1.0, 0.01]])  # pointed: (1, 1, 300) sees all
+    facets = cone_facets(rays)  # the rays' mean is (0, 0, 1), at 90 degrees to the first two
+    assert len(facets) == 3
+    assert np.all(rays @ facets.T <= 1e-12)
+    assert np.all(facets @ rays.sum(axis=0) < 0.0)  # the inside is below every facet
 
 
 def test_feet_on_one_line_give_no_full_cone():
@@ -38,18 +81,5 @@ def test_feet_on_one_line_give_no_full_cone():
     generators = np.array([np.r_[e, np.cross(p, e)] for p in feet for e in edges])
     with pytest.raises(ValueError, match="full-dimensional"):
         cone_facets(generators)
-
-
-def test_only_the_facets_of_the_polytope_are_kept():
-    cube = np.vstack([np.eye(3), -np.eye(3)])
-    looser = np.vstack([cube, 0.5 * np.ones((1, 3)), [[1.0, 1.0, 0.0]]])  # x+y+z <= 4 and x+y <= 3: implied
-    rhs = np.r_[np.ones(6), 2.0, 3.0]
-    assert irredundant_rows(looser, rhs).tolist() == list(range(6))
-    cut = np.vstack([looser, [[1.0, 1.0, 1.0]]])  # x+y+z <= 1 cuts a corner: a facet
-    assert irredundant_rows(cut, np.r_[rhs, 1.0]).tolist() == [0, 1, 2, 3, 4, 5, 8]
-
-
-def test_an_empty_or_flat_polytope_is_not_reduced():
-    cube = np.vstack([np.eye(3), -np.eye(3)])
-    assert irredundant_rows(cube, np.r_[np.ones(3), -2.0 * np.ones(3)]) is None  # x >= 2 and x <= 1
-    assert irredundant_rows(cube, np.r_[np.ones(3), np.ones(2), -1.0]) is None  # z = 1 exactly: no interior
+    with pytest.raises(ValueError, match="full-dimensional"):
+        wrench_polytope(generators, 2, 1.0)

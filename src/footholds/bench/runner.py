@@ -26,6 +26,7 @@ import platform
 import subprocess
 import sys
 import time
+from collections import Counter
 from collections.abc import Callable
 
 import numpy as np
@@ -75,7 +76,8 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
     verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
     cells = np.array(candidates)[None, :, :]
     maps = evaluate_patch(problem, leg, nominal_w, cells, workers=workers)  # builds its own evaluator
-    return {
+    settled = Counter(step for v in verdicts for step in v.settled_by)
+    out = {
         "candidates": len(candidates),
         "feasible": int(sum(v.feasible for v in verdicts)),
         "per_candidate_ms": float(np.median([_ms(v.solve_time_s) for v in verdicts])),
@@ -83,8 +85,15 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
         "patch_serial_ms": _ms(build_s + serial_s),
         "patch_parallel_ms": _ms(maps.solve_time_s),
         "workers": workers,
+        "settled_by": {step: settled[step] for step in ("relaxation", "wrench_space", "qp")},
         "verdicts": [bool(v.feasible) for v in verdicts],
     }
+    solvers = [sub.reduced for sub in evaluator._subhorizons if sub.reduced is not None]
+    if solvers:  # the same candidates with the relaxation's shortcut off: every cell to DAQP
+        for solver in solvers:
+            solver.check = None
+        out["wrench_space_per_candidate_ms"] = float(np.median([_ms(evaluator.evaluate(c).solve_time_s) for c in candidates]))
+    return out
 
 
 def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
@@ -412,6 +421,15 @@ def targets(report: dict) -> list[dict]:
     return rows
 
 
+def _settled_line(patch: dict) -> str:
+    """What settled the patch's sub-horizon solves, and the cost of the wrench-space QP alone."""
+    settled = ", ".join(f"{k} {v}" for k, v in patch["settled_by"].items())
+    line = f"settled by: {settled}"
+    if "wrench_space_per_candidate_ms" in patch:
+        line += f"; every cell through the wrench-space QP (DAQP): {patch['wrench_space_per_candidate_ms']:.2f} ms/candidate"
+    return line
+
+
 def format_report(report: dict) -> str:
     """The human-readable table of :func:`run`'s report."""
     lines = []
@@ -423,6 +441,7 @@ def format_report(report: dict) -> str:
         f"f_max {p['mode']['max_normal_force_n']} N), {p['feasible']} feasible:",
         f"  fast path     {p['per_candidate_ms']:8.2f} ms/candidate  patch {p['patch_serial_ms']:8.1f} ms (1 core)"
         f"  {p['patch_parallel_ms']:8.1f} ms ({p['workers']} workers)",
+        f"  {_settled_line(p)}",
         f"  straightforward {s['per_candidate_ms']:6.2f} ms/candidate  -> {s['per_candidate_ms'] / p['per_candidate_ms']:.1f}x;"
         f" verdicts agree {s['verdicts_agree']}/{s['candidates']}",
     ]
@@ -436,6 +455,7 @@ def format_report(report: dict) -> str:
             f"{c['patch_ms']:8.1f} ms ({c['patch_shared_cones_ms']:.1f} ms with shared cones)",
             f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (1 core)"
             f"  {o['patch_parallel_ms']:8.1f} ms ({o['workers']} workers)",
+            f"  {_settled_line(o)}",
             f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x ({o['workers']} workers), "
             f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (1 core)",
             f"  C-CROC patch / ours default-mode patch ({p['workers']} workers): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",

@@ -18,10 +18,13 @@ exactly those ``build_convex`` makes for the candidate's problem, so the verdict
 the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
 it is handed to Clarabel, as the "auto" solver does.
 
-In the "zero" angular mode without a force bound (C-CROC's problem) the phases the foothold does
-not touch lose their forces altogether: their contact wrench cones become a handful of rows on
-the CoM's free point (:class:`_FixedPhasesEliminated`, :mod:`.wrench_cone`), and each
-candidate's QP is the touched phases' part alone, about a third of the variables.
+For a patch (:data:`ELIMINATION_MIN_CANDIDATES` cells or more) each sub-horizon is first put
+in wrench space (:mod:`.wrench_space`): every foot's forces leave the QP but the candidate's,
+through the wrench polytopes of the feet that do not move, computed once. A cell is then
+answered by the optimum of the relaxation without the touched phases (solved once) when its
+foot can carry it, else by the wrench-space QP (DAQP); both are exact. Where that form does not
+apply (two feet or fewer besides the candidate, continuous constraints with L_dot, too many
+facets) or DAQP does not settle a cell, the QP with its forces decides.
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
@@ -32,17 +35,16 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..errors import ProblemError
 from .convex import build_convex, contact_rows, scaled_force_bound
-from .dynamics import wrench_generators
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
-from .wrench_cone import cone_facets, irredundant_rows
+from .wrench_space import WrenchSpaceSolver, wrench_space_qp
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
@@ -62,6 +64,9 @@ class CandidateVerdict:
         failed_subhorizon: Index (among the affected ones) of that QP, None when feasible.
         iterations: Solver iterations over the QPs solved.
         solve_time_s: Wall time of the updates and solves [s].
+        settled_by: Per sub-horizon solved, what answered: "relaxation" (the wrench-space
+            relaxation's optimum, carried by the candidate's foot), "wrench_space" (DAQP) or
+            "qp" (the QP with its forces).
     """
 
     feasible: bool
@@ -70,6 +75,7 @@ class CandidateVerdict:
     failed_subhorizon: int | None
     iterations: int
     solve_time_s: float
+    settled_by: tuple[str, ...] = ()
 
 
 class _UpdatableQP:
@@ -121,24 +127,31 @@ class _SubhorizonQP:
             return
         self.nominal_normal_w = normals[0]
         self._nominal_rows = self._contact_rows(self.nominal_normal_w)
-        entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
-        self.full = _UpdatableQP(self.qp, data_positions(self.qp.A_eq, entries[0], entries[1]),
-                                 data_positions(self.qp.G, entries[2], entries[3]))
-        self.reduced = _FixedPhasesEliminated.of(problem, build, touched, entries) if eliminate else None
+        self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
+        self.reduced = None
+        if eliminate:
+            reduced = wrench_space_qp(problem, build, leg, touched, nominal_w - self.origin_w, self._nominal_rows, self.f_max_scaled)
+            self.reduced = None if reduced is None else WrenchSpaceSolver(reduced)
+
+    @cached_property
+    def full(self) -> _UpdatableQP:
+        """The QP with its forces (set up at first need: the wrench-space QP may settle all)."""
+        eq_rows, eq_cols, g_rows, g_cols = self._entries
+        return _UpdatableQP(self.qp, data_positions(self.qp.A_eq, eq_rows, eq_cols), data_positions(self.qp.G, g_rows, g_cols))
 
     def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
         return np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
 
-    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int]:
-        """(status, cost, iterations) with the leg's foothold at ``foothold_w`` and the terrain
-        normal ``normal_w`` there (None: the nominal foothold's)."""
+    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
+        """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
+        the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
         arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)  # -[p - o]x, as in -A f
         rows = self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
         iterations = 0
         if self.reduced is not None:
-            status, cost, iterations = self.reduced.solve(arm, rows)
+            status, cost, iterations, step = self.reduced.solve(foothold_w - self.origin_w, rows)
             if status in ("optimal", "infeasible"):
-                return status, cost, iterations
+                return status, cost, iterations, step
         status, count = self.full.solve(arm, rows)
         iterations += count
         if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
@@ -146,101 +159,13 @@ class _SubhorizonQP:
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
                 z = fallback.z
-                return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations
-        return status, self.full.cost if status == "optimal" else float("nan"), iterations
-
-
-class _FixedPhasesEliminated:
-    """A sub-horizon's QP without the forces of the phases the candidate does not touch.
-
-    For the "zero" angular mode without a force bound (C-CROC's problem), whose cost depends on
-    x alone: the feet of those phases can produce a node's wrench w_k(x) exactly when it lies in
-    their contact wrench cone, ``H w_k(x) <= 0`` (:mod:`.wrench_cone`), rows on x alone. Their
-    forces and dynamics rows go; the few rows that bound x (the facets of the polytope all the
-    nodes' rows make) replace them. What is left is the touched phases' part of the QP: about a
-    third of the variables, three to four times faster to solve.
-
-    The reduced QP is a relaxation (it keeps only some of the rows on x), so its
-    infeasibility is the full QP's; its optimum is the full QP's when x satisfies every node's
-    rows, which is checked, else the full QP is solved.
-    """
-
-    TOLERANCE = 1e-7
-    """Largest violation of a dropped row that still counts as satisfied. A row's violation is
-    H w_k(x) for one facet H of the cone, which has a unit normal: a distance in the QP's scaled
-    wrench units (forces in m |g|)."""
-
-    def __init__(self, qp: QuadraticProgram, x_rows: np.ndarray, x_rhs: np.ndarray, eq_positions, g_positions) -> None:
-        self.qp, self.x_rows, self.x_rhs = qp, x_rows, x_rhs
-        self.updatable = _UpdatableQP(qp, eq_positions, g_positions)
-
-    @classmethod
-    def of(cls, problem: TransitionProblem, build, touched: list[int], entries) -> _FixedPhasesEliminated | None:
-        """The reduction of ``build``'s QP, or None where it does not apply or does not pay."""
-        fixed = [j for j in range(len(problem.phases)) if j not in touched]
-        if problem.angular != "zero" or problem.max_normal_force_n is not None or not fixed:
-            return None
-        qp, blocks = build.qp, build.blocks
-        a_eq = qp.A_eq.tocsr()
-        x_rows, x_rhs = [], []
-        for j in fixed:
-            try:
-                facets = cone_facets(wrench_generators(problem.phases[j], problem.friction, build.origin_w).T)
-            except ValueError:
-                return None  # a degenerate cone (feet on a line): keep the forces
-            rows = blocks[j].dynamics_rows
-            e = a_eq[rows, :3].toarray().reshape(-1, 6, 3)  # A f = E x - b at each node
-            b = qp.b_eq[rows].reshape(-1, 6)
-            x_rows.append(np.einsum("fd,kdc->kfc", facets, e).reshape(-1, 3))
-            x_rhs.append((b @ facets.T).ravel())
-        x_rows, x_rhs = np.vstack(x_rows), np.concatenate(x_rhs)
-        kept = irredundant_rows(x_rows, x_rhs)
-        if kept is None:
-            return None  # no interior: let the full QP report it
-        cols = np.concatenate([np.arange(3)] + [np.arange(blocks[j].forces.start, blocks[j].forces.stop) for j in touched])
-        eq = np.concatenate([np.arange(blocks[j].dynamics_rows.start, blocks[j].dynamics_rows.stop) for j in touched])
-        g = np.concatenate([np.arange(blocks[j].contact_rows.start, blocks[j].contact_rows.stop) for j in touched])
-        bound = sp.csc_matrix(np.c_[x_rows[kept], np.zeros((len(kept), len(cols) - 3))])
-        reduced = QuadraticProgram(
-            qp.P[cols][:, cols].tocsc(), qp.q[cols], _canonical(qp.A_eq[eq][:, cols]), qp.b_eq[eq],
-            _canonical(sp.vstack([qp.G[g][:, cols], bound])), np.concatenate([qp.h[g], x_rhs[kept]]),
-            qp.lb[cols], qp.ub[cols], qp.r,
-        )
-        col_of, eq_of, g_of = (_inverse(index, size) for index, size in
-                               ((cols, qp.n_variables), (eq, qp.A_eq.shape[0]), (g, qp.G.shape[0])))
-        eq_rows, eq_cols, g_rows, g_cols = entries
-        return cls(reduced, x_rows, x_rhs,
-                   data_positions(reduced.A_eq, eq_of[eq_rows], col_of[eq_cols]),
-                   data_positions(reduced.G, g_of[g_rows], col_of[g_cols]))
-
-    def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, float, int]:
-        """(status, cost, iterations); status "unsettled" hands the candidate to the full QP."""
-        status, iterations = self.updatable.solve(arm, rows)
-        if status == "infeasible":
-            return status, float("nan"), iterations
-        x = np.asarray(self.updatable.solver.result.x[:3])
-        if status != "optimal" or np.max(self.x_rows @ x - self.x_rhs) > self.TOLERANCE:
-            return "unsettled", float("nan"), iterations
-        return status, self.updatable.cost, iterations
-
-
-def _canonical(matrix) -> sp.csc_matrix:
-    out = sp.csc_matrix(matrix)
-    out.sort_indices()
-    return out
-
-
-def _inverse(index: np.ndarray, size: int) -> np.ndarray:
-    """position[i] = where i sits in ``index`` (-1 where it does not)."""
-    position = np.full(size, -1)
-    position[index] = np.arange(len(index))
-    return position
+                return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations, "qp"
+        return status, self.full.cost if status == "optimal" else float("nan"), iterations, "qp"
 
 
 ELIMINATION_MIN_CANDIDATES = 16
-"""Candidates from which eliminating the untouched phases' forces pays: it saves ~0.7 ms a
-candidate and costs ~6 ms to set up (the cones, the rows on x and their facets, a second PIQP
-set-up)."""
+"""Candidates from which the wrench-space form pays: it saves ~0.7-0.8 ms a candidate on the
+landing patch and costs ~6-15 ms to set up (the polytopes by Qhull, the relaxation, DAQP)."""
 
 
 class CandidateEvaluator:
@@ -248,10 +173,9 @@ class CandidateEvaluator:
 
     ``problem`` is the horizon (or slice of it) whose sub-horizons the foothold affects, built
     with the nominal foothold; every sub-horizon must stand the leg on it somewhere.
-    ``expected_candidates``: how many candidates it will be asked about (None: many). With L_dot
-    = 0 and no force bound the untouched phases' forces are eliminated
-    (:class:`_FixedPhasesEliminated`) only when that repays its set-up: from
-    :data:`ELIMINATION_MIN_CANDIDATES` candidates.
+    ``expected_candidates``: how many candidates it will be asked about (None: many). The
+    sub-horizons are put in wrench space (:mod:`.wrench_space`) only when that repays its
+    set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates.
     """
 
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None) -> None:
@@ -271,11 +195,12 @@ class CandidateEvaluator:
         start = time.perf_counter()
         foothold = np.asarray(foothold_w, dtype=float)
         normal = None if normal_w is None else np.asarray(normal_w, dtype=float) / np.linalg.norm(normal_w)
-        cost, iterations = 0.0, 0
+        cost, iterations, settled_by = 0.0, 0, []
         for index, sub in enumerate(self._subhorizons):
-            status, part, count = sub.solve(foothold, normal)
+            status, part, count, step = sub.solve(foothold, normal)
             iterations += count
+            settled_by.append(step)
             if status != "optimal":
-                return CandidateVerdict(False, float("nan"), status, index, iterations, time.perf_counter() - start)
+                return CandidateVerdict(False, float("nan"), status, index, iterations, time.perf_counter() - start, tuple(settled_by))
             cost += part
-        return CandidateVerdict(True, cost, "optimal", None, iterations, time.perf_counter() - start)
+        return CandidateVerdict(True, cost, "optimal", None, iterations, time.perf_counter() - start, tuple(settled_by))

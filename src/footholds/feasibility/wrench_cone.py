@@ -1,33 +1,49 @@
-"""Contact wrench cones in halfspace form, and their pull-back onto the CoM's free point.
+"""Contact wrench cones and polytopes in halfspace form.
 
-The wrenches that the feet of a phase can exert with forces inside their (unbounded) friction
-pyramids form the contact wrench cone (CWC) ``{sum_g lambda_g v_g : lambda >= 0}``, where the
-v_g are the 6D wrenches [e; (p - o) x e] of the pyramid edges e. C-CROC's trick is to write it
-as halfspaces ``H w <= 0``: with the wrench affine in the free control point x,
-``w_k(x) = E_k x - b_k``, the forces of that phase drop out of the problem and every constraint
-node becomes a few rows ``(H E_k) x <= H b_k`` on x alone. In 3D these pile up into a small
-polytope whose facets (a handful of rows) carry all of them.
+The wrenches that the feet of a phase can exert with forces inside their friction pyramids
+form the contact wrench cone (CWC) ``{sum_g lambda_g v_g : lambda >= 0}``, where the v_g are the
+6D wrenches [e; (p - o) x e] of the pyramid edges e; with a normal-force bound per foot, a
+polytope. C-CROC's trick is to write the set as halfspaces ``H w <= h``: a node's wrench is
+affine in the CoM's free point (and L_dot), so the forces that produce it drop out of the
+problem (:mod:`.wrench_space`).
 
-Math only (NumPy / SciPy's Qhull and HiGHS); :mod:`.candidates` uses it for the phases a
-candidate foothold does not touch.
+Math only (NumPy / SciPy's Qhull).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
+from scipy.spatial import ConvexHull, QhullError
 
 
 def cone_facets(generators: np.ndarray) -> np.ndarray:
     """H (n_facets, d) with ``H w <= 0`` exactly on the cone of the rows of ``generators`` (m, d).
 
-    The facets of a pointed cone are the facets through the origin of the convex hull of the
-    origin and its (normalized) generators; rows of H are unit normals. Raises ValueError when
-    the cone is not full-dimensional (e.g. feet on one line) or not pointed.
+    Rows of H are unit normals. The cone is cut by a hyperplane a.w = 1 with a.g > 0 for every
+    generator g (a: the mean direction of the generators), and its facets are those of the
+    (d-1)-dimensional polytope the cut makes, by Qhull: about half the time of the hull of the
+    generators and the origin in d dimensions, which is used where no such a is found. Raises
+    ValueError when the cone is not full-dimensional (e.g. feet on one line) or not pointed.
     """
     rays = np.asarray(generators, dtype=float)
     rays = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+    direction = rays.sum(axis=0)
+    direction /= max(np.linalg.norm(direction), 1e-300)
+    heights = rays @ direction
+    if np.min(heights) <= 1e-6:
+        return _cone_facets_through_origin(rays)
+    basis = np.linalg.svd(np.eye(rays.shape[1]) - np.outer(direction, direction))[0][:, :-1]  # the cut's directions
+    try:
+        hull = ConvexHull((rays / heights[:, None]) @ basis)
+    except QhullError as error:
+        raise ValueError(f"the cone is not full-dimensional: {error}".splitlines()[0]) from None
+    # A facet n.y + c <= 0 of the cut, y = B' w / (a.w), is (B n + c a).w <= 0 on the cone.
+    normals = hull.equations[:, :-1] @ basis.T + np.outer(hull.equations[:, -1], direction)
+    return _unique_rows(normals / np.linalg.norm(normals, axis=1, keepdims=True))
+
+
+def _cone_facets_through_origin(rays: np.ndarray) -> np.ndarray:
+    """The facets through the origin of the hull of the origin and the (unit) rays."""
     try:
         hull = ConvexHull(np.vstack([np.zeros(rays.shape[1]), rays]))
     except QhullError as error:
@@ -35,27 +51,35 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
     if 0 not in hull.vertices:
         raise ValueError("the cone is not pointed (it contains a line)")
     at_origin = np.any(hull.simplices == 0, axis=1)  # the facets through the apex
-    return np.unique(np.round(hull.equations[at_origin, :-1], 12), axis=0)
+    return _unique_rows(hull.equations[at_origin, :-1])
 
 
-def irredundant_rows(a: np.ndarray, b: np.ndarray, box: float = 1e3) -> np.ndarray | None:
-    """Indices of rows of ``a x <= b`` (x in 3D, or any small dimension) that are facets of
-    their polytope within ``|x_i| <= box``; every other row is implied there.
+def _unique_rows(normals: np.ndarray) -> np.ndarray:
+    """Qhull triangulates: a facet comes back once per simplex of it."""
+    return np.unique(np.round(normals, 12), axis=0)
 
-    None when the polytope has no interior (empty, or flat): there is nothing to reduce.
+
+def wrench_polytope(generators: np.ndarray, n_legs: int, f_max: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """(H, h) with ``H w <= h`` exactly on the wrenches feet can exert with bounded forces.
+
+    ``generators`` (4 n_legs, 6): each foot's pyramid-edge wrenches (unit normal force), foot
+    by foot, as :func:`~footholds.feasibility.dynamics.wrench_generators` gives them. The set is
+    ``{sum_g lambda_g v_g : lambda >= 0, sum over each foot's edges <= f_max}`` (f.n <= f_max
+    per foot); with ``f_max`` None it is the cone, and h = 0. Rows of H are unit normals.
+
+    With a bound it is the Minkowski sum of the feet's truncated pyramids, found as a slice: the
+    cone of (f_max v_g, e_i) and (0, e_i) over each foot i (the second is the foot's unused
+    share) holds the polytope at t = (1, ..., 1), so its facets H_w w + H_t t <= 0 give
+    ``H_w w <= -sum H_t``. Raises ValueError where the set is not full-dimensional.
     """
-    norms = np.linalg.norm(a, axis=1)
-    n = a.shape[1]
-    # The Chebyshev centre: a point deepest inside, as Qhull needs one strictly inside.
-    lp = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.c_[a, norms], b_ub=b,
-                 bounds=[(-box, box)] * n + [(None, box)], method="highs")
-    if lp.status != 0 or -lp.fun <= 1e-9:
-        return None
-    walls = np.vstack([np.eye(n), -np.eye(n)])
-    halfspaces = np.c_[np.vstack([a, walls]), -np.concatenate([b, np.full(2 * n, box)])]
-    try:
-        intersection = HalfspaceIntersection(halfspaces, lp.x[:n])
-    except QhullError:
-        return None
-    facets = {int(i) for facet in intersection.dual_facets for i in facet}
-    return np.array(sorted(i for i in facets if i < len(a)), dtype=int)
+    rays = np.asarray(generators, dtype=float)
+    if f_max is None:
+        facets = cone_facets(rays)
+        return facets, np.zeros(len(facets))
+    share = np.repeat(np.eye(n_legs), 4, axis=0)
+    lifted = np.vstack([np.c_[f_max * rays, share], np.c_[np.zeros((n_legs, rays.shape[1])), np.eye(n_legs)]])
+    facets = cone_facets(lifted)
+    h_w, h = facets[:, : rays.shape[1]], -facets[:, rays.shape[1]:].sum(axis=1)
+    norms = np.linalg.norm(h_w, axis=1)
+    keep = norms > 1e-9  # the rest only say that a foot's share is not negative
+    return h_w[keep] / norms[keep, None], h[keep] / norms[keep]
