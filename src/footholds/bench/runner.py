@@ -4,13 +4,15 @@ Every section runs on the same machine in the same run, on the same problems:
 
   * convex patch: a 15 x 15 patch (2 cm) of RF landing candidates of the built-in crawl
     transition in the default mode (L_dot tracked, force bound, sampled, degree 8), by the fast
-    candidate path (one core, and ``workers`` processes) and by the straightforward path;
+    candidate path (one core, and ``workers`` processes; what settled its cells, and the time
+    per cell with every cell through the wrench-space QP) and by the straightforward path;
   * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
     (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
     on exactly those problems, with the agreement of the verdicts;
   * the paper's stack: the convex QP modelled in CVXPY and solved by ECOS (Clarabel where ECOS
     is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
-  * our nonlinear path per warm-started candidate and per crawl cycle on the stairs;
+  * our nonlinear path per warm-started candidate and per crawl cycle on the stairs, and the
+    convex path on crawl cycles of its own (problems met new, as a planner meets them);
   * one planning step (reference footholds, geometric checks, convex patch with the selected
     foothold re-checked, nonlinear refinement over the affected sub-horizons);
   * how the time grows with the number of candidates and with the horizon length;
@@ -190,11 +192,16 @@ def nonlinear(robot, repeats: int) -> dict:
         previous = result if result.feasible else previous
     stairs = scenario("stairs")
     cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    # The convex cycles start 5 mm further: problems of their own, whose foothold-free terms
+    # neither run finds cached from the other (a planner meets every problem new; cached, a
+    # convex cycle takes ~1.5 ms less).
+    convex_cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    solve_convex(convex_cycles[0])  # the sparsity patterns of the cycle's structure
+    convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in convex_cycles[1:]]
     clear_structures()
     _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
     build_s = sum(structure.build_time_s for structure in _STRUCTURES.values())
     runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
-    convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in cycles[1:]]
     return {
         "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
         "cycle_convex_feasible": int(sum(r.feasible for r, _ in convex_runs)),
@@ -478,7 +485,7 @@ def format_report(report: dict) -> str:
         f"nonlinear: {n['candidate_warm_ms']:.1f} ms per warm-started candidate ({n['candidate_warm_iterations']:.0f} it), "
         f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
         f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms); "
-        f"the same cycles convex {n['cycle_convex_ms']:.1f} ms",
+        f"convex {n['cycle_convex_ms']:.1f} ms per crawl cycle (cycles of its own, met new)",
         f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
         f"{n['cycle_first_call_ms']:.0f} ms",
     ]

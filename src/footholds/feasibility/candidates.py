@@ -145,13 +145,13 @@ class _SubhorizonQP:
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
         the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
-        arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)  # -[p - o]x, as in -A f
         rows = self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
         iterations = 0
         if self.reduced is not None:
             status, cost, iterations, step = self.reduced.solve(foothold_w - self.origin_w, rows)
             if status in ("optimal", "infeasible"):
                 return status, cost, iterations, step
+        arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)  # -[p - o]x, as in -A f
         status, count = self.full.solve(arm, rows)
         iterations += count
         if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest

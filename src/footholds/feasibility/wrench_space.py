@@ -97,13 +97,16 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
     None where it does not apply or pay: a polytope that is not full-dimensional (two feet or
     fewer besides the candidate), a cost that is not diagonal in z (continuous constraints with
     L_dot: DAQP's work per cell would grow with the square of the variables), or a matrix larger
-    than :data:`MAX_ENTRIES`.
+    than :data:`MAX_ENTRIES`. (The L_dot bound of the "bounded" mode is a box on z: sampled
+    constraints put the nodes at the samples.)
     """
     qp, blocks = build.qp, build.blocks
     z_cols = np.concatenate([np.arange(3)] + [np.arange(b.l_dot.start, b.l_dot.stop) for b in blocks if b.l_dot is not None])
     p_z = qp.P[z_cols][:, z_cols].toarray()
     if np.any(p_z != np.diag(np.diag(p_z))):
         return None
+    if sum(b.contact_rows.stop - b.contact_rows.start for b in blocks) != qp.G.shape[0]:
+        return None  # rows on L_dot (bounded, continuous: excluded above already)
     n_z = len(z_cols)
     n = n_z + 3 * sum(blocks[j].n_nodes for j in touched)
     per_node = 4 + (f_max_scaled is not None)  # the candidate's pyramid (and bound) rows
@@ -140,12 +143,6 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
         pyramid_positions.append(_block_positions(row, per_node, force_cols[j], n))
         rhs[row : row + per_node * blocks[j].n_nodes] = np.tile(np.r_[np.zeros(4), [f_max_scaled] * (per_node - 4)], blocks[j].n_nodes)
         row += per_node * blocks[j].n_nodes
-    contact = np.zeros(qp.G.shape[0], dtype=bool)
-    for block in blocks:
-        contact[block.contact_rows] = True
-    bound_rows = qp.G.tocsr()[~contact][:, z_cols].toarray()  # |L_dot - ref| <= bound rows (continuous), on z alone
-    a = np.vstack([a, np.c_[bound_rows, np.zeros((len(bound_rows), n - n_z))]])
-    rhs = np.r_[rhs, qp.h[~contact]]
 
     p, q = np.zeros((n, n)), np.zeros(n)
     p[:n_z, :n_z], q[:n_z] = p_z, qp.q[z_cols]
