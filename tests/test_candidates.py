@@ -4,9 +4,13 @@ Its verdicts and costs must be those of the straightforward path (a new problem 
 ``solve_convex``) on every problem shape: modes, constraint modes, force bounds, horizons.
 """
 
+from functools import lru_cache
+
 import numpy as np
 import pytest
 from conftest import two_step_horizon
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from footholds import ProblemError
 from footholds.examples import crawl_transition
@@ -206,3 +210,29 @@ def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped
     index, checked, report = confirm_selection(problem, "RF", nominal, cells, np.ones((1, 2), bool), maps, "cost")
     assert index == (0, 0) and report.ok
     assert not checked.feasible[0, 1] and np.isnan(checked.cost[0, 1])
+
+
+@settings(max_examples=60, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from([0, 1, 2]), st.floats(-0.45, 0.45), st.floats(-0.45, 0.6), st.floats(0.0, 0.35), st.floats(-np.pi, np.pi))
+def test_any_cell_and_slope_gets_the_straightforward_answer_in_wrench_space(mode, dx, dy, tilt, heading):
+    # Random landings and terrain normals (tilted up to 20 degrees), in the three angular modes.
+    problem, evaluator = _wrench_case(mode)
+    nominal = problem.phases[-1].contacts["RF"]
+    cell = nominal + [dx, dy, 0.0]
+    normal = np.array([np.sin(tilt) * np.cos(heading), np.sin(tilt) * np.sin(heading), np.cos(tilt)])
+    moved = with_foothold(problem, "RF", nominal, cell)
+    phases = [Phase(p.duration_s, p.contacts, {**p.normals, "RF": normal} if "RF" in p.contacts and np.allclose(p.contacts["RF"], cell) else p.normals)
+              for p in moved.phases]
+    slow = solve_convex(moved.replace(phases=tuple(phases)))
+    fast = evaluator.evaluate(cell, normal)
+    assert fast.settled_by[0] in ("relaxation", "wrench_space")
+    assert fast.feasible == slow.feasible
+    if slow.feasible:
+        assert fast.cost == pytest.approx(slow.cost, rel=1e-6, abs=1e-6)
+
+
+@lru_cache(maxsize=None)
+def _wrench_case(mode: int):
+    """(problem, evaluator) of the landing patch in one of three angular modes, built once."""
+    problem = [crawl_transition(), crawl_transition(angular="zero"), crawl_transition(angular="bounded", angular_bound_nm=20.0)][mode]
+    return problem, CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])
