@@ -22,7 +22,7 @@ def add_bench(sub) -> None:
         "during the run).",
     )
     bench.add_argument("--quick", action="store_true",
-                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (about 30 s instead of 1-2 minutes)")
+                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (about 10 s instead of 15-20 s)")
     bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
     bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
     bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "
