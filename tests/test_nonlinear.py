@@ -187,7 +187,8 @@ def test_ipopts_functions_are_casadis_derivatives_of_the_whole_nlp(angular, f_ma
     problem = two_step_horizon(angular=angular, angular_bound_nm=5.0 if angular == "bounded" else None,
                                max_normal_force_n=f_max)
     structure = nonlinear_nlp._structure(problem, NonlinearOptions())
-    x, p, f, g = (structure.nlp[k] for k in ("x", "p", "f", "g"))
+    whole = structure.whole_nlp()
+    x, p, f, g = (whole[k] for k in ("x", "p", "f", "g"))
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
     casadi = {
         "oracle": ca.Function("f_g", [x, p], [f, g]),

@@ -58,7 +58,7 @@ class _Structure:
     lbg: np.ndarray
     ubg: np.ndarray
     solvers: dict = field(default_factory=dict)  # "convex" / "hover" / "warm" -> casadi Function
-    nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f, g
+    nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f and g in x, p and y; v, y, inertia
     oracle: ca.Function | None = None  # (x, p) -> (f, g), as nlpsol is handed it
     ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
     build_time_s: float = 0.0
@@ -76,6 +76,13 @@ class _Structure:
                 opts["ipopt.mu_init"] = COLD_MU_INIT[start]
             self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.oracle, opts)
         return self.solvers[start]
+
+    def whole_nlp(self) -> dict:
+        """x, p and the objective f and constraints g in x and p alone: the lifted terms y
+        substituted (~20 ms for a crawl cycle; nothing on the solve path needs it)."""
+        nlp = self.nlp
+        f, g = substitute_terms(nlp["v"], nlp["y"], nlp["inertia"], nlp["f"], nlp["g"])
+        return {"x": nlp["x"], "p": nlp["p"], "f": f, "g": g}
 
 
 COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
@@ -249,8 +256,8 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
     oracle = functions.pop("oracle")
     ipopt.update(functions)
-    cost, g = substitute_terms(v, y, inertia, cost, g)
-    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg, nlp={"x": x, "p": p, "f": cost, "g": g},
+    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
+                           nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia},
                            oracle=oracle, ipopt=ipopt)
     structure.solver("convex")
     structure.build_time_s = time.perf_counter() - start
