@@ -159,7 +159,7 @@ def test_zero_mode_has_no_angular_momentum_rate_and_tracked_mode_follows_the_des
     turning = replace(turning, final=replace(turning.final, orientation=np.array([0.0, 0.1, 0.2])))
     result = solve_convex(turning)
     ref = l_dot_reference(turning, orientation_reference(turning), [s.t_s for s in result.samples])
-    np.testing.assert_allclose([s.l_dot_ref for s in result.samples], ref)
+    np.testing.assert_allclose([s.l_dot_ref for s in result.samples], ref, atol=1e-9)
     assert np.max(np.abs(ref)) > 1.0  # a real turn asks for angular momentum
 
 

@@ -176,7 +176,7 @@ def versus_paper_stack(robot, count: int) -> dict:
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
     from ..examples import crawl_transition
-    from ..feasibility.convex import solve_convex
+    from ..feasibility.convex import clear_assemblers, solve_convex
     from ..feasibility.nonlinear import solve_nonlinear
     from ..feasibility.nonlinear_nlp import _STRUCTURES, clear_structures
     from ..gait import crawl
@@ -193,10 +193,12 @@ def nonlinear(robot, repeats: int) -> dict:
     stairs = scenario("stairs")
     cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
     # The convex cycles start 5 mm further: problems of their own, whose foothold-free terms
-    # neither run finds cached from the other (a planner meets every problem new; cached, a
-    # convex cycle takes ~1.5 ms less).
+    # neither run finds cached from the other, as a planner meets every problem new (their
+    # structures' assemblers are made in the warm-up and timed on their own).
     convex_cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
-    solve_convex(convex_cycles[0])  # the sparsity patterns of the cycle's structure
+    clear_assemblers()  # the nonlinear runs' convex warm starts made them; here their set-up is timed
+    # the first cycle sets its structures up: sparsity patterns, then (a structure met twice) assemblers
+    _, first_convex_s = _timed(lambda: solve_convex(convex_cycles[0]))
     convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in convex_cycles[1:]]
     clear_structures()
     _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
@@ -205,6 +207,7 @@ def nonlinear(robot, repeats: int) -> dict:
     return {
         "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
         "cycle_convex_feasible": int(sum(r.feasible for r, _ in convex_runs)),
+        "cycle_convex_first_call_ms": _ms(first_convex_s),
         "candidate_warm_ms": float(np.median([_ms(s) for s, _, _ in warm])),
         "candidate_warm_iterations": float(np.median([i for _, i, _ in warm])),
         "candidate_feasible": int(sum(f for _, _, f in warm)), "candidates": len(warm),
@@ -485,7 +488,8 @@ def format_report(report: dict) -> str:
         f"nonlinear: {n['candidate_warm_ms']:.1f} ms per warm-started candidate ({n['candidate_warm_iterations']:.0f} it), "
         f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
         f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms); "
-        f"convex {n['cycle_convex_ms']:.1f} ms per crawl cycle (cycles of its own, met new)",
+        f"convex {n['cycle_convex_ms']:.1f} ms per crawl cycle (cycles of its own, met new; first cycle, its "
+        f"structure's assembler made: {n.get('cycle_convex_first_call_ms', float('nan')):.0f} ms)",
         f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
         f"{n['cycle_first_call_ms']:.0f} ms",
     ]

@@ -22,11 +22,12 @@ solver's path, do not depend on where the problem sits in the world.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
 
+from . import assembly
 from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
 from .cache import BoundedCache
 from .dynamics import (
@@ -234,9 +235,24 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
 
     The matrices' sparsity patterns depend only on the problem's structure
     (:func:`_structure_key`); they are computed once per structure, after which a build only
-    computes the values.
+    computes the values. Those come from NumPy (:func:`trajectory_terms` and the contact
+    rows), or, for a problem whose foothold-free terms are not cached and whose structure
+    was met before (a planner's every cycle), from the structure's :class:`.Assembler`: the
+    same numbers to rounding, in one call instead of ~100.
     """
     start = time.perf_counter()
+    key = None if _TERMS_CACHE.get(_trajectory_key(problem)) is not None else assembly.structure_key(problem)
+    assembler = _ASSEMBLERS.get(key) if key is not None else None
+    if assembler:
+        return _assembled_build(problem, assembler, start)
+    build = _numpy_build(problem, start)
+    if key is not None:  # met once: remembered; met twice: its assembler is made
+        patterns = _PATTERNS[_structure_key(problem, trajectory_terms(problem))]
+        _ASSEMBLERS.put(key, False if assembler is None else assembly.make_assembler(problem, build.blocks, patterns))
+    return build
+
+
+def _numpy_build(problem: TransitionProblem, start: float) -> ConvexBuild:
     terms = trajectory_terms(problem)
     scale, origin = terms.scale_n, terms.origin_w
     tracked = problem.angular != "zero"
@@ -286,6 +302,51 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
 
 _PATTERNS = BoundedCache(64)
 """The sparsity patterns of A_eq, G and P per problem structure."""
+
+_ASSEMBLERS = BoundedCache(64)
+"""Per structure met by a build without cached terms: False after the first such build, its
+:class:`.Assembler` from the second (a one-off problem does not pay its ~0.2 s of symbolic
+set-up)."""
+
+
+def clear_assemblers() -> None:
+    """Forget every structure's assembler: the next problem of a structure met new is built by
+    NumPy, and the one after makes the assembler again."""
+    _ASSEMBLERS.clear()
+
+
+def _assembled_build(problem: TransitionProblem, assembler, start: float) -> ConvexBuild:
+    """:func:`build_convex` by the structure's assembler."""
+    values = assembler(problem)
+    a_eq, g, p = assembler.matrices(values)
+    qp = QuadraticProgram(p, values["q"], a_eq, values["b_eq"], g, values["h"], values["lb"], values["ub"],
+                          float(values["r"][0]))
+    k, duration = len(problem.boundary), problem.duration_s
+    curve = BoundaryCurve(_frozen_rows(values["curve"]), k, duration)
+    orientation = Bezier(_frozen_rows(values["orientation"]), duration)
+    l_dot_ref, acc_a, acc_b = _frozen_rows(values["l_dot_ref"]), _frozen_rows(values["acc_a"]), values["acc_b"]
+    acc_b.setflags(write=False)
+    phases = assembler.phase_samples
+    blocks = tuple(block if block.legs == phase.legs else replace(block, legs=phase.legs)
+                   for block, phase in zip(assembler.blocks, problem.phases))
+    return ConvexBuild(
+        problem, qp, curve, orientation, blocks, tuple(problem.sample_times_s()),
+        tuple(l_dot_ref[i:j] for i, j in phases), problem.mass_kg * GRAVITY_MPS2, _frozen(problem.initial.com),
+        tuple((acc_a[i:j], acc_b[i:j]) for i, j in phases), time.perf_counter() - start,
+    )
+
+
+def _frozen_rows(column_major: np.ndarray) -> np.ndarray:
+    """A (rows, 3) matrix from CasADi's column-major values, read-only."""
+    matrix = column_major.reshape(3, -1).T
+    matrix.setflags(write=False)
+    return matrix
+
+
+def _frozen(vector) -> np.ndarray:
+    array = np.array(vector, dtype=float)
+    array.setflags(write=False)
+    return array
 
 
 def _structure_key(problem: TransitionProblem, terms: TrajectoryTerms) -> tuple:

@@ -195,20 +195,26 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
     if not solution.found:
         return TransitionResult(False, solution.status, None, **common)
     z = solution.z
-    local = build.curve.curve(z[:3])  # relative to build.origin_w; accelerations are the same
-    curve = Bezier(local.control_points + build.origin_w, local.duration_s)
+    points = build.curve.fixed_points + build.origin_w  # the curve is relative to build.origin_w
+    points[build.curve.free_index] = z[:3] + build.origin_w
     samples, cost = [], 0.0
     phases = zip(build.blocks, build.sample_times_s, build.l_dot_ref, build.acceleration)
     for j, (block, times, ref, (acc_a, acc_b)) in enumerate(phases):
-        forces = _frozen(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
-        l_dot = _frozen(block.l_dot_at_samples(z, build.scale_n))
+        forces = _read_only(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
+        l_dot = _read_only(block.l_dot_at_samples(z, build.scale_n))
         acc = acc_a + acc_b[:, None] * z[:3]
         cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
         legs = block.legs
         samples += [Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
                     for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)]
-    segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, _frozen(curve.control_points))
+    segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, _read_only(points))
     return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array`` (a new one, owned by the caller) made read-only in place."""
+    array.setflags(write=False)
+    return array
 
 
 def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:

@@ -173,6 +173,9 @@ def piqp_solver(qp: QuadraticProgram):
     solver.settings.preconditioner_iter = 3
     # (preconditioner_scale_cost would save an iteration, but then an updated solver's answer
     # depends on what it solved before: results would not be reproducible.)
+    # Steps go 99.9% of the way to the boundary instead of 99%: ~10% fewer iterations on the
+    # crawl cycle's and the stairs patch's QPs, with costs within 4e-9 of the 99% steps'.
+    solver.settings.tau = 0.999
     solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
     solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
     return solver
