@@ -236,3 +236,95 @@ def _wrench_case(mode: int):
     """(problem, evaluator) of the landing patch in one of three angular modes, built once."""
     problem = [crawl_transition(), crawl_transition(angular="zero"), crawl_transition(angular="bounded", angular_bound_nm=20.0)][mode]
     return problem, CandidateEvaluator(problem, "RF", problem.phases[-1].contacts["RF"])
+
+
+# The screen (feasibility/carried.py): a sub-horizon without a wrench-space form is settled for
+# many cells at once when the nominal optimum is its relaxation's and the cell's feet carry it.
+
+SCREEN_CELLS = [(dx, dy) for dx in np.linspace(-0.3, 0.3, 5) for dy in np.linspace(-0.3, 0.45, 6)] + [(0.0, 0.8), (-0.7, 0.0)]
+
+
+def _screened(problem, nominal, offsets=SCREEN_CELLS, normals=None):
+    """Screen the cells, then check every cell against its own problem; returns the evaluator
+    and how many sub-horizon answers the screen settled."""
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in offsets])
+    evaluator.screen(cells, normals)
+    settled = 0
+    for index, cell in enumerate(cells):
+        normal = None if normals is None else normals[index]
+        settled += len(evaluator._subhorizons) - evaluator.pending(cell, normal)
+        fast = evaluator.evaluate(cell, normal)
+        slow = solve_convex(with_foothold(problem, "RF", nominal, cell, normal))
+        assert fast.feasible == slow.feasible, (index, cell)
+        if slow.feasible:
+            assert fast.cost == pytest.approx(slow.cost, rel=1e-6, abs=1e-6)
+    return evaluator, settled
+
+
+@pytest.mark.parametrize(
+    "fields", [dict(), dict(angular="zero"), dict(angular="bounded", angular_bound_nm=20.0), dict(constraints="continuous")],
+    ids=["tracked", "zero", "bounded", "continuous"],
+)
+def test_the_screen_settles_cells_with_the_answers_of_their_own_problems(fields, monkeypatch):
+    from footholds.feasibility import wrench_space
+
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)  # no wrench-space form: the screen applies
+    problem = crawl_transition(**fields)
+    evaluator, settled = _screened(problem, problem.phases[-1].contacts["RF"])
+    assert _wrench_space(evaluator) is None
+    assert 0 < settled < len(SCREEN_CELLS)  # most near cells settled, the far ones left to the QP
+
+
+def test_the_screen_covers_every_sub_horizon_of_a_horizon_and_sloped_cells():
+    horizon = two_step_horizon()  # sub-horizon 1 has two feet besides RF: no wrench-space form
+    tilt = np.radians(25.0)
+    normals = np.array([[0.0, np.sin(tilt), np.cos(tilt)] if i % 3 == 0 else [0.0, 0.0, 1.0] for i in range(len(SCREEN_CELLS))])
+    evaluator, settled = _screened(horizon, horizon.phases[2].contacts["RF"], normals=normals)
+    assert _wrench_space(evaluator, 1) is None and len(evaluator._subhorizons[1]._settled) > 0
+
+
+def test_a_nominal_optimum_that_is_not_the_relaxations_settles_nothing(monkeypatch):
+    from footholds.feasibility import wrench_space
+
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
+    # RF landing 35 cm out: at the nominal foothold the touched phase binds.
+    base = crawl_transition().phases[-1].contacts["RF"]
+    problem = crawl_transition(landing_w=base + [0.0, 0.35, 0.0], angular="zero")
+    evaluator, settled = _screened(problem, problem.phases[-1].contacts["RF"], SCREEN_CELLS[:12])
+    assert evaluator._subhorizons[0]._relaxation is None and settled == 0
+
+
+def test_the_projection_settles_the_cells_the_minimum_norm_correction_misses(monkeypatch):
+    from footholds.feasibility import carried, wrench_space
+
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
+    problem = two_step_horizon()
+    nominal = problem.phases[2].contacts["RF"]
+    cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS])
+
+    def settled_with(projectable):
+        monkeypatch.setattr(carried, "_projectable", projectable)
+        evaluator = CandidateEvaluator(problem, "RF", nominal)
+        evaluator.screen(cells)
+        return sum(len(sub._settled) for sub in evaluator._subhorizons)
+
+    calls = []
+    real = carried._projectable
+    with_projection = settled_with(lambda *args: calls.append(1) or real(*args))
+    assert calls and with_projection > settled_with(lambda *args: False)
+    _screened(problem, nominal)  # and what it settles is what the QPs answer
+
+
+def test_carried_holds_at_the_nominal_foothold_and_not_where_the_foot_cannot_bear_its_share():
+    from footholds.feasibility.carried import carried
+
+    horizon = two_step_horizon()  # sub-horizon 1: RF with two other feet, so it bears weight
+    sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
+    phases, _ = sub._relaxation
+    rows = np.repeat(sub._leg_rows(None)[None], 3, axis=0)
+    offsets = np.array([[0.0, 0.0, 0.0], [0.0, 1.5, 0.0], [-2.0, -2.0, 0.0]])
+    three_feet = [phase for phase in phases if phase.forces.shape[1] == 3]
+    assert three_feet
+    for phase in three_feet:
+        np.testing.assert_array_equal(carried(phase, offsets, rows), [True, False, False])

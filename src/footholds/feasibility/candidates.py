@@ -40,6 +40,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import ProblemError
+from .carried import TouchedPhase, carried
 from .convex import build_convex, contact_rows, scaled_force_bound
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
@@ -107,7 +108,9 @@ class _SubhorizonQP:
         self.qp, self.origin_w = build.qp, build.origin_w
         self.friction = problem.friction
         self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
+        self.nominal_w = nominal_w
         eq_rows, eq_cols, g_rows, g_cols, normals, touched = [], [], [], [], [], []
+        self._touched_blocks, self._settled = [], {}
         for j, (phase, block) in enumerate(zip(problem.phases, build.blocks)):
             if leg not in phase.contacts or not np.allclose(phase.contacts[leg], nominal_w, atol=1e-9):
                 continue
@@ -115,6 +118,7 @@ class _SubhorizonQP:
             normals.append(phase.normals[leg])
             i, n_legs = block.legs.index(leg), len(block.legs)
             per_leg = (block.contact_rows.stop - block.contact_rows.start) // (block.n_nodes * n_legs)
+            self._touched_blocks.append((block, i, per_leg))
             for k in range(block.n_nodes):
                 col0 = block.forces.start + 3 * (k * n_legs + i)
                 eq_rows.append(block.dynamics_rows.start + 6 * k + 3 + _SKEW_ENTRIES[0])
@@ -142,9 +146,61 @@ class _SubhorizonQP:
     def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
         return np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
 
+    @cached_property
+    def _relaxation(self) -> tuple[tuple[TouchedPhase, ...], float] | None:
+        """The touched phases at the nominal optimum and its cost, when that optimum is also the
+        relaxation's (the QP without the touched nodes' dynamics rows); else None."""
+        dropped = np.zeros(self.qp.A_eq.shape[0], dtype=bool)
+        for block, _, _ in self._touched_blocks:
+            dropped[block.dynamics_rows] = True
+        relaxed_qp = replace(self.qp, A_eq=self.qp.A_eq[~dropped].tocsc(), b_eq=self.qp.b_eq[~dropped])
+        nominal, relaxed = solve_qp(self.qp), solve_qp(relaxed_qp)
+        if not (nominal.found and relaxed.found):
+            return None
+        cost, relaxed_cost = _objective(self.qp, nominal.z), _objective(relaxed_qp, relaxed.z)
+        if abs(cost - relaxed_cost) > RELAXATION_RTOL * max(1.0, abs(relaxed_cost)):
+            return None
+        return tuple(self._touched_phase(block, i, per_leg, nominal.z) for block, i, per_leg in self._touched_blocks), cost
+
+    def _touched_phase(self, block, leg_index: int, per_leg: int, z: np.ndarray) -> TouchedPhase:
+        n_legs = len(block.legs)
+        rows, cols = slice(block.contact_rows.start, block.contact_rows.start + per_leg * n_legs), block.forces
+        first_node = slice(cols.start, cols.start + 3 * n_legs)
+        a = -self.qp.A_eq[block.dynamics_rows.start : block.dynamics_rows.start + 6, first_node].toarray()
+        g = self.qp.G[rows, first_node].toarray()
+        feet = np.array([g[per_leg * k : per_leg * (k + 1), 3 * k : 3 * k + 3] for k in range(n_legs)])
+        return TouchedPhase(a, leg_index, z[cols].reshape(block.n_nodes, n_legs, 3), feet,
+                            self.qp.h[rows.start : rows.start + per_leg].copy())
+
+    def screen(self, footholds_w: np.ndarray, normals_w: list) -> None:
+        """Settle at once every candidate (row of ``footholds_w``, with its unit normal or None)
+        whose feet carry the nominal optimum's wrenches at the touched nodes (:mod:`.carried`):
+        its :meth:`solve` then returns the nominal optimum's cost without a QP."""
+        if self.reduced is not None or self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
+            return
+        phases, cost = self._relaxation
+        distinct = {}
+        for normal in normals_w:
+            if _key(normal) not in distinct:
+                distinct[_key(normal)] = self._leg_rows(normal)
+        leg_rows = np.array([distinct[_key(normal)] for normal in normals_w])
+        ok = np.ones(len(footholds_w), dtype=bool)
+        offsets = np.asarray(footholds_w, dtype=float) - self.nominal_w
+        for phase in phases:
+            ok &= carried(phase, offsets, leg_rows)
+        for foothold, normal in zip(np.asarray(footholds_w, dtype=float)[ok], np.array(normals_w, dtype=object)[ok]):
+            self._settled[(foothold.tobytes(), _key(normal))] = cost
+
+    def _leg_rows(self, normal_w) -> np.ndarray:
+        normal = self.nominal_normal_w if normal_w is None else normal_w
+        return contact_rows(normal, self.friction, self.f_max_scaled)
+
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
         the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
+        settled = self._settled.get((foothold_w.tobytes(), _key(normal_w)))
+        if settled is not None:
+            return "optimal", settled, 0, "relaxation"
         rows = self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
         iterations = 0
         if self.reduced is not None:
@@ -162,6 +218,22 @@ class _SubhorizonQP:
                 return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations, "qp"
         return status, self.full.cost if status == "optimal" else float("nan"), iterations, "qp"
 
+
+def _objective(qp: QuadraticProgram, z: np.ndarray) -> float:
+    return float(0.5 * z @ (qp.P @ z) + qp.q @ z + qp.r)
+
+
+def _key(normal_w) -> bytes:
+    return b"" if normal_w is None else np.asarray(normal_w, dtype=float).tobytes()
+
+
+def _unit(normal_w) -> np.ndarray | None:
+    return None if normal_w is None else np.asarray(normal_w, dtype=float) / np.linalg.norm(normal_w)
+
+
+RELAXATION_RTOL = 1e-7
+"""The nominal optimum is the relaxation's when their costs agree to this (relative; both are
+solved to ~1e-9)."""
 
 ELIMINATION_MIN_CANDIDATES = 16
 """Candidates from which the wrench-space form pays: it saves ~0.7-0.8 ms a candidate on the
@@ -189,12 +261,27 @@ class CandidateEvaluator:
             if sub.n_nodes == 0:
                 raise ProblemError("nominal", f"{leg} does not stand on {nominal.round(4).tolist()} in sub-horizon {index}")
 
+    def screen(self, footholds_w, normals_w=None) -> None:
+        """Settle at once, for many candidates (M, 3) with their terrain normals (M, 3; None:
+        the nominal's), each sub-horizon without a wrench-space form whose nominal optimum is
+        its relaxation's and which the candidate's feet carry (:mod:`.carried`). Exact, like
+        every other step; :meth:`evaluate` of those candidates then skips their QPs."""
+        footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
+        normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
+        for sub in self._subhorizons:
+            sub.screen(footholds, normals)
+
+    def pending(self, foothold_w, normal_w=None) -> int:
+        """How many sub-horizons :meth:`screen` left to solve for this candidate."""
+        key = (np.asarray(foothold_w, dtype=float).tobytes(), _key(_unit(normal_w)))
+        return sum(key not in sub._settled for sub in self._subhorizons)
+
     def evaluate(self, foothold_w, normal_w=None) -> CandidateVerdict:
         """The verdict with the leg on ``foothold_w`` [m] and terrain normal ``normal_w`` there
         (default: the nominal foothold's normal, as :func:`~footholds.selection.patch.with_foothold`)."""
         start = time.perf_counter()
         foothold = np.asarray(foothold_w, dtype=float)
-        normal = None if normal_w is None else np.asarray(normal_w, dtype=float) / np.linalg.norm(normal_w)
+        normal = _unit(normal_w)
         cost, iterations, settled_by = 0.0, 0, []
         for index, sub in enumerate(self._subhorizons):
             status, part, count, step = sub.solve(foothold, normal)

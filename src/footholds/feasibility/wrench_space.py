@@ -111,6 +111,8 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
     n = n_z + 3 * sum(blocks[j].n_nodes for j in touched)
     per_node = 4 + (f_max_scaled is not None)  # the candidate's pyramid (and bound) rows
     feet = [[g for g in phase.legs if not (j in touched and g == leg)] for j, phase in enumerate(problem.phases)]
+    if min(len(f) for f in feet) < 3:
+        return None  # two feet or fewer: their wrench set is not full-dimensional
     polytopes, n_rows = {}, 0
     for j in sorted(range(len(blocks)), key=lambda j: len(feet[j])):  # the cheap ones first
         phase = problem.phases[j]
