@@ -24,7 +24,10 @@ through the wrench polytopes of the feet that do not move, computed once. A cell
 answered by the optimum of the relaxation without the touched phases (solved once) when its
 foot can carry it, else by the wrench-space QP (DAQP); both are exact. Where that form does not
 apply (two feet or fewer besides the candidate, continuous constraints with L_dot, too many
-facets) or DAQP does not settle a cell, the QP with its forces decides.
+facets) or DAQP does not settle a cell, the QP with its forces decides. Before that,
+:meth:`CandidateEvaluator.screen` settles, for all the patch's cells at once, the sub-horizons
+without a wrench-space form whose nominal optimum is also the optimum of their relaxation
+without the touched nodes, in every cell whose feet carry it (:mod:`.carried`; exact too).
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`

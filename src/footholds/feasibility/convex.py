@@ -27,7 +27,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import assembly
 from .bezier import Bezier, BoundaryCurve, bernstein_basis, interpolating_curve
 from .cache import BoundedCache
 from .dynamics import (
@@ -240,6 +239,8 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     was met before (a planner's every cycle), from the structure's :class:`.Assembler`: the
     same numbers to rounding, in one call instead of ~100.
     """
+    from . import assembly  # (CasADi, imported at first need)
+
     start = time.perf_counter()
     key = None if _TERMS_CACHE.get(_trajectory_key(problem)) is not None else assembly.structure_key(problem)
     assembler = _ASSEMBLERS.get(key) if key is not None else None

@@ -124,10 +124,8 @@ def evaluate_patch(
         # IPOPT solvers exist before the fork, and all of them to time a cell: the rest is
         # shared with forked workers only when it is worth their start.
         n_first = 2 if formulation == "nonlinear" else 4
-        first_start = time.perf_counter()
-        first = _evaluate_cells(replace(job, candidates=job.candidates[:n_first]), progress, 0, len(todo))
+        first, per_cell_s = _first_cells(job, n_first, progress, len(todo))
         rest = replace(job, candidates=job.candidates[n_first:])
-        per_cell_s = (time.perf_counter() - first_start) / n_first
         if per_cell_s * len(rest.candidates) < PARALLEL_MIN_WORK_S:
             answers = first + _evaluate_cells(rest, progress, n_first, len(todo))
         else:
@@ -139,6 +137,22 @@ def evaluate_patch(
         if ok:
             cost[index] = value
     return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+
+
+def _first_cells(job: _Job, count: int, progress, total: int) -> tuple[list[tuple[bool, float]], float]:
+    """The first ``count`` cells' answers and the time [s] of a cell: the median over convex
+    cells timed one by one (one cell slowed by the machine must not decide on forking), the
+    mean of nonlinear ones (evaluated in one run: the second warm-starts from the first)."""
+    if job.formulation == "nonlinear":
+        start = time.perf_counter()
+        answers = _evaluate_cells(replace(job, candidates=job.candidates[:count]), progress, 0, total)
+        return answers, (time.perf_counter() - start) / count
+    answers, times = [], []
+    for k in range(count):
+        start = time.perf_counter()
+        answers += _evaluate_cells(replace(job, candidates=job.candidates[k : k + 1]), progress, k, total)
+        times.append(time.perf_counter() - start)
+    return answers, float(np.median(times))
 
 
 PARALLEL_MIN_WORK_S = 0.1
