@@ -10,7 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from footholds.feasibility import convex
-from footholds.feasibility.assembly import make_assembler, structure_key
+from footholds.feasibility.assembly import make_assembler
+from footholds.feasibility.convex import assembly_key
 from footholds.feasibility.problem import BoundaryState, Phase
 from footholds.feasibility.result import result_from_convex
 from footholds.feasibility.solvers import solve_qp
@@ -113,7 +114,7 @@ def test_feet_of_other_names_in_the_same_counts_share_the_assembler():
         names = {leg: {"L": "R", "R": "L"}[leg[0]] + leg[1] for leg in phase.legs}
         swapped.append(Phase(phase.duration_s, {names[leg]: p * [1, -1, 1] for leg, p in phase.contacts.items()}))
     mirrored = replace(source, phases=tuple(swapped))
-    assert structure_key(mirrored) == structure_key(source)
+    assert assembly_key(mirrored) == assembly_key(source)
     assembled = convex._assembled_build(mirrored, assembler_of(source), 0.0)
     assert [block.legs for block in assembled.blocks] == [phase.legs for phase in mirrored.phases]
     assert_same_build(convex._numpy_build(mirrored, 0.0), assembled)
@@ -144,7 +145,7 @@ def fresh_caches():
 
 def test_a_structure_met_new_twice_gets_its_assembler_and_cached_terms_keep_the_numpy_path(fresh_caches):
     first, second, third = (step_problem(landing_dx=0.01 * i, com_shift=(0.005 * i, 0.06)) for i in range(3))
-    key = structure_key(first)
+    key = assembly_key(first)
     convex.build_convex(first)
     assert convex._ASSEMBLERS[key] is False  # met once: NumPy, no symbolic set-up yet
     convex.build_convex(second)
@@ -162,7 +163,7 @@ def test_a_structure_met_new_twice_gets_its_assembler_and_cached_terms_keep_the_
 
 def test_continuous_constraints_have_no_assembler(fresh_caches):
     problem = step_problem(constraints="continuous")
-    assert structure_key(problem) is None
+    assert assembly_key(problem) is None
     for _ in range(3):
         convex.build_convex(replace(problem, initial=BoundaryState(com=problem.initial.com + [0.001, 0, 0])))
     assert len(convex._ASSEMBLERS) == 0

@@ -16,10 +16,11 @@ once in CasADi symbols, with the problem's numbers as parameters:
 
 CasADi differentiates them into A_eq, G and P, and the values are read in the CSC order of
 the patterns :func:`.convex.build_convex` found for the structure, so both paths give QPs of
-the same pattern. CasADi's virtual machine evaluates it in ~40 us (compiled to machine code it
-would take ~15 us, but a compiler run of ~2.5 s per structure is not worth that). Sampled constraints only: with "continuous" constraints the nodes
-are the control points of each phase's piece of the wrench curve, which this module does
-not model; :func:`assembler` returns None there.
+the same pattern. CasADi's virtual machine evaluates it in 40-60 us (compiled to machine code it
+would take ~15 us, but a compiler run of ~2.5 s per structure is not worth that). Sampled
+constraints only: with "continuous" constraints the nodes are the control points of each
+phase's piece of the wrench curve, which this module does not model
+(:func:`.convex.assembly_key` is None there).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ class Assembler:
 
     Attributes:
         function: CasADi function of the parameter vector (:meth:`parameters`) to
-            :data:`OUTPUTS` (compiled where possible).
+            :data:`OUTPUTS`.
         patterns: CSC patterns of A_eq, G and P (the structure's, from build_convex).
         blocks: The phases' blocks of build_convex (where each phase's variables and rows
             live; the same for every problem of the structure, up to the feet's names).
@@ -107,14 +108,6 @@ class Assembler:
             sp.csc_matrix((values[name], pattern.indices, pattern.indptr), shape=pattern.shape)
             for name, pattern in zip(("a_eq", "g", "p"), self.patterns)
         )
-
-
-def structure_key(problem: TransitionProblem) -> tuple | None:
-    """What the function depends on besides the parameters; None where it does not apply."""
-    if problem.constraints != "sampled":
-        return None
-    return (problem.angular, problem.max_normal_force_n is None, len(problem.boundary), problem.samples_per_phase,
-            tuple(len(phase.legs) for phase in problem.phases))
 
 
 def make_assembler(problem: TransitionProblem, blocks, patterns: tuple[Pattern, Pattern, Pattern]) -> Assembler:

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from .carried import TouchedPhase, carried
-from .convex import build_convex, contact_rows, scaled_force_bound
+from .convex import build_convex, contact_rows, scaled_force_bound, trajectory_terms
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
@@ -68,8 +68,9 @@ class CandidateVerdict:
         failed_subhorizon: Index (among the affected ones) of that QP, None when feasible.
         iterations: Solver iterations over the QPs solved.
         solve_time_s: Wall time of the updates and solves [s].
-        settled_by: Per sub-horizon solved, what answered: "relaxation" (the wrench-space
-            relaxation's optimum, carried by the candidate's foot), "wrench_space" (DAQP) or
+        settled_by: Per sub-horizon solved, what answered: "relaxation" (the optimum of the
+            relaxation without the touched phases, carried by the candidate's feet: checked in
+            wrench space, or by :meth:`CandidateEvaluator.screen`), "wrench_space" (DAQP) or
             "qp" (the QP with its forces).
     """
 
@@ -107,6 +108,7 @@ class _SubhorizonQP:
     """One sub-horizon's QP with the positions of the candidate's entries in its data."""
 
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w: np.ndarray, eliminate: bool = True) -> None:
+        trajectory_terms(problem)  # cached first: every candidate shares them, and the build uses them
         build = build_convex(problem)
         self.qp, self.origin_w = build.qp, build.origin_w
         self.friction = problem.friction

@@ -239,17 +239,19 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     was met before (a planner's every cycle), from the structure's :class:`.Assembler`: the
     same numbers to rounding, in one call instead of ~100.
     """
-    from . import assembly  # (CasADi, imported at first need)
-
     start = time.perf_counter()
-    key = None if _TERMS_CACHE.get(_trajectory_key(problem)) is not None else assembly.structure_key(problem)
+    key = None if _TERMS_CACHE.get(_trajectory_key(problem)) is not None else assembly_key(problem)
     assembler = _ASSEMBLERS.get(key) if key is not None else None
     if assembler:
         return _assembled_build(problem, assembler, start)
     build = _numpy_build(problem, start)
-    if key is not None:  # met once: remembered; met twice: its assembler is made
+    if key is not None and assembler is None:  # met once: remembered
+        _ASSEMBLERS.put(key, False)
+    elif key is not None:  # met twice: its assembler is made (CasADi is imported then)
+        from .assembly import make_assembler
+
         patterns = _PATTERNS[_structure_key(problem, trajectory_terms(problem))]
-        _ASSEMBLERS.put(key, False if assembler is None else assembly.make_assembler(problem, build.blocks, patterns))
+        _ASSEMBLERS.put(key, make_assembler(problem, build.blocks, patterns))
     return build
 
 
@@ -308,6 +310,15 @@ _ASSEMBLERS = BoundedCache(64)
 """Per structure met by a build without cached terms: False after the first such build, its
 :class:`.Assembler` from the second (a one-off problem does not pay its ~0.2 s of symbolic
 set-up)."""
+
+
+def assembly_key(problem: TransitionProblem) -> tuple | None:
+    """What a structure's :class:`.Assembler` depends on besides the problem's numbers; None
+    where there is none (continuous constraints)."""
+    if problem.constraints != "sampled":
+        return None
+    return (problem.angular, problem.max_normal_force_n is None, len(problem.boundary), problem.samples_per_phase,
+            tuple(len(phase.legs) for phase in problem.phases))
 
 
 def clear_assemblers() -> None:
