@@ -294,3 +294,13 @@ def test_a_build_from_a_shared_sparsity_pattern_equals_a_build_from_its_own():
     for own, other in zip(fresh, shared):
         for a, b in zip(own, other):
             np.testing.assert_array_equal(a, b)
+
+
+def test_sample_times_are_those_of_linspace_number_for_number():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        durations = tuple(rng.uniform(0.01, 1.5, size=3))
+        problem = step_problem(durations=durations, samples_per_phase=int(rng.integers(2, 25)))
+        starts = problem.phase_start_times_s
+        expected = np.linspace(starts[:-1], starts[1:], problem.samples_per_phase, axis=1)
+        np.testing.assert_array_equal(np.array(problem.sample_times_s()), expected)

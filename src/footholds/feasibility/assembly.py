@@ -73,7 +73,7 @@ class Assembler:
         outputs = tuple(np.empty(self.function.nnz_out(i)) for i in range(self.function.n_out()))
         for i, out in enumerate(outputs):
             buffer.set_res(i, memoryview(out))
-        for name, value in (("_buffer", buffer), ("_evaluate", evaluate), ("_outputs", outputs)):
+        for name, value in (("_buffer", buffer), ("_evaluate", evaluate), ("_outputs", outputs), ("_last", {})):
             object.__setattr__(self, name, value)
 
     @staticmethod
@@ -103,11 +103,17 @@ class Assembler:
         return {name: out.copy() for name, out in zip(OUTPUTS, self._outputs)}
 
     def matrices(self, values: dict[str, np.ndarray]) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csc_matrix]:
-        """A_eq, G and P from the values (already in CSC order)."""
-        return tuple(
-            sp.csc_matrix((values[name], pattern.indices, pattern.indptr), shape=pattern.shape)
-            for name, pattern in zip(("a_eq", "g", "p"), self.patterns)
-        )
+        """A_eq, G and P from the values (already in CSC order). A matrix whose values equal the
+        last call's is that call's matrix again (G and P often repeat along a horizon: the
+        same normals, the same durations); QPs share their matrices read-only."""
+        out = []
+        for name, pattern in zip(("a_eq", "g", "p"), self.patterns):
+            last = self._last.get(name)
+            if last is None or not np.array_equal(last[0], values[name]):
+                last = self._last[name] = (values[name], sp.csc_matrix((values[name], pattern.indices, pattern.indptr),
+                                                                       shape=pattern.shape))
+            out.append(last[1])
+        return tuple(out)
 
 
 def make_assembler(problem: TransitionProblem, blocks, patterns: tuple[Pattern, Pattern, Pattern]) -> Assembler:

@@ -202,8 +202,9 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
     for j, (block, times, ref, (acc_a, acc_b)) in enumerate(phases):
         forces = _read_only(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
         l_dot = _read_only(block.l_dot_at_samples(z, build.scale_n))
-        acc = acc_a + acc_b[:, None] * z[:3]
-        cost += float(np.sum((l_dot - ref) ** 2) + np.sum(acc**2))
+        acc = (acc_a + acc_b[:, None] * z[:3]).ravel()
+        error = (l_dot - ref).ravel()
+        cost += float(error @ error + acc @ acc)
         legs = block.legs
         samples += [Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
                     for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)]
