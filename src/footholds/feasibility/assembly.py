@@ -197,11 +197,11 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
     theta = ca.horzcat(*[_evaluate(orientation_points, s, total, order) for order in range(3)])  # (N, 9)
     l_dot_ref = symbolic.orientation_functions()[0].map(s.shape[0])(theta.T, named["inertia"])[3:6, :].T
     x = z[0:3].T
-    lifted = acc_a - ca.repmat(ca.DM(GRAVITY_W).T, s.shape[0], 1)  # c'' - g without the free point
-    linear = mass * (acc_a + acc_b @ x - ca.repmat(ca.DM(GRAVITY_W).T, s.shape[0], 1))
+    acc_g = acc_a - ca.repmat(ca.DM(GRAVITY_W).T, s.shape[0], 1)  # c'' - g at x = 0
+    linear = mass * (acc_g + acc_b @ x)
     # m c x (c'' - g) = m [a x (A - g) + (B a - b (A - g)) x x], affine in x
-    angular = mass * (ca.cross(a, lifted, 2) + ca.cross(ca.repmat(acc_b, 1, 3) * a - ca.repmat(b, 1, 3) * lifted,
-                                                          ca.repmat(x, s.shape[0], 1), 2))
+    angular = mass * (ca.cross(a, acc_g, 2) + ca.cross(ca.repmat(acc_b, 1, 3) * a - ca.repmat(b, 1, 3) * acc_g,
+                                                         ca.repmat(x, s.shape[0], 1), 2))
     eq, ineq, cost = [], [], ca.sumsqr(acc_a + acc_b @ x)
     node = 0
     for j, (phase, block) in enumerate(zip(problem.phases, blocks)):
@@ -210,7 +210,8 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
         normals = ca.reshape(named[f"normals{j}"], 3, n_legs).T
         frames = [_contact_frame(normals[leg, :]) for leg in range(n_legs)]
         for i in range(samples):
-            forces = scale * ca.reshape(z[block.forces][3 * n_legs * i : 3 * n_legs * (i + 1)], 3, n_legs).T
+            scaled = ca.reshape(z[block.forces][3 * n_legs * i : 3 * n_legs * (i + 1)], 3, n_legs).T  # rows: feet
+            forces = scale * scaled
             moment = ca.sum1(ca.cross(contacts, forces, 2))
             if block.l_dot is not None:
                 l_dot = scale * z[block.l_dot][3 * i : 3 * i + 3].T
@@ -218,7 +219,7 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
                 cost += ca.sumsqr(l_dot - l_dot_ref[node, :])
             eq += [(linear[node, :] - ca.sum1(forces)).T / scale, (angular[node, :] - moment).T / scale]
             for leg, frame in enumerate(frames):
-                ineq.append(_contact_rows(frame, normals[leg, :], friction, forces[leg, :] / scale, f_max, problem))
+                ineq.append(_contact_rows(frame, normals[leg, :], friction, scaled[leg, :], f_max, problem))
             node += 1
     if problem.angular == "zero":
         cost += ca.sumsqr(l_dot_ref)
