@@ -328,3 +328,18 @@ def test_carried_holds_at_the_nominal_foothold_and_not_where_the_foot_cannot_bea
     assert three_feet
     for phase in three_feet:
         np.testing.assert_array_equal(carried(phase, offsets, rows), [True, False, False])
+
+
+def test_a_screened_landing_patch_never_sets_up_its_wrench_space_form():
+    problem = crawl_transition()
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    cells = np.array([nominal + [dx, dy, 0.0] for dx in np.linspace(-0.14, 0.14, 5) for dy in np.linspace(-0.14, 0.14, 5)])
+    evaluator.screen(cells)
+    assert all(evaluator.pending(cell) == 0 for cell in cells)
+    for cell in cells[::6]:
+        verdict = evaluator.evaluate(cell)
+        assert verdict.settled_by == ("relaxation",)
+        assert verdict.cost == pytest.approx(solve_convex(with_foothold(problem, "RF", nominal, cell)).cost, rel=1e-6)
+    assert "reduced" not in vars(evaluator._subhorizons[0])  # set up at first need: never needed
+    assert _wrench_space(evaluator) is not None  # (and it applies here)

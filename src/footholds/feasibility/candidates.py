@@ -18,16 +18,16 @@ exactly those ``build_convex`` makes for the candidate's problem, so the verdict
 the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
 it is handed to Clarabel, as the "auto" solver does.
 
-For a patch (:data:`ELIMINATION_MIN_CANDIDATES` cells or more) each sub-horizon is first put
-in wrench space (:mod:`.wrench_space`): every foot's forces leave the QP but the candidate's,
-through the wrench polytopes of the feet that do not move, computed once. A cell is then
-answered by the optimum of the relaxation without the touched phases (solved once) when its
-foot can carry it, else by the wrench-space QP (DAQP); both are exact. Where that form does not
-apply (two feet or fewer besides the candidate, continuous constraints with L_dot, too many
-facets) or DAQP does not settle a cell, the QP with its forces decides. Before that,
-:meth:`CandidateEvaluator.screen` settles, for all the patch's cells at once, the sub-horizons
-without a wrench-space form whose nominal optimum is also the optimum of their relaxation
-without the touched nodes, in every cell whose feet carry it (:mod:`.carried`; exact too).
+A patch first calls :meth:`CandidateEvaluator.screen`: for all its cells at once, it settles
+each sub-horizon whose nominal optimum is also the optimum of its relaxation without the touched
+nodes (solved once), in every cell whose feet carry that optimum (:mod:`.carried`; exact). For
+the cells left (and for a patch that is not screened), with :data:`ELIMINATION_MIN_CANDIDATES`
+cells or more, each sub-horizon is put in wrench space (:mod:`.wrench_space`, set up at first
+need): every foot's forces leave the QP but the candidate's, through the wrench polytopes of the
+feet that do not move, computed once. A cell is then answered by the same relaxation's optimum
+when its foot can carry it, else by the wrench-space QP (DAQP); both are exact. Where that form
+does not apply (two feet or fewer besides the candidate, continuous constraints with L_dot, too
+many facets) or DAQP does not settle a cell, the QP with its forces decides.
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
@@ -137,10 +137,17 @@ class _SubhorizonQP:
         self.nominal_normal_w = normals[0]
         self._nominal_rows = self._contact_rows(self.nominal_normal_w)
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
-        self.reduced = None
-        if eliminate:
-            reduced = wrench_space_qp(problem, build, leg, touched, nominal_w - self.origin_w, self._nominal_rows, self.f_max_scaled)
-            self.reduced = None if reduced is None else WrenchSpaceSolver(reduced)
+        self._wrench_space = (problem, build, leg, touched) if eliminate else None
+
+    @cached_property
+    def reduced(self) -> WrenchSpaceSolver | None:
+        """The sub-horizon in wrench space, set up at first need (the screen may settle every
+        cell); None where that form does not apply or was not asked for."""
+        if self._wrench_space is None:
+            return None
+        problem, build, leg, touched = self._wrench_space
+        reduced = wrench_space_qp(problem, build, leg, touched, self.nominal_w - self.origin_w, self._nominal_rows, self.f_max_scaled)
+        return None if reduced is None else WrenchSpaceSolver(reduced)
 
     @cached_property
     def full(self) -> _UpdatableQP:
@@ -181,7 +188,7 @@ class _SubhorizonQP:
         """Settle at once every candidate (row of ``footholds_w``, with its unit normal or None)
         whose feet carry the nominal optimum's wrenches at the touched nodes (:mod:`.carried`):
         its :meth:`solve` then returns the nominal optimum's cost without a QP."""
-        if self.reduced is not None or self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
+        if self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
             return
         phases, cost = self._relaxation
         distinct = {}
@@ -268,9 +275,10 @@ class CandidateEvaluator:
 
     def screen(self, footholds_w, normals_w=None) -> None:
         """Settle at once, for many candidates (M, 3) with their terrain normals (M, 3; None:
-        the nominal's), each sub-horizon without a wrench-space form whose nominal optimum is
-        its relaxation's and which the candidate's feet carry (:mod:`.carried`). Exact, like
-        every other step; :meth:`evaluate` of those candidates then skips their QPs."""
+        the nominal's), each sub-horizon whose nominal optimum is its relaxation's and which the
+        candidate's feet carry (:mod:`.carried`). Exact, like every other step; :meth:`evaluate`
+        of those candidates then skips their QPs (and the wrench-space set-up, if no cell
+        needs it)."""
         footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
         normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
         for sub in self._subhorizons:
