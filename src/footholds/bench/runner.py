@@ -4,8 +4,9 @@ Every section runs on the same machine in the same run, on the same problems:
 
   * convex patch: a 15 x 15 patch (2 cm) of RF landing candidates of the built-in crawl
     transition in the default mode (L_dot tracked, force bound, sampled, degree 8), by the fast
-    candidate path (one core, and ``workers`` processes; what settled its cells, and the time
-    per cell with every cell through the wrench-space QP) and by the straightforward path;
+    candidate path (cell by cell on one core: what settled its cells, and the time per cell with
+    every cell through the wrench-space QP; and as ``evaluate_patch`` does it, screened, with
+    ``workers`` processes allowed, and whether both agree) and by the straightforward path;
   * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
     (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
     on exactly those problems, with the agreement of the verdicts;
@@ -89,6 +90,9 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
         "workers": workers,
         "settled_by": {step: settled[step] for step in ("relaxation", "wrench_space", "qp")},
         "verdicts": [bool(v.feasible) for v in verdicts],
+        # the screened patch against the cell-by-cell verdicts and costs
+        "patch_agrees": int(sum(bool(f) == v.feasible and (not f or abs(c - v.cost) <= 1e-6 * max(1.0, abs(v.cost)))
+                                for f, c, v in zip(maps.feasible[0], maps.cost[0], verdicts))),
     }
     solvers = [sub.reduced for sub in evaluator._subhorizons if sub.reduced is not None]
     if solvers:  # the same candidates with the relaxation's shortcut off: every cell to DAQP
@@ -434,9 +438,11 @@ def targets(report: dict) -> list[dict]:
 def _settled_line(patch: dict) -> str:
     """What settled the patch's sub-horizon solves, and the cost of the wrench-space QP alone."""
     settled = ", ".join(f"{k} {v}" for k, v in patch["settled_by"].items())
-    line = f"settled by: {settled}"
+    line = f"cell by cell, settled by: {settled}"
     if "wrench_space_per_candidate_ms" in patch:
         line += f"; every cell through the wrench-space QP (DAQP): {patch['wrench_space_per_candidate_ms']:.2f} ms/candidate"
+    if "patch_agrees" in patch:
+        line += f"; the screened patch agrees on {patch['patch_agrees']}/{patch['candidates']}"
     return line
 
 
@@ -449,8 +455,8 @@ def format_report(report: dict) -> str:
         f"convex patch, {p['candidates']} RF landing candidates, default mode "
         f"({p['mode']['angular']}, {p['mode']['constraints']}, degree {p['mode']['degree']}, "
         f"f_max {p['mode']['max_normal_force_n']} N), {p['feasible']} feasible:",
-        f"  fast path     {p['per_candidate_ms']:8.2f} ms/candidate  patch {p['patch_serial_ms']:8.1f} ms (1 core)"
-        f"  {p['patch_parallel_ms']:8.1f} ms ({p['workers']} workers)",
+        f"  fast path     {p['per_candidate_ms']:8.2f} ms/candidate  patch {p['patch_serial_ms']:8.1f} ms (cell by cell, 1 core)"
+        f"  {p['patch_parallel_ms']:8.1f} ms (evaluate_patch: screened, {p['workers']} workers allowed)",
         f"  {_settled_line(p)}",
         f"  straightforward {s['per_candidate_ms']:6.2f} ms/candidate  -> {s['per_candidate_ms'] / p['per_candidate_ms']:.1f}x;"
         f" verdicts agree {s['verdicts_agree']}/{s['candidates']}",
@@ -463,12 +469,12 @@ def format_report(report: dict) -> str:
             f"degree 6, continuous): verdicts agree {c['verdicts_agree']}/{c['candidates']}",
             f"  C-CROC        {c['per_candidate_ms']:8.2f} ms/candidate (solve {c['per_candidate_solve_ms']:.2f})  patch "
             f"{c['patch_ms']:8.1f} ms ({c['patch_shared_cones_ms']:.1f} ms with shared cones)",
-            f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (1 core)"
-            f"  {o['patch_parallel_ms']:8.1f} ms ({o['workers']} workers)",
+            f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (cell by cell, 1 core)"
+            f"  {o['patch_parallel_ms']:8.1f} ms (evaluate_patch: screened, {o['workers']} workers allowed)",
             f"  {_settled_line(o)}",
-            f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x ({o['workers']} workers), "
-            f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (1 core)",
-            f"  C-CROC patch / ours default-mode patch ({p['workers']} workers): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
+            f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x (evaluate_patch), "
+            f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (cell by cell)",
+            f"  C-CROC patch / ours default-mode patch (evaluate_patch): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
         ]
     else:
         lines.append(f"C-CROC: not installed ({c['install']})")
