@@ -356,7 +356,7 @@ def calibration() -> dict:
     """A fixed workload timed before and after the sections: this machine's speed at the time.
 
     The same 200 re-solves of the built-in crawl transition's QP (PIQP, set up once) and the
-    same 200 builds of it (numpy and Python): shared machines run the same code up to ~40%
+    same 200 builds of it (problems met new: by its structure's assembler): shared machines run the same code up to ~40%
     slower at times, and this says how fast the machine was during a run, so that two runs
     can be compared (a slow run shows a larger calibration time).
     """
@@ -368,6 +368,8 @@ def calibration() -> dict:
     solver = piqp_solver(build_convex(problem).qp)
     _, solve_s = _timed(lambda: [solver.solve() for _ in range(200)])
     variants = [problem.translated([0.001 * i, 0.0, 0.0]) for i in range(200)]  # new numbers: no cache hits
+    for i in (1, 2):  # a structure met twice has its assembler: the timed builds all use it
+        build_convex(problem.translated([-0.001 * i, 0.0, 0.0]))
     _, build_s = _timed(lambda: [build_convex(v) for v in variants])
     return {"qp_solve_ms": _ms(solve_s) / 200, "qp_build_ms": _ms(build_s) / 200}
 
