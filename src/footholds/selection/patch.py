@@ -113,9 +113,9 @@ def evaluate_patch(
     evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(todo)) if formulation == "convex" and todo else None
     if evaluator is not None:  # the sub-horizons whose relaxation settles cells, all cells at once
         evaluator.screen(np.array([cells[i] for i in todo]), [normals[i] for i in todo])
-        # Cells with QPs left go first (a convex verdict does not depend on the order): they
-        # time the work that decides on forking, and are dealt out evenly to the workers.
-        todo.sort(key=lambda i: evaluator.pending(cells[i], normals[i]) == 0)
+        # Cells with the most QPs left go first (a convex verdict does not depend on the order):
+        # they time the work that decides on forking, and are dealt out evenly to the workers.
+        todo.sort(key=lambda i: -evaluator.pending(cells[i], normals[i]))
     job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in todo], formulation, evaluator)
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
