@@ -5,16 +5,18 @@ their dynamics rows the QP is the same for every candidate: its relaxation. When
 foothold's optimum z_nom is the relaxation's (the same cost), it is the optimum of every
 candidate whose feet can exert, at each touched node k, the wrench W_k that z_nom asks there:
 z_nom is then feasible for the candidate and optimal for a relaxation of its problem. That
-settles the candidate exactly, without a QP (:mod:`.candidates` uses it for the sub-horizons
-that have no wrench-space form, :mod:`.wrench_space`).
+settles the candidate exactly, without a QP (:meth:`.candidates.CandidateEvaluator.screen`
+uses it for every sub-horizon of a patch before anything else).
 
 :func:`carried` shows it with explicit forces. It starts from the forces of z_nom at node k,
 f*_k, an interior-point solution, and so central in the feet's cones. Moving the leg's foothold
 by d changes only the leg's moment arm, which leaves the residual r = [0; d x f*_leg,k] in
 A f = W_k. The minimum-norm correction df = -A^T (A A^T)^-1 r over all feet cancels it. If
 f*_k + df lies in every foot's friction pyramid and force bound (the leg's with its cell's
-normal), the forces exist and the candidate is carried. Otherwise nothing is concluded, and the
-QP decides. Every candidate and node of a phase is one batch of 6 x 6 solves.
+normal), the forces exist and the candidate is carried. Every candidate and node of a phase is
+one batch of 6 x 6 solves. At a node where the corrected forces miss a row, DAQP projects f*_k
+onto the node's constraints (exact: it finds forces when there are any); only when that fails
+too is nothing concluded, and the QP decides.
 """
 
 from __future__ import annotations
