@@ -27,9 +27,14 @@ MODES = [
 ]
 
 
+def numpy_build(problem):
+    """``build_convex``'s NumPy path for ``problem``."""
+    return convex._numpy_build(problem, convex.trajectory_terms(problem), 0.0)
+
+
 def assembler_of(problem):
     """The assembler of ``problem``'s structure, made from ``problem``'s NumPy build."""
-    build = convex._numpy_build(problem, 0.0)
+    build = numpy_build(problem)
     patterns = convex._PATTERNS[convex._structure_key(problem, convex.trajectory_terms(problem))]
     return make_assembler(problem, build.blocks, patterns)
 
@@ -86,7 +91,7 @@ def test_an_assembler_made_from_one_problem_gives_every_problem_of_its_structure
         varied(source, (-0.12, 0.1, -0.03), (0.0, 0.2, -0.4), -0.4, (0.45, 0.3, 0.2)),
     ]
     for problem in others:
-        assert_same_build(convex._numpy_build(problem, 0.0), convex._assembled_build(problem, assembler, 0.0))
+        assert_same_build(numpy_build(problem), convex._assembled_build(problem, assembler, 0.0))
 
 
 @settings(max_examples=30, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -101,7 +106,7 @@ def test_an_assembler_made_from_one_problem_gives_every_problem_of_its_structure
 def test_random_problems_get_the_numpy_numbers(landing, turn, tilt, durations, mass, friction):
     problem = replace(varied(step_problem(angular="bounded", angular_bound_nm=15.0), landing, turn, tilt, durations),
                       mass_kg=mass, friction=friction)
-    assert_same_build(convex._numpy_build(problem, 0.0), convex._assembled_build(problem, _BOUNDED, 0.0))
+    assert_same_build(numpy_build(problem), convex._assembled_build(problem, _BOUNDED, 0.0))
 
 
 _BOUNDED = assembler_of(step_problem(angular="bounded", angular_bound_nm=15.0))
@@ -117,7 +122,7 @@ def test_feet_of_other_names_in_the_same_counts_share_the_assembler():
     assert assembly_key(mirrored) == assembly_key(source)
     assembled = convex._assembled_build(mirrored, assembler_of(source), 0.0)
     assert [block.legs for block in assembled.blocks] == [phase.legs for phase in mirrored.phases]
-    assert_same_build(convex._numpy_build(mirrored, 0.0), assembled)
+    assert_same_build(numpy_build(mirrored), assembled)
 
 
 def test_assembled_qps_have_the_numpy_qps_solutions_and_their_results_verify():
@@ -125,7 +130,7 @@ def test_assembled_qps_have_the_numpy_qps_solutions_and_their_results_verify():
                 for i in range(4)]
     assembler = assembler_of(problems[0])
     for problem in problems:
-        reference = convex._numpy_build(problem, 0.0)
+        reference = numpy_build(problem)
         assembled = convex._assembled_build(problem, assembler, 0.0)
         a, b = solve_qp(reference.qp), solve_qp(assembled.qp)
         assert a.status == b.status == "optimal"
@@ -153,7 +158,7 @@ def test_a_structure_met_new_twice_gets_its_assembler_and_cached_terms_keep_the_
     terms_before = len(convex._TERMS_CACHE)
     build = convex.build_convex(third)
     assert len(convex._TERMS_CACHE) == terms_before  # assembled: no NumPy terms were computed
-    assert_same_build(convex._numpy_build(third, 0.0), build)
+    assert_same_build(numpy_build(third), build)
     # a problem whose foothold-free terms are cached (a patch's candidates) stays on NumPy
     moved = first.with_foothold("RF", first.phases[-1].contacts["RF"], first.phases[-1].contacts["RF"] + [0.02, 0, 0])
     assert convex._TERMS_CACHE.get(convex._trajectory_key(moved)) is not None

@@ -26,6 +26,7 @@ phase's piece of the wrench curve, which this module does not model
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from math import comb, factorial
 
 import casadi as ca
@@ -61,14 +62,13 @@ class Assembler:
     patterns: tuple[Pattern, Pattern, Pattern]
     blocks: tuple
 
-    @property
+    @cached_property
     def phase_samples(self) -> tuple[tuple[int, int], ...]:
         """Each phase's rows (start, stop) among the samples."""
-        return self._phase_samples
+        stops = np.cumsum([block.n_nodes for block in self.blocks]).tolist()
+        return tuple(zip([0] + stops[:-1], stops))
 
     def __post_init__(self) -> None:
-        stops = np.cumsum([block.n_nodes for block in self.blocks]).tolist()
-        object.__setattr__(self, "_phase_samples", tuple(zip([0] + stops[:-1], stops)))
         buffer, evaluate = self.function.buffer()
         outputs = tuple(np.empty(self.function.nnz_out(i)) for i in range(self.function.n_out()))
         for i, out in enumerate(outputs):

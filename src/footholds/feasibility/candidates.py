@@ -169,7 +169,7 @@ class _SubhorizonQP:
         nominal, relaxed = solve_qp(self.qp), solve_qp(relaxed_qp)
         if not (nominal.found and relaxed.found):
             return None
-        cost, relaxed_cost = _objective(self.qp, nominal.z), _objective(relaxed_qp, relaxed.z)
+        cost, relaxed_cost = self.qp.objective(nominal.z), relaxed_qp.objective(relaxed.z)
         if abs(cost - relaxed_cost) > RELAXATION_RTOL * max(1.0, abs(relaxed_cost)):
             return None
         return tuple(self._touched_phase(block, i, per_leg, nominal.z) for block, i, per_leg in self._touched_blocks), cost
@@ -185,7 +185,7 @@ class _SubhorizonQP:
                             self.qp.h[rows.start : rows.start + per_leg].copy())
 
     def screen(self, footholds_w: np.ndarray, normals_w: list) -> None:
-        """Settle at once every candidate (row of ``footholds_w``, with its unit normal or None)
+        """Settle at once every candidate (row of ``footholds_w`` (M, 3), float, with its unit normal or None)
         whose feet carry the nominal optimum's wrenches at the touched nodes (:mod:`.carried`):
         its :meth:`solve` then returns the nominal optimum's cost without a QP."""
         if self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
@@ -197,10 +197,9 @@ class _SubhorizonQP:
                 distinct[_key(normal)] = self._leg_rows(normal)
         leg_rows = np.array([distinct[_key(normal)] for normal in normals_w])
         ok = np.ones(len(footholds_w), dtype=bool)
-        offsets = np.asarray(footholds_w, dtype=float) - self.nominal_w
         for phase in phases:
-            ok &= carried(phase, offsets, leg_rows)
-        for foothold, normal in zip(np.asarray(footholds_w, dtype=float)[ok], np.array(normals_w, dtype=object)[ok]):
+            ok &= carried(phase, footholds_w - self.nominal_w, leg_rows)
+        for foothold, normal in zip(footholds_w[ok], np.array(normals_w, dtype=object)[ok]):
             self._settled[(foothold.tobytes(), _key(normal))] = cost
 
     def _leg_rows(self, normal_w) -> np.ndarray:
@@ -226,13 +225,8 @@ class _SubhorizonQP:
             fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
-                z = fallback.z
-                return status, float(0.5 * z @ (self.qp.P @ z) + self.qp.q @ z + self.qp.r), iterations, "qp"
+                return status, self.qp.objective(fallback.z), iterations, "qp"
         return status, self.full.cost if status == "optimal" else float("nan"), iterations, "qp"
-
-
-def _objective(qp: QuadraticProgram, z: np.ndarray) -> float:
-    return float(0.5 * z @ (qp.P @ z) + qp.q @ z + qp.r)
 
 
 def _key(normal_w) -> bytes:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import cross, skew
+from .wrench_space import INFINITY
 
 TOLERANCE = 1e-9
 """Slack on the rows G f <= h of the corrected forces, in the QP's scaled units (forces in
@@ -100,9 +101,6 @@ def _projectable(a: np.ndarray, rows: np.ndarray, rhs: np.ndarray, wrench: np.nd
     _, _, flag, _ = daqp.solve(np.eye(3 * n_legs), -start, np.vstack([a, g]), upper, lower, sense)
     return flag == 1
 
-
-INFINITY = 1e30
-"""DAQP's infinity."""
 
 EQUALITY = 5
 """DAQP's sense of an equality row (active and immutable)."""

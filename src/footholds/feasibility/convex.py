@@ -184,8 +184,7 @@ def _trajectory_key(problem: TransitionProblem) -> bytes:
 
 def _compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     scale = problem.mass_kg * GRAVITY_MPS2
-    origin = np.array(problem.initial.com)
-    origin.setflags(write=False)
+    origin = _frozen(problem.initial.com)
     curve = com_curve(problem, origin)
     orientation = orientation_reference(problem)
     times = problem.sample_times_s()
@@ -240,23 +239,26 @@ def build_convex(problem: TransitionProblem) -> ConvexBuild:
     same numbers to rounding, in one call instead of ~100.
     """
     start = time.perf_counter()
-    key = None if _TERMS_CACHE.get(_trajectory_key(problem)) is not None else assembly_key(problem)
+    trajectory = _trajectory_key(problem)
+    terms = _TERMS_CACHE.get(trajectory)
+    key = None if terms is not None else assembly_key(problem)
     assembler = _ASSEMBLERS.get(key) if key is not None else None
     if assembler:
         return _assembled_build(problem, assembler, start)
-    build = _numpy_build(problem, start)
+    if terms is None:
+        terms = _TERMS_CACHE.put(trajectory, _compute_trajectory_terms(problem))
+    build = _numpy_build(problem, terms, start)
     if key is not None and assembler is None:  # met once: remembered
         _ASSEMBLERS.put(key, False)
     elif key is not None:  # met twice: its assembler is made (CasADi is imported then)
         from .assembly import make_assembler
 
-        patterns = _PATTERNS[_structure_key(problem, trajectory_terms(problem))]
-        _ASSEMBLERS.put(key, make_assembler(problem, build.blocks, patterns))
+        _ASSEMBLERS.put(key, make_assembler(problem, build.blocks, _PATTERNS[_structure_key(problem, terms)]))
     return build
 
 
-def _numpy_build(problem: TransitionProblem, start: float) -> ConvexBuild:
-    terms = trajectory_terms(problem)
+def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: float) -> ConvexBuild:
+    """:func:`build_convex` from the problem's foothold-free ``terms``, by NumPy."""
     scale, origin = terms.scale_n, terms.origin_w
     tracked = problem.angular != "zero"
     continuous = problem.constraints == "continuous"

@@ -43,6 +43,10 @@ class QuadraticProgram:
     def n_variables(self) -> int:
         return self.q.shape[0]
 
+    def objective(self, z: np.ndarray) -> float:
+        """1/2 z'Pz + q'z + r at ``z``."""
+        return float(0.5 * z @ (self.P @ z) + self.q @ z + self.r)
+
 
 @dataclass(frozen=True)
 class QPSolution:
