@@ -4,6 +4,7 @@ Its verdicts and costs must be those of the straightforward path (a new problem 
 ``solve_convex``) on every problem shape: modes, constraint modes, force bounds, horizons.
 """
 
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -284,15 +285,103 @@ def test_the_screen_covers_every_sub_horizon_of_a_horizon_and_sloped_cells():
     assert _wrench_space(evaluator, 1) is None and len(evaluator._subhorizons[1]._settled) > 0
 
 
-def test_a_nominal_optimum_that_is_not_the_relaxations_settles_nothing(monkeypatch):
+def _moved_horizon(offset):
+    """two_step_horizon with RF's foothold moved by ``offset`` [m]: (horizon, nominal)."""
+    horizon = two_step_horizon()
+    original = horizon.phases[2].contacts["RF"]
+    nominal = original + np.asarray(offset, dtype=float)
+    return with_foothold(horizon, "RF", original, nominal), nominal
+
+
+def test_a_nominal_optimum_that_is_not_the_relaxations_screens_nothing_until_a_candidate_anchors_it(monkeypatch):
     from footholds.feasibility import wrench_space
 
     monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
-    # RF landing 35 cm out: at the nominal foothold the touched phase binds.
-    base = crawl_transition().phases[-1].contacts["RF"]
-    problem = crawl_transition(landing_w=base + [0.0, 0.35, 0.0], angular="zero")
-    evaluator, settled = _screened(problem, problem.phases[-1].contacts["RF"], SCREEN_CELLS[:12])
-    assert evaluator._subhorizons[0]._relaxation is None and settled == 0
+    # RF 45 cm out: the three-foot phase binds at the nominal foothold (cost ~1080 against ~3.9).
+    horizon, nominal = _moved_horizon([0.0, 0.45, 0.0])
+    offsets = [(dx, dy - 0.45) for dx, dy in SCREEN_CELLS[:18]]  # around the original foothold
+    screened = CandidateEvaluator(horizon, "RF", nominal)
+    screened.screen(np.array([nominal + [dx, dy, 0.0] for dx, dy in offsets]))
+    assert screened._subhorizons[1]._relaxation[1] is None and not screened._subhorizons[1]._settled
+    # Solving the cells in turn, the first whose QP has the relaxation's cost settles others.
+    evaluator, settled = _screened(horizon, nominal, offsets)
+    assert evaluator._subhorizons[1]._anchored and settled > 0
+
+
+def test_the_partial_relaxation_settles_cells_with_the_answers_of_their_own_problems(monkeypatch):
+    from footholds.feasibility import wrench_space
+
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
+    for offset in ([0.0, 0.0, 0.0], [0.0, 0.45, 0.0]):  # a tight nominal, and one that binds
+        horizon, nominal = _moved_horizon(offset)
+        evaluator = CandidateEvaluator(horizon, "RF", nominal)
+        cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS])
+        evaluator.screen(cells)
+        evaluator.settle(cells)
+        steps = []
+        for index, cell in enumerate(cells):
+            fast = evaluator.evaluate(cell)
+            steps += fast.settled_by
+            slow = solve_convex(with_foothold(horizon, "RF", nominal, cell))
+            assert fast.feasible == slow.feasible, (offset, index)
+            if slow.feasible:
+                assert fast.cost == pytest.approx(slow.cost, rel=1e-6, abs=1e-6)
+        assert evaluator._subhorizons[1].partial is not None
+        if offset[1]:  # where the nominal binds, the screen leaves most cells to the partial relaxation
+            assert steps.count("partial") >= 8
+
+
+def test_cells_the_certificate_does_not_prove_go_to_the_qp(monkeypatch):
+    from footholds.feasibility import candidates, wrench_space
+
+    monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
+    monkeypatch.setattr(candidates, "carried", lambda phase, offsets, *rest: np.zeros(len(offsets), dtype=bool))
+    horizon, nominal = _moved_horizon([0.0, 0.45, 0.0])
+    evaluator = CandidateEvaluator(horizon, "RF", nominal)
+    cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS[:12]])
+    evaluator.settle(cells)
+    assert all(answer[0] == "infeasible" for answer in evaluator._subhorizons[1]._settled.values())
+    for cell in cells:
+        fast, slow = evaluator.evaluate(cell), solve_convex(with_foothold(horizon, "RF", nominal, cell))
+        assert fast.feasible == slow.feasible
+        assert "partial" not in fast.settled_by or not fast.feasible
+
+
+def test_the_partial_relaxation_is_a_relaxation_that_keeps_the_three_foot_phase():
+    from footholds.feasibility.convex import build_convex
+    from footholds.feasibility.partial import partial_relaxation
+    from footholds.feasibility.solvers import solve_qp
+
+    horizon, nominal = _moved_horizon([0.0, 0.45, 0.0])
+    for dy in (0.0, -0.2, -0.45):
+        problem = with_foothold(horizon, "RF", nominal, nominal + [0.0, dy, 0.0]).subproblems()[1]
+        build = build_convex(problem)
+        assert [len(block.legs) for block in build.blocks] == [4, 3, 4]
+        partial = partial_relaxation(build.qp, build.blocks, [0, 2])
+        assert partial.qp.n_variables == build.qp.n_variables - 3 * 4 * (build.blocks[0].n_nodes + build.blocks[2].n_nodes)
+        full, relaxed = solve_qp(build.qp), solve_qp(partial.qp)
+        assert relaxed.found
+        if full.found:  # a relaxation's optimum is no higher
+            assert partial.qp.objective(relaxed.z) <= build.qp.objective(full.z) + 1e-7 * build.qp.objective(full.z)
+    assert partial_relaxation(build.qp, build.blocks, []) is None
+    costly = replace(build.qp, q=build.qp.q + np.isin(np.arange(build.qp.n_variables), np.arange(build.blocks[0].forces.start, build.blocks[0].forces.stop)))
+    assert partial_relaxation(costly, build.blocks, [0]) is None  # forces with a cost cannot leave
+
+
+def test_carried_with_wrenches_to_carry():
+    from footholds.feasibility.carried import carried
+
+    horizon = two_step_horizon()
+    sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
+    _, phases = sub._relaxation
+    phase = [phase for phase in phases if phase.forces.shape[1] == 3][0]
+    offsets = np.array([[0.0, 0.0, 0.0], [0.05, 0.05, 0.0]])
+    rows = np.repeat(sub._leg_rows(None)[None], 2, axis=0)
+    own = phase.forces.reshape(len(phase.forces), -1) @ phase.contact_matrix.T
+    np.testing.assert_array_equal(carried(phase, offsets, rows, np.repeat(own[None], 2, axis=0)), carried(phase, offsets, rows))
+    pulled = np.repeat(own[None], 2, axis=0)
+    pulled[:, :, 2] = -own[:, 2]  # the feet pulling the body down: no forces in the cones do it
+    assert not carried(phase, offsets, rows, pulled).any()
 
 
 def test_the_projection_settles_the_cells_the_minimum_norm_correction_misses(monkeypatch):
@@ -303,14 +392,14 @@ def test_the_projection_settles_the_cells_the_minimum_norm_correction_misses(mon
     nominal = problem.phases[2].contacts["RF"]
     cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS])
 
-    def settled_with(projectable):
-        monkeypatch.setattr(carried, "_projectable", projectable)
+    def settled_with(feasible):
+        monkeypatch.setattr(carried._Projection, "feasible", feasible)
         evaluator = CandidateEvaluator(problem, "RF", nominal)
         evaluator.screen(cells)
         return sum(len(sub._settled) for sub in evaluator._subhorizons)
 
     calls = []
-    real = carried._projectable
+    real = carried._Projection.feasible
     with_projection = settled_with(lambda *args: calls.append(1) or real(*args))
     assert calls and with_projection > settled_with(lambda *args: False)
     _screened(problem, nominal)  # and what it settles is what the QPs answer
@@ -321,7 +410,7 @@ def test_carried_holds_at_the_nominal_foothold_and_not_where_the_foot_cannot_bea
 
     horizon = two_step_horizon()  # sub-horizon 1: RF with two other feet, so it bears weight
     sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
-    phases, _ = sub._relaxation
+    _, phases = sub._relaxation
     rows = np.repeat(sub._leg_rows(None)[None], 3, axis=0)
     offsets = np.array([[0.0, 0.0, 0.0], [0.0, 1.5, 0.0], [-2.0, -2.0, 0.0]])
     three_feet = [phase for phase in phases if phase.forces.shape[1] == 3]

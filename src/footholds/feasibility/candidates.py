@@ -19,9 +19,13 @@ the straightforward path's (tested); where PIQP does not settle a QP (max iterat
 it is handed to Clarabel, as the "auto" solver does.
 
 A patch first calls :meth:`CandidateEvaluator.screen`: for all its cells at once, it settles
-each sub-horizon whose nominal optimum is also the optimum of its relaxation without the touched
-nodes (solved once), in every cell whose feet carry that optimum (:mod:`.carried`; exact). For
-the cells left (and for a patch that is not screened), with :data:`ELIMINATION_MIN_CANDIDATES`
+each sub-horizon whose relaxation without the touched nodes (the same for every cell, solved
+once) has its optimum carried by the cell's feet (:mod:`.carried`; exact), from the forces of
+an anchor: the nominal optimum when it is the relaxation's, else the first cell whose QP is.
+Then, for the cells a process is about to evaluate, :meth:`CandidateEvaluator.settle` solves
+each open sub-horizon's partial relaxation (:mod:`.partial`: without the phases on more feet,
+~3x smaller) and settles the cells whose dropped phases carry its optimum (exact too). For the
+cells left (and for a patch that is not screened), with :data:`ELIMINATION_MIN_CANDIDATES`
 cells or more, each sub-horizon is put in wrench space (:mod:`.wrench_space`, set up at first
 need): every foot's forces leave the QP but the candidate's, through the wrench polytopes of the
 feet that do not move, computed once. A cell is then answered by the same relaxation's optimum
@@ -45,6 +49,7 @@ import numpy as np
 from ..errors import ProblemError
 from .carried import TouchedPhase, carried
 from .convex import build_convex, contact_rows, scaled_force_bound, trajectory_terms
+from .partial import PartialRelaxation, dropped_wrenches, partial_relaxation
 from .problem import TransitionProblem
 from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
 from .sparse import data_positions
@@ -70,8 +75,9 @@ class CandidateVerdict:
         solve_time_s: Wall time of the updates and solves [s].
         settled_by: Per sub-horizon solved, what answered: "relaxation" (the optimum of the
             relaxation without the touched phases, carried by the candidate's feet: checked in
-            wrench space, or by :meth:`CandidateEvaluator.screen`), "wrench_space" (DAQP) or
-            "qp" (the QP with its forces).
+            wrench space, or by :meth:`CandidateEvaluator.screen`), "partial" (the partial
+            relaxation, :meth:`CandidateEvaluator.settle`), "wrench_space" (DAQP) or "qp" (the
+            QP with its forces).
     """
 
     feasible: bool
@@ -110,12 +116,13 @@ class _SubhorizonQP:
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w: np.ndarray, eliminate: bool = True) -> None:
         trajectory_terms(problem)  # cached first: every candidate shares them, and the build uses them
         build = build_convex(problem)
-        self.qp, self.origin_w = build.qp, build.origin_w
+        self.qp, self.origin_w, self._blocks = build.qp, build.origin_w, build.blocks
         self.friction = problem.friction
         self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
         self.nominal_w = nominal_w
         eq_rows, eq_cols, g_rows, g_cols, normals, touched = [], [], [], [], [], []
         self._touched_blocks, self._settled = [], {}
+        self._screened, self._anchored = None, False  # see screen
         for j, (phase, block) in enumerate(zip(problem.phases, build.blocks)):
             if leg not in phase.contacts or not np.allclose(phase.contacts[leg], nominal_w, atol=1e-9):
                 continue
@@ -123,7 +130,7 @@ class _SubhorizonQP:
             normals.append(phase.normals[leg])
             i, n_legs = block.legs.index(leg), len(block.legs)
             per_leg = (block.contact_rows.stop - block.contact_rows.start) // (block.n_nodes * n_legs)
-            self._touched_blocks.append((block, i, per_leg))
+            self._touched_blocks.append((j, block, i, per_leg))
             for k in range(block.n_nodes):
                 col0 = block.forces.start + 3 * (k * n_legs + i)
                 eq_rows.append(block.dynamics_rows.start + 6 * k + 3 + _SKEW_ENTRIES[0])
@@ -150,83 +157,193 @@ class _SubhorizonQP:
         return None if reduced is None else WrenchSpaceSolver(reduced)
 
     @cached_property
+    def _positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where the candidate's entries sit in the QP's A_eq and G data."""
+        eq_rows, eq_cols, g_rows, g_cols = self._entries
+        return data_positions(self.qp.A_eq, eq_rows, eq_cols), data_positions(self.qp.G, g_rows, g_cols)
+
+    @cached_property
     def full(self) -> _UpdatableQP:
         """The QP with its forces (set up at first need: the wrench-space QP may settle all)."""
-        eq_rows, eq_cols, g_rows, g_cols = self._entries
-        return _UpdatableQP(self.qp, data_positions(self.qp.A_eq, eq_rows, eq_cols), data_positions(self.qp.G, g_rows, g_cols))
+        return _UpdatableQP(self.qp, *self._positions)
+
+    @cached_property
+    def _nominal(self):
+        """The nominal foothold's QP solved (a QPSolution)."""
+        return solve_qp(self.qp)
+
+    @cached_property
+    def partial(self) -> _PartialQP | None:
+        """The partial relaxation (:mod:`.partial`) without the touched phases on more feet than
+        the touched phase on fewest, set up at first need; None where it drops nothing or does
+        not apply, or the nominal QP is not solved (its forces start the certificate)."""
+        feet = {j: len(block.legs) for j, block, _, _ in self._touched_blocks}
+        dropped = [j for j, count in feet.items() if count > min(feet.values())]
+        relaxation = partial_relaxation(self.qp, self._blocks, dropped)
+        if relaxation is None or not self._nominal.found:
+            return None
+        (eq_kept, eq_positions), (g_kept, g_positions) = [
+            (index[positions] >= 0, index[positions][index[positions] >= 0])
+            for index, positions in zip((relaxation.eq_index, relaxation.g_index), self._positions)]
+        phases = self._touched_phases(self._nominal.z, self.qp.A_eq, self.qp.G, dropped)
+        return _PartialQP(relaxation, _UpdatableQP(relaxation.qp, eq_positions, g_positions), eq_kept, g_kept, phases)
 
     def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
         return np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
 
     @cached_property
-    def _relaxation(self) -> tuple[tuple[TouchedPhase, ...], float] | None:
-        """The touched phases at the nominal optimum and its cost, when that optimum is also the
-        relaxation's (the QP without the touched nodes' dynamics rows); else None."""
+    def _relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
+        """(the optimal cost of the relaxation: the QP without the touched nodes' dynamics rows,
+        the same for every candidate; the nominal optimum's touched phases when that optimum
+        has this cost, else None), or None when either QP is not solved."""
         dropped = np.zeros(self.qp.A_eq.shape[0], dtype=bool)
-        for block, _, _ in self._touched_blocks:
+        for _, block, _, _ in self._touched_blocks:
             dropped[block.dynamics_rows] = True
         relaxed_qp = replace(self.qp, A_eq=self.qp.A_eq[~dropped].tocsc(), b_eq=self.qp.b_eq[~dropped])
-        nominal, relaxed = solve_qp(self.qp), solve_qp(relaxed_qp)
+        nominal, relaxed = self._nominal, solve_qp(relaxed_qp)
         if not (nominal.found and relaxed.found):
             return None
-        cost, relaxed_cost = self.qp.objective(nominal.z), relaxed_qp.objective(relaxed.z)
-        if abs(cost - relaxed_cost) > RELAXATION_RTOL * max(1.0, abs(relaxed_cost)):
-            return None
-        return tuple(self._touched_phase(block, i, per_leg, nominal.z) for block, i, per_leg in self._touched_blocks), cost
+        cost = relaxed_qp.objective(relaxed.z)
+        if not self._is_relaxed_cost(self.qp.objective(nominal.z), cost):
+            return cost, None
+        return cost, self._touched_phases(nominal.z, self.qp.A_eq, self.qp.G)
 
-    def _touched_phase(self, block, leg_index: int, per_leg: int, z: np.ndarray) -> TouchedPhase:
-        n_legs = len(block.legs)
-        rows, cols = slice(block.contact_rows.start, block.contact_rows.start + per_leg * n_legs), block.forces
-        first_node = slice(cols.start, cols.start + 3 * n_legs)
-        a = -self.qp.A_eq[block.dynamics_rows.start : block.dynamics_rows.start + 6, first_node].toarray()
-        g = self.qp.G[rows, first_node].toarray()
-        feet = np.array([g[per_leg * k : per_leg * (k + 1), 3 * k : 3 * k + 3] for k in range(n_legs)])
-        return TouchedPhase(a, leg_index, z[cols].reshape(block.n_nodes, n_legs, 3), feet,
-                            self.qp.h[rows.start : rows.start + per_leg].copy())
+    @staticmethod
+    def _is_relaxed_cost(cost: float, relaxed_cost: float) -> bool:
+        return abs(cost - relaxed_cost) <= RELAXATION_RTOL * max(1.0, abs(relaxed_cost))
+
+    def _touched_phases(self, z: np.ndarray, a_eq, g, phases: list[int] | None = None) -> tuple[TouchedPhase, ...]:
+        """The touched phases (those of index in ``phases``; None: all) at the optimum ``z`` of
+        the QP with constraint matrices ``a_eq``, ``g`` (the nominal's, or a candidate's)."""
+        touched = []
+        for j, block, leg_index, per_leg in self._touched_blocks:
+            if phases is not None and j not in phases:
+                continue
+            n_legs = len(block.legs)
+            rows, cols = slice(block.contact_rows.start, block.contact_rows.start + per_leg * n_legs), block.forces
+            first_node = slice(cols.start, cols.start + 3 * n_legs)
+            a = -a_eq[block.dynamics_rows.start : block.dynamics_rows.start + 6, first_node].toarray()
+            first_rows = g[rows, first_node].toarray()
+            feet = np.array([first_rows[per_leg * k : per_leg * (k + 1), 3 * k : 3 * k + 3] for k in range(n_legs)])
+            touched.append(TouchedPhase(a, leg_index, z[cols].reshape(block.n_nodes, n_legs, 3), feet,
+                                        self.qp.h[rows.start : rows.start + per_leg].copy()))
+        return tuple(touched)
 
     def screen(self, footholds_w: np.ndarray, normals_w: list) -> None:
-        """Settle at once every candidate (row of ``footholds_w`` (M, 3), float, with its unit normal or None)
-        whose feet carry the nominal optimum's wrenches at the touched nodes (:mod:`.carried`):
-        its :meth:`solve` then returns the nominal optimum's cost without a QP."""
+        """Settle at once every candidate (row of ``footholds_w`` (M, 3), float, with its unit
+        normal or None) whose feet carry the relaxation's optimum at the touched nodes
+        (:mod:`.carried`): its :meth:`solve` then returns the relaxation's cost without a QP.
+
+        The forces that carry it come from an *anchor*: the nominal optimum when it is the
+        relaxation's, else the first candidate whose QP :meth:`solve` finds with the
+        relaxation's cost, which then settles the candidates screened here that are still open."""
         if self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
             return
-        phases, cost = self._relaxation
-        distinct = {}
-        for normal in normals_w:
-            if _key(normal) not in distinct:
-                distinct[_key(normal)] = self._leg_rows(normal)
-        leg_rows = np.array([distinct[_key(normal)] for normal in normals_w])
-        ok = np.ones(len(footholds_w), dtype=bool)
+        keys = [(foothold.tobytes(), _key(normal)) for foothold, normal in zip(footholds_w, normals_w)]
+        self._screened = (footholds_w, self._leg_rows_of(normals_w), keys)
+        _, phases = self._relaxation
+        if phases is not None:
+            self._settle(self.nominal_w, phases)
+
+    def _settle(self, anchor_w: np.ndarray, phases: tuple[TouchedPhase, ...]) -> None:
+        """Settle the screened candidates still open whose feet carry the anchor's forces (the
+        ``phases`` of the relaxation's optimum with the leg on ``anchor_w``)."""
+        self._anchored = True
+        footholds, leg_rows, keys = self._screened
+        open_ = np.array([key not in self._settled for key in keys])
+        ok = np.ones(int(open_.sum()), dtype=bool)
         for phase in phases:
-            ok &= carried(phase, footholds_w - self.nominal_w, leg_rows)
-        for foothold, normal in zip(footholds_w[ok], np.array(normals_w, dtype=object)[ok]):
-            self._settled[(foothold.tobytes(), _key(normal))] = cost
+            ok &= carried(phase, footholds[open_] - anchor_w, leg_rows[open_])
+        cost, _ = self._relaxation
+        for index in np.flatnonzero(open_)[ok]:
+            self._settled[keys[index]] = ("optimal", cost, 0, "relaxation")
+
+    def settle(self, footholds_w: np.ndarray, normals_w: list) -> np.ndarray:
+        """Solve the partial relaxation (:mod:`.partial`) of every candidate still open (rows
+        of ``footholds_w`` with their unit normals or None) and settle it where the dropped
+        phases' feet carry its optimum, or where it is infeasible (then so is the candidate).
+        Exact; a no-op where the partial relaxation or the candidates do not apply (the
+        wrench-space form answers instead). Returns which candidates it settled infeasible."""
+        infeasible = np.zeros(len(footholds_w), dtype=bool)
+        keys = [(foothold.tobytes(), _key(normal)) for foothold, normal in zip(footholds_w, normals_w)]
+        open_ = [index for index, key in enumerate(keys) if key not in self._settled]
+        if self.n_nodes == 0 or not open_ or self.reduced is not None or self.partial is None:
+            return infeasible
+        partial, found, points = self.partial, [], []
+        for index in open_:
+            arm, rows = self._candidate_entries(footholds_w[index], normals_w[index])
+            status, iterations = partial.solver.solve(arm[partial.eq_kept], rows[partial.g_kept])
+            if status == "infeasible":
+                self._settled[keys[index]] = ("infeasible", float("nan"), iterations, "partial")
+                infeasible[index] = True
+            elif status == "optimal":
+                found.append((index, partial.solver.cost, iterations))
+                points.append(np.array(partial.solver.solver.result.x))
+        if not found:
+            return infeasible
+        chosen = [index for index, _, _ in found]
+        z = np.zeros((len(found), self.qp.n_variables))
+        z[:, partial.relaxation.columns] = points
+        offsets, leg_rows = footholds_w[chosen] - self.nominal_w, self._leg_rows_of([normals_w[i] for i in chosen])
+        ok = np.ones(len(found), dtype=bool)
+        for phase, block in zip(partial.phases, partial.relaxation.dropped):
+            ok &= carried(phase, offsets, leg_rows, dropped_wrenches(self.qp, block, z))
+        for (index, cost, iterations), proven in zip(found, ok):
+            if proven:
+                self._settled[keys[index]] = ("optimal", cost, iterations, "partial")
+        return infeasible
 
     def _leg_rows(self, normal_w) -> np.ndarray:
         normal = self.nominal_normal_w if normal_w is None else normal_w
         return contact_rows(normal, self.friction, self.f_max_scaled)
+
+    def _leg_rows_of(self, normals_w: list) -> np.ndarray:
+        """The leg's rows on each of ``normals_w`` (unit normals or None), (M, per_leg, 3)."""
+        distinct = {}
+        for normal in normals_w:
+            if _key(normal) not in distinct:
+                distinct[_key(normal)] = self._leg_rows(normal)
+        return np.array([distinct[_key(normal)] for normal in normals_w])
+
+    def _candidate_entries(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """The candidate's moment arms -[p - o]x (as in -A f) and contact rows, node by node."""
+        arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)
+        return arm, self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
 
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
         the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
         settled = self._settled.get((foothold_w.tobytes(), _key(normal_w)))
         if settled is not None:
-            return "optimal", settled, 0, "relaxation"
-        rows = self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
+            return settled
+        arm, rows = self._candidate_entries(foothold_w, normal_w)
         iterations = 0
         if self.reduced is not None:
             status, cost, iterations, step = self.reduced.solve(foothold_w - self.origin_w, rows)
             if status in ("optimal", "infeasible"):
                 return status, cost, iterations, step
-        arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)  # -[p - o]x, as in -A f
         status, count = self.full.solve(arm, rows)
         iterations += count
+        if status == "optimal" and not self._anchored and self._screened is not None and self._is_relaxed_cost(self.full.cost, self._relaxation[0]):
+            self._settle(foothold_w, self._touched_phases(np.array(self.full.solver.result.x), self.full.a_eq, self.full.g))
         if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
             fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
                 return status, self.qp.objective(fallback.z), iterations, "qp"
         return status, self.full.cost if status == "optimal" else float("nan"), iterations, "qp"
+
+
+@dataclass(frozen=True, eq=False)
+class _PartialQP:
+    """A sub-horizon's partial relaxation with its solver: which of the candidate's entries
+    it keeps, and the nominal optimum's dropped phases (the certificate starts from their forces)."""
+
+    relaxation: PartialRelaxation
+    solver: _UpdatableQP
+    eq_kept: np.ndarray
+    g_kept: np.ndarray
+    phases: tuple[TouchedPhase, ...]
 
 
 def _key(normal_w) -> bytes:
@@ -277,6 +394,21 @@ class CandidateEvaluator:
         normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
         for sub in self._subhorizons:
             sub.screen(footholds, normals)
+
+    def settle(self, footholds_w, normals_w=None) -> None:
+        """Solve the partial relaxations (:mod:`.partial`) of many candidates (M, 3) with
+        their terrain normals (M, 3; None: the nominal's) in the sub-horizons still open for
+        them, and settle those it proves, sub-horizon by sub-horizon (a candidate found
+        infeasible in one is not solved in the next). Exact, like :meth:`screen`; call it on
+        the candidates about to be evaluated, after :meth:`screen`."""
+        footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
+        normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
+        alive = np.ones(len(footholds), dtype=bool)
+        for sub in self._subhorizons:
+            if not alive.any():
+                return
+            chosen = np.flatnonzero(alive)
+            alive[chosen[sub.settle(footholds[chosen], [normals[i] for i in chosen])]] = False
 
     def pending(self, foothold_w, normal_w=None) -> int:
         """How many sub-horizons :meth:`screen` left to solve for this candidate."""

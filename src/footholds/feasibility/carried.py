@@ -1,22 +1,24 @@
-"""Whether a candidate foothold's feet carry a given wrench at every node: many candidates at once.
+"""Whether a candidate foothold's feet carry given wrenches at every node: many candidates at once.
 
 A sub-horizon the foothold affects has *touched* nodes, where the leg stands on it. Without
-their dynamics rows the QP is the same for every candidate: its relaxation. When the nominal
-foothold's optimum z_nom is the relaxation's (the same cost), it is the optimum of every
-candidate whose feet can exert, at each touched node k, the wrench W_k that z_nom asks there:
-z_nom is then feasible for the candidate and optimal for a relaxation of its problem. That
-settles the candidate exactly, without a QP (:meth:`.candidates.CandidateEvaluator.screen`
-uses it for every sub-horizon of a patch before anything else).
+their dynamics rows the QP is the same for every candidate: its relaxation. Its optimum z_R is
+the optimum of every candidate whose feet can exert, at each touched node k, the wrench W_k
+that z_R asks there: z_R is then feasible for the candidate and optimal for a relaxation of its
+problem. That settles the candidate exactly, without a QP
+(:meth:`.candidates.CandidateEvaluator.screen` uses it for every sub-horizon of a patch before
+anything else; :mod:`.partial` the same way for the phases its smaller relaxation drops).
 
-:func:`carried` shows it with explicit forces. It starts from the forces of z_nom at node k,
-f*_k, an interior-point solution, and so central in the feet's cones. Moving the leg's foothold
-by d changes only the leg's moment arm, which leaves the residual r = [0; d x f*_leg,k] in
-A f = W_k. The minimum-norm correction df = -A^T (A A^T)^-1 r over all feet cancels it. If
-f*_k + df lies in every foot's friction pyramid and force bound (the leg's with its cell's
-normal), the forces exist and the candidate is carried. Every candidate and node of a phase is
-one batch of 6 x 6 solves. At a node where the corrected forces miss a row, DAQP projects f*_k
-onto the node's constraints (exact: it finds forces when there are any); only when that fails
-too is nothing concluded, and the QP decides.
+:func:`carried` shows it with explicit forces. It starts from forces f*_k at node k of a solved
+QP (an *anchor*: the nominal optimum, or a candidate's), an interior-point solution, and so
+central in the feet's cones. Moving the leg's foothold by d changes only the leg's moment arm,
+which leaves the residual r = [0; d x f*_leg,k] in A f = W_k (plus the change of W_k, when the
+wrenches to carry are not the anchor's own). The minimum-norm correction
+df = -A^T (A A^T)^-1 r over all feet cancels it. If f*_k + df lies in every foot's friction
+pyramid and force bound (the leg's with its cell's normal), the forces exist and the candidate
+is carried. Every candidate and node of a phase is one batch of 6 x 6 solves. At a node where
+the corrected forces miss a row, DAQP projects f*_k onto the node's constraints (exact: it
+finds forces when there are any); only when that fails too is nothing concluded, and the QP
+decides.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import block_diag
 
 from .dynamics import cross, skew
 from .wrench_space import INFINITY
@@ -35,13 +38,13 @@ m |g|: ~1e-6 N for HyQ), below the solvers' own feasibility tolerance (1e-8)."""
 
 @dataclass(frozen=True, eq=False)
 class TouchedPhase:
-    """One phase's touched nodes at the nominal optimum, in the QP's scaled units.
+    """One phase's touched nodes at an anchor's optimum, in the QP's scaled units.
 
     Attributes:
-        contact_matrix: A = [I ... I; [p_i - o]x ...] of the phase's feet at the nominal
-            foothold, (6, 3 n_legs), moments about the sub-horizon's origin o.
+        contact_matrix: A = [I ... I; [p_i - o]x ...] of the phase's feet with the leg on the
+            anchor's foothold, (6, 3 n_legs), moments about the sub-horizon's origin o.
         leg_index: The leg's place among the phase's feet.
-        forces: (n_nodes, n_legs, 3): the nominal optimum's forces at the touched nodes.
+        forces: (n_nodes, n_legs, 3): the anchor optimum's forces at the touched nodes.
         rows: (n_legs, per_leg, 3): each foot's pyramid (and force-bound) rows G_i f_i <= h.
         rhs: (per_leg,): their right-hand side h (zeros, then f_max when bounded).
     """
@@ -53,20 +56,26 @@ class TouchedPhase:
     rhs: np.ndarray
 
 
-def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, tolerance: float = TOLERANCE) -> np.ndarray:
-    """Which candidates carry the phase's nominal wrenches: (M,) bool.
+def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wrenches: np.ndarray | None = None,
+            tolerance: float = TOLERANCE) -> np.ndarray:
+    """Which candidates carry wrenches at the phase's nodes: (M,) bool.
 
-    ``offsets`` (M, 3): each candidate foothold minus the nominal one [m]; ``leg_rows``
-    (M, per_leg, 3): the leg's rows on each candidate's terrain normal. True is a proof (the
-    corrected forces satisfy every row); False only means the forces were not found this way.
+    ``offsets`` (M, 3): each candidate foothold minus the anchor's [m]; ``leg_rows``
+    (M, per_leg, 3): the leg's rows on each candidate's terrain normal; ``wrenches``
+    (M, n_nodes, 6): what each must carry (scaled units; None: the anchor optimum's own,
+    A f* at each node). The correction starts from the anchor's forces f* either way. True is a
+    proof (the corrected forces satisfy every row); False only means the forces were not found
+    this way.
     """
     offsets = np.asarray(offsets, dtype=float)
     m, i = offsets.shape[0], phase.leg_index
     n_nodes, n_legs, _ = phase.forces.shape
     a = np.repeat(phase.contact_matrix[None], m, axis=0)
-    a[:, 3:, 3 * i : 3 * i + 3] += skew(offsets)  # [p - o]x = [p_nom - o]x + [d]x
-    residual = np.zeros((m, 6, n_nodes))
-    residual[:, 3:, :] = np.swapaxes(cross(offsets[:, None, :], phase.forces[None, :, i, :]), 1, 2)
+    a[:, 3:, 3 * i : 3 * i + 3] += skew(offsets)  # [p - o]x = [p_anchor - o]x + [d]x
+    own = phase.forces.reshape(n_nodes, 3 * n_legs) @ phase.contact_matrix.T  # A f* at each node
+    target = np.broadcast_to(own, (m, n_nodes, 6)) if wrenches is None else np.asarray(wrenches, dtype=float)
+    residual = np.swapaxes(own[None] - target, 1, 2).copy()  # A_candidate f* - W: the arm's change, and the wrench's
+    residual[:, 3:, :] += np.swapaxes(cross(offsets[:, None, :], phase.forces[None, :, i, :]), 1, 2)
     try:
         multipliers = np.linalg.solve(a @ np.swapaxes(a, 1, 2), residual)  # (A A^T)^-1 r
     except np.linalg.LinAlgError:  # feet on a line: no proof this way
@@ -74,32 +83,45 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, tole
     correction = -np.swapaxes(a, 1, 2) @ multipliers  # (M, 3 n_legs, n_nodes)
     forces = phase.forces.reshape(n_nodes, 3 * n_legs)[None] + np.swapaxes(correction, 1, 2)
     forces = forces.reshape(m, n_nodes, n_legs, 3)
-    rows = np.repeat(phase.rows[None], m, axis=0)
-    rows[:, i] = leg_rows
-    values = np.einsum("mlrj,mklj->mklr", rows, forces)
+    # Each foot's rows at every node; only the leg's differ between candidates.
+    n_rows = phase.rows.shape[1]
+    values = (forces.reshape(m * n_nodes, 3 * n_legs) @ block_diag(*np.swapaxes(phase.rows, 1, 2))).reshape(m, n_nodes, n_legs, n_rows)
+    values[:, :, i, :] = forces[:, :, i, :] @ np.swapaxes(leg_rows, 1, 2)
     node_ok = np.all(values <= phase.rhs + tolerance, axis=(2, 3))  # (M, n_nodes)
     ok = node_ok.all(axis=1)
-    wrenches = phase.forces.reshape(n_nodes, 3 * n_legs) @ phase.contact_matrix.T  # W_k, the same for every candidate
+    if ok.all():
+        return ok
+    projection = _Projection(phase)
     for c in np.flatnonzero(~ok):  # exact where the correction missed: the nodes' projection QPs
-        ok[c] = all(_projectable(a[c], rows[c], phase.rhs, wrenches[k], phase.forces[k].ravel())
-                    for k in np.flatnonzero(~node_ok[c]))
+        ok[c] = all(projection.feasible(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel()) for k in np.flatnonzero(~node_ok[c]))
     return ok
 
 
-def _projectable(a: np.ndarray, rows: np.ndarray, rhs: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> bool:
-    """Whether forces f with A f = W and every foot's G_i f_i <= h exist: DAQP's projection of
-    the nominal forces onto them (min |f - f*|^2) is optimal."""
-    import daqp
+class _Projection:
+    """The projection QPs of one phase: whether forces f with A f = W and every foot's
+    G_i f_i <= h exist, by DAQP's projection of the anchor's forces onto them (min |f - f*|^2:
+    optimal exactly when there are such forces)."""
 
-    n_legs, per_leg, _ = rows.shape
-    g = np.zeros((n_legs * per_leg, 3 * n_legs))
-    for leg in range(n_legs):
-        g[per_leg * leg : per_leg * (leg + 1), 3 * leg : 3 * leg + 3] = rows[leg]
-    upper = np.r_[wrench, np.tile(rhs, n_legs)]
-    lower = np.r_[wrench, np.full(n_legs * per_leg, -INFINITY)]
-    sense = np.r_[np.full(6, EQUALITY), np.zeros(n_legs * per_leg)].astype(np.int32)
-    _, _, flag, _ = daqp.solve(np.eye(3 * n_legs), -start, np.vstack([a, g]), upper, lower, sense)
-    return flag == 1
+    def __init__(self, phase: TouchedPhase) -> None:
+        n_legs, per_leg, _ = phase.rows.shape
+        self.leg_rows = slice(per_leg * phase.leg_index, per_leg * (phase.leg_index + 1))
+        self.leg_cols = slice(3 * phase.leg_index, 3 * phase.leg_index + 3)
+        self.matrix = np.zeros((6 + n_legs * per_leg, 3 * n_legs))  # (A; G), A and the leg's rows per call
+        for leg in range(n_legs):
+            self.matrix[6 + per_leg * leg : 6 + per_leg * (leg + 1), 3 * leg : 3 * leg + 3] = phase.rows[leg]
+        self.upper = np.r_[np.zeros(6), np.tile(phase.rhs, n_legs)]
+        self.lower = np.r_[np.zeros(6), np.full(n_legs * per_leg, -INFINITY)]
+        self.sense = np.r_[np.full(6, EQUALITY), np.zeros(n_legs * per_leg)].astype(np.int32)
+        self.hessian = np.eye(3 * n_legs)
+
+    def feasible(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> bool:
+        import daqp
+
+        self.matrix[:6] = a
+        self.matrix[6 + self.leg_rows.start : 6 + self.leg_rows.stop, self.leg_cols] = leg_rows
+        self.upper[:6] = self.lower[:6] = wrench
+        _, _, flag, _ = daqp.solve(self.hessian, -start, self.matrix, self.upper, self.lower, self.sense.copy())
+        return flag == 1
 
 
 EQUALITY = 5

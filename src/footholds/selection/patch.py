@@ -219,6 +219,8 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
     """(feasible, cost) of each candidate of ``job`` in order; warm starts chain along them."""
     total = len(job.candidates) if total is None else total
     answers, previous = [], None
+    if job.evaluator is not None and job.candidates:  # the partial relaxations, all at once
+        job.evaluator.settle(np.array([cell for cell, _ in job.candidates]), [normal for _, normal in job.candidates])
     for count, (candidate_w, normal_w) in enumerate(job.candidates):
         if job.evaluator is not None:
             verdict = job.evaluator.evaluate(candidate_w, normal_w)
