@@ -335,7 +335,7 @@ def test_cells_the_certificate_does_not_prove_go_to_the_qp(monkeypatch):
     from footholds.feasibility import candidates, wrench_space
 
     monkeypatch.setattr(wrench_space, "MAX_ENTRIES", 1000)
-    monkeypatch.setattr(candidates, "carried", lambda phase, offsets, *rest: np.zeros(len(offsets), dtype=bool))
+    monkeypatch.setattr(candidates, "carried_in_all", lambda phases, offsets, *rest: np.zeros(len(offsets), dtype=bool))
     horizon, nominal = _moved_horizon([0.0, 0.45, 0.0])
     evaluator = CandidateEvaluator(horizon, "RF", nominal)
     cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS[:12]])

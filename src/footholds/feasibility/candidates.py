@@ -47,7 +47,7 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import ProblemError
-from .carried import TouchedPhase, carried
+from .carried import TouchedPhase, carried_in_all
 from .convex import build_convex, contact_rows, scaled_force_bound, trajectory_terms
 from .partial import PartialRelaxation, dropped_wrenches, partial_relaxation
 from .problem import TransitionProblem
@@ -251,9 +251,7 @@ class _SubhorizonQP:
         self._anchored = True
         footholds, leg_rows, keys = self._screened
         open_ = np.array([key not in self._settled for key in keys])
-        ok = np.ones(int(open_.sum()), dtype=bool)
-        for phase in phases:
-            ok &= carried(phase, footholds[open_] - anchor_w, leg_rows[open_])
+        ok = carried_in_all(phases, footholds[open_] - anchor_w, leg_rows[open_])
         cost, _ = self._relaxation
         for index in np.flatnonzero(open_)[ok]:
             self._settled[keys[index]] = ("optimal", cost, 0, "relaxation")
@@ -285,9 +283,7 @@ class _SubhorizonQP:
         z = np.zeros((len(found), self.qp.n_variables))
         z[:, partial.relaxation.columns] = points
         offsets, leg_rows = footholds_w[chosen] - self.nominal_w, self._leg_rows_of([normals_w[i] for i in chosen])
-        ok = np.ones(len(found), dtype=bool)
-        for phase, block in zip(partial.phases, partial.relaxation.dropped):
-            ok &= carried(phase, offsets, leg_rows, dropped_wrenches(self.qp, block, z))
+        ok = carried_in_all(partial.phases, offsets, leg_rows, [dropped_wrenches(self.qp, block, z) for block in partial.relaxation.dropped])
         for (index, cost, iterations), proven in zip(found, ok):
             if proven:
                 self._settled[keys[index]] = ("optimal", cost, iterations, "partial")

@@ -97,6 +97,18 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wren
     return ok
 
 
+def carried_in_all(phases, offsets: np.ndarray, leg_rows: np.ndarray, wrenches=None) -> np.ndarray:
+    """:func:`carried` in every one of ``phases``, (M,) bool; ``wrenches``: None, or one
+    (M, n_nodes, 6) array per phase. A candidate that fails one phase is not tried in the next."""
+    ok = np.ones(len(offsets), dtype=bool)
+    for index, phase in enumerate(phases):
+        left = np.flatnonzero(ok)
+        if left.size == 0:
+            break
+        ok[left] = carried(phase, offsets[left], leg_rows[left], None if wrenches is None else wrenches[index][left])
+    return ok
+
+
 class _Projection:
     """The projection QPs of one phase: whether forces f with A f = W and every foot's
     G_i f_i <= h exist, by DAQP's projection of the anchor's forces onto them (min |f - f*|^2:
