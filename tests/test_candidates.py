@@ -376,7 +376,7 @@ def test_carried_with_wrenches_to_carry():
     _, phases = sub._relaxation
     phase = [phase for phase in phases if phase.forces.shape[1] == 3][0]
     offsets = np.array([[0.0, 0.0, 0.0], [0.05, 0.05, 0.0]])
-    rows = np.repeat(sub._leg_rows(None)[None], 2, axis=0)
+    rows = np.repeat(sub._rows_on(None)[0][None], 2, axis=0)
     own = phase.forces.reshape(len(phase.forces), -1) @ phase.contact_matrix.T
     np.testing.assert_array_equal(carried(phase, offsets, rows, np.repeat(own[None], 2, axis=0)), carried(phase, offsets, rows))
     pulled = np.repeat(own[None], 2, axis=0)
@@ -411,7 +411,7 @@ def test_carried_holds_at_the_nominal_foothold_and_not_where_the_foot_cannot_bea
     horizon = two_step_horizon()  # sub-horizon 1: RF with two other feet, so it bears weight
     sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
     _, phases = sub._relaxation
-    rows = np.repeat(sub._leg_rows(None)[None], 3, axis=0)
+    rows = np.repeat(sub._rows_on(None)[0][None], 3, axis=0)
     offsets = np.array([[0.0, 0.0, 0.0], [0.0, 1.5, 0.0], [-2.0, -2.0, 0.0]])
     three_feet = [phase for phase in phases if phase.forces.shape[1] == 3]
     assert three_feet

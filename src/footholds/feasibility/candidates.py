@@ -142,7 +142,8 @@ class _SubhorizonQP:
         if not normals:
             return
         self.nominal_normal_w = normals[0]
-        self._nominal_rows = self._contact_rows(self.nominal_normal_w)
+        self._rows_by_normal = {}  # see _rows_on
+        self._nominal_rows = self._rows_on(None)[1]
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
         self._wrench_space = (problem, build, leg, touched) if eliminate else None
 
@@ -188,8 +189,14 @@ class _SubhorizonQP:
         phases = self._touched_phases(self._nominal.z, self.qp.A_eq, self.qp.G, dropped)
         return _PartialQP(relaxation, _UpdatableQP(relaxation.qp, eq_positions, g_positions), eq_kept, g_kept, phases)
 
-    def _contact_rows(self, normal_w: np.ndarray) -> np.ndarray:
-        return np.tile(contact_rows(normal_w, self.friction, self.f_max_scaled).ravel(), self.n_nodes)
+    def _rows_on(self, normal_w) -> tuple[np.ndarray, np.ndarray]:
+        """The leg's contact rows on the unit normal ``normal_w`` (None: the nominal foothold's):
+        (one node's (per_leg, 3), every touched node's flattened), computed once per normal."""
+        key = _key(normal_w)
+        if key not in self._rows_by_normal:
+            one = contact_rows(self.nominal_normal_w if normal_w is None else normal_w, self.friction, self.f_max_scaled)
+            self._rows_by_normal[key] = (one, np.tile(one.ravel(), self.n_nodes))
+        return self._rows_by_normal[key]
 
     @cached_property
     def _relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
@@ -289,22 +296,14 @@ class _SubhorizonQP:
                 self._settled[keys[index]] = ("optimal", cost, iterations, "partial")
         return infeasible
 
-    def _leg_rows(self, normal_w) -> np.ndarray:
-        normal = self.nominal_normal_w if normal_w is None else normal_w
-        return contact_rows(normal, self.friction, self.f_max_scaled)
-
     def _leg_rows_of(self, normals_w: list) -> np.ndarray:
         """The leg's rows on each of ``normals_w`` (unit normals or None), (M, per_leg, 3)."""
-        distinct = {}
-        for normal in normals_w:
-            if _key(normal) not in distinct:
-                distinct[_key(normal)] = self._leg_rows(normal)
-        return np.array([distinct[_key(normal)] for normal in normals_w])
+        return np.array([self._rows_on(normal)[0] for normal in normals_w])
 
     def _candidate_entries(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """The candidate's moment arms -[p - o]x (as in -A f) and contact rows, node by node."""
         arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)
-        return arm, self._nominal_rows if normal_w is None else self._contact_rows(normal_w)
+        return arm, self._rows_on(normal_w)[1]
 
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and

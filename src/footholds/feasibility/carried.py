@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import block_diag
 
 from .dynamics import cross, skew
 from .wrench_space import INFINITY
@@ -85,7 +84,9 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wren
     forces = forces.reshape(m, n_nodes, n_legs, 3)
     # Each foot's rows at every node; only the leg's differ between candidates.
     n_rows = phase.rows.shape[1]
-    values = (forces.reshape(m * n_nodes, 3 * n_legs) @ block_diag(*np.swapaxes(phase.rows, 1, 2))).reshape(m, n_nodes, n_legs, n_rows)
+    every_foot = np.zeros((n_legs, 3, n_legs, n_rows))  # block diagonal: foot l's rows on its forces
+    every_foot[np.arange(n_legs), :, np.arange(n_legs), :] = np.swapaxes(phase.rows, 1, 2)
+    values = (forces.reshape(m * n_nodes, 3 * n_legs) @ every_foot.reshape(3 * n_legs, n_legs * n_rows)).reshape(m, n_nodes, n_legs, n_rows)
     values[:, :, i, :] = forces[:, :, i, :] @ np.swapaxes(leg_rows, 1, 2)
     node_ok = np.all(values <= phase.rhs + tolerance, axis=(2, 3))  # (M, n_nodes)
     ok = node_ok.all(axis=1)
