@@ -3,7 +3,7 @@ certificate that makes its optimum a candidate's.
 
 A crawl sub-horizon stands the leg on the candidate foothold in a three-foot phase and in the
 four-foot phases around it. What the candidate's position limits is nearly always the
-three-foot phase: on the stairs patch, the four-foot phases bind in 3 of the 150 sub-horizon
+three-foot phase: on the stairs patch, the four-foot phases bind in 3 of the 190 sub-horizon
 QPs that the screen (:mod:`.carried`) leaves. Without the four-foot phases' forces, dynamics
 rows and contact rows, the QP is a relaxation of the candidate's (fewer constraints, the same
 cost: the forces carry none) with 183 variables instead of 423, solved ~3x faster.
