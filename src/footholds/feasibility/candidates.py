@@ -183,9 +183,7 @@ class _SubhorizonQP:
         relaxation = partial_relaxation(self.qp, self._blocks, dropped)
         if relaxation is None or not self._nominal.found:
             return None
-        (eq_kept, eq_positions), (g_kept, g_positions) = [
-            (index[positions] >= 0, index[positions][index[positions] >= 0])
-            for index, positions in zip((relaxation.eq_index, relaxation.g_index), self._positions)]
+        (eq_kept, eq_positions), (g_kept, g_positions) = relaxation.kept(*self._positions)
         phases = self._touched_phases(self._nominal.z, self.qp.A_eq, self.qp.G, dropped)
         return _PartialQP(relaxation, _UpdatableQP(relaxation.qp, eq_positions, g_positions), eq_kept, g_kept, phases)
 

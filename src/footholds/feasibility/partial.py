@@ -46,6 +46,15 @@ class PartialRelaxation:
     g_index: np.ndarray
     dropped: tuple
 
+    def kept(self, eq_positions: np.ndarray, g_positions: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+        """Of entries at ``eq_positions`` in the full QP's A_eq data and ``g_positions`` in its G
+        data: for each, (which the partial QP keeps, where those sit in its data)."""
+        out = []
+        for index, positions in ((self.eq_index, eq_positions), (self.g_index, g_positions)):
+            mapped = index[positions]
+            out.append((mapped >= 0, mapped[mapped >= 0]))
+        return tuple(out)
+
 
 def partial_relaxation(qp: QuadraticProgram, blocks, dropped: list[int]) -> PartialRelaxation | None:
     """``qp`` without the forces, dynamics rows and contact rows of ``blocks[j]`` for j in
