@@ -61,3 +61,10 @@ def test_targets_are_met_only_by_figures_on_the_right_side():
 def test_bench_rejects_bad_options_before_running(argv, message, capsys):
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_the_stairs_patch_section_says_what_settled_its_qps_and_agrees_with_the_cells_own_problems(robot):
+    section = runner.stairs_patch(robot, workers=1, nonlinear=False, straightforward=4)
+    settled = section["convex_settled_by"]
+    assert sum(settled.values()) == section["safe_cells"] * section["subhorizons"]  # every cell feasible: all answered
+    assert settled["partial"] > 0 and section["straightforward"] == {"cells": 4, "agree": 4}

@@ -268,11 +268,12 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     }
 
 
-def stairs_patch(robot, workers: int, nonlinear: bool) -> dict:
+def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10) -> dict:
     """The 15 x 15 RF patch of ``footholds patch --scenario stairs`` (its start, every safe
     cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
     nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
-    fresh ``footholds patch --formulation nonlinear`` does."""
+    fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
+    patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems."""
     from ..feasibility.nonlinear_nlp import clear_structures
     from ..gait import crawl
     from ..selection.evaluate import evaluate_foothold_patch
@@ -287,11 +288,39 @@ def stairs_patch(robot, workers: int, nonlinear: bool) -> dict:
     out = {"safe_cells": int(convex.geometry.safe.sum()), "subhorizons": len(convex.dynamics.subhorizons),
            "workers": workers, "convex_ms": _ms(convex.dynamics.solve_time_s),
            "convex_feasible": int(convex.dynamics.feasible.sum()), "nonlinear_ms": None, "nonlinear_feasible": None}
+    out.update(_stairs_answers(convex, straightforward))
     if nonlinear:
         clear_structures()
         result = patch("nonlinear")
         out.update(nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum()))
     return out
+
+
+def _stairs_answers(patch, straightforward: int) -> dict:
+    """What settled each sub-horizon QP of a convex patch's safe cells (evaluated again, one
+    process), and how many of ``straightforward`` cells (spread over the patch) the patch's map
+    gives as their own problems solved in full do (verdict, and cost to 1e-6)."""
+    from ..feasibility.candidates import CandidateEvaluator
+    from ..feasibility.convex import solve_convex
+    from ..selection.patch import with_foothold
+
+    span = patch.dynamics.subhorizons
+    local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
+    safe = np.argwhere(patch.geometry.safe)
+    cells, normals = patch.cells_w[patch.geometry.safe], patch.normals_w[patch.geometry.safe]
+    evaluator = CandidateEvaluator(local, patch.leg, patch.nominal_w, expected_candidates=len(cells))
+    evaluator.screen(cells, normals)
+    evaluator.settle(cells, normals)
+    settled = Counter(step for c, n in zip(cells, normals) for step in evaluator.evaluate(c, n).settled_by)
+    agree = 0
+    chosen = np.linspace(0, len(safe) - 1, min(straightforward, len(safe))).astype(int)
+    for index in safe[chosen]:
+        index = tuple(index)
+        full = solve_convex(with_foothold(local, patch.leg, patch.nominal_w, patch.cells_w[index], patch.normals_w[index]))
+        ok, cost = patch.dynamics.feasible[index], patch.dynamics.cost[index]
+        agree += bool(full.feasible == ok and (not ok or abs(full.cost - cost) <= 1e-6 * max(1.0, abs(full.cost))))
+    return {"convex_settled_by": {step: settled[step] for step in ("relaxation", "partial", "wrench_space", "qp")},
+            "straightforward": {"cells": len(chosen), "agree": agree}}
 
 
 def scaling(robot, quick: bool) -> dict:
@@ -516,6 +545,10 @@ def format_report(report: dict) -> str:
         f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
     lines.append(f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
                  f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}")
+    if "convex_settled_by" in sp:
+        settled = ", ".join(f"{k} {v}" for k, v in sp["convex_settled_by"].items())
+        lines.append(f"  its sub-horizon QPs settled by: {settled}; cells solved in full agree: "
+                     f"{sp['straightforward']['agree']}/{sp['straightforward']['cells']}")
     sc = report["scaling"]
     lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))
     lines.append("scaling, sub-horizons (switches) -> convex / nonlinear ms: " + ", ".join(
