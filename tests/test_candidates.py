@@ -432,3 +432,24 @@ def test_a_screened_landing_patch_never_sets_up_its_wrench_space_form():
         assert verdict.cost == pytest.approx(solve_convex(with_foothold(problem, "RF", nominal, cell)).cost, rel=1e-6)
     assert "reduced" not in vars(evaluator._subhorizons[0])  # set up at first need: never needed
     assert _wrench_space(evaluator) is not None  # (and it applies here)
+
+
+def test_a_trots_candidates_are_solved_by_piqp_in_few_iterations_with_the_straightforward_costs():
+    # A trot's two-foot phases leave the forces far from unique; with PIQP's default lower limit
+    # on its regularization most of these QPs ran out of iterations (candidates.REGULARIZATION).
+    from footholds.gait import trot
+    from footholds.robot import hyq
+    from footholds.selection.evaluate import evaluate_foothold_patch
+    from footholds.terrain import scenario
+
+    patch = evaluate_foothold_patch(hyq(), trot(), scenario("flat"), "RF", cells=3)
+    span = patch.dynamics.subhorizons
+    local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
+    evaluator = CandidateEvaluator(local, "RF", patch.nominal_w, expected_candidates=1)  # every QP in full
+    for cell in patch.cells_w.reshape(-1, 3)[::2]:
+        fast = evaluator.evaluate(cell)
+        assert fast.status == "optimal" and set(fast.settled_by) <= {"qp"}
+        assert fast.iterations < 40 * len(span)  # (PIQP's max_iter is 250 a QP)
+        slow = solve_convex(with_foothold(local, "RF", patch.nominal_w, cell))
+        assert fast.cost == pytest.approx(slow.cost, rel=1e-6)
+    assert patch.dynamics.feasible[patch.geometry.safe].all()

@@ -95,7 +95,7 @@ class _UpdatableQP:
 
     def __init__(self, qp: QuadraticProgram, eq_positions: np.ndarray, g_positions: np.ndarray) -> None:
         self.qp, self.eq_positions, self.g_positions = qp, eq_positions, g_positions
-        self.solver = piqp_solver(qp)
+        self.solver = piqp_solver(qp, REGULARIZATION)
         self.a_eq, self.g = qp.A_eq.copy(), qp.G.copy()  # their data is rewritten per candidate
 
     def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, int]:
@@ -171,7 +171,7 @@ class _SubhorizonQP:
     @cached_property
     def _nominal(self):
         """The nominal foothold's QP solved (a QPSolution)."""
-        return solve_qp(self.qp)
+        return solve_qp(self.qp, piqp_regularization=REGULARIZATION)
 
     @cached_property
     def partial(self) -> _PartialQP | None:
@@ -205,7 +205,7 @@ class _SubhorizonQP:
         for _, block, _, _ in self._touched_blocks:
             dropped[block.dynamics_rows] = True
         relaxed_qp = replace(self.qp, A_eq=self.qp.A_eq[~dropped].tocsc(), b_eq=self.qp.b_eq[~dropped])
-        nominal, relaxed = self._nominal, solve_qp(relaxed_qp)
+        nominal, relaxed = self._nominal, solve_qp(relaxed_qp, piqp_regularization=REGULARIZATION)
         if not (nominal.found and relaxed.found):
             return None
         cost = relaxed_qp.objective(relaxed.z)
@@ -350,6 +350,15 @@ def _unit(normal_w) -> np.ndarray | None:
 RELAXATION_RTOL = 1e-7
 """The nominal optimum is the relaxation's when their costs agree to this (relative; both are
 solved to ~1e-9)."""
+
+REGULARIZATION = 1e-8
+"""PIQP's proximal regularization stops here for the candidates' QPs (its default: 1e-10). On a
+trot's two-foot phases (forces far from unique) the factorization with smaller ones loses the
+converged point, and two thirds of the sub-horizon QPs ran to max_iter before Clarabel settled
+them (a 15 x 15 trot patch took 1.0-1.7 s; now 51-105 ms, every QP in ~7 iterations), at the
+same costs (to 3e-9 of Clarabel's, trots and crawls). Only verdicts and costs come from here: the
+straightforward path, whose trajectories start the NLP, keeps PIQP's default (from PIQP's
+regularized optimum a trot's NLP can reach a worse local optimum than from Clarabel's)."""
 
 ELIMINATION_MIN_CANDIDATES = 16
 """Candidates from which the wrench-space form pays: it saves ~0.7-0.8 ms a candidate on the

@@ -86,10 +86,15 @@ def available_solvers() -> list[str]:
     return names
 
 
-def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None) -> QPSolution:
-    """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error."""
+def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None, *,
+             piqp_regularization: float | None = None) -> QPSolution:
+    """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error.
+
+    ``piqp_regularization``: the lower limit of PIQP's proximal regularization (None: PIQP's
+    default, 1e-10); see :func:`piqp_solver`.
+    """
     if solver == "auto":
-        first = solve_qp(qp, "piqp", time_limit_s)
+        first = solve_qp(qp, "piqp", time_limit_s, piqp_regularization=piqp_regularization)
         if first.status in ("optimal", "infeasible", "time_limit"):
             return first
         remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
@@ -98,7 +103,7 @@ def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: f
     if solver == "clarabel":
         solution = _solve_clarabel(qp, time_limit_s)
     elif solver == "piqp":
-        solution = _solve_piqp(qp, time_limit_s)
+        solution = _solve_piqp(qp, time_limit_s, piqp_regularization)
     else:
         solution = _solve_qpsolvers(qp, solver, time_limit_s)
     if solution.z is not None and not np.all(np.isfinite(solution.z)):
@@ -167,8 +172,17 @@ def _import_piqp():
     return piqp
 
 
-def piqp_solver(qp: QuadraticProgram):
-    """A PIQP sparse solver set up for ``qp``; new values of the same pattern go to ``update``."""
+PIQP_DEFAULT_REGULARIZATION = 1e-10
+"""PIQP's own lower limit on its proximal regularization (``reg_lower_limit``)."""
+
+
+def piqp_solver(qp: QuadraticProgram, regularization: float | None = None):
+    """A PIQP sparse solver set up for ``qp``; new values of the same pattern go to ``update``.
+
+    ``regularization``: the lower limit of PIQP's proximal regularization (None: PIQP's 1e-10).
+    A larger one (1e-8) keeps the factorization accurate on QPs whose forces are far from unique
+    (a trot's two-foot phases), where with PIQP's default most of them run to max_iter; the
+    optimum is then a different point of the same optimal set (the same cost to ~3e-9)."""
     piqp = _import_piqp()
     solver = piqp.SparseSolver()
     solver.settings.verbose = False
@@ -181,6 +195,7 @@ def piqp_solver(qp: QuadraticProgram):
     # crawl cycle's and the stairs patch's QPs, with costs within 4e-9 of the 99% steps'.
     solver.settings.tau = 0.999
     solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
+    solver.settings.reg_lower_limit = PIQP_DEFAULT_REGULARIZATION if regularization is None else regularization
     solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
     return solver
 
@@ -195,7 +210,7 @@ def piqp_status(code) -> str:
     }.get(code, "numerical_error")
 
 
-def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
+def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None, regularization: float | None = None) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
     Every candidate of a foothold patch has the same pattern, so only the numeric
@@ -206,9 +221,10 @@ def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
     solver = _PIQP_SOLVERS.get(key)
     start = time.perf_counter()
     if solver is None:
-        solver = _PIQP_SOLVERS.put(key, piqp_solver(qp))
+        solver = _PIQP_SOLVERS.put(key, piqp_solver(qp, regularization))
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
+        solver.settings.reg_lower_limit = PIQP_DEFAULT_REGULARIZATION if regularization is None else regularization
     name = piqp_status(solver.solve())
     elapsed = time.perf_counter() - start
     z = np.array(solver.result.x) if name == "optimal" else None
