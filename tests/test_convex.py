@@ -198,7 +198,7 @@ def test_the_initial_state_itself_must_be_balanced():
 def test_a_non_finite_solution_is_a_numerical_error_and_never_feasible(monkeypatch):
     from footholds.feasibility import solvers
 
-    def nan_solution(qp, time_limit_s, regularization=None):
+    def nan_solution(qp, time_limit_s, regularization):
         return solvers.QPSolution("optimal", np.full(qp.n_variables, np.nan), "piqp", 0.0, 3)
 
     monkeypatch.setattr(solvers, "_solve_piqp", nan_solution)
@@ -209,7 +209,7 @@ def test_a_non_finite_solution_is_a_numerical_error_and_never_feasible(monkeypat
 def test_a_solver_out_of_iterations_is_reported_and_auto_hands_the_problem_on(monkeypatch):
     from footholds.feasibility import solvers
 
-    monkeypatch.setattr(solvers, "_solve_piqp", lambda qp, t, regularization=None: solvers.QPSolution("max_iterations", None, "piqp", 0.0, 250))
+    monkeypatch.setattr(solvers, "_solve_piqp", lambda qp, t, regularization: solvers.QPSolution("max_iterations", None, "piqp", 0.0, 250))
     stuck = solve_convex(step_problem(), solver="piqp")
     assert stuck.status == "max_iterations" and not stuck.feasible
     rescued = solve_convex(step_problem(), solver="auto")  # clarabel settles it

@@ -24,6 +24,9 @@ from .cache import BoundedCache
 DEFAULT_SOLVER = "auto"
 """piqp, and clarabel for the rare problems piqp does not settle (max iterations, numerics)."""
 
+PIQP_DEFAULT_REGULARIZATION = 1e-10
+"""PIQP's own lower limit on its proximal regularization (``reg_lower_limit``)."""
+
 
 @dataclass(frozen=True)
 class QuadraticProgram:
@@ -87,11 +90,11 @@ def available_solvers() -> list[str]:
 
 
 def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None, *,
-             piqp_regularization: float | None = None) -> QPSolution:
+             piqp_regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
     """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error.
 
-    ``piqp_regularization``: the lower limit of PIQP's proximal regularization (None: PIQP's
-    default, 1e-10); see :func:`piqp_solver`.
+    ``piqp_regularization``: the lower limit of PIQP's proximal regularization (default: PIQP's
+    own, 1e-10); see :func:`piqp_solver`.
     """
     if solver == "auto":
         first = solve_qp(qp, "piqp", time_limit_s, piqp_regularization=piqp_regularization)
@@ -172,14 +175,10 @@ def _import_piqp():
     return piqp
 
 
-PIQP_DEFAULT_REGULARIZATION = 1e-10
-"""PIQP's own lower limit on its proximal regularization (``reg_lower_limit``)."""
-
-
-def piqp_solver(qp: QuadraticProgram, regularization: float | None = None):
+def piqp_solver(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGULARIZATION):
     """A PIQP sparse solver set up for ``qp``; new values of the same pattern go to ``update``.
 
-    ``regularization``: the lower limit of PIQP's proximal regularization (None: PIQP's 1e-10).
+    ``regularization``: the lower limit of PIQP's proximal regularization (default: PIQP's).
     A larger one (1e-8) keeps the factorization accurate on QPs whose forces are far from unique
     (a trot's two-foot phases), where with PIQP's default most of them run to max_iter; the
     optimum is then a different point of the same optimal set (the same cost to ~3e-9)."""
@@ -195,7 +194,7 @@ def piqp_solver(qp: QuadraticProgram, regularization: float | None = None):
     # crawl cycle's and the stairs patch's QPs, with costs within 4e-9 of the 99% steps'.
     solver.settings.tau = 0.999
     solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
-    solver.settings.reg_lower_limit = PIQP_DEFAULT_REGULARIZATION if regularization is None else regularization
+    solver.settings.reg_lower_limit = regularization
     solver.setup(qp.P, qp.q, qp.A_eq, qp.b_eq, qp.G, None, qp.h, qp.lb, qp.ub)
     return solver
 
@@ -210,7 +209,7 @@ def piqp_status(code) -> str:
     }.get(code, "numerical_error")
 
 
-def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None, regularization: float | None = None) -> QPSolution:
+def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None, regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
     Every candidate of a foothold patch has the same pattern, so only the numeric
@@ -224,7 +223,7 @@ def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None, regularization
         solver = _PIQP_SOLVERS.put(key, piqp_solver(qp, regularization))
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
-        solver.settings.reg_lower_limit = PIQP_DEFAULT_REGULARIZATION if regularization is None else regularization
+        solver.settings.reg_lower_limit = regularization
     name = piqp_status(solver.solve())
     elapsed = time.perf_counter() - start
     z = np.array(solver.result.x) if name == "optimal" else None
