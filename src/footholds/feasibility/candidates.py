@@ -244,7 +244,7 @@ class _SubhorizonQP:
         relaxation's cost, which then settles the candidates screened here that are still open."""
         if self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
             return
-        keys = [(foothold.tobytes(), _key(normal)) for foothold, normal in zip(footholds_w, normals_w)]
+        keys = [_candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
         self._screened = (footholds_w, self._leg_rows_of(normals_w), keys)
         _, phases = self._relaxation
         if phases is not None:
@@ -268,7 +268,7 @@ class _SubhorizonQP:
         Exact; a no-op where the partial relaxation or the candidates do not apply (the
         wrench-space form answers instead). Returns which candidates it settled infeasible."""
         infeasible = np.zeros(len(footholds_w), dtype=bool)
-        keys = [(foothold.tobytes(), _key(normal)) for foothold, normal in zip(footholds_w, normals_w)]
+        keys = [_candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
         open_ = [index for index, key in enumerate(keys) if key not in self._settled]
         if self.n_nodes == 0 or not open_ or self.reduced is not None or self.partial is None:
             return infeasible
@@ -306,7 +306,7 @@ class _SubhorizonQP:
     def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
         the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
-        settled = self._settled.get((foothold_w.tobytes(), _key(normal_w)))
+        settled = self._settled.get(_candidate_key(foothold_w, normal_w))
         if settled is not None:
             return settled
         arm, rows = self._candidate_entries(foothold_w, normal_w)
@@ -341,6 +341,17 @@ class _PartialQP:
 
 def _key(normal_w) -> bytes:
     return b"" if normal_w is None else np.asarray(normal_w, dtype=float).tobytes()
+
+
+def _candidate_key(foothold_w: np.ndarray, normal_w) -> tuple[bytes, bytes]:
+    """A candidate's key among a sub-horizon's settled answers (a float foothold, a unit normal or None)."""
+    return foothold_w.tobytes(), _key(normal_w)
+
+
+def _candidates(footholds_w, normals_w) -> tuple[np.ndarray, list]:
+    """Candidates as (M, 3) floats with their unit normals (None each: the nominal's)."""
+    footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
+    return footholds, [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
 
 
 def _unit(normal_w) -> np.ndarray | None:
@@ -388,12 +399,12 @@ class CandidateEvaluator:
 
     def screen(self, footholds_w, normals_w=None) -> None:
         """Settle at once, for many candidates (M, 3) with their terrain normals (M, 3; None:
-        the nominal's), each sub-horizon whose nominal optimum is its relaxation's and which the
-        candidate's feet carry (:mod:`.carried`). Exact, like every other step; :meth:`evaluate`
-        of those candidates then skips their QPs (and the wrench-space set-up, if no cell
-        needs it)."""
-        footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
-        normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
+        the nominal's), each sub-horizon whose relaxation's optimum the candidate's feet carry
+        (:mod:`.carried`), from the nominal optimum's forces when it is the relaxation's (else
+        from the first candidate's whose QP is, when :meth:`evaluate` meets it). Exact, like
+        every other step; :meth:`evaluate` of those candidates then skips their QPs (and the
+        wrench-space set-up, if no cell needs it)."""
+        footholds, normals = _candidates(footholds_w, normals_w)
         for sub in self._subhorizons:
             sub.screen(footholds, normals)
 
@@ -403,8 +414,7 @@ class CandidateEvaluator:
         them, and settle those it proves, sub-horizon by sub-horizon (a candidate found
         infeasible in one is not solved in the next). Exact, like :meth:`screen`; call it on
         the candidates about to be evaluated, after :meth:`screen`."""
-        footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
-        normals = [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
+        footholds, normals = _candidates(footholds_w, normals_w)
         alive = np.ones(len(footholds), dtype=bool)
         for sub in self._subhorizons:
             if not alive.any():
@@ -413,8 +423,8 @@ class CandidateEvaluator:
             alive[chosen[sub.settle(footholds[chosen], [normals[i] for i in chosen])]] = False
 
     def pending(self, foothold_w, normal_w=None) -> int:
-        """How many sub-horizons :meth:`screen` left to solve for this candidate."""
-        key = (np.asarray(foothold_w, dtype=float).tobytes(), _key(_unit(normal_w)))
+        """How many sub-horizons :meth:`screen` (and :meth:`settle`) left to solve for this candidate."""
+        key = _candidate_key(np.asarray(foothold_w, dtype=float), _unit(normal_w))
         return sum(key not in sub._settled for sub in self._subhorizons)
 
     def evaluate(self, foothold_w, normal_w=None) -> CandidateVerdict:
