@@ -20,8 +20,8 @@ import numpy as np
 
 import footholds
 from footholds.examples import crawl_transition
-from footholds.feasibility.convex import build_convex
-from footholds.feasibility.solvers import solve_qp
+from footholds.feasibility.convex.build import build_convex
+from footholds.feasibility.qp.backends import solve_qp
 from footholds.io import write_json_atomic
 
 PAPER_CONVEX_S = 2.90

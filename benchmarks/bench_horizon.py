@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from footholds.examples import crawl_transition
-from footholds.feasibility.convex import solve_convex
-from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.feasibility.convex.solve import solve_convex
+from footholds.feasibility.nonlinear.solve import solve_nonlinear
 from footholds.gait import crawl
 from footholds.io import write_json_atomic
 from footholds.planning import plan_problem

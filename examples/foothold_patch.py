@@ -14,7 +14,7 @@ import numpy as np
 
 from footholds.gait import crawl
 from footholds.robot import hyq
-from footholds.selection.evaluate import evaluate_foothold_patch
+from footholds.selection.pipeline import evaluate_foothold_patch
 from footholds.terrain import scenario
 from footholds.viz.patch import plot_patch
 

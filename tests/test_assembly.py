@@ -10,12 +10,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from footholds.feasibility import convex
-from footholds.feasibility.assembly import make_assembler
-from footholds.feasibility.convex import assembly_key
+from footholds.feasibility.convex.assembly import make_assembler
+from footholds.feasibility.convex.build import assembly_key
 from footholds.feasibility.problem import BoundaryState, Phase
-from footholds.feasibility.result import result_from_convex
-from footholds.feasibility.solvers import solve_qp
-from footholds.feasibility.sparse import Pattern
+from footholds.feasibility.convex.readback import result_from_convex
+from footholds.feasibility.qp.backends import solve_qp
+from footholds.feasibility.qp.sparse import Pattern
 
 MODES = [
     dict(angular="tracked"),
@@ -175,7 +175,7 @@ def test_continuous_constraints_have_no_assembler(fresh_caches):
 
 
 def test_a_symbolic_matrix_with_entries_outside_the_pattern_is_refused():
-    from footholds.feasibility.assembly import _nonzeros
+    from footholds.feasibility.convex.assembly import _nonzeros
 
     x = ca.SX.sym("x", 2)
     diagonal = Pattern.of(np.array([0, 1]), np.array([0, 1]), (2, 2))

@@ -3,12 +3,7 @@
 import numpy as np
 import pytest
 
-from footholds.feasibility.bezier import (
-    Bezier,
-    BoundaryCurve,
-    interpolating_curve,
-    product_weights,
-)
+from footholds.feasibility.model.bezier import Bezier, BoundaryCurve, interpolating_curve, product_weights
 
 RNG = np.random.default_rng(7)
 

@@ -15,10 +15,10 @@ from hypothesis import strategies as st
 
 from footholds import ProblemError
 from footholds.examples import crawl_transition
-from footholds.feasibility.candidates import CandidateEvaluator
-from footholds.feasibility.convex import solve_convex
+from footholds.feasibility.candidates.evaluator import CandidateEvaluator
+from footholds.feasibility.convex.solve import solve_convex
 from footholds.feasibility.problem import Phase
-from footholds.selection.patch import DynamicMaps, confirm_selection, with_foothold
+from footholds.selection.dynamic import DynamicMaps, confirm_selection, with_foothold
 
 # Landing offsets [m]: near ones (feasible) and far ones (infeasible in some modes).
 OFFSETS = [(0.0, 0.0), (0.04, -0.06), (-0.1, 0.1), (0.0, 0.35), (-0.4, 0.3), (0.0, 0.6), (-0.6, 0.0), (0.8, 0.6)]
@@ -152,7 +152,7 @@ def test_the_answers_do_not_depend_on_the_cells_solved_before():
 
 
 def test_the_forces_are_eliminated_only_for_enough_candidates_to_repay_it():
-    from footholds.feasibility.candidates import ELIMINATION_MIN_CANDIDATES
+    from footholds.feasibility.candidates.evaluator import ELIMINATION_MIN_CANDIDATES
 
     problem = crawl_transition()
     nominal = problem.phases[-1].contacts["RF"]
@@ -348,9 +348,9 @@ def test_cells_the_certificate_does_not_prove_go_to_the_qp(monkeypatch):
 
 
 def test_the_partial_relaxation_is_a_relaxation_that_keeps_the_three_foot_phase():
-    from footholds.feasibility.convex import build_convex
-    from footholds.feasibility.partial import partial_relaxation
-    from footholds.feasibility.solvers import solve_qp
+    from footholds.feasibility.convex.build import build_convex
+    from footholds.feasibility.candidates.partial import partial_relaxation
+    from footholds.feasibility.qp.backends import solve_qp
 
     horizon, nominal = _moved_horizon([0.0, 0.45, 0.0])
     for dy in (0.0, -0.2, -0.45):
@@ -369,7 +369,7 @@ def test_the_partial_relaxation_is_a_relaxation_that_keeps_the_three_foot_phase(
 
 
 def test_carried_with_wrenches_to_carry():
-    from footholds.feasibility.carried import carried
+    from footholds.feasibility.candidates.carried import carried
 
     horizon = two_step_horizon()
     sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
@@ -406,7 +406,7 @@ def test_the_projection_settles_the_cells_the_minimum_norm_correction_misses(mon
 
 
 def test_carried_holds_at_the_nominal_foothold_and_not_where_the_foot_cannot_bear_its_share():
-    from footholds.feasibility.carried import carried
+    from footholds.feasibility.candidates.carried import carried
 
     horizon = two_step_horizon()  # sub-horizon 1: RF with two other feet, so it bears weight
     sub = CandidateEvaluator(horizon, "RF", horizon.phases[2].contacts["RF"])._subhorizons[1]
@@ -439,7 +439,7 @@ def test_a_trots_candidates_are_solved_by_piqp_in_few_iterations_with_the_straig
     # on its regularization most of these QPs ran out of iterations (candidates.REGULARIZATION).
     from footholds.gait import trot
     from footholds.robot import hyq
-    from footholds.selection.evaluate import evaluate_foothold_patch
+    from footholds.selection.pipeline import evaluate_foothold_patch
     from footholds.terrain import scenario
 
     patch = evaluate_foothold_patch(hyq(), trot(), scenario("flat"), "RF", cells=3)

@@ -10,8 +10,8 @@ from conftest import step_problem, two_step_horizon
 
 from footholds.bench import ccroc
 from footholds.errors import ProblemError
-from footholds.feasibility.convex import com_curve
-from footholds.feasibility.dynamics import contact_frame
+from footholds.feasibility.model.references import com_curve
+from footholds.feasibility.model.dynamics import contact_frame
 from footholds.feasibility.problem import BoundaryState
 from footholds.gait import crawl
 

@@ -13,8 +13,8 @@ from footholds.closed_loop import (
 from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.closed_loop.simulate import LoopResult
 from footholds.control import BaseReference, WholeBodyController
-from footholds.feasibility.dynamics import friction_pyramid_rows
-from footholds.feasibility.problem import LEGS
+from footholds.feasibility.model.dynamics import friction_pyramid_rows
+from footholds.legs import LEGS
 from footholds.gait import crawl
 from footholds.robot import hyq
 from footholds.sim.simulator import HyqSim

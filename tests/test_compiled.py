@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from footholds.feasibility import compiled as compiled_module
-from footholds.feasibility.compiled import compiled
-from footholds.feasibility.symbolic import orientation_functions
+from footholds.feasibility.nonlinear.compiled import compiled
+from footholds.feasibility.model.symbolic import orientation_functions
 
 
 def _random_args(function, rng):

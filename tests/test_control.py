@@ -18,12 +18,7 @@ from footholds.control import (
 )
 from footholds.control.grf import build_force_qp, gravity_sharing_forces
 from footholds.control.wrench import rotation_log
-from footholds.feasibility.dynamics import (
-    angular_momentum_rate,
-    euler_rate_matrix,
-    friction_pyramid_rows,
-    rotation_zyx,
-)
+from footholds.feasibility.model.dynamics import angular_momentum_rate, euler_rate_matrix, friction_pyramid_rows, rotation_zyx
 from footholds.robot import LEG_NAMES, hyq
 from footholds.terrain import scenario
 

@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 from conftest import HYQ_MASS_KG, problem_family, stance_problem, step_problem
 
-from footholds.feasibility.convex import build_convex, l_dot_reference, orientation_reference, solve_convex
+from footholds.feasibility.convex.build import build_convex
+from footholds.feasibility.convex.solve import solve_convex
+from footholds.feasibility.model.references import l_dot_reference, orientation_reference
 from footholds.feasibility.problem import BoundaryState
-from footholds.feasibility.solvers import solve_qp
+from footholds.feasibility.qp.backends import solve_qp
 
 MODES = [("zero", None), ("bounded", 5.0), ("bounded", 30.0), ("tracked", None)]
 WEIGHT_N = HYQ_MASS_KG * 9.81
@@ -218,8 +220,8 @@ def test_a_solver_out_of_iterations_is_reported_and_auto_hands_the_problem_on(mo
 
 def test_the_fast_candidate_path_hands_unsettled_qps_to_clarabel_with_the_same_verdicts():
     from footholds.examples import crawl_transition
-    from footholds.feasibility.candidates import CandidateEvaluator
-    from footholds.selection.patch import with_foothold
+    from footholds.feasibility.candidates.evaluator import CandidateEvaluator
+    from footholds.selection.dynamic import with_foothold
 
     problem = crawl_transition(angular="zero")
     nominal = problem.phases[-1].contacts["RF"]
@@ -255,7 +257,7 @@ def test_a_binding_force_limit_is_met_at_a_higher_cost_and_an_idle_one_changes_n
 
 
 def test_the_fast_candidate_path_meets_a_binding_force_limit_as_the_straightforward_path():
-    from footholds.feasibility.candidates import CandidateEvaluator
+    from footholds.feasibility.candidates.evaluator import CandidateEvaluator
 
     limited, _ = _binding_force_limit_problem()
     nominal = limited.phases[-1].contacts["RF"]

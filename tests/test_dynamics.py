@@ -3,21 +3,8 @@
 import numpy as np
 import pytest
 
-from footholds.feasibility.bezier import Bezier, BoundaryCurve
-from footholds.feasibility.dynamics import (
-    angular_momentum,
-    angular_momentum_rate,
-    body_wrench,
-    contact_frame,
-    contact_matrix,
-    contact_wrench,
-    euler_rate_matrix,
-    euler_rate_matrix_dot,
-    friction_pyramid_rows,
-    rotation_zyx,
-    wrench_at,
-    wrench_curve,
-)
+from footholds.feasibility.model.bezier import Bezier, BoundaryCurve
+from footholds.feasibility.model.dynamics import angular_momentum, angular_momentum_rate, body_wrench, contact_frame, contact_matrix, contact_wrench, euler_rate_matrix, euler_rate_matrix_dot, friction_pyramid_rows, rotation_zyx, wrench_at, wrench_curve
 
 RNG = np.random.default_rng(3)
 INERTIA = np.array([[4.08, 0.006, -0.37], [0.006, 11.39, -0.068], [-0.37, -0.068, 12.61]])
@@ -93,7 +80,7 @@ def test_friction_pyramid_holds_in_the_contact_frame(normal):
 
 
 def test_the_fast_cross_product_is_numpys_with_broadcasting():
-    from footholds.feasibility.dynamics import cross
+    from footholds.feasibility.model.dynamics import cross
 
     rng = np.random.default_rng(1)
     for a_shape, b_shape in [((3,), (3,)), ((5, 3), (3,)), ((4, 1, 3), (2, 3)), ((7, 3), (7, 3))]:

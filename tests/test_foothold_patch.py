@@ -9,7 +9,7 @@ from footholds import ProblemError
 from footholds.cli import main
 from footholds.gait import crawl
 from footholds.robot import hyq
-from footholds.selection.evaluate import evaluate_foothold_patch
+from footholds.selection.pipeline import evaluate_foothold_patch
 from footholds.terrain import scenario
 
 STAIRS_START = (0.35, 0.0)

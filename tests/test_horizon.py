@@ -7,7 +7,7 @@ import pytest
 from conftest import step_problem, two_step_horizon
 
 from footholds import ProblemError, problem_from_dict, problem_to_dict
-from footholds.feasibility.convex import solve_convex
+from footholds.feasibility.convex.solve import solve_convex
 from footholds.feasibility.problem import BoundaryState
 
 

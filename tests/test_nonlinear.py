@@ -9,9 +9,10 @@ from conftest import HYQ_INERTIA, step_problem, two_step_horizon
 
 from footholds import ProblemError
 from footholds.feasibility import symbolic
-from footholds.feasibility.convex import solve_convex
-from footholds.feasibility.dynamics import angular_momentum_rate
-from footholds.feasibility.nonlinear import NonlinearOptions, nonlinear_verdict, solve_nonlinear
+from footholds.feasibility.convex.solve import solve_convex
+from footholds.feasibility.model.dynamics import angular_momentum_rate
+from footholds.feasibility.nonlinear.options import NonlinearOptions
+from footholds.feasibility.nonlinear.solve import nonlinear_verdict, solve_nonlinear
 
 RNG = np.random.default_rng(11)
 FIXED_WAYPOINTS = NonlinearOptions(max_waypoint_offset_m=0.0, max_acceleration_offset=0.0)

@@ -5,9 +5,9 @@ import numpy as np
 import scipy.sparse as sp
 from conftest import two_step_horizon
 
-from footholds.feasibility.convex import build_convex
-from footholds.feasibility.partial import _select, dropped_wrenches, partial_relaxation
-from footholds.feasibility.solvers import solve_qp
+from footholds.feasibility.convex.build import build_convex
+from footholds.feasibility.candidates.partial import _select, dropped_wrenches, partial_relaxation
+from footholds.feasibility.qp.backends import solve_qp
 
 
 def test_a_submatrix_keeps_the_stored_entries_explicit_zeros_included_and_maps_them():

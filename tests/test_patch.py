@@ -7,19 +7,10 @@ import pytest
 from conftest import two_step_horizon
 
 from footholds import ProblemError
-from footholds.feasibility.convex import solve_convex
-from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.feasibility.convex.solve import solve_convex
+from footholds.feasibility.nonlinear.solve import solve_nonlinear
 from footholds.feasibility.verify import verify
-from footholds.selection.patch import (
-    DynamicMaps,
-    _serpentine,
-    affected_subhorizons,
-    confirm_selection,
-    evaluate_patch,
-    search_nearest_first,
-    select_foothold,
-    with_foothold,
-)
+from footholds.selection.dynamic import DynamicMaps, _serpentine, affected_subhorizons, confirm_selection, evaluate_patch, search_nearest_first, select_foothold, with_foothold
 
 
 def _rf_landing(problem):

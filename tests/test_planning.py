@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from footholds.errors import ProblemError
-from footholds.feasibility.problem import LEGS
+from footholds.legs import LEGS
 from footholds.gait import crawl, trot
 from footholds.io import problem_from_dict, problem_to_dict
 from footholds.planning import PlanSetup, plan_problem, plan_setup
@@ -269,7 +269,7 @@ def test_plan_setup_is_frozen_and_holds_the_problem_it_describes():
 
 
 def test_a_flat_crawl_cycle_is_accepted_by_the_convex_formulation():
-    from footholds.feasibility.convex import solve_convex
+    from footholds.feasibility.convex.solve import solve_convex
 
     problem = plan_problem(ROBOT, crawl(), FLAT)
     try:

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from footholds.feasibility.dynamics import rotation_zyx
+from footholds.feasibility.model.dynamics import rotation_zyx
 from footholds.robot import LEG_NAMES, from_parameters, hyq
 from footholds.sim import (
     FOOT_FRAMES,

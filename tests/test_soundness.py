@@ -11,7 +11,7 @@ from conftest import step_problem
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from footholds.feasibility.convex import solve_convex
+from footholds.feasibility.convex.solve import solve_convex
 
 SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])

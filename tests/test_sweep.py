@@ -155,7 +155,7 @@ def test_the_process_executor_gives_the_serial_results(patch_grid, serial_patche
 def test_a_patch_line_summarizes_what_evaluate_foothold_patch_finds(patch_grid, serial_patches, tmp_path):
     from footholds.gait import crawl
     from footholds.robot import hyq
-    from footholds.selection.evaluate import evaluate_foothold_patch
+    from footholds.selection.pipeline import evaluate_foothold_patch
     from footholds.terrain import scenario
 
     item = next(i for i in patch_grid if i.scenario == "stairs" and i.leg == "RF")

@@ -9,7 +9,7 @@ from PIL import Image
 
 from footholds.errors import ProblemError
 from footholds.terrain import HeightMap, StairsTerrain, scenario
-from footholds.terrain.io import load_npy, load_png, load_terrain, save_npy, save_png, save_terrain
+from footholds.io.terrain import load_npy, load_png, load_terrain, save_npy, save_png, save_terrain
 
 ROUGH = scenario("rough", amplitude_m=0.04, seed=3, x_range_m=(-0.5, 1.5), y_range_m=(-0.4, 0.6))
 

@@ -5,8 +5,8 @@ import pytest
 from scipy.optimize import linprog
 
 from footholds.examples import crawl_transition
-from footholds.feasibility.dynamics import wrench_generators
-from footholds.feasibility.wrench_cone import _cone_facets_through_origin, cone_facets, wrench_polytope
+from footholds.feasibility.model.dynamics import wrench_generators
+from footholds.feasibility.candidates.wrench_cone import _cone_facets_through_origin, cone_facets, wrench_polytope
 
 
 def _exertable_lp(generators, w, n_legs=None, f_max=None) -> bool:

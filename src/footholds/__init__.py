@@ -5,27 +5,46 @@ Transition Feasibility for Quadruped Robots" (ICRA 2022): transition feasibility
 Bezier trajectory under single-rigid-body dynamics with angular momentum rate, friction cones
 and force limits.
 
-Entry points: :func:`load_problems`, :func:`check`; results have ``to_dict()`` and ``verify()``.
+Entry points: :func:`check` (one problem or many), :func:`evaluate_foothold_patch` (one leg's
+foothold patch, end to end), :func:`load_problems`; results have ``to_dict()`` and
+``verify()``. :func:`cache_info` and :func:`clear_caches` show and empty the in-process caches.
 """
 
 from .api import check
+from .caches import cache_info, clear_caches
 from .errors import FootholdsError, ProblemError, RobotModelError, SolverNotFound
+from .feasibility.convex.options import ConvexOptions
+from .feasibility.nonlinear.options import NonlinearOptions
 from .feasibility.problem import BoundaryState, Phase, TransitionProblem
 from .feasibility.result import TransitionResult
-from .io import load_problems, problem_from_dict, problem_to_dict
+from .feasibility.status import AngularMode, ConstraintMode, SettledBy, Status
+from .io.problems import load_problems, problem_from_dict, problem_to_dict
+from .legs import LEGS
+from .selection.pipeline import FootholdPatch, evaluate_foothold_patch
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "LEGS",
+    "AngularMode",
     "BoundaryState",
+    "ConstraintMode",
+    "ConvexOptions",
+    "FootholdPatch",
     "FootholdsError",
+    "NonlinearOptions",
     "Phase",
     "ProblemError",
     "RobotModelError",
+    "SettledBy",
     "SolverNotFound",
+    "Status",
     "TransitionProblem",
     "TransitionResult",
+    "cache_info",
+    "clear_caches",
     "check",
+    "evaluate_foothold_patch",
     "load_problems",
     "problem_from_dict",
     "problem_to_dict",

@@ -1,14 +1,17 @@
-"""The Python entry points: ``check`` one problem or many."""
+"""The Python entry points: ``check`` one problem or many; the patch entry point is
+:func:`footholds.selection.evaluate_foothold_patch` (exported beside it)."""
 
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 from .errors import ProblemError
-from .feasibility.convex import solve_convex
+from .feasibility.convex.options import ConvexOptions
+from .feasibility.convex.solve import solve_convex
+from .feasibility.nonlinear.options import NonlinearOptions
 from .feasibility.result import TransitionResult
-from .feasibility.solvers import DEFAULT_SOLVER
-from .io import problems_from_data, read_json
+from .io.problems import problems_from_data, read_json
 from .validation import choice, field_prefix, number
 
 FORMULATIONS = ("convex", "nonlinear")
@@ -20,8 +23,9 @@ def check(
     problems,
     formulation: str = "convex",
     *,
-    solver: str = DEFAULT_SOLVER,
+    solver: str | None = None,
     time_limit_s: float | None = None,
+    options: ConvexOptions | NonlinearOptions | None = None,
     **overrides,
 ) -> TransitionResult | list[TransitionResult]:
     """Decide the transition feasibility of one problem or a list of problems.
@@ -31,18 +35,52 @@ def check(
             of problems/dicts. A list (or a file holding a list) gives a list of results.
         formulation: "convex" (paper Sec. IV-A, a QP) or "nonlinear" (Sec. IV-B: way-points
             and base orientation optimized too; CasADi + IPOPT; sampled constraints only).
-        solver: QP backend by name for the convex formulation ("auto", "piqp", "clarabel",
-            or any qpsolvers backend).
+        solver: QP backend by name, for the convex formulation only ("auto", the default,
+            "piqp", "clarabel", or any qpsolvers backend); the nonlinear formulation is solved
+            by IPOPT and rejects it.
         time_limit_s: Per-solve time limit [s]; hitting it gives status "time_limit".
+        options: The formulation's options, :class:`ConvexOptions` or :class:`NonlinearOptions`
+            (``solver`` and ``time_limit_s``, when given, replace their fields).
         **overrides: Replace problem fields for this call: angular, angular_bound,
             constraints, samples_per_phase (JSON names).
 
     Returns:
         One :class:`TransitionResult` per problem (a single result for a single problem).
+
+    Raises:
+        ProblemError: A malformed problem, an unknown override, ``solver`` with the nonlinear
+            formulation, or options of the other formulation.
     """
     choice(formulation, "formulation", FORMULATIONS)
     if time_limit_s is not None:
         time_limit_s = number(time_limit_s, "time_limit_s", low=0.0, low_open=True)
+    if formulation == "nonlinear":
+        if solver is not None:
+            raise ProblemError("solver", f"applies to the convex formulation only (the nonlinear one is solved by "
+                               f"IPOPT), got {solver!r}; leave it out, or use formulation=\"convex\"")
+        if options is not None and not isinstance(options, NonlinearOptions):
+            raise ProblemError("options", f"must be NonlinearOptions for the nonlinear formulation, "
+                               f"got {type(options).__name__}")
+        nonlinear = options or NonlinearOptions()
+        if time_limit_s is not None:
+            nonlinear = replace(nonlinear, time_limit_s=time_limit_s)
+    else:
+        if options is not None and not isinstance(options, ConvexOptions):
+            raise ProblemError("options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}")
+        convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
+    items = _problems(problems, overrides)
+    if formulation == "nonlinear":
+        # CasADi is a heavy import: loaded at the first nonlinear check only.
+        from .feasibility.nonlinear.solve import solve_nonlinear
+
+        results = [solve_nonlinear(p, nonlinear) for p in items[1]]
+    else:
+        results = [solve_convex(p, convex) for p in items[1]]
+    return results if items[0] else results[0]
+
+
+def _problems(problems, overrides: dict) -> tuple[bool, list]:
+    """(whether a list was given, the problems with ``overrides`` applied)."""
     if isinstance(problems, (str, os.PathLike)):
         problems = read_json(problems)
     single = not isinstance(problems, list)
@@ -59,11 +97,4 @@ def check(
             with field_prefix("" if single else f"[{i}]"):
                 replaced.append(problem.replace(**changes))
         items = replaced
-    if formulation == "nonlinear":
-        from .feasibility.nonlinear import NonlinearOptions, solve_nonlinear
-
-        options = NonlinearOptions(time_limit_s=time_limit_s)
-        results = [solve_nonlinear(p, options) for p in items]
-    else:
-        results = [solve_convex(p, solver=solver, time_limit_s=time_limit_s) for p in items]
-    return results[0] if single else results
+    return not single, items

@@ -27,3 +27,15 @@ class SolverNotFound(FootholdsError):
 
 class RobotModelError(FootholdsError):
     """A robot description (URDF, parameters) cannot be turned into a robot model."""
+
+
+class SimulatorError(FootholdsError):
+    """The simulator cannot be built or run as asked (missing MuJoCo, a URDF it cannot use...)."""
+
+
+class ExecutorNotAvailable(FootholdsError):
+    """A sweep executor was asked for whose optional dependency is not installed."""
+
+
+class WorkerDied(FootholdsError):
+    """A sweep's worker process ended while evaluating an item (a crash in native code, or killed)."""

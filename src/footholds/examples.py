@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import ProblemError
-from .feasibility.problem import LEGS, BoundaryState, Phase, TransitionProblem
+from .feasibility.problem import BoundaryState, Phase, TransitionProblem
+from .legs import LEGS
 from .gait import Gait, crawl
 from .planning import support_centre, swinging_legs
 

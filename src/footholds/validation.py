@@ -53,6 +53,19 @@ def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = 
     return out
 
 
+def frozen_array(values) -> np.ndarray:
+    """A read-only float copy of ``values`` (no validation: for numbers the library made)."""
+    out = np.array(values, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def read_only(array: np.ndarray) -> np.ndarray:
+    """``array`` (a new one, owned by the caller) made read-only in place, and returned."""
+    array.setflags(write=False)
+    return array
+
+
 def _short(value, limit: int = 80) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -57,12 +57,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FootholdsError, ProblemError, SolverNotFound
-from ..feasibility.bezier import BOUNDARY_ORDERS, Bezier
-from ..feasibility.convex import com_curve, solve_convex
-from ..feasibility.dynamics import GRAVITY_MPS2, contact_frame
+from ..feasibility.model.bezier import BOUNDARY_ORDERS, Bezier
+from ..feasibility.convex.solve import solve_convex
+from ..feasibility.model.references import com_curve
+from ..feasibility.model.dynamics import GRAVITY_MPS2, contact_frame
 from ..feasibility.problem import CONSTRAINT_MODES, BoundaryState, TransitionProblem
 from ..feasibility.result import FEASIBLE_STATUS, TransitionResult
-from ..feasibility.solvers import DEFAULT_SOLVER
+from ..feasibility.qp.backends import DEFAULT_SOLVER
 from ..feasibility.verify import (
     BOUNDARY_TOLERANCE,
     RELATIVE_TOLERANCE,
@@ -510,7 +511,7 @@ def landing_patch_problems(cells: int = 15, resolution_m: float = 0.02, *, robot
     """:func:`landing_problem` for every cell of a ``cells`` x ``cells`` patch around the nominal
     landing (flat ground, z = 0), in the order of ``PatchGrid(...).xy_w.reshape(-1, 2)``
     (row i along world x, column j along world y). ``options`` go to :func:`landing_problem`."""
-    from ..selection.patch_grid import PatchGrid
+    from ..selection.grid import PatchGrid
 
     if robot is None:
         from ..robot import hyq

@@ -24,8 +24,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import SolverNotFound
-from ..feasibility.convex import trajectory_terms
-from ..feasibility.dynamics import contact_matrix, friction_pyramid_rows
+from ..feasibility.convex.terms import trajectory_terms
+from ..feasibility.model.dynamics import contact_matrix, friction_pyramid_rows
 from ..feasibility.problem import TransitionProblem
 
 INSTALL = 'pip install "footholds[bench]"'
@@ -97,8 +97,8 @@ def solve_cvxpy(problem: TransitionProblem, solver: str | None = None) -> CvxpyA
 
 def solve_nonlinear_rebuilt(problem: TransitionProblem):
     """The nonlinear formulation with its NLP built for this call (nothing reused)."""
-    from ..feasibility.nonlinear import solve_nonlinear
-    from ..feasibility.nonlinear_nlp import clear_structures
+    from ..feasibility.nonlinear.solve import solve_nonlinear
+    from ..feasibility.nonlinear.nlp import clear_structures
 
     start = time.perf_counter()
     clear_structures()

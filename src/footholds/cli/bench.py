@@ -31,7 +31,7 @@ def add_bench(sub) -> None:
 
 def run_bench(args) -> int:
     from ..bench.runner import format_report, run
-    from ..io import check_writable, write_json_atomic
+    from ..io.files import check_writable, write_json_atomic
     from ..validation import number
 
     for path in (args.json, args.plot):

@@ -36,7 +36,7 @@ def terrain(args):
     from ..terrain import scenario
 
     if args.terrain:
-        from ..terrain.io import load_terrain
+        from ..io.terrain import load_terrain
 
         return load_terrain(args.terrain)
     return scenario(args.scenario)

@@ -51,9 +51,9 @@ def run_patch(args) -> int:
     from pathlib import Path
 
     from ..gait import gait_by_name
-    from ..io import write_json_atomic
+    from ..io.files import write_json_atomic
     from ..robot import hyq
-    from ..selection.evaluate import evaluate_foothold_patch
+    from ..selection.pipeline import evaluate_foothold_patch
     from ..viz.patch import plot_patch
 
     out = Path(args.out)

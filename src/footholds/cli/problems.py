@@ -6,7 +6,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from ..textreport import details, table
+from .report import details, table
 from .common import (
     EXIT_OK,
     PLAN_DEFAULT_SPEED,
@@ -70,8 +70,9 @@ def add_example(sub) -> None:
 def run_check(args) -> int:
     from ..api import check
     from ..examples import example_problem
-    from ..feasibility.solvers import DEFAULT_SOLVER
-    from ..io import check_writable, problems_from_data, read_json, write_json_atomic
+    from ..feasibility.qp.backends import DEFAULT_SOLVER
+    from ..io.files import check_writable, write_json_atomic
+    from ..io.problems import problems_from_data, read_json
 
     if args.output:
         check_writable(args.output)  # before any work: a bad path is a usage error
@@ -108,7 +109,8 @@ def run_check(args) -> int:
 def run_plan(args) -> int:
     from ..api import check
     from ..gait import gait_by_name
-    from ..io import check_writable, problem_to_dict, write_json_atomic
+    from ..io.files import check_writable, write_json_atomic
+    from ..io.problems import problem_to_dict
     from ..planning import plan_setup
     from ..robot import hyq
 
@@ -152,7 +154,8 @@ def run_example(args) -> int:
     import json
 
     from ..examples import example_problem
-    from ..io import problem_to_dict, write_json_atomic
+    from ..io.files import write_json_atomic
+    from ..io.problems import problem_to_dict
 
     data = problem_to_dict(example_problem(args.name))
     if args.output:

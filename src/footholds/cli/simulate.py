@@ -87,7 +87,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
     from ..closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
     from ..gait import gait_by_name
-    from ..io import write_bytes_atomic, write_json_atomic
+    from ..io.files import write_bytes_atomic, write_json_atomic
     from ..robot import hyq
     from ..terrain import scenario
     from ..validation import number
@@ -140,7 +140,7 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
     from ..closed_loop import PlannerSettings
     from ..closed_loop.trials import run_trials
     from ..gait import gait_by_name
-    from ..io import write_json_atomic
+    from ..io.files import write_json_atomic
     from ..robot import hyq
     from ..validation import number
 
@@ -181,7 +181,7 @@ def _video_writer():
 
 def _write_video(path: Path, frames: list) -> None:
     from ..closed_loop.simulate import FRAMES_PER_S
-    from ..io import write_bytes_atomic
+    from ..io.files import write_bytes_atomic
 
     encoded = _video_writer().mimwrite("<bytes>", frames, format="mp4", fps=FRAMES_PER_S, macro_block_size=1)
     write_bytes_atomic(path, encoded)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..feasibility.dynamics import euler_rate_matrix
+from ..feasibility.model.dynamics import euler_rate_matrix
 from ..terrain.scenarios import STAIRS_START_X_M  # noqa: F401 (where the metrics' stairs walks start)
 from .simulate import MIN_BASE_HEIGHT_M, LoopResult
 

@@ -25,14 +25,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..feasibility.convex import solve_convex
-from ..feasibility.problem import LEGS, BoundaryState
+from ..feasibility.convex.solve import solve_convex
+from ..feasibility.problem import BoundaryState
+from ..legs import LEGS
 from ..gait import Gait
 from ..planning import plan_setup
 from ..robot import RobotModel
-from ..selection.evaluate import evaluate_foothold_patch
+from ..selection.pipeline import evaluate_foothold_patch
 from ..selection.geometric import GeometricSettings
-from ..selection.patch import with_foothold
+from ..selection.dynamic import with_foothold
 from ..terrain import Terrain
 from .reference import PlanReference
 
@@ -132,7 +133,7 @@ class StepPlanner:
 
     def _solve(self, horizon):
         if self.settings.formulation == "nonlinear":
-            from ..feasibility.nonlinear import solve_nonlinear
+            from ..feasibility.nonlinear.solve import solve_nonlinear
 
             return solve_nonlinear(horizon)
         return solve_convex(horizon)

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.references import BaseReference
-from ..feasibility.bezier import Bezier
-from ..feasibility.convex import orientation_reference
+from ..control.setpoints import BaseReference
+from ..feasibility.model.bezier import Bezier
+from ..feasibility.model.references import orientation_reference
 from ..feasibility.problem import BoundaryState, TransitionProblem
 from ..feasibility.result import TransitionResult
 

@@ -47,7 +47,7 @@ class Reproduction:
 
 def reproduce(quick: bool = False, progress=None) -> Reproduction:
     """Run the comparisons (module doc); ``quick`` climbs the two steps only."""
-    from ..selection.evaluate import evaluate_foothold_patch
+    from ..selection.pipeline import evaluate_foothold_patch
 
     robot, stairs = hyq(), scenario("stairs")
     duration = QUICK_S if quick else CROSS_S
@@ -67,7 +67,7 @@ def reproduce(quick: bool = False, progress=None) -> Reproduction:
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
     """DIR/report.md and its figures; returns the file names written."""
-    from ..io import write_bytes_atomic, write_json_atomic
+    from ..io.files import write_bytes_atomic, write_json_atomic
     from ..viz.patch import plot_patch
     from ..viz.tracking import plot_comparison, plot_tracking
 

@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..feasibility.problem import LEGS, BoundaryState
+from ..feasibility.problem import BoundaryState
+from ..legs import LEGS
 from ..gait import Gait
 from ..robot import RobotModel
 from ..terrain import Terrain

@@ -12,7 +12,7 @@
 :class:`WholeBodyController` does.
 """
 
-from .references import BaseReference, SwingTarget
+from .setpoints import BaseReference, SwingTarget
 from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState
 from .settings import WbcSettings
 from .swing import SwingCurve, swing_trajectory

@@ -24,7 +24,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..feasibility.dynamics import contact_matrix, friction_pyramid_rows
+from ..feasibility.model.dynamics import contact_matrix, friction_pyramid_rows
 from .settings import WbcSettings
 
 ROWS_PER_FOOT = 12

@@ -28,7 +28,7 @@ import numpy.typing as npt
 from ..errors import ProblemError
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from .references import SwingTarget
+from .setpoints import SwingTarget
 
 DEFAULT_XY_MARGIN_FRACTION = 0.1
 """Fraction of the swing at each end during which the foot moves only vertically (start/end of

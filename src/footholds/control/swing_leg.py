@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot.kinematics import LegModel, leg_forward_kinematics, leg_inverse_kinematics
-from .references import SwingTarget
+from .setpoints import SwingTarget
 
 _CLAMP_SAMPLES = 33
 _CLAMP_BISECTIONS = 12

@@ -22,13 +22,8 @@ import math
 
 import numpy as np
 
-from ..feasibility.dynamics import (
-    cross,
-    euler_rate_matrix,
-    euler_rate_matrix_dot,
-    rotation_zyx,
-)
-from .references import BaseReference
+from ..feasibility.model.dynamics import cross, euler_rate_matrix, euler_rate_matrix_dot, rotation_zyx
+from .setpoints import BaseReference
 from .rigid_body import RobotState
 from .settings import WbcSettings
 

@@ -24,11 +24,12 @@ from ..validation import (
     number,
     symmetric_positive_definite,
 )
-from .bezier import BOUNDARY_ORDERS
+from ..legs import LEGS
+from .model.bezier import BOUNDARY_ORDERS
+from .status import AngularMode, ConstraintMode
 
-LEGS = ("LF", "RF", "LH", "RH")
-ANGULAR_MODES = ("zero", "tracked", "bounded")
-CONSTRAINT_MODES = ("sampled", "continuous")
+ANGULAR_MODES = tuple(AngularMode)
+CONSTRAINT_MODES = tuple(ConstraintMode)
 MAX_PHASE_DURATION_S = 100.0
 MIN_PHASE_DURATION_S = 1e-3
 MAX_SAMPLES_PER_PHASE = 1000
@@ -171,9 +172,9 @@ class TransitionProblem:
     friction: float
     max_normal_force_n: float | None = None
     boundary: tuple[str, ...] = BOUNDARY_ORDERS
-    angular: str = "tracked"
+    angular: AngularMode = AngularMode.TRACKED
     angular_bound_nm: float | None = None
-    constraints: str = "sampled"
+    constraints: ConstraintMode = ConstraintMode.SAMPLED
     samples_per_phase: int = 10
     robot: str = "hyq"
     name: str | None = None
@@ -198,8 +199,8 @@ class TransitionProblem:
             f_max = number(self.max_normal_force_n, "max_normal_force", low=0.0, low_open=True)
             object.__setattr__(self, "max_normal_force_n", f_max)
         object.__setattr__(self, "boundary", _boundary_orders(self.boundary))
-        choice(self.angular, "angular", ANGULAR_MODES)
-        choice(self.constraints, "constraints", CONSTRAINT_MODES)
+        object.__setattr__(self, "angular", AngularMode(choice(self.angular, "angular", ANGULAR_MODES)))
+        object.__setattr__(self, "constraints", ConstraintMode(choice(self.constraints, "constraints", CONSTRAINT_MODES)))
         if self.angular == "bounded":
             if self.angular_bound_nm is None:
                 raise ProblemError("angular_bound", 'is required when angular is "bounded" [N m]')

@@ -9,10 +9,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .bezier import Bezier
+from ..validation import frozen_array
+from .model.bezier import Bezier
 from .problem import TransitionProblem
+from .status import Status, status_of
+from .verify import verify
 
-FEASIBLE_STATUS = "optimal"
+FEASIBLE_STATUS = Status.OPTIMAL
+"""The one status that is a feasible verdict."""
 
 
 class ComSegment(NamedTuple):
@@ -55,7 +59,7 @@ class TransitionResult:
     """
 
     feasible: bool
-    status: str
+    status: Status | str
     cost: float | None
     formulation: str
     angular: str
@@ -93,8 +97,6 @@ class TransitionResult:
 
     def verify(self, problem: TransitionProblem | None = None, **options):
         """Independent re-check of this result; see :func:`footholds.feasibility.verify.verify`."""
-        from .verify import verify
-
         return verify(self, problem or self.problem, **options)
 
     def to_dict(self) -> dict:
@@ -128,14 +130,14 @@ class TransitionResult:
         """Inverse of :meth:`to_dict` (extra keys such as "verification" are ignored)."""
         def segments(key):
             return tuple(
-                ComSegment(float(s["t_start"]), float(s["t_end"]), _frozen(s["control_points"]))
+                ComSegment(float(s["t_start"]), float(s["t_end"]), frozen_array(s["control_points"]))
                 for s in data.get(key, {}).get("segments", [])
             )
 
         samples = tuple(_sample_from_dict(s) for s in data.get("samples", []))
-        offsets = tuple((_frozen(w["com"]), _frozen(w["com_acc"])) for w in data.get("waypoint_offsets", []))
+        offsets = tuple((frozen_array(w["com"]), frozen_array(w["com_acc"])) for w in data.get("waypoint_offsets", []))
         return cls(
-            feasible=bool(data["feasible"]), status=str(data["status"]), cost=data.get("cost"),
+            feasible=bool(data["feasible"]), status=status_of(str(data["status"])), cost=data.get("cost"),
             formulation=data["formulation"], angular=data["angular"], constraints=data["constraints"],
             solver=data["solver"], build_time_s=float(data["build_time_s"]),
             solve_time_s=float(data["solve_time_s"]), com=segments("com"), samples=samples,
@@ -167,55 +169,11 @@ def _sample_from_dict(s: Mapping) -> Sample:
     orientation = None
     if "orientation" in s:
         o = s["orientation"]
-        orientation = (_frozen(o["theta"]), _frozen(o["theta_dot"]), _frozen(o["theta_ddot"]))
+        orientation = (frozen_array(o["theta"]), frozen_array(o["theta_dot"]), frozen_array(o["theta_ddot"]))
     return Sample(
-        float(s["t"]), int(s["phase"]), _frozen(s["L_dot"]), _frozen(s["L_dot_ref"]),
-        MappingProxyType({leg: _frozen(f) for leg, f in s["forces"].items()}), orientation,
+        float(s["t"]), int(s["phase"]), frozen_array(s["L_dot"]), frozen_array(s["L_dot_ref"]),
+        MappingProxyType({leg: frozen_array(f) for leg, f in s["forces"].items()}), orientation,
     )
-
-
-def _frozen(values) -> np.ndarray:
-    out = np.array(values, dtype=float)
-    out.setflags(write=False)
-    return out
-
-
-def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: int = 0) -> TransitionResult:
-    """Read a QP solution back into physical quantities (forces and L_dot in N, N m).
-
-    Times and phase indices are the build's own, shifted by ``t_offset_s`` and
-    ``phase_offset`` (a sub-horizon's start within its horizon, see :func:`chain_results`).
-    """
-    problem = build.problem
-    common = dict(
-        formulation="convex", angular=problem.angular, constraints=problem.constraints,
-        solver=solution.solver, build_time_s=build.build_time_s, solve_time_s=solution.solve_time_s,
-        iterations=solution.iterations, name=problem.name, problem=problem,
-    )
-    if not solution.found:
-        return TransitionResult(False, solution.status, None, **common)
-    z = solution.z
-    points = build.curve.fixed_points + build.origin_w  # the curve is relative to build.origin_w
-    points[build.curve.free_index] = z[:3] + build.origin_w
-    samples, cost = [], 0.0
-    phases = zip(build.blocks, build.sample_times_s, build.l_dot_ref, build.acceleration)
-    for j, (block, times, ref, (acc_a, acc_b)) in enumerate(phases):
-        forces = _read_only(block.forces_at_samples(z, build.scale_n))  # rows below are read-only views
-        l_dot = _read_only(block.l_dot_at_samples(z, build.scale_n))
-        acc = (acc_a + acc_b[:, None] * z[:3]).ravel()
-        error = (l_dot - ref).ravel()
-        cost += float(error @ error + acc @ acc)
-        legs = block.legs
-        samples += [Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
-                    for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)]
-    segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, _read_only(points))
-    return TransitionResult(True, FEASIBLE_STATUS, cost, com=(segment,), samples=tuple(samples), **common)
-
-
-def _read_only(array: np.ndarray) -> np.ndarray:
-    """``array`` (a new one, owned by the caller) made read-only in place."""
-    array.setflags(write=False)
-    return array
 
 
 def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:
@@ -232,12 +190,12 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
     )
     failed = next((i for i, p in enumerate(parts) if not p.feasible), None)
     if failed is not None or len(parts) < problem.n_subhorizons:
-        status = parts[failed].status if failed is not None else "not_evaluated"
+        status = parts[failed].status if failed is not None else Status.NOT_EVALUATED
         return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
     segments = tuple(segment for part in parts for segment in part.com)
     samples = tuple(sample for part in parts for sample in part.samples)
     cost = float(sum(p.cost for p in parts))
-    return TransitionResult(True, FEASIBLE_STATUS, cost, com=segments, samples=samples, **common)
+    return TransitionResult(True, Status.OPTIMAL, cost, com=segments, samples=samples, **common)
 
 
 def subhorizon_offsets(problem: TransitionProblem) -> list[tuple[float, int]]:

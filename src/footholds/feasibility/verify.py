@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
-from .convex import l_dot_reference, orientation_reference
-from .dynamics import (
+from .model.references import l_dot_reference, orientation_reference
+from .model.dynamics import (
     GRAVITY_MPS2,
     angular_momentum_rate,
     body_wrench,

@@ -20,9 +20,9 @@ from types import MappingProxyType
 import numpy as np
 import numpy.typing as npt
 
-from footholds.errors import ProblemError
+from ..errors import ProblemError
+from ..legs import LEGS
 
-LEGS: tuple[str, ...] = ("LF", "RF", "LH", "RH")
 SWITCH_TOLERANCE_S = 1e-9  # [s] events closer than this are one (simultaneous) switch
 
 

@@ -32,10 +32,11 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import ProblemError
-from ..feasibility.problem import LEGS, BoundaryState, Phase, TransitionProblem
+from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
+from ..legs import LEGS
 from ..gait import Gait, SubHorizon
 from ..robot import RobotModel
-from ..selection.reference import EDGE_MARGIN_M, planar, reference_foothold
+from .nominal import EDGE_MARGIN_M, planar, reference_foothold
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 

@@ -15,8 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RobotModelError
+from ..legs import LEGS
 
-LEG_NAMES = ("LF", "RF", "LH", "RH")
+LEG_NAMES = LEGS
+"""The legs by the paper's names (:data:`footholds.legs.LEGS`)."""
 """The legs, named as in the paper: left/right front, left/right hind."""
 
 #: Tolerance [m] between a stored standing foot position and the forward kinematics.

@@ -1,15 +1,12 @@
-"""Foothold selection block of the paper's pipeline: the reference generator (FRG, Fig. 4) and
-the geometric checks (VFA) over a patch of candidate cells around each nominal foothold.
-
-:func:`reference_foothold` places the nominal foothold (keeping a margin from terrain edges);
-:func:`evaluate_geometry` labels the cells of a :class:`PatchGrid` by terrain roughness,
-kinematic reachability, shin collision and swing collision; :func:`closest_safe_cell` is the
-VFA's choice among them. The dynamic evaluation of a patch and the selection rule are in
-:mod:`footholds.selection.patch`, the whole pipeline (plan, patch, checks, selection) in
-:mod:`footholds.selection.evaluate` (import them explicitly: they use the planner, which uses
-this package).
+"""Foothold selection (paper Fig. 4 and 6): the patch of candidate cells around a nominal
+foothold (:mod:`.grid`), the geometric checks over it (VFA, :mod:`.geometric`), the dynamic
+evaluation of its safe cells and the selection rule (:mod:`.dynamic`), and the whole pipeline —
+plan, patch, checks, selection, re-check (:mod:`.pipeline`). The nominal footholds come from
+the reference generator in :mod:`footholds.planning.nominal`.
 """
 
+from ..planning.nominal import EDGE_MARGIN_M, GRAVITY_M_S2, away_from_edges, reference_foothold
+from .dynamic import SELECTION_RULES, DynamicMaps, evaluate_patch, select_foothold, with_foothold
 from .geometric import (
     CRITERIA,
     GeometricMaps,
@@ -18,19 +15,26 @@ from .geometric import (
     evaluate_geometry,
     swing_trajectory,
 )
-from .patch_grid import PatchGrid
-from .reference import EDGE_MARGIN_M, GRAVITY_M_S2, away_from_edges, reference_foothold
+from .grid import PatchGrid
+from .pipeline import FootholdPatch, evaluate_foothold_patch
 
 __all__ = [
     "CRITERIA",
     "EDGE_MARGIN_M",
     "GRAVITY_M_S2",
+    "SELECTION_RULES",
+    "DynamicMaps",
+    "FootholdPatch",
     "GeometricMaps",
     "GeometricSettings",
     "PatchGrid",
     "away_from_edges",
     "closest_safe_cell",
+    "evaluate_foothold_patch",
     "evaluate_geometry",
+    "evaluate_patch",
     "reference_foothold",
+    "select_foothold",
     "swing_trajectory",
+    "with_foothold",
 ]

@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
-from ..feasibility.dynamics import rotation_zyx
+from ..feasibility.model.dynamics import rotation_zyx
 from ..robot import RobotModel
 from ..robot.kinematics import (
     leg_forward_kinematics,
@@ -38,8 +38,8 @@ from ..robot.kinematics import (
 )
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from .patch_grid import PatchGrid
-from .reference import planar
+from .grid import PatchGrid
+from ..planning.nominal import planar
 
 CRITERIA = ("roughness", "kinematics", "leg_collision", "swing_collision")
 """The geometric criteria, in the order of :attr:`GeometricMaps.masks`."""

@@ -28,7 +28,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..errors import FootholdsError, ProblemError
+from ..errors import ProblemError, SimulatorError
 from ..robot.model import LEG_NAMES, RobotModel
 from ..validation import number
 from .terrain_geometry import (
@@ -39,10 +39,6 @@ from .terrain_geometry import (
     TerrainLike,
     terrain_geometry,
 )
-
-
-class SimulatorError(FootholdsError):
-    """The simulator cannot be built or run as asked (missing MuJoCo, a URDF it cannot use...)."""
 
 
 JOINT_NAMES: tuple[str, ...] = tuple(f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe"))

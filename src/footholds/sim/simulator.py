@@ -19,7 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ProblemError
-from ..feasibility.dynamics import rotation_zyx
+from ..feasibility.model.dynamics import rotation_zyx
 from ..robot.model import LEG_NAMES, RobotModel
 from ..validation import array, number
 from .model import (

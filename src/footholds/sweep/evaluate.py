@@ -94,11 +94,11 @@ def _patch(item: PatchItem) -> tuple[dict, dict]:
     """As ``footholds patch``, one process (the sweep's parallelism is over items)."""
     from ..gait import gait_by_name
     from ..robot import hyq
-    from ..selection.evaluate import evaluate_foothold_patch
+    from ..selection.pipeline import evaluate_foothold_patch
     from ..terrain import scenario
 
     if item.terrain_file is not None:
-        from ..terrain.io import load_terrain
+        from ..io.terrain import load_terrain
 
         terrain = load_terrain(item.terrain_file)
     else:

@@ -19,7 +19,7 @@ from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from typing import Protocol, Self
 
-from ..errors import FootholdsError, ProblemError
+from ..errors import ExecutorNotAvailable, FootholdsError, ProblemError, WorkerDied
 from ..validation import choice, number
 from .evaluate import Outcome, error_record
 from .items import SweepItem
@@ -27,14 +27,6 @@ from .items import SweepItem
 EXECUTORS = ("process", "ray", "serial")
 IN_FLIGHT_PER_WORKER = 2
 RAY_INSTALL = 'pip install "footholds[ray]"'
-
-
-class ExecutorNotAvailable(FootholdsError):
-    """An executor was asked for whose optional dependency is not installed."""
-
-
-class WorkerDied(FootholdsError):
-    """A worker process ended while evaluating an item (a crash in native code, or killed)."""
 
 
 Evaluate = Callable[[SweepItem], Outcome]

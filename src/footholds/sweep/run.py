@@ -22,7 +22,8 @@ from functools import partial
 from pathlib import Path
 
 from ..errors import ProblemError
-from ..io import _json_safe, write_bytes_atomic, write_json_atomic
+
+from ..io.files import json_safe, write_bytes_atomic, write_json_atomic
 from .evaluate import evaluate_item, verdicts
 from .executors import make_executor
 from .items import CheckItem, PatchItem
@@ -155,7 +156,7 @@ def _run_locked(items, keys, out: Path, strategy, progress, save_details: bool, 
                     folder = out / DETAILS_FOLDERS[record["kind"]]
                     folder.mkdir(exist_ok=True)
                     write_json_atomic(folder / f"{key}.json", outcome.details)
-                log.write(json.dumps(_json_safe(record), allow_nan=False) + "\n")
+                log.write(json.dumps(json_safe(record), allow_nan=False) + "\n")
                 log.flush()
                 done[key] = record
                 evaluated += 1

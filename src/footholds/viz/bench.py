@@ -12,7 +12,7 @@ def plot_scaling(report: dict, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import write_bytes_atomic
+    from ..io.files import write_bytes_atomic
 
     scaling = report["scaling"]
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))

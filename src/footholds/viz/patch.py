@@ -53,7 +53,7 @@ def _save_atomic(fig, path) -> None:
     """Render to memory, then write atomically: no half-written figure."""
     import io
 
-    from ..io import write_bytes_atomic
+    from ..io.files import write_bytes_atomic
 
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)

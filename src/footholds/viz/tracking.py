@@ -6,7 +6,7 @@ import io
 
 import numpy as np
 
-from ..feasibility.problem import LEGS
+from ..legs import LEGS
 
 
 def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
@@ -16,7 +16,7 @@ def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import write_bytes_atomic
+    from ..io.files import write_bytes_atomic
 
     t = log["t_s"]
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
@@ -57,7 +57,7 @@ def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("p
     import matplotlib.pyplot as plt
 
     from ..closed_loop.metrics import pitch_rates
-    from ..io import write_bytes_atomic
+    from ..io.files import write_bytes_atomic
 
     labels = {"pitch_rate": "pitch rate [rad/s]", "com_vel_y": "lateral CoM velocity [m/s]", "pitch": "pitch [rad]",
               "com_y": "CoM y [m]"}

@@ -37,10 +37,10 @@ from typing import IO, NamedTuple
 import numpy as np
 
 from ..errors import ProblemError
-from ..io import write_bytes_atomic
 from ..validation import field_prefix, number
-from .heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
-from .scenarios import Terrain, scenario, scenario_parameters
+from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
+from ..terrain.scenarios import Terrain, scenario, scenario_parameters
+from .files import write_bytes_atomic
 
 PNG_MAX_VALUE = {8: 255, 16: 65535}
 SCENARIO_KEYS = ("scenario", "params")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
-from ..feasibility.problem import LEGS
+from ..legs import LEGS
 from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..planning import PlanSetup, plan_setup
@@ -21,14 +21,7 @@ from ..robot import RobotModel
 from ..terrain import Terrain
 from ..validation import choice
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
-from .patch import (
-    SEARCH_MODES,
-    SELECTION_RULES,
-    DynamicMaps,
-    confirm_selection,
-    evaluate_patch,
-    search_nearest_first,
-)
+from .dynamic import SEARCH_MODES, SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch, search_nearest_first
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,43 +13,17 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import ProblemError
-from .bezier import basis_matrix, boundary_maps
-from .cache import BoundedCache
-from .dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
+from ...errors import ProblemError
+from ..model.bezier import basis_matrix, boundary_maps
+from ...caches import BoundedCache
+from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
 from .lifted import nlp_functions, substitute_terms
-from .problem import TransitionProblem
-
-
-@dataclass(frozen=True)
-class NonlinearOptions:
-    """Knobs of the nonlinear formulation.
-
-    Attributes:
-        orientation_degree: Degree of each sub-horizon's orientation Bezier; its first and
-            last three control points are fixed, the other degree - 5 are free (>= 6).
-            None (default): 7 when every phase has three feet or more (a crawl: fast), 11 when
-            a phase stands on two (a trot: degree 7 cannot roll and pitch the body within a
-            two-foot phase and bring it back; 11 can, at about twice the cost per iteration).
-        max_waypoint_offset_m: Box on each component of the way-point position offsets dc
-            [m]; keeps the enhanced states near the desired ones (the footholds were chosen
-            for them).
-        max_acceleration_offset: Box on the acceleration offsets ddc [m/s^2].
-        tolerance: IPOPT's convergence tolerance.
-        max_iterations: IPOPT's iteration limit (reported as status "max_iterations").
-        time_limit_s: Wall-clock limit per solve (status "time_limit"); None = none.
-    """
-
-    orientation_degree: int | None = None
-    max_waypoint_offset_m: float = 0.15
-    max_acceleration_offset: float = 5.0
-    tolerance: float = 1e-7
-    max_iterations: int = 300
-    time_limit_s: float | None = None
+from ..problem import TransitionProblem
+from .options import NonlinearOptions
 
 
 @dataclass
-class _Structure:
+class Structure:
     """One built NLP: the IPOPT functions and where everything lives in x and p."""
 
     layout: dict  # "x" / "p" -> _Packer: where each block lives in the variables / parameters
@@ -95,10 +69,11 @@ WARM_MU_INIT = 1e-8
 1e-8 takes a stairs patch's cells 3.3 IPOPT iterations on average where 1e-5 took 6.7, to the
 same optima (benchmarks/bench_horizon.py, ``footholds patch --formulation nonlinear``)."""
 
-_STRUCTURES = BoundedCache(16)
+_STRUCTURES = BoundedCache(16, "nonlinear.structures")
 
 
-def _orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
+def orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
+    """The orientation Bezier's degree: the option's, else 7 on three feet or more, 11 on two."""
     if options.orientation_degree is not None:
         if int(options.orientation_degree) != options.orientation_degree or options.orientation_degree < 6:
             raise ProblemError("orientation_degree", f"must be an integer >= 6, got {options.orientation_degree!r}")
@@ -132,16 +107,16 @@ def _sym(vector, packer: _Packer, name):
     return ca.reshape(vector[sl], cols, rows).T
 
 
-def _boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+def fixed_boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
     """(M_start, M_end) for k orders fixed at both ends (see :func:`bezier.boundary_maps`)."""
     return boundary_maps(k, k, degree, float(duration_s))
 
 
-def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
     start = time.perf_counter()
     k, n_sub, n_samples = len(problem.boundary), problem.n_subhorizons, problem.samples_per_phase
     degree, free = 2 * k, k
-    degree_o = _orientation_degree(problem, options)
+    degree_o = orientation_degree(problem, options)
     n_free_o = degree_o + 1 - 6
     xs, ps = _Packer(), _Packer()
     xs.add("rho", (n_sub, 3))
@@ -177,12 +152,12 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
         if k > 2:
             offset[2, :] = dacc[i, :]
         end = end + offset
-        m_start, m_end = _boundary_maps(k, degree, duration)
+        m_start, m_end = fixed_boundary_maps(k, degree, duration)
         points = ca.DM(m_start) @ state + ca.DM(m_end) @ end
         points[free, :] = rho[i, :]
         o_start = ca.vertcat(orient[i, 0:3], orient[i, 3:6], ca.SX.zeros(1, 3))
         o_end = ca.vertcat(orient[i + 1, 0:3], orient[i + 1, 3:6], ca.SX.zeros(1, 3))
-        mo_start, mo_end = _boundary_maps(3, degree_o, duration)
+        mo_start, mo_end = fixed_boundary_maps(3, degree_o, duration)
         o_points = ca.DM(mo_start) @ o_start + ca.DM(mo_end) @ o_end
         for q in range(n_free_o):
             o_points[3 + q, :] = theta_free[i, 3 * q : 3 * q + 3]
@@ -256,7 +231,7 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> _
     functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
     oracle = functions.pop("oracle")
     ipopt.update(functions)
-    structure = _Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
+    structure = Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
                            nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia},
                            oracle=oracle, ipopt=ipopt)
     structure.solver("convex")
@@ -269,11 +244,12 @@ def clear_structures() -> None:
     _STRUCTURES.clear()
 
 
-def _structure(problem: TransitionProblem, options: NonlinearOptions) -> _Structure:
+def structure_for(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
+    """The NLP of ``problem``'s structure, built at its first need and kept (:func:`clear_structures`)."""
     return _STRUCTURES.get_or_make(_structure_key(problem, options), lambda: _build_structure(problem, options))
 
 
-def _parameters(problem: TransitionProblem, structure: _Structure, origin: np.ndarray) -> np.ndarray:
+def parameters(problem: TransitionProblem, structure: Structure, origin: np.ndarray) -> np.ndarray:
     """The numbers of ``problem`` in the parameter layout; positions relative to ``origin``."""
     ps = structure.layout["p"]
     k = len(problem.boundary)

@@ -1,25 +1,25 @@
 """QP backends behind one small interface, chosen by name and imported lazily.
 
-The problem form is
-
-    min_z  1/2 z^T P z + q^T z + r    s.t.   A_eq z = b_eq,   G z <= h,   lb <= z <= ub.
-
 ``piqp`` (proximal interior point, sparse; the fastest on these problems) and ``clarabel``
 (interior point) are called directly; both return infeasibility certificates. ``auto`` (the
 default) runs piqp and hands the few problems it does not settle to clarabel. Any other name
-is passed to qpsolvers (osqp, daqp, proxqp, ...).
+is passed to qpsolvers (osqp, daqp, proxqp, ...). :data:`BACKENDS` is the registry;
+:func:`solve_qp` is a look-up in it.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import SolverNotFound
-from .cache import BoundedCache
+from ...caches import BoundedCache
+from ...errors import SolverNotFound
+from ..status import Status
+from .program import QPSolution, QuadraticProgram
 
 DEFAULT_SOLVER = "auto"
 """piqp, and clarabel for the rare problems piqp does not settle (max iterations, numerics)."""
@@ -27,105 +27,83 @@ DEFAULT_SOLVER = "auto"
 PIQP_DEFAULT_REGULARIZATION = 1e-10
 """PIQP's own lower limit on its proximal regularization (``reg_lower_limit``)."""
 
+PIQP_REGULARIZATION_FLOOR = 1e-8
+"""The lower limit an explicit ``piqp`` solve retries with when PIQP's default stops at
+max_iterations. PIQP loads a different SIMD build per CPU (AVX2, AVX-512): on some builds a
+QP whose forces are far from unique loses its converged point as the regularization falls to
+~1e-13, and runs to max_iter; the floor keeps the factorization accurate (the same optimal
+set; costs to ~1e-6 relative of Clarabel's)."""
 
-@dataclass(frozen=True)
-class QuadraticProgram:
-    """Sparse QP data; ``r`` is the constant term so that objective values are physical."""
+_CLARABEL_STATUS = {
+    "Solved": Status.OPTIMAL,
+    "PrimalInfeasible": Status.INFEASIBLE,
+    "AlmostPrimalInfeasible": Status.INFEASIBLE,
+    "MaxIterations": Status.MAX_ITERATIONS,
+    "MaxTime": Status.TIME_LIMIT,
+    "AlmostSolved": Status.INACCURATE,
+}
 
-    P: sp.csc_matrix
-    q: np.ndarray
-    A_eq: sp.csc_matrix
-    b_eq: np.ndarray
-    G: sp.csc_matrix
-    h: np.ndarray
-    lb: np.ndarray
-    ub: np.ndarray
-    r: float = 0.0
-
-    @property
-    def n_variables(self) -> int:
-        return self.q.shape[0]
-
-    def objective(self, z: np.ndarray) -> float:
-        """1/2 z'Pz + q'z + r at ``z``."""
-        return float(0.5 * z @ (self.P @ z) + self.q @ z + self.r)
-
-
-@dataclass(frozen=True)
-class QPSolution:
-    """What a backend returned.
-
-    Attributes:
-        status: "optimal", "infeasible", "max_iterations", "time_limit", "inaccurate",
-            "numerical_error" or "not_solved" (a qpsolvers backend that found no solution).
-        z: Primal solution when status is "optimal", else None.
-    """
-
-    status: str
-    z: np.ndarray | None
-    solver: str
-    solve_time_s: float
-    iterations: int | None = None
-
-    @property
-    def found(self) -> bool:
-        return self.status == "optimal"
-
-
-def available_solvers() -> list[str]:
-    names = []
-    try:
-        import clarabel  # noqa: F401
-
-        names.append("clarabel")
-    except ImportError:
-        pass
-    try:
-        import qpsolvers
-
-        names += [s for s in qpsolvers.available_solvers if s not in names]
-    except ImportError:
-        pass
-    return names
+_SETTLED = (Status.OPTIMAL, Status.INFEASIBLE, Status.TIME_LIMIT)
+"""What "auto" accepts from piqp; anything else goes to clarabel."""
 
 
 def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None, *,
              piqp_regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
-    """Solve ``qp`` with the named backend; a non-finite solution is reported as numerical_error.
+    """Solve ``qp`` with the backend named ``solver``; a non-finite solution is reported as
+    numerical_error, and an answer later than ``time_limit_s`` as time_limit.
 
     ``piqp_regularization``: the lower limit of PIQP's proximal regularization (default: PIQP's
     own, 1e-10); see :func:`piqp_solver`.
+
+    Raises:
+        SolverNotFound: ``solver`` is not installed (the message says what to pip install).
     """
     if solver == "auto":
         first = solve_qp(qp, "piqp", time_limit_s, piqp_regularization=piqp_regularization)
-        if first.status in ("optimal", "infeasible", "time_limit"):
+        if first.status in _SETTLED:
             return first
         remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
         second = solve_qp(qp, "clarabel", remaining)
         return replace(second, solver="piqp>clarabel", solve_time_s=first.solve_time_s + second.solve_time_s)
-    if solver == "clarabel":
-        solution = _solve_clarabel(qp, time_limit_s)
-    elif solver == "piqp":
-        solution = _solve_piqp(qp, time_limit_s, piqp_regularization)
+    if solver == "piqp":
+        solution = _solve_piqp(qp, piqp_regularization)
+    elif solver in BACKENDS:
+        solution = BACKENDS[solver](qp, time_limit_s)
     else:
         solution = _solve_qpsolvers(qp, solver, time_limit_s)
     if solution.z is not None and not np.all(np.isfinite(solution.z)):
-        return QPSolution("numerical_error", None, solution.solver, solution.solve_time_s, solution.iterations)
+        return replace(solution, status=Status.NUMERICAL_ERROR, z=None)
     if time_limit_s is not None and solution.solve_time_s > time_limit_s:
         # Backends without a clock of their own (piqp) are judged afterwards: a late answer
         # is no answer for an online planner.
-        return QPSolution("time_limit", None, solution.solver, solution.solve_time_s, solution.iterations)
+        return replace(solution, status=Status.TIME_LIMIT, z=None)
     return solution
 
 
-_CLARABEL_STATUS = {
-    "Solved": "optimal",
-    "PrimalInfeasible": "infeasible",
-    "AlmostPrimalInfeasible": "infeasible",
-    "MaxIterations": "max_iterations",
-    "MaxTime": "time_limit",
-    "AlmostSolved": "inaccurate",
-}
+def available_solvers() -> list[str]:
+    """The backends that are installed: this module's own, then qpsolvers' others."""
+    names = [name for name, module in _MODULES.items() if _importable(module)]
+    try:
+        import qpsolvers  # optional: the other backends
+    except ImportError:
+        return names
+    return names + [s for s in qpsolvers.available_solvers if s not in names]
+
+
+def _importable(module: str) -> bool:
+    try:
+        __import__(module)
+    except ImportError:
+        return False
+    return True
+
+
+def _require(module: str):
+    """The backend's module, or SolverNotFound saying what to install."""
+    try:
+        return __import__(module)
+    except ImportError:
+        raise SolverNotFound(f'solver "{module}" is not installed: pip install {module}') from None
 
 
 def _bounds_as_rows(qp: QuadraticProgram) -> tuple[sp.csc_matrix, np.ndarray]:
@@ -137,10 +115,7 @@ def _bounds_as_rows(qp: QuadraticProgram) -> tuple[sp.csc_matrix, np.ndarray]:
 
 
 def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
-    try:
-        import clarabel
-    except ImportError:
-        raise SolverNotFound('solver "clarabel" is not installed: pip install clarabel') from None
+    clarabel = _require("clarabel")
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     if time_limit_s is not None:
@@ -152,12 +127,13 @@ def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolut
     start = time.perf_counter()
     result = clarabel.DefaultSolver(sp.triu(qp.P, format="csc"), qp.q, a, b, cones, settings).solve()
     elapsed = time.perf_counter() - start
-    status = _CLARABEL_STATUS.get(str(result.status), "numerical_error")
-    z = np.array(result.x) if status == "optimal" else None
+    status = _CLARABEL_STATUS.get(str(result.status), Status.NUMERICAL_ERROR)
+    z = np.array(result.x) if status == Status.OPTIMAL else None
     return QPSolution(status, z, "clarabel", elapsed, int(result.iterations))
 
 
-_PIQP_SOLVERS = BoundedCache(16)
+_PIQP_SOLVERS = BoundedCache(16, "qp.piqp_solvers")
+"""A PIQP solver set up per sparsity pattern (:func:`_pattern_key`), re-used with new values."""
 
 
 def _pattern_key(qp: QuadraticProgram) -> bytes:
@@ -167,14 +143,6 @@ def _pattern_key(qp: QuadraticProgram) -> bytes:
     ).tobytes()
 
 
-def _import_piqp():
-    try:
-        import piqp
-    except ImportError:
-        raise SolverNotFound('solver "piqp" is not installed: pip install piqp') from None
-    return piqp
-
-
 def piqp_solver(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGULARIZATION):
     """A PIQP sparse solver set up for ``qp``; new values of the same pattern go to ``update``.
 
@@ -182,16 +150,16 @@ def piqp_solver(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGUL
     A larger one (1e-8) keeps the factorization accurate on QPs whose forces are far from unique
     (a trot's two-foot phases), where with PIQP's default most of them run to max_iter; the
     optimum is then a different point of the same optimal set (the same cost to ~3e-9)."""
-    piqp = _import_piqp()
+    piqp = _require("piqp")
     solver = piqp.SparseSolver()
     solver.settings.verbose = False
     # The QP is scaled already (forces in m|g|, moments about the initial CoM): three Ruiz
-    # passes instead of ten save ~15% with the same verdicts (benchmarks/bench_convex.py).
+    # passes instead of ten give the same verdicts faster (benchmarks/bench_convex.py).
     solver.settings.preconditioner_iter = 3
     # (preconditioner_scale_cost would save an iteration, but then an updated solver's answer
     # depends on what it solved before: results would not be reproducible.)
-    # Steps go 99.9% of the way to the boundary instead of 99%: ~10% fewer iterations on the
-    # crawl cycle's and the stairs patch's QPs, with costs within 4e-9 of the 99% steps'.
+    # Steps go 99.9% of the way to the boundary instead of 99%: fewer iterations, with costs
+    # within 4e-9 of the 99% steps' (docs/design/convex-assembly.md).
     solver.settings.tau = 0.999
     solver.settings.num_threads = 1  # parallelism is across candidates (processes), not inside a QP
     solver.settings.reg_lower_limit = regularization
@@ -199,40 +167,48 @@ def piqp_solver(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGUL
     return solver
 
 
-def piqp_status(code) -> str:
-    """PIQP's status as one of QPSolution's names."""
-    piqp = _import_piqp()
+def piqp_status(code) -> Status:
+    """PIQP's status code as a :class:`Status`."""
+    piqp = _require("piqp")
     return {
-        piqp.PIQP_SOLVED: "optimal",
-        piqp.PIQP_PRIMAL_INFEASIBLE: "infeasible",
-        piqp.PIQP_MAX_ITER_REACHED: "max_iterations",
-    }.get(code, "numerical_error")
+        piqp.PIQP_SOLVED: Status.OPTIMAL,
+        piqp.PIQP_PRIMAL_INFEASIBLE: Status.INFEASIBLE,
+        piqp.PIQP_MAX_ITER_REACHED: Status.MAX_ITERATIONS,
+    }.get(code, Status.NUMERICAL_ERROR)
 
 
-def _solve_piqp(qp: QuadraticProgram, time_limit_s: float | None, regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
+def _solve_piqp(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
     Every candidate of a foothold patch has the same pattern, so only the numeric
-    factorization is redone (``update``), not the symbolic analysis.
+    factorization is redone (``update``), not the symbolic analysis. A solve that stops at
+    max_iterations with a regularization below :data:`PIQP_REGULARIZATION_FLOOR` is retried
+    once from scratch with the floor (its iterations and time are added).
     """
-    _import_piqp()
+    start = time.perf_counter()
+    status, z, iterations = _piqp_attempt(qp, regularization)
+    if status == Status.MAX_ITERATIONS and regularization < PIQP_REGULARIZATION_FLOOR:
+        status, z, more = _piqp_attempt(qp, PIQP_REGULARIZATION_FLOOR)
+        iterations += more
+    return QPSolution(status, z, "piqp", time.perf_counter() - start, iterations)
+
+
+def _piqp_attempt(qp: QuadraticProgram, regularization: float) -> tuple[Status, np.ndarray | None, int]:
     key = _pattern_key(qp)
     solver = _PIQP_SOLVERS.get(key)
-    start = time.perf_counter()
     if solver is None:
         solver = _PIQP_SOLVERS.put(key, piqp_solver(qp, regularization))
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
         solver.settings.reg_lower_limit = regularization
-    name = piqp_status(solver.solve())
-    elapsed = time.perf_counter() - start
-    z = np.array(solver.result.x) if name == "optimal" else None
-    return QPSolution(name, z, "piqp", elapsed, int(solver.result.info.iter))
+    status = piqp_status(solver.solve())
+    z = np.array(solver.result.x) if status == Status.OPTIMAL else None
+    return status, z, int(solver.result.info.iter)
 
 
 def _solve_qpsolvers(qp: QuadraticProgram, solver: str, time_limit_s: float | None) -> QPSolution:
     try:
-        import qpsolvers
+        import qpsolvers  # optional: the other backends
     except ImportError:
         raise SolverNotFound("qpsolvers is not installed: pip install qpsolvers") from None
     if solver not in qpsolvers.available_solvers:
@@ -248,4 +224,14 @@ def _solve_qpsolvers(qp: QuadraticProgram, solver: str, time_limit_s: float | No
     result = qpsolvers.solve_problem(problem, solver=solver, **kwargs)
     elapsed = time.perf_counter() - start
     found = bool(result.found) and result.x is not None
-    return QPSolution("optimal" if found else "not_solved", result.x if found else None, solver, elapsed)
+    return QPSolution(Status.OPTIMAL if found else Status.NOT_SOLVED, result.x if found else None, solver, elapsed)
+
+
+BACKENDS: dict[str, Callable[[QuadraticProgram, float | None], QPSolution]] = {
+    "clarabel": _solve_clarabel,
+    "piqp": lambda qp, time_limit_s: _solve_piqp(qp),
+}
+"""This module's own backends by name (``auto`` and qpsolvers' names are handled by :func:`solve_qp`)."""
+
+_MODULES = {"clarabel": "clarabel", "piqp": "piqp"}
+"""The Python module each of :data:`BACKENDS` needs."""

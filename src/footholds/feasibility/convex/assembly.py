@@ -33,11 +33,11 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from . import symbolic
-from .bezier import boundary_maps
-from .dynamics import GRAVITY_MPS2, GRAVITY_W
-from .problem import TransitionProblem
-from .sparse import Pattern
+from ..model import symbolic
+from ..model.bezier import boundary_maps
+from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W
+from ..problem import TransitionProblem
+from ..qp.sparse import Pattern
 
 OUTPUTS = ("a_eq", "b_eq", "g", "h", "p", "q", "r", "lb", "ub", "curve", "orientation", "l_dot_ref", "acc_a", "acc_b")
 """The function's outputs: the QP's values (A_eq, G, P in the patterns' CSC order), then what

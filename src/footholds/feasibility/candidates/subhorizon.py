@@ -1,95 +1,43 @@
-"""Many candidate footholds of one leg: the convex QPs built once, only their numbers updated.
+"""One sub-horizon's QP for many candidate footholds of one leg: the candidate's entries located
+in the sparse data once, rewritten per candidate, and the steps that settle candidates without
+their own QP (see :mod:`.evaluator` for the whole story).
 
-Every candidate of a foothold patch shares all but one foothold with the others: the timing,
-the boundary states, the other contacts, the modes and so the whole sparsity pattern of each
-sub-horizon's QP (paper Sec. IV-A, :mod:`footholds.feasibility.convex`). A
-:class:`CandidateEvaluator` builds the QPs of the sub-horizons the foothold affects once, for the
-nominal foothold, and records where the foothold's numbers sit in the sparse data:
-
-  * its moment arms -[p - o]x in the dynamics rows of every node where the leg stands on it
-    (o is the sub-horizon's initial CoM, about which moments are taken), and
-  * its friction-pyramid and force-bound rows, which depend on the terrain normal there.
-
-Per candidate it writes only those entries and re-solves with a PIQP solver set up once per
-sub-horizon (numeric refactorization only, no symbolic analysis, no Python-level assembly), going
-through the sub-horizons in order and stopping at the first infeasible one, as
-:func:`~footholds.feasibility.convex.solve_convex` does. The numbers handed to the solver are
-exactly those ``build_convex`` makes for the candidate's problem, so the verdicts and costs are
-the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
-it is handed to Clarabel, as the "auto" solver does.
-
-A patch first calls :meth:`CandidateEvaluator.screen`: for all its cells at once, it settles
-each sub-horizon whose relaxation without the touched nodes (the same for every cell, solved
-once) has its optimum carried by the cell's feet (:mod:`.carried`; exact), from the forces of
-an anchor: the nominal optimum when it is the relaxation's, else the first cell whose QP is.
-Then, for the cells a process is about to evaluate, :meth:`CandidateEvaluator.settle` solves
-each open sub-horizon's partial relaxation (:mod:`.partial`: without the phases on more feet,
-~3x smaller) and settles the cells whose dropped phases carry its optimum (exact too). For the
-cells left (and for a patch that is not screened), with :data:`ELIMINATION_MIN_CANDIDATES`
-cells or more, each sub-horizon is put in wrench space (:mod:`.wrench_space`, set up at first
-need): every foot's forces leave the QP but the candidate's, through the wrench polytopes of the
-feet that do not move, computed once. A cell is then answered by the same relaxation's optimum
-when its foot can carry it, else by the wrench-space QP (DAQP); both are exact. Where that form
-does not apply (two feet or fewer besides the candidate, continuous constraints with L_dot, too
-many facets) or DAQP does not settle a cell, the QP with its forces decides.
-
-Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
-the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
-(see :func:`footholds.selection.patch.confirm_selection`).
+A :class:`SubhorizonQP` exposes what it settled and how (:attr:`SubhorizonQP.settled`,
+:attr:`SubhorizonQP.relaxation`, :attr:`SubhorizonQP.anchored`,
+:attr:`SubhorizonQP.wrench_space_ready`) so that tests and benchmarks can see which path ran.
 """
 
 from __future__ import annotations
 
-import time
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
+from types import MappingProxyType
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..convex.build import build_convex
+from ..convex.rows import contact_rows, scaled_force_bound
+from ..convex.terms import trajectory_terms
+from ..problem import TransitionProblem
+from ..qp.backends import piqp_solver, piqp_status, solve_qp
+from ..qp.program import QuadraticProgram
+from ..qp.sparse import data_positions
+from ..status import SettledBy, Status
 from .carried import TouchedPhase, carried_in_all
-from .convex import build_convex, contact_rows, scaled_force_bound, trajectory_terms
 from .partial import PartialRelaxation, dropped_wrenches, partial_relaxation
-from .problem import TransitionProblem
-from .solvers import QuadraticProgram, piqp_solver, piqp_status, solve_qp
-from .sparse import data_positions
 from .wrench_space import WrenchSpaceSolver, wrench_space_qp
+
 
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
+
 
 _ARM_COMPONENT, _ARM_SIGN = np.array([2, 1, 2, 0, 1, 0]), np.array([1.0, -1.0, -1.0, 1.0, 1.0, -1.0])
 """-[d]x at _SKEW_ENTRIES is d[_ARM_COMPONENT] * _ARM_SIGN."""
 
 
-@dataclass(frozen=True)
-class CandidateVerdict:
-    """The convex verdict on one candidate foothold.
-
-    Attributes:
-        feasible: Every affected sub-horizon's QP is feasible.
-        cost: Sum of their optimal costs (NaN when infeasible).
-        status: "optimal", or the status of the first QP that was not.
-        failed_subhorizon: Index (among the affected ones) of that QP, None when feasible.
-        iterations: Solver iterations over the QPs solved.
-        solve_time_s: Wall time of the updates and solves [s].
-        settled_by: Per sub-horizon solved, what answered: "relaxation" (the optimum of the
-            relaxation without the touched phases, carried by the candidate's feet: checked in
-            wrench space, or by :meth:`CandidateEvaluator.screen`), "partial" (the partial
-            relaxation, :meth:`CandidateEvaluator.settle`), "wrench_space" (DAQP) or "qp" (the
-            QP with its forces).
-    """
-
-    feasible: bool
-    cost: float
-    status: str
-    failed_subhorizon: int | None
-    iterations: int
-    solve_time_s: float
-    settled_by: tuple[str, ...] = ()
-
-
-class _UpdatableQP:
+class UpdatableQP:
     """A QP whose candidate entries are rewritten in place and re-solved by a PIQP solver set
     up once for it (numeric refactorization only)."""
 
@@ -110,8 +58,14 @@ class _UpdatableQP:
         return float(self.solver.result.info.primal_obj + self.qp.r)
 
 
-class _SubhorizonQP:
-    """One sub-horizon's QP with the positions of the candidate's entries in its data."""
+class SubhorizonQP:
+    """One sub-horizon's QP with the positions of the candidate's entries in its data.
+
+    Attributes:
+        qp: The sub-horizon's QP with the nominal foothold.
+        n_nodes: Constraint nodes where the leg stands on the foothold (the touched nodes).
+        origin_w: The sub-horizon's initial CoM, about which the QP's moments are taken [m].
+    """
 
     def __init__(self, problem: TransitionProblem, leg: str, nominal_w: np.ndarray, eliminate: bool = True) -> None:
         trajectory_terms(problem)  # cached first: every candidate shares them, and the build uses them
@@ -143,12 +97,12 @@ class _SubhorizonQP:
             return
         self.nominal_normal_w = normals[0]
         self._rows_by_normal = {}  # see _rows_on
-        self._nominal_rows = self._rows_on(None)[1]
+        self._nominal_rows = self.contact_rows_on(None)[1]
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
         self._wrench_space = (problem, build, leg, touched) if eliminate else None
 
     @cached_property
-    def reduced(self) -> WrenchSpaceSolver | None:
+    def wrench_space(self) -> WrenchSpaceSolver | None:
         """The sub-horizon in wrench space, set up at first need (the screen may settle every
         cell); None where that form does not apply or was not asked for."""
         if self._wrench_space is None:
@@ -164,9 +118,9 @@ class _SubhorizonQP:
         return data_positions(self.qp.A_eq, eq_rows, eq_cols), data_positions(self.qp.G, g_rows, g_cols)
 
     @cached_property
-    def full(self) -> _UpdatableQP:
+    def full(self) -> UpdatableQP:
         """The QP with its forces (set up at first need: the wrench-space QP may settle all)."""
-        return _UpdatableQP(self.qp, *self._positions)
+        return UpdatableQP(self.qp, *self._positions)
 
     @cached_property
     def _nominal(self):
@@ -174,7 +128,7 @@ class _SubhorizonQP:
         return solve_qp(self.qp, piqp_regularization=REGULARIZATION)
 
     @cached_property
-    def partial(self) -> _PartialQP | None:
+    def partial(self) -> PartialQP | None:
         """The partial relaxation (:mod:`.partial`) without the touched phases on more feet than
         the touched phase on fewest, set up at first need; None where it drops nothing or does
         not apply, or the nominal QP is not solved (its forces start the certificate)."""
@@ -185,9 +139,9 @@ class _SubhorizonQP:
             return None
         (eq_kept, eq_positions), (g_kept, g_positions) = relaxation.kept(*self._positions)
         phases = self._touched_phases(self._nominal.z, self.qp.A_eq, self.qp.G, dropped)
-        return _PartialQP(relaxation, _UpdatableQP(relaxation.qp, eq_positions, g_positions), eq_kept, g_kept, phases)
+        return PartialQP(relaxation, UpdatableQP(relaxation.qp, eq_positions, g_positions), eq_kept, g_kept, phases)
 
-    def _rows_on(self, normal_w) -> tuple[np.ndarray, np.ndarray]:
+    def contact_rows_on(self, normal_w) -> tuple[np.ndarray, np.ndarray]:
         """The leg's contact rows on the unit normal ``normal_w`` (None: the nominal foothold's):
         (one node's (per_leg, 3), every touched node's flattened), computed once per normal."""
         key = _key(normal_w)
@@ -197,7 +151,7 @@ class _SubhorizonQP:
         return self._rows_by_normal[key]
 
     @cached_property
-    def _relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
+    def relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
         """(the optimal cost of the relaxation: the QP without the touched nodes' dynamics rows,
         the same for every candidate; the nominal optimum's touched phases when that optimum
         has this cost, else None), or None when either QP is not solved."""
@@ -234,6 +188,23 @@ class _SubhorizonQP:
                                         self.qp.h[rows.start : rows.start + per_leg].copy()))
         return tuple(touched)
 
+    @property
+    def settled(self) -> Mapping[tuple[bytes, bytes], tuple[Status, float, int, SettledBy]]:
+        """The candidates settled ahead of :meth:`solve` (by :meth:`screen` and :meth:`settle`),
+        by :func:`candidate_key`: (status, cost, iterations, what settled it); read-only."""
+        return MappingProxyType(self._settled)
+
+    @property
+    def anchored(self) -> bool:
+        """Whether the screen found its anchor (the nominal optimum, or a candidate's with the
+        relaxation's cost) and settled the screened candidates it carries."""
+        return self._anchored
+
+    @property
+    def wrench_space_ready(self) -> bool:
+        """Whether the wrench-space form (:attr:`wrench_space`) has been set up (it is at first need)."""
+        return "wrench_space" in vars(self)
+
     def screen(self, footholds_w: np.ndarray, normals_w: list) -> None:
         """Settle at once every candidate (row of ``footholds_w`` (M, 3), float, with its unit
         normal or None) whose feet carry the relaxation's optimum at the touched nodes
@@ -242,11 +213,11 @@ class _SubhorizonQP:
         The forces that carry it come from an *anchor*: the nominal optimum when it is the
         relaxation's, else the first candidate whose QP :meth:`solve` finds with the
         relaxation's cost, which then settles the candidates screened here that are still open."""
-        if self.n_nodes == 0 or len(footholds_w) == 0 or self._relaxation is None:
+        if self.n_nodes == 0 or len(footholds_w) == 0 or self.relaxation is None:
             return
-        keys = [_candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
+        keys = [candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
         self._screened = (footholds_w, self._leg_rows_of(normals_w), keys)
-        _, phases = self._relaxation
+        _, phases = self.relaxation
         if phases is not None:
             self._settle(self.nominal_w, phases)
 
@@ -257,9 +228,9 @@ class _SubhorizonQP:
         footholds, leg_rows, keys = self._screened
         open_ = np.array([key not in self._settled for key in keys])
         ok = carried_in_all(phases, footholds[open_] - anchor_w, leg_rows[open_])
-        cost, _ = self._relaxation
+        cost, _ = self.relaxation
         for index in np.flatnonzero(open_)[ok]:
-            self._settled[keys[index]] = ("optimal", cost, 0, "relaxation")
+            self._settled[keys[index]] = (Status.OPTIMAL, cost, 0, SettledBy.RELAXATION)
 
     def settle(self, footholds_w: np.ndarray, normals_w: list) -> np.ndarray:
         """Solve the partial relaxation (:mod:`.partial`) of every candidate still open (rows
@@ -268,18 +239,18 @@ class _SubhorizonQP:
         Exact; a no-op where the partial relaxation or the candidates do not apply (the
         wrench-space form answers instead). Returns which candidates it settled infeasible."""
         infeasible = np.zeros(len(footholds_w), dtype=bool)
-        keys = [_candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
+        keys = [candidate_key(foothold, normal) for foothold, normal in zip(footholds_w, normals_w)]
         open_ = [index for index, key in enumerate(keys) if key not in self._settled]
-        if self.n_nodes == 0 or not open_ or self.reduced is not None or self.partial is None:
+        if self.n_nodes == 0 or not open_ or self.wrench_space is not None or self.partial is None:
             return infeasible
         partial, found, points = self.partial, [], []
         for index in open_:
             arm, rows = self._candidate_entries(footholds_w[index], normals_w[index])
             status, iterations = partial.solver.solve(arm[partial.eq_kept], rows[partial.g_kept])
-            if status == "infeasible":
-                self._settled[keys[index]] = ("infeasible", float("nan"), iterations, "partial")
+            if status == Status.INFEASIBLE:
+                self._settled[keys[index]] = (Status.INFEASIBLE, float("nan"), iterations, SettledBy.PARTIAL)
                 infeasible[index] = True
-            elif status == "optimal":
+            elif status == Status.OPTIMAL:
                 found.append((index, partial.solver.cost, iterations))
                 points.append(np.array(partial.solver.solver.result.x))
         if not found:
@@ -291,49 +262,49 @@ class _SubhorizonQP:
         ok = carried_in_all(partial.phases, offsets, leg_rows, [dropped_wrenches(self.qp, block, z) for block in partial.relaxation.dropped])
         for (index, cost, iterations), proven in zip(found, ok):
             if proven:
-                self._settled[keys[index]] = ("optimal", cost, iterations, "partial")
+                self._settled[keys[index]] = (Status.OPTIMAL, cost, iterations, SettledBy.PARTIAL)
         return infeasible
 
     def _leg_rows_of(self, normals_w: list) -> np.ndarray:
         """The leg's rows on each of ``normals_w`` (unit normals or None), (M, per_leg, 3)."""
-        return np.array([self._rows_on(normal)[0] for normal in normals_w])
+        return np.array([self.contact_rows_on(normal)[0] for normal in normals_w])
 
     def _candidate_entries(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """The candidate's moment arms -[p - o]x (as in -A f) and contact rows, node by node."""
         arm = np.tile((foothold_w - self.origin_w)[_ARM_COMPONENT] * _ARM_SIGN, self.n_nodes)
-        return arm, self._rows_on(normal_w)[1]
+        return arm, self.contact_rows_on(normal_w)[1]
 
-    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[str, float, int, str]:
+    def solve(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> tuple[Status, float, int, SettledBy]:
         """(status, cost, iterations, settled_by) with the leg's foothold at ``foothold_w`` and
         the terrain normal ``normal_w`` there (None: the nominal foothold's)."""
-        settled = self._settled.get(_candidate_key(foothold_w, normal_w))
+        settled = self._settled.get(candidate_key(foothold_w, normal_w))
         if settled is not None:
             return settled
         arm, rows = self._candidate_entries(foothold_w, normal_w)
         iterations = 0
-        if self.reduced is not None:
-            status, cost, iterations, step = self.reduced.solve(foothold_w - self.origin_w, rows)
-            if status in ("optimal", "infeasible"):
+        if self.wrench_space is not None:
+            status, cost, iterations, step = self.wrench_space.solve(foothold_w - self.origin_w, rows)
+            if status in (Status.OPTIMAL, Status.INFEASIBLE):
                 return status, cost, iterations, step
         status, count = self.full.solve(arm, rows)
         iterations += count
-        if status == "optimal" and not self._anchored and self._screened is not None and self._is_relaxed_cost(self.full.cost, self._relaxation[0]):
+        if status == Status.OPTIMAL and not self._anchored and self._screened is not None and self._is_relaxed_cost(self.full.cost, self.relaxation[0]):
             self._settle(foothold_w, self._touched_phases(np.array(self.full.solver.result.x), self.full.a_eq, self.full.g))
-        if status not in ("optimal", "infeasible"):  # as solver "auto": clarabel settles the rest
+        if status not in (Status.OPTIMAL, Status.INFEASIBLE):  # as solver "auto": clarabel settles the rest
             fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
-                return status, self.qp.objective(fallback.z), iterations, "qp"
-        return status, self.full.cost if status == "optimal" else float("nan"), iterations, "qp"
+                return status, self.qp.objective(fallback.z), iterations, SettledBy.QP
+        return status, self.full.cost if status == Status.OPTIMAL else float("nan"), iterations, SettledBy.QP
 
 
 @dataclass(frozen=True, eq=False)
-class _PartialQP:
+class PartialQP:
     """A sub-horizon's partial relaxation with its solver: which of the candidate's entries
     it keeps, and the nominal optimum's dropped phases (the certificate starts from their forces)."""
 
     relaxation: PartialRelaxation
-    solver: _UpdatableQP
+    solver: UpdatableQP
     eq_kept: np.ndarray
     g_kept: np.ndarray
     phases: tuple[TouchedPhase, ...]
@@ -343,24 +314,25 @@ def _key(normal_w) -> bytes:
     return b"" if normal_w is None else np.asarray(normal_w, dtype=float).tobytes()
 
 
-def _candidate_key(foothold_w: np.ndarray, normal_w) -> tuple[bytes, bytes]:
+def candidate_key(foothold_w: np.ndarray, normal_w) -> tuple[bytes, bytes]:
     """A candidate's key among a sub-horizon's settled answers (a float foothold, a unit normal or None)."""
     return foothold_w.tobytes(), _key(normal_w)
 
 
-def _candidates(footholds_w, normals_w) -> tuple[np.ndarray, list]:
+def candidate_array(footholds_w, normals_w) -> tuple[np.ndarray, list]:
     """Candidates as (M, 3) floats with their unit normals (None each: the nominal's)."""
     footholds = np.asarray(footholds_w, dtype=float).reshape(-1, 3)
-    return footholds, [None] * len(footholds) if normals_w is None else [_unit(n) for n in normals_w]
+    return footholds, [None] * len(footholds) if normals_w is None else [unit_normal(n) for n in normals_w]
 
 
-def _unit(normal_w) -> np.ndarray | None:
+def unit_normal(normal_w) -> np.ndarray | None:
     return None if normal_w is None else np.asarray(normal_w, dtype=float) / np.linalg.norm(normal_w)
 
 
 RELAXATION_RTOL = 1e-7
 """The nominal optimum is the relaxation's when their costs agree to this (relative; both are
 solved to ~1e-9)."""
+
 
 REGULARIZATION = 1e-8
 """PIQP's proximal regularization stops here for the candidates' QPs (its default: 1e-10). On a
@@ -371,74 +343,3 @@ same costs (to 3e-9 of Clarabel's, trots and crawls). Only verdicts and costs co
 straightforward path, whose trajectories start the NLP, keeps PIQP's default (from PIQP's
 regularized optimum a trot's NLP can reach a worse local optimum than from Clarabel's)."""
 
-ELIMINATION_MIN_CANDIDATES = 16
-"""Candidates from which the wrench-space form pays: it saves ~0.7-0.8 ms a candidate on the
-landing patch and costs ~6-15 ms to set up (the polytopes by Qhull, the relaxation, DAQP)."""
-
-
-class CandidateEvaluator:
-    """Convex verdicts for many footholds of ``leg`` in place of ``nominal_w`` in ``problem``.
-
-    ``problem`` is the horizon (or slice of it) whose sub-horizons the foothold affects, built
-    with the nominal foothold; every sub-horizon must stand the leg on it somewhere.
-    ``expected_candidates``: how many candidates it will be asked about (None: many). The
-    sub-horizons are put in wrench space (:mod:`.wrench_space`) only when that repays its
-    set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates.
-    """
-
-    def __init__(self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None) -> None:
-        nominal = np.asarray(nominal_w, dtype=float)
-        if nominal.shape != (3,) or not np.all(np.isfinite(nominal)):
-            raise ProblemError("nominal", f"must be a finite 3-vector [m], got {nominal_w!r}")
-        self.leg, self.nominal_w = leg, nominal
-        eliminate = expected_candidates is None or expected_candidates >= ELIMINATION_MIN_CANDIDATES
-        self._subhorizons = [_SubhorizonQP(sub, leg, nominal, eliminate) for sub in problem.subproblems()]
-        for index, sub in enumerate(self._subhorizons):
-            if sub.n_nodes == 0:
-                raise ProblemError("nominal", f"{leg} does not stand on {nominal.round(4).tolist()} in sub-horizon {index}")
-
-    def screen(self, footholds_w, normals_w=None) -> None:
-        """Settle at once, for many candidates (M, 3) with their terrain normals (M, 3; None:
-        the nominal's), each sub-horizon whose relaxation's optimum the candidate's feet carry
-        (:mod:`.carried`), from the nominal optimum's forces when it is the relaxation's (else
-        from the first candidate's whose QP is, when :meth:`evaluate` meets it). Exact, like
-        every other step; :meth:`evaluate` of those candidates then skips their QPs (and the
-        wrench-space set-up, if no cell needs it)."""
-        footholds, normals = _candidates(footholds_w, normals_w)
-        for sub in self._subhorizons:
-            sub.screen(footholds, normals)
-
-    def settle(self, footholds_w, normals_w=None) -> None:
-        """Solve the partial relaxations (:mod:`.partial`) of many candidates (M, 3) with
-        their terrain normals (M, 3; None: the nominal's) in the sub-horizons still open for
-        them, and settle those it proves, sub-horizon by sub-horizon (a candidate found
-        infeasible in one is not solved in the next). Exact, like :meth:`screen`; call it on
-        the candidates about to be evaluated, after :meth:`screen`."""
-        footholds, normals = _candidates(footholds_w, normals_w)
-        alive = np.ones(len(footholds), dtype=bool)
-        for sub in self._subhorizons:
-            if not alive.any():
-                return
-            chosen = np.flatnonzero(alive)
-            alive[chosen[sub.settle(footholds[chosen], [normals[i] for i in chosen])]] = False
-
-    def pending(self, foothold_w, normal_w=None) -> int:
-        """How many sub-horizons :meth:`screen` (and :meth:`settle`) left to solve for this candidate."""
-        key = _candidate_key(np.asarray(foothold_w, dtype=float), _unit(normal_w))
-        return sum(key not in sub._settled for sub in self._subhorizons)
-
-    def evaluate(self, foothold_w, normal_w=None) -> CandidateVerdict:
-        """The verdict with the leg on ``foothold_w`` [m] and terrain normal ``normal_w`` there
-        (default: the nominal foothold's normal, as :func:`~footholds.selection.patch.with_foothold`)."""
-        start = time.perf_counter()
-        foothold = np.asarray(foothold_w, dtype=float)
-        normal = _unit(normal_w)
-        cost, iterations, settled_by = 0.0, 0, []
-        for index, sub in enumerate(self._subhorizons):
-            status, part, count, step = sub.solve(foothold, normal)
-            iterations += count
-            settled_by.append(step)
-            if status != "optimal":
-                return CandidateVerdict(False, float("nan"), status, index, iterations, time.perf_counter() - start, tuple(settled_by))
-            cost += part
-        return CandidateVerdict(True, cost, "optimal", None, iterations, time.perf_counter() - start, tuple(settled_by))

@@ -31,7 +31,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
-from . import symbolic
+from ..model import symbolic
 from .compiled import compiled
 
 

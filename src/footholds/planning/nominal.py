@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
-from ..feasibility.problem import LEGS
+from ..legs import LEGS
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 

@@ -35,10 +35,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 
-from .dynamics import skew, wrench_generators
-from .problem import TransitionProblem
+from ..model.dynamics import skew, wrench_generators
+from ..problem import TransitionProblem
+from ..status import SettledBy, Status
 from .wrench_cone import wrench_polytope
 
 INFINITY = 1e30
@@ -169,8 +171,6 @@ class WrenchSpaceSolver:
 
     def __init__(self, qp: WrenchSpaceQP) -> None:
         """Set up with the nominal foothold's entries (those in ``qp.a``)."""
-        import daqp
-
         self.qp = qp
         self.a = qp.a.copy()  # rewritten per cell
         n, n_z = len(qp.q), qp.n_z
@@ -181,10 +181,10 @@ class WrenchSpaceSolver:
         others = np.setdiff1d(np.arange(self.a.shape[0]), qp.touched_rows)
         bounds = [np.r_[b[:n_z], b[n + others]] for b in (qp.upper, qp.lower)]
         z, value, flag, _ = daqp.solve(np.ascontiguousarray(qp.p[:n_z, :n_z]), qp.q[:n_z], np.ascontiguousarray(self.a[others, :n_z]), *bounds)
-        self.relaxed = {1: "optimal", -1: "infeasible"}.get(flag, "unsettled")
+        self.relaxed = {1: Status.OPTIMAL, -1: Status.INFEASIBLE}.get(flag, Status.UNSETTLED)
         self.relaxed_cost = float(value + qp.r)
         self.check = None
-        if self.relaxed == "optimal":  # can a cell's foot carry z*: rows on its forces alone
+        if self.relaxed == Status.OPTIMAL:  # can a cell's foot carry z*: rows on its forces alone
             self._check_rhs = qp.upper[n + qp.touched_rows] - self.a[qp.touched_rows, :n_z] @ z
             self._check_cold = np.zeros(len(qp.touched_rows), dtype=np.int32)
             self.check = daqp.Model()
@@ -194,13 +194,13 @@ class WrenchSpaceSolver:
     def _check_matrix(self) -> np.ndarray:
         return np.ascontiguousarray(self.a[self.qp.touched_rows, self.qp.n_z :])
 
-    def solve(self, arm_w: np.ndarray, pyramid_rows: np.ndarray) -> tuple[str, float, int, str]:
+    def solve(self, arm_w: np.ndarray, pyramid_rows: np.ndarray) -> tuple[Status, float, int, SettledBy]:
         """(status, cost, iterations, step) with the candidate at ``arm_w`` = p - o [m] and its
-        pyramid rows; status "unsettled" when DAQP did not settle it: the caller then solves
+        pyramid rows; status ``UNSETTLED`` when DAQP did not settle it: the caller then solves
         the QP with its forces. Iterations are DAQP's, over both steps; ``step`` says which
         answered: "relaxation" or "wrench_space"."""
-        if self.relaxed == "infeasible":
-            return "infeasible", float("nan"), 0, "relaxation"  # infeasible without the candidate already
+        if self.relaxed == Status.INFEASIBLE:
+            return Status.INFEASIBLE, float("nan"), 0, SettledBy.RELAXATION  # infeasible without the candidate already
         self.qp.write(self.a, arm_w, pyramid_rows)
         iterations = 0
         if self.check is not None:
@@ -208,12 +208,12 @@ class WrenchSpaceSolver:
             _, _, flag, info = self.check.solve()
             iterations += int(info["iterations"])
             if flag == 1:
-                return "optimal", self.relaxed_cost, iterations, "relaxation"
+                return Status.OPTIMAL, self.relaxed_cost, iterations, SettledBy.RELAXATION
         if not self.set_up:
-            return "unsettled", float("nan"), iterations, "wrench_space"
+            return Status.UNSETTLED, float("nan"), iterations, SettledBy.WRENCH_SPACE
         self.model.update(A=self.a, sense=self._cold.copy())
         _, value, flag, info = self.model.solve()
         iterations += int(info["iterations"])
         if flag == 1:
-            return "optimal", float(value + self.qp.r), iterations, "wrench_space"
-        return ("infeasible" if flag == -1 else "unsettled"), float("nan"), iterations, "wrench_space"
+            return Status.OPTIMAL, float(value + self.qp.r), iterations, SettledBy.WRENCH_SPACE
+        return (Status.INFEASIBLE if flag == -1 else Status.UNSETTLED), float("nan"), iterations, SettledBy.WRENCH_SPACE

@@ -20,8 +20,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import ProblemError
-from ..feasibility.candidates import CandidateEvaluator
-from ..feasibility.convex import solve_convex
+from ..feasibility.candidates.evaluator import CandidateEvaluator
+from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import TransitionProblem
 from ..feasibility.verify import verify
 from ..validation import choice, number
@@ -226,7 +226,7 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
             verdict = job.evaluator.evaluate(candidate_w, normal_w)
             answers.append((verdict.feasible, verdict.cost))
         else:
-            from ..feasibility.nonlinear import nonlinear_verdict
+            from ..feasibility.nonlinear.solve import nonlinear_verdict
 
             moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w)
             verdict = nonlinear_verdict(moved, warm_start=previous)
@@ -357,7 +357,7 @@ def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, for
     if formulation == "convex":
         result = solve_convex(candidate)
     else:
-        from ..feasibility.nonlinear import solve_nonlinear
+        from ..feasibility.nonlinear.solve import solve_nonlinear
 
         result = solve_nonlinear(candidate)
     # Sampled constraints promise nothing between the samples: no dense check needed.

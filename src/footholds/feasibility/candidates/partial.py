@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .solvers import QuadraticProgram
+from ..qp.program import QuadraticProgram
 
 
 @dataclass(frozen=True, eq=False)

@@ -25,9 +25,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 
-from .dynamics import cross, skew
+from ..model.dynamics import cross, skew
 from .wrench_space import INFINITY
 
 TOLERANCE = 1e-9
@@ -92,7 +93,7 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wren
     ok = node_ok.all(axis=1)
     if ok.all():
         return ok
-    projection = _Projection(phase)
+    projection = Projection(phase)
     for c in np.flatnonzero(~ok):  # exact where the correction missed: the nodes' projection QPs
         ok[c] = all(projection.feasible(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel()) for k in np.flatnonzero(~node_ok[c]))
     return ok
@@ -110,7 +111,7 @@ def carried_in_all(phases, offsets: np.ndarray, leg_rows: np.ndarray, wrenches=N
     return ok
 
 
-class _Projection:
+class Projection:
     """The projection QPs of one phase: whether forces f with A f = W and every foot's
     G_i f_i <= h exist, by DAQP's projection of the anchor's forces onto them (min |f - f*|^2:
     optimal exactly when there are such forces)."""
@@ -128,8 +129,8 @@ class _Projection:
         self.hessian = np.eye(3 * n_legs)
 
     def feasible(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> bool:
-        import daqp
-
+        """Whether the feet with contact matrix ``a`` and the leg's ``leg_rows`` exert ``wrench``
+        (DAQP's projection of ``start`` onto those forces is optimal)."""
         self.matrix[:6] = a
         self.matrix[6 + self.leg_rows.start : 6 + self.leg_rows.stop, self.leg_cols] = leg_rows
         self.upper[:6] = self.lower[:6] = wrench

@@ -22,7 +22,7 @@ from math import comb, factorial
 
 import numpy as np
 
-from .cache import BoundedCache
+from ...caches import BoundedCache
 
 BOUNDARY_ORDERS = ("position", "velocity", "acceleration", "jerk")
 """The CoM derivatives a boundary condition may fix, in order (derivative 0 to 3)."""
@@ -80,7 +80,7 @@ def basis_matrix(degree: int, times_s: np.ndarray, duration_s: float, order: int
     return m
 
 
-_BASIS_CACHE = BoundedCache(512)
+_BASIS_CACHE = BoundedCache(512, "bezier.bases")
 
 
 @lru_cache(maxsize=64)

@@ -1,0 +1,45 @@
+"""Solving the convex formulation: build each sub-horizon's QP, solve it, read it back."""
+
+from __future__ import annotations
+
+from ..problem import TransitionProblem
+from ..qp.backends import DEFAULT_SOLVER, solve_qp
+from ..qp.program import QPSolution
+from ..result import TransitionResult, chain_results, subhorizon_offsets
+from .build import ConvexBuild, build_convex
+from .options import ConvexOptions
+from .readback import result_from_convex
+
+
+def solve_subhorizons(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None,
+                      options: ConvexOptions | None = None) -> list[tuple[ConvexBuild, QPSolution]]:
+    """Each sub-horizon's QP built and solved, in order, up to the first infeasible one.
+
+    A horizon of several sub-horizons is, with its way-points fixed, a chain of independent
+    problems (continuity X0 = Xf holds by construction), so each is solved on its own.
+    ``options`` (when given) replaces ``solver`` and ``time_limit_s``.
+    """
+    options = options or ConvexOptions(solver, time_limit_s)
+    parts = []
+    for sub in problem.subproblems():
+        build = build_convex(sub, options.build)
+        parts.append((build, solve_qp(build.qp, options.solver, options.time_limit_s)))
+        if not parts[-1][1].found:
+            break
+    return parts
+
+
+def solve_convex(problem: TransitionProblem, options: ConvexOptions | str | None = None, *,
+                 solver: str | None = None, time_limit_s: float | None = None) -> TransitionResult:
+    """Build and solve the convex formulation; returns a :class:`TransitionResult`.
+
+    ``options``: a :class:`ConvexOptions` (default: ``ConvexOptions()``); ``solver`` and
+    ``time_limit_s``, when given, replace its fields (a string as ``options`` names the solver).
+    The sub-horizons are solved in order (:func:`solve_subhorizons`) and the first infeasible
+    one ends the evaluation (its index is in ``failed_subhorizon``).
+    """
+    options = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
+    solved = solve_subhorizons(problem, options=options)
+    offsets = subhorizon_offsets(problem)
+    parts = [result_from_convex(build, solution, *offset) for (build, solution), offset in zip(solved, offsets)]
+    return parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)

@@ -1,0 +1,72 @@
+"""Safe file writing: every write goes to a temporary file beside the target and is renamed over
+it (``os.replace``), so a reader never sees half a file."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import ProblemError
+
+
+def json_safe(value):
+    """Replace non-finite floats by None so the output is strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def write_json_atomic(path, data) -> None:
+    """Write JSON to a temporary file beside ``path`` and rename: never a half-written file."""
+    text = json.dumps(json_safe(data), indent=2, allow_nan=False)
+    write_bytes_atomic(path, (text + "\n").encode("utf-8"))
+
+
+def write_bytes_atomic(path, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``.
+
+    A reader never sees half a file and a failure leaves no file behind; the file gets the
+    mode of the file it replaces, or what the umask gives a new one.
+    """
+    path = Path(path)
+    directory = check_writable(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.chmod(tmp, _file_mode(path))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def check_writable(path) -> Path:
+    """The folder ``path`` will be written in; a ProblemError if it cannot be."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise ProblemError(str(path), f"cannot write: the folder {str(directory)!r} does not exist")
+    if path.is_dir():
+        raise ProblemError(str(path), "cannot write: it is a folder, give a file name")
+    if not os.access(directory, os.W_OK):
+        raise ProblemError(str(path), f"cannot write: no permission in {str(directory)!r}")
+    return directory
+
+
+def _file_mode(path: Path) -> int:
+    """The mode of the file being replaced, else what the umask gives a new file."""
+    if path.exists():
+        return path.stat().st_mode & 0o777
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
