@@ -164,7 +164,7 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
             pushed = True
         q, v = sim.pinocchio_state(state)
         if disturb.state_noise is not None:
-            q, v = _noisy(q, v, disturb.state_noise, rng)
+            q, v = noisy_state(q, v, disturb.state_noise, rng)
         out = wbc.compute(q, v, stance, reference, targets)
         sim.step(out.torques, physics_steps)
         trunk_contact = trunk_contact or state.trunk_contact
@@ -223,7 +223,7 @@ class _SwingLegs:
         return out
 
 
-def _noisy(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:
+def noisy_state(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio (q, v) with Gaussian noise on the base pose and twist (sigma: position [m],
     orientation [rad], linear and angular velocity); the quaternion stays unit."""
     position, orientation, linear, angular = sigma

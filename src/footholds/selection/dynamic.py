@@ -71,6 +71,8 @@ class DynamicMaps:
         cost: Sum of the affected sub-horizons' costs; NaN where infeasible or not evaluated.
         subhorizons: The affected sub-horizons (indices into the horizon problem).
         solve_time_s: Wall time of the whole sweep [s].
+        processes: How many processes evaluated the cells (1: this one alone; more when the
+            work was shared with forked workers).
     """
 
     evaluated: np.ndarray
@@ -79,6 +81,7 @@ class DynamicMaps:
     subhorizons: range
     formulation: str
     solve_time_s: float
+    processes: int = 1
 
 
 def evaluate_patch(
@@ -117,6 +120,7 @@ def evaluate_patch(
         # they time the work that decides on forking, and are dealt out evenly to the workers.
         todo.sort(key=lambda i: -evaluator.pending(cells[i], normals[i]))
     job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in todo], formulation, evaluator)
+    processes = 1
     if workers == 1 or len(todo) < 8 * workers:
         answers = _evaluate_cells(job, progress)
     else:
@@ -130,13 +134,14 @@ def evaluate_patch(
             answers = first + _evaluate_cells(rest, progress, n_first, len(todo))
         else:
             answers = first + _evaluate_in_processes(rest, workers, progress, n_first, len(todo))
+            processes = workers
     feasible = np.zeros(shape, dtype=bool)
     cost = np.full(shape, np.nan)
     for index, (ok, value) in zip(todo, answers):
         feasible[index] = ok
         if ok:
             cost[index] = value
-    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start)
+    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start, processes)
 
 
 def _first_cells(job: _Job, count: int, progress, total: int) -> tuple[list[tuple[bool, float]], float]:

@@ -27,7 +27,7 @@ def evaluate_item(item: SweepItem, details: bool = False) -> Outcome:
     start = time.perf_counter()
     try:
         if isinstance(item, CheckItem):
-            fields, full = _check(item)
+            fields, full = check_item(item)
         elif isinstance(item, PatchItem):
             fields, full = _patch(item)
         else:
@@ -74,7 +74,7 @@ PATCH_LINE_KEYS = ("touch_down_time_s", "nominal", "selected", "subhorizons", "d
 """patch.json fields a patch line repeats; the maps (cells, masks, cost) it reduces to counts."""
 
 
-def _check(item: CheckItem) -> tuple[dict, list]:
+def check_item(item: CheckItem) -> tuple[dict, list]:
     """As ``footholds check FILE``: every problem decided, feasible ones verified."""
     from ..api import check
 

@@ -74,9 +74,9 @@ def partial_relaxation(qp: QuadraticProgram, blocks, dropped: list[int]) -> Part
         if np.any(drop_cols[_entry_columns(matrix)] & ~drop_rows[matrix.indices]):
             return None  # the dropped forces appear in rows that stay
     keep_cols = ~drop_cols
-    a_eq, eq_index = _select(qp.A_eq, ~drop_eq, keep_cols)
-    g, g_index = _select(qp.G, ~drop_g, keep_cols)
-    p, _ = _select(qp.P, keep_cols, keep_cols)
+    a_eq, eq_index = select_submatrix(qp.A_eq, ~drop_eq, keep_cols)
+    g, g_index = select_submatrix(qp.G, ~drop_g, keep_cols)
+    p, _ = select_submatrix(qp.P, keep_cols, keep_cols)
     columns = np.flatnonzero(keep_cols)
     partial = QuadraticProgram(p, qp.q[columns], a_eq, qp.b_eq[~drop_eq], g, qp.h[~drop_g], qp.lb[columns], qp.ub[columns], qp.r)
     return PartialRelaxation(partial, columns, eq_index, g_index, tuple(blocks[j] for j in dropped))
@@ -86,7 +86,7 @@ def _entry_columns(matrix: sp.csc_matrix) -> np.ndarray:
     return np.repeat(np.arange(matrix.shape[1]), np.diff(matrix.indptr))
 
 
-def _select(matrix: sp.csc_matrix, keep_rows: np.ndarray, keep_cols: np.ndarray) -> tuple[sp.csc_matrix, np.ndarray]:
+def select_submatrix(matrix: sp.csc_matrix, keep_rows: np.ndarray, keep_cols: np.ndarray) -> tuple[sp.csc_matrix, np.ndarray]:
     """The submatrix of the kept rows and columns (boolean masks) with the full matrix's stored
     entries in their order (explicit zeros too: the pattern is structural), and for each entry
     of ``matrix.data`` its position in the submatrix's (-1 where not kept)."""

@@ -31,7 +31,7 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
     direction /= max(np.linalg.norm(direction), 1e-300)
     heights = rays @ direction
     if np.min(heights) <= 1e-6:
-        return _cone_facets_through_origin(rays)
+        return cone_facets_through_origin(rays)
     basis = np.linalg.svd(np.eye(rays.shape[1]) - np.outer(direction, direction))[0][:, :-1]  # the cut's directions
     try:
         hull = ConvexHull((rays / heights[:, None]) @ basis)
@@ -42,7 +42,7 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
     return _unique_rows(normals / np.linalg.norm(normals, axis=1, keepdims=True))
 
 
-def _cone_facets_through_origin(rays: np.ndarray) -> np.ndarray:
+def cone_facets_through_origin(rays: np.ndarray) -> np.ndarray:
     """The facets through the origin of the hull of the origin and the (unit) rays."""
     try:
         hull = ConvexHull(np.vstack([np.zeros(rays.shape[1]), rays]))

@@ -126,11 +126,11 @@ def make_assembler(problem: TransitionProblem, blocks, patterns: tuple[Pattern, 
     g_eq, g_in, cost = values.pop("r_eq"), values.pop("r_in"), values.pop("cost")
     hessian, gradient = ca.hessian(cost, z)
     outputs = {
-        "a_eq": _nonzeros(ca.jacobian(g_eq, z), patterns[0]),
+        "a_eq": pattern_nonzeros(ca.jacobian(g_eq, z), patterns[0]),
         "b_eq": -_at(g_eq, z),
-        "g": _nonzeros(ca.jacobian(g_in, z), patterns[1]),
+        "g": pattern_nonzeros(ca.jacobian(g_in, z), patterns[1]),
         "h": -_at(g_in, z),
-        "p": _nonzeros(hessian, patterns[2]),
+        "p": pattern_nonzeros(hessian, patterns[2]),
         "q": _at(gradient, z),
         "r": _at(cost, z),
         **values,
@@ -145,7 +145,7 @@ def _at(expression, z) -> ca.SX:
     return ca.substitute(expression, z, ca.DM.zeros(z.shape[0]))
 
 
-def _nonzeros(matrix: ca.SX, pattern: Pattern) -> ca.SX:
+def pattern_nonzeros(matrix: ca.SX, pattern: Pattern) -> ca.SX:
     """The entries of ``matrix`` at ``pattern``'s entries, in CSC order (zero where the
     expression is structurally zero); the matrix must have no entry outside the pattern."""
     sparsity = ca.Sparsity(pattern.shape[0], pattern.shape[1], pattern.indptr.tolist(), pattern.indices.tolist())

@@ -26,11 +26,12 @@ import os
 import shutil
 import subprocess
 import tempfile
-from functools import lru_cache
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
+
+from ...caches import BoundedCache
 
 FLAGS = ("-O1", "-fPIC", "-shared", "-ffp-contract=off")
 """The compiler's flags: -O1 was the fastest of -O1/-O2/-O3 on the orientation Hessian, and
@@ -55,10 +56,14 @@ def compiled(name: str, functions: tuple[ca.Function, ...]) -> tuple[ca.Function
     compiler = shutil.which(os.environ.get("CC") or "cc")
     if compiler is None:
         return functions
-    return _load(name, functions, compiler)
+    return _LOADED.get_or_make((name, functions, compiler), lambda: _load(name, functions, compiler))
 
 
-@lru_cache(maxsize=8)
+_LOADED = BoundedCache(8, "nonlinear.compiled_functions")
+"""The functions loaded from their library, per (name, functions, compiler): a process compiles
+or loads each set once (clearing it makes the next call look for the library again)."""
+
+
 def _load(name: str, functions: tuple[ca.Function, ...], compiler: str) -> tuple[ca.Function, ...]:
     generator = ca.CodeGenerator(f"{name}.c")
     for function in functions:
