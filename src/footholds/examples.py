@@ -14,9 +14,10 @@ import numpy as np
 
 from .errors import ProblemError
 from .feasibility.problem import BoundaryState, Phase, TransitionProblem
-from .legs import LEGS
 from .gait import Gait, crawl
+from .legs import LEGS
 from .planning import support_centre, swinging_legs
+from .robot import hyq
 
 EXAMPLES = ("crawl",)
 
@@ -60,8 +61,6 @@ def crawl_transition(
     if leg not in LEGS:
         raise ProblemError("leg", f"unknown leg {leg!r}; allowed legs are {list(LEGS)}")
     if robot is None:
-        from .robot import hyq
-
         robot = hyq()
     gait = gait or crawl()
     subs = gait.cycle_subhorizons()

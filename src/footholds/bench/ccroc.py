@@ -57,19 +57,22 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FootholdsError, ProblemError, SolverNotFound
-from ..feasibility.model.bezier import BOUNDARY_ORDERS, Bezier
+from ..examples import crawl_transition, standing_footholds_w
 from ..feasibility.convex.solve import solve_convex
-from ..feasibility.model.references import com_curve
+from ..feasibility.model.bezier import BOUNDARY_ORDERS, Bezier
 from ..feasibility.model.dynamics import GRAVITY_MPS2, contact_frame
+from ..feasibility.model.references import com_curve
 from ..feasibility.problem import CONSTRAINT_MODES, BoundaryState, TransitionProblem
-from ..feasibility.result import FEASIBLE_STATUS, TransitionResult
 from ..feasibility.qp.backends import DEFAULT_SOLVER
+from ..feasibility.result import FEASIBLE_STATUS, TransitionResult
 from ..feasibility.verify import (
     BOUNDARY_TOLERANCE,
     RELATIVE_TOLERANCE,
     VerificationReport,
     min_wrench_residual,
 )
+from ..robot import hyq
+from ..selection.grid import PatchGrid
 from ..validation import choice, number
 
 INSTALL = "pip install hpp-bezier-com-traj hpp-centroidal-dynamics ndcurves"
@@ -482,7 +485,6 @@ def compare(
 
 def nominal_landing_w(robot, leg: str = "RF", step_m: float = 0.2) -> np.ndarray:
     """The swing foot's nominal landing in :func:`footholds.examples.crawl_transition` [m]."""
-    from ..examples import standing_footholds_w
 
     return standing_footholds_w(robot)[leg] + np.array([step_m, 0.0, 0.0])
 
@@ -494,7 +496,6 @@ def landing_problem(landing_w, *, robot=None, leg: str = "RF", step_m: float = 0
     :func:`footholds.examples.crawl_transition` with angular="zero", no force bound and the
     given boundary; its final CoM keeps its position but has zero velocity and acceleration.
     """
-    from ..examples import crawl_transition
 
     landing = np.asarray(landing_w, dtype=float)
     problem = crawl_transition(
@@ -511,11 +512,8 @@ def landing_patch_problems(cells: int = 15, resolution_m: float = 0.02, *, robot
     """:func:`landing_problem` for every cell of a ``cells`` x ``cells`` patch around the nominal
     landing (flat ground, z = 0), in the order of ``PatchGrid(...).xy_w.reshape(-1, 2)``
     (row i along world x, column j along world y). ``options`` go to :func:`landing_problem`."""
-    from ..selection.grid import PatchGrid
 
     if robot is None:
-        from ..robot import hyq
-
         robot = hyq()
     grid = PatchGrid(nominal_landing_w(robot, leg, step_m), cells, resolution_m)
     return [

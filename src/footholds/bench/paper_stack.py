@@ -35,7 +35,7 @@ PAPER_S = {"convex": 2.90, "nonlinear": 12.78}
 
 def _cvxpy():
     try:
-        import cvxpy
+        import cvxpy  # optional (footholds[bench])
     except ImportError:
         raise SolverNotFound(f"cvxpy is not installed: {INSTALL}") from None
     return cvxpy
@@ -97,8 +97,8 @@ def solve_cvxpy(problem: TransitionProblem, solver: str | None = None) -> CvxpyA
 
 def solve_nonlinear_rebuilt(problem: TransitionProblem):
     """The nonlinear formulation with its NLP built for this call (nothing reused)."""
-    from ..feasibility.nonlinear.solve import solve_nonlinear
-    from ..feasibility.nonlinear.nlp import clear_structures
+    from ..feasibility.nonlinear.nlp import clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     start = time.perf_counter()
     clear_structures()

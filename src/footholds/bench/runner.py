@@ -34,6 +34,20 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import __version__
+from ..examples import crawl_transition
+from ..feasibility.candidates.evaluator import CandidateEvaluator
+from ..feasibility.convex.build import build_convex, clear_assemblers
+from ..feasibility.convex.solve import solve_convex
+from ..feasibility.qp.backends import piqp_solver
+from ..gait import crawl
+from ..planning import plan_problem
+from ..robot import hyq
+from ..selection.dynamic import evaluate_patch, with_foothold
+from ..selection.grid import PatchGrid
+from ..selection.pipeline import evaluate_foothold_patch
+from ..terrain import scenario
+from ..terrain.scenarios import STAIRS_START_X_M
 from . import ccroc, paper_stack
 
 TARGETS_MS = {
@@ -64,16 +78,12 @@ def _timed(fn: Callable):
 
 
 def _patch_candidates(nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
-    from ..selection.grid import PatchGrid
-
     xy = PatchGrid(nominal_w, cells, 0.02).xy_w.reshape(-1, 2)
     return [np.array([x, y, nominal_w[2]]) for x, y in xy]
 
 
 def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
     """The fast path on ``candidates``: serially (per candidate) and on ``workers`` processes."""
-    from ..feasibility.candidates.evaluator import CandidateEvaluator
-    from ..selection.dynamic import evaluate_patch
 
     evaluator, build_s = _timed(lambda: CandidateEvaluator(problem, leg, nominal_w, expected_candidates=len(candidates)))
     verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
@@ -104,9 +114,6 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
 
 def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
     """Default-mode landing patch: fast path vs the straightforward path (a subset)."""
-    from ..examples import crawl_transition
-    from ..feasibility.convex.solve import solve_convex
-    from ..selection.dynamic import with_foothold
 
     problem = crawl_transition(robot=robot)
     nominal = problem.phases[-1].contacts["RF"]
@@ -155,8 +162,6 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
 
 def versus_paper_stack(robot, count: int) -> dict:
     """CVXPY + ECOS rebuilt per solve, and the NLP rebuilt per solve, vs our paths."""
-    from ..examples import crawl_transition
-    from ..feasibility.convex.solve import solve_convex
 
     if not paper_stack.available():
         return {"available": False, "install": paper_stack.INSTALL}
@@ -179,14 +184,8 @@ def versus_paper_stack(robot, count: int) -> dict:
 
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
-    from ..examples import crawl_transition
-    from ..feasibility.convex.build import clear_assemblers
-    from ..feasibility.convex.solve import solve_convex
-    from ..feasibility.nonlinear.solve import solve_nonlinear
-    from ..feasibility.nonlinear.nlp import _STRUCTURES, clear_structures
-    from ..gait import crawl
-    from ..planning import plan_problem
-    from ..terrain import scenario
+    from ..feasibility.nonlinear.nlp import _STRUCTURES, clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
     cells = [crawl_transition(robot=robot, landing_w=nominal + [0.02 * i, 0.0, 0.0]) for i in range(repeats + 1)]
@@ -231,11 +230,7 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     the landing (2: a CSH of four switches). One step before the timed ones builds what a
     planner builds once per gait (solver patterns, the NLP). The full-map patch of the first
     step (``workers`` processes) is timed for comparison."""
-    from ..feasibility.nonlinear.solve import solve_nonlinear
-    from ..gait import crawl
-    from ..selection.pipeline import evaluate_foothold_patch
-    from ..selection.dynamic import with_foothold
-    from ..terrain import scenario
+    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     stairs = scenario("stairs")
 
@@ -275,11 +270,7 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
     nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
     fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
     patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems."""
-    from ..feasibility.nonlinear.nlp import clear_structures
-    from ..gait import crawl
-    from ..selection.pipeline import evaluate_foothold_patch
-    from ..terrain import scenario
-    from ..terrain.scenarios import STAIRS_START_X_M
+    from ..feasibility.nonlinear.nlp import clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     def patch(formulation):
         return evaluate_foothold_patch(robot, crawl(), scenario("stairs"), "RF", formulation=formulation,
@@ -301,9 +292,6 @@ def _stairs_answers(patch, straightforward: int) -> dict:
     """What settled each sub-horizon QP of a convex patch's safe cells (evaluated again, one
     process), and how many of ``straightforward`` cells (spread over the patch) the patch's map
     gives as their own problems solved in full do (verdict, and cost to 1e-6)."""
-    from ..feasibility.candidates.evaluator import CandidateEvaluator
-    from ..feasibility.convex.solve import solve_convex
-    from ..selection.dynamic import with_foothold
 
     span = patch.dynamics.subhorizons
     local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
@@ -326,13 +314,7 @@ def _stairs_answers(patch, straightforward: int) -> dict:
 
 def scaling(robot, quick: bool) -> dict:
     """Convex patch time vs candidates; convex and nonlinear time vs horizon length."""
-    from ..examples import crawl_transition
-    from ..feasibility.candidates.evaluator import CandidateEvaluator
-    from ..feasibility.convex.solve import solve_convex
-    from ..feasibility.nonlinear.solve import solve_nonlinear
-    from ..gait import crawl
-    from ..planning import plan_problem
-    from ..terrain import scenario
+    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     problem = crawl_transition(robot=robot)
     nominal = problem.phases[-1].contacts["RF"]
@@ -390,9 +372,6 @@ def calibration() -> dict:
     slower at times, and this says how fast the machine was during a run, so that two runs
     can be compared (a slow run shows a larger calibration time).
     """
-    from ..examples import crawl_transition
-    from ..feasibility.convex.build import build_convex
-    from ..feasibility.qp.backends import piqp_solver
 
     problem = crawl_transition()
     solver = piqp_solver(build_convex(problem).qp)
@@ -406,8 +385,6 @@ def calibration() -> dict:
 
 def run(quick: bool = False, workers: int | None = None, progress: Callable[[str], None] | None = None) -> dict:
     """Every section; ``quick`` uses smaller patches and fewer repeats (about a minute)."""
-    from .. import __version__
-    from ..robot import hyq
 
     workers = workers or min(2, os.cpu_count() or 1)
     say = progress or (lambda _: None)

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import sys
 
+from ..bench.runner import format_report, run
+from ..io.files import check_writable, write_json_atomic
+from ..validation import number
+from ..viz.bench import plot_scaling
 from .common import EXIT_OK
 
 
@@ -30,10 +34,6 @@ def add_bench(sub) -> None:
 
 
 def run_bench(args) -> int:
-    from ..bench.runner import format_report, run
-    from ..io.files import check_writable, write_json_atomic
-    from ..validation import number
-
     for path in (args.json, args.plot):
         if path:
             check_writable(path)
@@ -43,7 +43,5 @@ def run_bench(args) -> int:
     if args.json:
         write_json_atomic(args.json, report)
     if args.plot:
-        from ..viz.bench import plot_scaling
-
         plot_scaling(report, args.plot)
     return EXIT_OK

@@ -6,6 +6,8 @@ import argparse
 import sys
 
 from ..feasibility.problem import ANGULAR_MODES
+from ..io.terrain import load_terrain
+from ..terrain import scenario
 from ..terrain.scenarios import STAIRS_START_X_M
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
@@ -33,11 +35,8 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
 
 def terrain(args):
     """The terrain of --terrain FILE if given, else the built-in --scenario."""
-    from ..terrain import scenario
 
     if args.terrain:
-        from ..io.terrain import load_terrain
-
         return load_terrain(args.terrain)
     return scenario(args.scenario)
 

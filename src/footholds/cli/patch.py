@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import ProblemError
+from ..gait import gait_by_name
+from ..io.files import write_json_atomic
+from ..robot import hyq
+from ..selection.pipeline import evaluate_foothold_patch
+from ..viz.patch import plot_patch
 from .common import (
     EXIT_OK,
     PATCH_DEFAULT_START_X,
@@ -48,14 +54,6 @@ def add_patch(sub) -> None:
 
 
 def run_patch(args) -> int:
-    from pathlib import Path
-
-    from ..gait import gait_by_name
-    from ..io.files import write_json_atomic
-    from ..robot import hyq
-    from ..selection.pipeline import evaluate_foothold_patch
-    from ..viz.patch import plot_patch
-
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")

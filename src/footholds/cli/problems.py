@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
+from ..api import check
 from ..errors import ProblemError
+from ..examples import example_problem
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from .report import details, table
+from ..feasibility.qp.backends import DEFAULT_SOLVER
+from ..gait import gait_by_name
+from ..io.files import check_writable, write_json_atomic
+from ..io.problems import problem_to_dict, problems_from_data, read_json
+from ..planning import plan_setup
+from ..robot import hyq
 from .common import (
     EXIT_OK,
     PLAN_DEFAULT_SPEED,
@@ -14,6 +23,7 @@ from .common import (
     add_walking_options,
     terrain,
 )
+from .report import details, table
 
 
 def add_check(sub) -> None:
@@ -68,12 +78,6 @@ def add_example(sub) -> None:
 
 
 def run_check(args) -> int:
-    from ..api import check
-    from ..examples import example_problem
-    from ..feasibility.qp.backends import DEFAULT_SOLVER
-    from ..io.files import check_writable, write_json_atomic
-    from ..io.problems import problems_from_data, read_json
-
     if args.output:
         check_writable(args.output)  # before any work: a bad path is a usage error
     if args.example:
@@ -107,13 +111,6 @@ def run_check(args) -> int:
 
 
 def run_plan(args) -> int:
-    from ..api import check
-    from ..gait import gait_by_name
-    from ..io.files import check_writable, write_json_atomic
-    from ..io.problems import problem_to_dict
-    from ..planning import plan_setup
-    from ..robot import hyq
-
     for path in (args.output, args.emit_problem):
         if path:
             check_writable(path)
@@ -151,12 +148,6 @@ def run_plan(args) -> int:
 
 
 def run_example(args) -> int:
-    import json
-
-    from ..examples import example_problem
-    from ..io.files import write_json_atomic
-    from ..io.problems import problem_to_dict
-
     data = problem_to_dict(example_problem(args.name))
     if args.output:
         write_json_atomic(args.output, data)

@@ -3,13 +3,26 @@
 from __future__ import annotations
 
 import argparse
+import io
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
+from ..closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
+from ..closed_loop.simulate import FRAMES_PER_S
+from ..closed_loop.trials import run_trials
 from ..errors import ProblemError
+from ..experiments.reproduce import reproduce, write_report
 from ..feasibility.problem import ANGULAR_MODES
+from ..gait import gait_by_name
+from ..io.files import write_bytes_atomic, write_json_atomic
+from ..robot import hyq
+from ..terrain import scenario
+from ..validation import number
+from ..viz.tracking import plot_tracking
 from .common import SCENARIO_NAMES, draw_bar
 
 DEFAULT_DURATION_S = {"stairs": 44.0}
@@ -63,8 +76,6 @@ def add_reproduce(sub) -> None:
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
-    from ..closed_loop.reproduce import reproduce, write_report
-
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
@@ -80,18 +91,8 @@ def run_reproduce(args: argparse.Namespace) -> int:
 
 
 def run_simulate(args: argparse.Namespace) -> int:
-    import os
-
     if args.video and "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
         os.environ["MUJOCO_GL"] = "egl"  # offscreen; must be set before mujoco is imported
-    from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
-    from ..closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
-    from ..gait import gait_by_name
-    from ..io.files import write_bytes_atomic, write_json_atomic
-    from ..robot import hyq
-    from ..terrain import scenario
-    from ..validation import number
-    from ..viz.tracking import plot_tracking
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -118,7 +119,6 @@ def run_simulate(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", figures)
     plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {args.angular}")
-    import io
 
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **result.log)
@@ -137,13 +137,6 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 
 def _run_trials(args: argparse.Namespace, out: Path) -> int:
-    from ..closed_loop import PlannerSettings
-    from ..closed_loop.trials import run_trials
-    from ..gait import gait_by_name
-    from ..io.files import write_json_atomic
-    from ..robot import hyq
-    from ..validation import number
-
     if args.trials is None or not args.randomize:
         raise ProblemError("--trials", "--trials N and --randomize go together")
     if args.scenario != "stairs":
@@ -173,15 +166,12 @@ def _progress(done_s: float, total_s: float) -> None:
 
 def _video_writer():
     try:
-        import imageio.v2 as imageio
+        import imageio.v2 as imageio  # optional (footholds[video])
     except ImportError:
         raise ProblemError("--video", 'needs imageio and its ffmpeg plugin: pip install "footholds[video]"') from None
     return imageio
 
 
 def _write_video(path: Path, frames: list) -> None:
-    from ..closed_loop.simulate import FRAMES_PER_S
-    from ..io.files import write_bytes_atomic
-
     encoded = _video_writer().mimwrite("<bytes>", frames, format="mp4", fps=FRAMES_PER_S, macro_block_size=1)
     write_bytes_atomic(path, encoded)

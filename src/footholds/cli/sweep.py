@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
+from pathlib import Path
 
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
+from ..sweep import folder_items, grid_items, run_sweep
 from .common import (
     EXIT_ITEMS_FAILED,
     EXIT_OK,
@@ -81,10 +84,6 @@ GRID_FIELD_OPTIONS = {"scenario": "--scenarios", "scenarios": "--scenarios", "te
 
 
 def run_sweep(args) -> int:
-    from pathlib import Path
-
-    from ..sweep import folder_items, run_sweep
-
     out = Path(args.out)
     if args.grid:
         if args.no_verify:
@@ -126,7 +125,6 @@ def run_sweep(args) -> int:
 
 def _grid_items(args):
     """The patch items of --grid, every option checked (ProblemErrors name the option)."""
-    from ..sweep import grid_items
 
     scenarios = _names(args.scenarios, "--scenarios", SCENARIO_NAMES, "scenario")
     terrains = [] if args.terrains is None else _split(args.terrains, "--terrains")
@@ -167,7 +165,6 @@ def _names(text: str | None, option: str, allowed: list[str], what: str) -> list
 
 def _velocities(text: str) -> list[tuple[float, float]]:
     """VX or VX:VY entries [m/s], comma-separated."""
-    import math
 
     out = []
     for entry in _split(text, "--velocities"):

@@ -27,13 +27,13 @@ import numpy as np
 
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import BoundaryState
-from ..legs import LEGS
 from ..gait import Gait
+from ..legs import LEGS
 from ..planning import plan_setup
 from ..robot import RobotModel
-from ..selection.pipeline import evaluate_foothold_patch
-from ..selection.geometric import GeometricSettings
 from ..selection.dynamic import with_foothold
+from ..selection.geometric import GeometricSettings
+from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import Terrain
 from .reference import PlanReference
 
@@ -133,7 +133,7 @@ class StepPlanner:
 
     def _solve(self, horizon):
         if self.settings.formulation == "nonlinear":
-            from ..feasibility.nonlinear.solve import solve_nonlinear
+            from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
             return solve_nonlinear(horizon)
         return solve_convex(horizon)

@@ -22,10 +22,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..control import (
+    BaseReference,
+    SwingTarget,
+    WbcSettings,
+    WholeBodyController,
+    swing_trajectory,
+)
 from ..feasibility.problem import BoundaryState
-from ..legs import LEGS
 from ..gait import Gait
+from ..legs import LEGS
 from ..robot import RobotModel
+from ..sim.simulator import HyqSim
 from ..terrain import Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
@@ -116,8 +124,6 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
     rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
     """
-    from ..control import BaseReference, WbcSettings, WholeBodyController
-    from ..sim.simulator import HyqSim
 
     loop = loop or LoopSettings()
     sim = HyqSim(robot, terrain, friction=friction)
@@ -203,8 +209,6 @@ class _SwingLegs:
         self.curves: dict = {}
 
     def targets(self, t_s: float, stance: dict, contacts_w: dict, plans: list) -> dict:
-        from ..control import SwingTarget, swing_trajectory
-
         lift = np.array([0.0, 0.0, self.radius])  # contact point -> foot centre
         out = {}
         for leg in LEGS:

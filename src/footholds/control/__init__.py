@@ -12,8 +12,8 @@
 :class:`WholeBodyController` does.
 """
 
-from .setpoints import BaseReference, SwingTarget
 from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState
+from .setpoints import BaseReference, SwingTarget
 from .settings import WbcSettings
 from .swing import SwingCurve, swing_trajectory
 from .wbc import ControlOutput, WholeBodyController

@@ -138,7 +138,7 @@ def _force_rows(normal_w: tuple[float, float, float], friction: float) -> np.nda
 
 def solve_force_qp(problem: ForceProblem, solver: str) -> ForceSolution:
     """Solve with the named qpsolvers backend; the answer is re-checked against G z <= h."""
-    import qpsolvers
+    import qpsolvers  # optional backends, imported at first need
 
     start = time.perf_counter()
     z = qpsolvers.solve_qp(problem.P, problem.q, problem.G, problem.h, solver=solver)

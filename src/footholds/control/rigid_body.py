@@ -84,7 +84,7 @@ class RigidBodyModel:
                 "(use footholds.robot.hyq() or from_urdf)"
             )
         try:
-            import pinocchio as pin
+            import pinocchio as pin  # heavy: imported at the first robot model
         except ImportError as exc:
             raise RobotModelError(
                 "the whole-body controller needs pinocchio: pip install pin example-robot-data-loaders"

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, SolverNotFound
 from ..validation import array, number
 
 _QP_SOLVER_PREFERENCE = ("daqp", "piqp", "proxqp", "clarabel", "osqp")
@@ -102,10 +102,9 @@ def resolve_qp_solver(name: str | None) -> str:
     Raises:
         SolverNotFound: qpsolvers, or the named backend, or every preferred backend is missing.
     """
-    from ..errors import SolverNotFound
 
     try:
-        import qpsolvers
+        import qpsolvers  # optional backends, imported at first need
     except ImportError:
         raise SolverNotFound("the force QP needs qpsolvers: pip install qpsolvers daqp") from None
     installed = list(qpsolvers.available_solvers)

@@ -32,8 +32,8 @@ import numpy as np
 from ..errors import ProblemError
 from ..robot.model import LEG_NAMES, RobotModel
 from .grf import build_force_qp, gravity_sharing_forces, solve_force_qp
-from .setpoints import BaseReference, SwingTarget
 from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState
+from .setpoints import BaseReference, SwingTarget
 from .settings import WbcSettings, resolve_qp_solver
 from .swing_leg import damped_solve, swing_joint_reference
 from .wrench import desired_wrench_w

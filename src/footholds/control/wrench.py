@@ -22,9 +22,14 @@ import math
 
 import numpy as np
 
-from ..feasibility.model.dynamics import cross, euler_rate_matrix, euler_rate_matrix_dot, rotation_zyx
-from .setpoints import BaseReference
+from ..feasibility.model.dynamics import (
+    cross,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    rotation_zyx,
+)
 from .rigid_body import RobotState
+from .setpoints import BaseReference
 from .settings import WbcSettings
 
 _SMALL_ANGLE_RAD = 1e-8

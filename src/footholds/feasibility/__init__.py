@@ -12,7 +12,13 @@ from ..legs import LEGS
 from .convex.build import build_convex
 from .convex.options import ConvexOptions
 from .convex.solve import solve_convex
-from .problem import ANGULAR_MODES, CONSTRAINT_MODES, BoundaryState, Phase, TransitionProblem
+from .problem import (
+    ANGULAR_MODES,
+    CONSTRAINT_MODES,
+    BoundaryState,
+    Phase,
+    TransitionProblem,
+)
 from .result import TransitionResult
 from .status import AngularMode, ConstraintMode, SettledBy, Status
 from .verify import VerificationReport, verify

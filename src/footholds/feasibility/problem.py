@@ -16,6 +16,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ProblemError
+from ..legs import LEGS
 from ..validation import (
     MAX_ABS_COORDINATE_M,
     array,
@@ -24,7 +25,6 @@ from ..validation import (
     number,
     symmetric_positive_definite,
 )
-from ..legs import LEGS
 from .model.bezier import BOUNDARY_ORDERS
 from .status import AngularMode, ConstraintMode
 

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
-from .model.references import l_dot_reference, orientation_reference
 from .model.dynamics import (
     GRAVITY_MPS2,
     angular_momentum_rate,
@@ -32,6 +31,7 @@ from .model.dynamics import (
     contact_matrix,
     friction_pyramid_rows,
 )
+from .model.references import l_dot_reference, orientation_reference
 from .problem import TransitionProblem
 
 RELATIVE_TOLERANCE = 1e-5

@@ -2,7 +2,13 @@
 contract, :mod:`.problems`), terrain files (:mod:`.terrain`) and safe writing (:mod:`.files`)."""
 
 from .files import check_writable, json_safe, write_bytes_atomic, write_json_atomic
-from .problems import load_problems, problem_from_dict, problem_to_dict, problems_from_data, read_json
+from .problems import (
+    load_problems,
+    problem_from_dict,
+    problem_to_dict,
+    problems_from_data,
+    read_json,
+)
 
 __all__ = [
     "check_writable",

@@ -8,9 +8,7 @@ object becomes a :class:`~footholds.feasibility.problem.TransitionProblem`. Erro
 from __future__ import annotations
 
 import json
-import math
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 

@@ -35,11 +35,12 @@ from pathlib import Path
 from typing import IO, NamedTuple
 
 import numpy as np
+import yaml
 
 from ..errors import ProblemError
-from ..validation import field_prefix, number
 from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from ..terrain.scenarios import Terrain, scenario, scenario_parameters
+from ..validation import field_prefix, number
 from .files import write_bytes_atomic
 
 PNG_MAX_VALUE = {8: 255, 16: 65535}
@@ -115,7 +116,7 @@ def save_png(path, heightmap: HeightMap, bits: int = 16) -> PngScale:
     flat map), so ``load_png(path, resolution_m, origin_xy_m=..., **scale._asdict())`` gives every height
     back to within ``height_scale_m / (2 * (2**bits - 1))``.
     """
-    from PIL import Image
+    from PIL import Image  # Pillow (via matplotlib): imported for PNG files only
 
     _check_heightmap(heightmap)
     if bits not in PNG_MAX_VALUE:
@@ -138,7 +139,7 @@ def _png_heights(path, field: str, height_scale_m, height_offset_m) -> np.ndarra
 
 
 def _read_png(path, field: str) -> tuple[np.ndarray, int]:
-    from PIL import Image, UnidentifiedImageError
+    from PIL import Image, UnidentifiedImageError  # Pillow (via matplotlib): imported for PNG files only
 
     path = _existing(path, field)
     try:
@@ -229,7 +230,6 @@ def _parse(path: Path, suffix: str):
         except json.JSONDecodeError as error:
             raise ProblemError("path", f"{str(path)!r} is not valid JSON: {error.msg} at line {error.lineno} "
                                f"column {error.colno}") from None
-    import yaml
 
     try:
         return yaml.safe_load(text)

@@ -4,6 +4,13 @@ Paper Sec. III-A (sub-horizons chained at way-points) and Sec. V (nominal footho
 gait cycle, user-defined desired states).
 """
 
-from .horizon import FootholdEvent, PlanSetup, plan_problem, plan_setup, support_centre, swinging_legs
+from .horizon import (
+    FootholdEvent,
+    PlanSetup,
+    plan_problem,
+    plan_setup,
+    support_centre,
+    swinging_legs,
+)
 
 __all__ = ["FootholdEvent", "PlanSetup", "plan_problem", "plan_setup", "support_centre", "swinging_legs"]

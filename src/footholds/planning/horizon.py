@@ -33,12 +33,12 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
-from ..legs import LEGS
 from ..gait import Gait, SubHorizon
+from ..legs import LEGS
 from ..robot import RobotModel
-from .nominal import EDGE_MARGIN_M, planar, reference_foothold
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
+from .nominal import EDGE_MARGIN_M, planar, reference_foothold
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100

@@ -5,7 +5,14 @@
 """
 
 from .kinematics import LegModel, hyq_leg_defaults, leg_forward_kinematics
-from .model import DEFAULT_FOOT_FRAMES, LEG_NAMES, RobotModel, from_parameters, from_urdf, hyq
+from .model import (
+    DEFAULT_FOOT_FRAMES,
+    LEG_NAMES,
+    RobotModel,
+    from_parameters,
+    from_urdf,
+    hyq,
+)
 
 __all__ = [
     "DEFAULT_FOOT_FRAMES",

@@ -196,7 +196,7 @@ def from_parameters(
 
 def _import_pinocchio():
     try:
-        import pinocchio as pin
+        import pinocchio as pin  # heavy: imported at the first robot model
     except ImportError as exc:
         raise RobotModelError(f"reading a URDF needs pinocchio: {_INSTALL}") from exc
     return pin
@@ -384,7 +384,7 @@ def from_urdf(path, *, foot_frames: Mapping[str, str] | None = None, name: str |
 def hyq() -> RobotModel:
     """HyQ from example-robot-data (URDF + SRDF "standing" posture), built once and cached."""
     try:
-        import example_robot_data
+        import example_robot_data  # heavy: imported at the first robot model
     except ImportError as exc:
         raise RobotModelError(f"the HyQ model needs example-robot-data: {_INSTALL}") from exc
     robot = example_robot_data.load("hyq")

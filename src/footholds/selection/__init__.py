@@ -5,8 +5,19 @@ plan, patch, checks, selection, re-check (:mod:`.pipeline`). The nominal foothol
 the reference generator in :mod:`footholds.planning.nominal`.
 """
 
-from ..planning.nominal import EDGE_MARGIN_M, GRAVITY_M_S2, away_from_edges, reference_foothold
-from .dynamic import SELECTION_RULES, DynamicMaps, evaluate_patch, select_foothold, with_foothold
+from ..planning.nominal import (
+    EDGE_MARGIN_M,
+    GRAVITY_M_S2,
+    away_from_edges,
+    reference_foothold,
+)
+from .dynamic import (
+    SELECTION_RULES,
+    DynamicMaps,
+    evaluate_patch,
+    select_foothold,
+    with_foothold,
+)
 from .geometric import (
     CRITERIA,
     GeometricMaps,

@@ -13,6 +13,7 @@ The selected cell is then solved in full and re-checked independently (:func:`co
 
 from __future__ import annotations
 
+import multiprocessing
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -231,7 +232,7 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
             verdict = job.evaluator.evaluate(candidate_w, normal_w)
             answers.append((verdict.feasible, verdict.cost))
         else:
-            from ..feasibility.nonlinear.solve import nonlinear_verdict
+            from ..feasibility.nonlinear.solve import nonlinear_verdict  # CasADi, a heavy import: loaded at the first nonlinear solve
 
             moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w)
             verdict = nonlinear_verdict(moved, warm_start=previous)
@@ -249,7 +250,6 @@ def _evaluate_in_processes(job: _Job, workers: int, progress, offset: int, total
     in turn (their costs vary along the patch); nonlinear ones in contiguous runs, so that each
     process warm-starts from neighbouring cells. Progress is reported for this process's share.
     """
-    import multiprocessing
 
     n = len(job.candidates)
     if job.formulation == "convex":
@@ -362,7 +362,7 @@ def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, for
     if formulation == "convex":
         result = solve_convex(candidate)
     else:
-        from ..feasibility.nonlinear.solve import solve_nonlinear
+        from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
         result = solve_nonlinear(candidate)
     # Sampled constraints promise nothing between the samples: no dense check needed.

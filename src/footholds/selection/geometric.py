@@ -30,6 +30,7 @@ import numpy.typing as npt
 
 from ..errors import ProblemError
 from ..feasibility.model.dynamics import rotation_zyx
+from ..planning.nominal import planar
 from ..robot import RobotModel
 from ..robot.kinematics import (
     leg_forward_kinematics,
@@ -39,7 +40,6 @@ from ..robot.kinematics import (
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .grid import PatchGrid
-from ..planning.nominal import planar
 
 CRITERIA = ("roughness", "kinematics", "leg_collision", "swing_collision")
 """The geometric criteria, in the order of :attr:`GeometricMaps.masks`."""

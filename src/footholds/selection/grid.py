@@ -20,9 +20,9 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
+from ..planning.nominal import planar
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from ..planning.nominal import planar
 
 MAX_CELLS = 201
 """Largest number of cells per side (a 201 x 201 patch at 2 cm is 4 m wide)."""

@@ -13,15 +13,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
-from ..legs import LEGS
 from ..feasibility.verify import VerificationReport
 from ..gait import Gait
+from ..legs import LEGS
 from ..planning import PlanSetup, plan_setup
 from ..robot import RobotModel
 from ..terrain import Terrain
 from ..validation import choice
+from .dynamic import (
+    SEARCH_MODES,
+    SELECTION_RULES,
+    DynamicMaps,
+    confirm_selection,
+    evaluate_patch,
+    search_nearest_first,
+)
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
-from .dynamic import SEARCH_MODES, SELECTION_RULES, DynamicMaps, confirm_selection, evaluate_patch, search_nearest_first
 
 
 @dataclass(frozen=True, eq=False)

@@ -40,7 +40,6 @@ from .terrain_geometry import (
     terrain_geometry,
 )
 
-
 JOINT_NAMES: tuple[str, ...] = tuple(f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe"))
 """The 12 actuated joints, legs in ``LEG_NAMES`` order, each HAA, HFE, KFE."""
 
@@ -107,7 +106,7 @@ class CollisionShapes:
 def import_mujoco():
     """The ``mujoco`` module, or a :class:`SimulatorError` saying how to install it."""
     try:
-        import mujoco
+        import mujoco  # MuJoCo, a heavy import: loaded when a simulator is built
     except ImportError as exc:
         raise SimulatorError(f"the simulator needs MuJoCo: {_INSTALL}") from exc
     return mujoco

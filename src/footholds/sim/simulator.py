@@ -337,7 +337,7 @@ class HyqSim:
 @functools.lru_cache(maxsize=4)
 def _pinocchio_layout(urdf_path: str) -> tuple[int, int, np.ndarray, np.ndarray]:
     """(nq, nv, q indices, v indices) of the ``JOINT_NAMES`` joints in pinocchio's free-flyer model."""
-    import pinocchio as pin
+    import pinocchio as pin  # heavy: imported at the first robot model
 
     model = pin.buildModelFromUrdf(urdf_path, pin.JointModelFreeFlyer())
     if missing := [name for name in JOINT_NAMES if not model.existJointName(name)]:

@@ -8,8 +8,16 @@ either — on a Ray cluster it may run on another machine — and returns what t
 from __future__ import annotations
 
 import time
+import traceback
 from typing import NamedTuple
 
+from ..api import check
+from ..errors import FootholdsError
+from ..gait import gait_by_name
+from ..io.terrain import load_terrain
+from ..robot import hyq
+from ..selection.pipeline import evaluate_foothold_patch
+from ..terrain import scenario
 from .items import CheckItem, PatchItem, SweepItem
 
 
@@ -42,9 +50,6 @@ def evaluate_item(item: SweepItem, details: bool = False) -> Outcome:
 def error_record(item: SweepItem, error: BaseException) -> dict:
     """The record of an item that failed with ``error``: a library error's message as it is
     (it names the field), anything else by type and message, with the traceback (a bug)."""
-    import traceback
-
-    from ..errors import FootholdsError
 
     text = str(error).strip()
     record = {**item.describe(), "status": "error", "error_type": type(error).__name__}
@@ -76,7 +81,6 @@ PATCH_LINE_KEYS = ("touch_down_time_s", "nominal", "selected", "subhorizons", "d
 
 def check_item(item: CheckItem) -> tuple[dict, list]:
     """As ``footholds check FILE``: every problem decided, feasible ones verified."""
-    from ..api import check
 
     results = check(item.path, item.formulation)
     results = results if isinstance(results, list) else [results]
@@ -92,14 +96,8 @@ def check_item(item: CheckItem) -> tuple[dict, list]:
 
 def _patch(item: PatchItem) -> tuple[dict, dict]:
     """As ``footholds patch``, one process (the sweep's parallelism is over items)."""
-    from ..gait import gait_by_name
-    from ..robot import hyq
-    from ..selection.pipeline import evaluate_foothold_patch
-    from ..terrain import scenario
 
     if item.terrain_file is not None:
-        from ..io.terrain import load_terrain
-
         terrain = load_terrain(item.terrain_file)
     else:
         terrain = scenario(item.scenario)

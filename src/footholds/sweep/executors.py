@@ -12,14 +12,21 @@ Ray is optional (``pip install "footholds[ray]"``) and imported only when asked 
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import re
 import signal
+import socket
 import sys
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Protocol, Self
 
-from ..errors import ExecutorNotAvailable, FootholdsError, ProblemError, WorkerDied
+import footholds
+
+from ..errors import ExecutorNotAvailable, ProblemError, WorkerDied
 from ..validation import choice, number
 from .evaluate import Outcome, error_record
 from .items import SweepItem
@@ -97,9 +104,6 @@ class ProcessExecutor:
         pass  # each run() ends its own pools
 
     def run(self, evaluate: Evaluate, items: Sequence[SweepItem]) -> Iterator[tuple[int, Outcome]]:
-        from concurrent.futures import FIRST_COMPLETED, wait
-        from concurrent.futures.process import BrokenProcessPool
-
         queue = deque(range(len(items)))
         suspects: deque[int] = deque()  # in flight when a worker died: rerun alone
         while queue or suspects:
@@ -130,9 +134,6 @@ class ProcessExecutor:
             pool.shutdown(wait=True)
 
     def _pool(self):
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
         context = multiprocessing.get_context("fork") if sys.platform == "linux" else None
         return ProcessPoolExecutor(self.workers, mp_context=context, initializer=_ignore_sigint)
 
@@ -173,7 +174,7 @@ class RayExecutor:
 
     def __init__(self, workers: int | None, address: str | None):
         try:
-            import ray
+            import ray  # optional (footholds[ray])
         except ImportError:
             raise ExecutorNotAvailable(f'the "ray" executor needs Ray, which is not installed: {RAY_INSTALL}') from None
         self.ray, self.workers, self.address = ray, workers, address
@@ -233,8 +234,6 @@ class RayExecutor:
 def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
     """Fail fast on a HOST:PORT (or ray://HOST:PORT) nobody listens on: ``ray.init`` itself
     retries such an address without end. Other forms ("auto", "local") are left to Ray."""
-    import re
-    import socket
 
     match = re.fullmatch(r"(?:ray://)?\[?([^\]/]+?)\]?:(\d+)", address.strip())
     if match is None:
@@ -250,8 +249,6 @@ def _import_probe():
     """A task that imports footholds on a worker. Made here, so that Ray ships it by value: a
     module-level function would be looked up in footholds, which is what is being checked."""
     def probe() -> str:
-        import footholds
-
         return footholds.__version__
     return probe
 

@@ -22,8 +22,9 @@ import numpy as np
 from ..api import FORMULATIONS
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
-from ..legs import LEGS
 from ..gait import GAITS
+from ..io.terrain import load_terrain
+from ..legs import LEGS
 from ..selection.dynamic import SELECTION_RULES
 from ..selection.grid import PatchGrid
 from ..terrain import SCENARIOS
@@ -183,7 +184,6 @@ def grid_items(
         start_x_m: Base x at the start [m], one value or one per scenario name (missing: 0).
         **settings: Any other :class:`PatchItem` field, the same for every item.
     """
-    from ..io.terrain import load_terrain
 
     if not legs:
         raise ProblemError("legs", "give at least one leg")

@@ -22,7 +22,6 @@ from functools import partial
 from pathlib import Path
 
 from ..errors import ProblemError
-
 from ..io.files import json_safe, write_bytes_atomic, write_json_atomic
 from .evaluate import evaluate_item, verdicts
 from .executors import make_executor
@@ -180,7 +179,7 @@ def _folder_lock(folder: Path) -> Iterator[None]:
     """
     key = str(folder.resolve())
     try:
-        import fcntl
+        import fcntl  # POSIX only
     except ImportError:  # not POSIX
         fcntl = None
     fd = os.open(folder / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644) if fcntl is not None else None

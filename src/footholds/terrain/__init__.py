@@ -1,10 +1,11 @@
 """Terrain block of the paper's pipeline: the ground the footholds are placed on.
 
-Analytic terrains and the built-in scenarios (:mod:`.scenarios`), grid heightmaps
-(:mod:`.heightmap`); loading and saving terrain files is in :mod:`footholds.terrain.io`, the only
-terrain module that touches files (import it explicitly).
+The interface (:mod:`.base`), analytic terrains and the built-in scenarios (:mod:`.scenarios`),
+grid heightmaps (:mod:`.heightmap`). Loading and saving terrain files is in
+:mod:`footholds.io.terrain` (nothing here touches files).
 """
 
+from .base import Terrain
 from .heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from .scenarios import (
     RASTER_DEFAULTS,
@@ -14,7 +15,6 @@ from .scenarios import (
     RoughBumps,
     StairsTerrain,
     SteppingStones,
-    Terrain,
     scenario,
     scenario_heightmap,
     scenario_parameters,

@@ -33,7 +33,7 @@ from scipy import ndimage
 
 from ..errors import ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from .scenarios import Terrain, _grid
+from .base import Terrain, grid
 
 DEFAULT_EDGE_THRESHOLD_M = 0.02
 """Height jump [m] between neighbouring cells above which both cells are edge cells."""
@@ -232,7 +232,7 @@ class HeightMap(Terrain):
 
     def _cells(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Fractional (column, row) coordinates of ``(x, y)``; ProblemError off the map."""
-        x, y = _grid(x, y)
+        x, y = grid(x, y)
         (x_lo, x_hi), (y_lo, y_hi) = self.bounds
         tolerance = 1e-9 * max(1.0, abs(x_lo), abs(x_hi), abs(y_lo), abs(y_hi))
         covers = f"the map covers x in [{x_lo:g}, {x_hi:g}] m, y in [{y_lo:g}, {y_hi:g}] m"

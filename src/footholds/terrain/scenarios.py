@@ -21,7 +21,6 @@ stand on flat ground with its base at x = 0.
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
 from typing import ClassVar
 
@@ -30,39 +29,11 @@ import numpy.typing as npt
 
 from ..errors import ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, number
+from .base import Terrain, grid
+from .heightmap import HeightMap
 
-_UP = np.array([0.0, 0.0, 1.0])
 _BORDER_M = 1e-9
 """Slack [m] that makes stone borders part of the stone despite rounding."""
-
-
-def _grid(x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """``x`` and ``y`` [m] as float arrays broadcast to one shape."""
-    return np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-
-
-class Terrain(ABC):
-    """The ground: height, normal and distance to edges at world (x, y), vectorized.
-
-    Subclasses set ``name`` and implement :meth:`height`; the default normal is +z and the
-    default terrain has no edges.
-    """
-
-    name: str
-
-    @abstractmethod
-    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        """Ground height [m] at world ``(x, y)`` [m]; the broadcast shape of ``x`` and ``y``."""
-
-    def normal(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        """Unit ground normal (world frame) at ``(x, y)``: shape ``broadcast(x, y).shape + (3,)``."""
-        x, _ = _grid(x, y)
-        return np.broadcast_to(_UP, x.shape + (3,)).copy()
-
-    def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        """Horizontal distance [m] from ``(x, y)`` to the nearest edge; ``inf`` without edges."""
-        x, _ = _grid(x, y)
-        return np.full(x.shape, np.inf)
 
 
 @dataclass(frozen=True)
@@ -77,7 +48,7 @@ class FlatTerrain(Terrain):
         object.__setattr__(self, "height_m", value)
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, _ = _grid(x, y)
+        x, _ = grid(x, y)
         return np.full(x.shape, self.height_m)
 
 
@@ -146,11 +117,11 @@ class StairsTerrain(Terrain):
         return levels
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, _ = _grid(x, y)
+        x, _ = grid(x, y)
         return self.levels_m[np.searchsorted(self.risers_x_m, x, side="right")]
 
     def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, _ = _grid(x, y)
+        x, _ = grid(x, y)
         return np.min(np.abs(x[..., None] - self.risers_x_m), axis=-1)
 
 
@@ -171,11 +142,11 @@ class GapTerrain(Terrain):
         put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, _ = _grid(x, y)
+        x, _ = grid(x, y)
         return np.where((x >= self.start_x_m) & (x < self.start_x_m + self.width_m), -self.depth_m, 0.0)
 
     def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, _ = _grid(x, y)
+        x, _ = grid(x, y)
         return np.minimum(np.abs(x - self.start_x_m), np.abs(x - self.start_x_m - self.width_m))
 
 
@@ -211,7 +182,7 @@ class SteppingStones:
         put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, y = _grid(x, y)
+        x, y = grid(x, y)
         gap_m = self.pitch_m - self.stone_m
         along_m = x - self.start_x_m
         in_field = (along_m >= 0.0) & (along_m < self.stones_x * self.pitch_m + gap_m)
@@ -248,7 +219,7 @@ class RoughBumps:
         put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        x, y = _grid(x, y)
+        x, y = grid(x, y)
         s, t = x / self.wavelength_m, y / self.wavelength_m
         i, j = np.floor(s), np.floor(t)
         ws, wt = _smoothstep(s - i), _smoothstep(t - j)
@@ -324,8 +295,6 @@ def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3
     Raises:
         ProblemError: as :func:`scenario`, or a bad grid (field = the grid argument's name).
     """
-    from .heightmap import HeightMap  # heightmap.py builds on Terrain above
-
     kind = _kind(name)
     _check_parameters(name, params, tuple(f.name for f in fields(kind)))
     return HeightMap.from_function(kind(**params).height, x_range_m, y_range_m, resolution_m, name=name)

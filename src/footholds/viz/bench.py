@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import io
 
+from ..io.files import write_bytes_atomic
+
 
 def plot_scaling(report: dict, path) -> None:
     """Two panels from ``report["scaling"]`` of :func:`footholds.bench.runner.run`, as PNG."""
-    import matplotlib
+    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io.files import write_bytes_atomic
+    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
 
     scaling = report["scaling"]
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
+
+from ..io.files import write_bytes_atomic
 
 
 def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, selected_w=None, title: str = "") -> None:
@@ -11,11 +15,11 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
 
     Cells are drawn in world coordinates (x forward to the right, y to the left upwards).
     """
-    import matplotlib
+    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
+    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
+    from matplotlib.colors import ListedColormap  # matplotlib, a heavy import: loaded when a figure is drawn
 
     cells = np.asarray(cells_w)
     x, y = cells[..., 0], cells[..., 1]
@@ -51,9 +55,6 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
 
 def _save_atomic(fig, path) -> None:
     """Render to memory, then write atomically: no half-written figure."""
-    import io
-
-    from ..io.files import write_bytes_atomic
 
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)

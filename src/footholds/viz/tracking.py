@@ -6,17 +6,17 @@ import io
 
 import numpy as np
 
+from ..closed_loop.metrics import pitch_rates
+from ..io.files import write_bytes_atomic
 from ..legs import LEGS
 
 
 def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     """CoM x and y (reference vs actual), CoM velocities, pitch, and the feet heights over time (PNG)."""
-    import matplotlib
+    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io.files import write_bytes_atomic
+    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
 
     t = log["t_s"]
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
@@ -51,13 +51,10 @@ def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
 def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("pitch_rate", "com_vel_y")) -> None:
     """Several runs over time, one panel per quantity (PNG): "pitch_rate" [rad/s] (from the
     angular velocity, as the metrics), "com_vel_y" [m/s], "pitch" [rad], "com_y" [m]."""
-    import matplotlib
+    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..closed_loop.metrics import pitch_rates
-    from ..io.files import write_bytes_atomic
+    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
 
     labels = {"pitch_rate": "pitch rate [rad/s]", "com_vel_y": "lateral CoM velocity [m/s]", "pitch": "pitch [rad]",
               "com_y": "CoM y [m]"}

@@ -28,7 +28,6 @@ from .carried import TouchedPhase, carried_in_all
 from .partial import PartialRelaxation, dropped_wrenches, partial_relaxation
 from .wrench_space import WrenchSpaceSolver, wrench_space_qp
 
-
 _SKEW_ENTRIES = (np.array([0, 0, 1, 1, 2, 2]), np.array([1, 2, 0, 2, 0, 1]))
 """The off-diagonal (row, column) entries of a 3x3 cross-product matrix."""
 

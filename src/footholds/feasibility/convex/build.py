@@ -36,7 +36,12 @@ from ..problem import TransitionProblem
 from ..qp.program import QuadraticProgram
 from ..qp.sparse import Rows
 from .rows import Cost, PhaseBlock, bound_rows, dynamics_rows, phase_contact_rows
-from .terms import TRAJECTORY_TERMS, TrajectoryTerms, compute_trajectory_terms, trajectory_key
+from .terms import (
+    TRAJECTORY_TERMS,
+    TrajectoryTerms,
+    compute_trajectory_terms,
+    trajectory_key,
+)
 
 
 class BuildMethod(StrEnum):

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from types import MappingProxyType
 
-import numpy as np
-
 from ...validation import read_only
 from ..result import ComSegment, Sample, TransitionResult
 from ..status import Status

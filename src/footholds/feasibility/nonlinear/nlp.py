@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ...caches import BoundedCache
 from ...errors import ProblemError
 from ..model.bezier import basis_matrix, boundary_maps
-from ...caches import BoundedCache
 from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
-from .lifted import nlp_functions, substitute_terms
 from ..problem import TransitionProblem
+from .lifted import nlp_functions, substitute_terms
 from .options import NonlinearOptions
 
 

@@ -17,12 +17,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..closed_loop.metrics import STAIRS_START_X_M, metrics, stairs_goal_x_m
+from ..closed_loop.planner import PlannerSettings
+from ..closed_loop.simulate import LoopSettings, run_closed_loop
 from ..gait import crawl
+from ..io.files import write_bytes_atomic, write_json_atomic
 from ..robot import hyq
+from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import scenario
-from .metrics import STAIRS_START_X_M, metrics, stairs_goal_x_m
-from .planner import PlannerSettings
-from .simulate import LoopSettings, run_closed_loop
+from ..viz.patch import plot_patch
+from ..viz.tracking import plot_comparison, plot_tracking
 
 RUNS = {
     "zero": PlannerSettings(angular="zero"),
@@ -47,7 +51,6 @@ class Reproduction:
 
 def reproduce(quick: bool = False, progress=None) -> Reproduction:
     """Run the comparisons (module doc); ``quick`` climbs the two steps only."""
-    from ..selection.pipeline import evaluate_foothold_patch
 
     robot, stairs = hyq(), scenario("stairs")
     duration = QUICK_S if quick else CROSS_S
@@ -67,9 +70,6 @@ def reproduce(quick: bool = False, progress=None) -> Reproduction:
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
     """DIR/report.md and its figures; returns the file names written."""
-    from ..io.files import write_bytes_atomic, write_json_atomic
-    from ..viz.patch import plot_patch
-    from ..viz.tracking import plot_comparison, plot_tracking
 
     plot_comparison({"L_dot = 0 (convex)": rep.logs["zero"], "nonlinear": rep.logs["nonlinear"]}, out / "fig5_pitch_rate.png",
                     ("pitch_rate", "pitch"))

@@ -1,0 +1,40 @@
+"""The terrain interface every ground implements: height, normal and distance to edges at world
+(x, y), vectorized (the analytic scenarios and the grid heightmaps build on it)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+import numpy.typing as npt
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def grid(x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """``x`` and ``y`` [m] as float arrays broadcast to one shape."""
+    return np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+
+
+class Terrain(ABC):
+    """The ground: height, normal and distance to edges at world (x, y), vectorized.
+
+    Subclasses set ``name`` and implement :meth:`height`; the default normal is +z and the
+    default terrain has no edges.
+    """
+
+    name: str
+
+    @abstractmethod
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """Ground height [m] at world ``(x, y)`` [m]; the broadcast shape of ``x`` and ``y``."""
+
+    def normal(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """Unit ground normal (world frame) at ``(x, y)``: shape ``broadcast(x, y).shape + (3,)``."""
+        x, _ = grid(x, y)
+        return np.broadcast_to(UP, x.shape + (3,)).copy()
+
+    def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """Horizontal distance [m] from ``(x, y)`` to the nearest edge; ``inf`` without edges."""
+        x, _ = grid(x, y)
+        return np.full(x.shape, np.inf)
