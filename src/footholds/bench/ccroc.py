@@ -16,7 +16,7 @@ How the conventions are matched (measured on hpp-bezier-com-traj 9.0.2, see test
   and for normals in the xz or yz plane. Other normals give a pyramid turned about n: refused.
 * Degree: boundary ("position", "velocity") is C-CROC's INIT/END_POS + INIT/END_VEL (degree 4),
   with "acceleration" added INIT/END_ACC (degree 6); the free point is the middle control point,
-  as in :class:`~footholds.feasibility.bezier.BoundaryCurve`. No other boundary is accepted:
+  as in :class:`~footholds.feasibility.model.bezier.BoundaryCurve`. No other boundary is accepted:
   C-CROC's jerk mode (degree 8) has been seen to return wrong curves, and it rejects the
   nominal crawl landing that our degree-8 formulation accepts.
 * Gravity is (0, 0, -9.81) m/s^2 in both.

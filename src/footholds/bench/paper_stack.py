@@ -3,7 +3,7 @@
 Clemente et al. (ICRA 2022) modelled the convex formulation in CVXPY, rebuilt the problem for
 every candidate and solved it with ECOS (2.90 s per optimization on an i7-8700), and the
 nonlinear one with CasADi + IPOPT (12.78 s). :func:`solve_cvxpy` writes the SAME QP as
-:func:`footholds.feasibility.convex.build_convex` (sampled constraints, L_dot tracked or zero)
+:func:`footholds.feasibility.convex.build.build_convex` (sampled constraints, L_dot tracked or zero)
 from the physical quantities, in N and N m, with moments about the initial CoM:
 
     min  sum_k ||L_dot_k - L_dot_ref,k||^2 + ||c''_k||^2

@@ -55,12 +55,8 @@ TARGETS_MS = {
     "nonlinear_candidate_ms": 10.0,
     "nonlinear_cycle_ms": 50.0,
     "planning_step_ms": 100.0,
-    # the horizon issue's: one crawl cycle on the stairs, and a per-candidate re-solve
-    "convex_cycle_ms": 5.0,
-    "nonlinear_cycle_horizon_ms": 100.0,
-    "nonlinear_resolve_ms": 20.0,
-    # the foothold issue's: the 15 x 15 stairs patch of one leg (footholds patch)
-    "stairs_patch_convex_ms": 100.0,
+    "convex_cycle_ms": 5.0,  # one crawl cycle on the stairs, problems met new
+    "stairs_patch_convex_ms": 100.0,  # the 15 x 15 stairs patch of one leg (footholds patch)
     "stairs_patch_nonlinear_ms": 5000.0,
 }
 TARGET_MEMORY_MB = 300.0
@@ -104,7 +100,7 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
         "patch_agrees": int(sum(bool(f) == v.feasible and (not f or abs(c - v.cost) <= 1e-6 * max(1.0, abs(v.cost)))
                                 for f, c, v in zip(maps.feasible[0], maps.cost[0], verdicts))),
     }
-    solvers = [sub.reduced for sub in evaluator._subhorizons if sub.reduced is not None]
+    solvers = [sub.wrench_space for sub in evaluator.subhorizons if sub.wrench_space is not None]
     if solvers:  # the same candidates with the relaxation's shortcut off: every cell to DAQP
         for solver in solvers:
             solver.check = None
@@ -184,7 +180,7 @@ def versus_paper_stack(robot, count: int) -> dict:
 
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
-    from ..feasibility.nonlinear.nlp import _STRUCTURES, clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import STRUCTURES, clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
     from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
@@ -206,7 +202,7 @@ def nonlinear(robot, repeats: int) -> dict:
     convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in convex_cycles[1:]]
     clear_structures()
     _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
-    build_s = sum(structure.build_time_s for structure in _STRUCTURES.values())
+    build_s = sum(structure.build_time_s for structure in STRUCTURES.values())
     runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
     return {
         "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
@@ -344,7 +340,7 @@ _MEMORY_SCRIPT = """
 import re, resource, sys
 from footholds.gait import crawl
 from footholds.robot import hyq
-from footholds.selection.evaluate import evaluate_foothold_patch
+from footholds.selection.pipeline import evaluate_foothold_patch
 from footholds.terrain import scenario
 evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", workers=int(sys.argv[1]))
 with open("/proc/self/status") as status:
@@ -416,7 +412,7 @@ def run(quick: bool = False, workers: int | None = None, progress: Callable[[str
 
 
 def targets(report: dict) -> list[dict]:
-    """The issue's targets next to the measured figures."""
+    """The speed targets next to the measured figures."""
     rows = []
 
     def add(name, measured, target, smaller_is_better=True):
@@ -435,12 +431,10 @@ def targets(report: dict) -> list[dict]:
     add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
     add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
     n = report["nonlinear"]
-    add("horizon issue: convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
-    add("horizon issue: nonlinear crawl cycle [ms]", n["cycle_ms"], TARGETS_MS["nonlinear_cycle_horizon_ms"])
-    add("horizon issue: nonlinear re-solve [ms]", n["candidate_warm_ms"], TARGETS_MS["nonlinear_resolve_ms"])
+    add("convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
     sp = report.get("stairs_patch", {})
-    add("foothold issue: stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
-    add("foothold issue: stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
+    add("stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
+    add("stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
     return rows
 
 

@@ -21,12 +21,11 @@ def add_bench(sub) -> None:
         "solve) when cvxpy is installed (pip install \"footholds[bench]\"), the nonlinear path per candidate and per "
         "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
         "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
-        "a patch in a fresh process. Prints a table with the ratios and the targets of the speed, horizon and "
-        "foothold issues, and a calibration (a fixed workload timed before and after: the machine's speed "
+        "a patch in a fresh process. Prints a table with the ratios and the speed targets, and a calibration (a fixed workload timed before and after: the machine's speed "
         "during the run).",
     )
     bench.add_argument("--quick", action="store_true",
-                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (about 10 s instead of 15-20 s)")
+                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (a quicker run)")
     bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
     bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
     bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "

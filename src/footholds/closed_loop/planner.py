@@ -8,7 +8,7 @@ lifts off) the :class:`StepPlanner`
    footholds from the reference generator (FRG);
 2. evaluates the patch around the next swing leg's nominal foothold: geometric checks (VFA),
    then the dynamic check nearest first, the chosen cell re-solved and verified
-   (:func:`~footholds.selection.evaluate.evaluate_foothold_patch`, ``search="nearest_first"``);
+   (:func:`~footholds.selection.pipeline.evaluate_foothold_patch`, ``search="nearest_first"``);
 3. solves the horizon with the chosen foothold over ``reference_subhorizons`` sub-horizons with
    the chosen formulation; its CoM (and, nonlinear, base orientation) trajectory becomes the
    reference until the next boundary.

@@ -13,7 +13,7 @@ with R = R_base_to_world, R_ref = rotation_zyx(Θ_ref), ``log`` the rotation-mat
 (axis × angle, base axes: no Euler-angle differences, no wrap-around at ±π) and the orientation
 gains applied about the base axes. The contact forces f produce ``A f`` with
 ``A = [I … I; [p_1 − c]× … [p_k − c]×]`` (the paper's eq. 1 about the CoM;
-:func:`footholds.feasibility.dynamics.contact_matrix` of the feet relative to the CoM).
+:func:`footholds.feasibility.model.dynamics.contact_matrix` of the feet relative to the CoM).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ desired states x_d. Here:
 
 * the base moves at the commanded velocity, b_xy(t) = b_xy(t_start) + v (t - t_start), yaw 0;
 * the footholds at t_start are the standing ones under the base; each leg's foothold changes
-  at its touch-down to :func:`footholds.selection.reference_foothold` (base at touch-down,
+  at its touch-down to :func:`footholds.planning.nominal.reference_foothold` (base at touch-down,
   stance duration duty_factor * period);
 * a desired state at time t (the ends and every junction) has
   - CoM xy: b_xy(t) + the standing CoM offset, swayed ``sway`` of the way towards the mean of

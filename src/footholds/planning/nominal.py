@@ -14,11 +14,11 @@ The standing foot offset is used rather than the hip (HAA joint) position: HyQ s
 legs abducted (feet at y = +-0.324 m, hips at +-0.207 m), so a hip-centred rule would pull every
 foot inwards at its first step.
 
-Stand-in for the geometric checks: until the VFA-like checks exist (terrain roughness,
-kinematic reachability, shin collision; Villarreal et al. 2019), a foothold closer than
-``edge_margin_m`` to a terrain edge is moved along x to the nearest point at least the margin
-away from every edge, on the same level if possible. 8 cm is the margin that removed the shin
-collisions of HyQ stepping down stairs in simulation (shared notes).
+The nominal foothold keeps a margin from terrain edges: one closer than ``edge_margin_m`` to an
+edge is moved along x to the nearest point at least the margin away from every edge, on the
+same level if possible (8 cm removed the shin collisions of HyQ stepping down stairs in
+simulation). The geometric checks around it (:mod:`footholds.selection.geometric`) then judge
+every cell of its patch.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ For each candidate cell the leg's nominal foothold is replaced by the cell in th
 problem, and the transition feasibility is decided for the sub-horizons that the foothold
 affects: from the one in which the leg lands to the last one in which it is still standing
 there. With the way-points fixed (convex) these are independent problems, so only they are
-solved, by a :class:`~footholds.feasibility.candidates.CandidateEvaluator` that builds their
+solved, by a :class:`~footholds.feasibility.candidates.evaluator.CandidateEvaluator` that builds their
 QPs once and only rewrites the foothold's numbers per cell; the nonlinear formulation solves
 their chain as one horizon, warm-started from the neighbouring cell's solution. The result is a
 feasibility mask and a cost map (the sum of the affected sub-horizons' costs) over the patch.
@@ -164,7 +164,7 @@ def _first_cells(job: _Job, count: int, progress, total: int) -> tuple[list[tupl
 PARALLEL_MIN_WORK_S = 0.1
 """evaluate_patch forks workers only for more work than this [s] (estimated from its first
 cells): starting them (fork, then copy-on-write faults as they touch the parent's memory)
-costs 10-50 ms on this project's VM, more than a 225-cell patch of 0.25 ms cells saves."""
+costs more than a small patch of fast cells saves."""
 
 
 def _serpentine(shape: tuple[int, ...]):

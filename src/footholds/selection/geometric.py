@@ -2,7 +2,7 @@
 
 Before the dynamic evaluation, the paper discards the cells around the nominal foothold that
 "may lead to collisions or kinematically unreachable locations" with the Visual Foothold
-Adaptation. Each cell of a :class:`~footholds.selection.patch_grid.PatchGrid` gets one boolean
+Adaptation. Each cell of a :class:`~footholds.selection.grid.PatchGrid` gets one boolean
 per criterion (True = safe), computed for all cells at once:
 
 * ``roughness``: the ground under the foot is fit to stand on (slope, distance to edges, height
@@ -135,7 +135,7 @@ class GeometricMaps:
     """The geometric labels of a patch (True = safe), each of shape ``grid.shape``.
 
     Attributes:
-        grid: The patch (index convention in :mod:`footholds.selection.patch_grid`).
+        grid: The patch (index convention in :mod:`footholds.selection.grid`).
         cells_w: Cell centres on the ground, world frame [m], shape ``grid.shape + (3,)``.
         masks: One read-only boolean map per criterion, keyed by ``CRITERIA``.
         safe: The AND of the masks.

@@ -106,7 +106,7 @@ def evaluate_foothold_patch(
 
     ``cycles`` should leave room after the touch-down: the foothold matters for every
     sub-horizon in which the leg stands on it, up to its next lift-off. ``workers`` processes
-    share the dynamic checks (see :func:`~footholds.selection.patch.evaluate_patch`). A given
+    share the dynamic checks (see :func:`~footholds.selection.dynamic.evaluate_patch`). A given
     ``setup`` (from :func:`~footholds.planning.plan_setup`, e.g. with the robot's real footholds)
     is evaluated instead of planning one; ``velocity_w``, ``start_base_xy``, ``cycles`` and
     ``problem_fields`` are then not used.

@@ -47,7 +47,7 @@ class SimState:
         base_pos_w: Base (``base_link`` = trunk frame) origin [m], (3,).
         base_quat_wxyz: Base orientation, unit quaternion (w, x, y, z), (4,).
         base_rpy: ZYX Euler angles (roll, pitch, yaw) [rad] with R = Rz Ry Rx, as
-            :func:`footholds.feasibility.dynamics.rotation_zyx`; pitch in [-pi/2, pi/2].
+            :func:`footholds.feasibility.model.dynamics.rotation_zyx`; pitch in [-pi/2, pi/2].
         base_lin_vel_w: Velocity of the base origin [m/s], (3,).
         base_ang_vel_w: Angular velocity of the base [rad/s], world frame, (3,).
         joint_pos, joint_vel: (12,) in ``JOINT_NAMES`` order [rad], [rad/s].

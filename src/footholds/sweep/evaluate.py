@@ -1,6 +1,6 @@
 """Evaluate one sweep item: the one function every executor runs (serial, processes, Ray).
 
-It never raises for a failing item (issue 7: a sweep continues past a failing cell): the
+It never raises for a failing item (a sweep continues past a failing cell): the
 failure becomes a record with ``"status": "error"`` and its message. It touches no output file
 either — on a Ray cluster it may run on another machine — and returns what the driver writes.
 """

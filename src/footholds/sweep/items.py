@@ -65,13 +65,13 @@ class CheckItem:
 @dataclass(frozen=True)
 class PatchItem:
     """One foothold patch, as ``footholds patch`` evaluates it (see
-    :func:`~footholds.selection.evaluate.evaluate_foothold_patch`).
+    :func:`~footholds.selection.pipeline.evaluate_foothold_patch`).
 
     Attributes:
         leg: The leg whose next foothold is evaluated (LF, RF, LH, RH).
         velocity_w: Commanded base velocity (vx, vy) in the world frame [m/s].
         scenario: A built-in terrain (``footholds.terrain.SCENARIOS``), or None with ``terrain_file``.
-        terrain_file: A terrain file (``footholds.terrain.io.load_terrain``) instead of a scenario.
+        terrain_file: A terrain file (``footholds.io.terrain.load_terrain``) instead of a scenario.
         formulation: Dynamic check, "convex" or "nonlinear".
         gait: "crawl" or "trot".
         angular: Angular mode of the planned problems; "bounded" needs ``angular_bound_nm``.
@@ -79,7 +79,7 @@ class PatchItem:
         cells: Cells per side of the patch (odd).
         resolution_m: Distance between neighbouring cell centres [m].
         start_base_xy: Base position (x, y) at the start of the planned horizon [m].
-        rule: Selection rule, "closest" or "cost" (``footholds.selection.patch.SELECTION_RULES``).
+        rule: Selection rule, "closest" or "cost" (``footholds.selection.dynamic.SELECTION_RULES``).
     """
 
     leg: str

@@ -13,7 +13,7 @@ nominal foothold, and records where the foothold's numbers sit in the sparse dat
 Per candidate it writes only those entries and re-solves with a PIQP solver set up once per
 sub-horizon (numeric refactorization only, no symbolic analysis, no Python-level assembly), going
 through the sub-horizons in order and stopping at the first infeasible one, as
-:func:`~footholds.feasibility.convex.solve_convex` does. The numbers handed to the solver are
+:func:`~footholds.feasibility.convex.solve.solve_convex` does. The numbers handed to the solver are
 exactly those ``build_convex`` makes for the candidate's problem, so the verdicts and costs are
 the straightforward path's (tested); where PIQP does not settle a QP (max iterations, numerics)
 it is handed to Clarabel, as the "auto" solver does.
@@ -35,7 +35,7 @@ many facets) or DAQP does not settle a cell, the QP with its forces decides.
 
 Only the verdict, the cost and the solver's diagnostics come back (no trajectory read-back):
 the chosen foothold is re-solved in full and re-checked by :func:`footholds.feasibility.verify`
-(see :func:`footholds.selection.patch.confirm_selection`).
+(see :func:`footholds.selection.dynamic.confirm_selection`).
 """
 
 from __future__ import annotations
@@ -107,8 +107,8 @@ class EvaluatorStats:
 
 
 ELIMINATION_MIN_CANDIDATES = 16
-"""Candidates from which the wrench-space form pays: it saves ~0.7-0.8 ms a candidate on the
-landing patch and costs ~6-15 ms to set up (the polytopes by Qhull, the relaxation, DAQP)."""
+"""Candidates from which the wrench-space form pays: it saves time on every candidate but costs
+a set-up (the polytopes by Qhull, the relaxation, DAQP) worth about this many candidates."""
 
 
 class CandidateEvaluator:
@@ -181,7 +181,7 @@ class CandidateEvaluator:
 
     def evaluate(self, foothold_w, normal_w=None) -> CandidateVerdict:
         """The verdict with the leg on ``foothold_w`` [m] and terrain normal ``normal_w`` there
-        (default: the nominal foothold's normal, as :func:`~footholds.selection.patch.with_foothold`)."""
+        (default: the nominal foothold's normal, as :func:`~footholds.selection.dynamic.with_foothold`)."""
         start = time.perf_counter()
         foothold = np.asarray(foothold_w, dtype=float)
         normal = unit_normal(normal_w)

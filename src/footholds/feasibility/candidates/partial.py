@@ -6,7 +6,7 @@ four-foot phases around it. What the candidate's position limits is nearly alway
 three-foot phase: on the stairs patch, the four-foot phases bind in 3 of the 190 sub-horizon
 QPs that the screen (:mod:`.carried`) leaves. Without the four-foot phases' forces, dynamics
 rows and contact rows, the QP is a relaxation of the candidate's (fewer constraints, the same
-cost: the forces carry none) with 183 variables instead of 423, solved ~3x faster.
+cost: the forces carry none) with well under half the variables (docs/design/partial-relaxation.md).
 
 Its optimum z_P = (x, L_dot) is the candidate's optimum when the dropped phases' feet, with the
 leg on the candidate, can exert the wrenches W_k = E_k z_P - b_k that z_P asks of them at their

@@ -336,9 +336,9 @@ solved to ~1e-9)."""
 REGULARIZATION = 1e-8
 """PIQP's proximal regularization stops here for the candidates' QPs (its default: 1e-10). On a
 trot's two-foot phases (forces far from unique) the factorization with smaller ones loses the
-converged point, and two thirds of the sub-horizon QPs ran to max_iter before Clarabel settled
-them (a 15 x 15 trot patch took 1.0-2.0 s; now 58-158 ms, every QP in ~7 iterations), at the
-same costs (to 3e-9 of Clarabel's, trots and crawls). Only verdicts and costs come from here: the
+converged point, and most of the sub-horizon QPs ran to max_iter before Clarabel settled them;
+with the floor every QP converges in a few iterations, at the same costs (to 3e-9 of Clarabel's,
+trots and crawls; docs/design/convex-assembly.md). Only verdicts and costs come from here: the
 straightforward path, whose trajectories start the NLP, keeps PIQP's default (from PIQP's
 regularized optimum a trot's NLP can reach a worse local optimum than from Clarabel's)."""
 

@@ -63,7 +63,7 @@ def wrench_polytope(generators: np.ndarray, n_legs: int, f_max: float | None) ->
     """(H, h) with ``H w <= h`` exactly on the wrenches feet can exert with bounded forces.
 
     ``generators`` (4 n_legs, 6): each foot's pyramid-edge wrenches (unit normal force), foot
-    by foot, as :func:`~footholds.feasibility.dynamics.wrench_generators` gives them. The set is
+    by foot, as :func:`~footholds.feasibility.model.dynamics.wrench_generators` gives them. The set is
     ``{sum_g lambda_g v_g : lambda >= 0, sum over each foot's edges <= f_max}`` (f.n <= f_max
     per foot); with ``f_max`` None it is the cone, and h = 0. Rows of H are unit normals.
 

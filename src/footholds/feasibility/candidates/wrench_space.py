@@ -48,8 +48,8 @@ INFINITY = 1e30
 
 MAX_ENTRIES = 200_000
 """Largest constraint matrix (rows x variables) handed to the dense solver: DAQP redoes its
-factored form of the whole matrix for every cell it solves (~0.2 ms for the landing patch's 80k
-entries). On the stairs a four-foot stance's polytope has 200-400 facets (83 for three feet):
+factored form of the whole matrix for every cell it solves, so its cost grows with the entries.
+On the stairs a four-foot stance's polytope has 200-400 facets (83 for three feet):
 those sub-horizons keep their forces."""
 
 
@@ -92,7 +92,7 @@ class WrenchSpaceQP:
 
 def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[int], arm_w: np.ndarray,
                     pyramid_rows: np.ndarray, f_max_scaled: float | None) -> WrenchSpaceQP | None:
-    """``build``'s QP (:func:`~.convex.build_convex`) in wrench space for candidates of ``leg``
+    """``build``'s QP (:func:`~..convex.build.build_convex`) in wrench space for candidates of ``leg``
     in its ``touched`` phases, with the nominal foothold's entries (at ``arm_w`` = p - o [m],
     its ``pyramid_rows`` flattened node by node) written in.
 

@@ -1,11 +1,10 @@
 """The convex QP's numbers from one CasADi function per problem structure.
 
-:func:`.convex.build_convex` assembles a QP from NumPy pieces: the foothold-free terms (CoM
-curve, wrench and L_dot_ref at the samples, :func:`.convex.trajectory_terms`), then the
+:func:`.build.build_convex` assembles a QP from NumPy pieces: the foothold-free terms (CoM
+curve, wrench and L_dot_ref at the samples, :func:`.terms.trajectory_terms`), then the
 contact rows, placed by structural patterns. That path is the reference, and a foothold
 patch shares its terms between candidates. A problem met new, as a planner meets one every
-cycle, pays for its ~100 small NumPy calls: ~0.4 ms a sub-horizon, half of what PIQP takes
-to solve the QP.
+cycle, pays for its ~100 small NumPy calls, a large part of what PIQP takes to solve the QP.
 
 :class:`Assembler` evaluates the same numbers in one call. The QP's residuals are written
 once in CasADi symbols, with the problem's numbers as parameters:
@@ -15,12 +14,12 @@ once in CasADi symbols, with the problem's numbers as parameters:
     cost(z)   = sum ||s l - L_dot_ref||^2 + ||c''||^2
 
 CasADi differentiates them into A_eq, G and P, and the values are read in the CSC order of
-the patterns :func:`.convex.build_convex` found for the structure, so both paths give QPs of
-the same pattern. CasADi's virtual machine evaluates it in 40-60 us (compiled to machine code it
-would take ~15 us, but a compiler run of ~2.5 s per structure is not worth that). Sampled
-constraints only: with "continuous" constraints the nodes are the control points of each
+the patterns :func:`.build.build_convex` found for the structure, so both paths give QPs of
+the same pattern. CasADi's virtual machine evaluates it (compiling it to machine code would be
+faster per call, but a compiler run per structure is not worth that; docs/design/convex-assembly.md).
+Sampled constraints only: with "continuous" constraints the nodes are the control points of each
 phase's piece of the wrench curve, which this module does not model
-(:func:`.convex.assembly_key` is None there).
+(:func:`.build.assembly_key` is None there).
 """
 
 from __future__ import annotations

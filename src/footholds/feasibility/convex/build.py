@@ -190,7 +190,7 @@ _PATTERNS = BoundedCache(64, "convex.patterns")
 
 _ASSEMBLERS = BoundedCache(64, "convex.assemblers")
 """Per structure met by a build without cached terms: False after the first such build, its
-:class:`.Assembler` from the second (a one-off problem does not pay its ~0.2 s of symbolic
+:class:`.assembly.Assembler` from the second (a one-off problem does not pay for its symbolic
 set-up)."""
 
 

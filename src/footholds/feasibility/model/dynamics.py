@@ -25,8 +25,8 @@ GRAVITY_MPS2 = float(np.linalg.norm(GRAVITY_W))
 
 
 def cross(a, b) -> np.ndarray:
-    """a x b over the last axis, broadcast (np.cross's own overhead, ~15 us a call, dominated
-    the planner's many small products)."""
+    """a x b over the last axis, broadcast (without np.cross's per-call overhead, which
+    dominated the planner's many small products)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
                      a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],

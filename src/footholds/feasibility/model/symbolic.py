@@ -1,6 +1,6 @@
 """CasADi versions of the SRBD pieces the nonlinear formulation needs (paper eq. 3).
 
-They give the numbers of :mod:`footholds.feasibility.dynamics` (a test checks it); L_dot is
+They give the numbers of :mod:`footholds.feasibility.model.dynamics` (a test checks it); L_dot is
 evaluated in the body frame, where its expression and derivatives are about half the size.
 """
 

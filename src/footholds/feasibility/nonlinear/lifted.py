@@ -6,7 +6,7 @@ parameters p with constant matrices (the orientation Bezier's basis at the sampl
 
     v = D x + D_p p.
 
-:mod:`.nonlinear_nlp` writes the NLP with y as symbols, in which its constraints g are linear
+:mod:`.nlp` writes the NLP with y as symbols, in which its constraints g are linear
 (with coefficients in p) and its cost is sum_s |R^T L_dot_s|^2 plus terms without y. The
 functions IPOPT calls are then
 

@@ -1,4 +1,4 @@
-"""The NLP of the nonlinear formulation, built once per structure (see :mod:`.nonlinear`).
+"""The NLP of the nonlinear formulation, built once per structure (see :mod:`.solve`).
 
 The structure is what fixes the expression graph: which feet stand in which phase, the phase
 durations, the samples, the boundary orders and the angular mode. Every other number (states,
@@ -53,7 +53,7 @@ class Structure:
 
     def whole_nlp(self) -> dict:
         """x, p and the objective f and constraints g in x and p alone: the lifted terms y
-        substituted (~20 ms for a crawl cycle; nothing on the solve path needs it)."""
+        substituted (costly, and nothing on the solve path needs it)."""
         nlp = self.nlp
         f, g = substitute_terms(nlp["v"], nlp["y"], nlp["inertia"], nlp["f"], nlp["g"])
         return {"x": nlp["x"], "p": nlp["p"], "f": f, "g": g}
@@ -69,7 +69,8 @@ WARM_MU_INIT = 1e-8
 1e-8 takes a stairs patch's cells 3.3 IPOPT iterations on average where 1e-5 took 6.7, to the
 same optima (benchmarks/bench_horizon.py, ``footholds patch --formulation nonlinear``)."""
 
-_STRUCTURES = BoundedCache(16, "nonlinear.structures")
+STRUCTURES = BoundedCache(16, "nonlinear.structures")
+"""Each structure's built NLP (:class:`Structure`), by its key (see :func:`structure_for`)."""
 
 
 def orientation_degree(problem: TransitionProblem, options: NonlinearOptions) -> int:
@@ -212,9 +213,9 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> S
     # within 1e-6 absolute); at mu_init 1e-6 trots failed, and with the dual step alone a trot
     # ended in a local optimum 0.2% worse (benchmarks/bench_horizon.py for the timings).
     # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
-    # and the scaling passes cost ~15% of a crawl cycle, with the same iterations and optima.
+    # and the scaling passes cost time with the same iterations and optima.
     # No multipliers of the parameters (calc_lam_p): nothing reads them, and computing them
-    # after every solve cost ~1 ms, a tenth of a warm-started patch cell.
+    # after every solve costs a sizeable part of a warm-started patch cell.
     ipopt = {"ipopt.print_level": 0, "print_time": False, "calc_lam_p": False, "ipopt.sb": "yes",
              "ipopt.tol": options.tolerance,
              "ipopt.max_iter": options.max_iterations,
@@ -241,12 +242,12 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> S
 
 def clear_structures() -> None:
     """Forget every built NLP (the next solve of each structure builds it again)."""
-    _STRUCTURES.clear()
+    STRUCTURES.clear()
 
 
 def structure_for(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
     """The NLP of ``problem``'s structure, built at its first need and kept (:func:`clear_structures`)."""
-    return _STRUCTURES.get_or_make(_structure_key(problem, options), lambda: _build_structure(problem, options))
+    return STRUCTURES.get_or_make(_structure_key(problem, options), lambda: _build_structure(problem, options))
 
 
 def parameters(problem: TransitionProblem, structure: Structure, origin: np.ndarray) -> np.ndarray:

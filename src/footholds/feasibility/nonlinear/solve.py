@@ -135,7 +135,7 @@ def nonlinear_verdict(
 
     For the many candidates of a foothold patch; the chosen one is solved again in full and
     checked by :func:`footholds.feasibility.verify` (see
-    :func:`footholds.selection.patch.confirm_selection`).
+    :func:`footholds.selection.dynamic.confirm_selection`).
     """
     run = _run(problem, options or NonlinearOptions(), getattr(warm_start, "solver_state", None), "convex")
     feasible = run.status == Status.OPTIMAL
