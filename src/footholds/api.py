@@ -15,8 +15,12 @@ from .io.problems import problems_from_data, read_json
 from .validation import choice, field_prefix, number
 
 FORMULATIONS = ("convex", "nonlinear")
-OVERRIDABLE = {"angular": "angular", "angular_bound": "angular_bound_nm", "constraints": "constraints",
-               "samples_per_phase": "samples_per_phase"}
+OVERRIDABLE = {
+    "angular": "angular",
+    "angular_bound": "angular_bound_nm",
+    "constraints": "constraints",
+    "samples_per_phase": "samples_per_phase",
+}
 
 
 def check(
@@ -56,17 +60,23 @@ def check(
         time_limit_s = number(time_limit_s, "time_limit_s", low=0.0, low_open=True)
     if formulation == "nonlinear":
         if solver is not None:
-            raise ProblemError("solver", f"applies to the convex formulation only (the nonlinear one is solved by "
-                               f"IPOPT), got {solver!r}; leave it out, or use formulation=\"convex\"")
+            raise ProblemError(
+                "solver",
+                f"applies to the convex formulation only (the nonlinear one is solved by "
+                f'IPOPT), got {solver!r}; leave it out, or use formulation="convex"',
+            )
         if options is not None and not isinstance(options, NonlinearOptions):
-            raise ProblemError("options", f"must be NonlinearOptions for the nonlinear formulation, "
-                               f"got {type(options).__name__}")
+            raise ProblemError(
+                "options", f"must be NonlinearOptions for the nonlinear formulation, got {type(options).__name__}"
+            )
         nonlinear = options or NonlinearOptions()
         if time_limit_s is not None:
             nonlinear = replace(nonlinear, time_limit_s=time_limit_s)
     else:
         if options is not None and not isinstance(options, ConvexOptions):
-            raise ProblemError("options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}")
+            raise ProblemError(
+                "options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}"
+            )
         convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
     items = _problems(problems, overrides)
     if formulation == "nonlinear":

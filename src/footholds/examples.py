@@ -87,8 +87,11 @@ def crawl_transition(
     start_com = _sway(com, start, (before, frozenset({leg})), sway)
     end_com = _sway(com, nominal, (frozenset({leg}), after), sway) + velocity * duration  # not the candidate's
     fields = dict(
-        mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
-        max_normal_force_n=max_normal_force_n, robot=robot.name,
+        mass_kg=robot.mass_kg,
+        inertia_body=robot.inertia_body,
+        friction=friction,
+        max_normal_force_n=max_normal_force_n,
+        robot=robot.name,
         name=f"{gait.name} {leg} step {step_m:g} m",
     )
     fields.update(problem_fields)

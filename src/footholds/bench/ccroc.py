@@ -385,8 +385,15 @@ class CcrocResult:
         ok = samples_ok and (dense_ok or problem.constraints == "sampled")
         reason = "" if ok else ("violations at the samples" if not samples_ok else "violations between the samples")
         return VerificationReport(
-            ok, True, tol, max_wrench_residual=sample_residual, max_boundary_error=boundary,
-            dense_times_checked=dense_count, dense_max_wrench_residual=dense_residual, dense_ok=dense_ok, reason=reason,
+            ok,
+            True,
+            tol,
+            max_wrench_residual=sample_residual,
+            max_boundary_error=boundary,
+            dense_times_checked=dense_count,
+            dense_max_wrench_residual=dense_residual,
+            dense_ok=dense_ok,
+            reason=reason,
         )
 
     def _worst_residual(self, times_per_phase) -> tuple[int, float]:
@@ -421,8 +428,11 @@ def solve_ccroc(
     bezier = _library().bezier
     solver_type = {"quadprog": bezier.SolverType.SOLVER_QUADPROG, "glpk": bezier.SolverType.SOLVER_GLPK}
     common = {
-        "build_time_s": built.build_time_s, "constraints": built.problem.constraints,
-        "time_step_s": built.time_step_s, "solver": solver, "problem": built.problem,
+        "build_time_s": built.build_time_s,
+        "constraints": built.problem.constraints,
+        "time_step_s": built.time_step_s,
+        "solver": solver,
+        "problem": built.problem,
     }
     if built.failed_phase is not None:
         return CcrocResult(False, "cwc_failed", 0.0, **common)
@@ -489,8 +499,16 @@ def nominal_landing_w(robot, leg: str = "RF", step_m: float = 0.2) -> np.ndarray
     return standing_footholds_w(robot)[leg] + np.array([step_m, 0.0, 0.0])
 
 
-def landing_problem(landing_w, *, robot=None, leg: str = "RF", step_m: float = 0.2, constraints: str = "continuous",
-                    boundary=BOUNDARY_ORDERS[:3], **problem_fields) -> TransitionProblem:
+def landing_problem(
+    landing_w,
+    *,
+    robot=None,
+    leg: str = "RF",
+    step_m: float = 0.2,
+    constraints: str = "continuous",
+    boundary=BOUNDARY_ORDERS[:3],
+    **problem_fields,
+) -> TransitionProblem:
     """The crawl transition of ``leg`` landing at ``landing_w``, in C-CROC's terms, ending at rest.
 
     :func:`footholds.examples.crawl_transition` with angular="zero", no force bound and the
@@ -499,16 +517,24 @@ def landing_problem(landing_w, *, robot=None, leg: str = "RF", step_m: float = 0
 
     landing = np.asarray(landing_w, dtype=float)
     problem = crawl_transition(
-        leg=leg, step_m=step_m, robot=robot, landing_w=landing, angular="zero", boundary=tuple(boundary),
-        max_normal_force_n=None, constraints=constraints, **problem_fields,
+        leg=leg,
+        step_m=step_m,
+        robot=robot,
+        landing_w=landing,
+        angular="zero",
+        boundary=tuple(boundary),
+        max_normal_force_n=None,
+        constraints=constraints,
+        **problem_fields,
     )
     at_rest = BoundaryState(com=problem.final.com, orientation=problem.final.orientation)
     name = f"{problem.name}, landing ({landing[0]:.3f}, {landing[1]:.3f}) m, at rest"
     return problem.replace(final=at_rest, name=name)
 
 
-def landing_patch_problems(cells: int = 15, resolution_m: float = 0.02, *, robot=None, leg: str = "RF",
-                           step_m: float = 0.2, **options) -> list[TransitionProblem]:
+def landing_patch_problems(
+    cells: int = 15, resolution_m: float = 0.02, *, robot=None, leg: str = "RF", step_m: float = 0.2, **options
+) -> list[TransitionProblem]:
     """:func:`landing_problem` for every cell of a ``cells`` x ``cells`` patch around the nominal
     landing (flat ground, z = 0), in the order of ``PatchGrid(...).xy_w.reshape(-1, 2)``
     (row i along world x, column j along world y). ``options`` go to :func:`landing_problem`."""

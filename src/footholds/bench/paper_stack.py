@@ -71,7 +71,9 @@ def solve_cvxpy(problem: TransitionProblem, solver: str | None = None) -> CvxpyA
     x = cp.Variable(3)  # free CoM control point, relative to the initial CoM
     constraints, cost, constant = [], 0, 0.0
     f_max = problem.max_normal_force_n
-    for phase, (w0, wx, _), ref, (acc_a, acc_b) in zip(problem.phases, terms.nodes, terms.l_dot_ref, terms.acceleration):
+    for phase, (w0, wx, _), ref, (acc_a, acc_b) in zip(
+        problem.phases, terms.nodes, terms.l_dot_ref, terms.acceleration
+    ):
         n = w0.shape[0]  # samples of this phase (sampled mode: nodes = samples)
         forces = cp.Variable((n, 3 * len(phase.legs)))
         wrench = w0 + sum(wx[:, :, i] * x[i] for i in range(3))  # (n, 6), affine in x
@@ -97,8 +99,12 @@ def solve_cvxpy(problem: TransitionProblem, solver: str | None = None) -> CvxpyA
 
 def solve_nonlinear_rebuilt(problem: TransitionProblem):
     """The nonlinear formulation with its NLP built for this call (nothing reused)."""
-    from ..feasibility.nonlinear.nlp import clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
-    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import (
+        clear_structures,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     start = time.perf_counter()
     clear_structures()

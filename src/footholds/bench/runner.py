@@ -81,7 +81,9 @@ def _patch_candidates(nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
 def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
     """The fast path on ``candidates``: serially (per candidate) and on ``workers`` processes."""
 
-    evaluator, build_s = _timed(lambda: CandidateEvaluator(problem, leg, nominal_w, expected_candidates=len(candidates)))
+    evaluator, build_s = _timed(
+        lambda: CandidateEvaluator(problem, leg, nominal_w, expected_candidates=len(candidates))
+    )
     verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
     cells = np.array(candidates)[None, :, :]
     maps = evaluate_patch(problem, leg, nominal_w, cells, workers=workers)  # builds its own evaluator
@@ -97,14 +99,20 @@ def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
         "settled_by": {step: settled[step] for step in ("relaxation", "wrench_space", "qp")},
         "verdicts": [bool(v.feasible) for v in verdicts],
         # the screened patch against the cell-by-cell verdicts and costs
-        "patch_agrees": int(sum(bool(f) == v.feasible and (not f or abs(c - v.cost) <= 1e-6 * max(1.0, abs(v.cost)))
-                                for f, c, v in zip(maps.feasible[0], maps.cost[0], verdicts))),
+        "patch_agrees": int(
+            sum(
+                bool(f) == v.feasible and (not f or abs(c - v.cost) <= 1e-6 * max(1.0, abs(v.cost)))
+                for f, c, v in zip(maps.feasible[0], maps.cost[0], verdicts)
+            )
+        ),
     }
     solvers = [sub.wrench_space for sub in evaluator.subhorizons if sub.wrench_space is not None]
     if solvers:  # the same candidates with the relaxation's shortcut off: every cell to DAQP
         for solver in solvers:
             solver.check = None
-        out["wrench_space_per_candidate_ms"] = float(np.median([_ms(evaluator.evaluate(c).solve_time_s) for c in candidates]))
+        out["wrench_space_per_candidate_ms"] = float(
+            np.median([_ms(evaluator.evaluate(c).solve_time_s) for c in candidates])
+        )
     return out
 
 
@@ -119,11 +127,16 @@ def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
     runs = [_timed(lambda c=candidates[i]: solve_convex(with_foothold(problem, "RF", nominal, c))) for i in index]
     agree = sum(r.feasible == fast["verdicts"][i] for (r, _), i in zip(runs, index))
     fast["straightforward"] = {
-        "candidates": len(runs), "per_candidate_ms": float(np.median([_ms(s) for _, s in runs])),
+        "candidates": len(runs),
+        "per_candidate_ms": float(np.median([_ms(s) for _, s in runs])),
         "verdicts_agree": int(agree),
     }
-    fast["mode"] = {"angular": problem.angular, "constraints": problem.constraints,
-                    "degree": problem.curve_degree, "max_normal_force_n": problem.max_normal_force_n}
+    fast["mode"] = {
+        "angular": problem.angular,
+        "constraints": problem.constraints,
+        "degree": problem.curve_degree,
+        "max_normal_force_n": problem.max_normal_force_n,
+    }
     del fast["verdicts"]
     return fast
 
@@ -141,7 +154,9 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
         runs, wall = _timed(lambda cache=cache: [ccroc.solve_ccroc(p, cwc_cache=cache) for p in problems])
         results[shared] = (runs, wall)
     runs, wall = results[False]
-    ours = _fast_patch(ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(nominal, cells), workers)
+    ours = _fast_patch(
+        ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(nominal, cells), workers
+    )
     agree = sum(a == b.feasible for a, b in zip(ours.pop("verdicts"), runs))
     return {
         "available": True,
@@ -170,7 +185,9 @@ def versus_paper_stack(robot, count: int) -> dict:
     ours = [solve_convex(p) for p in problems]
     rebuilt = [paper_stack.solve_nonlinear_rebuilt(problems[i]) for i in range(min(2, count))]
     return {
-        "available": True, "solver": solver, "problems": count,
+        "available": True,
+        "solver": solver,
+        "problems": count,
         "cvxpy_per_solve_ms": float(np.median([_ms(s) for _, s in runs])),
         "verdicts_agree": int(sum(r[0] == o.feasible for (r, _), o in zip(runs, ours))),
         "nonlinear_rebuilt_per_solve_ms": float(np.median([_ms(s) for _, s in rebuilt])),
@@ -180,8 +197,13 @@ def versus_paper_stack(robot, count: int) -> dict:
 
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
-    from ..feasibility.nonlinear.nlp import STRUCTURES, clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
-    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import (
+        STRUCTURES,
+        clear_structures,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
     cells = [crawl_transition(robot=robot, landing_w=nominal + [0.02 * i, 0.0, 0.0]) for i in range(repeats + 1)]
@@ -195,7 +217,9 @@ def nonlinear(robot, repeats: int) -> dict:
     # The convex cycles start 5 mm further: problems of their own, whose foothold-free terms
     # neither run finds cached from the other, as a planner meets every problem new (their
     # structures' assemblers are made in the warm-up and timed on their own).
-    convex_cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    convex_cycles = [
+        plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)
+    ]
     clear_assemblers()  # the nonlinear runs' convex warm starts made them; here their set-up is timed
     # the first cycle sets its structures up: sparsity patterns, then (a structure met twice) assemblers
     _, first_convex_s = _timed(lambda: solve_convex(convex_cycles[0]))
@@ -210,12 +234,15 @@ def nonlinear(robot, repeats: int) -> dict:
         "cycle_convex_first_call_ms": _ms(first_convex_s),
         "candidate_warm_ms": float(np.median([_ms(s) for s, _, _ in warm])),
         "candidate_warm_iterations": float(np.median([i for _, i, _ in warm])),
-        "candidate_feasible": int(sum(f for _, _, f in warm)), "candidates": len(warm),
+        "candidate_feasible": int(sum(f for _, _, f in warm)),
+        "candidates": len(warm),
         "cycle_ms": float(np.median([_ms(s) for _, s in runs])),
         "cycle_iterations": float(np.median([r.iterations for r, _ in runs])),
-        "cycle_feasible": int(sum(r.feasible for r, _ in runs)), "cycles": len(runs),
+        "cycle_feasible": int(sum(r.feasible for r, _ in runs)),
+        "cycles": len(runs),
         "cycle_subhorizons": cycles[0].n_subhorizons,
-        "cycle_nlp_build_ms": _ms(build_s), "cycle_first_call_ms": _ms(first_s),
+        "cycle_nlp_build_ms": _ms(build_s),
+        "cycle_first_call_ms": _ms(first_s),
     }
 
 
@@ -226,7 +253,9 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     the landing (2: a CSH of four switches). One step before the timed ones builds what a
     planner builds once per gait (solver patterns, the NLP). The full-map patch of the first
     step (``workers`` processes) is timed for comparison."""
-    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     stairs = scenario("stairs")
 
@@ -251,11 +280,14 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
         "convex_search_ms": float(np.median([_ms(p.dynamics.solve_time_s) for p, _, _ in runs])),
         "nonlinear_refinement_ms": float(np.median([_ms(r.solve_time_s + r.build_time_s) for _, r, _ in runs])),
         "cells_checked": int(max(p.dynamics.evaluated.sum() for p, _, _ in runs)),
-        "refined_subhorizons": refined_n, "steps": steps,
+        "refined_subhorizons": refined_n,
+        "steps": steps,
         "refined_feasible": int(sum(r.feasible for _, r, _ in runs)),
         "same_selection_as_full_map": first.selected == full.selected,
-        "safe_cells": int(first.geometry.safe.sum()), "subhorizons": len(first.dynamics.subhorizons),
-        "full_map_convex_ms": _ms(full.dynamics.solve_time_s), "full_map_feasible_cells": int(full.dynamics.feasible.sum()),
+        "safe_cells": int(first.geometry.safe.sum()),
+        "subhorizons": len(first.dynamics.subhorizons),
+        "full_map_convex_ms": _ms(full.dynamics.solve_time_s),
+        "full_map_feasible_cells": int(full.dynamics.feasible.sum()),
         "workers": workers,
     }
 
@@ -266,21 +298,38 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
     nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
     fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
     patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems."""
-    from ..feasibility.nonlinear.nlp import clear_structures  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import (
+        clear_structures,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     def patch(formulation):
-        return evaluate_foothold_patch(robot, crawl(), scenario("stairs"), "RF", formulation=formulation,
-                                       start_base_xy=(STAIRS_START_X_M, 0.0), workers=workers)
+        return evaluate_foothold_patch(
+            robot,
+            crawl(),
+            scenario("stairs"),
+            "RF",
+            formulation=formulation,
+            start_base_xy=(STAIRS_START_X_M, 0.0),
+            workers=workers,
+        )
 
     convex = patch("convex")
-    out = {"safe_cells": int(convex.geometry.safe.sum()), "subhorizons": len(convex.dynamics.subhorizons),
-           "workers": workers, "convex_ms": _ms(convex.dynamics.solve_time_s),
-           "convex_feasible": int(convex.dynamics.feasible.sum()), "nonlinear_ms": None, "nonlinear_feasible": None}
+    out = {
+        "safe_cells": int(convex.geometry.safe.sum()),
+        "subhorizons": len(convex.dynamics.subhorizons),
+        "workers": workers,
+        "convex_ms": _ms(convex.dynamics.solve_time_s),
+        "convex_feasible": int(convex.dynamics.feasible.sum()),
+        "nonlinear_ms": None,
+        "nonlinear_feasible": None,
+    }
     out.update(_stairs_answers(convex, straightforward))
     if nonlinear:
         clear_structures()
         result = patch("nonlinear")
-        out.update(nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum()))
+        out.update(
+            nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum())
+        )
     return out
 
 
@@ -301,16 +350,22 @@ def _stairs_answers(patch, straightforward: int) -> dict:
     chosen = np.linspace(0, len(safe) - 1, min(straightforward, len(safe))).astype(int)
     for index in safe[chosen]:
         index = tuple(index)
-        full = solve_convex(with_foothold(local, patch.leg, patch.nominal_w, patch.cells_w[index], patch.normals_w[index]))
+        full = solve_convex(
+            with_foothold(local, patch.leg, patch.nominal_w, patch.cells_w[index], patch.normals_w[index])
+        )
         ok, cost = patch.dynamics.feasible[index], patch.dynamics.cost[index]
         agree += bool(full.feasible == ok and (not ok or abs(full.cost - cost) <= 1e-6 * max(1.0, abs(full.cost))))
-    return {"convex_settled_by": {step: settled[step] for step in ("relaxation", "partial", "wrench_space", "qp")},
-            "straightforward": {"cells": len(chosen), "agree": agree}}
+    return {
+        "convex_settled_by": {step: settled[step] for step in ("relaxation", "partial", "wrench_space", "qp")},
+        "straightforward": {"cells": len(chosen), "agree": agree},
+    }
 
 
 def scaling(robot, quick: bool) -> dict:
     """Convex patch time vs candidates; convex and nonlinear time vs horizon length."""
-    from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     problem = crawl_transition(robot=robot)
     nominal = problem.phases[-1].contacts["RF"]
@@ -327,10 +382,18 @@ def scaling(robot, quick: bool) -> dict:
         solve_nonlinear(part)  # builds this structure's NLP
         _, convex_s = _timed(lambda p=part: solve_convex(p))
         _, nonlinear_s = _timed(lambda p=part: solve_nonlinear(p))
-        switches = sum(len(horizon.phases[j].legs) != len(horizon.phases[j + 1].legs)
-                       for j in range(sum(horizon.subhorizon_phases[:n]) - 1))
-        by_length.append({"subhorizons": n, "contact_switches": int(switches), "convex_ms": _ms(convex_s),
-                          "nonlinear_ms": _ms(nonlinear_s)})
+        switches = sum(
+            len(horizon.phases[j].legs) != len(horizon.phases[j + 1].legs)
+            for j in range(sum(horizon.subhorizon_phases[:n]) - 1)
+        )
+        by_length.append(
+            {
+                "subhorizons": n,
+                "contact_switches": int(switches),
+                "convex_ms": _ms(convex_s),
+                "nonlinear_ms": _ms(nonlinear_s),
+            }
+        )
     return {"by_candidates": by_candidates, "by_horizon": by_length}
 
 
@@ -354,8 +417,9 @@ def memory(workers: int) -> dict:
 
     The workers are forks of that process: most of their pages are shared with it.
     """
-    out = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, str(workers)], capture_output=True, text=True,
-                         check=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_SCRIPT, str(workers)], capture_output=True, text=True, check=True, timeout=600
+    )
     own_kb, children_kb = (int(v) for v in out.stdout.split()[-2:])
     return {"patch_peak_rss_mb": own_kb / 1024.0, "worker_peak_rss_mb": children_kb / 1024.0, "workers": workers}
 
@@ -421,12 +485,19 @@ def targets(report: dict) -> list[dict]:
 
     patch = report["convex_patch"]
     full_size = not report.get("quick", False)  # --quick times a 9 x 9 patch: not the target's figure
-    add("15x15 convex patch, default mode [ms]", patch["patch_parallel_ms"] if full_size else None,
-        TARGETS_MS["convex_patch_ms"])
+    add(
+        "15x15 convex patch, default mode [ms]",
+        patch["patch_parallel_ms"] if full_size else None,
+        TARGETS_MS["convex_patch_ms"],
+    )
     cc = report["ccroc"]
     ratio = cc["patch_ms"] / patch["patch_parallel_ms"] if cc.get("available") else None
     add("C-CROC patch time / ours (default mode)", ratio, TARGET_CCROC_RATIO, smaller_is_better=False)
-    add("nonlinear per warm-started candidate [ms]", report["nonlinear"]["candidate_warm_ms"], TARGETS_MS["nonlinear_candidate_ms"])
+    add(
+        "nonlinear per warm-started candidate [ms]",
+        report["nonlinear"]["candidate_warm_ms"],
+        TARGETS_MS["nonlinear_candidate_ms"],
+    )
     add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
     add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
     add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
@@ -513,26 +584,45 @@ def format_report(report: dict) -> str:
         f"{ps['full_map_feasible_cells']} feasible",
     ]
     sp = report["stairs_patch"]
-    nonlinear_patch = "not run (--quick)" if sp["nonlinear_ms"] is None else (
-        f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
-    lines.append(f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
-                 f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}")
+    nonlinear_patch = (
+        "not run (--quick)"
+        if sp["nonlinear_ms"] is None
+        else (f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
+    )
+    lines.append(
+        f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
+        f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}"
+    )
     if "convex_settled_by" in sp:
         settled = ", ".join(f"{k} {v}" for k, v in sp["convex_settled_by"].items())
-        lines.append(f"  its sub-horizon QPs settled by: {settled}; cells solved in full agree: "
-                     f"{sp['straightforward']['agree']}/{sp['straightforward']['cells']}")
+        lines.append(
+            f"  its sub-horizon QPs settled by: {settled}; cells solved in full agree: "
+            f"{sp['straightforward']['agree']}/{sp['straightforward']['cells']}"
+        )
     sc = report["scaling"]
-    lines.append("scaling, candidates -> serial ms: " + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"]))
-    lines.append("scaling, sub-horizons (switches) -> convex / nonlinear ms: " + ", ".join(
-        f"{r['subhorizons']} ({r['contact_switches']}): {r['convex_ms']:.0f} / {r['nonlinear_ms']:.0f}" for r in sc["by_horizon"]))
+    lines.append(
+        "scaling, candidates -> serial ms: "
+        + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"])
+    )
+    lines.append(
+        "scaling, sub-horizons (switches) -> convex / nonlinear ms: "
+        + ", ".join(
+            f"{r['subhorizons']} ({r['contact_switches']}): {r['convex_ms']:.0f} / {r['nonlinear_ms']:.0f}"
+            for r in sc["by_horizon"]
+        )
+    )
     cal = report.get("calibration")
     if cal:
         b, a = cal["before"], cal["after"]
-        lines.append(f"calibration (the machine's speed; larger = slower): one QP solve {b['qp_solve_ms']:.2f} ms "
-                     f"before, {a['qp_solve_ms']:.2f} after; one QP build {b['qp_build_ms']:.2f} / {a['qp_build_ms']:.2f} ms")
+        lines.append(
+            f"calibration (the machine's speed; larger = slower): one QP solve {b['qp_solve_ms']:.2f} ms "
+            f"before, {a['qp_solve_ms']:.2f} after; one QP build {b['qp_build_ms']:.2f} / {a['qp_build_ms']:.2f} ms"
+        )
     m = report["memory"]
-    lines.append(f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
-                 f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)")
+    lines.append(
+        f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
+        f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)"
+    )
     lines.append("")
     lines.append(f"{'target':48} {'goal':>8} {'measured':>10}  met")
     for row in report["targets"]:
@@ -540,5 +630,3 @@ def format_report(report: dict) -> str:
         met = "n/a" if row["met"] is None else ("yes" if row["met"] else "NO")
         lines.append(f"{row['target']:48} {row['goal']:8.1f} {measured:>10}  {met}")
     return "\n".join(lines)
-
-

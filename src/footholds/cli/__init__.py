@@ -24,9 +24,14 @@ from .sweep import add_sweep, run_sweep
 __all__ = ["EXIT_INTERNAL", "EXIT_OK", "EXIT_USAGE", "SCENARIO_NAMES", "main"]
 
 _COMMANDS = {
-    "check": (add_check, run_check), "plan": (add_plan, run_plan), "patch": (add_patch, run_patch),
-    "sweep": (add_sweep, run_sweep), "bench": (add_bench, run_bench), "simulate": (add_simulate, run_simulate),
-    "reproduce": (add_reproduce, run_reproduce), "example": (add_example, run_example),
+    "check": (add_check, run_check),
+    "plan": (add_plan, run_plan),
+    "patch": (add_patch, run_patch),
+    "sweep": (add_sweep, run_sweep),
+    "bench": (add_bench, run_bench),
+    "simulate": (add_simulate, run_simulate),
+    "reproduce": (add_reproduce, run_reproduce),
+    "example": (add_example, run_example),
 }
 """Each subcommand: the function adding its parser, the one running it."""
 
@@ -59,6 +64,6 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
-    except Exception as error:  # noqa: BLE001 -- a bug: say so, without a traceback
+    except Exception as error:
         print(f"footholds: internal error (please report it): {type(error).__name__}: {error}", file=sys.stderr)
         return EXIT_INTERNAL

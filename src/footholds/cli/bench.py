@@ -18,18 +18,23 @@ def add_bench(sub) -> None:
         description="Run every speed benchmark in this process, side by side on the same problems: the convex "
         "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
         "the same candidates when installed, the paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
-        "solve) when cvxpy is installed (pip install \"footholds[bench]\"), the nonlinear path per candidate and per "
+        'solve) when cvxpy is installed (pip install "footholds[bench]"), the nonlinear path per candidate and per '
         "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
         "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
-        "a patch in a fresh process. Prints a table with the ratios and the speed targets, and a calibration (a fixed workload timed before and after: the machine's speed "
-        "during the run).",
+        "a patch in a fresh process. Prints a table with the ratios and the speed targets, and a calibration "
+        "(a fixed workload timed before and after: the machine's speed during the run).",
     )
-    bench.add_argument("--quick", action="store_true",
-                       help="9x9 patches, fewer repeats and no nonlinear stairs patch (a quicker run)")
+    bench.add_argument(
+        "--quick", action="store_true", help="9x9 patches, fewer repeats and no nonlinear stairs patch (a quicker run)"
+    )
     bench.add_argument("--json", metavar="OUT.json", help="also write every figure as JSON")
     bench.add_argument("--plot", metavar="OUT.png", help="also plot time vs candidates and vs horizon length")
-    bench.add_argument("--workers", type=int, metavar="N", help="processes for the parallel patch (default: 2, or 1 "
-                       "on a one-core machine)")
+    bench.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="processes for the parallel patch (default: 2, or 1 on a one-core machine)",
+    )
 
 
 def run_bench(args) -> int:

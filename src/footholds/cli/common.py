@@ -20,15 +20,31 @@ PATCH_DEFAULT_START_X = {"stairs": STAIRS_START_X_M}  # RF then lands on the fir
 
 def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) -> None:
     """Terrain, gait and dynamic-check options shared by plan and patch."""
-    parser.add_argument("--scenario", default=default_scenario, choices=SCENARIO_NAMES,
-                        help=f"terrain (default: {default_scenario}): flat; stairs (the paper's: two 8 cm steps up, a "
-                        "landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)")
-    parser.add_argument("--terrain", metavar="FILE", help="a terrain file instead of --scenario: .json/.yaml scenario "
-                        "or height-map description, or .npz saved by footholds.io.terrain")
-    parser.add_argument("--gait", default="crawl", choices=["crawl", "trot"],
-                        help="crawl (4 s period, duty 0.9; default) or trot (0.6 s, duty 0.6)")
-    parser.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
-                        help="dynamic check, as for check (default: convex)")
+    parser.add_argument(
+        "--scenario",
+        default=default_scenario,
+        choices=SCENARIO_NAMES,
+        help=f"terrain (default: {default_scenario}): flat; stairs (the paper's: two 8 cm steps up, a "
+        "landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)",
+    )
+    parser.add_argument(
+        "--terrain",
+        metavar="FILE",
+        help="a terrain file instead of --scenario: .json/.yaml scenario "
+        "or height-map description, or .npz saved by footholds.io.terrain",
+    )
+    parser.add_argument(
+        "--gait",
+        default="crawl",
+        choices=["crawl", "trot"],
+        help="crawl (4 s period, duty 0.9; default) or trot (0.6 s, duty 0.6)",
+    )
+    parser.add_argument(
+        "--formulation",
+        default="convex",
+        choices=["convex", "nonlinear"],
+        help="dynamic check, as for check (default: convex)",
+    )
     parser.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode (default: tracked)")
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
 

@@ -34,23 +34,41 @@ def add_patch(sub) -> None:
         "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
     )
     add_walking_options(patch, default_scenario="stairs")
-    patch.add_argument("--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)")
-    patch.add_argument("--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)")
+    patch.add_argument(
+        "--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)"
+    )
+    patch.add_argument(
+        "--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)"
+    )
     patch.add_argument("--resolution", type=float, default=0.02, metavar="M", help="cell size [m] (default 0.02)")
-    patch.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0.35 on stairs, 0 on flat)")
-    patch.add_argument("--rule", default="closest", choices=["closest", "cost"],
-                       help="selection: closest = the safe feasible cell nearest the nominal (default); cost = the cheapest")
+    patch.add_argument(
+        "--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0.35 on stairs, 0 on flat)"
+    )
+    patch.add_argument(
+        "--rule",
+        default="closest",
+        choices=["closest", "cost"],
+        help="selection: closest = the safe feasible cell nearest the nominal (default); cost = the cheapest",
+    )
     patch.add_argument("--all-cells", action="store_true", help="check every cell dynamically, not only the safe ones")
-    patch.add_argument("--search", default="full", choices=["full", "nearest_first"],
-                       help="full: check every safe cell, the whole cost map (default); nearest_first: with --rule "
-                       "closest, check the safe cells ring by ring outwards from the nominal foothold and stop at the "
-                       "first ring with a feasible cell that passes the re-check (the same choice, a fraction of the "
-                       "checks: what an online planner needs; unchecked cells are left out of the maps)")
-    patch.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="processes for the dynamic checks (default: the machine's cores; a patch whose "
-                            "checks would take under 0.1 s stays in one process)")
+    patch.add_argument(
+        "--search",
+        default="full",
+        choices=["full", "nearest_first"],
+        help="full: check every safe cell, the whole cost map (default); nearest_first: with --rule "
+        "closest, check the safe cells ring by ring outwards from the nominal foothold and stop at the "
+        "first ring with a feasible cell that passes the re-check (the same choice, a fraction of the "
+        "checks: what an online planner needs; unchecked cells are left out of the maps)",
+    )
+    patch.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="processes for the dynamic checks (default: the machine's cores; a patch whose "
+        "checks would take under 0.1 s stays in one process)",
+    )
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
-
 
 
 def run_patch(args) -> int:
@@ -61,32 +79,71 @@ def run_patch(args) -> int:
     workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 8))
     start_x = PATCH_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     result = evaluate_foothold_patch(
-        hyq(), gait_by_name(args.gait), terrain(args), args.leg, formulation=args.formulation,
-        cells=args.cells, resolution_m=args.resolution, velocity_w=(speed, 0.0), start_base_xy=(start_x, 0.0),
-        evaluate_all=args.all_cells, rule=args.rule, search=args.search, progress=progress, workers=workers,
+        hyq(),
+        gait_by_name(args.gait),
+        terrain(args),
+        args.leg,
+        formulation=args.formulation,
+        cells=args.cells,
+        resolution_m=args.resolution,
+        velocity_w=(speed, 0.0),
+        start_base_xy=(start_x, 0.0),
+        evaluate_all=args.all_cells,
+        rule=args.rule,
+        search=args.search,
+        progress=progress,
+        workers=workers,
         angular=args.angular,
         angular_bound_nm=args.angular_bound,
     )
     out.mkdir(parents=True, exist_ok=True)
-    settings = {"scenario": args.scenario if not args.terrain else None, "terrain_file": args.terrain, "gait": args.gait, "leg": args.leg, "formulation": args.formulation,
-                "angular": args.angular, "angular_bound": args.angular_bound, "cells": args.cells,
-                "resolution_m": args.resolution, "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
-                "rule": args.rule, "all_cells": args.all_cells, "workers": workers}
+    settings = {
+        "scenario": args.scenario if not args.terrain else None,
+        "terrain_file": args.terrain,
+        "gait": args.gait,
+        "leg": args.leg,
+        "formulation": args.formulation,
+        "angular": args.angular,
+        "angular_bound": args.angular_bound,
+        "cells": args.cells,
+        "resolution_m": args.resolution,
+        "velocity": [speed, 0.0],
+        "start_base_xy": [start_x, 0.0],
+        "rule": args.rule,
+        "all_cells": args.all_cells,
+        "workers": workers,
+    }
     data = {**result.to_dict(), "settings": settings}
-    title = (f"{args.leg} foothold on {args.terrain or args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
-             f"{int(result.geometry.safe.sum())} safe, {int(result.dynamics.feasible.sum())} safe and feasible")
-    plot_patch(out / "patch.png", result.cells_w, result.geometry.safe, result.dynamics.evaluated,
-               result.dynamics.feasible, result.dynamics.cost, result.nominal_w, result.selected_w, title)
+    title = (
+        f"{args.leg} foothold on {args.terrain or args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
+        f"{int(result.geometry.safe.sum())} safe, {int(result.dynamics.feasible.sum())} safe and feasible"
+    )
+    plot_patch(
+        out / "patch.png",
+        result.cells_w,
+        result.geometry.safe,
+        result.dynamics.evaluated,
+        result.dynamics.feasible,
+        result.dynamics.cost,
+        result.nominal_w,
+        result.selected_w,
+        title,
+    )
     write_json_atomic(out / "patch.json", data)
     safe, feasible = result.geometry.safe, result.dynamics.feasible
-    print(f"patch of {safe.size} cells on {args.terrain or args.scenario} around {args.leg}'s foothold at t = {result.touch_down_time_s:.2f} s, "
-          f"nominal {np.round(result.nominal_w, 3).tolist()}")
+    print(
+        f"patch of {safe.size} cells on {args.terrain or args.scenario} around {args.leg}'s foothold "
+        f"at t = {result.touch_down_time_s:.2f} s, "
+        f"nominal {np.round(result.nominal_w, 3).tolist()}"
+    )
     for name, mask in result.geometry.masks.items():
         print(f"  {name:<16} safe {int(mask.sum()):>4}/{mask.size}")
     checked = "" if args.search == "full" else f" of {int(result.dynamics.evaluated.sum())} checked nearest first"
-    print(f"  geometrically safe {int(safe.sum())}; dynamically feasible among them {int((feasible & safe).sum())}{checked} "
-          f"({args.formulation}, sub-horizons {result.dynamics.subhorizons.start}-{result.dynamics.subhorizons.stop - 1}, "
-          f"{result.dynamics.solve_time_s:.2f} s)")
+    print(
+        f"  geometrically safe {int(safe.sum())}; dynamically feasible among them {int((feasible & safe).sum())}{checked} "
+        f"({args.formulation}, sub-horizons {result.dynamics.subhorizons.start}-{result.dynamics.subhorizons.stop - 1}, "
+        f"{result.dynamics.solve_time_s:.2f} s)"
+    )
     chosen = "none" if result.selected is None else np.round(result.selected_w, 3).tolist()
     print(f"  selected ({args.rule}): {chosen}")
     print(f"wrote {out / 'patch.png'} and {out / 'patch.json'}")

@@ -37,18 +37,31 @@ def add_check(sub) -> None:
     source = check.add_mutually_exclusive_group(required=True)
     source.add_argument("problems", nargs="?", metavar="PROBLEMS.json", help="problem file (object or list)")
     source.add_argument("--example", choices=["crawl"], help="evaluate a built-in problem instead of a file")
-    check.add_argument("-o", "--output", metavar="RESULTS.json", help="write the results (a list if the input was a list)")
-    check.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
-                       help="convex: the QP of paper Sec. IV-A (default); nonlinear: Sec. IV-B, way-points and "
-                       "base orientation optimized too (CasADi + IPOPT, sampled constraints only)")
-    check.add_argument("--solver", default=None, help="QP solver: auto (default: piqp, clarabel where piqp does not settle), piqp, clarabel, or any qpsolvers backend")
+    check.add_argument(
+        "-o", "--output", metavar="RESULTS.json", help="write the results (a list if the input was a list)"
+    )
+    check.add_argument(
+        "--formulation",
+        default="convex",
+        choices=["convex", "nonlinear"],
+        help="convex: the QP of paper Sec. IV-A (default); nonlinear: Sec. IV-B, way-points and "
+        "base orientation optimized too (CasADi + IPOPT, sampled constraints only)",
+    )
+    check.add_argument(
+        "--solver",
+        default=None,
+        help="QP solver: auto (default: piqp, clarabel where piqp does not settle), piqp, clarabel, or any qpsolvers backend",
+    )
     check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
-    check.add_argument("--angular-bound", type=float, metavar="NM", help="override angular_bound [N m] (for --angular bounded)")
+    check.add_argument(
+        "--angular-bound", type=float, metavar="NM", help="override angular_bound [N m] (for --angular bounded)"
+    )
     check.add_argument("--constraints", choices=CONSTRAINT_MODES, help="override every problem's constraint mode")
     check.add_argument("--samples", type=int, metavar="N", help="override samples_per_phase")
-    check.add_argument("--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)")
+    check.add_argument(
+        "--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)"
+    )
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
-
 
 
 def add_plan(sub) -> None:
@@ -62,17 +75,28 @@ def add_plan(sub) -> None:
     )
     add_walking_options(plan, default_scenario="flat")
     plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
-    plan.add_argument("--velocity", type=float, metavar="V", help="commanded forward speed [m/s] (default: crawl 0.05, trot 0.2)")
-    plan.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0 on flat, 0.3 on stairs: the first cycle climbs the first step)")
+    plan.add_argument(
+        "--velocity", type=float, metavar="V", help="commanded forward speed [m/s] (default: crawl 0.05, trot 0.2)"
+    )
+    plan.add_argument(
+        "--start-x",
+        type=float,
+        metavar="X",
+        help="base x at the start [m] (default: 0 on flat, 0.3 on stairs: the first cycle climbs the first step)",
+    )
     plan.add_argument("-o", "--output", metavar="OUT.json", help="write the plan: settings, footholds and the result")
-    plan.add_argument("--emit-problem", metavar="PROBLEM.json", help="write the exact problem solved (replay it with footholds check)")
+    plan.add_argument(
+        "--emit-problem", metavar="PROBLEM.json", help="write the exact problem solved (replay it with footholds check)"
+    )
     plan.add_argument("--no-verify", action="store_true", help="skip the independent re-check")
 
 
-
 def add_example(sub) -> None:
-    example = sub.add_parser("example", help="print (or write) a built-in problem as JSON",
-                             description="Write a built-in problem file to start from.")
+    example = sub.add_parser(
+        "example",
+        help="print (or write) a built-in problem as JSON",
+        description="Write a built-in problem file to start from.",
+    )
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
     example.add_argument("-o", "--output", metavar="PROBLEM.json", help="write to a file instead of printing")
 
@@ -88,8 +112,13 @@ def run_check(args) -> int:
             raise ProblemError(args.problems, "must hold a JSON object (one problem) or a list of objects")
         data = problems_from_data(data) if isinstance(data, list) else problems_from_data(data)[0]
     results = check(
-        data, args.formulation, solver=args.solver or DEFAULT_SOLVER, time_limit_s=args.time_limit,
-        angular=args.angular, angular_bound=args.angular_bound, constraints=args.constraints,
+        data,
+        args.formulation,
+        solver=args.solver or DEFAULT_SOLVER,
+        time_limit_s=args.time_limit,
+        angular=args.angular,
+        angular_bound=args.angular_bound,
+        constraints=args.constraints,
         samples_per_phase=args.samples,
     )
     as_list = isinstance(results, list)
@@ -117,8 +146,14 @@ def run_plan(args) -> int:
     speed = PLAN_DEFAULT_SPEED[args.gait] if args.velocity is None else args.velocity
     start_x = PLAN_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
     setup = plan_setup(
-        hyq(), gait_by_name(args.gait), terrain(args), velocity_w=(speed, 0.0), cycles=args.cycles,
-        start_base_xy=(start_x, 0.0), angular=args.angular, angular_bound_nm=args.angular_bound,
+        hyq(),
+        gait_by_name(args.gait),
+        terrain(args),
+        velocity_w=(speed, 0.0),
+        cycles=args.cycles,
+        start_base_xy=(start_x, 0.0),
+        angular=args.angular,
+        angular_bound_nm=args.angular_bound,
     )
     problem = setup.problem
     result = check(problem, args.formulation)
@@ -126,8 +161,10 @@ def run_plan(args) -> int:
     if result.feasible and not args.no_verify:
         entry["verification"] = result.verify().to_dict()
     where = args.terrain or args.scenario
-    print(f"plan: {args.gait} on {where}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
-          f"{problem.n_subhorizons} sub-horizons ({len(problem.phases)} phases), formulation {args.formulation}")
+    print(
+        f"plan: {args.gait} on {where}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
+        f"{problem.n_subhorizons} sub-horizons ({len(problem.phases)} phases), formulation {args.formulation}"
+    )
     for event in setup.footholds:
         print(f"  {event.leg} at t = {event.touch_down_time_s:5.2f} s: {np.round(event.foothold_w, 3).tolist()}")
     print(details(result, entry.get("verification")))
@@ -135,14 +172,23 @@ def run_plan(args) -> int:
         write_json_atomic(args.emit_problem, problem_to_dict(problem))
         print(f"problem written to {args.emit_problem}")
     if args.output:
-        write_json_atomic(args.output, {
-            "scenario": None if args.terrain else args.scenario, "terrain_file": args.terrain, "gait": args.gait,
-            "formulation": args.formulation, "cycles": args.cycles,
-            "velocity": [speed, 0.0], "start_base_xy": [start_x, 0.0],
-            "footholds": [{"leg": e.leg, "t_touch_down": e.touch_down_time_s, "position": e.foothold_w.tolist()}
-                          for e in setup.footholds],
-            "result": entry,
-        })
+        write_json_atomic(
+            args.output,
+            {
+                "scenario": None if args.terrain else args.scenario,
+                "terrain_file": args.terrain,
+                "gait": args.gait,
+                "formulation": args.formulation,
+                "cycles": args.cycles,
+                "velocity": [speed, 0.0],
+                "start_base_xy": [start_x, 0.0],
+                "footholds": [
+                    {"leg": e.leg, "t_touch_down": e.touch_down_time_s, "position": e.foothold_w.tolist()}
+                    for e in setup.footholds
+                ],
+                "result": entry,
+            },
+        )
         print(f"plan written to {args.output}")
     return EXIT_OK
 

@@ -6,7 +6,9 @@ import numpy as np
 
 
 def table(rows: list[dict]) -> str:
-    header = f"{'#':>3}  {'name':<28} {'feasible':<8} {'status':<15} {'cost':>12} {'build ms':>9} {'solve ms':>9}  verified"
+    header = (
+        f"{'#':>3}  {'name':<28} {'feasible':<8} {'status':<15} {'cost':>12} {'build ms':>9} {'solve ms':>9}  verified"
+    )
     lines = [header, "-" * len(header)]
     for i, row in enumerate(rows):
         cost = f"{row['cost']:.4g}" if row["cost"] is not None else "-"
@@ -65,6 +67,8 @@ def details(result, verification: dict | None) -> str:
             f"({v['dense_times_checked']} LP checks): best residual {v['dense_max_wrench_residual']:.1e}"
         )
         if not v["dense_ok"]:
-            lines.append("  (the constraints fail between the samples, which sampled mode does not promise; "
-                         "--constraints continuous makes them hold for every t)")
+            lines.append(
+                "  (the constraints fail between the samples, which sampled mode does not promise; "
+                "--constraints continuous makes them hold for every t)"
+            )
     return "\n".join(lines)

@@ -40,26 +40,51 @@ def add_simulate(sub) -> None:
         "kinematics. Writes DIR/metrics.json, DIR/tracking.png (references vs robot), DIR/log.npz and, with "
         "--video, DIR/video.mp4.",
     )
-    parser.add_argument("--scenario", default="stairs", choices=SCENARIO_NAMES,
-                        help="terrain (default: stairs, the paper's two 8 cm steps up and down; first riser at x = 0.8 m)")
-    parser.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
-                        help="the reference trajectories: convex (default) or nonlinear (base orientation optimized)")
-    parser.add_argument("--angular", default="tracked", choices=ANGULAR_MODES,
-                        help="angular mode of the convex problems (default: tracked)")
+    parser.add_argument(
+        "--scenario",
+        default="stairs",
+        choices=SCENARIO_NAMES,
+        help="terrain (default: stairs, the paper's two 8 cm steps up and down; first riser at x = 0.8 m)",
+    )
+    parser.add_argument(
+        "--formulation",
+        default="convex",
+        choices=["convex", "nonlinear"],
+        help="the reference trajectories: convex (default) or nonlinear (base orientation optimized)",
+    )
+    parser.add_argument(
+        "--angular",
+        default="tracked",
+        choices=ANGULAR_MODES,
+        help="angular mode of the convex problems (default: tracked)",
+    )
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
-    parser.add_argument("--gait", default="crawl", choices=["crawl"], help="crawl (4 s period, duty 0.9; the only one so far)")
-    parser.add_argument("--duration", type=float, metavar="S",
-                        help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)")
+    parser.add_argument(
+        "--gait", default="crawl", choices=["crawl"], help="crawl (4 s period, duty 0.9; the only one so far)"
+    )
+    parser.add_argument(
+        "--duration",
+        type=float,
+        metavar="S",
+        help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)",
+    )
     parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
-    parser.add_argument("--trials", type=int, metavar="N",
-                        help="with --randomize (stairs only): run N seeded variations (friction 0.5-1.0, step height "
-                        "6-10 cm, tread depth +-20%%, a lateral push of up to 50 N for 0.1 s, noise on the base state) "
-                        "and write the success rate and the failures' seeds to DIR/metrics.json")
+    parser.add_argument(
+        "--trials",
+        type=int,
+        metavar="N",
+        help="with --randomize (stairs only): run N seeded variations (friction 0.5-1.0, step height "
+        "6-10 cm, tread depth +-20%%, a lateral push of up to 50 N for 0.1 s, noise on the base state) "
+        "and write the success rate and the failures' seeds to DIR/metrics.json",
+    )
     parser.add_argument("--randomize", action="store_true", help="randomize each trial (see --trials)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
-    parser.add_argument("--video", action="store_true",
-                        help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl unless set or a display is there; "
-                        "needs pip install \"footholds[video]\")")
+    parser.add_argument(
+        "--video",
+        action="store_true",
+        help="also render DIR/video.mp4 offscreen (MUJOCO_GL=egl unless set or a display is there; "
+        'needs pip install "footholds[video]")',
+    )
 
 
 def add_reproduce(sub) -> None:
@@ -83,9 +108,11 @@ def run_reproduce(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     written = write_report(rep, out)
     for name, m in rep.figures.items():
-        print(f"  {name:10} crossed {'yes' if m['success'] else 'no '}  peak pitch rate {m['peak_pitch_rate_rad_s']:.3f} rad/s  "
-              f"lateral velocity amplitude {m['lateral_velocity_amplitude_m_s']:.3f} m/s  "
-              f"planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step")
+        print(
+            f"  {name:10} crossed {'yes' if m['success'] else 'no '}  peak pitch rate {m['peak_pitch_rate_rad_s']:.3f} rad/s  "
+            f"lateral velocity amplitude {m['lateral_velocity_amplitude_m_s']:.3f} m/s  "
+            f"planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step"
+        )
     print(f"wrote {', '.join(str(out / name) for name in written)}")
     return 0
 
@@ -113,9 +140,16 @@ def run_simulate(args: argparse.Namespace) -> int:
     result = run_closed_loop(hyq(), gait_by_name(args.gait), terrain, planner, loop, progress=_progress, frames=frames)
     goal = stairs_goal_x_m(terrain) if args.scenario == "stairs" else None
     figures = metrics(result, goal_x_m=goal, duration_s=duration)
-    figures["settings"] = {"scenario": args.scenario, "formulation": args.formulation, "angular": args.angular,
-                           "angular_bound_nm": args.angular_bound, "gait": args.gait, "duration_s": duration,
-                           "start_x_m": start_x, "goal_x_m": goal}
+    figures["settings"] = {
+        "scenario": args.scenario,
+        "formulation": args.formulation,
+        "angular": args.angular,
+        "angular_bound_nm": args.angular_bound,
+        "gait": args.gait,
+        "duration_s": duration,
+        "start_x_m": start_x,
+        "goal_x_m": goal,
+    }
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", figures)
     plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {args.angular}")
@@ -128,10 +162,12 @@ def run_simulate(args: argparse.Namespace) -> int:
         _write_video(out / "video.mp4", frames)
         written.append("video.mp4")
     verdict = ("crossed" if args.scenario == "stairs" else "success") if figures["success"] else "FAILED"
-    print(f"{args.scenario}: {verdict} — {figures['distance_m']:.2f} m in {figures['duration_s']:.1f} s, CoM tracking "
-          f"RMS {100 * figures['com_tracking_rms_m']:.2f} cm, pitch RMS {figures['pitch_tracking_rms_rad']:.4f} rad, "
-          f"planner {1e3 * figures['planner_time_per_step_s']['median']:.0f} ms/step (max "
-          f"{1e3 * figures['planner_time_per_step_s']['max']:.0f}), {figures['real_time_factor']:.2f}x real time")
+    print(
+        f"{args.scenario}: {verdict} — {figures['distance_m']:.2f} m in {figures['duration_s']:.1f} s, CoM tracking "
+        f"RMS {100 * figures['com_tracking_rms_m']:.2f} cm, pitch RMS {figures['pitch_tracking_rms_rad']:.4f} rad, "
+        f"planner {1e3 * figures['planner_time_per_step_s']['median']:.0f} ms/step (max "
+        f"{1e3 * figures['planner_time_per_step_s']['max']:.0f}), {figures['real_time_factor']:.2f}x real time"
+    )
     print(f"wrote {', '.join(str(out / name) for name in written)}")
     return 0
 
@@ -147,14 +183,26 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
     planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
 
     def report(done: int, total: int, ok: bool) -> None:
-        print(f"  trial {done}/{total} (seed {args.seed + done - 1}): {'crossed' if ok else 'FAILED'}", file=sys.stderr, flush=True)
+        print(
+            f"  trial {done}/{total} (seed {args.seed + done - 1}): {'crossed' if ok else 'FAILED'}",
+            file=sys.stderr,
+            flush=True,
+        )
 
     summary = run_trials(hyq(), gait_by_name(args.gait), planner, count, args.seed, progress=report)
-    summary["settings"] = {"scenario": "stairs", "formulation": args.formulation, "angular": args.angular,
-                           "angular_bound_nm": args.angular_bound, "gait": args.gait, "seed": args.seed}
+    summary["settings"] = {
+        "scenario": "stairs",
+        "formulation": args.formulation,
+        "angular": args.angular,
+        "angular_bound_nm": args.angular_bound,
+        "gait": args.gait,
+        "seed": args.seed,
+    }
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", summary)
-    print(f"{summary['successes']}/{count} crossings ({args.formulation}); failed seeds: {summary['failed_seeds'] or 'none'}")
+    print(
+        f"{summary['successes']}/{count} crossings ({args.formulation}); failed seeds: {summary['failed_seeds'] or 'none'}"
+    )
     print(f"wrote {out / 'metrics.json'}")
     return 0
 

@@ -7,9 +7,10 @@ import os
 import sys
 from pathlib import Path
 
+from .. import sweep as sweeps
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
-from ..sweep import folder_items, grid_items, run_sweep
+from ..sweep import folder_items, grid_items
 from .common import (
     EXIT_ITEMS_FAILED,
     EXIT_OK,
@@ -33,54 +34,123 @@ def add_sweep(sub) -> None:
         "folder another sweep is writing to is refused.",
     )
     source = sweep.add_mutually_exclusive_group(required=True)
-    source.add_argument("problem_dir", nargs="?", metavar="PROBLEM_DIR",
-                        help="a folder of problem files: every *.json directly in it is one item")
-    source.add_argument("--grid", action="store_true", help="a grid of patches: every terrain x leg x velocity is one item")
-    sweep.add_argument("--out", required=True, metavar="DIR", help="output folder: results.jsonl, summary.json (required; "
-                       "give the same folder to resume)")
-    sweep.add_argument("--formulation", default="convex", choices=["convex", "nonlinear"],
-                       help="convex (default) or nonlinear, as for check and patch")
-    sweep.add_argument("--no-verify", action="store_true",
-                       help="PROBLEM_DIR only: skip the independent re-check of feasible results")
+    source.add_argument(
+        "problem_dir",
+        nargs="?",
+        metavar="PROBLEM_DIR",
+        help="a folder of problem files: every *.json directly in it is one item",
+    )
+    source.add_argument(
+        "--grid", action="store_true", help="a grid of patches: every terrain x leg x velocity is one item"
+    )
+    sweep.add_argument(
+        "--out",
+        required=True,
+        metavar="DIR",
+        help="output folder: results.jsonl, summary.json (required; give the same folder to resume)",
+    )
+    sweep.add_argument(
+        "--formulation",
+        default="convex",
+        choices=["convex", "nonlinear"],
+        help="convex (default) or nonlinear, as for check and patch",
+    )
+    sweep.add_argument(
+        "--no-verify", action="store_true", help="PROBLEM_DIR only: skip the independent re-check of feasible results"
+    )
     grid = sweep.add_argument_group("grid (with --grid only)")
-    grid.add_argument("--scenarios", metavar="LIST", help=f"built-in terrains, comma-separated, from {', '.join(SCENARIO_NAMES)} "
-                      "(default: stairs, unless --terrains is given)")
-    grid.add_argument("--terrains", metavar="FILES", help="terrain files (.json/.yaml/.npz, as patch --terrain), comma-separated; "
-                      "with or instead of --scenarios")
+    grid.add_argument(
+        "--scenarios",
+        metavar="LIST",
+        help=f"built-in terrains, comma-separated, from {', '.join(SCENARIO_NAMES)} "
+        "(default: stairs, unless --terrains is given)",
+    )
+    grid.add_argument(
+        "--terrains",
+        metavar="FILES",
+        help="terrain files (.json/.yaml/.npz, as patch --terrain), comma-separated; with or instead of --scenarios",
+    )
     grid.add_argument("--legs", metavar="LIST", help="legs, comma-separated, from LF, RF, LH, RH (default: RF)")
-    grid.add_argument("--velocities", metavar="LIST", help="commanded velocities [m/s], comma-separated, each VX or VX:VY "
-                      "(e.g. 0.05,0.1:0.02; default: the gait's speed, crawl 0.05, trot 0.2)")
+    grid.add_argument(
+        "--velocities",
+        metavar="LIST",
+        help="commanded velocities [m/s], comma-separated, each VX or VX:VY "
+        "(e.g. 0.05,0.1:0.02; default: the gait's speed, crawl 0.05, trot 0.2)",
+    )
     grid.add_argument("--gait", choices=["crawl", "trot"], help="crawl (default) or trot")
     grid.add_argument("--angular", choices=ANGULAR_MODES, help="angular mode (default: tracked)")
     grid.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     grid.add_argument("--cells", type=int, metavar="N", help="cells per side of each patch, odd (default 15)")
     grid.add_argument("--resolution", type=float, metavar="M", help="cell size [m] (default 0.02)")
-    grid.add_argument("--start-x", type=float, metavar="X", help="base x at the start [m] for every terrain (default: as "
-                      "patch, 0.35 on stairs, 0 elsewhere)")
+    grid.add_argument(
+        "--start-x",
+        type=float,
+        metavar="X",
+        help="base x at the start [m] for every terrain (default: as patch, 0.35 on stairs, 0 elsewhere)",
+    )
     grid.add_argument("--rule", choices=["closest", "cost"], help="selection rule, as for patch (default: closest)")
     run = sweep.add_argument_group("execution")
-    run.add_argument("--executor", default="process", choices=["process", "ray", "serial"],
-                     help='process: a local process pool (default); ray: Ray tasks (pip install "footholds[ray]"; '
-                     "a local Ray unless --ray-address; the cluster's nodes need footholds installed); serial: in this process")
-    run.add_argument("--workers", type=int, metavar="N", help="items evaluated at a time (default: the machine's cores; "
-                     "ray: the cluster's CPUs)")
-    run.add_argument("--ray-address", metavar="ADDR", help='the Ray cluster to join, e.g. "auto" or "ray://head:10001" '
-                     "(with --executor ray)")
-    run.add_argument("--save-details", action="store_true", help="also write each item's full result: DIR/checks/<key>.json "
-                     "(as check -o) or DIR/patches/<key>.json (as patch.json)")
-    run.add_argument("--retry-errors", action="store_true", help="evaluate again the items recorded as errors by an earlier run")
-    run.add_argument("--strict", action="store_true",
-                     help=f"exit with code {EXIT_ITEMS_FAILED} when any item of the sweep is recorded as an error "
-                     "(default: exit 0, the errors are listed and counted in summary.json)")
+    run.add_argument(
+        "--executor",
+        default="process",
+        choices=["process", "ray", "serial"],
+        help='process: a local process pool (default); ray: Ray tasks (pip install "footholds[ray]"; '
+        "a local Ray unless --ray-address; the cluster's nodes need footholds installed); serial: in this process",
+    )
+    run.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="items evaluated at a time (default: the machine's cores; ray: the cluster's CPUs)",
+    )
+    run.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        help='the Ray cluster to join, e.g. "auto" or "ray://head:10001" (with --executor ray)',
+    )
+    run.add_argument(
+        "--save-details",
+        action="store_true",
+        help="also write each item's full result: DIR/checks/<key>.json "
+        "(as check -o) or DIR/patches/<key>.json (as patch.json)",
+    )
+    run.add_argument(
+        "--retry-errors", action="store_true", help="evaluate again the items recorded as errors by an earlier run"
+    )
+    run.add_argument(
+        "--strict",
+        action="store_true",
+        help=f"exit with code {EXIT_ITEMS_FAILED} when any item of the sweep is recorded as an error "
+        "(default: exit 0, the errors are listed and counted in summary.json)",
+    )
 
 
-GRID_OPTIONS = {"scenarios": "--scenarios", "terrains": "--terrains", "legs": "--legs", "velocities": "--velocities",
-                "gait": "--gait", "angular": "--angular", "angular_bound": "--angular-bound", "cells": "--cells",
-                "resolution": "--resolution", "start_x": "--start-x", "rule": "--rule"}
-GRID_FIELD_OPTIONS = {"scenario": "--scenarios", "scenarios": "--scenarios", "terrain_files": "--terrains",
-                      "legs": "--legs", "leg": "--legs", "velocities": "--velocities", "velocity_w": "--velocities",
-                      "angular_bound_nm": "--angular-bound", "cells": "--cells", "resolution_m": "--resolution",
-                      "start_base_xy": "--start-x"}
+GRID_OPTIONS = {
+    "scenarios": "--scenarios",
+    "terrains": "--terrains",
+    "legs": "--legs",
+    "velocities": "--velocities",
+    "gait": "--gait",
+    "angular": "--angular",
+    "angular_bound": "--angular-bound",
+    "cells": "--cells",
+    "resolution": "--resolution",
+    "start_x": "--start-x",
+    "rule": "--rule",
+}
+GRID_FIELD_OPTIONS = {
+    "scenario": "--scenarios",
+    "scenarios": "--scenarios",
+    "terrain_files": "--terrains",
+    "legs": "--legs",
+    "leg": "--legs",
+    "velocities": "--velocities",
+    "velocity_w": "--velocities",
+    "angular_bound_nm": "--angular-bound",
+    "cells": "--cells",
+    "resolution_m": "--resolution",
+    "start_base_xy": "--start-x",
+}
 
 
 def run_sweep(args) -> int:
@@ -105,16 +175,28 @@ def run_sweep(args) -> int:
     workers = "" if args.executor == "serial" else f", workers: {args.workers or default_workers}"
     header = f"sweep: {what}, {args.formulation}, executor {args.executor}{workers}, into {out}"
     try:
-        summary = run_sweep(items, out, executor=args.executor, workers=args.workers, ray_address=args.ray_address,
-                            progress=_sweep_progress(header, len(items), out), save_details=args.save_details,
-                            retry_errors=args.retry_errors)
+        summary = sweeps.run_sweep(
+            items,
+            out,
+            executor=args.executor,
+            workers=args.workers,
+            ray_address=args.ray_address,
+            progress=_sweep_progress(header, len(items), out),
+            save_details=args.save_details,
+            retry_errors=args.retry_errors,
+        )
     except KeyboardInterrupt:
-        print(f"footholds: interrupted: the finished items are in {out / 'results.jsonl'}; run the same command "
-              "again to resume", file=sys.stderr)
+        print(
+            f"footholds: interrupted: the finished items are in {out / 'results.jsonl'}; run the same command "
+            "again to resume",
+            file=sys.stderr,
+        )
         return 130
-    print(f"swept {summary.items} items in {summary.wall_time_s:.1f} s: {summary.evaluated} evaluated, "
-          f"{summary.skipped} resumed; verdicts feasible {summary.feasible}, infeasible {summary.infeasible}; "
-          f"errors {summary.errors}")
+    print(
+        f"swept {summary.items} items in {summary.wall_time_s:.1f} s: {summary.evaluated} evaluated, "
+        f"{summary.skipped} resumed; verdicts feasible {summary.feasible}, infeasible {summary.infeasible}; "
+        f"errors {summary.errors}"
+    )
     for key, message in summary.failures[:10]:
         print(f"  error in {key}: {message}")
     if summary.errors > 10:
@@ -134,8 +216,13 @@ def _grid_items(args):
     gait = args.gait or "crawl"
     velocities = _velocities(args.velocities) if args.velocities is not None else [PLAN_DEFAULT_SPEED[gait]]
     start_x = PATCH_DEFAULT_START_X if args.start_x is None else args.start_x
-    settings = {"gait": gait, "formulation": args.formulation, "angular": args.angular or "tracked",
-                "angular_bound_nm": args.angular_bound, "rule": args.rule or "closest"}
+    settings = {
+        "gait": gait,
+        "formulation": args.formulation,
+        "angular": args.angular or "tracked",
+        "angular_bound_nm": args.angular_bound,
+        "rule": args.rule or "closest",
+    }
     settings.update({k: v for k, v in (("cells", args.cells), ("resolution_m", args.resolution)) if v is not None})
     try:
         items = grid_items(legs, velocities, scenarios=scenarios, terrain_files=terrains, start_x_m=start_x, **settings)
@@ -184,12 +271,16 @@ def _velocities(text: str) -> list[tuple[float, float]]:
 def _sweep_progress(header: str, items: int, out):
     """Progress on stderr once the sweep starts (after every check): the header, what resumes,
     then a bar on a terminal or a line per tenth of the items otherwise."""
+
     def report(done: int, total: int) -> None:
         if done == 0:
             print(header, file=sys.stderr, flush=True)
             if items > total:
-                print(f"  resuming: {items - total} of {items} items already in {out / 'results.jsonl'}",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"  resuming: {items - total} of {items} items already in {out / 'results.jsonl'}",
+                    file=sys.stderr,
+                    flush=True,
+                )
             if total == 0:
                 print("  nothing left to evaluate", file=sys.stderr, flush=True)
             return
@@ -198,4 +289,5 @@ def _sweep_progress(header: str, items: int, out):
                 draw_bar("sweep", done, total, f"{done}/{total} items")
         elif done == total or done * 10 // total > (done - 1) * 10 // total:
             print(f"  sweep: {done}/{total} items", file=sys.stderr, flush=True)
+
     return report

@@ -5,5 +5,13 @@ from .planner import PlannerSettings, StepPlan, StepPlanner
 from .reference import PlanReference
 from .simulate import LoopResult, LoopSettings, run_closed_loop
 
-__all__ = ["LoopResult", "LoopSettings", "PlanReference", "PlannerSettings", "StepPlan", "StepPlanner", "metrics",
-           "run_closed_loop"]
+__all__ = [
+    "LoopResult",
+    "LoopSettings",
+    "PlanReference",
+    "PlannerSettings",
+    "StepPlan",
+    "StepPlanner",
+    "metrics",
+    "run_closed_loop",
+]

@@ -99,7 +99,9 @@ class StepPlan:
 class StepPlanner:
     """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc)."""
 
-    def __init__(self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None) -> None:
+    def __init__(
+        self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
+    ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
         self.settings = settings or PlannerSettings()
 
@@ -109,17 +111,35 @@ class StepPlanner:
         began = time.perf_counter()
         s = self.settings
         fields = dict(angular=s.angular, angular_bound_nm=s.angular_bound_nm, friction=s.friction)
-        setup = plan_setup(self.robot, self.gait, self.terrain, velocity_w=s.velocity_w, cycles=1,
-                           start_base_xy=base_xy_w, t_start_s=t0_s, initial_footholds=feet_w,
-                           initial_state=start, **fields)
+        setup = plan_setup(
+            self.robot,
+            self.gait,
+            self.terrain,
+            velocity_w=s.velocity_w,
+            cycles=1,
+            start_base_xy=base_xy_w,
+            t_start_s=t0_s,
+            initial_footholds=feet_w,
+            initial_state=start,
+            **fields,
+        )
         leg = _next_swing_leg(self.gait, t0_s)
         problem, nominal, chosen, verified, touch_down = setup.problem, None, None, False, None
         if leg is not None:
             steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0_s + 1e-9]
             nominal, touch_down = np.asarray(steps[0].foothold_w), steps[0].touch_down_time_s
-            patch = evaluate_foothold_patch(self.robot, self.gait, self.terrain, leg, setup=setup,
-                                            cells=s.patch_cells, resolution_m=s.patch_resolution_m,
-                                            search="nearest_first", formulation="convex", geometric=s.geometric)
+            patch = evaluate_foothold_patch(
+                self.robot,
+                self.gait,
+                self.terrain,
+                leg,
+                setup=setup,
+                cells=s.patch_cells,
+                resolution_m=s.patch_resolution_m,
+                search="nearest_first",
+                formulation="convex",
+                geometric=s.geometric,
+            )
             chosen = nominal if patch.selected_w is None else np.asarray(patch.selected_w)
             verified = patch.verification is not None and patch.verification.ok
             problem = with_foothold(problem, leg, nominal, chosen)
@@ -128,12 +148,24 @@ class StepPlanner:
         if not result.feasible:
             result, fallback = solve_convex(horizon.replace(angular="tracked")), True
         reference = PlanReference.from_result(result, horizon, t0_s) if result.feasible else None
-        return StepPlan(t0_s, leg, nominal, chosen, touch_down, reference, not fallback, fallback, verified,
-                        time.perf_counter() - began)
+        return StepPlan(
+            t0_s,
+            leg,
+            nominal,
+            chosen,
+            touch_down,
+            reference,
+            not fallback,
+            fallback,
+            verified,
+            time.perf_counter() - began,
+        )
 
     def _solve(self, horizon):
         if self.settings.formulation == "nonlinear":
-            from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+            from ..feasibility.nonlinear.solve import (
+                solve_nonlinear,
+            )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
             return solve_nonlinear(horizon)
         return solve_convex(horizon)

@@ -36,8 +36,9 @@ class PlanReference:
             orientation = tuple((s.t_start_s, s.t_end_s, s.curve()) for s in result.orientation_segments)
         else:
             starts = [s.t_start_s for s in result.com]
-            orientation = tuple((t, t + sub.duration_s, orientation_reference(sub))
-                                for t, sub in zip(starts, problem.subproblems()))
+            orientation = tuple(
+                (t, t + sub.duration_s, orientation_reference(sub)) for t, sub in zip(starts, problem.subproblems())
+            )
         return cls(float(t0_s), com, orientation)
 
     @property
@@ -61,8 +62,12 @@ class PlanReference:
         local = float(np.clip(t_s - self.t0_s, 0.0, self.com[-1][1]))
         com = [_evaluate(self.com, local, order) if order < max(orders, 2) else np.zeros(3) for order in range(4)]
         return BoundaryState(
-            com=com[0], com_vel=com[1], com_acc=com[2], com_jerk=com[3],
-            orientation=_evaluate(self.orientation, local, 0), orientation_rate=_evaluate(self.orientation, local, 1),
+            com=com[0],
+            com_vel=com[1],
+            com_acc=com[2],
+            com_jerk=com[3],
+            orientation=_evaluate(self.orientation, local, 0),
+            orientation_rate=_evaluate(self.orientation, local, 1),
         )
 
 

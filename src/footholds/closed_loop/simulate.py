@@ -115,10 +115,18 @@ class LoopResult:
     leg_contact_s: float = 0.0
 
 
-def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: PlannerSettings | None = None,
-                    loop: LoopSettings | None = None, *, friction: float = 0.8,
-                    progress: Callable[[float, float], None] | None = None, frames: list | None = None,
-                    disturbances: Disturbances | None = None) -> LoopResult:
+def run_closed_loop(
+    robot: RobotModel,
+    gait: Gait,
+    terrain: Terrain,
+    planner: PlannerSettings | None = None,
+    loop: LoopSettings | None = None,
+    *,
+    friction: float = 0.8,
+    progress: Callable[[float, float], None] | None = None,
+    frames: list | None = None,
+    disturbances: Disturbances | None = None,
+) -> LoopResult:
     """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``.
 
     ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
@@ -132,7 +140,9 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
     sim.reset(base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005])
     disturb = disturbances or Disturbances()
     rng = np.random.default_rng(disturb.seed)
-    wbc_settings = WbcSettings() if disturb.controller_friction is None else WbcSettings(friction=disturb.controller_friction)
+    wbc_settings = (
+        WbcSettings() if disturb.controller_friction is None else WbcSettings(friction=disturb.controller_friction)
+    )
     wbc = WholeBodyController(robot, wbc_settings)
     pushed = disturb.push_force_w is None
     steps = StepPlanner(robot, gait, terrain, planner)
@@ -183,16 +193,21 @@ def run_closed_loop(robot: RobotModel, gait: Gait, terrain: Terrain, planner: Pl
             progress(min(t_gait, loop.duration_s), loop.duration_s)
         if trunk_contact or log.base_height[-1] < MIN_BASE_HEIGHT_M:
             break  # fallen (as the metrics judge it): nothing more to learn
-    return LoopResult(log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0),
-                      leg_contact_s)
+    return LoopResult(
+        log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0), leg_contact_s
+    )
 
 
-def _replan(steps: StepPlanner, plan: StepPlan | None, t0_s: float, start_xy_w: np.ndarray, feet_w: dict,
-            com_w) -> StepPlan:
+def _replan(
+    steps: StepPlanner, plan: StepPlan | None, t0_s: float, start_xy_w: np.ndarray, feet_w: dict, com_w
+) -> StepPlan:
     """The plan from sub-horizon boundary ``t0_s``: from the previous reference (or the measured
     CoM at rest), the feet in stance where they are, the base on its planned path."""
-    start = (plan.reference.boundary_state(t0_s, 4) if plan is not None and plan.reference is not None
-             else BoundaryState(com=np.asarray(com_w)))
+    start = (
+        plan.reference.boundary_state(t0_s, 4)
+        if plan is not None and plan.reference is not None
+        else BoundaryState(com=np.asarray(com_w))
+    )
     # The base path of the plans: start + v t. (The measured base sways with the CoM; re-planning
     # from it would walk the footholds sideways step after step.)
     base_xy = start_xy_w + np.asarray(steps.settings.velocity_w) * t0_s
@@ -216,11 +231,22 @@ class _SwingLegs:
                 self.curves.pop(leg, None)
                 continue
             if leg not in self.curves:  # lift-off
-                landing = next((p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None)
+                landing = next(
+                    (p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None
+                )
                 goal = contacts_w[leg] if landing is None else np.asarray(landing)
                 duration = _swing_end(self.gait, leg, t_s) - t_s
-                self.curves[leg] = (t_s, swing_trajectory(contacts_w[leg] + lift, goal + lift, duration, self.clearance,
-                                                          self.terrain, foot_radius_m=self.radius))
+                self.curves[leg] = (
+                    t_s,
+                    swing_trajectory(
+                        contacts_w[leg] + lift,
+                        goal + lift,
+                        duration,
+                        self.clearance,
+                        self.terrain,
+                        foot_radius_m=self.radius,
+                    ),
+                )
             t_lift, curve = self.curves[leg]
             pos, vel, _ = curve.at(t_s - t_lift)
             out[leg] = SwingTarget(pos, vel)

@@ -46,8 +46,11 @@ def draw(seed: int, duration_s: float) -> TrialSetup:
     """The randomized setup of one trial (module doc)."""
     rng = np.random.default_rng(seed)
     return TrialSetup(
-        seed=int(seed), friction=float(rng.uniform(0.5, 1.0)), step_height_m=float(rng.uniform(0.06, 0.10)),
-        tread_m=float(0.30 * rng.uniform(0.8, 1.2)), push_force_n=float(rng.uniform(-50.0, 50.0)),
+        seed=int(seed),
+        friction=float(rng.uniform(0.5, 1.0)),
+        step_height_m=float(rng.uniform(0.06, 0.10)),
+        tread_m=float(0.30 * rng.uniform(0.8, 1.2)),
+        push_force_n=float(rng.uniform(-50.0, 50.0)),
         push_time_s=float(rng.uniform(1.0, max(1.0, duration_s - 2.0))),
     )
 
@@ -63,17 +66,30 @@ def run_trial(robot: RobotModel, gait: Gait, setup: TrialSetup, planner: Planner
     stairs = StairsTerrain(step_height_m=setup.step_height_m, tread_m=setup.tread_m)
     duration = crossing_time_s(stairs)
     settings = replace(planner, friction=ASSUMED_FRICTION)
-    disturbances = Disturbances(push_force_w=(0.0, setup.push_force_n, 0.0), push_time_s=setup.push_time_s,
-                                push_duration_s=0.1, state_noise=STATE_NOISE, seed=setup.seed,
-                                controller_friction=ASSUMED_FRICTION)
-    result = run_closed_loop(robot, gait, stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0)),
-                             friction=setup.friction, disturbances=disturbances)
+    disturbances = Disturbances(
+        push_force_w=(0.0, setup.push_force_n, 0.0),
+        push_time_s=setup.push_time_s,
+        push_duration_s=0.1,
+        state_noise=STATE_NOISE,
+        seed=setup.seed,
+        controller_friction=ASSUMED_FRICTION,
+    )
+    result = run_closed_loop(
+        robot,
+        gait,
+        stairs,
+        settings,
+        LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0)),
+        friction=setup.friction,
+        disturbances=disturbances,
+    )
     figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs), duration_s=duration)
     return {"setup": asdict(setup), **figures}
 
 
-def run_trials(robot: RobotModel, gait: Gait, planner: PlannerSettings, count: int, seed: int = 0,
-               progress=None) -> dict:
+def run_trials(
+    robot: RobotModel, gait: Gait, planner: PlannerSettings, count: int, seed: int = 0, progress=None
+) -> dict:
     """``count`` randomized crossings from seeds ``seed .. seed + count - 1``: the success rate,
     the failures' seeds and every trial's setup and metrics."""
     trials = []
@@ -83,5 +99,10 @@ def run_trials(robot: RobotModel, gait: Gait, planner: PlannerSettings, count: i
         if progress is not None:
             progress(i + 1, count, trials[-1]["success"])
     failed = [t["setup"]["seed"] for t in trials if not t["success"]]
-    return {"trials": count, "successes": count - len(failed), "success_rate": (count - len(failed)) / count,
-            "failed_seeds": failed, "per_trial": trials}
+    return {
+        "trials": count,
+        "successes": count - len(failed),
+        "success_rate": (count - len(failed)) / count,
+        "failed_seeds": failed,
+        "per_trial": trials,
+    }

@@ -122,8 +122,14 @@ def build_force_qp(
     h[:, 4], h[:, 5] = -settings.min_normal_force_n, settings.max_normal_force_n
     h[:, 6:9], h[:, 9:] = limit - bias, limit + bias
     return ForceProblem(
-        tuple(legs), p, q, g.reshape(ROWS_PER_FOOT * k, 3 * k), h.reshape(-1) / s, a,
-        np.asarray(desired_wrench_w, dtype=float), s,
+        tuple(legs),
+        p,
+        q,
+        g.reshape(ROWS_PER_FOOT * k, 3 * k),
+        h.reshape(-1) / s,
+        a,
+        np.asarray(desired_wrench_w, dtype=float),
+        s,
     )
 
 

@@ -81,17 +81,36 @@ class WbcSettings:
             raise ProblemError("WbcSettings.wrench_weights", "must not all be zero (nothing to track)")
         put("friction", number(self.friction, "WbcSettings.friction", low=0.0, low_open=True, high=10.0))
         put("min_normal_force_n", number(self.min_normal_force_n, "WbcSettings.min_normal_force_n", low=0.0, high=1e6))
-        put("max_normal_force_n", number(
-            self.max_normal_force_n, "WbcSettings.max_normal_force_n", low=self.min_normal_force_n, low_open=True,
-            high=1e7,
-        ))
+        put(
+            "max_normal_force_n",
+            number(
+                self.max_normal_force_n,
+                "WbcSettings.max_normal_force_n",
+                low=self.min_normal_force_n,
+                low_open=True,
+                high=1e7,
+            ),
+        )
         put("max_torque_nm", number(self.max_torque_nm, "WbcSettings.max_torque_nm", low=0.0, low_open=True, high=1e6))
-        put("force_regularization", number(
-            self.force_regularization, "WbcSettings.force_regularization", low=0.0, low_open=True, high=1e3,
-        ))
-        put("swing_velocity_damping_m", number(
-            self.swing_velocity_damping_m, "WbcSettings.swing_velocity_damping_m", low=0.0, high=1.0,
-        ))
+        put(
+            "force_regularization",
+            number(
+                self.force_regularization,
+                "WbcSettings.force_regularization",
+                low=0.0,
+                low_open=True,
+                high=1e3,
+            ),
+        )
+        put(
+            "swing_velocity_damping_m",
+            number(
+                self.swing_velocity_damping_m,
+                "WbcSettings.swing_velocity_damping_m",
+                low=0.0,
+                high=1.0,
+            ),
+        )
         if self.qp_solver is not None and not isinstance(self.qp_solver, str):
             raise ProblemError("WbcSettings.qp_solver", f"must be a solver name or None, got {self.qp_solver!r}")
 

@@ -167,8 +167,9 @@ class WholeBodyController:
         missing = [leg for leg in LEG_NAMES if leg not in stance]
         unknown = [leg for leg in stance if leg not in LEG_NAMES]
         if missing or unknown:
-            raise ProblemError("stance", f"must have a bool for exactly the legs {LEG_NAMES}; "
-                                         f"missing {missing}, unknown {unknown}")
+            raise ProblemError(
+                "stance", f"must have a bool for exactly the legs {LEG_NAMES}; missing {missing}, unknown {unknown}"
+            )
         stance_legs = [leg for leg in LEG_NAMES if stance[leg]]
         swing_legs = [leg for leg in LEG_NAMES if not stance[leg]]
         without = [leg for leg in swing_legs if swing is None or leg not in swing]
@@ -209,8 +210,15 @@ class WholeBodyController:
             target, cols, part = swing[leg], rb.leg_idx_v[leg], rb.leg_slice[leg]
             jacobian = state.foot_jacobians_w[leg]
             ref = swing_joint_reference(
-                self.robot.legs[leg], target, state.base_pos_w, state.R_base_to_world, state.joint_pos_rad[part],
-                jacobian, cols, state.v, s.swing_velocity_damping_m,
+                self.robot.legs[leg],
+                target,
+                state.base_pos_w,
+                state.R_base_to_world,
+                state.joint_pos_rad[part],
+                jacobian,
+                cols,
+                state.v,
+                s.swing_velocity_damping_m,
             )
             tau = (
                 s.swing_kp * (ref.joints_rad - state.joint_pos_rad[part])

@@ -86,4 +86,3 @@ def desired_wrench_w(
     inertia, omega = state.inertia_com_w, state.base_ang_vel_w
     moment = inertia @ desired_angular_acceleration_w(state, reference, settings) + cross(omega, inertia @ omega)
     return np.concatenate([mass_kg * (com_acc_w - gravity_w), moment])
-

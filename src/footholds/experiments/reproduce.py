@@ -59,31 +59,56 @@ def reproduce(quick: bool = False, progress=None) -> Reproduction:
     for name, settings in RUNS.items():
         if progress is not None:
             progress(name)
-        result = run_closed_loop(robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0)))
+        result = run_closed_loop(
+            robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0))
+        )
         figures[name] = metrics(result, goal_x_m=goal, duration_s=duration)
         logs[name] = result.log
     if progress is not None:
         progress("patch")
-    patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", start_base_xy=(STAIRS_START_X_M, 0.0), angular="zero", workers=2)
+    patch = evaluate_foothold_patch(
+        robot, crawl(), stairs, "RF", start_base_xy=(STAIRS_START_X_M, 0.0), angular="zero", workers=2
+    )
     return Reproduction(figures, logs, patch, duration, quick)
 
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
     """DIR/report.md and its figures; returns the file names written."""
 
-    plot_comparison({"L_dot = 0 (convex)": rep.logs["zero"], "nonlinear": rep.logs["nonlinear"]}, out / "fig5_pitch_rate.png",
-                    ("pitch_rate", "pitch"))
-    plot_comparison({"convex (L_dot tracked)": rep.logs["convex"], "nonlinear": rep.logs["nonlinear"]},
-                    out / "fig7_convex_vs_nonlinear.png", ("com_y", "com_vel_y", "pitch"))
+    plot_comparison(
+        {"L_dot = 0 (convex)": rep.logs["zero"], "nonlinear": rep.logs["nonlinear"]},
+        out / "fig5_pitch_rate.png",
+        ("pitch_rate", "pitch"),
+    )
+    plot_comparison(
+        {"convex (L_dot tracked)": rep.logs["convex"], "nonlinear": rep.logs["nonlinear"]},
+        out / "fig7_convex_vs_nonlinear.png",
+        ("com_y", "com_vel_y", "pitch"),
+    )
     p = rep.patch
-    plot_patch(out / "fig6_patch.png", p.cells_w, p.geometry.safe, p.dynamics.evaluated, p.dynamics.feasible,
-               p.dynamics.cost, p.nominal_w, p.selected_w, "stairs, RF, L_dot = 0")
+    plot_patch(
+        out / "fig6_patch.png",
+        p.cells_w,
+        p.geometry.safe,
+        p.dynamics.evaluated,
+        p.dynamics.feasible,
+        p.dynamics.cost,
+        p.nominal_w,
+        p.selected_w,
+        "stairs, RF, L_dot = 0",
+    )
     for name, log in rep.logs.items():
         plot_tracking(log, out / f"tracking_{name}.png", f"stairs, {name}")
     write_json_atomic(out / "metrics.json", rep.figures)
     write_bytes_atomic(out / "report.md", _markdown(rep).encode("utf-8"))
-    return ["report.md", "metrics.json", "fig5_pitch_rate.png", "fig6_patch.png", "fig7_convex_vs_nonlinear.png",
-            *(f"tracking_{name}.png" for name in rep.logs)]
+    return [
+        "report.md",
+        "metrics.json",
+        "fig5_pitch_rate.png",
+        "fig6_patch.png",
+        "fig7_convex_vs_nonlinear.png",
+        *(f"tracking_{name}.png" for name in rep.logs),
+    ]
 
 
 def _markdown(rep: Reproduction) -> str:
@@ -118,7 +143,7 @@ references from the named formulation, a whole-body controller (force QP) at 500
 ![pitch rate](fig5_pitch_rate.png)
 
 The ratio of peak pitch rates is **{pitch_ratio:.2f}** (L̇ = 0 / nonlinear); the ratio of RMS pitch
-rates is **{rms_ratio:.2f}** ({zero['pitch_rate_rms_rad_s']:.3f} against {nl['pitch_rate_rms_rad_s']:.3f} rad/s).
+rates is **{rms_ratio:.2f}** ({zero["pitch_rate_rms_rad_s"]:.3f} against {nl["pitch_rate_rms_rad_s"]:.3f} rad/s).
 The paper shows a visibly larger pitch rate with L̇ = 0. A peak ratio far from the RMS ratio
 comes from single spikes (touch-down impacts), not from the whole motion. Here both references
 pitch the base with the stairs: the convex one follows the designed orientation, the nonlinear
@@ -142,10 +167,10 @@ paper the nonlinear formulation moves the way-points and reduces the lateral mot
 
 ## Computation times
 
-The planner's median time per step is {1e3 * cv['planner_time_per_step_s']['median']:.0f} ms with the
-convex formulation and {1e3 * nl['planner_time_per_step_s']['median']:.0f} ms with the nonlinear one.
+The planner's median time per step is {1e3 * cv["planner_time_per_step_s"]["median"]:.0f} ms with the
+convex formulation and {1e3 * nl["planner_time_per_step_s"]["median"]:.0f} ms with the nonlinear one.
 Each step includes the geometric checks, the dynamic foothold check and the reference solve over
-two sub-horizons. The paper reports {PAPER['convex_s']} s and {PAPER['nonlinear_s']} s per
+two sub-horizons. The paper reports {PAPER["convex_s"]} s and {PAPER["nonlinear_s"]} s per
 optimization.
 
 ## Where this differs from the paper

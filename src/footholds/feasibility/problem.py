@@ -200,10 +200,11 @@ class TransitionProblem:
             object.__setattr__(self, "max_normal_force_n", f_max)
         object.__setattr__(self, "boundary", _boundary_orders(self.boundary))
         object.__setattr__(self, "angular", AngularMode(choice(self.angular, "angular", ANGULAR_MODES)))
-        object.__setattr__(self, "constraints", ConstraintMode(choice(self.constraints, "constraints", CONSTRAINT_MODES)))
-        if self.angular == "bounded":
-            if self.angular_bound_nm is None:
-                raise ProblemError("angular_bound", 'is required when angular is "bounded" [N m]')
+        object.__setattr__(
+            self, "constraints", ConstraintMode(choice(self.constraints, "constraints", CONSTRAINT_MODES))
+        )
+        if self.angular == "bounded" and self.angular_bound_nm is None:
+            raise ProblemError("angular_bound", 'is required when angular is "bounded" [N m]')
         if self.angular_bound_nm is not None:
             bound = number(self.angular_bound_nm, "angular_bound", low=0.0)
             object.__setattr__(self, "angular_bound_nm", bound)
@@ -224,12 +225,16 @@ class TransitionProblem:
         if counts is None:
             counts = (len(self.phases),) if not waypoints else None
             if counts is None:
-                raise ProblemError("subhorizon_phases", "is required with waypoints: how many phases each sub-horizon spans")
+                raise ProblemError(
+                    "subhorizon_phases", "is required with waypoints: how many phases each sub-horizon spans"
+                )
         if isinstance(counts, (str, bytes)) or not isinstance(counts, (list, tuple)) or not counts:
             raise ProblemError("subhorizon_phases", "must be a non-empty list of phase counts")
         counts = tuple(number(c, f"subhorizon_phases[{i}]", low=1, integer=True) for i, c in enumerate(counts))
         if sum(counts) != len(self.phases):
-            raise ProblemError("subhorizon_phases", f"must add up to the number of phases ({len(self.phases)}), got {list(counts)}")
+            raise ProblemError(
+                "subhorizon_phases", f"must add up to the number of phases ({len(self.phases)}), got {list(counts)}"
+            )
         if len(waypoints) != len(counts) - 1:
             raise ProblemError(
                 "waypoints",
@@ -261,7 +266,9 @@ class TransitionProblem:
         return replace(
             self,
             phases=self.phases[ranges[first].start : ranges[stop - 1].stop],
-            initial=states[first], final=states[stop], waypoints=states[first + 1 : stop],
+            initial=states[first],
+            final=states[stop],
+            waypoints=states[first + 1 : stop],
             subhorizon_phases=self.subhorizon_phases[first:stop],
         )
 
@@ -275,8 +282,13 @@ class TransitionProblem:
             return [self]
         states = self.boundary_states()
         return [
-            self._derived(phases=tuple(self.phases[j] for j in phases), initial=states[i], final=states[i + 1],
-                          waypoints=(), subhorizon_phases=(len(phases),))
+            self._derived(
+                phases=tuple(self.phases[j] for j in phases),
+                initial=states[i],
+                final=states[i + 1],
+                waypoints=(),
+                subhorizon_phases=(len(phases),),
+            )
             for i, phases in enumerate(self.subhorizon_phase_ranges())
         ]
 
@@ -353,8 +365,7 @@ class TransitionProblem:
         """The same problem with every position moved by ``offset_w`` [m]."""
         offset = np.asarray(offset_w, dtype=float)
         phases = tuple(
-            Phase(p.duration_s, {k: v + offset for k, v in p.contacts.items()}, dict(p.normals))
-            for p in self.phases
+            Phase(p.duration_s, {k: v + offset for k, v in p.contacts.items()}, dict(p.normals)) for p in self.phases
         )
         return replace(
             self,
@@ -388,6 +399,7 @@ def _boundary_orders(value) -> tuple[str, ...]:
 
 def _state_key(obj):
     """Comparable snapshot of a frozen dataclass holding numpy arrays."""
+
     def key(v):
         if isinstance(v, np.ndarray):
             return ("array", v.shape, tuple(v.ravel().tolist()))

@@ -128,6 +128,7 @@ class TransitionResult:
     @classmethod
     def from_dict(cls, data: Mapping, problem: TransitionProblem | None = None) -> TransitionResult:
         """Inverse of :meth:`to_dict` (extra keys such as "verification" are ignored)."""
+
         def segments(key):
             return tuple(
                 ComSegment(float(s["t_start"]), float(s["t_end"]), frozen_array(s["control_points"]))
@@ -137,12 +138,22 @@ class TransitionResult:
         samples = tuple(_sample_from_dict(s) for s in data.get("samples", []))
         offsets = tuple((frozen_array(w["com"]), frozen_array(w["com_acc"])) for w in data.get("waypoint_offsets", []))
         return cls(
-            feasible=bool(data["feasible"]), status=status_of(str(data["status"])), cost=data.get("cost"),
-            formulation=data["formulation"], angular=data["angular"], constraints=data["constraints"],
-            solver=data["solver"], build_time_s=float(data["build_time_s"]),
-            solve_time_s=float(data["solve_time_s"]), com=segments("com"), samples=samples,
-            iterations=data.get("iterations"), name=data.get("name"), problem=problem,
-            failed_subhorizon=data.get("failed_subhorizon"), orientation_segments=segments("orientation"),
+            feasible=bool(data["feasible"]),
+            status=status_of(str(data["status"])),
+            cost=data.get("cost"),
+            formulation=data["formulation"],
+            angular=data["angular"],
+            constraints=data["constraints"],
+            solver=data["solver"],
+            build_time_s=float(data["build_time_s"]),
+            solve_time_s=float(data["solve_time_s"]),
+            com=segments("com"),
+            samples=samples,
+            iterations=data.get("iterations"),
+            name=data.get("name"),
+            problem=problem,
+            failed_subhorizon=data.get("failed_subhorizon"),
+            orientation_segments=segments("orientation"),
             waypoint_offsets=offsets,
         )
 
@@ -171,8 +182,12 @@ def _sample_from_dict(s: Mapping) -> Sample:
         o = s["orientation"]
         orientation = (frozen_array(o["theta"]), frozen_array(o["theta_dot"]), frozen_array(o["theta_ddot"]))
     return Sample(
-        float(s["t"]), int(s["phase"]), frozen_array(s["L_dot"]), frozen_array(s["L_dot_ref"]),
-        MappingProxyType({leg: frozen_array(f) for leg, f in s["forces"].items()}), orientation,
+        float(s["t"]),
+        int(s["phase"]),
+        frozen_array(s["L_dot"]),
+        frozen_array(s["L_dot_ref"]),
+        MappingProxyType({leg: frozen_array(f) for leg, f in s["forces"].items()}),
+        orientation,
     )
 
 
@@ -183,10 +198,15 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
     """
     first = parts[0]
     common = dict(
-        formulation=first.formulation, angular=first.angular, constraints=first.constraints,
-        solver=first.solver, build_time_s=sum(p.build_time_s for p in parts),
+        formulation=first.formulation,
+        angular=first.angular,
+        constraints=first.constraints,
+        solver=first.solver,
+        build_time_s=sum(p.build_time_s for p in parts),
         solve_time_s=sum(p.solve_time_s for p in parts),
-        iterations=sum(p.iterations or 0 for p in parts), name=problem.name, problem=problem,
+        iterations=sum(p.iterations or 0 for p in parts),
+        name=problem.name,
+        problem=problem,
     )
     failed = next((i for i, p in enumerate(parts) if not p.feasible), None)
     if failed is not None or len(parts) < problem.n_subhorizons:

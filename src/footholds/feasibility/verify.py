@@ -76,7 +76,9 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     if not result.feasible:
         return VerificationReport(ok=True, checked=False, tolerance_n=tol, reason="nothing to verify: infeasible")
     if len(result.com) != problem.n_subhorizons:
-        return VerificationReport(False, True, tol, reason=f"{len(result.com)} CoM segments for {problem.n_subhorizons} sub-horizons")
+        return VerificationReport(
+            False, True, tol, reason=f"{len(result.com)} CoM segments for {problem.n_subhorizons} sub-horizons"
+        )
     context = _Context(result, problem)
     wrench_res = friction = bound = angular = ref_err = 0.0
     coms, accs, refs = _at_samples(result, context)
@@ -86,7 +88,9 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         group, legs = [result.samples[k] for k in members], list(phase.legs)
         wrong = next((s for s in group if sorted(s.forces) != sorted(legs)), None)
         if wrong is not None:
-            return VerificationReport(False, True, tol, reason=f"sample at t={wrong.t_s}: forces for {sorted(wrong.forces)}, contacts {legs}")
+            return VerificationReport(
+                False, True, tol, reason=f"sample at t={wrong.t_s}: forces for {sorted(wrong.forces)}, contacts {legs}"
+            )
         forces = np.array([[s.forces[leg] for leg in legs] for s in group])  # (samples, legs, 3)
         l_dot = np.array([s.l_dot for s in group])
         l_dot_ref = np.array([s.l_dot_ref for s in group])
@@ -116,8 +120,19 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     ok = samples_ok and (dense_ok or problem.constraints == "sampled")
     reason = "" if ok else ("violations at the samples" if not samples_ok else "violations between the control points")
     return VerificationReport(
-        ok, True, tol, wrench_res, friction, bound, angular, ref_err, boundary,
-        dense_times, dense_res, dense_ok, reason,
+        ok,
+        True,
+        tol,
+        wrench_res,
+        friction,
+        bound,
+        angular,
+        ref_err,
+        boundary,
+        dense_times,
+        dense_res,
+        dense_ok,
+        reason,
     )
 
 

@@ -28,8 +28,11 @@ SWITCH_TOLERANCE_S = 1e-9  # [s] events closer than this are one (simultaneous) 
 
 def _finite(value: object, name: str) -> float:
     """``value`` as a float, or ProblemError(name) if it is not a finite real number."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not math.isfinite(value)
+    ):
         raise ProblemError(name, f"must be a finite number, got {value!r}")
     return float(value)
 
@@ -180,8 +183,7 @@ class Gait:
         for leg, lift_off in self.lift_off_phase.items():
             touch_down = lift_off + 1.0 - self.duty_factor  # may exceed 1: next cycle
             for offset, is_lift_off in ((lift_off, True), (touch_down, False)):
-                k = np.arange(math.floor(t_start_s / period_s - offset) - 1,
-                              math.ceil(t_end_s / period_s - offset) + 2)
+                k = np.arange(math.floor(t_start_s / period_s - offset) - 1, math.ceil(t_end_s / period_s - offset) + 2)
                 times = (k + offset) * period_s
                 inside = times[(times > t_start_s + tol) & (times < t_end_s - tol)]
                 events += [(float(t), leg, is_lift_off) for t in inside]
@@ -192,10 +194,14 @@ class Gait:
                 groups[-1].append(event)
             else:
                 groups.append([event])
-        return tuple(ContactSwitch(time_s=g[0][0],
-                                   lift_off=frozenset(leg for _, leg, lo in g if lo),
-                                   touch_down=frozenset(leg for _, leg, lo in g if not lo))
-                     for g in groups)
+        return tuple(
+            ContactSwitch(
+                time_s=g[0][0],
+                lift_off=frozenset(leg for _, leg, lo in g if lo),
+                touch_down=frozenset(leg for _, leg, lo in g if not lo),
+            )
+            for g in groups
+        )
 
     def csh(self, t_start_s: float, horizon_s: float) -> int:
         """Contact-switch horizon (Sec. III-A): number of non-simultaneous switches inside."""
@@ -260,8 +266,7 @@ class Gait:
             tracked |= switch.lift_off
         pieces: list[ContactPhase] = []
         for phase in phases:
-            edges = [phase.t_start_s, *(c for c in cuts if phase.t_start_s < c < phase.t_end_s),
-                     phase.t_end_s]
+            edges = [phase.t_start_s, *(c for c in cuts if phase.t_start_s < c < phase.t_end_s), phase.t_end_s]
             pieces += [ContactPhase(a, b, phase.stance) for a, b in zip(edges, edges[1:])]
         bounds = [t_start_s, *cuts, t_end_s]
         result, i = [], 0
@@ -269,7 +274,7 @@ class Gait:
             j = i
             while pieces[j].t_end_s != t_b:
                 j += 1
-            result.append(SubHorizon(t_a, t_b, tuple(pieces[i:j + 1]), tuple(group)))
+            result.append(SubHorizon(t_a, t_b, tuple(pieces[i : j + 1]), tuple(group)))
             i = j + 1
         return tuple(result)
 
@@ -298,11 +303,11 @@ def crawl(period_s: float = 4.0, duty_factor: float = 0.9) -> Gait:
     """
     duty_factor = _finite(duty_factor, "duty_factor")
     if not 0.75 < duty_factor < 1.0:
-        raise ProblemError("duty_factor", f"a crawl needs duty_factor in (0.75, 1) so that one "
-                           f"leg at most swings, got {duty_factor}")
+        raise ProblemError(
+            "duty_factor", f"a crawl needs duty_factor in (0.75, 1) so that one leg at most swings, got {duty_factor}"
+        )
     d = (duty_factor - 0.75) / 2.0
-    return Gait("crawl", period_s, duty_factor,
-                {"LH": d, "LF": 0.25 + d, "RH": 0.5 + d, "RF": 0.75 + d})
+    return Gait("crawl", period_s, duty_factor, {"LH": d, "LF": 0.25 + d, "RH": 0.5 + d, "RF": 0.75 + d})
 
 
 def trot(period_s: float = 0.6, duty_factor: float = 0.6) -> Gait:

@@ -19,9 +19,22 @@ from ..validation import choice, field_prefix
 
 ROBOTS = ("hyq",)
 PROBLEM_KEYS = {
-    "name", "robot", "mass", "inertia", "friction", "max_normal_force", "phases", "initial",
-    "final", "boundary", "angular", "angular_bound", "constraints", "samples_per_phase",
-    "waypoints", "subhorizon_phases",
+    "name",
+    "robot",
+    "mass",
+    "inertia",
+    "friction",
+    "max_normal_force",
+    "phases",
+    "initial",
+    "final",
+    "boundary",
+    "angular",
+    "angular_bound",
+    "constraints",
+    "samples_per_phase",
+    "waypoints",
+    "subhorizon_phases",
 }
 REQUIRED_KEYS = ("friction", "phases", "initial", "final")
 PHASE_KEYS = {"duration", "contacts", "normals"}
@@ -95,18 +108,29 @@ def problem_from_dict(data) -> TransitionProblem:
         "waypoints": tuple(parsed_waypoints),
         "subhorizon_phases": data.get("subhorizon_phases"),
     }
-    for key, attr in (("boundary", "boundary"), ("angular", "angular"), ("constraints", "constraints"),
-                      ("samples_per_phase", "samples_per_phase")):
+    for key, attr in (
+        ("boundary", "boundary"),
+        ("angular", "angular"),
+        ("constraints", "constraints"),
+        ("samples_per_phase", "samples_per_phase"),
+    ):
         if key in data:
             optional[attr] = data[key]
     return TransitionProblem(
-        phases=tuple(parsed), initial=states["initial"], final=states["final"], mass_kg=mass,
-        inertia_body=inertia, friction=data["friction"], robot=robot, **optional,
+        phases=tuple(parsed),
+        initial=states["initial"],
+        final=states["final"],
+        mass_kg=mass,
+        inertia_body=inertia,
+        friction=data["friction"],
+        robot=robot,
+        **optional,
     )
 
 
 def problem_to_dict(problem: TransitionProblem) -> dict:
     """The JSON form of a problem (mass and inertia written explicitly)."""
+
     def state(s: BoundaryState) -> dict:
         return {key: getattr(s, key).tolist() for key in sorted(STATE_KEYS)}
 
@@ -153,7 +177,9 @@ def read_json(path) -> object:
     try:
         return json.loads(text)
     except json.JSONDecodeError as error:
-        raise ProblemError(str(path), f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+        raise ProblemError(
+            str(path), f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}"
+        ) from None
     except RecursionError:
         raise ProblemError(str(path), "JSON nested too deeply") from None
 
@@ -186,5 +212,3 @@ def problems_from_data(data) -> list[TransitionProblem]:
         with field_prefix("" if single else f"[{i}]"):
             problems.append(problem_from_dict(item))
     return problems
-
-

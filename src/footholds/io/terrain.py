@@ -45,8 +45,15 @@ from .files import write_bytes_atomic
 
 PNG_MAX_VALUE = {8: 255, 16: 65535}
 SCENARIO_KEYS = ("scenario", "params")
-HEIGHTMAP_KEYS = ("heightmap", "resolution_m", "origin_xy_m", "height_scale_m", "height_offset_m", "name",
-                  "edge_threshold_m")
+HEIGHTMAP_KEYS = (
+    "heightmap",
+    "resolution_m",
+    "origin_xy_m",
+    "height_scale_m",
+    "height_offset_m",
+    "name",
+    "edge_threshold_m",
+)
 
 
 class PngScale(NamedTuple):
@@ -58,14 +65,21 @@ class PngScale(NamedTuple):
 
 # ---- .npy and .npz ------------------------------------------------------------------------
 
+
 def save_npy(path, heightmap: HeightMap) -> None:
     """Write the bare (ny, nx) height array; resolution and origin are not stored."""
     _check_heightmap(heightmap)
     _write_atomic(path, lambda handle: np.save(handle, heightmap.heights_m, allow_pickle=False))
 
 
-def load_npy(path, resolution_m: float, origin_xy_m=(0.0, 0.0), *, name: str | None = None,
-             edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M) -> HeightMap:
+def load_npy(
+    path,
+    resolution_m: float,
+    origin_xy_m=(0.0, 0.0),
+    *,
+    name: str | None = None,
+    edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
+) -> HeightMap:
     """A HeightMap from a bare .npy height array [m] and the grid metadata given here."""
     heights = _load_array(path, "path")
     with _errors_from(path, "heights_m"):
@@ -77,9 +91,13 @@ def save_terrain(path, heightmap: HeightMap) -> None:
     _check_heightmap(heightmap)
     if Path(path).suffix.lower() != ".npz":
         raise ProblemError("path", f"a saved terrain is a .npz file, got {str(path)!r}")
-    fields = {"heights_m": heightmap.heights_m, "resolution_m": heightmap.resolution_m,
-              "origin_xy_m": np.array(heightmap.origin_xy_m), "name": np.array(heightmap.name),
-              "edge_threshold_m": heightmap.edge_threshold_m}
+    fields = {
+        "heights_m": heightmap.heights_m,
+        "resolution_m": heightmap.resolution_m,
+        "origin_xy_m": np.array(heightmap.origin_xy_m),
+        "name": np.array(heightmap.name),
+        "edge_threshold_m": heightmap.edge_threshold_m,
+    }
     _write_atomic(path, lambda handle: np.savez_compressed(handle, **fields))
 
 
@@ -94,15 +112,28 @@ def _load_npz(path: Path) -> HeightMap:
     if missing := sorted(expected - set(stored)):
         raise ProblemError(missing[0], f"is missing from {str(path)!r} (a terrain .npz holds {sorted(expected)})")
     with _errors_from(path):
-        return HeightMap(stored["heights_m"], float(stored["resolution_m"]), stored["origin_xy_m"].tolist(),
-                         str(stored["name"]), float(stored["edge_threshold_m"]))
+        return HeightMap(
+            stored["heights_m"],
+            float(stored["resolution_m"]),
+            stored["origin_xy_m"].tolist(),
+            str(stored["name"]),
+            float(stored["edge_threshold_m"]),
+        )
 
 
 # ---- PNG ----------------------------------------------------------------------------------
 
-def load_png(path, resolution_m: float, height_scale_m: float, origin_xy_m=(0.0, 0.0),
-             height_offset_m: float = 0.0, *, name: str | None = None,
-             edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M) -> HeightMap:
+
+def load_png(
+    path,
+    resolution_m: float,
+    height_scale_m: float,
+    origin_xy_m=(0.0, 0.0),
+    height_offset_m: float = 0.0,
+    *,
+    name: str | None = None,
+    edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
+) -> HeightMap:
     """A HeightMap from an 8- or 16-bit grayscale PNG (conventions in the module docstring)."""
     heights = _png_heights(path, "path", height_scale_m, height_offset_m)
     with _errors_from(path, "heights_m"):
@@ -156,6 +187,7 @@ def _read_png(path, field: str) -> tuple[np.ndarray, int]:
 
 # ---- terrain descriptions -----------------------------------------------------------------
 
+
 def load_terrain(path) -> Terrain:
     """A terrain from a JSON/YAML description (module docstring) or a ``.npz`` saved terrain."""
     path = Path(path)
@@ -163,20 +195,25 @@ def load_terrain(path) -> Terrain:
     if suffix == ".npz":
         return _load_npz(path)
     if suffix not in (".json", ".yaml", ".yml"):
-        raise ProblemError("path", f"a terrain file is .json, .yaml, .yml or .npz, got {str(path)!r} "
-                           "(bare .npy and .png maps need load_npy / load_png with the grid metadata)")
+        raise ProblemError(
+            "path",
+            f"a terrain file is .json, .yaml, .yml or .npz, got {str(path)!r} "
+            "(bare .npy and .png maps need load_npy / load_png with the grid metadata)",
+        )
     data = _parse(path, suffix)
     if not isinstance(data, Mapping):
-        raise ProblemError("", f"{str(path)!r} must hold a mapping with a 'scenario' or a 'heightmap' key, "
-                           f"got {type(data).__name__}")
+        raise ProblemError(
+            "", f"{str(path)!r} must hold a mapping with a 'scenario' or a 'heightmap' key, got {type(data).__name__}"
+        )
     if "scenario" in data and "heightmap" in data:
         raise ProblemError("heightmap", "give either 'scenario' or 'heightmap', not both")
     if "scenario" in data:
         return _scenario_from(data)
     if "heightmap" in data:
         return _heightmap_from(data, path)
-    raise ProblemError("scenario", f"{str(path)!r} needs a 'scenario' (a built-in terrain) or a 'heightmap' "
-                       "(a .npy or .png file) key")
+    raise ProblemError(
+        "scenario", f"{str(path)!r} needs a 'scenario' (a built-in terrain) or a 'heightmap' (a .npy or .png file) key"
+    )
 
 
 def _scenario_from(data: Mapping) -> Terrain:
@@ -205,8 +242,10 @@ def _heightmap_from(data: Mapping, path: Path) -> HeightMap:
         raise ProblemError("resolution_m", "is required: the cell size [m] of the heightmap")
     if kind == ".png":
         if "height_scale_m" not in data:
-            raise ProblemError("height_scale_m", "is required for a PNG heightmap: the height [m] of the "
-                               "brightest pixel above height_offset_m")
+            raise ProblemError(
+                "height_scale_m",
+                "is required for a PNG heightmap: the height [m] of the brightest pixel above height_offset_m",
+            )
         heights = _png_heights(target, "heightmap", data["height_scale_m"], data.get("height_offset_m", 0.0))
     else:
         for key in ("height_scale_m", "height_offset_m"):
@@ -214,8 +253,13 @@ def _heightmap_from(data: Mapping, path: Path) -> HeightMap:
                 raise ProblemError(key, "is for PNG heightmaps only (a .npy holds heights in metres)")
         heights = _load_array(target, "heightmap")
     with _errors_from(target, "heights_m", renamed_to="heightmap"):
-        return HeightMap(heights, data["resolution_m"], data.get("origin_xy_m", (0.0, 0.0)),
-                         data.get("name", path.stem), data.get("edge_threshold_m", DEFAULT_EDGE_THRESHOLD_M))
+        return HeightMap(
+            heights,
+            data["resolution_m"],
+            data.get("origin_xy_m", (0.0, 0.0)),
+            data.get("name", path.stem),
+            data.get("edge_threshold_m", DEFAULT_EDGE_THRESHOLD_M),
+        )
 
 
 def _parse(path: Path, suffix: str):
@@ -228,8 +272,9 @@ def _parse(path: Path, suffix: str):
         try:
             return json.loads(text)
         except json.JSONDecodeError as error:
-            raise ProblemError("path", f"{str(path)!r} is not valid JSON: {error.msg} at line {error.lineno} "
-                               f"column {error.colno}") from None
+            raise ProblemError(
+                "path", f"{str(path)!r} is not valid JSON: {error.msg} at line {error.lineno} column {error.colno}"
+            ) from None
 
     try:
         return yaml.safe_load(text)
@@ -239,6 +284,7 @@ def _parse(path: Path, suffix: str):
 
 # ---- helpers ------------------------------------------------------------------------------
 
+
 def _check_keys(data: Mapping, allowed: tuple[str, ...]) -> None:
     for key in data:
         if key not in allowed:
@@ -247,8 +293,11 @@ def _check_keys(data: Mapping, allowed: tuple[str, ...]) -> None:
 
 def _check_heightmap(heightmap) -> None:
     if not isinstance(heightmap, HeightMap):
-        raise ProblemError("heightmap", f"must be a HeightMap (footholds.terrain.HeightMap), got "
-                           f"{type(heightmap).__name__}; rasterize other terrains with HeightMap.from_terrain")
+        raise ProblemError(
+            "heightmap",
+            f"must be a HeightMap (footholds.terrain.HeightMap), got "
+            f"{type(heightmap).__name__}; rasterize other terrains with HeightMap.from_terrain",
+        )
 
 
 def _existing(path, field: str) -> Path:

@@ -164,14 +164,27 @@ def plan_setup(
 
     subs = gait.subhorizons(t0, cycles * gait.period_s)
     if any(not phase.stance for sub in subs for phase in sub.phases):
-        raise ProblemError("gait", f"the {gait.name} gait (duty factor {gait.duty_factor:g}) has flight phases "
-                           "with no foot on the ground, which a TransitionProblem cannot hold; use a "
-                           "duty factor that keeps a foot down (>= 0.5 for a trot)")
+        raise ProblemError(
+            "gait",
+            f"the {gait.name} gait (duty factor {gait.duty_factor:g}) has flight phases "
+            "with no foot on the ground, which a TransitionProblem cannot hold; use a "
+            "duty factor that keeps a foot down (>= 0.5 for a trot)",
+        )
     given = _initial_footholds(initial_footholds)
     if initial_state is not None and not isinstance(initial_state, BoundaryState):
         raise ProblemError("initial_state", f"must be a BoundaryState, got {type(initial_state).__name__}")
-    footholds = _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, cycles * gait.period_s,
-                                edge_margin_m, steady_state and not start_from_rest, given)
+    footholds = _plan_footholds(
+        robot,
+        gait,
+        terrain,
+        base_xy,
+        velocity,
+        t0,
+        cycles * gait.period_s,
+        edge_margin_m,
+        steady_state and not start_from_rest,
+        given,
+    )
     timeline = _Footholds(footholds)
     phases, normal_at = [], {}  # a foot stands on one foothold for many phases: one query each
     for sub in subs:
@@ -195,14 +208,21 @@ def plan_setup(
         states[0] = initial_state
     plural = "" if cycles == 1 else "s"
     data = dict(
-        mass_kg=robot.mass_kg, inertia_body=robot.inertia_body, friction=friction,
-        max_normal_force_n=max_normal_force_n, robot=robot.name,
+        mass_kg=robot.mass_kg,
+        inertia_body=robot.inertia_body,
+        friction=friction,
+        max_normal_force_n=max_normal_force_n,
+        robot=robot.name,
         name=f"{gait.name} {terrain.name} {cycles} cycle{plural}",
     )
     data.update(problem_fields)
     problem = TransitionProblem(
-        phases=tuple(phases), initial=states[0], final=states[-1], waypoints=tuple(states[1:-1]),
-        subhorizon_phases=tuple(len(s.phases) for s in subs), **data,
+        phases=tuple(phases),
+        initial=states[0],
+        final=states[-1],
+        waypoints=tuple(states[1:-1]),
+        subhorizon_phases=tuple(len(s.phases) for s in subs),
+        **data,
     )
     velocity.setflags(write=False)
     start_xy.setflags(write=False)
@@ -228,8 +248,9 @@ def _initial_footholds(value) -> dict[str, np.ndarray]:
     return out
 
 
-def _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge_margin_m,
-                    steady_state: bool, given: dict) -> list[FootholdEvent]:
+def _plan_footholds(
+    robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
+) -> list[FootholdEvent]:
     """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
 
     At ``t0`` a leg stands on its ``given`` foothold, else where the FRG put it at its last
@@ -243,16 +264,18 @@ def _plan_footholds(robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge
         if leg in given:
             p = given[leg]
         elif steady_state and leg in previous and gait.in_stance(leg, t0):
-            p = reference_foothold(robot, leg, base_xy(previous[leg]), velocity, stance_s, terrain,
-                                   edge_margin_m=edge_margin_m)
+            p = reference_foothold(
+                robot, leg, base_xy(previous[leg]), velocity, stance_s, terrain, edge_margin_m=edge_margin_m
+            )
         else:
             p = _on_ground(terrain, base_xy(t0) + feet_in_base[leg][:2])
         p.setflags(write=False)
         footholds.append(FootholdEvent(leg, t0, p))
     for switch in gait.switches(t0, horizon_s):
         for leg in sorted(switch.touch_down, key=LEGS.index):
-            p = reference_foothold(robot, leg, base_xy(switch.time_s), velocity, stance_s, terrain,
-                                   edge_margin_m=edge_margin_m)
+            p = reference_foothold(
+                robot, leg, base_xy(switch.time_s), velocity, stance_s, terrain, edge_margin_m=edge_margin_m
+            )
             p.setflags(write=False)
             footholds.append(FootholdEvent(leg, switch.time_s, p))
     return footholds
@@ -278,12 +301,14 @@ def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start
     states = []
     for i in range(len(times)):
         still = start_from_rest and i == 0
-        states.append(BoundaryState(
-            com=com[i],
-            com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
-            orientation=[0.0, pitch[i], 0.0],
-            orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0],
-        ))
+        states.append(
+            BoundaryState(
+                com=com[i],
+                com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
+                orientation=[0.0, pitch[i], 0.0],
+                orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0],
+            )
+        )
     return states
 
 

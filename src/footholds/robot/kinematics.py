@@ -191,8 +191,10 @@ class LegModel:
             _vector(standing_joints_rad, "LegModel.standing_joints_rad", "[rad]"),
         )
         return cls(
-            standing_joints_rad=standing_joints_rad, joint_axis_signs=joint_axis_signs,
-            foot_in_base_standing=foot_in_base, **fields,
+            standing_joints_rad=standing_joints_rad,
+            joint_axis_signs=joint_axis_signs,
+            foot_in_base_standing=foot_in_base,
+            **fields,
         )
 
     def __reduce__(self):

@@ -277,7 +277,8 @@ def _foot_sphere_radius(pin, model, path: str, frames: dict[str, str]) -> float:
             float(g.geometry.radius)
             for foot in feet
             for g in geometry.geometryObjects
-            if type(g.geometry).__name__ == "Sphere" and g.parentJoint == foot.parentJoint
+            if type(g.geometry).__name__ == "Sphere"
+            and g.parentJoint == foot.parentJoint
             and np.allclose(g.placement.translation, foot.placement.translation, atol=1e-9)
         ]
     if not radii:
@@ -288,9 +289,15 @@ def _foot_sphere_radius(pin, model, path: str, frames: dict[str, str]) -> float:
     return radii[0]
 
 
-def from_urdf(path, *, foot_frames: Mapping[str, str] | None = None, name: str | None = None,
-              standing_joints: Mapping | None = None, foot_radius_m: float | None = None,
-              srdf_path=None) -> RobotModel:
+def from_urdf(
+    path,
+    *,
+    foot_frames: Mapping[str, str] | None = None,
+    name: str | None = None,
+    standing_joints: Mapping | None = None,
+    foot_radius_m: float | None = None,
+    srdf_path=None,
+) -> RobotModel:
     """Read a quadruped URDF with pinocchio (free-flyer base) into a :class:`RobotModel`.
 
     Args:
@@ -376,8 +383,16 @@ def from_urdf(path, *, foot_frames: Mapping[str, str] | None = None, name: str |
         foot_radius_m = _foot_sphere_radius(pin, model, path, frames)
     radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
     base_height_m = radius - min(p[2] for p in feet_standing.values())
-    return RobotModel(name or model.name, pin.computeTotalMass(model), inertia_body, com_in_base,
-                      legs, radius, base_height_m, urdf_path=path)
+    return RobotModel(
+        name or model.name,
+        pin.computeTotalMass(model),
+        inertia_body,
+        com_in_base,
+        legs,
+        radius,
+        base_height_m,
+        urdf_path=path,
+    )
 
 
 @functools.lru_cache(maxsize=1)
@@ -389,8 +404,10 @@ def hyq() -> RobotModel:
         raise RobotModelError(f"the HyQ model needs example-robot-data: {_INSTALL}") from exc
     robot = example_robot_data.load("hyq")
     standing = {
-        leg: [robot.q0[robot.model.joints[robot.model.getJointId(f"{leg.lower()}_{j}_joint")].idx_q]
-              for j in ("haa", "hfe", "kfe")]
+        leg: [
+            robot.q0[robot.model.joints[robot.model.getJointId(f"{leg.lower()}_{j}_joint")].idx_q]
+            for j in ("haa", "hfe", "kfe")
+        ]
         for leg in LEG_NAMES
     }
     return from_urdf(robot.urdf, name="hyq", standing_joints=standing)

@@ -53,9 +53,12 @@ def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> ran
     """The sub-horizons whose phases stand ``leg`` on ``nominal_w`` (a contiguous range)."""
     nominal = np.asarray(nominal_w, float)
     hits = [
-        i for i, phases in enumerate(problem.subhorizon_phase_ranges())
-        if any(leg in problem.phases[j].contacts and np.allclose(problem.phases[j].contacts[leg], nominal, atol=1e-9)
-               for j in phases)
+        i
+        for i, phases in enumerate(problem.subhorizon_phase_ranges())
+        if any(
+            leg in problem.phases[j].contacts and np.allclose(problem.phases[j].contacts[leg], nominal, atol=1e-9)
+            for j in phases
+        )
     ]
     if not hits:
         raise ProblemError("nominal", f"{leg} never stands on {nominal.round(4).tolist()} in this problem")
@@ -114,7 +117,11 @@ def evaluate_patch(
     nominal = np.asarray(nominal_w, float)
     # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
     # the NLP, are then set up once and inherited by the workers.
-    evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(todo)) if formulation == "convex" and todo else None
+    evaluator = (
+        CandidateEvaluator(local, leg, nominal, expected_candidates=len(todo))
+        if formulation == "convex" and todo
+        else None
+    )
     if evaluator is not None:  # the sub-horizons whose relaxation settles cells, all cells at once
         evaluator.screen(np.array([cells[i] for i in todo]), [normals[i] for i in todo])
         # Cells with the most QPs left go first (a convex verdict does not depend on the order):
@@ -232,7 +239,9 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
             verdict = job.evaluator.evaluate(candidate_w, normal_w)
             answers.append((verdict.feasible, verdict.cost))
         else:
-            from ..feasibility.nonlinear.solve import nonlinear_verdict  # CasADi, a heavy import: loaded at the first nonlinear solve
+            from ..feasibility.nonlinear.solve import (
+                nonlinear_verdict,
+            )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
             moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w)
             verdict = nonlinear_verdict(moved, warm_start=previous)
@@ -296,8 +305,9 @@ def _evaluate_share(job: _Job, share: list[int], connection) -> None:
         connection.close()
 
 
-def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps, nominal_w,
-                    rule: str = "closest") -> tuple[int, ...] | None:
+def select_foothold(
+    cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps, nominal_w, rule: str = "closest"
+) -> tuple[int, ...] | None:
     """The chosen cell's index by ``rule`` (see SELECTION_RULES), or None if no cell is both
     geometrically safe and dynamically feasible."""
     choice(rule, "rule", SELECTION_RULES)
@@ -312,8 +322,16 @@ def select_foothold(cells_w: np.ndarray, safe: np.ndarray, dynamic: DynamicMaps,
     return tuple(int(i) for i in np.unravel_index(flat, ok.shape))
 
 
-def search_nearest_first(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
-                         *, formulation: str = "convex", normals_w: np.ndarray | None = None):
+def search_nearest_first(
+    problem: TransitionProblem,
+    leg: str,
+    nominal_w,
+    cells_w: np.ndarray,
+    safe: np.ndarray,
+    *,
+    formulation: str = "convex",
+    normals_w: np.ndarray | None = None,
+):
     """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
     normals as for :func:`evaluate_patch`.
 
@@ -362,7 +380,9 @@ def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, for
     if formulation == "convex":
         result = solve_convex(candidate)
     else:
-        from ..feasibility.nonlinear.solve import solve_nonlinear  # CasADi, a heavy import: loaded at the first nonlinear solve
+        from ..feasibility.nonlinear.solve import (
+            solve_nonlinear,
+        )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
         result = solve_nonlinear(candidate)
     # Sampled constraints promise nothing between the samples: no dense check needed.
@@ -370,8 +390,16 @@ def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, for
     return result, (verify(result, candidate, dense_per_phase=dense) if result.feasible else None)
 
 
-def confirm_selection(problem: TransitionProblem, leg: str, nominal_w, cells_w: np.ndarray, safe: np.ndarray,
-                      dynamic: DynamicMaps, rule: str = "closest", normals_w: np.ndarray | None = None):
+def confirm_selection(
+    problem: TransitionProblem,
+    leg: str,
+    nominal_w,
+    cells_w: np.ndarray,
+    safe: np.ndarray,
+    dynamic: DynamicMaps,
+    rule: str = "closest",
+    normals_w: np.ndarray | None = None,
+):
     """Select by ``rule``, then solve the chosen cell's problem in full and re-check it
     (on its terrain normal, ``normals_w`` as for :func:`evaluate_patch`).
 

@@ -125,8 +125,9 @@ class GeometricSettings:
         }
         for f in fields(self):
             low, low_open, high, integer = limits[f.name]
-            value = number(getattr(self, f.name), f"settings.{f.name}", low=low, low_open=low_open,
-                           high=high, integer=integer)
+            value = number(
+                getattr(self, f.name), f"settings.{f.name}", low=low, low_open=low_open, high=high, integer=integer
+            )
             object.__setattr__(self, f.name, value)
 
 
@@ -228,8 +229,9 @@ def evaluate_geometry(
     if base_height_m is None:
         heights = np.full(samples, float(terrain.height(base_xy[0], base_xy[1])) + robot.standing_base_height_m)
     elif np.ndim(base_height_m) == 0:
-        heights = np.full(samples, number(base_height_m, "base_height_m", low=-MAX_ABS_COORDINATE_M,
-                                          high=MAX_ABS_COORDINATE_M))
+        heights = np.full(
+            samples, number(base_height_m, "base_height_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M)
+        )
     else:
         heights = array(base_height_m, "base_height_m", (samples,), max_abs=MAX_ABS_COORDINATE_M)
 

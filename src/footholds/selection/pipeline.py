@@ -54,6 +54,7 @@ class FootholdPatch:
 
     def to_dict(self) -> dict:
         """The patch.json contract: cells, masks, cost (null where not feasible/evaluated)."""
+
         def grid(values):
             return np.asarray(values).tolist()
 
@@ -69,8 +70,11 @@ class FootholdPatch:
             "feasible": grid(self.dynamics.feasible),
             "cost": cost,
             "nominal": self.nominal_w.tolist(),
-            "selected": None if self.selected is None else {
-                "index": list(self.selected), "position": self.selected_w.tolist(),
+            "selected": None
+            if self.selected is None
+            else {
+                "index": list(self.selected),
+                "position": self.selected_w.tolist(),
                 "verified": bool(self.verification is not None and self.verification.ok),
             },
             "rule": self.rule,
@@ -117,10 +121,13 @@ def evaluate_foothold_patch(
     if search == "nearest_first" and (rule != "closest" or evaluate_all):
         raise ProblemError("search", 'nearest_first serves the rule "closest" on the safe cells only')
     if setup is None:
-        setup = plan_setup(robot, gait, terrain, velocity_w=velocity_w, cycles=cycles,
-                           start_base_xy=start_base_xy, **problem_fields)
+        setup = plan_setup(
+            robot, gait, terrain, velocity_w=velocity_w, cycles=cycles, start_base_xy=start_base_xy, **problem_fields
+        )
     elif not isinstance(setup, PlanSetup):
-        raise ProblemError("setup", f"must be a PlanSetup from footholds.planning.plan_setup, got {type(setup).__name__}")
+        raise ProblemError(
+            "setup", f"must be a PlanSetup from footholds.planning.plan_setup, got {type(setup).__name__}"
+        )
     velocity_w = setup.base_velocity_w
     t0 = setup.state_times_s[0]
     steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0 + 1e-9]
@@ -141,17 +148,49 @@ def evaluate_foothold_patch(
     # ... and its pitch follows the planned way-point orientations (the stairs pitch the base).
     pitches = np.interp(times, setup.state_times_s, [state.orientation[1] for state in setup.states])
     geometry = evaluate_geometry(
-        robot, terrain, leg, grid, lift_off_w=previous.foothold_w, base_xy_at_touchdown=base_xy,
-        base_height_m=np.array(heights), base_pitch=pitches, velocity_w=velocity_w, stance_duration_s=stance_s, settings=settings,
+        robot,
+        terrain,
+        leg,
+        grid,
+        lift_off_w=previous.foothold_w,
+        base_xy_at_touchdown=base_xy,
+        base_height_m=np.array(heights),
+        base_pitch=pitches,
+        velocity_w=velocity_w,
+        stance_duration_s=stance_s,
+        settings=settings,
     )
     if search == "nearest_first":
-        selected, dynamics, report = search_nearest_first(setup.problem, leg, nominal, cells_w, geometry.safe,
-                                                          formulation=formulation, normals_w=normals_w)
+        selected, dynamics, report = search_nearest_first(
+            setup.problem, leg, nominal, cells_w, geometry.safe, formulation=formulation, normals_w=normals_w
+        )
     else:
         mask = None if evaluate_all else geometry.safe
-        dynamics = evaluate_patch(setup.problem, leg, nominal, cells_w, formulation=formulation, mask=mask,
-                                  progress=progress, workers=workers, normals_w=normals_w)
-        selected, dynamics, report = confirm_selection(setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule,
-                                                       normals_w)
-    return FootholdPatch(leg, step.touch_down_time_s, nominal, cells_w, geometry, dynamics, selected, rule, setup,
-                         report, search, normals_w)
+        dynamics = evaluate_patch(
+            setup.problem,
+            leg,
+            nominal,
+            cells_w,
+            formulation=formulation,
+            mask=mask,
+            progress=progress,
+            workers=workers,
+            normals_w=normals_w,
+        )
+        selected, dynamics, report = confirm_selection(
+            setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule, normals_w
+        )
+    return FootholdPatch(
+        leg,
+        step.touch_down_time_s,
+        nominal,
+        cells_w,
+        geometry,
+        dynamics,
+        selected,
+        rule,
+        setup,
+        report,
+        search,
+        normals_w,
+    )

@@ -40,7 +40,9 @@ from .terrain_geometry import (
     terrain_geometry,
 )
 
-JOINT_NAMES: tuple[str, ...] = tuple(f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe"))
+JOINT_NAMES: tuple[str, ...] = tuple(
+    f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe")
+)
 """The 12 actuated joints, legs in ``LEG_NAMES`` order, each HAA, HFE, KFE."""
 
 FOOT_FRAMES = MappingProxyType({"LF": "lf_foot", "RF": "rf_foot", "LH": "lh_foot", "RH": "rh_foot"})
@@ -126,8 +128,10 @@ def prepare_urdf(urdf_path: str) -> str:
     Masses, centres of mass and joint placements are untouched.
     """
     if urdf_path is None or not os.path.isfile(urdf_path):
-        raise SimulatorError(f"URDF {urdf_path!r} does not exist; build the robot with footholds.robot.hyq() or "
-                             "from_urdf(path) so that robot.urdf_path is set")
+        raise SimulatorError(
+            f"URDF {urdf_path!r} does not exist; build the robot with footholds.robot.hyq() or "
+            "from_urdf(path) so that robot.urdf_path is set"
+        )
     try:
         root = ET.parse(urdf_path).getroot()
     except ET.ParseError as exc:
@@ -148,8 +152,16 @@ def prepare_urdf(urdf_path: str) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def build_spec(robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0.001, x_range_m=(-1.0, 4.0),
-               y_range_m=(-1.5, 1.5), friction: float = 0.8, shapes: CollisionShapes = CollisionShapes()):
+def build_spec(
+    robot: RobotModel,
+    terrain: TerrainLike,
+    *,
+    timestep_s: float = 0.001,
+    x_range_m=(-1.0, 4.0),
+    y_range_m=(-1.5, 1.5),
+    friction: float = 0.8,
+    shapes: CollisionShapes = CollisionShapes(),
+):
     """The ``mujoco.MjSpec`` of :func:`build_model`, before compiling (to edit it further)."""
     mujoco = import_mujoco()
     if not isinstance(robot, RobotModel):
@@ -163,8 +175,10 @@ def build_spec(robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0
         raise SimulatorError(f"MuJoCo cannot read the prepared URDF {robot.urdf_path!r}: {exc}") from exc
     joints = {joint.name for joint in spec.joints}
     if missing := [name for name in JOINT_NAMES if name not in joints]:
-        raise SimulatorError(f"URDF {robot.urdf_path!r} lacks the joints {missing}; the simulator expects HyQ's "
-                             f"joint names {JOINT_NAMES}")
+        raise SimulatorError(
+            f"URDF {robot.urdf_path!r} lacks the joints {missing}; the simulator expects HyQ's "
+            f"joint names {JOINT_NAMES}"
+        )
     bodies = {body.name for body in spec.bodies}
     if missing := [name for name in (BASE_BODY, TRUNK_BODY, *FOOT_FRAMES.values()) if name not in bodies]:
         raise SimulatorError(f"URDF {robot.urdf_path!r} lacks the links {missing}")
@@ -179,17 +193,30 @@ def build_spec(robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0
     _add_robot_geoms(mujoco, spec, shapes)
     for leg, joint in zip(np.repeat(LEG_NAMES, 3), JOINT_NAMES):
         limit_nm = float(robot.legs[leg].torque_limit_nm[JOINT_NAMES.index(joint) % 3])
-        spec.add_actuator(name=joint.replace("_joint", "_motor"), target=joint,
-                          trntype=mujoco.mjtTrn.mjTRN_JOINT, ctrlrange=[-limit_nm, limit_nm],
-                          ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        spec.add_actuator(
+            name=joint.replace("_joint", "_motor"),
+            target=joint,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            ctrlrange=[-limit_nm, limit_nm],
+            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
     _add_terrain(mujoco, spec, pieces, friction)
-    spec.worldbody.add_light(name="sun", pos=[0.0, 0.0, 5.0], dir=[0.0, 0.0, -1.0],
-                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    spec.worldbody.add_light(
+        name="sun", pos=[0.0, 0.0, 5.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    )
     return spec
 
 
-def build_model(robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0.001, x_range_m=(-1.0, 4.0),
-                y_range_m=(-1.5, 1.5), friction: float = 0.8, shapes: CollisionShapes = CollisionShapes()):
+def build_model(
+    robot: RobotModel,
+    terrain: TerrainLike,
+    *,
+    timestep_s: float = 0.001,
+    x_range_m=(-1.0, 4.0),
+    y_range_m=(-1.5, 1.5),
+    friction: float = 0.8,
+    shapes: CollisionShapes = CollisionShapes(),
+):
     """HyQ with a free base and 12 torque motors on ``terrain``, as a compiled ``mujoco.MjModel``.
 
     Args:
@@ -205,8 +232,15 @@ def build_model(robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 
         SimulatorError: MuJoCo missing, no URDF, or a URDF without HyQ's names.
         ProblemError: a bad argument (field = its name).
     """
-    spec = build_spec(robot, terrain, timestep_s=timestep_s, x_range_m=x_range_m, y_range_m=y_range_m,
-                      friction=friction, shapes=shapes)
+    spec = build_spec(
+        robot,
+        terrain,
+        timestep_s=timestep_s,
+        x_range_m=x_range_m,
+        y_range_m=y_range_m,
+        friction=friction,
+        shapes=shapes,
+    )
     try:
         return spec.compile()
     except ValueError as exc:
@@ -232,13 +266,24 @@ def _add_robot_geoms(mujoco, spec, shapes: CollisionShapes) -> None:
         upper_to_knee_m = _child_offset_m(spec, f"{prefix}_upperleg", f"{prefix}_lowerleg")
         knee_to_foot_m = _child_offset_m(spec, f"{prefix}_lowerleg", foot)
         shin_end_m = knee_to_foot_m - shapes.lower_leg_gap_m
-        for body, length_m, radius_m in ((f"{prefix}_upperleg", upper_to_knee_m, shapes.upper_leg_radius_m),
-                                         (f"{prefix}_lowerleg", shin_end_m, shapes.lower_leg_radius_m)):
-            geom = spec.body(body).add_geom(name=f"{body}_geom", type=capsule, size=[radius_m, 0.0, 0.0],
-                                            fromto=[0.0, 0.0, 0.0, length_m, 0.0, 0.0], rgba=[0.7, 0.7, 0.7, 1.0])
+        for body, length_m, radius_m in (
+            (f"{prefix}_upperleg", upper_to_knee_m, shapes.upper_leg_radius_m),
+            (f"{prefix}_lowerleg", shin_end_m, shapes.lower_leg_radius_m),
+        ):
+            geom = spec.body(body).add_geom(
+                name=f"{body}_geom",
+                type=capsule,
+                size=[radius_m, 0.0, 0.0],
+                fromto=[0.0, 0.0, 0.0, length_m, 0.0, 0.0],
+                rgba=[0.7, 0.7, 0.7, 1.0],
+            )
             _robot_contacts(geom)
-    trunk = spec.body(TRUNK_BODY).add_geom(name="trunk_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
-                                           size=list(shapes.trunk_half_size_m), rgba=[0.3, 0.3, 0.35, 1.0])
+    trunk = spec.body(TRUNK_BODY).add_geom(
+        name="trunk_geom",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(shapes.trunk_half_size_m),
+        rgba=[0.3, 0.3, 0.35, 1.0],
+    )
     _robot_contacts(trunk)
 
 
@@ -246,8 +291,10 @@ def _child_offset_m(spec, parent: str, child: str) -> float:
     """Distance [m] along the parent link's x axis to the child link's origin (HyQ's legs)."""
     pos = np.asarray(spec.body(child).pos, dtype=float)
     if spec.body(child).parent.name != parent or abs(pos[1]) > 1e-9 or abs(pos[2]) > 1e-9 or pos[0] <= 0.0:
-        raise SimulatorError(f"link {child!r} must hang from {parent!r} along its +x axis (a HyQ-type leg), "
-                             f"is at {pos.tolist()} in {spec.body(child).parent.name!r}")
+        raise SimulatorError(
+            f"link {child!r} must hang from {parent!r} along its +x axis (a HyQ-type leg), "
+            f"is at {pos.tolist()} in {spec.body(child).parent.name!r}"
+        )
     return float(pos[0])
 
 
@@ -256,15 +303,31 @@ def _add_terrain(mujoco, spec, pieces, friction: float) -> None:
     for k, piece in enumerate(pieces):
         name = f"{TERRAIN_PREFIX}_{k}"
         shade = 0.55 if k % 2 == 0 else 0.45  # neighbouring treads and stones told apart in renders
-        common = {"contype": _TERRAIN_CONTYPE, "conaffinity": _TERRAIN_CONAFFINITY, "priority": 1,
-                  "group": TERRAIN_GEOM_GROUP, "friction": [friction, 0.005, 0.0001], "solref": CONTACT_SOLREF,
-                  "rgba": [shade, shade + 0.05, shade - 0.05, 1.0]}
+        common = {
+            "contype": _TERRAIN_CONTYPE,
+            "conaffinity": _TERRAIN_CONAFFINITY,
+            "priority": 1,
+            "group": TERRAIN_GEOM_GROUP,
+            "friction": [friction, 0.005, 0.0001],
+            "solref": CONTACT_SOLREF,
+            "rgba": [shade, shade + 0.05, shade - 0.05, 1.0],
+        }
         if isinstance(piece, GroundPlane):
-            world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_PLANE, pos=[0.0, 0.0, piece.height_m],
-                           size=[0.0, 0.0, 0.05], **common)
+            world.add_geom(
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_PLANE,
+                pos=[0.0, 0.0, piece.height_m],
+                size=[0.0, 0.0, 0.05],
+                **common,
+            )
         elif isinstance(piece, GroundBox):
-            world.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=piece.center_w.tolist(),
-                           size=piece.half_size_m.tolist(), **common)
+            world.add_geom(
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                pos=piece.center_w.tolist(),
+                size=piece.half_size_m.tolist(),
+                **common,
+            )
         elif isinstance(piece, GroundHeightField):
             _add_height_field(mujoco, spec, name, piece, common)
         else:  # pragma: no cover - terrain_geometry returns only the three kinds
@@ -278,7 +341,12 @@ def _add_height_field(mujoco, spec, name: str, field: GroundHeightField, common:
     half_x_m = 0.5 * (field.x_m[-1] - field.x_m[0])
     half_y_m = 0.5 * (field.y_m[-1] - field.y_m[0])
     ny, nx = field.heights_m.shape
-    spec.add_hfield(name=name, size=[half_x_m, half_y_m, rise_m, BASE_DEPTH_M], nrow=ny, ncol=nx,
-                    userdata=((field.heights_m - low_m) / rise_m).ravel().tolist())
+    spec.add_hfield(
+        name=name,
+        size=[half_x_m, half_y_m, rise_m, BASE_DEPTH_M],
+        nrow=ny,
+        ncol=nx,
+        userdata=((field.heights_m - low_m) / rise_m).ravel().tolist(),
+    )
     centre = [field.x_m[0] + half_x_m, field.y_m[0] + half_y_m, low_m]
     spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=name, pos=centre, **common)

@@ -83,7 +83,9 @@ class SimState:
             per_leg = getattr(self, field)
             per_leg = {leg: _read_only(per_leg[leg], f"{field}[{leg!r}]", (3,)) for leg in LEG_NAMES}
             object.__setattr__(self, field, MappingProxyType(per_leg))
-        object.__setattr__(self, "foot_contact", MappingProxyType({leg: bool(self.foot_contact[leg]) for leg in LEG_NAMES}))
+        object.__setattr__(
+            self, "foot_contact", MappingProxyType({leg: bool(self.foot_contact[leg]) for leg in LEG_NAMES})
+        )
         object.__setattr__(self, "t_s", float(self.t_s))
         object.__setattr__(self, "trunk_contact", bool(self.trunk_contact))
         object.__setattr__(self, "leg_contact", bool(self.leg_contact))
@@ -94,15 +96,28 @@ class SimState:
         return matrix_from_quat_wxyz(self.base_quat_wxyz)
 
 
-_VECTOR_SIZES = {"base_pos_w": 3, "base_quat_wxyz": 4, "base_rpy": 3, "base_lin_vel_w": 3, "base_ang_vel_w": 3,
-                 "joint_pos": 12, "joint_vel": 12, "com_w": 3, "com_vel_w": 3}
+_VECTOR_SIZES = {
+    "base_pos_w": 3,
+    "base_quat_wxyz": 4,
+    "base_rpy": 3,
+    "base_lin_vel_w": 3,
+    "base_ang_vel_w": 3,
+    "joint_pos": 12,
+    "joint_vel": 12,
+    "com_w": 3,
+    "com_vel_w": 3,
+}
 
 
 def _read_only(value, field: str, shape: tuple[int, ...]) -> np.ndarray:
     """A read-only float array of ``shape``: ``value`` itself if it already is one that owns its
     data (what :meth:`HyqSim.state` passes, so the 1 kHz loop copies nothing twice), else a copy."""
-    if not (isinstance(value, np.ndarray) and value.dtype == np.float64 and value.flags.owndata
-            and not value.flags.writeable):
+    if not (
+        isinstance(value, np.ndarray)
+        and value.dtype == np.float64
+        and value.flags.owndata
+        and not value.flags.writeable
+    ):
         value = np.array(value, dtype=float)
         value.setflags(write=False)
     if value.shape != shape:
@@ -119,9 +134,13 @@ def _frozen(value: np.ndarray) -> np.ndarray:
 def matrix_from_quat_wxyz(quat_wxyz) -> np.ndarray:
     """The rotation matrix (3, 3) of a unit quaternion (w, x, y, z)."""
     w, x, y, z = quat_wxyz
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -142,8 +161,15 @@ class HyqSim:
         torque_limit_nm: Per-joint torque bound [N m], (12,) in ``JOINT_NAMES`` order.
     """
 
-    def __init__(self, robot: RobotModel, terrain: TerrainLike, *, timestep_s: float = 0.001, friction: float = 0.8,
-                 render: bool = False):
+    def __init__(
+        self,
+        robot: RobotModel,
+        terrain: TerrainLike,
+        *,
+        timestep_s: float = 0.001,
+        friction: float = 0.8,
+        render: bool = False,
+    ):
         """Build the model (:func:`~footholds.sim.model.build_model`) and reset to standing at x = y = 0.
 
         ``render=True`` creates the offscreen renderer now (so a missing GL backend fails here
@@ -193,7 +219,7 @@ class HyqSim:
         mujoco.mj_resetData(m, d)
         quat_wxyz = np.zeros(4)
         mujoco.mju_mat2Quat(quat_wxyz, rotation_zyx(base_rpy).ravel())
-        d.qpos[self._free_qpos:self._free_qpos + 7] = np.concatenate([base_pos_w, quat_wxyz])
+        d.qpos[self._free_qpos : self._free_qpos + 7] = np.concatenate([base_pos_w, quat_wxyz])
         d.qpos[self._qpos_index] = joint_pos
         self._push_end_s = -np.inf
         mujoco.mj_forward(m, d)
@@ -244,7 +270,7 @@ class HyqSim:
             self._fresh = True
         mujoco.mj_subtreeVel(m, d)
         R = d.xmat[self._base_id].reshape(3, 3)
-        free_v = d.qvel[self._free_qvel:self._free_qvel + 6]
+        free_v = d.qvel[self._free_qvel : self._free_qvel + 6]
         forces = np.zeros((len(LEG_NAMES), 3))
         touching = np.zeros(len(LEG_NAMES), dtype=bool)
         trunk_contact = leg_contact = False
@@ -266,10 +292,10 @@ class HyqSim:
                 role = robot_role[i]
                 touching[role] = True
                 forces[role] += on_geom2_w if terrain_is_geom1[i] else -on_geom2_w
-        quat = d.qpos[self._free_qpos + 3:self._free_qpos + 7]
+        quat = d.qpos[self._free_qpos + 3 : self._free_qpos + 7]
         return SimState(
             t_s=float(d.time),
-            base_pos_w=_frozen(d.qpos[self._free_qpos:self._free_qpos + 3].copy()),
+            base_pos_w=_frozen(d.qpos[self._free_qpos : self._free_qpos + 3].copy()),
             base_quat_wxyz=_frozen(quat / math.sqrt(quat @ quat)),
             base_rpy=_frozen(rpy_from_matrix(R)),
             base_lin_vel_w=_frozen(free_v[:3].copy()),
@@ -304,8 +330,15 @@ class HyqSim:
         v[v_index] = state.joint_vel
         return q, v
 
-    def render_frame(self, width: int = 640, height: int = 480, *, distance_m: float = 2.5,
-                     azimuth_deg: float = 135.0, elevation_deg: float = -20.0) -> np.ndarray:
+    def render_frame(
+        self,
+        width: int = 640,
+        height: int = 480,
+        *,
+        distance_m: float = 2.5,
+        azimuth_deg: float = 135.0,
+        elevation_deg: float = -20.0,
+    ) -> np.ndarray:
         """An RGB image (height, width, 3) uint8 from a camera looking at the base.
 
         Offscreen: set ``MUJOCO_GL=egl`` (or ``osmesa``) before importing mujoco when there is
@@ -330,8 +363,10 @@ class HyqSim:
         try:
             self._renderer = self._mujoco.Renderer(self.model, height=height, width=width)
         except Exception as exc:  # GL backends raise many kinds of errors
-            raise SimulatorError(f"cannot create MuJoCo's offscreen renderer ({exc}); headless, set MUJOCO_GL=egl "
-                                 "before importing mujoco") from exc
+            raise SimulatorError(
+                f"cannot create MuJoCo's offscreen renderer ({exc}); headless, set MUJOCO_GL=egl "
+                "before importing mujoco"
+            ) from exc
 
 
 @functools.lru_cache(maxsize=4)

@@ -83,8 +83,10 @@ class GroundHeightField:
         heights = np.array(self.heights_m, dtype=float)
         x_m, y_m = np.array(self.x_m, dtype=float), np.array(self.y_m, dtype=float)
         if heights.ndim != 2 or heights.shape != (y_m.size, x_m.size) or min(heights.shape) < 2:
-            raise ProblemError("heights_m", f"must be (len(y_m), len(x_m)) >= (2, 2), got {heights.shape} for "
-                               f"{y_m.size} y and {x_m.size} x nodes")
+            raise ProblemError(
+                "heights_m",
+                f"must be (len(y_m), len(x_m)) >= (2, 2), got {heights.shape} for {y_m.size} y and {x_m.size} x nodes",
+            )
         if not np.all(np.isfinite(heights)):
             raise ProblemError("heights_m", "must be finite")
         for value in (heights, x_m, y_m):
@@ -101,8 +103,9 @@ TerrainLike = Terrain | SteppingStones | RoughBumps
 scenarios are sampled from."""
 
 
-def terrain_geometry(terrain: TerrainLike, x_range_m=(-1.0, 4.0), y_range_m=(-1.5, 1.5), *,
-                     resolution_m: float = 0.02) -> tuple[GroundPiece, ...]:
+def terrain_geometry(
+    terrain: TerrainLike, x_range_m=(-1.0, 4.0), y_range_m=(-1.5, 1.5), *, resolution_m: float = 0.02
+) -> tuple[GroundPiece, ...]:
     """The solids whose top faces are ``terrain.height`` over ``x_range_m`` x ``y_range_m`` [m].
 
     See the module docstring for which terrain becomes what. ``resolution_m`` is the node
@@ -123,8 +126,10 @@ def terrain_geometry(terrain: TerrainLike, x_range_m=(-1.0, 4.0), y_range_m=(-1.
     if isinstance(terrain, SteppingStones):
         return _stepping_stones(terrain, (x_lo, x_hi), (y_lo, y_hi))
     if not callable(getattr(terrain, "height", None)):
-        raise ProblemError("terrain", f"must have a vectorized height(x, y) (a footholds.terrain Terrain), "
-                           f"got {type(terrain).__name__}")
+        raise ProblemError(
+            "terrain",
+            f"must have a vectorized height(x, y) (a footholds.terrain Terrain), got {type(terrain).__name__}",
+        )
     return (_height_field(terrain, (x_lo, x_hi), (y_lo, y_hi), resolution_m),)
 
 
@@ -153,8 +158,9 @@ def _steps_along_x(terrain, edges_x_m, x_range, y_range) -> tuple[GroundBox, ...
     middles = 0.5 * (np.array(bounds[:-1]) + np.array(bounds[1:]))
     levels_m = np.asarray(terrain.height(middles, 0.0), dtype=float)
     bottom_m = float(levels_m.min()) - BASE_DEPTH_M
-    return tuple(_box((x0, x1), y_range, (bottom_m, float(level)))
-                 for x0, x1, level in zip(bounds[:-1], bounds[1:], levels_m))
+    return tuple(
+        _box((x0, x1), y_range, (bottom_m, float(level))) for x0, x1, level in zip(bounds[:-1], bounds[1:], levels_m)
+    )
 
 
 def _stepping_stones(stones: SteppingStones, x_range, y_range) -> tuple[GroundBox, ...]:
@@ -175,8 +181,9 @@ def _stepping_stones(stones: SteppingStones, x_range, y_range) -> tuple[GroundBo
     add(field_end, x_range[1], *y_range, bottom_m, 0.0)
     add(field_start, field_end, *y_range, bottom_m, floor_m)
     half_m = 0.5 * stones.stone_m
-    rows = range(int(np.floor((y_range[0] - half_m) / stones.pitch_m)),
-                 int(np.ceil((y_range[1] + half_m) / stones.pitch_m)) + 1)
+    rows = range(
+        int(np.floor((y_range[0] - half_m) / stones.pitch_m)), int(np.ceil((y_range[1] + half_m) / stones.pitch_m)) + 1
+    )
     for k in range(stones.stones_x):
         x0 = field_start + k * stones.pitch_m + gap_m
         for m in rows:

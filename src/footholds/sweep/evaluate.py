@@ -102,18 +102,30 @@ def _patch(item: PatchItem) -> tuple[dict, dict]:
     else:
         terrain = scenario(item.scenario)
     result = evaluate_foothold_patch(
-        hyq(), gait_by_name(item.gait), terrain, item.leg, formulation=item.formulation, cells=item.cells,
-        resolution_m=item.resolution_m, velocity_w=item.velocity_w, start_base_xy=item.start_base_xy,
-        rule=item.rule, workers=1, angular=item.angular, angular_bound_nm=item.angular_bound_nm,
+        hyq(),
+        gait_by_name(item.gait),
+        terrain,
+        item.leg,
+        formulation=item.formulation,
+        cells=item.cells,
+        resolution_m=item.resolution_m,
+        velocity_w=item.velocity_w,
+        start_base_xy=item.start_base_xy,
+        rule=item.rule,
+        workers=1,
+        angular=item.angular,
+        angular_bound_nm=item.angular_bound_nm,
     )
     full = result.to_dict()
     safe, dynamics = result.geometry.safe, result.dynamics
     fields = {key: full[key] for key in PATCH_LINE_KEYS}  # as in patch.json
-    fields.update({
-        "feasible": full["selected"] is not None,
-        "cells_total": int(safe.size),
-        "cells_safe": int(safe.sum()),
-        "cells_evaluated": int(dynamics.evaluated.sum()),
-        "cells_safe_and_feasible": int((safe & dynamics.feasible).sum()),
-    })
+    fields.update(
+        {
+            "feasible": full["selected"] is not None,
+            "cells_total": int(safe.size),
+            "cells_safe": int(safe.sum()),
+            "cells_evaluated": int(dynamics.evaluated.sum()),
+            "cells_safe_and_feasible": int((safe & dynamics.feasible).sum()),
+        }
+    )
     return fields, {**full, "settings": item.describe()}

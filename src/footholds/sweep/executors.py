@@ -121,8 +121,10 @@ class ProcessExecutor:
                         if isinstance(error, BrokenProcessPool) and not alone:
                             suspects.append(index)
                         elif isinstance(error, BrokenProcessPool):
-                            died = WorkerDied("the worker process died while evaluating this item alone (a crash "
-                                              "in native code, or out of memory)")
+                            died = WorkerDied(
+                                "the worker process died while evaluating this item alone (a crash "
+                                "in native code, or out of memory)"
+                            )
                             yield index, Outcome(error_record(items[index], died))
                         elif error is not None:  # e.g. a result that cannot be sent back
                             yield index, Outcome(error_record(items[index], error))
@@ -197,9 +199,11 @@ class RayExecutor:
         except Exception as error:  # else every item would fail the same way
             self.__exit__()
             cause = _ray_cause(error)
-            raise ExecutorNotAvailable(f"Ray's workers cannot import footholds ({type(cause).__name__}: {cause}); "
-                                       "install it on every node, or call ray.init(runtime_env=...) before the "
-                                       "sweep") from None
+            raise ExecutorNotAvailable(
+                f"Ray's workers cannot import footholds ({type(cause).__name__}: {cause}); "
+                "install it on every node, or call ray.init(runtime_env=...) before the "
+                "sweep"
+            ) from None
         return self
 
     def __exit__(self, *exc_info) -> None:
@@ -241,15 +245,19 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
     try:
         socket.create_connection((match[1], int(match[2])), timeout=timeout_s).close()
     except OSError as error:
-        raise ExecutorNotAvailable(f"cannot reach the Ray cluster at {address!r}: {error}; start it with "
-                                   "`ray start --head` or give its address") from None
+        raise ExecutorNotAvailable(
+            f"cannot reach the Ray cluster at {address!r}: {error}; start it with "
+            "`ray start --head` or give its address"
+        ) from None
 
 
 def _import_probe():
     """A task that imports footholds on a worker. Made here, so that Ray ships it by value: a
     module-level function would be looked up in footholds, which is what is being checked."""
+
     def probe() -> str:
         return footholds.__version__
+
     return probe
 
 

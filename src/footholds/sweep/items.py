@@ -109,8 +109,9 @@ class PatchItem:
         choice(self.gait, "gait", tuple(GAITS))
         choice(self.angular, "angular", ANGULAR_MODES)
         if self.angular_bound_nm is not None:
-            object.__setattr__(self, "angular_bound_nm",
-                               number(self.angular_bound_nm, "angular_bound_nm", low=0.0, low_open=True))
+            object.__setattr__(
+                self, "angular_bound_nm", number(self.angular_bound_nm, "angular_bound_nm", low=0.0, low_open=True)
+            )
         elif self.angular == "bounded":
             raise ProblemError("angular_bound_nm", 'is required for angular "bounded"')
         grid = PatchGrid(np.zeros(3), self.cells, self.resolution_m)  # the patch's own rules for both
@@ -125,11 +126,18 @@ class PatchItem:
     def describe(self) -> dict:
         """The item as JSON, as it appears in its line of ``results.jsonl``."""
         return {
-            "kind": "patch", "scenario": self.scenario,
+            "kind": "patch",
+            "scenario": self.scenario,
             "terrain_file": None if self.terrain_file is None else str(self.terrain_file),
-            "leg": self.leg, "velocity_w": list(self.velocity_w), "formulation": self.formulation,
-            "gait": self.gait, "angular": self.angular, "angular_bound_nm": self.angular_bound_nm,
-            "cells": self.cells, "resolution_m": self.resolution_m, "start_base_xy": list(self.start_base_xy),
+            "leg": self.leg,
+            "velocity_w": list(self.velocity_w),
+            "formulation": self.formulation,
+            "gait": self.gait,
+            "angular": self.angular,
+            "angular_bound_nm": self.angular_bound_nm,
+            "cells": self.cells,
+            "resolution_m": self.resolution_m,
+            "start_base_xy": list(self.start_base_xy),
             "rule": self.rule,
         }
 
@@ -158,8 +166,9 @@ def folder_items(folder, *, formulation: str = "convex", verify: bool = True) ->
         raise ProblemError(str(folder), "folder not found")
     if not folder.is_dir():
         raise ProblemError(str(folder), "is not a folder; give the folder that holds the problem files")
-    files = sorted(p for p in folder.iterdir()
-                   if p.suffix.lower() == PROBLEM_SUFFIX and not p.name.startswith(".") and p.is_file())
+    files = sorted(
+        p for p in folder.iterdir() if p.suffix.lower() == PROBLEM_SUFFIX and not p.name.startswith(".") and p.is_file()
+    )
     if not files:
         raise ProblemError(str(folder), f"holds no {PROBLEM_SUFFIX} problem files")
     return tuple(CheckItem(path, formulation, verify) for path in files)
@@ -191,8 +200,12 @@ def grid_items(
         raise ProblemError("velocities", "give at least one velocity")
     if not scenarios and not terrain_files:
         raise ProblemError("scenarios", "give at least one scenario or terrain file")
-    for name, values in (("legs", legs), ("scenarios", scenarios), ("terrain_files", terrain_files),
-                         ("velocities", [tuple(_velocity(v, i)) for i, v in enumerate(velocities)])):
+    for name, values in (
+        ("legs", legs),
+        ("scenarios", scenarios),
+        ("terrain_files", terrain_files),
+        ("velocities", [tuple(_velocity(v, i)) for i, v in enumerate(velocities)]),
+    ):
         _unique(values, name)
     for path in terrain_files:
         if not Path(path).is_file():

@@ -64,9 +64,16 @@ class SweepSummary:
 
     def to_dict(self) -> dict:
         return {
-            "items": self.items, "evaluated": self.evaluated, "skipped": self.skipped, "errors": self.errors,
-            "feasible": self.feasible, "infeasible": self.infeasible, "wall_time_s": self.wall_time_s,
-            "executor": self.executor, "workers": self.workers, "complete": self.complete,
+            "items": self.items,
+            "evaluated": self.evaluated,
+            "skipped": self.skipped,
+            "errors": self.errors,
+            "feasible": self.feasible,
+            "infeasible": self.infeasible,
+            "wall_time_s": self.wall_time_s,
+            "executor": self.executor,
+            "workers": self.workers,
+            "complete": self.complete,
             "failures": [{"key": key, "error": message} for key, message in self.failures],
         }
 
@@ -129,8 +136,9 @@ def run_sweep(
     return summary
 
 
-def _run_locked(items, keys, out: Path, strategy, progress, save_details: bool, retry_errors: bool,
-                start: float) -> SweepSummary:
+def _run_locked(
+    items, keys, out: Path, strategy, progress, save_details: bool, retry_errors: bool, start: float
+) -> SweepSummary:
     """The sweep proper, with the folder locked: what an earlier run finished is read here,
     under the lock, so that it is what is really there."""
     results_path = out / RESULTS_FILE
@@ -193,8 +201,10 @@ def _folder_lock(folder: Path) -> Iterator[None]:
                     raise
                 busy = True
         if busy:
-            raise ProblemError(str(folder), "another sweep is writing to this folder; wait for it to finish "
-                               "or choose another output folder")
+            raise ProblemError(
+                str(folder),
+                "another sweep is writing to this folder; wait for it to finish or choose another output folder",
+            )
         _SWEEPING.add(key)
         try:
             yield
@@ -236,8 +246,10 @@ def _read_results(path: Path) -> tuple[list[tuple[str, str]], dict[str, dict], b
         except json.JSONDecodeError:
             record = None
         if not (isinstance(record, dict) and isinstance(record.get("key"), str) and record.get("status") in STATUSES):
-            raise ProblemError(f"{path}:{number}", "is not a sweep result line; repair it or delete the file "
-                               "(or the folder) to start the sweep over")
+            raise ProblemError(
+                f"{path}:{number}",
+                "is not a sweep result line; repair it or delete the file (or the folder) to start the sweep over",
+            )
         lines.append((line, record["key"]))
         records[record["key"]] = record
     return lines, records, bool(tail)
@@ -262,7 +274,15 @@ def _summarize(keys, records: dict, evaluated: int, skipped: int, wall_time_s: f
     infeasible = sum(verdicts(r)[1] for r in mine)
     failures = tuple((r["key"], str(r.get("error", ""))) for r in mine if r["status"] == "error")
     return SweepSummary(
-        items=len(keys), evaluated=evaluated, skipped=skipped, errors=len(failures), feasible=feasible,
-        infeasible=infeasible, wall_time_s=wall_time_s, executor=strategy.name, workers=strategy.workers,
-        complete=len(mine) == len(keys), failures=failures,
+        items=len(keys),
+        evaluated=evaluated,
+        skipped=skipped,
+        errors=len(failures),
+        feasible=feasible,
+        infeasible=infeasible,
+        wall_time_s=wall_time_s,
+        executor=strategy.name,
+        workers=strategy.workers,
+        complete=len(mine) == len(keys),
+        failures=failures,
     )

@@ -64,7 +64,7 @@ class HeightMap(Terrain):
     edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("heights_m", _heights(self.heights_m))
         put("resolution_m", number(self.resolution_m, "resolution_m", low=0.0, low_open=True, high=1000.0))
         origin = array(self.origin_xy_m, "origin_xy_m", (2,), max_abs=MAX_ABS_COORDINATE_M)
@@ -76,8 +76,16 @@ class HeightMap(Terrain):
     # ---- construction -------------------------------------------------------------------
 
     @classmethod
-    def from_function(cls, height: HeightFunction, x_range_m, y_range_m, resolution_m: float, *,
-                      name: str = "heightmap", edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M) -> HeightMap:
+    def from_function(
+        cls,
+        height: HeightFunction,
+        x_range_m,
+        y_range_m,
+        resolution_m: float,
+        *,
+        name: str = "heightmap",
+        edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
+    ) -> HeightMap:
         """Sample a vectorized ``height(x, y)`` [m] at the cell centres of a new map.
 
         The first cell centre is at ``(x_range_m[0], y_range_m[0])``; there are as many cells as
@@ -88,15 +96,25 @@ class HeightMap(Terrain):
         x_m = _axis(x_range_m, "x_range_m", resolution_m)
         y_m = _axis(y_range_m, "y_range_m", resolution_m)
         if x_m.size * y_m.size > MAX_CELLS:
-            raise ProblemError("resolution_m", f"{resolution_m} m gives {y_m.size} x {x_m.size} cells, more than "
-                               f"{MAX_CELLS}; use a coarser resolution or smaller ranges")
+            raise ProblemError(
+                "resolution_m",
+                f"{resolution_m} m gives {y_m.size} x {x_m.size} cells, more than "
+                f"{MAX_CELLS}; use a coarser resolution or smaller ranges",
+            )
         x, y = np.meshgrid(x_m, y_m)
         heights = np.broadcast_to(np.asarray(height(x, y), dtype=float), x.shape)
         return cls(heights, resolution_m, (x_m[0], y_m[0]), name, edge_threshold_m)
 
     @classmethod
-    def from_terrain(cls, terrain: Terrain, x_range_m, y_range_m, resolution_m: float, *,
-                     edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M) -> HeightMap:
+    def from_terrain(
+        cls,
+        terrain: Terrain,
+        x_range_m,
+        y_range_m,
+        resolution_m: float,
+        *,
+        edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
+    ) -> HeightMap:
         """Rasterize any terrain: its height at every cell centre (see :meth:`from_function`).
 
         A vertical riser becomes a one-cell ramp between the cell centres either side of it
@@ -106,8 +124,9 @@ class HeightMap(Terrain):
         """
         if not isinstance(terrain, Terrain):
             raise ProblemError("terrain", f"must be a Terrain (see footholds.terrain), got {type(terrain).__name__}")
-        return cls.from_function(terrain.height, x_range_m, y_range_m, resolution_m,
-                                 name=terrain.name, edge_threshold_m=edge_threshold_m)
+        return cls.from_function(
+            terrain.height, x_range_m, y_range_m, resolution_m, name=terrain.name, edge_threshold_m=edge_threshold_m
+        )
 
     def mirrored_y(self) -> HeightMap:
         """The mirror image about the world plane y = 0: ``height'(x, y) = height(x, -y)``.
@@ -117,16 +136,20 @@ class HeightMap(Terrain):
         tests the mirrored problem should differ only in geometry).
         """
         y_max = self.bounds[1][1]
-        return HeightMap(self.heights_m[::-1], self.resolution_m, (self.origin_xy_m[0], -y_max), self.name,
-                         self.edge_threshold_m)
+        return HeightMap(
+            self.heights_m[::-1], self.resolution_m, (self.origin_xy_m[0], -y_max), self.name, self.edge_threshold_m
+        )
 
     def shifted(self, dx_m: float = 0.0, dy_m: float = 0.0, dz_m: float = 0.0) -> HeightMap:
         """The map translated by ``(dx_m, dy_m, dz_m)``: ``height'(x, y) = height(x - dx, y - dy) + dz``."""
-        dx_m, dy_m, dz_m = (number(v, f, low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M)
-                            for v, f in ((dx_m, "dx_m"), (dy_m, "dy_m"), (dz_m, "dz_m")))
+        dx_m, dy_m, dz_m = (
+            number(v, f, low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M)
+            for v, f in ((dx_m, "dx_m"), (dy_m, "dy_m"), (dz_m, "dz_m"))
+        )
         x0, y0 = self.origin_xy_m
-        return HeightMap(self.heights_m + dz_m, self.resolution_m, (x0 + dx_m, y0 + dy_m), self.name,
-                         self.edge_threshold_m)
+        return HeightMap(
+            self.heights_m + dz_m, self.resolution_m, (x0 + dx_m, y0 + dy_m), self.name, self.edge_threshold_m
+        )
 
     # ---- geometry of the grid -----------------------------------------------------------
 
@@ -209,9 +232,14 @@ class HeightMap(Terrain):
             return ndimage.correlate1d(out, along_x, axis=1, mode="constant")[ci - rows.start, cj - cols.start]
 
         n, sx, sy = box(mask, one, one), box(mask, one, d), box(mask, d, one)
-        normal_matrix = np.stack([np.stack([n, sx, sy], -1),
-                                  np.stack([sx, box(mask, one, d * d), box(mask, d, d)], -1),
-                                  np.stack([sy, box(mask, d, d), box(mask, d * d, one)], -1)], -2)
+        normal_matrix = np.stack(
+            [
+                np.stack([n, sx, sy], -1),
+                np.stack([sx, box(mask, one, d * d), box(mask, d, d)], -1),
+                np.stack([sy, box(mask, d, d), box(mask, d * d, one)], -1),
+            ],
+            -2,
+        )
         moments = np.stack([box(h, one, one), box(h, one, d), box(h, d, one)], -1)
         plane = np.linalg.solve(normal_matrix, moments[..., None])[..., 0]
         residual = box(h * h, one, one) - np.sum(plane * moments, axis=-1)
@@ -260,8 +288,11 @@ class HeightMap(Terrain):
         radius_m = number(radius_m, "radius_m", low=0.0, low_open=True, high=1000.0)
         k = int(np.floor(radius_m / self.resolution_m + 1e-9))
         if k < 1:
-            raise ProblemError("radius_m", f"must be >= resolution_m = {self.resolution_m:g} m (a window of at "
-                               f"least 3 x 3 cells), got {radius_m:g}")
+            raise ProblemError(
+                "radius_m",
+                f"must be >= resolution_m = {self.resolution_m:g} m (a window of at "
+                f"least 3 x 3 cells), got {radius_m:g}",
+            )
         u, v = self._cells(x, y)
         ci, cj = np.rint(v).astype(int), np.rint(u).astype(int)
         if ci.size == 0:
@@ -284,7 +315,10 @@ class HeightMap(Terrain):
         if not isinstance(other, HeightMap):
             return NotImplemented
         return (self.resolution_m, self.origin_xy_m, self.name, self.edge_threshold_m) == (
-            other.resolution_m, other.origin_xy_m, other.name, other.edge_threshold_m
+            other.resolution_m,
+            other.origin_xy_m,
+            other.name,
+            other.edge_threshold_m,
         ) and np.array_equal(self.heights_m, other.heights_m)
 
     def __hash__(self) -> int:
@@ -292,9 +326,11 @@ class HeightMap(Terrain):
 
     def __repr__(self) -> str:
         (x_lo, x_hi), (y_lo, y_hi) = self.bounds
-        return (f"HeightMap(name={self.name!r}, shape={self.shape}, resolution_m={self.resolution_m:g}, "
-                f"x in [{x_lo:g}, {x_hi:g}], y in [{y_lo:g}, {y_hi:g}], "
-                f"z in [{self.heights_m.min():g}, {self.heights_m.max():g}])")
+        return (
+            f"HeightMap(name={self.name!r}, shape={self.shape}, resolution_m={self.resolution_m:g}, "
+            f"x in [{x_lo:g}, {x_hi:g}], y in [{y_lo:g}, {y_hi:g}], "
+            f"z in [{self.heights_m.min():g}, {self.heights_m.max():g}])"
+        )
 
 
 def _heights(value) -> np.ndarray:
@@ -310,8 +346,11 @@ def _heights(value) -> np.ndarray:
     if np.any(bad):
         row, column = np.argwhere(bad)[0]
         count = int(bad.sum())
-        raise ProblemError("heights_m", f"must be finite: {count} cell{'s are' if count > 1 else ' is'} not, "
-                           f"the first is [{row}, {column}] = {float(heights[row, column])}")
+        raise ProblemError(
+            "heights_m",
+            f"must be finite: {count} cell{'s are' if count > 1 else ' is'} not, "
+            f"the first is [{row}, {column}] = {float(heights[row, column])}",
+        )
     if np.max(np.abs(heights)) > MAX_ABS_COORDINATE_M:
         raise ProblemError("heights_m", f"values must be within +-{MAX_ABS_COORDINATE_M:g} m")
     heights.setflags(write=False)
@@ -337,8 +376,9 @@ def _split(u: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _bilinear(grid: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     (j, fu), (i, fv) = _split(u, grid.shape[1]), _split(v, grid.shape[0])
-    return ((1 - fv) * ((1 - fu) * grid[i, j] + fu * grid[i, j + 1])
-            + fv * ((1 - fu) * grid[i + 1, j] + fu * grid[i + 1, j + 1]))
+    return (1 - fv) * ((1 - fu) * grid[i, j] + fu * grid[i, j + 1]) + fv * (
+        (1 - fu) * grid[i + 1, j] + fu * grid[i + 1, j + 1]
+    )
 
 
 def _plane(h: np.ndarray, resolution_m: float) -> np.ndarray:

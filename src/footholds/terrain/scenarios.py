@@ -89,7 +89,7 @@ class StairsTerrain(Terrain):
     start_x_m: float = 0.8
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("step_height_m", number(self.step_height_m, "step_height_m", low=0.0, low_open=True, high=10.0))
         put("tread_m", number(self.tread_m, "tread_m", low=0.0, low_open=True, high=100.0))
         put("landing_m", number(self.landing_m, "landing_m", low=0.0, low_open=True, high=1000.0))
@@ -136,7 +136,7 @@ class GapTerrain(Terrain):
     start_x_m: float = 0.8
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("width_m", number(self.width_m, "width_m", low=0.0, low_open=True, high=100.0))
         put("depth_m", number(self.depth_m, "depth_m", low=0.0, low_open=True, high=100.0))
         put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
@@ -174,7 +174,7 @@ class SteppingStones:
     start_x_m: float = 0.6
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("stone_m", number(self.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
         put("pitch_m", number(self.pitch_m, "pitch_m", low=self.stone_m, low_open=True, high=100.0))
         put("gap_depth_m", number(self.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
@@ -212,7 +212,7 @@ class RoughBumps:
     start_x_m: float = 0.6
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        put = lambda name, value: object.__setattr__(self, name, value)
         put("amplitude_m", number(self.amplitude_m, "amplitude_m", low=0.0, high=10.0))
         put("wavelength_m", number(self.wavelength_m, "wavelength_m", low=0.0, low_open=True, high=1000.0))
         put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
@@ -224,7 +224,7 @@ class RoughBumps:
         i, j = np.floor(s), np.floor(t)
         ws, wt = _smoothstep(s - i), _smoothstep(t - j)
         i, j = i.astype(np.int64), j.astype(np.int64)
-        node = lambda di, dj: _lattice_value(i + di, j + dj, self.seed)  # noqa: E731
+        node = lambda di, dj: _lattice_value(i + di, j + dj, self.seed)
         bottom = node(0, 0) + ws * (node(1, 0) - node(0, 0))
         top = node(0, 1) + ws * (node(1, 1) - node(0, 1))
         fade_in = _smoothstep(np.clip((x - self.start_x_m) / self.wavelength_m, 0.0, 1.0))
@@ -249,8 +249,11 @@ def _lattice_value(i: np.ndarray, j: np.ndarray, seed: int) -> np.ndarray:
 
 
 _SCENARIO_TYPES: dict[str, type] = {
-    "flat": FlatTerrain, "stairs": StairsTerrain, "gap": GapTerrain,
-    "stepping_stones": SteppingStones, "rough": RoughBumps,
+    "flat": FlatTerrain,
+    "stairs": StairsTerrain,
+    "gap": GapTerrain,
+    "stepping_stones": SteppingStones,
+    "rough": RoughBumps,
 }
 SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_TYPES)
 """Names :func:`scenario` accepts. flat, stairs and gap are analytic terrains; stepping_stones
@@ -287,8 +290,7 @@ def scenario(name: str, **params) -> Terrain:
     return scenario_heightmap(name, **raster, **params)
 
 
-def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3.0), y_range_m=(-1.0, 1.0),
-                       **params):
+def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3.0), y_range_m=(-1.0, 1.0), **params):
     """A :class:`~footholds.terrain.heightmap.HeightMap` of any scenario: its exact height
     sampled at the cell centres of the given grid (risers and walls become one-cell ramps).
 

@@ -24,13 +24,21 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
     cells = np.asarray(cells_w)
     x, y = cells[..., 0], cells[..., 1]
     step = float(np.abs(x[1, 0] - x[0, 0])) if x.shape[0] > 1 else 0.02
-    extent = [float(x.min() - step / 2), float(x.max() + step / 2), float(y.min() - step / 2), float(y.max() + step / 2)]
+    extent = [
+        float(x.min() - step / 2),
+        float(x.max() + step / 2),
+        float(y.min() - step / 2),
+        float(y.max() + step / 2),
+    ]
+
     # rows of the grid follow x, columns y: imshow wants rows = y (top = largest y)
     def image(values):
         return np.asarray(values).T[::-1]
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
-    left.imshow(image(np.asarray(safe, float)), extent=extent, cmap=ListedColormap(["black", "#3cb44b"]), vmin=0, vmax=1)
+    left.imshow(
+        image(np.asarray(safe, float)), extent=extent, cmap=ListedColormap(["black", "#3cb44b"]), vmin=0, vmax=1
+    )
     left.set_title("geometric (VFA): green safe, black unsafe", fontsize=10)
     background = np.where(np.asarray(evaluated), 0.0, 1.0)  # black infeasible, grey not evaluated
     right.imshow(image(background), extent=extent, cmap=ListedColormap(["black", "#9e9e9e"]), vmin=0, vmax=1)
@@ -42,8 +50,16 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
     for ax in (left, right):
         ax.plot(nominal_w[0], nominal_w[1], "x", color="red", markersize=11, markeredgewidth=2.5, label="nominal")
         if selected_w is not None:
-            ax.plot(selected_w[0], selected_w[1], "o", markerfacecolor="none", markeredgecolor="white",
-                    markersize=13, markeredgewidth=2.5, label="selected")
+            ax.plot(
+                selected_w[0],
+                selected_w[1],
+                "o",
+                markerfacecolor="none",
+                markeredgecolor="white",
+                markersize=13,
+                markeredgewidth=2.5,
+                label="selected",
+            )
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
     left.legend(loc="upper right", fontsize=8, framealpha=0.8)

@@ -56,18 +56,22 @@ def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("p
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
 
-    labels = {"pitch_rate": "pitch rate [rad/s]", "com_vel_y": "lateral CoM velocity [m/s]", "pitch": "pitch [rad]",
-              "com_y": "CoM y [m]"}
+    labels = {
+        "pitch_rate": "pitch rate [rad/s]",
+        "com_vel_y": "lateral CoM velocity [m/s]",
+        "pitch": "pitch [rad]",
+        "com_y": "CoM y [m]",
+    }
     fig, axes = plt.subplots(len(quantities), 1, figsize=(8, 2.6 * len(quantities)), sharex=True, squeeze=False)
+    series = {
+        "pitch_rate": lambda log: pitch_rates(log["rpy"], log["ang_vel"]),
+        "com_vel_y": lambda log: log["com_vel"][:, 1],
+        "pitch": lambda log: log["rpy"][:, 1],
+        "com_y": lambda log: log["com"][:, 1],
+    }
     for name, log in logs.items():
-        values = {
-            "pitch_rate": lambda: pitch_rates(log["rpy"], log["ang_vel"]),
-            "com_vel_y": lambda: log["com_vel"][:, 1],
-            "pitch": lambda: log["rpy"][:, 1],
-            "com_y": lambda: log["com"][:, 1],
-        }
         for axis, quantity in zip(axes[:, 0], quantities):
-            axis.plot(log["t_s"], values[quantity](), label=name, lw=1)
+            axis.plot(log["t_s"], series[quantity](log), label=name, lw=1)
     for axis, quantity in zip(axes[:, 0], quantities):
         axis.set_ylabel(labels[quantity])
         axis.grid(alpha=0.3)

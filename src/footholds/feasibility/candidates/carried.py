@@ -56,8 +56,13 @@ class TouchedPhase:
     rhs: np.ndarray
 
 
-def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wrenches: np.ndarray | None = None,
-            tolerance: float = TOLERANCE) -> np.ndarray:
+def carried(
+    phase: TouchedPhase,
+    offsets: np.ndarray,
+    leg_rows: np.ndarray,
+    wrenches: np.ndarray | None = None,
+    tolerance: float = TOLERANCE,
+) -> np.ndarray:
     """Which candidates carry wrenches at the phase's nodes: (M,) bool.
 
     ``offsets`` (M, 3): each candidate foothold minus the anchor's [m]; ``leg_rows``
@@ -87,7 +92,9 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wren
     n_rows = phase.rows.shape[1]
     every_foot = np.zeros((n_legs, 3, n_legs, n_rows))  # block diagonal: foot l's rows on its forces
     every_foot[np.arange(n_legs), :, np.arange(n_legs), :] = np.swapaxes(phase.rows, 1, 2)
-    values = (forces.reshape(m * n_nodes, 3 * n_legs) @ every_foot.reshape(3 * n_legs, n_legs * n_rows)).reshape(m, n_nodes, n_legs, n_rows)
+    values = (forces.reshape(m * n_nodes, 3 * n_legs) @ every_foot.reshape(3 * n_legs, n_legs * n_rows)).reshape(
+        m, n_nodes, n_legs, n_rows
+    )
     values[:, :, i, :] = forces[:, :, i, :] @ np.swapaxes(leg_rows, 1, 2)
     node_ok = np.all(values <= phase.rhs + tolerance, axis=(2, 3))  # (M, n_nodes)
     ok = node_ok.all(axis=1)
@@ -95,7 +102,10 @@ def carried(phase: TouchedPhase, offsets: np.ndarray, leg_rows: np.ndarray, wren
         return ok
     projection = Projection(phase)
     for c in np.flatnonzero(~ok):  # exact where the correction missed: the nodes' projection QPs
-        ok[c] = all(projection.feasible(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel()) for k in np.flatnonzero(~node_ok[c]))
+        ok[c] = all(
+            projection.feasible(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel())
+            for k in np.flatnonzero(~node_ok[c])
+        )
     return ok
 
 

@@ -105,7 +105,6 @@ class EvaluatorStats:
     anchored: int
 
 
-
 ELIMINATION_MIN_CANDIDATES = 16
 """Candidates from which the wrench-space form pays: it saves time on every candidate but costs
 a set-up (the polytopes by Qhull, the relaxation, DAQP) worth about this many candidates."""
@@ -121,7 +120,9 @@ class CandidateEvaluator:
     set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates.
     """
 
-    def __init__(self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None) -> None:
+    def __init__(
+        self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None
+    ) -> None:
         nominal = np.asarray(nominal_w, dtype=float)
         if nominal.shape != (3,) or not np.all(np.isfinite(nominal)):
             raise ProblemError("nominal", f"must be a finite 3-vector [m], got {nominal_w!r}")
@@ -132,7 +133,9 @@ class CandidateEvaluator:
         self._candidates = 0
         for index, sub in enumerate(self._subhorizons):
             if sub.n_nodes == 0:
-                raise ProblemError("nominal", f"{leg} does not stand on {nominal.round(4).tolist()} in sub-horizon {index}")
+                raise ProblemError(
+                    "nominal", f"{leg} does not stand on {nominal.round(4).tolist()} in sub-horizon {index}"
+                )
 
     @property
     def subhorizons(self) -> tuple[SubhorizonQP, ...]:
@@ -144,8 +147,11 @@ class CandidateEvaluator:
         """What has been settled and evaluated so far, by which step (:class:`EvaluatorStats`)."""
         ahead = Counter(answer[3] for sub in self._subhorizons for answer in sub.settled.values())
         return EvaluatorStats(
-            len(self._subhorizons), MappingProxyType(dict(ahead)), MappingProxyType(dict(self._evaluated)),
-            self._candidates, sum(sub.wrench_space_ready for sub in self._subhorizons),
+            len(self._subhorizons),
+            MappingProxyType(dict(ahead)),
+            MappingProxyType(dict(self._evaluated)),
+            self._candidates,
+            sum(sub.wrench_space_ready for sub in self._subhorizons),
             sum(sub.anchored for sub in self._subhorizons),
         )
 
@@ -193,6 +199,10 @@ class CandidateEvaluator:
             settled_by.append(step)
             self._evaluated[step] += 1
             if status != Status.OPTIMAL:
-                return CandidateVerdict(False, float("nan"), status, index, iterations, time.perf_counter() - start, tuple(settled_by))
+                return CandidateVerdict(
+                    False, float("nan"), status, index, iterations, time.perf_counter() - start, tuple(settled_by)
+                )
             cost += part
-        return CandidateVerdict(True, cost, Status.OPTIMAL, None, iterations, time.perf_counter() - start, tuple(settled_by))
+        return CandidateVerdict(
+            True, cost, Status.OPTIMAL, None, iterations, time.perf_counter() - start, tuple(settled_by)
+        )

@@ -68,7 +68,11 @@ def partial_relaxation(qp: QuadraticProgram, blocks, dropped: list[int]) -> Part
         drop_cols[blocks[j].forces] = True
         drop_eq[blocks[j].dynamics_rows] = True
         drop_g[blocks[j].contact_rows] = True
-    if np.any(drop_cols[_entry_columns(qp.P)]) or np.any(qp.q[drop_cols]) or np.any(np.isfinite(qp.lb[drop_cols]) | np.isfinite(qp.ub[drop_cols])):
+    if (
+        np.any(drop_cols[_entry_columns(qp.P)])
+        or np.any(qp.q[drop_cols])
+        or np.any(np.isfinite(qp.lb[drop_cols]) | np.isfinite(qp.ub[drop_cols]))
+    ):
         return None
     for matrix, drop_rows in ((qp.A_eq, drop_eq), (qp.G, drop_g)):
         if np.any(drop_cols[_entry_columns(matrix)] & ~drop_rows[matrix.indices]):
@@ -78,7 +82,9 @@ def partial_relaxation(qp: QuadraticProgram, blocks, dropped: list[int]) -> Part
     g, g_index = select_submatrix(qp.G, ~drop_g, keep_cols)
     p, _ = select_submatrix(qp.P, keep_cols, keep_cols)
     columns = np.flatnonzero(keep_cols)
-    partial = QuadraticProgram(p, qp.q[columns], a_eq, qp.b_eq[~drop_eq], g, qp.h[~drop_g], qp.lb[columns], qp.ub[columns], qp.r)
+    partial = QuadraticProgram(
+        p, qp.q[columns], a_eq, qp.b_eq[~drop_eq], g, qp.h[~drop_g], qp.lb[columns], qp.ub[columns], qp.r
+    )
     return PartialRelaxation(partial, columns, eq_index, g_index, tuple(blocks[j] for j in dropped))
 
 
@@ -86,7 +92,9 @@ def _entry_columns(matrix: sp.csc_matrix) -> np.ndarray:
     return np.repeat(np.arange(matrix.shape[1]), np.diff(matrix.indptr))
 
 
-def select_submatrix(matrix: sp.csc_matrix, keep_rows: np.ndarray, keep_cols: np.ndarray) -> tuple[sp.csc_matrix, np.ndarray]:
+def select_submatrix(
+    matrix: sp.csc_matrix, keep_rows: np.ndarray, keep_cols: np.ndarray
+) -> tuple[sp.csc_matrix, np.ndarray]:
     """The submatrix of the kept rows and columns (boolean masks) with the full matrix's stored
     entries in their order (explicit zeros too: the pattern is structural), and for each entry
     of ``matrix.data`` its position in the submatrix's (-1 where not kept)."""
@@ -94,8 +102,10 @@ def select_submatrix(matrix: sp.csc_matrix, keep_rows: np.ndarray, keep_cols: np
     kept = keep_rows[matrix.indices] & keep_cols[columns]
     counts = np.bincount(columns[kept], minlength=matrix.shape[1])[keep_cols]
     new_rows = np.cumsum(keep_rows) - 1
-    sub = sp.csc_matrix((matrix.data[kept], new_rows[matrix.indices[kept]], np.r_[0, np.cumsum(counts)]),
-                        shape=(int(keep_rows.sum()), int(keep_cols.sum())))
+    sub = sp.csc_matrix(
+        (matrix.data[kept], new_rows[matrix.indices[kept]], np.r_[0, np.cumsum(counts)]),
+        shape=(int(keep_rows.sum()), int(keep_cols.sum())),
+    )
     index = np.full(matrix.nnz, -1)
     index[kept] = np.arange(int(kept.sum()))
     return sub, index

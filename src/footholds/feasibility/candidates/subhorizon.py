@@ -107,7 +107,9 @@ class SubhorizonQP:
         if self._wrench_space is None:
             return None
         problem, build, leg, touched = self._wrench_space
-        reduced = wrench_space_qp(problem, build, leg, touched, self.nominal_w - self.origin_w, self._nominal_rows, self.f_max_scaled)
+        reduced = wrench_space_qp(
+            problem, build, leg, touched, self.nominal_w - self.origin_w, self._nominal_rows, self.f_max_scaled
+        )
         return None if reduced is None else WrenchSpaceSolver(reduced)
 
     @cached_property
@@ -145,7 +147,9 @@ class SubhorizonQP:
         (one node's (per_leg, 3), every touched node's flattened), computed once per normal."""
         key = _key(normal_w)
         if key not in self._rows_by_normal:
-            one = contact_rows(self.nominal_normal_w if normal_w is None else normal_w, self.friction, self.f_max_scaled)
+            one = contact_rows(
+                self.nominal_normal_w if normal_w is None else normal_w, self.friction, self.f_max_scaled
+            )
             self._rows_by_normal[key] = (one, np.tile(one.ravel(), self.n_nodes))
         return self._rows_by_normal[key]
 
@@ -183,8 +187,15 @@ class SubhorizonQP:
             a = -a_eq[block.dynamics_rows.start : block.dynamics_rows.start + 6, first_node].toarray()
             first_rows = g[rows, first_node].toarray()
             feet = np.array([first_rows[per_leg * k : per_leg * (k + 1), 3 * k : 3 * k + 3] for k in range(n_legs)])
-            touched.append(TouchedPhase(a, leg_index, z[cols].reshape(block.n_nodes, n_legs, 3), feet,
-                                        self.qp.h[rows.start : rows.start + per_leg].copy()))
+            touched.append(
+                TouchedPhase(
+                    a,
+                    leg_index,
+                    z[cols].reshape(block.n_nodes, n_legs, 3),
+                    feet,
+                    self.qp.h[rows.start : rows.start + per_leg].copy(),
+                )
+            )
         return tuple(touched)
 
     @property
@@ -258,7 +269,12 @@ class SubhorizonQP:
         z = np.zeros((len(found), self.qp.n_variables))
         z[:, partial.relaxation.columns] = points
         offsets, leg_rows = footholds_w[chosen] - self.nominal_w, self._leg_rows_of([normals_w[i] for i in chosen])
-        ok = carried_in_all(partial.phases, offsets, leg_rows, [dropped_wrenches(self.qp, block, z) for block in partial.relaxation.dropped])
+        ok = carried_in_all(
+            partial.phases,
+            offsets,
+            leg_rows,
+            [dropped_wrenches(self.qp, block, z) for block in partial.relaxation.dropped],
+        )
         for (index, cost, iterations), proven in zip(found, ok):
             if proven:
                 self._settled[keys[index]] = (Status.OPTIMAL, cost, iterations, SettledBy.PARTIAL)
@@ -287,8 +303,15 @@ class SubhorizonQP:
                 return status, cost, iterations, step
         status, count = self.full.solve(arm, rows)
         iterations += count
-        if status == Status.OPTIMAL and not self._anchored and self._screened is not None and self._is_relaxed_cost(self.full.cost, self.relaxation[0]):
-            self._settle(foothold_w, self._touched_phases(np.array(self.full.solver.result.x), self.full.a_eq, self.full.g))
+        if (
+            status == Status.OPTIMAL
+            and not self._anchored
+            and self._screened is not None
+            and self._is_relaxed_cost(self.full.cost, self.relaxation[0])
+        ):
+            self._settle(
+                foothold_w, self._touched_phases(np.array(self.full.solver.result.x), self.full.a_eq, self.full.g)
+            )
         if status not in (Status.OPTIMAL, Status.INFEASIBLE):  # as solver "auto": clarabel settles the rest
             fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
@@ -341,4 +364,3 @@ with the floor every QP converges in a few iterations, at the same costs (to 3e-
 trots and crawls; docs/design/convex-assembly.md). Only verdicts and costs come from here: the
 straightforward path, whose trajectories start the NLP, keeps PIQP's default (from PIQP's
 regularized optimum a trot's NLP can reach a worse local optimum than from Clarabel's)."""
-

@@ -79,7 +79,7 @@ def wrench_polytope(generators: np.ndarray, n_legs: int, f_max: float | None) ->
     share = np.repeat(np.eye(n_legs), 4, axis=0)
     lifted = np.vstack([np.c_[f_max * rays, share], np.c_[np.zeros((n_legs, rays.shape[1])), np.eye(n_legs)]])
     facets = cone_facets(lifted)
-    h_w, h = facets[:, : rays.shape[1]], -facets[:, rays.shape[1]:].sum(axis=1)
+    h_w, h = facets[:, : rays.shape[1]], -facets[:, rays.shape[1] :].sum(axis=1)
     norms = np.linalg.norm(h_w, axis=1)
     keep = norms > 1e-9  # the rest only say that a foot's share is not negative
     return h_w[keep] / norms[keep, None], h[keep] / norms[keep]

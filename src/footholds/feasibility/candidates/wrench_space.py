@@ -90,8 +90,15 @@ class WrenchSpaceQP:
         flat[self.pyramid_positions] = pyramid_rows
 
 
-def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[int], arm_w: np.ndarray,
-                    pyramid_rows: np.ndarray, f_max_scaled: float | None) -> WrenchSpaceQP | None:
+def wrench_space_qp(
+    problem: TransitionProblem,
+    build,
+    leg: str,
+    touched: list[int],
+    arm_w: np.ndarray,
+    pyramid_rows: np.ndarray,
+    f_max_scaled: float | None,
+) -> WrenchSpaceQP | None:
     """``build``'s QP (:func:`~..convex.build.build_convex`) in wrench space for candidates of ``leg``
     in its ``touched`` phases, with the nominal foothold's entries (at ``arm_w`` = p - o [m],
     its ``pyramid_rows`` flattened node by node) written in.
@@ -103,7 +110,9 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
     constraints put the nodes at the samples.)
     """
     qp, blocks = build.qp, build.blocks
-    z_cols = np.concatenate([np.arange(3)] + [np.arange(b.l_dot.start, b.l_dot.stop) for b in blocks if b.l_dot is not None])
+    z_cols = np.concatenate(
+        [np.arange(3)] + [np.arange(b.l_dot.start, b.l_dot.stop) for b in blocks if b.l_dot is not None]
+    )
     p_z = qp.P[z_cols][:, z_cols].toarray()
     if np.any(p_z != np.diag(np.diag(p_z))):
         return None
@@ -120,7 +129,9 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
         phase = problem.phases[j]
         generators = wrench_generators(phase, problem.friction, build.origin_w).T.reshape(len(phase.legs), 4, 6)
         try:
-            polytopes[j] = wrench_polytope(np.vstack([generators[phase.legs.index(g)] for g in feet[j]]), len(feet[j]), f_max_scaled)
+            polytopes[j] = wrench_polytope(
+                np.vstack([generators[phase.legs.index(g)] for g in feet[j]]), len(feet[j]), f_max_scaled
+            )
         except ValueError:
             return None  # feet on a line, or fewer
         n_rows += blocks[j].n_nodes * (len(polytopes[j][0]) + per_node * (j in touched))
@@ -145,7 +156,9 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
         row += height
     for j in touched:  # the candidate's pyramid rows
         pyramid_positions.append(_block_positions(row, per_node, force_cols[j], n))
-        rhs[row : row + per_node * blocks[j].n_nodes] = np.tile(np.r_[np.zeros(4), [f_max_scaled] * (per_node - 4)], blocks[j].n_nodes)
+        rhs[row : row + per_node * blocks[j].n_nodes] = np.tile(
+            np.r_[np.zeros(4), [f_max_scaled] * (per_node - 4)], blocks[j].n_nodes
+        )
         row += per_node * blocks[j].n_nodes
 
     p, q = np.zeros((n, n)), np.zeros(n)
@@ -153,8 +166,18 @@ def wrench_space_qp(problem: TransitionProblem, build, leg: str, touched: list[i
     lower, upper = np.full(n, -INFINITY), np.full(n, INFINITY)
     lower[:n_z], upper[:n_z] = np.maximum(qp.lb[z_cols], -INFINITY), np.minimum(qp.ub[z_cols], INFINITY)
     positions = np.concatenate([pos for _, pos in arm_blocks] + pyramid_positions)
-    out = WrenchSpaceQP(p, q, np.ascontiguousarray(a), np.r_[upper, rhs], np.r_[lower, np.full(len(rhs), -INFINITY)], qp.r,
-                        n_z, tuple(arm_blocks), np.concatenate(pyramid_positions), np.unique(positions // n))
+    out = WrenchSpaceQP(
+        p,
+        q,
+        np.ascontiguousarray(a),
+        np.r_[upper, rhs],
+        np.r_[lower, np.full(len(rhs), -INFINITY)],
+        qp.r,
+        n_z,
+        tuple(arm_blocks),
+        np.concatenate(pyramid_positions),
+        np.unique(positions // n),
+    )
     out.write(out.a, arm_w, pyramid_rows)
     return out
 
@@ -180,7 +203,9 @@ class WrenchSpaceSolver:
         # The relaxation: the rows without the candidate's forces, on z alone.
         others = np.setdiff1d(np.arange(self.a.shape[0]), qp.touched_rows)
         bounds = [np.r_[b[:n_z], b[n + others]] for b in (qp.upper, qp.lower)]
-        z, value, flag, _ = daqp.solve(np.ascontiguousarray(qp.p[:n_z, :n_z]), qp.q[:n_z], np.ascontiguousarray(self.a[others, :n_z]), *bounds)
+        z, value, flag, _ = daqp.solve(
+            np.ascontiguousarray(qp.p[:n_z, :n_z]), qp.q[:n_z], np.ascontiguousarray(self.a[others, :n_z]), *bounds
+        )
         self.relaxed = {1: Status.OPTIMAL, -1: Status.INFEASIBLE}.get(flag, Status.UNSETTLED)
         self.relaxed_cost = float(value + qp.r)
         self.check = None
@@ -188,8 +213,14 @@ class WrenchSpaceSolver:
             self._check_rhs = qp.upper[n + qp.touched_rows] - self.a[qp.touched_rows, :n_z] @ z
             self._check_cold = np.zeros(len(qp.touched_rows), dtype=np.int32)
             self.check = daqp.Model()
-            self.check.setup(np.eye(n - n_z), np.zeros(n - n_z), self._check_matrix(), self._check_rhs,
-                             np.full(len(qp.touched_rows), -INFINITY), self._check_cold.copy())
+            self.check.setup(
+                np.eye(n - n_z),
+                np.zeros(n - n_z),
+                self._check_matrix(),
+                self._check_rhs,
+                np.full(len(qp.touched_rows), -INFINITY),
+                self._check_cold.copy(),
+            )
 
     def _check_matrix(self) -> np.ndarray:
         return np.ascontiguousarray(self.a[self.qp.touched_rows, self.qp.n_z :])

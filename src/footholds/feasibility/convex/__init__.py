@@ -5,5 +5,12 @@ from .build import BuildMethod, ConvexBuild, build_convex, clear_assemblers
 from .options import ConvexOptions
 from .solve import solve_convex, solve_subhorizons
 
-__all__ = ["BuildMethod", "ConvexBuild", "ConvexOptions", "build_convex", "clear_assemblers", "solve_convex",
-           "solve_subhorizons"]
+__all__ = [
+    "BuildMethod",
+    "ConvexBuild",
+    "ConvexOptions",
+    "build_convex",
+    "clear_assemblers",
+    "solve_convex",
+    "solve_subhorizons",
+]

@@ -84,9 +84,14 @@ class Assembler:
         f_max = 0.0 if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
         bound = problem.angular_bound_nm / scale if problem.angular == "bounded" else 0.0
         parts = [
-            initial.com_derivatives(k).ravel(), final.com_derivatives(k).ravel(),
-            initial.orientation, initial.orientation_rate, final.orientation, final.orientation_rate,
-            [p.duration_s for p in problem.phases], [problem.mass_kg, problem.friction, f_max, bound],
+            initial.com_derivatives(k).ravel(),
+            final.com_derivatives(k).ravel(),
+            initial.orientation,
+            initial.orientation_rate,
+            final.orientation,
+            final.orientation_rate,
+            [p.duration_s for p in problem.phases],
+            [problem.mass_kg, problem.friction, f_max, bound],
             np.asarray(problem.inertia_body).ravel(order="F"),
         ]
         for phase in problem.phases:
@@ -109,8 +114,10 @@ class Assembler:
         for name, pattern in zip(("a_eq", "g", "p"), self.patterns):
             last = self._last.get(name)
             if last is None or not np.array_equal(last[0], values[name]):
-                last = self._last[name] = (values[name], sp.csc_matrix((values[name], pattern.indices, pattern.indptr),
-                                                                       shape=pattern.shape))
+                last = self._last[name] = (
+                    values[name],
+                    sp.csc_matrix((values[name], pattern.indices, pattern.indptr), shape=pattern.shape),
+                )
             out.append(last[1])
         return tuple(out)
 
@@ -134,8 +141,14 @@ def make_assembler(problem: TransitionProblem, blocks, patterns: tuple[Pattern, 
         "r": _at(cost, z),
         **values,
     }
-    function = ca.Function("convex_assembly", [p], [ca.vec(outputs[name]) for name in OUTPUTS], ["parameters"], list(OUTPUTS),
-                           {"cse": True})
+    function = ca.Function(
+        "convex_assembly",
+        [p],
+        [ca.vec(outputs[name]) for name in OUTPUTS],
+        ["parameters"],
+        list(OUTPUTS),
+        {"cse": True},
+    )
     return Assembler(function, tuple(patterns), tuple(blocks))
 
 
@@ -156,8 +169,17 @@ def pattern_nonzeros(matrix: ca.SX, pattern: Pattern) -> ca.SX:
 def _symbols(problem: TransitionProblem):
     """The parameter vector and its named parts, in :meth:`Assembler.parameters`' order."""
     k, n_phases = len(problem.boundary), len(problem.phases)
-    sizes = [("start", 3 * k), ("end", 3 * k), ("theta0", 3), ("theta_dot0", 3), ("theta1", 3), ("theta_dot1", 3),
-             ("durations", n_phases), ("scalars", 4), ("inertia", 9)]
+    sizes = [
+        ("start", 3 * k),
+        ("end", 3 * k),
+        ("theta0", 3),
+        ("theta_dot0", 3),
+        ("theta1", 3),
+        ("theta_dot1", 3),
+        ("durations", n_phases),
+        ("scalars", 4),
+        ("inertia", 9),
+    ]
     for j, phase in enumerate(problem.phases):
         sizes += [(f"contacts{j}", 3 * len(phase.legs)), (f"normals{j}", 3 * len(phase.legs))]
     p = ca.SX.sym("p", sum(size for _, size in sizes))
@@ -185,8 +207,12 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
     selector = ca.DM.zeros(2 * k + 1, 1)
     selector[k] = 1.0
     zeros = ca.DM.zeros(1, 3)
-    orientation_points = _boundary_points(ca.vertcat(named["theta0"].T, named["theta_dot0"].T, zeros),
-                                          ca.vertcat(named["theta1"].T, named["theta_dot1"].T, zeros), 5, total)
+    orientation_points = _boundary_points(
+        ca.vertcat(named["theta0"].T, named["theta_dot0"].T, zeros),
+        ca.vertcat(named["theta1"].T, named["theta_dot1"].T, zeros),
+        5,
+        total,
+    )
     # the samples' s = t / T, phase by phase (samples_per_phase per phase, both ends included)
     fractions = ca.DM(np.linspace(0.0, 1.0, samples))
     phase_starts = ca.cumsum(ca.vertcat(0, durations[:-1]))
@@ -199,8 +225,10 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
     acc_g = acc_a - ca.repmat(ca.DM(GRAVITY_W).T, s.shape[0], 1)  # c'' - g at x = 0
     linear = mass * (acc_g + acc_b @ x)
     # m c x (c'' - g) = m [a x (A - g) + (B a - b (A - g)) x x], affine in x
-    angular = mass * (ca.cross(a, acc_g, 2) + ca.cross(ca.repmat(acc_b, 1, 3) * a - ca.repmat(b, 1, 3) * acc_g,
-                                                         ca.repmat(x, s.shape[0], 1), 2))
+    angular = mass * (
+        ca.cross(a, acc_g, 2)
+        + ca.cross(ca.repmat(acc_b, 1, 3) * a - ca.repmat(b, 1, 3) * acc_g, ca.repmat(x, s.shape[0], 1), 2)
+    )
     eq, ineq, cost = [], [], ca.sumsqr(acc_a + acc_b @ x)
     node = 0
     for j, (phase, block) in enumerate(zip(problem.phases, blocks)):
@@ -230,8 +258,16 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
         for i, column in enumerate(columns.tolist()):
             lb[column], ub[column] = centres[i] - bound, centres[i] + bound
     return {
-        "r_eq": ca.vertcat(*eq), "r_in": ca.vertcat(*ineq), "cost": cost, "lb": lb, "ub": ub,
-        "curve": com_points, "orientation": orientation_points, "l_dot_ref": l_dot_ref, "acc_a": acc_a, "acc_b": acc_b,
+        "r_eq": ca.vertcat(*eq),
+        "r_in": ca.vertcat(*ineq),
+        "cost": cost,
+        "lb": lb,
+        "ub": ub,
+        "curve": com_points,
+        "orientation": orientation_points,
+        "l_dot_ref": l_dot_ref,
+        "acc_a": acc_a,
+        "acc_b": acc_b,
     }
 
 

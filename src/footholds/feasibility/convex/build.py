@@ -153,8 +153,17 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
         eq_start, ineq_start = eq.height, ineq.height
         eq.add(*dynamics_rows(phase.contact_points_w - origin, w0, wx, forces, l_dot, scale))
         ineq.add(*phase_contact_rows(problem, phase, n_nodes, forces, scale))
-        blocks.append(PhaseBlock(phase.legs, n_nodes, forces, l_dot, sample_map,
-                                 slice(eq_start, eq.height), slice(ineq_start, ineq.height)))
+        blocks.append(
+            PhaseBlock(
+                phase.legs,
+                n_nodes,
+                forces,
+                l_dot,
+                sample_map,
+                slice(eq_start, eq.height),
+                slice(ineq_start, ineq.height),
+            )
+        )
         if tracked:
             cost.add_tracking(l_dot, *tracking)
             if problem.angular == "bounded":
@@ -170,7 +179,8 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
     hessian, q = cost.rows(offset)
     key = structure_key(problem, terms)
     patterns = _PATTERNS.get_or_make(
-        key, lambda: (eq.pattern(offset), ineq.pattern(offset), hessian.pattern(offset, n_rows=offset)))
+        key, lambda: (eq.pattern(offset), ineq.pattern(offset), hessian.pattern(offset, n_rows=offset))
+    )
     a_eq, g, p = (pattern.matrix(rows.values()) for pattern, rows in zip(patterns, (eq, ineq, hessian)))
     lb, ub = np.full(offset, -np.inf), np.full(offset, np.inf)
     for cols, value in lower:
@@ -179,8 +189,17 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
         ub[cols] = value
     qp = QuadraticProgram(p, q, a_eq, eq.right_hand_side(), g, ineq.right_hand_side(), lb, ub, cost.constant)
     return ConvexBuild(
-        problem, qp, terms.curve, terms.orientation, tuple(blocks), terms.sample_times_s,
-        terms.l_dot_ref, scale, origin, terms.acceleration, time.perf_counter() - start,
+        problem,
+        qp,
+        terms.curve,
+        terms.orientation,
+        tuple(blocks),
+        terms.sample_times_s,
+        terms.l_dot_ref,
+        scale,
+        origin,
+        terms.acceleration,
+        time.perf_counter() - start,
     )
 
 
@@ -199,8 +218,13 @@ def assembly_key(problem: TransitionProblem) -> tuple | None:
     where there is none (continuous constraints)."""
     if problem.constraints != "sampled":
         return None
-    return (problem.angular, problem.max_normal_force_n is None, len(problem.boundary), problem.samples_per_phase,
-            tuple(len(phase.legs) for phase in problem.phases))
+    return (
+        problem.angular,
+        problem.max_normal_force_n is None,
+        len(problem.boundary),
+        problem.samples_per_phase,
+        tuple(len(phase.legs) for phase in problem.phases),
+    )
 
 
 def clear_assemblers() -> None:
@@ -213,20 +237,32 @@ def _assembled_build(problem: TransitionProblem, assembler, start: float) -> Con
     """:func:`build_convex` by the structure's assembler."""
     values = assembler(problem)
     a_eq, g, p = assembler.matrices(values)
-    qp = QuadraticProgram(p, values["q"], a_eq, values["b_eq"], g, values["h"], values["lb"], values["ub"],
-                          float(values["r"][0]))
+    qp = QuadraticProgram(
+        p, values["q"], a_eq, values["b_eq"], g, values["h"], values["lb"], values["ub"], float(values["r"][0])
+    )
     k, duration = len(problem.boundary), problem.duration_s
     curve = BoundaryCurve(_frozen_rows(values["curve"]), k, duration)
     orientation = Bezier(_frozen_rows(values["orientation"]), duration)
     l_dot_ref, acc_a, acc_b = _frozen_rows(values["l_dot_ref"]), _frozen_rows(values["acc_a"]), values["acc_b"]
     acc_b.setflags(write=False)
     phases = assembler.phase_samples
-    blocks = tuple(block if block.legs == phase.legs else replace(block, legs=phase.legs)
-                   for block, phase in zip(assembler.blocks, problem.phases))
+    blocks = tuple(
+        block if block.legs == phase.legs else replace(block, legs=phase.legs)
+        for block, phase in zip(assembler.blocks, problem.phases)
+    )
     return ConvexBuild(
-        problem, qp, curve, orientation, blocks, tuple(problem.sample_times_s()),
-        tuple(l_dot_ref[i:j] for i, j in phases), problem.mass_kg * GRAVITY_MPS2, frozen_array(problem.initial.com),
-        tuple((acc_a[i:j], acc_b[i:j]) for i, j in phases), time.perf_counter() - start, BuildMethod.ASSEMBLED,
+        problem,
+        qp,
+        curve,
+        orientation,
+        blocks,
+        tuple(problem.sample_times_s()),
+        tuple(l_dot_ref[i:j] for i, j in phases),
+        problem.mass_kg * GRAVITY_MPS2,
+        frozen_array(problem.initial.com),
+        tuple((acc_a[i:j], acc_b[i:j]) for i, j in phases),
+        time.perf_counter() - start,
+        BuildMethod.ASSEMBLED,
     )
 
 
@@ -241,7 +277,10 @@ def structure_key(problem: TransitionProblem, terms: TrajectoryTerms) -> tuple:
     """What the QP's sparsity pattern depends on: the modes, the force bound's presence, the
     samples, and per phase the number of feet and of constraint nodes."""
     return (
-        problem.angular, problem.constraints, problem.max_normal_force_n is None, problem.samples_per_phase,
-        tuple(len(phase.legs) for phase in problem.phases), tuple(w0.shape[0] for w0, _, _ in terms.nodes),
+        problem.angular,
+        problem.constraints,
+        problem.max_normal_force_n is None,
+        problem.samples_per_phase,
+        tuple(len(phase.legs) for phase in problem.phases),
+        tuple(w0.shape[0] for w0, _, _ in terms.nodes),
     )
-

@@ -29,7 +29,9 @@ class ConvexOptions:
 
     def __post_init__(self) -> None:
         if not isinstance(self.solver, str) or not self.solver:
-            raise ProblemError("solver", f"must be a solver name such as \"auto\", \"piqp\" or \"clarabel\", got {self.solver!r}")
+            raise ProblemError(
+                "solver", f'must be a solver name such as "auto", "piqp" or "clarabel", got {self.solver!r}'
+            )
         if self.time_limit_s is not None:
             object.__setattr__(self, "time_limit_s", number(self.time_limit_s, "time_limit_s", low=0.0, low_open=True))
         object.__setattr__(self, "build", BuildMethod(choice(self.build, "build", tuple(BuildMethod))))

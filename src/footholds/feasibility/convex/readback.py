@@ -17,9 +17,15 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
     """
     problem = build.problem
     common = dict(
-        formulation="convex", angular=problem.angular, constraints=problem.constraints,
-        solver=solution.solver, build_time_s=build.build_time_s, solve_time_s=solution.solve_time_s,
-        iterations=solution.iterations, name=problem.name, problem=problem,
+        formulation="convex",
+        angular=problem.angular,
+        constraints=problem.constraints,
+        solver=solution.solver,
+        build_time_s=build.build_time_s,
+        solve_time_s=solution.solve_time_s,
+        iterations=solution.iterations,
+        name=problem.name,
+        problem=problem,
     )
     if not solution.found:
         return TransitionResult(False, solution.status, None, **common)
@@ -35,7 +41,9 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
         error = (l_dot - ref).ravel()
         cost += float(error @ error + acc @ acc)
         legs = block.legs
-        samples += [Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
-                    for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)]
+        samples += [
+            Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
+            for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)
+        ]
     segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, read_only(points))
     return TransitionResult(True, Status.OPTIMAL, cost, com=(segment,), samples=tuple(samples), **common)

@@ -149,4 +149,3 @@ class Cost:
         hessian = Rows()
         hessian.add(placements, np.zeros(0))
         return hessian, q
-

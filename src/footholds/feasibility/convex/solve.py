@@ -11,8 +11,12 @@ from .options import ConvexOptions
 from .readback import result_from_convex
 
 
-def solve_subhorizons(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None,
-                      options: ConvexOptions | None = None) -> list[tuple[ConvexBuild, QPSolution]]:
+def solve_subhorizons(
+    problem: TransitionProblem,
+    solver: str = DEFAULT_SOLVER,
+    time_limit_s: float | None = None,
+    options: ConvexOptions | None = None,
+) -> list[tuple[ConvexBuild, QPSolution]]:
     """Each sub-horizon's QP built and solved, in order, up to the first infeasible one.
 
     A horizon of several sub-horizons is, with its way-points fixed, a chain of independent
@@ -29,8 +33,13 @@ def solve_subhorizons(problem: TransitionProblem, solver: str = DEFAULT_SOLVER, 
     return parts
 
 
-def solve_convex(problem: TransitionProblem, options: ConvexOptions | str | None = None, *,
-                 solver: str | None = None, time_limit_s: float | None = None) -> TransitionResult:
+def solve_convex(
+    problem: TransitionProblem,
+    options: ConvexOptions | str | None = None,
+    *,
+    solver: str | None = None,
+    time_limit_s: float | None = None,
+) -> TransitionResult:
     """Build and solve the convex formulation; returns a :class:`TransitionResult`.
 
     ``options``: a :class:`ConvexOptions` (default: ``ConvexOptions()``); ``solver`` and

@@ -72,8 +72,11 @@ def trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
 def trajectory_key(problem: TransitionProblem) -> bytes:
     """What the terms depend on: timing, boundary states, mass, inertia, samples and modes."""
     numbers = [problem.mass_kg, *(p.duration_s for p in problem.phases)]
-    arrays = [problem.inertia_body] + [getattr(s, f) for s in (problem.initial, problem.final)
-                                      for f in ("com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate")]
+    arrays = [problem.inertia_body] + [
+        getattr(s, f)
+        for s in (problem.initial, problem.final)
+        for f in ("com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate")
+    ]
     text = f"{problem.boundary}|{problem.samples_per_phase}|{problem.constraints}".encode()
     return text + np.array(numbers).tobytes() + b"".join(a.tobytes() for a in arrays)
 
@@ -120,12 +123,21 @@ def compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
     for array in shared + [a for pair in acceleration for a in pair]:
         array.setflags(write=False)  # shared by every problem with the same trajectory
     return TrajectoryTerms(
-        curve, orientation, tuple(times), tuple(refs), tuple(nodes), float(acc_b @ acc_b),
-        acc_b @ acc_a, float(np.sum(acc_a**2)), origin, scale, tuple(tracking), acceleration,
+        curve,
+        orientation,
+        tuple(times),
+        tuple(refs),
+        tuple(nodes),
+        float(acc_b @ acc_b),
+        acc_b @ acc_a,
+        float(np.sum(acc_a**2)),
+        origin,
+        scale,
+        tuple(tracking),
+        acceleration,
     )
 
 
 @lru_cache(maxsize=32)
 def _diagonal_entries(n: int) -> tuple[np.ndarray, np.ndarray]:
     return entries_of(np.eye(n, dtype=bool))
-

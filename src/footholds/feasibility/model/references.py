@@ -42,4 +42,3 @@ def l_dot_reference(problem: TransitionProblem, orientation: Bezier, times_s) ->
         return np.zeros((np.size(times_s), 3))  # a constant orientation: no angular momentum
     theta, theta_dot, theta_ddot = (orientation.evaluate(times_s, order) for order in range(3))
     return angular_momentum_rate(theta, theta_dot, theta_ddot, problem.inertia_body)
-

@@ -94,12 +94,17 @@ def orientation_functions() -> tuple[ca.Function, ca.Function, ca.Function, ca.F
     theta, theta_dot, theta_ddot = v[0:3], v[3:6], v[6:9]
     y = ca.vertcat(*orientation_local(v, inertia))
     terms = ca.Function("orientation_terms", [v, inertia], [y], ["v", "inertia"], ["y"])
-    vjp = ca.Function("orientation_vjp", [v, inertia, w], [ca.gradient(ca.dot(w, y), v)], ["v", "inertia", "w"], ["vjp"])
+    vjp = ca.Function(
+        "orientation_vjp", [v, inertia, w], [ca.gradient(ca.dot(w, y), v)], ["v", "inertia", "w"], ["vjp"]
+    )
     jacobian = ca.Function("orientation_jacobian", [v, inertia], [ca.jacobian(y, v)], ["v", "inertia"], ["dy_dv"])
 
     e = body_rate_matrix(theta)
-    m = ca.vertcat(e @ theta_dot, e @ theta_ddot + body_rate_matrix_dot(theta, theta_dot) @ theta_dot,
-                   rotation_zyx(theta).T @ u_w + u_b)
+    m = ca.vertcat(
+        e @ theta_dot,
+        e @ theta_ddot + body_rate_matrix_dot(theta, theta_dot) @ theta_dot,
+        rotation_zyx(theta).T @ u_w + u_b,
+    )
     m_sym = ca.SX.sym("m", 9)
     omega, omega_dot, u = m_sym[0:3], m_sym[3:6], m_sym[6:9]
     l_dot_b = inertia @ omega_dot + ca.cross(omega, inertia @ omega)
@@ -109,6 +114,12 @@ def orientation_functions() -> tuple[ca.Function, ca.Function, ca.Function, ca.F
     gradient_m = ca.substitute(gradient_m, m_sym, m)
     j_m = ca.jacobian(m, v)
     hessian = j_m.T @ ca.substitute(hessian_m, m_sym, m) @ j_m + ca.substitute(curvature, weights, gradient_m)
-    hessian_fn = ca.Function("orientation_hessian", [v, inertia, lam_f, u_w, u_b], [hessian],
-                             ["v", "inertia", "lam_f", "u_w", "u_b"], ["d2psi_dv2"], {"cse": True})
+    hessian_fn = ca.Function(
+        "orientation_hessian",
+        [v, inertia, lam_f, u_w, u_b],
+        [hessian],
+        ["v", "inertia", "lam_f", "u_w", "u_b"],
+        ["d2psi_dv2"],
+        {"cse": True},
+    )
     return terms, vjp, jacobian, hessian_fn

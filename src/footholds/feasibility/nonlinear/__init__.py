@@ -11,8 +11,13 @@ from importlib import import_module
 
 from .options import STARTS, NonlinearOptions
 
-_LAZY = {"solve_nonlinear": ".solve", "nonlinear_verdict": ".solve", "NonlinearVerdict": ".solve",
-         "NonlinearSolverState": ".solve", "clear_structures": ".nlp"}
+_LAZY = {
+    "solve_nonlinear": ".solve",
+    "nonlinear_verdict": ".solve",
+    "NonlinearVerdict": ".solve",
+    "NonlinearSolverState": ".solve",
+    "clear_structures": ".nlp",
+}
 
 __all__ = ["STARTS", "NonlinearOptions", *_LAZY]
 

@@ -87,8 +87,9 @@ def _compile(source: str, compiler: str, library: Path) -> None:
     with tempfile.TemporaryDirectory(dir=library.parent) as scratch:
         c_file, out = Path(scratch) / "source.c", Path(scratch) / "library.so"
         c_file.write_text(source)
-        subprocess.run([compiler, *FLAGS, str(c_file), "-o", str(out)], check=True, capture_output=True,
-                       timeout=COMPILE_TIMEOUT_S)
+        subprocess.run(
+            [compiler, *FLAGS, str(c_file), "-o", str(out)], check=True, capture_output=True, timeout=COMPILE_TIMEOUT_S
+        )
         os.replace(out, library)
 
 

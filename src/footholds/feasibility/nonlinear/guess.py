@@ -14,8 +14,9 @@ from ..problem import TransitionProblem
 from .nlp import Structure
 
 
-def initial_guess(problem: TransitionProblem, structure: Structure, origin: np.ndarray, degree_o: int,
-                   start: str) -> tuple[np.ndarray, str]:
+def initial_guess(
+    problem: TransitionProblem, structure: Structure, origin: np.ndarray, degree_o: int, start: str
+) -> tuple[np.ndarray, str]:
     """(x0, the start it is) from the convex formulation (L_dot tracked, way-points fixed) of
     the same problem (``start="convex"``), or a hover guess (``"hover"``, also the fallback
     when the convex problem is infeasible): the weight shared evenly by the feet, the CoM's free
@@ -57,4 +58,3 @@ def _edge_weights(forces, frames, friction: float) -> np.ndarray:
     base = 0.25 * np.stack([c + a + b, c + a - b, c - a + b, c - a - b], axis=-1)
     shift = 0.5 * (np.minimum(base[..., 1], base[..., 2]) - np.minimum(base[..., 0], base[..., 3]))
     return np.maximum(base + shift[..., None] * np.array([1.0, -1.0, -1.0, 1.0]), 1e-9)
-

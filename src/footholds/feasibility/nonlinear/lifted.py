@@ -48,8 +48,9 @@ def substitute_terms(v: ca.SX, y: ca.SX, inertia: ca.SX, *expressions: ca.SX) ->
     return ca.substitute(list(expressions), [y], [values])
 
 
-def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: ca.SX, g: ca.SX,
-                  curved: list[int]) -> dict[str, ca.Function]:
+def nlp_functions(
+    x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]
+) -> dict[str, ca.Function]:
     """IPOPT's functions of an NLP written with lifted angular terms (see the module).
 
     Args:
@@ -76,12 +77,12 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     body = np.tile(np.r_[np.ones(3), np.zeros(3)], n)  # the R^T L_dot entries of y
     d2f_dy2 = ca.jacobian(df_dy, y)
     if ca.depends_on(ca.vertcat(df_dy, d2f_dy2.nz[:]), ca.vertcat(x, p)) or not np.array_equal(
-            np.array(ca.evalf(d2f_dy2)), np.diag(2.0 * body)):
+        np.array(ca.evalf(d2f_dy2)), np.diag(2.0 * body)
+    ):
         raise ValueError("the cost's angular part must be sum_s |R^T L_dot_s|^2, apart from terms without them")
     dg_dx = ca.jacobian(g, x)
     rest = ca.SX(n_x, n_x)  # the Hessian at fixed y, from g's Jacobian: its rows' curvature in x
-    rest[curved, curved] = (ca.hessian(lam_f * cost, x[curved])[0]
-                            + ca.jacobian(dg_dx[:, curved].T @ lam_g, x[curved]))
+    rest[curved, curved] = ca.hessian(lam_f * cost, x[curved])[0] + ca.jacobian(dg_dx[:, curved].T @ lam_g, x[curved])
 
     mx_x, mx_p = ca.MX.sym("x", n_x), ca.MX.sym("p", p.shape[0])
     mx_lam_f, mx_lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
@@ -98,8 +99,9 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
 
     f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), df_dy])(mx_x, mx_p, mx_y)
     through_y = ca.vec(vjp.map(n)(mx_v, mx_inertia, ca.reshape(df_dy, 6, n)))
-    grad_f = ca.Function("footholds_grad_f", [mx_x, mx_p], [f_val, df_dx + _dm(d.T) @ through_y],
-                         ["x", "p"], ["f", "grad_f_x"])
+    grad_f = ca.Function(
+        "footholds_grad_f", [mx_x, mx_p], [f_val, df_dx + _dm(d.T) @ through_y], ["x", "p"], ["f", "grad_f_x"]
+    )
 
     g_val, mx_dg_dx = ca.Function("lifted_jac_g", [x, p, y], [g, dg_dx])(mx_x, mx_p, mx_y)
     local = jacobian.sparsity_out(0)
@@ -108,13 +110,21 @@ def nlp_functions(x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: 
     jac = mx_dg_dx + ca.Function("lifted_dg_dy", [p], [dg_dy])(mx_p) @ dy_dx
     jac_g = ca.Function("footholds_jac_g", [mx_x, mx_p], [g_val, jac], ["x", "p"], ["g", "jac_g_x"])
 
-    weights = ca.reshape(ca.Function("lifted_weights", [p, lam_g], [ca.gradient(constraint_part, y)])(mx_p, mx_lam_g), 6, n)
+    weights = ca.reshape(
+        ca.Function("lifted_weights", [p, lam_g], [ca.gradient(constraint_part, y)])(mx_p, mx_lam_g), 6, n
+    )
     blocks = hessian.map(n)(mx_v, mx_inertia, mx_lam_f, weights[3:6, :], weights[0:3, :])
-    sparsity, blocks_map, rest_map = _hessian_maps(d, np.array(hessian.sparsity_out(0).get_triplet()), n,
-                                                   ca.triu(rest), ca.vertcat(lam_f, lam_g))
+    sparsity, blocks_map, rest_map = _hessian_maps(
+        d, np.array(hessian.sparsity_out(0).get_triplet()), n, ca.triu(rest), ca.vertcat(lam_f, lam_g)
+    )
     nonzeros = _dm(blocks_map) @ blocks.nz[:] + _dm(rest_map) @ ca.vertcat(mx_lam_f, mx_lam_g)
-    hess_lag = ca.Function("footholds_hess_lag", [mx_x, mx_p, mx_lam_f, mx_lam_g], [ca.MX(sparsity, nonzeros)],
-                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    hess_lag = ca.Function(
+        "footholds_hess_lag",
+        [mx_x, mx_p, mx_lam_f, mx_lam_g],
+        [ca.MX(sparsity, nonzeros)],
+        ["x", "p", "lam_f", "lam_g"],
+        ["triu_hess_gamma_x_x"],
+    )
     return {"oracle": oracle, "grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag}
 
 
@@ -154,7 +164,9 @@ def _chain_map(d: sp.csr_matrix, local: np.ndarray, rows_per_sample: int, n: int
         sources.append(len(local_rows) * s + entry), values.append(picked[entry, c])
     rows, cols, sources, values = (np.concatenate(a) for a in (rows, cols, sources, values))
     sparsity, position = _sparsity_of((rows_per_sample * n, d.shape[1]), (rows, cols))
-    return sparsity, sp.csc_matrix((values, (position(rows, cols), sources)), shape=(sparsity.nnz(), len(local_rows) * n))
+    return sparsity, sp.csc_matrix(
+        (values, (position(rows, cols), sources)), shape=(sparsity.nnz(), len(local_rows) * n)
+    )
 
 
 def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, multipliers: ca.SX):
@@ -174,8 +186,10 @@ def _hessian_maps(d: sp.csr_matrix, local: np.ndarray, n: int, rest: ca.SX, mult
     sparsity, position = _sparsity_of((n_x, n_x), (rows, cols), (rest_rows, rest_cols))
     blocks_map = sp.csc_matrix((values, (position(rows, cols), sources)), shape=(sparsity.nnz(), len(local_rows) * n))
     coefficients = _linear_coefficients(rest.nz[:], multipliers).tocoo()
-    rest_map = sp.csc_matrix((coefficients.data, (position(rest_rows, rest_cols)[coefficients.row], coefficients.col)),
-                             shape=(sparsity.nnz(), multipliers.shape[0]))
+    rest_map = sp.csc_matrix(
+        (coefficients.data, (position(rest_rows, rest_cols)[coefficients.row], coefficients.col)),
+        shape=(sparsity.nnz(), multipliers.shape[0]),
+    )
     return sparsity, blocks_map, rest_map
 
 

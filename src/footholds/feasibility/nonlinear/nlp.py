@@ -44,8 +44,14 @@ class Structure:
         if start not in self.solvers:
             opts = dict(self.ipopt)
             if start == "warm":
-                opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": WARM_MU_INIT,
-                             "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9})
+                opts.update(
+                    {
+                        "ipopt.warm_start_init_point": "yes",
+                        "ipopt.mu_init": WARM_MU_INIT,
+                        "ipopt.warm_start_bound_push": 1e-9,
+                        "ipopt.warm_start_mult_bound_push": 1e-9,
+                    }
+                )
             else:
                 opts["ipopt.mu_init"] = COLD_MU_INIT[start]
             self.solvers[start] = ca.nlpsol(f"footholds_{start}", "ipopt", self.oracle, opts)
@@ -84,8 +90,15 @@ def orientation_degree(problem: TransitionProblem, options: NonlinearOptions) ->
 
 def _structure_key(problem: TransitionProblem, options: NonlinearOptions) -> tuple:
     phases = tuple((p.legs, p.duration_s) for p in problem.phases)
-    return (phases, problem.subhorizon_phases, problem.samples_per_phase, len(problem.boundary),
-            problem.angular, problem.max_normal_force_n is None, options)
+    return (
+        phases,
+        problem.subhorizon_phases,
+        problem.samples_per_phase,
+        len(problem.boundary),
+        problem.angular,
+        problem.max_normal_force_n is None,
+        options,
+    )
 
 
 class _Packer:
@@ -216,12 +229,19 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> S
     # and the scaling passes cost time with the same iterations and optima.
     # No multipliers of the parameters (calc_lam_p): nothing reads them, and computing them
     # after every solve costs a sizeable part of a warm-started patch cell.
-    ipopt = {"ipopt.print_level": 0, "print_time": False, "calc_lam_p": False, "ipopt.sb": "yes",
-             "ipopt.tol": options.tolerance,
-             "ipopt.max_iter": options.max_iterations,
-             "ipopt.mu_superlinear_decrease_power": 1.8, "ipopt.alpha_for_y": "min-dual-infeas",
-             "ipopt.nlp_scaling_method": "none",
-             "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0}
+    ipopt = {
+        "ipopt.print_level": 0,
+        "print_time": False,
+        "calc_lam_p": False,
+        "ipopt.sb": "yes",
+        "ipopt.tol": options.tolerance,
+        "ipopt.max_iter": options.max_iterations,
+        "ipopt.mu_superlinear_decrease_power": 1.8,
+        "ipopt.alpha_for_y": "min-dual-infeas",
+        "ipopt.nlp_scaling_method": "none",
+        "ipopt.mumps_scaling": 0,
+        "ipopt.mumps_permuting_scaling": 0,
+    }
     if options.time_limit_s is not None:
         ipopt["ipopt.max_wall_time"] = float(options.time_limit_s)
     # The NLP with the angular terms as symbols y: IPOPT's functions by the chain rule through
@@ -232,9 +252,16 @@ def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> S
     functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
     oracle = functions.pop("oracle")
     ipopt.update(functions)
-    structure = Structure(dict(x=xs, p=ps), lbx, ubx, lbg, ubg,
-                           nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia},
-                           oracle=oracle, ipopt=ipopt)
+    structure = Structure(
+        dict(x=xs, p=ps),
+        lbx,
+        ubx,
+        lbg,
+        ubg,
+        nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia},
+        oracle=oracle,
+        ipopt=ipopt,
+    )
     structure.solver("convex")
     structure.build_time_s = time.perf_counter() - start
     return structure

@@ -32,7 +32,6 @@ class NonlinearOptions:
     time_limit_s: float | None = None
 
 
-
 STARTS = ("convex", "hover")
 """Where IPOPT starts without a warm start: the convex solution of the same problem, or a hover
 guess (see :func:`.guess.initial_guess`)."""

@@ -20,7 +20,7 @@ def decode_result(problem, structure, z, origin, common, solver_state, degree_o:
     k, n_samples = len(problem.boundary), problem.samples_per_phase
     degree = 2 * k
     weight = problem.mass_kg * GRAVITY_MPS2
-    get = lambda name: z[xs.slices[name][0]].reshape(xs.slices[name][1])  # noqa: E731
+    get = lambda name: z[xs.slices[name][0]].reshape(xs.slices[name][1])
     rho, dc, dacc, theta_free = get("rho"), get("dc"), get("dacc"), get("theta_free")
     states = problem.boundary_states()
     shift = np.zeros((k, 3))
@@ -63,12 +63,25 @@ def decode_result(problem, structure, z, origin, common, solver_state, degree_o:
             weights = get(f"f{j}").reshape(n_samples, len(phase.legs), 4)
             forces = frozen_array(weight * np.einsum("slg,lgd->sld", weights, edges))
             for s, t in enumerate(times[rows].tolist(), start=row):
-                samples.append(Sample(t, j, l_dot[s], zero, MappingProxyType(dict(zip(phase.legs, forces[s - row]))),
-                                      (theta[0][s], theta[1][s], theta[2][s])))
+                samples.append(
+                    Sample(
+                        t,
+                        j,
+                        l_dot[s],
+                        zero,
+                        MappingProxyType(dict(zip(phase.legs, forces[s - row]))),
+                        (theta[0][s], theta[1][s], theta[2][s]),
+                    )
+                )
         start = end
     return TransitionResult(
-        True, Status.OPTIMAL, cost, com=tuple(com_segments), samples=tuple(samples),
-        orientation_segments=tuple(orientation_segments), waypoint_offsets=tuple(offsets),
-        solver_state=solver_state, **common,
+        True,
+        Status.OPTIMAL,
+        cost,
+        com=tuple(com_segments),
+        samples=tuple(samples),
+        orientation_segments=tuple(orientation_segments),
+        waypoint_offsets=tuple(offsets),
+        solver_state=solver_state,
+        **common,
     )
-

@@ -63,12 +63,6 @@ _IPOPT_STATUS = {
 }
 
 
-
-
-
-
-
-
 @dataclass(frozen=True)
 class NonlinearSolverState:
     """What a warm start needs: the primal solution and the multipliers."""
@@ -96,13 +90,21 @@ def solve_nonlinear(
     options = options or NonlinearOptions()
     run = _run(problem, options, getattr(warm_start, "solver_state", None), start)
     common = dict(
-        formulation="nonlinear", angular=problem.angular, constraints=problem.constraints,
-        solver="ipopt", build_time_s=run.build_time_s, solve_time_s=run.solve_time_s,
-        iterations=run.iterations, name=problem.name, problem=problem,
+        formulation="nonlinear",
+        angular=problem.angular,
+        constraints=problem.constraints,
+        solver="ipopt",
+        build_time_s=run.build_time_s,
+        solve_time_s=run.solve_time_s,
+        iterations=run.iterations,
+        name=problem.name,
+        problem=problem,
     )
     if run.status != Status.OPTIMAL:
         return TransitionResult(False, run.status, None, **common)
-    return decode_result(problem, run.structure, run.state.x, run.origin, common, run.state, orientation_degree(problem, options))
+    return decode_result(
+        problem, run.structure, run.state.x, run.origin, common, run.state, orientation_degree(problem, options)
+    )
 
 
 @dataclass(frozen=True)
@@ -139,8 +141,14 @@ def nonlinear_verdict(
     """
     run = _run(problem, options or NonlinearOptions(), getattr(warm_start, "solver_state", None), "convex")
     feasible = run.status == Status.OPTIMAL
-    return NonlinearVerdict(feasible, run.cost if feasible else float("nan"), run.status, run.iterations,
-                            run.solve_time_s, run.state if feasible else None)
+    return NonlinearVerdict(
+        feasible,
+        run.cost if feasible else float("nan"),
+        run.status,
+        run.iterations,
+        run.solve_time_s,
+        run.state if feasible else None,
+    )
 
 
 @dataclass(frozen=True)
@@ -171,8 +179,11 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
     if start not in STARTS:
         raise ProblemError("start", f"must be one of {list(STARTS)}, got {start!r}")
     if problem.constraints != "sampled":
-        raise ProblemError("constraints", 'the nonlinear formulation supports "sampled" only: '
-                           "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t")
+        raise ProblemError(
+            "constraints",
+            'the nonlinear formulation supports "sampled" only: '
+            "L_dot(Theta) is not a polynomial, so constraints cannot be made to hold for every t",
+        )
     guess = []
 
     def guess_for(structure: Structure, origin: np.ndarray) -> tuple[np.ndarray, str]:
@@ -190,8 +201,11 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
     if relaxed.status == Status.OPTIMAL and _max_normal_force(problem, relaxed) <= problem.max_normal_force_n:
         return relaxed
     full = _run_structure(problem, options, state, guess_for)
-    return replace(full, build_time_s=full.build_time_s + relaxed.build_time_s + relaxed.solve_time_s,
-                   iterations=full.iterations + relaxed.iterations)
+    return replace(
+        full,
+        build_time_s=full.build_time_s + relaxed.build_time_s + relaxed.solve_time_s,
+        iterations=full.iterations + relaxed.iterations,
+    )
 
 
 RELAXED_MAX_ITERATIONS = 80
@@ -208,16 +222,22 @@ def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
     return float(np.max(np.concatenate(weights))) * problem.mass_kg * GRAVITY_MPS2
 
 
-def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None,
-                   guess_for) -> _Run:
+def _run_structure(
+    problem: TransitionProblem, options: NonlinearOptions, state: NonlinearSolverState | None, guess_for
+) -> _Run:
     """Build (or reuse) the NLP of ``problem``'s structure and solve it, warm from ``state``
     when it is of the same structure, else from ``guess_for(structure, origin)`` (x0 and
     which start it is, which sets IPOPT's initial barrier)."""
     t_begin = time.perf_counter()
     structure = structure_for(problem, options)
     origin = np.array(problem.initial.com)
-    args = dict(p=parameters(problem, structure, origin), lbx=structure.lbx, ubx=structure.ubx,
-                lbg=structure.lbg, ubg=structure.ubg)
+    args = dict(
+        p=parameters(problem, structure, origin),
+        lbx=structure.lbx,
+        ubx=structure.ubx,
+        lbg=structure.lbg,
+        ubg=structure.ubg,
+    )
     warm = state is not None and state.x.shape == structure.lbx.shape and state.lam_g.shape == structure.lbg.shape
     if warm:
         args.update(x0=state.x, lam_x0=state.lam_x, lam_g0=state.lam_g)
@@ -238,5 +258,3 @@ def _run_structure(problem: TransitionProblem, options: NonlinearOptions, state:
     if status == Status.OPTIMAL:
         state = NonlinearSolverState(z, np.array(out["lam_x"]).ravel(), np.array(out["lam_g"]).ravel())
     return _Run(status, float(out["f"]), int(stats["iter_count"]), state, structure, origin, build, solve)
-
-

@@ -47,8 +47,13 @@ _SETTLED = (Status.OPTIMAL, Status.INFEASIBLE, Status.TIME_LIMIT)
 """What "auto" accepts from piqp; anything else goes to clarabel."""
 
 
-def solve_qp(qp: QuadraticProgram, solver: str = DEFAULT_SOLVER, time_limit_s: float | None = None, *,
-             piqp_regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
+def solve_qp(
+    qp: QuadraticProgram,
+    solver: str = DEFAULT_SOLVER,
+    time_limit_s: float | None = None,
+    *,
+    piqp_regularization: float = PIQP_DEFAULT_REGULARIZATION,
+) -> QPSolution:
     """Solve ``qp`` with the backend named ``solver``; a non-finite solution is reported as
     numerical_error, and an answer later than ``time_limit_s`` as time_limit.
 
@@ -138,9 +143,10 @@ _PIQP_SOLVERS = BoundedCache(16, "qp.piqp_solvers")
 
 def _pattern_key(qp: QuadraticProgram) -> bytes:
     parts = [qp.P, qp.A_eq, qp.G]
-    return b"|".join(m.indptr.tobytes() + m.indices.tobytes() for m in parts) + np.isfinite(
-        np.concatenate([qp.lb, qp.ub])
-    ).tobytes()
+    return (
+        b"|".join(m.indptr.tobytes() + m.indices.tobytes() for m in parts)
+        + np.isfinite(np.concatenate([qp.lb, qp.ub])).tobytes()
+    )
 
 
 def piqp_solver(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGULARIZATION):

@@ -58,4 +58,3 @@ class QPSolution:
     @property
     def found(self) -> bool:
         return self.status == Status.OPTIMAL
-
