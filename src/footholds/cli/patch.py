@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..gait import gait_by_name
 from ..io.files import write_json_atomic
+from ..legs import LEGS
 from ..robot import hyq
 from ..selection.pipeline import evaluate_foothold_patch
 from ..viz.patch import plot_patch
@@ -34,9 +35,7 @@ def add_patch(sub) -> None:
         "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
     )
     add_walking_options(patch, default_scenario="stairs")
-    patch.add_argument(
-        "--leg", default="RF", choices=["LF", "RF", "LH", "RH"], help="the leg whose foothold is evaluated (default RF)"
-    )
+    patch.add_argument("--leg", default="RF", choices=LEGS, help="the leg whose foothold is evaluated (default RF)")
     patch.add_argument(
         "--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)"
     )

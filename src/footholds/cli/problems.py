@@ -10,7 +10,6 @@ from ..api import check
 from ..errors import ProblemError
 from ..examples import example_problem
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from ..feasibility.qp.backends import DEFAULT_SOLVER
 from ..gait import gait_by_name
 from ..io.files import check_writable, write_json_atomic
 from ..io.problems import problem_to_dict, problems_from_data, read_json
@@ -114,7 +113,7 @@ def run_check(args) -> int:
     results = check(
         data,
         args.formulation,
-        solver=args.solver or DEFAULT_SOLVER,
+        solver=args.solver,
         time_limit_s=args.time_limit,
         angular=args.angular,
         angular_bound=args.angular_bound,

@@ -10,6 +10,7 @@ from pathlib import Path
 from .. import sweep as sweeps
 from ..errors import ProblemError
 from ..feasibility.problem import ANGULAR_MODES
+from ..legs import LEGS
 from ..sweep import folder_items, grid_items
 from .common import (
     EXIT_ITEMS_FAILED,
@@ -212,7 +213,7 @@ def _grid_items(args):
     terrains = [] if args.terrains is None else _split(args.terrains, "--terrains")
     if args.scenarios is None and not terrains:
         scenarios = ["stairs"]
-    legs = _names(args.legs, "--legs", ["LF", "RF", "LH", "RH"], "leg") if args.legs is not None else ["RF"]
+    legs = _names(args.legs, "--legs", list(LEGS), "leg") if args.legs is not None else ["RF"]
     gait = args.gait or "crawl"
     velocities = _velocities(args.velocities) if args.velocities is not None else [PLAN_DEFAULT_SPEED[gait]]
     start_x = PATCH_DEFAULT_START_X if args.start_x is None else args.start_x

@@ -25,6 +25,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..feasibility.model.dynamics import contact_matrix, friction_pyramid_rows
+from ..feasibility.status import Status
 from .settings import WbcSettings
 
 ROWS_PER_FOOT = 12
@@ -150,10 +151,10 @@ def solve_force_qp(problem: ForceProblem, solver: str) -> ForceSolution:
     z = qpsolvers.solve_qp(problem.P, problem.q, problem.G, problem.h, solver=solver)
     elapsed = time.perf_counter() - start
     if z is None or not np.all(np.isfinite(z)):
-        return ForceSolution("not_solved", None, solver, elapsed)
+        return ForceSolution(Status.NOT_SOLVED, None, solver, elapsed)
     if np.max(problem.G @ z - problem.h, initial=0.0) > FEASIBILITY_TOL:
         return ForceSolution("inaccurate", None, solver, elapsed)
-    return ForceSolution("optimal", z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
+    return ForceSolution(Status.OPTIMAL, z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
 
 
 def gravity_sharing_forces(feet_rel_com_w: np.ndarray, weight_n: float, settings: WbcSettings) -> np.ndarray:

@@ -30,6 +30,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ProblemError
+from ..feasibility.status import Status
 from ..robot.model import LEG_NAMES, RobotModel
 from .grf import build_force_qp, gravity_sharing_forces, solve_force_qp
 from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState
@@ -85,7 +86,7 @@ class ControlOutput:
 
     @property
     def is_optimal(self) -> bool:
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
 
 class WholeBodyController:
@@ -191,7 +192,7 @@ class WholeBodyController:
         problem = build_force_qp(tuple(legs), rel, normals, jacobians, bias, limits, wrench, self.settings, weight_n)
         solution = solve_force_qp(problem, self.qp_solver)
         if solution.forces_w is not None:
-            forces, status = solution.forces_w, "optimal"
+            forces, status = solution.forces_w, Status.OPTIMAL
         else:
             forces = gravity_sharing_forces(rel, weight_n, self.settings)
             status = f"fallback_gravity_sharing (qp: {solution.status})"

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..feasibility.model.dynamics import rotation_zyx
 from ..robot.model import LEG_NAMES, RobotModel
-from ..validation import array, number
+from ..validation import array, number, read_only
 from .model import (
     BASE_BODY,
     FOOT_FRAMES,
@@ -122,12 +122,6 @@ def _read_only(value, field: str, shape: tuple[int, ...]) -> np.ndarray:
         value.setflags(write=False)
     if value.shape != shape:
         raise ProblemError(field, f"must have shape {shape}, got {value.shape}")
-    return value
-
-
-def _frozen(value: np.ndarray) -> np.ndarray:
-    """``value`` (a fresh array) made read-only."""
-    value.setflags(write=False)
     return value
 
 
@@ -295,18 +289,18 @@ class HyqSim:
         quat = d.qpos[self._free_qpos + 3 : self._free_qpos + 7]
         return SimState(
             t_s=float(d.time),
-            base_pos_w=_frozen(d.qpos[self._free_qpos : self._free_qpos + 3].copy()),
-            base_quat_wxyz=_frozen(quat / math.sqrt(quat @ quat)),
-            base_rpy=_frozen(rpy_from_matrix(R)),
-            base_lin_vel_w=_frozen(free_v[:3].copy()),
-            base_ang_vel_w=_frozen(R @ free_v[3:]),
-            joint_pos=_frozen(d.qpos[self._qpos_index]),
-            joint_vel=_frozen(d.qvel[self._qvel_index]),
-            com_w=_frozen(d.subtree_com[self._base_id].copy()),
-            com_vel_w=_frozen(d.subtree_linvel[self._base_id].copy()),
-            foot_pos_w={leg: _frozen(d.xpos[body].copy()) for leg, body in self._foot_body.items()},
+            base_pos_w=read_only(d.qpos[self._free_qpos : self._free_qpos + 3].copy()),
+            base_quat_wxyz=read_only(quat / math.sqrt(quat @ quat)),
+            base_rpy=read_only(rpy_from_matrix(R)),
+            base_lin_vel_w=read_only(free_v[:3].copy()),
+            base_ang_vel_w=read_only(R @ free_v[3:]),
+            joint_pos=read_only(d.qpos[self._qpos_index]),
+            joint_vel=read_only(d.qvel[self._qvel_index]),
+            com_w=read_only(d.subtree_com[self._base_id].copy()),
+            com_vel_w=read_only(d.subtree_linvel[self._base_id].copy()),
+            foot_pos_w={leg: read_only(d.xpos[body].copy()) for leg, body in self._foot_body.items()},
             foot_contact=dict(zip(LEG_NAMES, touching.tolist())),
-            foot_force_w={leg: _frozen(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
+            foot_force_w={leg: read_only(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
             trunk_contact=trunk_contact,
             leg_contact=leg_contact,
         )
