@@ -63,7 +63,7 @@ def check(
             raise ProblemError(
                 "solver",
                 f"applies to the convex formulation only (the nonlinear one is solved by "
-                f'IPOPT), got {solver!r}; leave it out, or use formulation="convex"',
+                f"IPOPT), got {solver!r}; leave it out, or choose the convex formulation",
             )
         if options is not None and not isinstance(options, NonlinearOptions):
             raise ProblemError(
