@@ -1,0 +1,180 @@
+"""What ``footholds bench`` prints: the speed targets next to the measured figures, and the report."""
+
+from __future__ import annotations
+
+TARGETS_MS = {
+    "convex_patch_ms": 50.0,
+    "nonlinear_candidate_ms": 10.0,
+    "nonlinear_cycle_ms": 50.0,
+    "planning_step_ms": 100.0,
+    "convex_cycle_ms": 5.0,  # one crawl cycle on the stairs, problems met new
+    "stairs_patch_convex_ms": 100.0,  # the 15 x 15 stairs patch of one leg (footholds patch)
+    "stairs_patch_nonlinear_ms": 5000.0,
+}
+
+
+TARGET_MEMORY_MB = 300.0
+
+
+TARGET_CCROC_RATIO = 2.0
+
+
+def targets(report: dict) -> list[dict]:
+    """The speed targets next to the measured figures."""
+    rows = []
+
+    def add(name, measured, target, smaller_is_better=True):
+        met = None if measured is None else (measured <= target if smaller_is_better else measured >= target)
+        rows.append({"target": name, "goal": target, "measured": measured, "met": met})
+
+    patch = report["convex_patch"]
+    full_size = not report.get("quick", False)  # --quick times a 9 x 9 patch: not the target's figure
+    add(
+        "15x15 convex patch, default mode [ms]",
+        patch["patch_parallel_ms"] if full_size else None,
+        TARGETS_MS["convex_patch_ms"],
+    )
+    cc = report["ccroc"]
+    ratio = cc["patch_ms"] / patch["patch_parallel_ms"] if cc.get("available") else None
+    add("C-CROC patch time / ours (default mode)", ratio, TARGET_CCROC_RATIO, smaller_is_better=False)
+    add(
+        "nonlinear per warm-started candidate [ms]",
+        report["nonlinear"]["candidate_warm_ms"],
+        TARGETS_MS["nonlinear_candidate_ms"],
+    )
+    add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
+    add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
+    add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
+    n = report["nonlinear"]
+    add("convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
+    sp = report.get("stairs_patch", {})
+    add("stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
+    add("stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
+    return rows
+
+
+def _settled_line(patch: dict) -> str:
+    """What settled the patch's sub-horizon solves, and the cost of the wrench-space QP alone."""
+    settled = ", ".join(f"{k} {v}" for k, v in patch["settled_by"].items())
+    line = f"cell by cell, settled by: {settled}"
+    if "wrench_space_per_candidate_ms" in patch:
+        line += f"; every cell through the wrench-space QP (DAQP): {patch['wrench_space_per_candidate_ms']:.2f} ms/candidate"
+    if "patch_agrees" in patch:
+        line += f"; the screened patch agrees on {patch['patch_agrees']}/{patch['candidates']}"
+    return line
+
+
+def format_report(report: dict) -> str:
+    """The human-readable table of :func:`run`'s report."""
+    m = report.get("machine", {})
+    lines = [
+        f"machine: {m.get('cpu') or 'unknown CPU'}, {m.get('cpus')} cores, AVX-512 {'yes' if m.get('avx512') else 'no'}, "
+        f"Python {m.get('python')}, footholds {report.get('footholds')}"
+    ]
+    p = report["convex_patch"]
+    s = p["straightforward"]
+    lines += [
+        f"convex patch, {p['candidates']} RF landing candidates, default mode "
+        f"({p['mode']['angular']}, {p['mode']['constraints']}, degree {p['mode']['degree']}, "
+        f"f_max {p['mode']['max_normal_force_n']} N), {p['feasible']} feasible:",
+        f"  fast path     {p['per_candidate_ms']:8.2f} ms/candidate  patch {p['patch_serial_ms']:8.1f} ms (cell by cell, 1 core)"
+        f"  {p['patch_parallel_ms']:8.1f} ms (evaluate_patch: screened, {p['workers']} workers allowed)",
+        f"  {_settled_line(p)}",
+        f"  straightforward {s['per_candidate_ms']:6.2f} ms/candidate  -> {s['per_candidate_ms'] / p['per_candidate_ms']:.1f}x;"
+        f" verdicts agree {s['verdicts_agree']}/{s['candidates']}",
+    ]
+    c = report["ccroc"]
+    if c.get("available"):
+        o = c["ours_same_problems"]
+        lines += [
+            f"C-CROC (hpp-bezier-com-traj) on the same {c['candidates']} candidates in its terms (L_dot 0, no f_max, "
+            f"degree 6, continuous): verdicts agree {c['verdicts_agree']}/{c['candidates']}",
+            f"  C-CROC        {c['per_candidate_ms']:8.2f} ms/candidate (solve {c['per_candidate_solve_ms']:.2f})  patch "
+            f"{c['patch_ms']:8.1f} ms ({c['patch_shared_cones_ms']:.1f} ms with shared cones)",
+            f"  ours, same    {o['per_candidate_ms']:8.2f} ms/candidate  patch {o['patch_serial_ms']:8.1f} ms (cell by cell, 1 core)"
+            f"  {o['patch_parallel_ms']:8.1f} ms (evaluate_patch: screened, {o['workers']} workers allowed)",
+            f"  {_settled_line(o)}",
+            f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x (evaluate_patch), "
+            f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (cell by cell)",
+            f"  C-CROC patch / ours default-mode patch (evaluate_patch): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
+        ]
+    else:
+        lines.append(f"C-CROC: not installed ({c['install']})")
+    st = report["paper_stack"]
+    if st.get("available"):
+        lines += [
+            f"paper's stack, rebuilt per solve: CVXPY + {st['solver']} {st['cvxpy_per_solve_ms']:.1f} ms/solve "
+            f"(ours {s['per_candidate_ms']:.2f} straightforward, {p['per_candidate_ms']:.2f} fast -> "
+            f"{st['cvxpy_per_solve_ms'] / p['per_candidate_ms']:.0f}x; verdicts agree {st['verdicts_agree']}/{st['problems']}); "
+            f"NLP rebuilt {st['nonlinear_rebuilt_per_solve_ms']:.0f} ms/solve; paper {st['paper_s']['convex']} s / "
+            f"{st['paper_s']['nonlinear']} s",
+        ]
+    else:
+        lines.append(f"paper's stack: cvxpy not installed ({st['install']})")
+    n = report["nonlinear"]
+    lines += [
+        f"nonlinear: {n['candidate_warm_ms']:.1f} ms per warm-started candidate ({n['candidate_warm_iterations']:.0f} it), "
+        f"{n['cycle_ms']:.1f} ms per crawl cycle on stairs ({n['cycle_subhorizons']} sub-horizons, "
+        f"{n['cycle_iterations']:.0f} it; NLP rebuilt {st.get('nonlinear_rebuilt_per_solve_ms', float('nan')):.0f} ms); "
+        f"convex {n['cycle_convex_ms']:.1f} ms per crawl cycle (cycles of its own, met new; first cycle, its "
+        f"structure's assembler made: {n.get('cycle_convex_first_call_ms', float('nan')):.0f} ms)",
+        f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
+        f"{n['cycle_first_call_ms']:.0f} ms",
+    ]
+    ps = report["planning_step"]
+    lines += [
+        f"planning step (stairs RF, {ps['safe_cells']} safe cells, {ps['subhorizons']} affected sub-horizons): "
+        f"median {ps['total_ms']:.0f} ms (max {ps['total_max_ms']:.0f}) over {ps['steps']} steps; of it nearest-first "
+        f"convex with re-check {ps['convex_search_ms']:.0f} (at most {ps['cells_checked']} cells; same choice as the full "
+        f"map: {ps['same_selection_as_full_map']}) and nonlinear over {ps['refined_subhorizons']} sub-horizons "
+        f"{ps['nonlinear_refinement_ms']:.0f} ({ps['refined_feasible']}/{ps['steps']} feasible)",
+        f"  the full map of that patch ({ps['workers']} workers): {ps['full_map_convex_ms']:.0f} ms, "
+        f"{ps['full_map_feasible_cells']} feasible",
+    ]
+    sp = report["stairs_patch"]
+    nonlinear_patch = (
+        "not run (--quick)"
+        if sp["nonlinear_ms"] is None
+        else (f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
+    )
+    lines.append(
+        f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
+        f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}"
+    )
+    if "convex_settled_by" in sp:
+        settled = ", ".join(f"{k} {v}" for k, v in sp["convex_settled_by"].items())
+        lines.append(
+            f"  its sub-horizon QPs settled by: {settled}; cells solved in full agree: "
+            f"{sp['straightforward']['agree']}/{sp['straightforward']['cells']}"
+        )
+    sc = report["scaling"]
+    lines.append(
+        "scaling, candidates -> serial ms: "
+        + ", ".join(f"{r['candidates']}: {r['serial_ms']:.0f}" for r in sc["by_candidates"])
+    )
+    lines.append(
+        "scaling, sub-horizons (switches) -> convex / nonlinear ms: "
+        + ", ".join(
+            f"{r['subhorizons']} ({r['contact_switches']}): {r['convex_ms']:.0f} / {r['nonlinear_ms']:.0f}"
+            for r in sc["by_horizon"]
+        )
+    )
+    cal = report.get("calibration")
+    if cal:
+        b, a = cal["before"], cal["after"]
+        lines.append(
+            f"calibration (the machine's speed; larger = slower): one QP solve {b['qp_solve_ms']:.2f} ms "
+            f"before, {a['qp_solve_ms']:.2f} after; one QP build {b['qp_build_ms']:.2f} / {a['qp_build_ms']:.2f} ms"
+        )
+    m = report["memory"]
+    lines.append(
+        f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
+        f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)"
+    )
+    lines.append("")
+    lines.append(f"{'target':48} {'goal':>8} {'measured':>10}  met")
+    for row in report["targets"]:
+        measured = "-" if row["measured"] is None else f"{row['measured']:.1f}"
+        met = "n/a" if row["met"] is None else ("yes" if row["met"] else "NO")
+        lines.append(f"{row['target']:48} {row['goal']:8.1f} {measured:>10}  {met}")
+    return "\n".join(lines)

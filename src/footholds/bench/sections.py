@@ -1,0 +1,425 @@
+"""The sections of ``footholds bench``: each measures one figure, side by side on the same problems.
+
+Every section runs on the same machine in the same run, on the same problems:
+
+  * convex patch: a 15 x 15 patch (2 cm) of RF landing candidates of the built-in crawl
+    transition in the default mode (L_dot tracked, force bound, sampled, degree 8), by the fast
+    candidate path (cell by cell on one core: what settled its cells, and the time per cell with
+    every cell through the wrench-space QP; and as ``evaluate_patch`` does it, screened, with
+    ``workers`` processes allowed, and whether both agree) and by the straightforward path;
+  * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
+    (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
+    on exactly those problems, with the agreement of the verdicts;
+  * the paper's stack: the convex QP modelled in CVXPY and solved by ECOS (Clarabel where ECOS
+    is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
+  * our nonlinear path per warm-started candidate and per crawl cycle on the stairs, and the
+    convex path on crawl cycles of its own (problems met new, as a planner meets them);
+  * one planning step (reference footholds, geometric checks, convex patch with the selected
+    foothold re-checked, nonlinear refinement over the affected sub-horizons);
+  * how the time grows with the number of candidates and with the horizon length;
+  * the peak memory (resident set) of a stairs patch sweep, in a fresh process.
+
+Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable
+
+import numpy as np
+
+from ..examples import crawl_transition
+from ..feasibility.candidates.evaluator import CandidateEvaluator
+from ..feasibility.convex.build import build_convex, clear_assemblers
+from ..feasibility.convex.solve import solve_convex
+from ..feasibility.qp.backends import piqp_solver
+from ..gait import crawl
+from ..planning import plan_problem
+from ..selection.dynamic import evaluate_patch, with_foothold
+from ..selection.grid import PatchGrid
+from ..selection.pipeline import evaluate_foothold_patch
+from ..terrain import scenario
+from ..terrain.scenarios import STAIRS_START_X_M
+from . import ccroc, paper_stack
+
+
+def _ms(seconds: float) -> float:
+    return 1e3 * float(seconds)
+
+
+def _timed(fn: Callable):
+    start = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - start
+
+
+def _patch_candidates(nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
+    xy = PatchGrid(nominal_w, cells, 0.02).xy_w.reshape(-1, 2)
+    return [np.array([x, y, nominal_w[2]]) for x, y in xy]
+
+
+def _fast_patch(problem, leg: str, nominal_w, candidates, workers: int) -> dict:
+    """The fast path on ``candidates``: serially (per candidate) and on ``workers`` processes."""
+
+    evaluator, build_s = _timed(
+        lambda: CandidateEvaluator(problem, leg, nominal_w, expected_candidates=len(candidates))
+    )
+    verdicts, serial_s = _timed(lambda: [evaluator.evaluate(c) for c in candidates])
+    cells = np.array(candidates)[None, :, :]
+    maps = evaluate_patch(problem, leg, nominal_w, cells, workers=workers)  # builds its own evaluator
+    settled = Counter(step for v in verdicts for step in v.settled_by)
+    out = {
+        "candidates": len(candidates),
+        "feasible": int(sum(v.feasible for v in verdicts)),
+        "per_candidate_ms": float(np.median([_ms(v.solve_time_s) for v in verdicts])),
+        "build_ms": _ms(build_s),
+        "patch_serial_ms": _ms(build_s + serial_s),
+        "patch_parallel_ms": _ms(maps.solve_time_s),
+        "workers": workers,
+        "settled_by": {step: settled[step] for step in ("relaxation", "wrench_space", "qp")},
+        "verdicts": [bool(v.feasible) for v in verdicts],
+        # the screened patch against the cell-by-cell verdicts and costs
+        "patch_agrees": int(
+            sum(
+                bool(f) == v.feasible and (not f or abs(c - v.cost) <= 1e-6 * max(1.0, abs(v.cost)))
+                for f, c, v in zip(maps.feasible[0], maps.cost[0], verdicts)
+            )
+        ),
+    }
+    solvers = [sub.wrench_space for sub in evaluator.subhorizons if sub.wrench_space is not None]
+    if solvers:  # the same candidates with the relaxation's shortcut off: every cell to DAQP
+        for solver in solvers:
+            solver.check = None
+        out["wrench_space_per_candidate_ms"] = float(
+            np.median([_ms(evaluator.evaluate(c).solve_time_s) for c in candidates])
+        )
+    return out
+
+
+def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
+    """Default-mode landing patch: fast path vs the straightforward path (a subset)."""
+
+    problem = crawl_transition(robot=robot)
+    nominal = problem.phases[-1].contacts["RF"]
+    candidates = _patch_candidates(nominal, cells)
+    fast = _fast_patch(problem, "RF", nominal, candidates, workers)
+    index = list(range(0, len(candidates), max(1, len(candidates) // straightforward)))[:straightforward]
+    runs = [_timed(lambda c=candidates[i]: solve_convex(with_foothold(problem, "RF", nominal, c))) for i in index]
+    agree = sum(r.feasible == fast["verdicts"][i] for (r, _), i in zip(runs, index))
+    fast["straightforward"] = {
+        "candidates": len(runs),
+        "per_candidate_ms": float(np.median([_ms(s) for _, s in runs])),
+        "verdicts_agree": int(agree),
+    }
+    fast["mode"] = {
+        "angular": problem.angular,
+        "constraints": problem.constraints,
+        "degree": problem.curve_degree,
+        "max_normal_force_n": problem.max_normal_force_n,
+    }
+    del fast["verdicts"]
+    return fast
+
+
+def versus_ccroc(robot, cells: int, workers: int) -> dict:
+    """C-CROC and our fast path on the same landing candidates in C-CROC's terms."""
+    if not ccroc.available():
+        return {"available": False, "install": ccroc.INSTALL}
+    nominal = ccroc.nominal_landing_w(robot)
+    problems = ccroc.landing_patch_problems(cells, robot=robot)
+    ccroc.solve_ccroc(problems[0])  # loads the library
+    results = {}
+    for shared in (False, True):
+        cache = {} if shared else None
+        runs, wall = _timed(lambda cache=cache: [ccroc.solve_ccroc(p, cwc_cache=cache) for p in problems])
+        results[shared] = (runs, wall)
+    runs, wall = results[False]
+    ours = _fast_patch(
+        ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(nominal, cells), workers
+    )
+    agree = sum(a == b.feasible for a, b in zip(ours.pop("verdicts"), runs))
+    return {
+        "available": True,
+        "candidates": len(problems),
+        "feasible": int(sum(r.feasible for r in runs)),
+        "per_candidate_solve_ms": float(np.median([_ms(r.solve_time_s) for r in runs])),
+        "per_candidate_ms": float(np.median([_ms(r.solve_time_s + r.build_time_s) for r in runs])),
+        "patch_ms": _ms(wall),
+        "patch_shared_cones_ms": _ms(results[True][1]),
+        "verdicts_agree": int(agree),
+        "ours_same_problems": ours,
+    }
+
+
+def versus_paper_stack(robot, count: int) -> dict:
+    """CVXPY + ECOS rebuilt per solve, and the NLP rebuilt per solve, vs our paths."""
+
+    if not paper_stack.available():
+        return {"available": False, "install": paper_stack.INSTALL}
+    solver = paper_stack.cvxpy_solver()
+    nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
+    offsets = [(0.02 * i, -0.02 * i, 0.0) for i in range(count)]
+    problems = [crawl_transition(robot=robot, landing_w=nominal + np.array(o)) for o in offsets]
+    paper_stack.solve_cvxpy(problems[0], solver)  # imports and CVXPY's own caches
+    runs = [_timed(lambda p=p: paper_stack.solve_cvxpy(p, solver)) for p in problems]
+    ours = [solve_convex(p) for p in problems]
+    rebuilt = [paper_stack.solve_nonlinear_rebuilt(problems[i]) for i in range(min(2, count))]
+    return {
+        "available": True,
+        "solver": solver,
+        "problems": count,
+        "cvxpy_per_solve_ms": float(np.median([_ms(s) for _, s in runs])),
+        "verdicts_agree": int(sum(r[0] == o.feasible for (r, _), o in zip(runs, ours))),
+        "nonlinear_rebuilt_per_solve_ms": float(np.median([_ms(s) for _, s in rebuilt])),
+        "paper_s": paper_stack.PAPER_S,
+    }
+
+
+def nonlinear(robot, repeats: int) -> dict:
+    """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
+    from ..feasibility.nonlinear.nlp import (
+        STRUCTURES,
+        clear_structures,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+
+    nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
+    cells = [crawl_transition(robot=robot, landing_w=nominal + [0.02 * i, 0.0, 0.0]) for i in range(repeats + 1)]
+    previous, warm = solve_nonlinear(cells[0]), []
+    for problem in cells[1:]:
+        result, seconds = _timed(lambda p=problem, w=previous: solve_nonlinear(p, warm_start=w))
+        warm.append((seconds, result.iterations, result.feasible))
+        previous = result if result.feasible else previous
+    stairs = scenario("stairs")
+    cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    # The convex cycles start 5 mm further: problems of their own, whose foothold-free terms
+    # neither run finds cached from the other, as a planner meets every problem new (their
+    # structures' assemblers are made in the warm-up and timed on their own).
+    convex_cycles = [
+        plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)
+    ]
+    clear_assemblers()  # the nonlinear runs' convex warm starts made them; here their set-up is timed
+    # the first cycle sets its structures up: sparsity patterns, then (a structure met twice) assemblers
+    _, first_convex_s = _timed(lambda: solve_convex(convex_cycles[0]))
+    convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in convex_cycles[1:]]
+    clear_structures()
+    _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
+    build_s = sum(structure.build_time_s for structure in STRUCTURES.values())
+    runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
+    return {
+        "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
+        "cycle_convex_feasible": int(sum(r.feasible for r, _ in convex_runs)),
+        "cycle_convex_first_call_ms": _ms(first_convex_s),
+        "candidate_warm_ms": float(np.median([_ms(s) for s, _, _ in warm])),
+        "candidate_warm_iterations": float(np.median([i for _, i, _ in warm])),
+        "candidate_feasible": int(sum(f for _, _, f in warm)),
+        "candidates": len(warm),
+        "cycle_ms": float(np.median([_ms(s) for _, s in runs])),
+        "cycle_iterations": float(np.median([r.iterations for r, _ in runs])),
+        "cycle_feasible": int(sum(r.feasible for r, _ in runs)),
+        "cycles": len(runs),
+        "cycle_subhorizons": cycles[0].n_subhorizons,
+        "cycle_nlp_build_ms": _ms(build_s),
+        "cycle_first_call_ms": _ms(first_s),
+    }
+
+
+def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int = 2) -> dict:
+    """Planning steps on the stairs (RF), each a new problem (the start moves 1 cm a step):
+    FRG + VFA + the nearest-first convex search with the chosen cell re-solved and verified +
+    the nonlinear refinement of the chosen foothold over ``refine_subhorizons`` sub-horizons from
+    the landing (2: a CSH of four switches). One step before the timed ones builds what a
+    planner builds once per gait (solver patterns, the NLP). The full-map patch of the first
+    step (``workers`` processes) is timed for comparison."""
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+
+    stairs = scenario("stairs")
+
+    def step(i: int):
+        start = (0.01 * i, 0.0)
+        patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", search="nearest_first", start_base_xy=start)
+        span = patch.dynamics.subhorizons
+        local = patch.setup.problem.subhorizon_slice(span.start, min(span.start + refine_subhorizons, span.stop))
+        chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
+        return patch, solve_nonlinear(chosen), local.n_subhorizons
+
+    step(steps)  # not timed: builds the solver patterns and the NLP of this structure
+    full = evaluate_foothold_patch(robot, crawl(), stairs, "RF", workers=workers)
+    runs = []
+    for i in range(steps):
+        (patch, refined, refined_n), seconds = _timed(lambda i=i: step(i))
+        runs.append((patch, refined, seconds))
+    first = runs[0][0]
+    return {
+        "total_ms": float(np.median([_ms(s) for _, _, s in runs])),
+        "total_max_ms": float(max(_ms(s) for _, _, s in runs)),
+        "convex_search_ms": float(np.median([_ms(p.dynamics.solve_time_s) for p, _, _ in runs])),
+        "nonlinear_refinement_ms": float(np.median([_ms(r.solve_time_s + r.build_time_s) for _, r, _ in runs])),
+        "cells_checked": int(max(p.dynamics.evaluated.sum() for p, _, _ in runs)),
+        "refined_subhorizons": refined_n,
+        "steps": steps,
+        "refined_feasible": int(sum(r.feasible for _, r, _ in runs)),
+        "same_selection_as_full_map": first.selected == full.selected,
+        "safe_cells": int(first.geometry.safe.sum()),
+        "subhorizons": len(first.dynamics.subhorizons),
+        "full_map_convex_ms": _ms(full.dynamics.solve_time_s),
+        "full_map_feasible_cells": int(full.dynamics.feasible.sum()),
+        "workers": workers,
+    }
+
+
+def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10) -> dict:
+    """The 15 x 15 RF patch of ``footholds patch --scenario stairs`` (its start, every safe
+    cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
+    nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
+    fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
+    patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems."""
+    from ..feasibility.nonlinear.nlp import (
+        clear_structures,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+
+    def patch(formulation):
+        return evaluate_foothold_patch(
+            robot,
+            crawl(),
+            scenario("stairs"),
+            "RF",
+            formulation=formulation,
+            start_base_xy=(STAIRS_START_X_M, 0.0),
+            workers=workers,
+        )
+
+    convex = patch("convex")
+    out = {
+        "safe_cells": int(convex.geometry.safe.sum()),
+        "subhorizons": len(convex.dynamics.subhorizons),
+        "workers": workers,
+        "convex_ms": _ms(convex.dynamics.solve_time_s),
+        "convex_feasible": int(convex.dynamics.feasible.sum()),
+        "nonlinear_ms": None,
+        "nonlinear_feasible": None,
+    }
+    out.update(_stairs_answers(convex, straightforward))
+    if nonlinear:
+        clear_structures()
+        result = patch("nonlinear")
+        out.update(
+            nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum())
+        )
+    return out
+
+
+def _stairs_answers(patch, straightforward: int) -> dict:
+    """What settled each sub-horizon QP of a convex patch's safe cells (evaluated again, one
+    process), and how many of ``straightforward`` cells (spread over the patch) the patch's map
+    gives as their own problems solved in full do (verdict, and cost to 1e-6)."""
+
+    span = patch.dynamics.subhorizons
+    local = patch.setup.problem.subhorizon_slice(span.start, span.stop)
+    safe = np.argwhere(patch.geometry.safe)
+    cells, normals = patch.cells_w[patch.geometry.safe], patch.normals_w[patch.geometry.safe]
+    evaluator = CandidateEvaluator(local, patch.leg, patch.nominal_w, expected_candidates=len(cells))
+    evaluator.screen(cells, normals)
+    evaluator.settle(cells, normals)
+    settled = Counter(step for c, n in zip(cells, normals) for step in evaluator.evaluate(c, n).settled_by)
+    agree = 0
+    chosen = np.linspace(0, len(safe) - 1, min(straightforward, len(safe))).astype(int)
+    for index in safe[chosen]:
+        index = tuple(index)
+        full = solve_convex(
+            with_foothold(local, patch.leg, patch.nominal_w, patch.cells_w[index], patch.normals_w[index])
+        )
+        ok, cost = patch.dynamics.feasible[index], patch.dynamics.cost[index]
+        agree += bool(full.feasible == ok and (not ok or abs(full.cost - cost) <= 1e-6 * max(1.0, abs(full.cost))))
+    return {
+        "convex_settled_by": {step: settled[step] for step in ("relaxation", "partial", "wrench_space", "qp")},
+        "straightforward": {"cells": len(chosen), "agree": agree},
+    }
+
+
+def scaling(robot, quick: bool) -> dict:
+    """Convex patch time vs candidates; convex and nonlinear time vs horizon length."""
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+
+    problem = crawl_transition(robot=robot)
+    nominal = problem.phases[-1].contacts["RF"]
+    evaluator = CandidateEvaluator(problem, "RF", nominal)
+    by_candidates = []
+    for cells in (3, 5, 9) if quick else (3, 5, 9, 15):
+        candidates = _patch_candidates(nominal, cells)
+        _, seconds = _timed(lambda c=candidates: [evaluator.evaluate(x) for x in c])
+        by_candidates.append({"candidates": len(candidates), "serial_ms": _ms(seconds)})
+    horizon = plan_problem(robot, crawl(), scenario("flat"), cycles=2)
+    by_length = []
+    for n in (1, 2, 4) if quick else (1, 2, 4, 8):
+        part = horizon.subhorizon_slice(0, n)
+        solve_nonlinear(part)  # builds this structure's NLP
+        _, convex_s = _timed(lambda p=part: solve_convex(p))
+        _, nonlinear_s = _timed(lambda p=part: solve_nonlinear(p))
+        switches = sum(
+            len(horizon.phases[j].legs) != len(horizon.phases[j + 1].legs)
+            for j in range(sum(horizon.subhorizon_phases[:n]) - 1)
+        )
+        by_length.append(
+            {
+                "subhorizons": n,
+                "contact_switches": int(switches),
+                "convex_ms": _ms(convex_s),
+                "nonlinear_ms": _ms(nonlinear_s),
+            }
+        )
+    return {"by_candidates": by_candidates, "by_horizon": by_length}
+
+
+_MEMORY_SCRIPT = """
+import re, resource, sys
+from footholds.gait import crawl
+from footholds.robot import hyq
+from footholds.selection.pipeline import evaluate_foothold_patch
+from footholds.terrain import scenario
+evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", workers=int(sys.argv[1]))
+with open("/proc/self/status") as status:
+    own_kb = int(re.search(r"VmHWM:\\s+(\\d+)", status.read()).group(1))
+print(own_kb, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+"""
+
+
+def memory(workers: int) -> dict:
+    """Peak resident set [MB] of a fresh process evaluating the stairs patch (and of its workers).
+
+    The workers are forks of that process: most of their pages are shared with it.
+    """
+    out = subprocess.run(
+        [sys.executable, "-c", _MEMORY_SCRIPT, str(workers)], capture_output=True, text=True, check=True, timeout=600
+    )
+    own_kb, children_kb = (int(v) for v in out.stdout.split()[-2:])
+    return {"patch_peak_rss_mb": own_kb / 1024.0, "worker_peak_rss_mb": children_kb / 1024.0, "workers": workers}
+
+
+def calibration() -> dict:
+    """A fixed workload timed before and after the sections: this machine's speed at the time.
+
+    The same 200 re-solves of the built-in crawl transition's QP (PIQP, set up once) and the
+    same 200 builds of it (problems met new: by its structure's assembler): shared machines run the same code up to ~40%
+    slower at times, and this says how fast the machine was during a run, so that two runs
+    can be compared (a slow run shows a larger calibration time).
+    """
+
+    problem = crawl_transition()
+    solver = piqp_solver(build_convex(problem).qp)
+    _, solve_s = _timed(lambda: [solver.solve() for _ in range(200)])
+    variants = [problem.translated([0.001 * i, 0.0, 0.0]) for i in range(200)]  # new numbers: no cache hits
+    for i in (1, 2):  # a structure met twice has its assembler: the timed builds all use it
+        build_convex(problem.translated([-0.001 * i, 0.0, 0.0]))
+    _, build_s = _timed(lambda: [build_convex(v) for v in variants])
+    return {"qp_solve_ms": _ms(solve_s) / 200, "qp_build_ms": _ms(build_s) / 200}
