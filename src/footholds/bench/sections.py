@@ -1,26 +1,5 @@
-"""The sections of ``footholds bench``: each measures one figure, side by side on the same problems.
-
-Every section runs on the same machine in the same run, on the same problems:
-
-  * convex patch: a 15 x 15 patch (2 cm) of RF landing candidates of the built-in crawl
-    transition in the default mode (L_dot tracked, force bound, sampled, degree 8), by the fast
-    candidate path (cell by cell on one core: what settled its cells, and the time per cell with
-    every cell through the wrench-space QP; and as ``evaluate_patch`` does it, screened, with
-    ``workers`` processes allowed, and whether both agree) and by the straightforward path;
-  * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
-    (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
-    on exactly those problems, with the agreement of the verdicts;
-  * the paper's stack: the convex QP modelled in CVXPY and solved by ECOS (Clarabel where ECOS
-    is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
-  * our nonlinear path per warm-started candidate and per crawl cycle on the stairs, and the
-    convex path on crawl cycles of its own (problems met new, as a planner meets them);
-  * one planning step (reference footholds, geometric checks, convex patch with the selected
-    foothold re-checked, nonlinear refinement over the affected sub-horizons);
-  * how the time grows with the number of candidates and with the horizon length;
-  * the peak memory (resident set) of a stairs patch sweep, in a fresh process.
-
-Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared).
-"""
+"""The sections of ``footholds bench`` (listed in :mod:`.runner`): each measures one figure, side
+by side with its reference on the same problems. Times are wall-clock medians [ms]."""
 
 from __future__ import annotations
 
