@@ -1,4 +1,4 @@
-"""The closed loop on the stairs (issue 6's targets): crossing, tracking, real-time factor.
+"""The closed loop on the stairs against its targets: crossing, tracking, real-time factor.
 
 Runs `footholds simulate --scenario stairs` with the convex and the nonlinear formulation
 (44 s simulated each) and prints the metrics next to the targets: crossed, CoM tracking RMS
@@ -11,12 +11,7 @@ from __future__ import annotations
 
 import argparse
 
-from footholds.closed_loop import (
-    LoopSettings,
-    PlannerSettings,
-    metrics,
-    run_closed_loop,
-)
+from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
 from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.gait import crawl
 from footholds.io import write_json_atomic
@@ -32,12 +27,19 @@ def main() -> None:
     goal = stairs_goal_x_m(stairs)
     report = {}
     for formulation in ("convex", "nonlinear"):
-        result = run_closed_loop(robot, crawl(), stairs, PlannerSettings(formulation=formulation),
-                                 LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)))
+        result = run_closed_loop(
+            robot,
+            crawl(),
+            stairs,
+            PlannerSettings(formulation=formulation),
+            LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)),
+        )
         m = report[formulation] = metrics(result, goal_x_m=goal, duration_s=44.0)
-        print(f"{formulation:9}: crossed {m['success']}, CoM RMS {100 * m['com_tracking_rms_m']:.2f} cm (<= 3), "
-              f"pitch RMS {m['pitch_tracking_rms_rad']:.4f} rad (<= 0.05), real time {m['real_time_factor']:.2f}x "
-              f"(>= 1 convex), planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step")
+        print(
+            f"{formulation:9}: crossed {m['success']}, CoM RMS {100 * m['com_tracking_rms_m']:.2f} cm (<= 3), "
+            f"pitch RMS {m['pitch_tracking_rms_rad']:.4f} rad (<= 0.05), real time {m['real_time_factor']:.2f}x "
+            f"(>= 1 convex), planner {1e3 * m['planner_time_per_step_s']['median']:.0f} ms/step"
+        )
     if args.json:
         write_json_atomic(args.json, report)  # never a half-written file
 

@@ -1,4 +1,4 @@
-"""Timing of whole horizons and of nonlinear re-solves (issue 3's targets).
+"""Timing of whole horizons and of nonlinear re-solves.
 
   * One crawl gait cycle on the stairs scenario (4 sub-horizons, 12 phases x 10 samples),
     convex (L_dot tracked) and nonlinear, as a receding-horizon planner meets it: every
@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from footholds.examples import crawl_transition
-from footholds.feasibility.convex.solve import solve_convex
-from footholds.feasibility.nonlinear.solve import solve_nonlinear
+from footholds.feasibility import solve_convex
+from footholds.feasibility.nonlinear import solve_nonlinear
 from footholds.gait import crawl
 from footholds.io import write_json_atomic
 from footholds.planning import plan_problem
@@ -44,18 +44,27 @@ def main() -> None:
     args = parser.parse_args()
 
     robot, stairs = hyq(), scenario("stairs")
-    problems = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0))
-                for i in range(args.repeats + 1)]
-    first, build_ms = timed(lambda: solve_nonlinear(problems[0]))  # builds the NLP once
-    report = {"cycle": {"subhorizons": problems[0].n_subhorizons, "phases": len(problems[0].phases),
-                        "nonlinear_first_call_ms": build_ms}}
+    problems = [
+        plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(args.repeats + 1)
+    ]
+    _, build_ms = timed(lambda: solve_nonlinear(problems[0]))  # builds the NLP once
+    report = {
+        "cycle": {
+            "subhorizons": problems[0].n_subhorizons,
+            "phases": len(problems[0].phases),
+            "nonlinear_first_call_ms": build_ms,
+        }
+    }
     for name, solve in (("convex", solve_convex), ("nonlinear", solve_nonlinear)):
-        runs = [timed(lambda p=p: solve(p)) for p in problems[1:]]
+        runs = [timed(lambda p=p, solve=solve: solve(p)) for p in problems[1:]]
         times = np.array([ms for _, ms in runs])
         results = [r for r, _ in runs]
         report["cycle"][name] = {
-            "median_ms": float(np.median(times)), "min_ms": float(times.min()), "max_ms": float(times.max()),
-            "feasible": int(sum(r.feasible for r in results)), "solves": len(results),
+            "median_ms": float(np.median(times)),
+            "min_ms": float(times.min()),
+            "max_ms": float(times.max()),
+            "feasible": int(sum(r.feasible for r in results)),
+            "solves": len(results),
             "iterations_median": float(np.median([r.iterations for r in results])),
             "paper_s": PAPER_S[name],
         }
@@ -73,21 +82,28 @@ def main() -> None:
         "warm_median_ms": float(np.median([w[0] for w in warm])),
         "warm_iterations_median": float(np.median([w[1] for w in warm])),
         "cold_median_ms": float(np.median(cold)),
-        "feasible": int(sum(w[2] for w in warm)), "solves": len(warm),
+        "feasible": int(sum(w[2] for w in warm)),
+        "solves": len(warm),
     }
 
     c = report["cycle"]
-    print(f"crawl cycle on stairs ({c['subhorizons']} sub-horizons, {c['phases']} phases), {args.repeats} new problems:")
+    print(
+        f"crawl cycle on stairs ({c['subhorizons']} sub-horizons, {c['phases']} phases), {args.repeats} new problems:"
+    )
     for name in ("convex", "nonlinear"):
         r = c[name]
-        print(f"  {name:<9}: median {r['median_ms']:.1f} ms (min {r['min_ms']:.1f}, max {r['max_ms']:.1f}), "
-              f"{r['iterations_median']:.0f} iterations, {r['feasible']}/{r['solves']} feasible; "
-              f"paper {r['paper_s']:.2f} s per optimization")
+        print(
+            f"  {name:<9}: median {r['median_ms']:.1f} ms (min {r['min_ms']:.1f}, max {r['max_ms']:.1f}), "
+            f"{r['iterations_median']:.0f} iterations, {r['feasible']}/{r['solves']} feasible; "
+            f"paper {r['paper_s']:.2f} s per optimization"
+        )
     print(f"  (the first nonlinear call, which builds the NLP, took {c['nonlinear_first_call_ms']:.0f} ms)")
     r = report["resolve"]
-    print(f"nonlinear re-solve, one sub-horizon, RF landing moved by one 2 cm cell: warm-started "
-          f"{r['warm_median_ms']:.1f} ms median ({r['warm_iterations_median']:.0f} iterations), "
-          f"from the convex start {r['cold_median_ms']:.1f} ms; {r['feasible']}/{r['solves']} feasible")
+    print(
+        f"nonlinear re-solve, one sub-horizon, RF landing moved by one 2 cm cell: warm-started "
+        f"{r['warm_median_ms']:.1f} ms median ({r['warm_iterations_median']:.0f} iterations), "
+        f"from the convex start {r['cold_median_ms']:.1f} ms; {r['feasible']}/{r['solves']} feasible"
+    )
     if args.json:
         write_json_atomic(args.json, report)  # never a half-written file
 

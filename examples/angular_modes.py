@@ -20,8 +20,11 @@ MODES = [("zero", None), ("bounded", 5.0), ("bounded", 50.0), ("tracked", None)]
 
 def main() -> None:
     base = crawl_transition()
-    leaning = replace(base, initial=replace(base.initial, com=base.initial.com + np.array([0.0, -0.18, 0.0])),
-                      name="leaning towards RF")
+    leaning = replace(
+        base,
+        initial=replace(base.initial, com=base.initial.com + np.array([0.0, -0.18, 0.0])),
+        name="leaning towards RF",
+    )
     print(f"{'problem':<24} {'angular':<14} {'constraints':<11} {'feasible':<9} {'cost':>9}  peak |L_dot| [N m]")
     for problem in (base, leaning):
         for angular, bound in MODES:
@@ -33,7 +36,7 @@ def main() -> None:
                     assert result.verify().ok
                     peak = f"{max(np.abs(s.l_dot).max() for s in result.samples):.1f}"
                 cost = f"{result.cost:.1f}" if result.feasible else "-"
-                print(f"{problem.name:<24} {label:<14} {constraints:<11} {str(result.feasible):<9} {cost:>9}  {peak}")
+                print(f"{problem.name:<24} {label:<14} {constraints:<11} {result.feasible!s:<9} {cost:>9}  {peak}")
 
 
 if __name__ == "__main__":

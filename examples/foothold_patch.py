@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
+from footholds import evaluate_foothold_patch
 from footholds.gait import crawl
 from footholds.robot import hyq
-from footholds.selection.pipeline import evaluate_foothold_patch
 from footholds.terrain import scenario
 from footholds.viz.patch import plot_patch
 
@@ -30,14 +30,33 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(exist_ok=True)
     for angular in ("zero", "tracked"):
-        patch = evaluate_foothold_patch(robot, gait, stairs, args.leg, formulation=args.formulation,
-                                        start_base_xy=(0.35, 0.0), angular=angular, workers=2)
+        patch = evaluate_foothold_patch(
+            robot,
+            gait,
+            stairs,
+            args.leg,
+            formulation=args.formulation,
+            start_base_xy=(0.35, 0.0),
+            angular=angular,
+            workers=2,
+        )
         safe, feasible = patch.geometry.safe, patch.dynamics.feasible
-        print(f"angular {angular:<8}: {int(safe.sum())} safe cells, {int((safe & feasible).sum())} of them feasible; "
-              f"cost {np.nanmin(patch.dynamics.cost):.0f} .. {np.nanmax(patch.dynamics.cost):.0f}; "
-              f"selected {np.round(patch.selected_w, 3).tolist() if patch.selected else None}")
-        plot_patch(out / f"patch_{angular}.png", patch.cells_w, safe, patch.dynamics.evaluated, feasible,
-                   patch.dynamics.cost, patch.nominal_w, patch.selected_w, title=f"{args.leg}, angular {angular}")
+        print(
+            f"angular {angular:<8}: {int(safe.sum())} safe cells, {int((safe & feasible).sum())} of them feasible; "
+            f"cost {np.nanmin(patch.dynamics.cost):.0f} .. {np.nanmax(patch.dynamics.cost):.0f}; "
+            f"selected {np.round(patch.selected_w, 3).tolist() if patch.selected else None}"
+        )
+        plot_patch(
+            out / f"patch_{angular}.png",
+            patch.cells_w,
+            safe,
+            patch.dynamics.evaluated,
+            feasible,
+            patch.dynamics.cost,
+            patch.nominal_w,
+            patch.selected_w,
+            title=f"{args.leg}, angular {angular}",
+        )
     print(f"figures in {out}/")
 
 

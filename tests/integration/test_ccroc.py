@@ -1,42 +1,44 @@
 """C-CROC's own library (hpp-bezier-com-traj) against our convex evaluator (footholds.bench.ccroc).
 
 The conventions are checked against the library itself (its cone, its curve), then the verdicts
-on landing candidates of a crawl step. Tests that need the library skip when it is absent.
-"""
+on landing candidates of a crawl step. Tests that need the library skip when it is absent."""
 
 import numpy as np
 import pytest
-from conftest import step_problem, two_step_horizon
 
+from footholds import BoundaryState, ProblemError
 from footholds.bench import ccroc
-from footholds.errors import ProblemError
-from footholds.feasibility.model.references import com_curve
 from footholds.feasibility.model.dynamics import contact_frame
-from footholds.feasibility.problem import BoundaryState
+from footholds.feasibility.model.references import com_curve
 from footholds.gait import crawl
+from helpers import step_problem, two_step_horizon
 
 needs_ccroc = pytest.mark.skipif(not ccroc.available(), reason=f"hpp-bezier-com-traj is absent: {ccroc.INSTALL}")
 
+
 MU = 0.6
+
+
 DEGREE_4 = ("position", "velocity")
+
+
 DEGREE_6 = ("position", "velocity", "acceleration")
+
+
 # RF landing offsets [m] from the nominal: the foot lands on the left of the body or far behind
 # it, where no zero-L_dot CoM curve of this step exists.
 FAR_OFFSETS = [(-0.1, 0.6), (-0.3, 0.55), (-0.6, 0.3), (-0.6, 0.6)]
+
+
 SIDES_OF_FACES = (-1.3, -1.03, -0.97, -0.5, 0.0, 0.5, 0.97, 1.03, 1.3)
+
+
 EQUAL_PHASES = {"period_s": 3.6, "duty_factor": 11 / 12}  # a crawl step of three 0.3 s phases
 
 
 def unit(v):
     v = np.asarray(v, dtype=float)
     return v / np.linalg.norm(v)
-
-
-@pytest.fixture(scope="module")
-def robot():
-    from footholds.robot import hyq
-
-    return hyq()
 
 
 def test_ccroc_friction_coefficient_is_sqrt2_times_ours():
@@ -168,7 +170,7 @@ def test_landing_verdicts_agree_with_ours_and_ccroc_curves_pass_our_check(robot,
     # its margin and acceleration cap): where the verdicts differ, only C-CROC says no.
     assert not any(comparison.ccroc[i].feasible for i in comparison.disagreements)
     assert comparison.ccroc[len(near) // 2].feasible  # the nominal landing
-    assert not any(r.feasible for r in comparison.ccroc[len(near):] + comparison.ours[len(near):])
+    assert not any(r.feasible for r in comparison.ccroc[len(near) :] + comparison.ours[len(near) :])
     for result in comparison.ccroc:
         if result.feasible:
             report = result.verify(dense_per_phase=10)
@@ -183,9 +185,11 @@ def test_sampled_ccroc_is_our_sampled_formulation_without_its_extras(robot, boun
     # the feasibility boundary (reached here by moving the landing to the left).
     nominal = ccroc.nominal_landing_w(robot)
     problems = [
-        ccroc.landing_problem(nominal + [dx, dy, 0.0], robot=robot, boundary=boundary, constraints="sampled",
-                              gait=crawl(**EQUAL_PHASES))
-        for dx in (-0.4, 0.0) for dy in np.arange(0.0, 0.65, 0.1)
+        ccroc.landing_problem(
+            nominal + [dx, dy, 0.0], robot=robot, boundary=boundary, constraints="sampled", gait=crawl(**EQUAL_PHASES)
+        )
+        for dx in (-0.4, 0.0)
+        for dy in np.arange(0.0, 0.65, 0.1)
     ]
     comparison = ccroc.compare(problems, max_acceleration_mps2=None, cone_margin=0.0)
     verdicts = [r.feasible for r in comparison.ccroc]
@@ -201,8 +205,9 @@ def test_sampled_ccroc_is_our_sampled_formulation_without_its_extras(robot, boun
 @pytest.mark.parametrize("constraints", ["continuous", "sampled"])
 def test_acceleration_cap_is_an_option(robot, constraints):
     # The CoM moves 5 cm sideways from rest to rest in 0.9 s: |c''| reaches >= 4 d / T^2 = 0.25.
-    problem = ccroc.landing_problem(ccroc.nominal_landing_w(robot), robot=robot, constraints=constraints,
-                                    gait=crawl(**EQUAL_PHASES))
+    problem = ccroc.landing_problem(
+        ccroc.nominal_landing_w(robot), robot=robot, constraints=constraints, gait=crawl(**EQUAL_PHASES)
+    )
     problem = problem.replace(initial=BoundaryState(com=problem.initial.com))
     assert ccroc.solve_ccroc(problem).feasible
     assert not ccroc.solve_ccroc(problem, max_acceleration_mps2=0.01).feasible

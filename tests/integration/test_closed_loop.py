@@ -3,27 +3,15 @@
 import numpy as np
 import pytest
 
-from footholds.cli import main
-from footholds.closed_loop import (
-    LoopSettings,
-    PlannerSettings,
-    metrics,
-    run_closed_loop,
-)
+from footholds import LEGS
+from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
 from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.closed_loop.simulate import LoopResult
 from footholds.control import BaseReference, WholeBodyController
 from footholds.feasibility.model.dynamics import friction_pyramid_rows
-from footholds.legs import LEGS
 from footholds.gait import crawl
-from footholds.robot import hyq
-from footholds.sim.simulator import HyqSim
+from footholds.sim import HyqSim
 from footholds.terrain import scenario
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return hyq()
 
 
 def test_the_robot_stands_for_2_s_with_forces_and_torques_in_their_limits(robot):
@@ -76,22 +64,17 @@ def test_a_run_whose_base_drops_is_a_failure(flat_crawl):
     assert not metrics(flat_crawl, duration_s=2.0, goal_x_m=5.0)["success"]  # did not get there
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["simulate", "--duration", "0"], "--duration"),
-    (["simulate", "--angular", "bounded"], "--angular-bound"),
-])
-def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, message, tmp_path, capsys):
-    out = tmp_path / "out"
-    assert main([*argv, "--out", str(out)]) == 2
-    assert message in capsys.readouterr().err and not out.exists()
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("formulation", ["convex", "nonlinear"])
 def test_hyq_crosses_the_stairs(robot, formulation):  # about 25-45 s each: pytest -m slow
     stairs = scenario("stairs")
-    result = run_closed_loop(robot, crawl(), stairs, PlannerSettings(formulation=formulation),
-                             LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)))
+    result = run_closed_loop(
+        robot,
+        crawl(),
+        stairs,
+        PlannerSettings(formulation=formulation),
+        LoopSettings(duration_s=44.0, start_xy_w=(STAIRS_START_X_M, 0.0)),
+    )
     figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs), duration_s=44.0)
     assert figures["success"], figures
     assert figures["com_tracking_rms_m"] <= 0.03 and figures["pitch_tracking_rms_rad"] <= 0.05
@@ -103,8 +86,24 @@ def test_simulate_writes_its_files_and_a_video(tmp_path):
 
     pytest.importorskip("imageio_ffmpeg", reason='the video needs pip install "footholds[video]"')
     out = tmp_path / "sim"
-    run = subprocess.run([sys.executable, "-m", "footholds.cli", "simulate", "--scenario", "flat", "--duration", "0.6",
-                          "--out", str(out), "--video"], capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "footholds.cli",
+            "simulate",
+            "--scenario",
+            "flat",
+            "--duration",
+            "0.6",
+            "--out",
+            str(out),
+            "--video",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stderr
     import json
 
@@ -119,45 +118,14 @@ def test_simulate_writes_its_files_and_a_video(tmp_path):
     assert (out / "tracking.png").stat().st_size > 10_000
 
 
-def test_randomized_trials_draw_reproducible_setups_within_their_ranges():
-    from footholds.closed_loop.trials import draw
-
-    setups = [draw(seed, 44.0) for seed in range(50)]
-    assert draw(7, 44.0) == setups[7]  # seeded
-    assert all(0.5 <= s.friction <= 1.0 and 0.06 <= s.step_height_m <= 0.10 and 0.24 <= s.tread_m <= 0.36
-               and abs(s.push_force_n) <= 50.0 and 1.0 <= s.push_time_s <= 42.0 for s in setups)
-    assert len({round(s.friction, 6) for s in setups}) == 50
-
-
-def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
-    from footholds.closed_loop.simulate import _noisy
-
-    rng = np.random.default_rng(0)
-    q, v = np.r_[0.0, 0.0, 0.6, 0.0, 0.0, 0.0, 1.0, np.zeros(12)], np.zeros(18)
-    draws = [_noisy(q, v, (0.002, 0.005, 0.01, 0.02), rng) for _ in range(2000)]
-    np.testing.assert_allclose([np.linalg.norm(a[3:7]) for a, _ in draws], 1.0, atol=1e-12)
-    assert np.std([a[0] for a, _ in draws]) == pytest.approx(0.002, rel=0.1)
-    assert np.std([b[4] for _, b in draws]) == pytest.approx(0.02, rel=0.1)
-    assert np.std([2 * a[3] for a, _ in draws]) == pytest.approx(0.005, rel=0.1)  # roll ~ 2 q_x
-
-
 def test_a_lateral_push_moves_the_robot_and_it_keeps_walking(robot, flat_crawl):
     from footholds.closed_loop.simulate import Disturbances
 
     push = Disturbances(push_force_w=(0.0, 50.0, 0.0), push_time_s=0.5, push_duration_s=0.1)
-    pushed = run_closed_loop(robot, crawl(), scenario("flat"), PlannerSettings(), LoopSettings(duration_s=2.0),
-                             disturbances=push)
+    pushed = run_closed_loop(
+        robot, crawl(), scenario("flat"), PlannerSettings(), LoopSettings(duration_s=2.0), disturbances=push
+    )
     assert metrics(pushed, duration_s=2.0)["success"]
     after = pushed.log["t_s"] > 0.6
     deviation = np.abs(pushed.log["com"][after, 1] - flat_crawl.log["com"][after, 1]).max()
     assert deviation > 1e-4  # 50 N for 0.1 s: 0.06 m/s of lateral velocity, fought by the controller
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["simulate", "--trials", "3"], "--randomize"),
-    (["simulate", "--trials", "3", "--randomize", "--scenario", "flat"], "--scenario"),
-    (["simulate", "--trials", "0", "--randomize"], "--trials"),
-])
-def test_trials_reject_bad_options(argv, message, tmp_path, capsys):
-    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
-    assert message in capsys.readouterr().err and not (tmp_path / "out").exists()

@@ -5,11 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from footholds import ProblemError
+from footholds import ProblemError, evaluate_foothold_patch
 from footholds.cli import main
 from footholds.gait import crawl
 from footholds.robot import hyq
-from footholds.selection.pipeline import evaluate_foothold_patch
 from footholds.terrain import scenario
 
 STAIRS_START = (0.35, 0.0)
@@ -17,8 +16,16 @@ STAIRS_START = (0.35, 0.0)
 
 @pytest.fixture(scope="module")
 def stairs_zero():
-    return evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", cells=9, resolution_m=0.035,
-                                   start_base_xy=STAIRS_START, angular="zero")
+    return evaluate_foothold_patch(
+        hyq(),
+        crawl(),
+        scenario("stairs"),
+        "RF",
+        cells=9,
+        resolution_m=0.035,
+        start_base_xy=STAIRS_START,
+        angular="zero",
+    )
 
 
 def test_on_the_stairs_some_geometrically_safe_cells_are_dynamically_infeasible(stairs_zero):
@@ -43,8 +50,23 @@ def test_on_flat_ground_the_nominal_foothold_is_selected():
 
 def test_patch_json_and_figure_are_written(tmp_path, capsys):
     out = tmp_path / "patch"
-    code = main(["patch", "--scenario", "stairs", "--leg", "RF", "--cells", "7", "--resolution", "0.04",
-                 "--angular", "zero", "--out", str(out)])
+    code = main(
+        [
+            "patch",
+            "--scenario",
+            "stairs",
+            "--leg",
+            "RF",
+            "--cells",
+            "7",
+            "--resolution",
+            "0.04",
+            "--angular",
+            "zero",
+            "--out",
+            str(out),
+        ]
+    )
     captured = capsys.readouterr()
     assert code == 0, captured.err
     data = json.loads((out / "patch.json").read_text())
@@ -65,16 +87,18 @@ def test_patch_json_and_figure_are_written(tmp_path, capsys):
     assert sorted(p.name for p in out.iterdir()) == ["patch.json", "patch.png"]
 
 
-def test_patch_rejects_an_even_cell_count_with_exit_2(tmp_path, capsys):
-    code = main(["patch", "--cells", "8", "--out", str(tmp_path / "p")])
-    assert code == 2
-    assert "cells" in capsys.readouterr().err
-    assert not (tmp_path / "p").exists()
-
-
 def test_the_nearest_first_search_picks_the_same_stairs_foothold(stairs_zero):
-    lazy = evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", cells=9, resolution_m=0.035,
-                                   start_base_xy=STAIRS_START, angular="zero", search="nearest_first")
+    lazy = evaluate_foothold_patch(
+        hyq(),
+        crawl(),
+        scenario("stairs"),
+        "RF",
+        cells=9,
+        resolution_m=0.035,
+        start_base_xy=STAIRS_START,
+        angular="zero",
+        search="nearest_first",
+    )
     assert lazy.selected == stairs_zero.selected and lazy.verification.ok
     assert lazy.dynamics.evaluated.sum() < stairs_zero.dynamics.evaluated.sum()
     with pytest.raises(ProblemError, match="search"):

@@ -12,47 +12,16 @@ from pathlib import Path
 import pytest
 
 import footholds
+from footholds import ProblemError
 from footholds.cli import main
-from footholds.errors import ProblemError
-from footholds.examples import crawl_transition
-from footholds.io import problem_to_dict
-from footholds.sweep import (
-    CheckItem,
-    PatchItem,
-    folder_items,
-    grid_items,
-    read_results,
-    run_sweep,
-)
+from footholds.sweep import PatchItem, folder_items, grid_items, read_results, run_sweep
 from footholds.sweep import evaluate as sweep_evaluate
+from helpers import write_json
 
 SMALL_PATCH = {"cells": 5, "resolution_m": 0.04}
+
+
 TIMING_KEYS = {"time_s", "dynamic_time_s", "build_time_s", "solve_time_s", "iterations"}
-
-
-@pytest.fixture(scope="module")
-def crawl() -> dict:
-    return problem_to_dict(crawl_transition())
-
-
-def write(path: Path, data) -> Path:
-    path.write_text(data if isinstance(data, str) else json.dumps(data))
-    return path
-
-
-@pytest.fixture
-def problem_dir(tmp_path, crawl) -> Path:
-    """Five files: feasible, a list (feasible, infeasible), infeasible, and two more crawl steps."""
-    folder = tmp_path / "problems"
-    folder.mkdir()
-    weak = dict(crawl, max_normal_force=10.0, name="too weak")  # cannot carry HyQ
-    write(folder / "a_feasible.json", crawl)
-    write(folder / "b_list.json", [crawl, weak])
-    write(folder / "c_weak.json", weak)
-    write(folder / "d_lf.json", problem_to_dict(crawl_transition("LF", 0.15)))
-    write(folder / "e_rh.json", problem_to_dict(crawl_transition("RH", 0.1)))
-    write(folder / "notes.txt", "not a problem file")
-    return folder
 
 
 def lines(out: Path) -> list[dict]:
@@ -130,9 +99,9 @@ def test_a_folder_sweep_gives_the_verdicts_of_check_on_each_file(problem_dir, tm
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["feasible"] == 4
 
 
-def test_a_bad_file_is_recorded_as_an_error_and_the_others_finish(problem_dir, tmp_path, crawl):
-    write(problem_dir / "x_not_json.json", "{'friction': 0.6")
-    write(problem_dir / "y_bad_field.json", dict(crawl, friction=-1.0))
+def test_a_bad_file_is_recorded_as_an_error_and_the_others_finish(problem_dir, tmp_path, crawl_dict):
+    write_json(problem_dir / "x_not_json.json", "{'friction': 0.6")
+    write_json(problem_dir / "y_bad_field.json", dict(crawl_dict, friction=-1.0))
     summary = run_sweep(folder_items(problem_dir), tmp_path / "out", executor="process", workers=2)
     records = {Path(r["file"]).name: r for r in lines(tmp_path / "out")}
     assert len(records) == 7
@@ -143,7 +112,10 @@ def test_a_bad_file_is_recorded_as_an_error_and_the_others_finish(problem_dir, t
     assert records["y_bad_field.json"]["error_type"] == "ProblemError"
     assert all(r["status"] == "ok" for n, r in records.items() if not n.startswith(("x_", "y_")))
     assert summary.errors == 2 and summary.complete and (summary.feasible, summary.infeasible) == (4, 2)
-    assert {key for key, _ in summary.failures} == {records["x_not_json.json"]["key"], records["y_bad_field.json"]["key"]}
+    assert {key for key, _ in summary.failures} == {
+        records["x_not_json.json"]["key"],
+        records["y_bad_field.json"]["key"],
+    }
 
 
 def test_the_process_executor_gives_the_serial_results(patch_grid, serial_patches, tmp_path):
@@ -153,15 +125,16 @@ def test_the_process_executor_gives_the_serial_results(patch_grid, serial_patche
 
 
 def test_a_patch_line_summarizes_what_evaluate_foothold_patch_finds(patch_grid, serial_patches, tmp_path):
+    from footholds import evaluate_foothold_patch
     from footholds.gait import crawl
     from footholds.robot import hyq
-    from footholds.selection.pipeline import evaluate_foothold_patch
     from footholds.terrain import scenario
 
     item = next(i for i in patch_grid if i.scenario == "stairs" and i.leg == "RF")
     record = next(r for r in serial_patches if r["key"] == item.key())
-    direct = evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", start_base_xy=(0.35, 0.0),
-                                     velocity_w=(0.05, 0.0), **SMALL_PATCH)
+    direct = evaluate_foothold_patch(
+        hyq(), crawl(), scenario("stairs"), "RF", start_base_xy=(0.35, 0.0), velocity_w=(0.05, 0.0), **SMALL_PATCH
+    )
     assert record["cells_total"] == 25
     assert record["cells_safe"] == int(direct.geometry.safe.sum())
     assert record["cells_safe_and_feasible"] == int((direct.geometry.safe & direct.dynamics.feasible).sum())
@@ -265,9 +238,16 @@ def lock_held_by_another_process(out: Path):
 
     out.mkdir(exist_ok=True)
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import fcntl, sys, time; f = open(sys.argv[1], 'a'); "
-         "fcntl.lockf(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)", str(out / ".sweep.lock")],
-        stdout=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-c",
+            "import fcntl, sys, time; f = open(sys.argv[1], 'a'); "
+            "fcntl.lockf(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)",
+            str(out / ".sweep.lock"),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline().strip() == "locked"
         yield
@@ -288,15 +268,15 @@ def test_a_killed_sweep_leaves_no_lock_behind(problem_dir, tmp_path):
 def test_cli_a_folder_in_use_exits_2_and_writes_nothing(problem_dir, tmp_path, capsys):
     out = tmp_path / "out"
     with lock_held_by_another_process(out):
-        code, stdout, err = run_cli(capsys, problem_dir, "--out", out, "--executor", "serial")
+        code, _stdout, err = run_cli(capsys, problem_dir, "--out", out, "--executor", "serial")
     assert code == 2 and "another sweep is writing to this folder" in err and "Traceback" not in err
     assert sorted(p.name for p in out.iterdir()) == [".sweep.lock"]
 
 
-def test_a_changed_problem_file_is_a_new_item(problem_dir, tmp_path, crawl):
+def test_a_changed_problem_file_is_a_new_item(problem_dir, tmp_path, crawl_dict):
     out = tmp_path / "out"
     run_sweep(folder_items(problem_dir), out, executor="serial")
-    write(problem_dir / "c_weak.json", crawl)  # now feasible
+    write_json(problem_dir / "c_weak.json", crawl_dict)  # now feasible
     summary = run_sweep(folder_items(problem_dir), out, executor="serial")
     assert (summary.evaluated, summary.skipped) == (1, 4)
     assert (summary.feasible, summary.infeasible) == (5, 1)  # the stale line is not counted
@@ -305,19 +285,19 @@ def test_a_changed_problem_file_is_a_new_item(problem_dir, tmp_path, crawl):
 
 def test_retry_errors_evaluates_the_failed_items_again_and_replaces_their_lines(problem_dir, tmp_path, monkeypatch):
     out = tmp_path / "out"
-    real_check = sweep_evaluate._check
+    real_check = sweep_evaluate.check_item
 
     def flaky(item):
         if item.path.name == "d_lf.json":
             raise RuntimeError("solver crashed")
         return real_check(item)
 
-    monkeypatch.setattr(sweep_evaluate, "_check", flaky)
+    monkeypatch.setattr(sweep_evaluate, "check_item", flaky)
     first = run_sweep(folder_items(problem_dir), out, executor="serial")
     assert first.errors == 1 and first.failures[0][1] == "RuntimeError: solver crashed"
     failed = next(r for r in lines(out) if r["status"] == "error")
     assert "Traceback" in failed["traceback"]  # not a library error: a bug to report, with where
-    monkeypatch.setattr(sweep_evaluate, "_check", real_check)
+    monkeypatch.setattr(sweep_evaluate, "check_item", real_check)
     assert run_sweep(folder_items(problem_dir), out, executor="serial").evaluated == 0  # errors are final...
     again = run_sweep(folder_items(problem_dir), out, executor="serial", retry_errors=True)  # ...unless retried
     assert (again.evaluated, again.errors) == (1, 0)
@@ -327,14 +307,14 @@ def test_retry_errors_evaluates_the_failed_items_again_and_replaces_their_lines(
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the crashing stand-in reaches the workers by fork")
 def test_a_worker_that_dies_fails_only_its_own_item(problem_dir, tmp_path, monkeypatch):
-    real_check = sweep_evaluate._check
+    real_check = sweep_evaluate.check_item
 
     def crash_on_b(item):
         if item.path.name == "b_list.json":
             os._exit(3)  # a segfault in a solver, as the pool sees it
         return real_check(item)
 
-    monkeypatch.setattr(sweep_evaluate, "_check", crash_on_b)  # forked workers inherit it
+    monkeypatch.setattr(sweep_evaluate, "check_item", crash_on_b)  # forked workers inherit it
     summary = run_sweep(folder_items(problem_dir), tmp_path / "out", executor="process", workers=2)
     records = {Path(r["file"]).name: r for r in lines(tmp_path / "out")}
     assert len(records) == 5
@@ -366,69 +346,14 @@ def test_a_corrupt_results_file_is_an_error_before_anything_is_written(problem_d
     assert (out / "summary.json").read_text() == summary_before
 
 
-# --------------------------------------------------------------------------- items
-
-
-def test_a_key_depends_on_the_settings_and_the_content_not_on_how_the_path_is_spelled(problem_dir, monkeypatch):
-    monkeypatch.chdir(problem_dir.parent)
-    relative = CheckItem(Path("problems") / "a_feasible.json")
-    absolute = CheckItem(problem_dir / "a_feasible.json")
-    assert relative.key() == absolute.key()
-    assert relative.key().startswith("a_feasible-")
-    assert CheckItem(relative.path, "nonlinear").key() != relative.key()
-    assert CheckItem(relative.path, verify=False).key() != relative.key()
-    assert CheckItem(problem_dir / "c_weak.json").key() != relative.key()
-    base = PatchItem("RF", (0.05, 0.0), "stairs")
-    assert PatchItem("RF", [0.05, 0], "stairs").key() == base.key()
-    assert PatchItem("RF", (0.05, 0.0), "stairs", cells=7).key() != base.key()
-    assert PatchItem("RF", (0.1, 0.0), "stairs").key() != base.key()
-
-
-def test_the_grid_is_every_terrain_leg_and_velocity_terrain_major(tmp_path):
-    terrain = write(tmp_path / "steps.json", {"scenario": "stairs", "params": {"step_height_m": 0.06}})
-    items = grid_items(["RF", "LH"], [0.05, (0.1, 0.02)], scenarios=["flat"], terrain_files=[terrain],
-                       start_x_m={"flat": 0.1}, cells=7)
-    assert len(items) == 2 * 2 * 2
-    assert [(i.terrain_label, i.leg, i.velocity_w) for i in items[:4]] == [
-        ("flat", "RF", (0.05, 0.0)), ("flat", "RF", (0.1, 0.02)), ("flat", "LH", (0.05, 0.0)), ("flat", "LH", (0.1, 0.02))]
-    assert all(i.terrain_file == terrain for i in items[4:])
-    assert [i.start_base_xy for i in (items[0], items[4])] == [(0.1, 0.0), (0.0, 0.0)]
-    assert len({i.key() for i in items}) == 8
-
-
-@pytest.mark.parametrize("build, field", [
-    (lambda: PatchItem("RF", (0.05, 0.0), "stairs", cells=4), "cells"),
-    (lambda: PatchItem("XX", (0.05, 0.0), "stairs"), "leg"),
-    (lambda: PatchItem("RF", (float("nan"), 0.0), "stairs"), "velocity_w"),
-    (lambda: PatchItem("RF", (0.05, 0.0), "moon"), "scenario"),
-    (lambda: PatchItem("RF", (0.05, 0.0), "stairs", angular="bounded"), "angular_bound_nm"),
-    (lambda: PatchItem("RF", (0.05, 0.0), None), "scenario"),
-    (lambda: CheckItem("p.json", "quadratic"), "formulation"),
-    (lambda: grid_items(["RF", "RF"], [0.05], scenarios=["flat"]), "legs"),
-    (lambda: grid_items(["RF"], [0.05, 0.05], scenarios=["flat"]), "velocities"),
-    (lambda: grid_items(["RF"], [0.05], scenarios=[]), "scenarios"),
-])
-def test_bad_items_are_rejected_naming_the_field(build, field):
-    with pytest.raises(ProblemError) as info:
-        build()
-    assert info.value.field == field
-
-
-def test_folder_items_needs_a_folder_with_problem_files(tmp_path):
-    with pytest.raises(ProblemError, match="folder not found"):
-        folder_items(tmp_path / "absent")
-    with pytest.raises(ProblemError, match="no .json problem files"):
-        folder_items(tmp_path)
-    write(tmp_path / ".p.json.tmp.json", "{}")  # hidden: e.g. a half-finished atomic write
-    with pytest.raises(ProblemError, match="no .json problem files"):
-        folder_items(tmp_path)
-
-
 def test_run_sweep_rejects_bad_arguments_before_writing(problem_dir, tmp_path):
     items = folder_items(problem_dir)
     out = tmp_path / "out"
-    for kwargs, field in [({"executor": "dask"}, "executor"), ({"workers": 0}, "workers"),
-                          ({"executor": "serial", "ray_address": "auto"}, "ray_address")]:
+    for kwargs, field in [
+        ({"executor": "dask"}, "executor"),
+        ({"workers": 0}, "workers"),
+        ({"executor": "serial", "ray_address": "auto"}, "ray_address"),
+    ]:
         with pytest.raises(ProblemError) as info:
             run_sweep(items, out, **kwargs)
         assert info.value.field == field
@@ -463,8 +388,24 @@ def test_cli_folder_sweep_then_rerun_resumes(problem_dir, tmp_path, capsys):
 
 def test_cli_grid_sweep_writes_one_line_per_patch(tmp_path, capsys):
     out = tmp_path / "out"
-    code, stdout, err = run_cli(capsys, "--grid", "--scenarios", "flat", "--legs", "RF,LF", "--velocities", "0.05",
-                                "--cells", "3", "--resolution", "0.04", "--out", out, "--executor", "serial")
+    code, stdout, err = run_cli(
+        capsys,
+        "--grid",
+        "--scenarios",
+        "flat",
+        "--legs",
+        "RF,LF",
+        "--velocities",
+        "0.05",
+        "--cells",
+        "3",
+        "--resolution",
+        "0.04",
+        "--out",
+        out,
+        "--executor",
+        "serial",
+    )
     assert code == 0, err
     assert "2 patches (1 terrains x 2 legs x 1 velocities)" in err
     assert "2 evaluated, 0 resumed; verdicts feasible 2" in stdout
@@ -473,7 +414,7 @@ def test_cli_grid_sweep_writes_one_line_per_patch(tmp_path, capsys):
 
 
 def test_cli_reports_failed_items_and_still_exits_0(problem_dir, tmp_path, capsys):
-    write(problem_dir / "x_bad.json", "[]")
+    write_json(problem_dir / "x_bad.json", "[]")
     code, stdout, err = run_cli(capsys, problem_dir, "--out", tmp_path / "out", "--executor", "serial")
     assert code == 0, err
     assert "errors 1" in stdout and "error in x_bad-" in stdout and "empty" in stdout
@@ -485,20 +426,23 @@ def test_cli_reports_failed_items_and_still_exits_0(problem_dir, tmp_path, capsy
     assert code == 0, err
 
 
-@pytest.mark.parametrize("args, field", [
-    (["{missing}", "--out", "{out}"], "folder not found"),
-    (["--grid", "--scenarios", "flat,moon", "--out", "{out}"], "--scenarios: unknown scenario 'moon'"),
-    (["--grid", "--velocities", "0.05,fast", "--out", "{out}"], "--velocities: 'fast'"),
-    (["--grid", "--velocities", "0.05:inf", "--out", "{out}"], "--velocities: '0.05:inf'"),
-    (["--grid", "--legs", "RF,XX", "--out", "{out}"], "--legs: unknown leg 'XX'"),
-    (["--grid", "--cells", "4", "--out", "{out}"], "--cells: must be odd"),
-    (["--grid", "--angular", "bounded", "--out", "{out}"], "--angular-bound: is required"),
-    (["--grid", "--terrains", "{missing}.json", "--out", "{out}"], "terrain file not found"),
-    (["{problems}", "--legs", "RF", "--out", "{out}"], "--legs: applies to --grid only"),
-    (["{problems}", "--workers", "0", "--out", "{out}"], "--workers: must be >= 1"),
-    (["{problems}", "--ray-address", "auto", "--out", "{out}"], "--ray-address: applies to --executor ray"),
-    (["{problems}", "--out", "{problems}/a_feasible.json"], "exists and is not a folder"),
-])
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["{missing}", "--out", "{out}"], "folder not found"),
+        (["--grid", "--scenarios", "flat,moon", "--out", "{out}"], "--scenarios: unknown scenario 'moon'"),
+        (["--grid", "--velocities", "0.05,fast", "--out", "{out}"], "--velocities: 'fast'"),
+        (["--grid", "--velocities", "0.05:inf", "--out", "{out}"], "--velocities: '0.05:inf'"),
+        (["--grid", "--legs", "RF,XX", "--out", "{out}"], "--legs: unknown leg 'XX'"),
+        (["--grid", "--cells", "4", "--out", "{out}"], "--cells: must be odd"),
+        (["--grid", "--angular", "bounded", "--out", "{out}"], "--angular-bound: is required"),
+        (["--grid", "--terrains", "{missing}.json", "--out", "{out}"], "terrain file not found"),
+        (["{problems}", "--legs", "RF", "--out", "{out}"], "--legs: applies to --grid only"),
+        (["{problems}", "--workers", "0", "--out", "{out}"], "--workers: must be >= 1"),
+        (["{problems}", "--ray-address", "auto", "--out", "{out}"], "--ray-address: applies to --executor ray"),
+        (["{problems}", "--out", "{problems}/a_feasible.json"], "exists and is not a folder"),
+    ],
+)
 def test_cli_bad_input_exits_2_naming_the_field_and_writes_nothing(problem_dir, tmp_path, capsys, args, field):
     out = tmp_path / "out"
     names = {"out": out, "missing": tmp_path / "missing", "problems": problem_dir}
@@ -530,8 +474,29 @@ def test_cli_sweep_help_explains_every_option(capsys):
         main(["sweep", "--help"])
     assert info.value.code in (0, None)
     text = capsys.readouterr().out
-    for option in ("PROBLEM_DIR", "--grid", "--out", "--formulation", "--no-verify", "--scenarios", "--terrains",
-                   "--legs", "--velocities", "--gait", "--angular", "--angular-bound", "--cells", "--resolution",
-                   "--start-x", "--rule", "--executor", "--workers", "--ray-address", "--save-details",
-                   "--retry-errors", 'footholds[ray]', "resume"):
+    for option in (
+        "PROBLEM_DIR",
+        "--grid",
+        "--out",
+        "--formulation",
+        "--no-verify",
+        "--scenarios",
+        "--terrains",
+        "--legs",
+        "--velocities",
+        "--gait",
+        "--angular",
+        "--angular-bound",
+        "--cells",
+        "--resolution",
+        "--start-x",
+        "--rule",
+        "--executor",
+        "--workers",
+        "--ray-address",
+        "--save-details",
+        "--retry-errors",
+        "footholds[ray]",
+        "resume",
+    ):
         assert option in text, option

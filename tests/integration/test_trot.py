@@ -5,8 +5,7 @@ diagonal, so the angular momentum must change: L_dot = 0 is infeasible, a bounde
 feasible once the bound is large enough, and the nonlinear formulation finds an L_dot that a
 real base rotation produces — one that leaves the base at the commanded orientation and rate
 at every way-point — which costs a larger L_dot than the convex modes, whose L_dot need not
-come from any base motion.
-"""
+come from any base motion."""
 
 import numpy as np
 import pytest
@@ -50,6 +49,8 @@ def test_the_nonlinear_formulation_trots_with_a_realizable_l_dot(cycle):
     # Its L_dot comes from a base rotation that ends at the commanded orientation: more of it.
     assert peak_l_dot(nonlinear) > peak_l_dot(convex)
     for segment, state in zip(nonlinear.orientation_segments, cycle.boundary_states()[1:]):
-        np.testing.assert_allclose(segment.curve().evaluate(segment.curve().duration_s)[0], state.orientation, atol=1e-9)
+        np.testing.assert_allclose(
+            segment.curve().evaluate(segment.curve().duration_s)[0], state.orientation, atol=1e-9
+        )
     # ... and with L_dot = 0 imposed it cannot trot either.
     assert not footholds.check(cycle, "nonlinear", angular="zero").feasible

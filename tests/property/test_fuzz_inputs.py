@@ -1,19 +1,39 @@
-"""Malformed problem files fed to `footholds check`: a clear message and exit code 2, never a
-traceback, an internal error or a half-written output file (seeded, 1000 cases)."""
+"""Malformed problem and terrain files fed to `footholds check` and `plan`: a clear message and exit
+code 2, never a traceback, an internal error or a half-written output file (seeded, 1000 cases each)."""
 
 import copy
 import json
 import random
 
-import pytest
-
 from footholds.cli import main
-from footholds.examples import crawl_transition
-from footholds.io import problem_to_dict
 
-GARBAGE = [None, True, False, 0, -1, 1e308, -1e308, 1e-320, float("nan"), float("inf"), "", "LF", "x" * 300,
-           [], [1], [1, 2], [1, 2, 3, 4], [[1, 2, 3]] * 3, {}, {"a": 1}, [None, None, None], ["1", "2", "3"],
-           10**30, [1e9, 0, 0], [0, 0, 0]]
+GARBAGE = [
+    None,
+    True,
+    False,
+    0,
+    -1,
+    1e308,
+    -1e308,
+    1e-320,
+    float("nan"),
+    float("inf"),
+    "",
+    "LF",
+    "x" * 300,
+    [],
+    [1],
+    [1, 2],
+    [1, 2, 3, 4],
+    [[1, 2, 3]] * 3,
+    {},
+    {"a": 1},
+    [None, None, None],
+    ["1", "2", "3"],
+    10**30,
+    [1e9, 0, 0],
+    [0, 0, 0],
+]
 
 
 def _paths(node, prefix=()):
@@ -46,17 +66,12 @@ def _mutate(data, rng: random.Random):
     return data
 
 
-@pytest.fixture(scope="module")
-def valid():
-    return problem_to_dict(crawl_transition())
-
-
-def test_a_thousand_malformed_problem_files_end_with_a_message_and_exit_2(tmp_path, capsys, valid):
+def test_a_thousand_malformed_problem_files_end_with_a_message_and_exit_2(tmp_path, capsys, crawl_dict):
     rng = random.Random(2026)
     source, output = tmp_path / "problem.json", tmp_path / "out.json"
     codes = {0: 0, 2: 0}
     for case in range(1000):
-        data = _mutate(valid, rng)
+        data = _mutate(crawl_dict, rng)
         text = json.dumps([data, data] if case % 10 == 0 else data, allow_nan=True)
         if case % 37 == 0:  # truncated files
             text = text[: rng.randrange(1, len(text))]
@@ -64,7 +79,7 @@ def test_a_thousand_malformed_problem_files_end_with_a_message_and_exit_2(tmp_pa
         if output.exists():
             output.unlink()
         code = main(["check", str(source), "-o", str(output), "--no-verify"])
-        out, err = capsys.readouterr()
+        _out, err = capsys.readouterr()
         assert code in (0, 2), f"case {case}: exit {code}: {err}"
         assert "Traceback" not in err and "internal error" not in err, f"case {case}: {err}"
         if code == 2:
@@ -79,7 +94,7 @@ def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys)
     import numpy as np
 
     np.save(tmp_path / "map.npy", np.zeros((60, 200)))
-    valid = [
+    crawl_dict = [
         {"scenario": "stairs", "params": {"step_height_m": 0.08, "tread_m": 0.3}},
         {"heightmap": "map.npy", "resolution_m": 0.02, "origin_xy_m": [-1.0, -0.6]},
     ]
@@ -87,7 +102,7 @@ def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys)
     source, output = tmp_path / "terrain.json", tmp_path / "plan.json"
     caught = 0
     for case in range(1000):
-        data = _mutate(valid[case % 2], rng)
+        data = _mutate(crawl_dict[case % 2], rng)
         source.write_text(json.dumps(data, allow_nan=True))
         if output.exists():
             output.unlink()
@@ -99,14 +114,3 @@ def test_malformed_terrain_files_end_with_a_message_and_exit_2(tmp_path, capsys)
             assert err.startswith("footholds: error: ") and not output.exists()
             caught += 1
     assert caught > 700
-
-
-def test_plan_reads_a_terrain_file(tmp_path, capsys):
-    source = tmp_path / "steps.yaml"
-    source.write_text("scenario: stairs\nparams:\n  step_height_m: 0.06\n  tread_m: 0.35\n")
-    out = tmp_path / "plan.json"
-    assert main(["plan", "--terrain", str(source), "--start-x", "0.3", "-o", str(out)]) == 0
-    plan = json.loads(out.read_text())
-    assert plan["terrain_file"] == str(source) and plan["scenario"] is None
-    heights = {round(f["position"][2], 3) for f in plan["footholds"]}
-    assert 0.06 in heights  # a foot lands on the 6 cm first step

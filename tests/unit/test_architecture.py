@@ -12,9 +12,26 @@ ROOT = Path(footholds.__file__).parent
 PACKAGE = "footholds"
 MAX_MODULES_PER_FOLDER = 12
 
-HEAVY = ("casadi", "mujoco", "matplotlib", "ray", "imageio", "pinocchio", "example_robot_data", "qpsolvers",
-         "clarabel", "piqp", "hppfcl", "ndcurves", "hpp_bezier_com_traj", "hpp_centroidal_dynamics", "cvxpy",
-         "ecos", "PIL", "fcntl")
+HEAVY = (
+    "casadi",
+    "mujoco",
+    "matplotlib",
+    "ray",
+    "imageio",
+    "pinocchio",
+    "example_robot_data",
+    "qpsolvers",
+    "clarabel",
+    "piqp",
+    "hppfcl",
+    "ndcurves",
+    "hpp_bezier_com_traj",
+    "hpp_centroidal_dynamics",
+    "cvxpy",
+    "ecos",
+    "PIL",
+    "fcntl",
+)
 """Third-party modules slow or large to import, optional, or of one platform (fcntl): imported at
 their first need. The package's own modules that import one of them at their top, directly or
 through others, count as heavy too."""
@@ -80,7 +97,7 @@ def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
         stack.append(node)
         for nxt in sorted(graph.get(node, ())):
             if state.get(nxt) == "open":
-                return stack[stack.index(nxt):] + [nxt]
+                return stack[stack.index(nxt) :] + [nxt]
             if nxt not in state and (found := visit(nxt)):
                 return found
         state[node] = "done"
@@ -128,8 +145,17 @@ def test_no_folder_holds_more_than_twelve_modules():
 
 
 def test_the_independent_recheck_imports_no_solver():
-    solvers = ("footholds.feasibility.convex", "footholds.feasibility.nonlinear", "footholds.feasibility.qp",
-               "footholds.feasibility.candidates", "clarabel", "piqp", "casadi", "qpsolvers", "daqp")
+    solvers = (
+        "footholds.feasibility.convex",
+        "footholds.feasibility.nonlinear",
+        "footholds.feasibility.qp",
+        "footholds.feasibility.candidates",
+        "clarabel",
+        "piqp",
+        "casadi",
+        "qpsolvers",
+        "daqp",
+    )
     seen, todo = set(), ["footholds.feasibility.verify"]
     while todo:
         name = todo.pop()

@@ -7,7 +7,7 @@ of every phase, with L_dot = 0. Here a :class:`TransitionProblem` is restated in
 ``computeCOMTraj`` (:func:`solve_ccroc`). The verdict, the times and C-CROC's own CoM curve come
 back in a :class:`CcrocResult`, whose ``verify()`` re-checks the curve with our LP.
 
-How the conventions are matched (measured on hpp-bezier-com-traj 9.0.2, see tests/test_ccroc.py):
+How the conventions are matched (measured on hpp-bezier-com-traj 9.0.2, see tests/integration/test_ccroc.py):
 
 * Friction: C-CROC's four generators per contact are n + (mu_c / sqrt 2)(+-T1 +-T2) with
   T1 = n x e_y (n x e_x when n is along e_y) and T2 = n x T1 (hpp-centroidal-dynamics); ours are

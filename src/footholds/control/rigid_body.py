@@ -161,7 +161,7 @@ class RigidBodyModel:
             for leg, fid in self.foot_frame_ids.items()
         }
         # computeAllTerms fills both triangles of M in pinocchio 3 (crba alone fills the upper
-        # one); tests/test_control.py checks the symmetry.
+        # one); tests/unit/control/test_rigid_body.py checks the symmetry.
         mass_matrix = data.M.copy()
         return RobotState(
             base_pos_w=q[:3].copy(),

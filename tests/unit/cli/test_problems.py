@@ -1,46 +1,32 @@
-"""The ``footholds`` command line: exit codes, messages, the summary table and the results file."""
+"""`footholds check`, `example` and `plan`: exit codes, messages, the summary table and the results file."""
 
 from __future__ import annotations
 
 import copy
 import json
 import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
-from conftest import delete_field as _delete
-from conftest import set_field as _set
 
 from footholds.cli import main
 from footholds.examples import crawl_transition
 from footholds.io import problem_to_dict
+from helpers import delete_field, fresh, infeasible, read_strict, set_field, write_json
 
-SRC = Path(__file__).resolve().parents[1] / "src"
-CHECK_OPTIONS = ["--example", "-o", "--output", "--formulation", "--solver", "--angular", "--angular-bound",
-                 "--constraints", "--samples", "--time-limit", "--no-verify", "PROBLEMS.json"]
-
-
-@pytest.fixture(scope="module")
-def valid() -> dict:
-    return problem_to_dict(crawl_transition())
-
-
-def problem(valid) -> dict:
-    return copy.deepcopy(valid)
-
-
-def infeasible(valid) -> dict:
-    data = problem(valid)
-    data["max_normal_force"] = 10.0  # cannot carry ~87 kg on four feet
-    data["name"] = "too weak"
-    return data
-
-
-def write(path: Path, data) -> Path:
-    path.write_text(data if isinstance(data, str) else json.dumps(data))
-    return path
+CHECK_OPTIONS = [
+    "--example",
+    "-o",
+    "--output",
+    "--formulation",
+    "--solver",
+    "--angular",
+    "--angular-bound",
+    "--constraints",
+    "--samples",
+    "--time-limit",
+    "--no-verify",
+    "PROBLEMS.json",
+]
 
 
 def run_check(capsys, *args):
@@ -56,18 +42,11 @@ def table(out: str) -> list[str]:
     return lines[start:]
 
 
-def read_strict(path: Path):
-    def refuse(token):
-        raise ValueError(f"non-standard JSON constant {token}")
-
-    return json.loads(path.read_text(), parse_constant=refuse)
-
-
 # --------------------------------------------------------------------------- good inputs
 
 
-def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", problem(valid))
+def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", fresh(crawl_dict))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
@@ -86,16 +65,16 @@ def test_feasible_problem_exits_0_prints_the_table_and_writes_a_verified_dict(tm
     assert sorted(os.listdir(tmp_path)) == ["out.json", "p.json"]
 
 
-def test_a_single_problem_gets_an_account_of_its_answer(tmp_path, capsys, valid):
-    code, out, err = run_check(capsys, write(tmp_path / "p.json", problem(valid)))
+def test_a_single_problem_gets_an_account_of_its_answer(tmp_path, capsys, crawl_dict):
+    code, out, err = run_check(capsys, write_json(tmp_path / "p.json", fresh(crawl_dict)))
     assert code == 0, err
     assert "verdict: FEASIBLE" in out
     assert "verification: ok" in out
     assert "peak vertical force" in out
 
 
-def test_infeasible_problem_is_a_valid_answer_and_exits_0(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", infeasible(valid))
+def test_infeasible_problem_is_a_valid_answer_and_exits_0(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", infeasible(crawl_dict))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
@@ -107,8 +86,8 @@ def test_infeasible_problem_is_a_valid_answer_and_exits_0(tmp_path, capsys, vali
     assert "com" not in result and "samples" not in result
 
 
-def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, valid):
-    source = write(tmp_path / "many.json", [problem(valid), infeasible(valid), problem(valid)])
+def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "many.json", [fresh(crawl_dict), infeasible(crawl_dict), fresh(crawl_dict)])
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
@@ -124,8 +103,8 @@ def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, valid):
             assert "verification" not in entry
 
 
-def test_single_element_list_input_still_gives_a_list(tmp_path, capsys, valid):
-    source = write(tmp_path / "one.json", [infeasible(valid)])
+def test_single_element_list_input_still_gives_a_list(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "one.json", [infeasible(crawl_dict)])
     out_path = tmp_path / "out.json"
     code, _, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
@@ -133,8 +112,8 @@ def test_single_element_list_input_still_gives_a_list(tmp_path, capsys, valid):
     assert isinstance(results, list) and len(results) == 1
 
 
-def test_no_verify_leaves_out_the_verification(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", problem(valid))
+def test_no_verify_leaves_out_the_verification(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", fresh(crawl_dict))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "--no-verify", "-o", out_path)
     assert code == 0, err
@@ -142,8 +121,8 @@ def test_no_verify_leaves_out_the_verification(tmp_path, capsys, valid):
     assert table(out)[2].rstrip().endswith("-")
 
 
-def test_without_output_option_nothing_is_written(tmp_path, capsys, valid, monkeypatch):
-    source = write(tmp_path / "p.json", infeasible(valid))
+def test_without_output_option_nothing_is_written(tmp_path, capsys, crawl_dict, monkeypatch):
+    source = write_json(tmp_path / "p.json", infeasible(crawl_dict))
     monkeypatch.chdir(tmp_path)
     code, out, _ = run_check(capsys, source)
     assert code == 0
@@ -151,33 +130,35 @@ def test_without_output_option_nothing_is_written(tmp_path, capsys, valid, monke
     assert os.listdir(tmp_path) == ["p.json"]
 
 
-def test_angular_and_constraints_overrides_are_reflected_in_the_results(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", problem(valid))
+def test_angular_and_constraints_overrides_are_reflected_in_the_results(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", fresh(crawl_dict))
     out_path = tmp_path / "out.json"
     code, _, err = run_check(capsys, source, "--angular", "zero", "--constraints", "continuous", "-o", out_path)
     assert code == 0, err
     result = read_strict(out_path)
     assert result["angular"] == "zero" and result["constraints"] == "continuous"
     assert result["feasible"] and result["verification"]["ok"]
-    assert all(sample["L_dot"] == [0.0, 0.0, 0.0] or max(map(abs, sample["L_dot"])) < 1e-6
-               for sample in result["samples"])
+    assert all(
+        sample["L_dot"] == [0.0, 0.0, 0.0] or max(map(abs, sample["L_dot"])) < 1e-6 for sample in result["samples"]
+    )
 
 
-def test_bounded_override_with_bound_and_samples_override_are_applied(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", [problem(valid)])
+def test_bounded_override_with_bound_and_samples_override_are_applied(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", [fresh(crawl_dict)])
     out_path = tmp_path / "out.json"
-    code, _, err = run_check(capsys, source, "--angular", "bounded", "--angular-bound", "5",
-                             "--samples", "4", "-o", out_path)
+    code, _, err = run_check(
+        capsys, source, "--angular", "bounded", "--angular-bound", "5", "--samples", "4", "-o", out_path
+    )
     assert code == 0, err
     [result] = read_strict(out_path)
     assert result["angular"] == "bounded" and result["constraints"] == "sampled"
-    assert len(result["samples"]) == 4 * len(valid["phases"])
+    assert len(result["samples"]) == 4 * len(crawl_dict["phases"])
     for sample in result["samples"]:
         assert all(abs(a - b) <= 5.0 + 1e-6 for a, b in zip(sample["L_dot"], sample["L_dot_ref"]))
 
 
-def test_bounded_override_without_any_bound_exits_2_naming_angular_bound(tmp_path, capsys, valid):
-    source = write(tmp_path / "p.json", problem(valid))
+def test_bounded_override_without_any_bound_exits_2_naming_angular_bound(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "p.json", fresh(crawl_dict))
     out_path = tmp_path / "out.json"
     code, _, err = run_check(capsys, source, "--angular", "bounded", "-o", out_path)
     assert code == 2
@@ -207,7 +188,7 @@ def test_example_prints_json_that_check_accepts(tmp_path, capsys):
     printed, _ = capsys.readouterr()
     data = json.loads(printed)
     assert data == problem_to_dict(crawl_transition())
-    source = write(tmp_path / "example.json", printed)
+    source = write_json(tmp_path / "example.json", printed)
     out_path = tmp_path / "out.json"
     code, _, err = run_check(capsys, source, "-o", out_path)
     assert code == 0, err
@@ -264,62 +245,92 @@ def test_check_help_exits_0_and_mentions_every_option(capsys):
 
 def _text(replace_from, replace_to):
     """Edit the JSON text (for what json.dumps cannot write, e.g. NaN literals on purpose)."""
-    def make(valid):
-        text = json.dumps(valid)
+
+    def make(crawl_dict):
+        text = json.dumps(crawl_dict)
         assert replace_from in text
         return text.replace(replace_from, replace_to, 1)
+
     return make
 
 
 def _dict(mutate):
-    def make(valid):
-        data = copy.deepcopy(valid)
+    def make(crawl_dict):
+        data = copy.deepcopy(crawl_dict)
         mutate(data)
         return json.dumps(data)
+
     return make
 
 
 def _raw(text):
-    return lambda valid: text
+    return lambda crawl_dict: text
 
 
 # (id, builder(valid) -> file text, field path expected in stderr, what is allowed)
 BAD_INPUTS = [
-    ("missing friction", _dict(_delete(["friction"])), "friction", "required"),
-    ("missing phases", _dict(_delete(["phases"])), "phases", "required"),
-    ("missing initial", _dict(_delete(["initial"])), "initial", "required"),
-    ("missing final", _dict(_delete(["final"])), "final", "required"),
-    ("missing initial.com", _dict(_delete(["initial", "com"])), "initial.com", "required"),
-    ("unknown top-level field", _dict(_set(["frictoin"], 0.6)), "frictoin", "allowed fields"),
-    ("unknown phase field", _dict(_set(["phases", 2, "swing"], "RF")), "phases[2].swing", "allowed fields"),
+    ("missing friction", _dict(delete_field(["friction"])), "friction", "required"),
+    ("missing phases", _dict(delete_field(["phases"])), "phases", "required"),
+    ("missing initial", _dict(delete_field(["initial"])), "initial", "required"),
+    ("missing final", _dict(delete_field(["final"])), "final", "required"),
+    ("missing initial.com", _dict(delete_field(["initial", "com"])), "initial.com", "required"),
+    ("unknown top-level field", _dict(set_field(["frictoin"], 0.6)), "frictoin", "allowed fields"),
+    ("unknown phase field", _dict(set_field(["phases", 2, "swing"], "RF")), "phases[2].swing", "allowed fields"),
     ("NaN literal", _text('"friction": 0.6', '"friction": NaN'), "friction", "finite"),
-    ("Infinity literal", _text('"max_normal_force": 1500.0', '"max_normal_force": Infinity'),
-     "max_normal_force", "finite"),
-    ("-Infinity in a vector", _dict(_set(["final", "com_vel"], [0.0, 0.0, float("-inf")])), "final.com_vel", "finite"),
-    ("com of 2 numbers", _dict(_set(["initial", "com"], [0.0, 0.5])), "initial.com", "3 numbers"),
-    ("boolean mass", _dict(_set(["mass"], True)), "mass", "number"),
-    ("boolean duration", _dict(_set(["phases", 1, "duration"], False)), "phases[1].duration", "number"),
-    ("string friction", _dict(_set(["friction"], "0.6")), "friction", "number"),
-    ("zero duration", _dict(_set(["phases", 0, "duration"], 0)), "phases[0].duration", "> 0"),
-    ("negative duration", _dict(_set(["phases", 1, "duration"], -0.4)), "phases[1].duration", "> 0"),
-    ("phase without contacts", _dict(_set(["phases", 0, "contacts"], {})), "phases[0].contacts", "at least one"),
-    ("zero normal", _dict(_set(["phases", 2, "normals", "RF"], [0.0, 0.0, 0.0])), "phases[2].normals.RF", "nonzero"),
-    ("zero friction", _dict(_set(["friction"], 0.0)), "friction", "> 0"),
-    ("negative friction", _dict(_set(["friction"], -0.1)), "friction", "> 0"),
-    ("unknown leg", _dict(_set(["phases", 1, "contacts", "XX"], [0.0, 0.0, 0.0])), "phases[1].contacts.XX",
-     "'LF', 'RF', 'LH', 'RH'"),
-    ("normal for a lifted foot", _dict(_set(["phases", 1, "normals", "RF"], [0, 0, 1])), "phases[1].normals.RF",
-     "no contact"),
-    ("bounded without angular_bound", _dict(_set(["angular"], "bounded")), "angular_bound", "required"),
-    ("invalid angular", _dict(_set(["angular"], "free")), "angular", '"zero", "tracked", "bounded"'),
-    ("invalid constraints", _dict(_set(["constraints"], "dense")), "constraints", '"sampled", "continuous"'),
-    ("boundary not a prefix", _dict(_set(["boundary"], ["position", "acceleration"])), "boundary", "position"),
-    ("samples_per_phase 1", _dict(_set(["samples_per_phase"], 1)), "samples_per_phase", ">= 2"),
-    ("samples_per_phase fractional", _dict(_set(["samples_per_phase"], 4.5)), "samples_per_phase", "integer"),
-    ("samples_per_phase string", _dict(_set(["samples_per_phase"], "10")), "samples_per_phase", "integer"),
-    ("non-symmetric inertia", _dict(_set(["inertia"], [[4, 0, 1], [0, 11, 0], [0, 0, 12]])), "inertia", "symmetric"),
-    ("negative mass", _dict(_set(["mass"], -1.0)), "mass", "> 0"),
-    ("unknown robot", _dict(_set(["robot"], "spot")), "robot", '"hyq"'),
+    (
+        "Infinity literal",
+        _text('"max_normal_force": 1500.0', '"max_normal_force": Infinity'),
+        "max_normal_force",
+        "finite",
+    ),
+    (
+        "-Infinity in a vector",
+        _dict(set_field(["final", "com_vel"], [0.0, 0.0, float("-inf")])),
+        "final.com_vel",
+        "finite",
+    ),
+    ("com of 2 numbers", _dict(set_field(["initial", "com"], [0.0, 0.5])), "initial.com", "3 numbers"),
+    ("boolean mass", _dict(set_field(["mass"], True)), "mass", "number"),
+    ("boolean duration", _dict(set_field(["phases", 1, "duration"], False)), "phases[1].duration", "number"),
+    ("string friction", _dict(set_field(["friction"], "0.6")), "friction", "number"),
+    ("zero duration", _dict(set_field(["phases", 0, "duration"], 0)), "phases[0].duration", "> 0"),
+    ("negative duration", _dict(set_field(["phases", 1, "duration"], -0.4)), "phases[1].duration", "> 0"),
+    ("phase without contacts", _dict(set_field(["phases", 0, "contacts"], {})), "phases[0].contacts", "at least one"),
+    (
+        "zero normal",
+        _dict(set_field(["phases", 2, "normals", "RF"], [0.0, 0.0, 0.0])),
+        "phases[2].normals.RF",
+        "nonzero",
+    ),
+    ("zero friction", _dict(set_field(["friction"], 0.0)), "friction", "> 0"),
+    ("negative friction", _dict(set_field(["friction"], -0.1)), "friction", "> 0"),
+    (
+        "unknown leg",
+        _dict(set_field(["phases", 1, "contacts", "XX"], [0.0, 0.0, 0.0])),
+        "phases[1].contacts.XX",
+        "'LF', 'RF', 'LH', 'RH'",
+    ),
+    (
+        "normal for a lifted foot",
+        _dict(set_field(["phases", 1, "normals", "RF"], [0, 0, 1])),
+        "phases[1].normals.RF",
+        "no contact",
+    ),
+    ("bounded without angular_bound", _dict(set_field(["angular"], "bounded")), "angular_bound", "required"),
+    ("invalid angular", _dict(set_field(["angular"], "free")), "angular", '"zero", "tracked", "bounded"'),
+    ("invalid constraints", _dict(set_field(["constraints"], "dense")), "constraints", '"sampled", "continuous"'),
+    ("boundary not a prefix", _dict(set_field(["boundary"], ["position", "acceleration"])), "boundary", "position"),
+    ("samples_per_phase 1", _dict(set_field(["samples_per_phase"], 1)), "samples_per_phase", ">= 2"),
+    ("samples_per_phase fractional", _dict(set_field(["samples_per_phase"], 4.5)), "samples_per_phase", "integer"),
+    ("samples_per_phase string", _dict(set_field(["samples_per_phase"], "10")), "samples_per_phase", "integer"),
+    (
+        "non-symmetric inertia",
+        _dict(set_field(["inertia"], [[4, 0, 1], [0, 11, 0], [0, 0, 12]])),
+        "inertia",
+        "symmetric",
+    ),
+    ("negative mass", _dict(set_field(["mass"], -1.0)), "mass", "> 0"),
+    ("unknown robot", _dict(set_field(["robot"], "spot")), "robot", '"hyq"'),
     ("empty list file", _raw("[]"), "", "empty"),
     ("top-level number", _raw("42"), "", "JSON object"),
     ("not JSON", _raw("{'friction': 0.6}"), "in.json", "not valid JSON"),
@@ -338,8 +349,10 @@ def _assert_usage_error(code, out, err, field, allowed, out_path):
 
 
 @pytest.mark.parametrize("build, field, allowed", [c[1:] for c in BAD_INPUTS], ids=[c[0] for c in BAD_INPUTS])
-def test_bad_problem_file_exits_2_naming_the_field_and_writes_nothing(tmp_path, capsys, valid, build, field, allowed):
-    source = write(tmp_path / "in.json", build(valid))
+def test_bad_problem_file_exits_2_naming_the_field_and_writes_nothing(
+    tmp_path, capsys, crawl_dict, build, field, allowed
+):
+    source = write_json(tmp_path / "in.json", build(crawl_dict))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, f"{field}: " if field else "", allowed, out_path)
@@ -354,34 +367,34 @@ def test_missing_file_exits_2_naming_the_file(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("value", ["NaN", "Infinity"])
-def test_non_finite_samples_per_phase_exits_2(tmp_path, capsys, valid, value):
-    text = json.dumps(valid).replace('"samples_per_phase": 10', f'"samples_per_phase": {value}')
-    source = write(tmp_path / "in.json", text)
+def test_non_finite_samples_per_phase_exits_2(tmp_path, capsys, crawl_dict, value):
+    text = json.dumps(crawl_dict).replace('"samples_per_phase": 10', f'"samples_per_phase": {value}')
+    source = write_json(tmp_path / "in.json", text)
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, "samples_per_phase: ", "finite", out_path)
 
 
-def test_integer_too_large_for_a_float_exits_2(tmp_path, capsys, valid):
-    text = json.dumps(valid).replace('"friction": 0.6', '"friction": 1' + "0" * 400)
-    source = write(tmp_path / "in.json", text)
+def test_integer_too_large_for_a_float_exits_2(tmp_path, capsys, crawl_dict):
+    text = json.dumps(crawl_dict).replace('"friction": 0.6', '"friction": 1' + "0" * 400)
+    source = write_json(tmp_path / "in.json", text)
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, "friction: ", "", out_path)
 
 
-def test_file_holding_a_json_string_exits_2(tmp_path, capsys, valid):
-    real = write(tmp_path / "real.json", problem(valid))
-    source = write(tmp_path / "in.json", json.dumps(str(real)))
+def test_file_holding_a_json_string_exits_2(tmp_path, capsys, crawl_dict):
+    real = write_json(tmp_path / "real.json", fresh(crawl_dict))
+    source = write_json(tmp_path / "in.json", json.dumps(str(real)))
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, "", "JSON object", out_path)
 
 
-def test_bad_element_of_a_list_is_named_with_its_index(tmp_path, capsys, valid):
-    bad = problem(valid)
+def test_bad_element_of_a_list_is_named_with_its_index(tmp_path, capsys, crawl_dict):
+    bad = fresh(crawl_dict)
     bad["phases"][0]["duration"] = -0.3
-    source = write(tmp_path / "in.json", [problem(valid), bad, infeasible(valid)])
+    source = write_json(tmp_path / "in.json", [fresh(crawl_dict), bad, infeasible(crawl_dict)])
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, "[1].phases[0].duration: ", "> 0", out_path)
@@ -391,36 +404,36 @@ def test_bad_element_of_a_list_is_named_with_its_index(tmp_path, capsys, valid):
 @pytest.mark.parametrize(
     "index, mutate, field",
     [
-        (0, _set(["initial", "com"], [1.0, 2.0]), "[0].initial.com: "),
-        (2, _delete(["friction"]), "[2].friction: "),
-        (1, _set(["phases", 2, "contacts", "XX"], [0, 0, 0]), "[1].phases[2].contacts.XX: "),
-        (2, _set(["colour"], 1), "[2].colour: "),
+        (0, set_field(["initial", "com"], [1.0, 2.0]), "[0].initial.com: "),
+        (2, delete_field(["friction"]), "[2].friction: "),
+        (1, set_field(["phases", 2, "contacts", "XX"], [0, 0, 0]), "[1].phases[2].contacts.XX: "),
+        (2, set_field(["colour"], 1), "[2].colour: "),
     ],
     ids=["initial.com", "friction", "unknown leg", "unknown field"],
 )
-def test_list_error_paths_start_with_the_element_index(tmp_path, capsys, valid, index, mutate, field):
-    items = [problem(valid) for _ in range(3)]
+def test_list_error_paths_start_with_the_element_index(tmp_path, capsys, crawl_dict, index, mutate, field):
+    items = [fresh(crawl_dict) for _ in range(3)]
     mutate(items[index])
-    source = write(tmp_path / "in.json", items)
+    source = write_json(tmp_path / "in.json", items)
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, field, "", out_path)
 
 
-def test_list_element_that_is_not_an_object_is_named(tmp_path, capsys, valid):
-    source = write(tmp_path / "in.json", [problem(valid), 3])
+def test_list_element_that_is_not_an_object_is_named(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "in.json", [fresh(crawl_dict), 3])
     out_path = tmp_path / "out.json"
     code, out, err = run_check(capsys, source, "-o", out_path)
     _assert_usage_error(code, out, err, "[1]: ", "JSON object", out_path)
 
 
-def test_existing_output_file_is_untouched_when_the_input_is_bad(tmp_path, capsys, valid):
+def test_existing_output_file_is_untouched_when_the_input_is_bad(tmp_path, capsys, crawl_dict):
     out_path = tmp_path / "out.json"
     out_path.write_text('{"previous": "results"}\n')
     before = out_path.stat().st_mtime_ns
-    bad = problem(valid)
+    bad = fresh(crawl_dict)
     del bad["initial"]["com"]
-    source = write(tmp_path / "in.json", bad)
+    source = write_json(tmp_path / "in.json", bad)
     code, _, err = run_check(capsys, source, "-o", out_path)
     assert code == 2 and "initial.com" in err
     assert out_path.read_text() == '{"previous": "results"}\n'
@@ -428,77 +441,32 @@ def test_existing_output_file_is_untouched_when_the_input_is_bad(tmp_path, capsy
     assert sorted(os.listdir(tmp_path)) == ["in.json", "out.json"]
 
 
-def test_existing_output_file_is_replaced_when_the_input_is_good(tmp_path, capsys, valid):
+def test_existing_output_file_is_replaced_when_the_input_is_good(tmp_path, capsys, crawl_dict):
     out_path = tmp_path / "out.json"
     out_path.write_text("stale")
-    source = write(tmp_path / "in.json", infeasible(valid))
+    source = write_json(tmp_path / "in.json", infeasible(crawl_dict))
     code, _, _ = run_check(capsys, source, "-o", out_path)
     assert code == 0
     assert read_strict(out_path)["feasible"] is False
     assert sorted(os.listdir(tmp_path)) == ["in.json", "out.json"]
 
 
-def test_output_in_a_missing_directory_is_a_usage_error(tmp_path, capsys, valid):
-    source = write(tmp_path / "in.json", infeasible(valid))
+def test_output_in_a_missing_directory_is_a_usage_error(tmp_path, capsys, crawl_dict):
+    source = write_json(tmp_path / "in.json", infeasible(crawl_dict))
     out_path = tmp_path / "no" / "such" / "dir" / "out.json"
     code, _, err = run_check(capsys, source, "-o", out_path)
     assert code == 2
     assert "internal error" not in err and str(out_path) in err
 
 
-# --------------------------------------------------------------------------- real process
-
-
-def test_module_entry_point_returns_real_exit_codes_without_tracebacks(tmp_path, valid):
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
-    good = write(tmp_path / "good.json", [problem(valid), infeasible(valid)])
-    bad = problem(valid)
-    bad["phases"][1]["duration"] = -1.0
-    bad_path = write(tmp_path / "bad.json", [problem(valid), bad])
-    out_path = tmp_path / "out.json"
-
-    def run(*args):
-        return subprocess.run([sys.executable, "-m", "footholds.cli", "check", *map(str, args)],
-                              capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
-
-    ok = run(good, "-o", out_path)
-    assert ok.returncode == 0, ok.stderr
-    assert "Traceback" not in ok.stderr
-    assert [r["feasible"] for r in read_strict(out_path)] == [True, False]
-
-    out_path.unlink()
-    failed = run(bad_path, "-o", out_path)
-    assert failed.returncode == 2
-    assert "Traceback" not in failed.stderr
-    assert "[1].phases[1].duration" in failed.stderr
-    assert not out_path.exists()
-
-
-# --------------------------------------------------------------------------- plan
-
-
-def test_plan_writes_a_problem_that_check_replays_to_the_same_verdict(tmp_path, capsys):
-    plan_path, problem_path, replay_path = tmp_path / "plan.json", tmp_path / "problem.json", tmp_path / "replay.json"
-    code = main(["plan", "--scenario", "stairs", "--gait", "crawl", "-o", str(plan_path),
-                 "--emit-problem", str(problem_path)])
-    out, err = capsys.readouterr()
-    assert code == 0, err
-    assert "verdict: FEASIBLE" in out and "verification: ok" in out
-    plan = read_strict(plan_path)
-    assert plan["scenario"] == "stairs" and plan["result"]["feasible"] is True
-    assert len(plan["result"]["com"]["segments"]) == 4  # one per sub-horizon of the crawl cycle
-    assert {f["leg"] for f in plan["footholds"]} == {"LF", "RF", "LH", "RH"}
-    assert main(["check", str(problem_path), "-o", str(replay_path)]) == 0
-    replay = read_strict(replay_path)
-    assert replay["feasible"] is True
-    assert replay["cost"] == pytest.approx(plan["result"]["cost"], rel=1e-9)
-
-
-@pytest.mark.parametrize("args,field", [
-    (["--cycles", "0"], "cycles"),
-    (["--velocity", "nan"], "velocity_w"),
-    (["--angular", "bounded"], "angular_bound"),
-])
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["--cycles", "0"], "cycles"),
+        (["--velocity", "nan"], "velocity_w"),
+        (["--angular", "bounded"], "angular_bound"),
+    ],
+)
 def test_plan_rejects_bad_settings_with_exit_2(tmp_path, capsys, args, field):
     out_path = tmp_path / "plan.json"
     code = main(["plan", *args, "-o", str(out_path)])

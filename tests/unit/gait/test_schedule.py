@@ -9,24 +9,24 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from footholds.errors import ProblemError
-from footholds.gait import (
-    GAITS,
-    LEGS,
-    ContactSwitch,
-    Gait,
-    SubHorizon,
-    crawl,
-    gait_by_name,
-    trot,
-)
+from footholds import LEGS, ProblemError
+from footholds.gait import GAITS, ContactSwitch, Gait, SubHorizon, crawl, gait_by_name, trot
 
 FAST = settings(max_examples=60, derandomize=True, deadline=None)
+
+
 ALL = frozenset(LEGS)
 
+
 t_starts = st.floats(-20.0, 20.0, allow_nan=False)
+
+
 horizons = st.floats(0.05, 8.0, allow_nan=False)
+
+
 crawl_duties = st.floats(0.76, 0.98)
+
+
 trot_duties = st.floats(0.3, 0.9)
 
 
@@ -120,15 +120,15 @@ def test_trot_with_duty_half_cuts_at_the_simultaneous_switch():
     assert first.t_end_s == pytest.approx(0.5 * gait.period_s)
     assert second.t_start_s == first.t_end_s
     assert [(s.lift_off, s.touch_down) for s in second.switches] == [
-        ({"RF", "LH"}, frozenset()), (frozenset(), {"RF", "LH"})]
+        ({"RF", "LH"}, frozenset()),
+        (frozenset(), {"RF", "LH"}),
+    ]
     assert [s.lift_off for s in tail.switches] == [{"LF", "RH"}]
 
 
 @FAST
-@given(st.one_of(crawl_duties.map(crawl), st.floats(0.5, 0.9).map(lambda d: trot(duty_factor=d))),
-       t_starts, horizons)
-def test_non_overlapping_gaits_have_at_most_one_lift_off_then_touch_down_per_subhorizon(
-        gait, t_start_s, horizon_s):
+@given(st.one_of(crawl_duties.map(crawl), st.floats(0.5, 0.9).map(lambda d: trot(duty_factor=d))), t_starts, horizons)
+def test_non_overlapping_gaits_have_at_most_one_lift_off_then_touch_down_per_subhorizon(gait, t_start_s, horizon_s):
     for sh in gait.subhorizons(t_start_s, horizon_s):
         assert len(sh.switches) <= 2
         if len(sh.switches) == 2:
@@ -203,18 +203,21 @@ def test_swing_is_half_open_from_lift_off_to_touch_down():
 GOOD = {"LF": 0.0, "RF": 0.5, "LH": 0.5, "RH": 0.0}
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(period_s=0.0), "period_s"),
-    (dict(period_s=-1.0), "period_s"),
-    (dict(period_s=math.inf), "period_s"),
-    (dict(duty_factor=0.0), "duty_factor"),
-    (dict(duty_factor=1.0), "duty_factor"),
-    (dict(duty_factor=math.nan), "duty_factor"),
-    (dict(lift_off_phase={"LF": 0.0, "RF": 0.5, "LH": 0.5}), "lift_off_phase.RH"),
-    (dict(lift_off_phase={**GOOD, "RF": 1.0}), "lift_off_phase.RF"),
-    (dict(lift_off_phase={**GOOD, "XX": 0.1}), "lift_off_phase"),
-    (dict(name=""), "name"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(period_s=0.0), "period_s"),
+        (dict(period_s=-1.0), "period_s"),
+        (dict(period_s=math.inf), "period_s"),
+        (dict(duty_factor=0.0), "duty_factor"),
+        (dict(duty_factor=1.0), "duty_factor"),
+        (dict(duty_factor=math.nan), "duty_factor"),
+        (dict(lift_off_phase={"LF": 0.0, "RF": 0.5, "LH": 0.5}), "lift_off_phase.RH"),
+        (dict(lift_off_phase={**GOOD, "RF": 1.0}), "lift_off_phase.RF"),
+        (dict(lift_off_phase={**GOOD, "XX": 0.1}), "lift_off_phase"),
+        (dict(name=""), "name"),
+    ],
+)
 def test_invalid_gait_parameters_raise_problem_error_naming_the_field(kwargs, field):
     args = dict(name="g", period_s=1.0, duty_factor=0.6, lift_off_phase=GOOD) | kwargs
     with pytest.raises(ProblemError) as error:
@@ -223,13 +226,13 @@ def test_invalid_gait_parameters_raise_problem_error_naming_the_field(kwargs, fi
 
 
 def test_crawl_with_duty_below_three_quarters_is_rejected():
-    with pytest.raises(ProblemError, match="0.75") as error:
+    with pytest.raises(ProblemError, match=r"0.75") as error:
         crawl(duty_factor=0.7)
     assert error.value.field == "duty_factor"
 
 
 def test_unknown_gait_name_lists_the_allowed_names():
-    with pytest.raises(ProblemError, match="crawl.*trot") as error:
+    with pytest.raises(ProblemError, match=r"crawl.*trot") as error:
         gait_by_name("gallop")
     assert error.value.field == "name"
     assert gait_by_name("trot", period_s=0.5).period_s == 0.5

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from footholds.errors import ProblemError
-from footholds.terrain import HeightMap, StairsTerrain, scenario
+from footholds import ProblemError
 from footholds.io.terrain import load_npy, load_png, load_terrain, save_npy, save_png, save_terrain
+from footholds.terrain import HeightMap, StairsTerrain, scenario
 
 ROUGH = scenario("rough", amplitude_m=0.04, seed=3, x_range_m=(-0.5, 1.5), y_range_m=(-0.4, 0.6))
 
@@ -24,6 +24,7 @@ def only_files(folder):
 
 
 # ---- round trips --------------------------------------------------------------------------
+
 
 def test_npy_round_trip_with_the_metadata_given_by_the_caller(tmp_path):
     save_npy(tmp_path / "rough.npy", ROUGH)
@@ -80,15 +81,19 @@ def test_saving_over_a_file_replaces_it_and_a_failed_save_leaves_it_untouched(tm
 
 # ---- terrain descriptions -----------------------------------------------------------------
 
+
 def test_json_and_yaml_scenario_files_give_the_named_scenario(tmp_path):
     params = {"step_height_m": 0.1, "tread_m": 0.25, "start_x_m": 1.0}
     write(tmp_path / "stairs.json", json.dumps({"scenario": "stairs", "params": params}))
-    write(tmp_path / "stairs.yaml", "scenario: stairs\nparams:\n  step_height_m: 0.1\n  tread_m: 0.25\n"
-                                    "  start_x_m: 1.0\n")
+    write(
+        tmp_path / "stairs.yaml", "scenario: stairs\nparams:\n  step_height_m: 0.1\n  tread_m: 0.25\n  start_x_m: 1.0\n"
+    )
     assert load_terrain(tmp_path / "stairs.json") == StairsTerrain(**params)
     assert load_terrain(tmp_path / "stairs.yaml") == StairsTerrain(**params)
-    write(tmp_path / "rough.yml", "scenario: rough\nparams: {seed: 3, amplitude_m: 0.04, x_range_m: [-0.5, 1.5],"
-                                  " y_range_m: [-0.4, 0.6]}\n")
+    write(
+        tmp_path / "rough.yml",
+        "scenario: rough\nparams: {seed: 3, amplitude_m: 0.04, x_range_m: [-0.5, 1.5], y_range_m: [-0.4, 0.6]}\n",
+    )
     assert load_terrain(tmp_path / "rough.yml") == ROUGH
     write(tmp_path / "flat.json", '{"scenario": "flat"}')
     assert load_terrain(tmp_path / "flat.json") == scenario("flat")
@@ -98,11 +103,23 @@ def test_heightmap_files_are_found_relative_to_the_description(tmp_path):
     (tmp_path / "maps").mkdir()
     save_npy(tmp_path / "maps" / "rough.npy", ROUGH)
     scale = save_png(tmp_path / "maps" / "rough.png", ROUGH)
-    write(tmp_path / "npy.json", json.dumps({"heightmap": "maps/rough.npy", "resolution_m": 0.02,
-                                             "origin_xy_m": list(ROUGH.origin_xy_m), "name": "rough"}))
-    write(tmp_path / "png.yaml", "heightmap: maps/rough.png\nresolution_m: 0.02\norigin_xy_m: [-0.5, -0.4]\n"
-                                 f"height_scale_m: {scale.height_scale_m!r}\n"
-                                 f"height_offset_m: {scale.height_offset_m!r}\n")
+    write(
+        tmp_path / "npy.json",
+        json.dumps(
+            {
+                "heightmap": "maps/rough.npy",
+                "resolution_m": 0.02,
+                "origin_xy_m": list(ROUGH.origin_xy_m),
+                "name": "rough",
+            }
+        ),
+    )
+    write(
+        tmp_path / "png.yaml",
+        "heightmap: maps/rough.png\nresolution_m: 0.02\norigin_xy_m: [-0.5, -0.4]\n"
+        f"height_scale_m: {scale.height_scale_m!r}\n"
+        f"height_offset_m: {scale.height_offset_m!r}\n",
+    )
     elsewhere = tmp_path.parent
     cwd = os.getcwd()
     try:
@@ -116,6 +133,7 @@ def test_heightmap_files_are_found_relative_to_the_description(tmp_path):
 
 
 # ---- malformed files ----------------------------------------------------------------------
+
 
 @pytest.fixture
 def maps(tmp_path):
@@ -133,31 +151,33 @@ GOOD_NPY = {"heightmap": "good.npy", "resolution_m": 0.02}
 
 @pytest.mark.parametrize(
     "description, field",
-    [({"scenario": "stairs", "colour": "red"}, "colour"),
-     ({"scenario": "stair"}, "scenario"),
-     ({"scenario": "stairs", "params": {"tread": 0.3}}, "params.tread"),
-     ({"scenario": "stairs", "params": {"tread_m": -0.3}}, "params.tread_m"),
-     ({"scenario": "rough", "params": {"resolution_m": 0}}, "params.resolution_m"),
-     ({"scenario": "stairs", "params": [0.3]}, "params"),
-     ({"scenario": "stairs", "heightmap": "good.npy"}, "heightmap"),
-     ({"name": "nothing"}, "scenario"),
-     (GOOD_NPY | {"colour": "red"}, "colour"),
-     (GOOD_NPY | {"heightmap": "missing.npy"}, "heightmap"),
-     (GOOD_NPY | {"heightmap": "line.npy"}, "heightmap"),
-     (GOOD_NPY | {"heightmap": "holes.npy"}, "heightmap"),
-     (GOOD_NPY | {"heightmap": "broken.npy"}, "heightmap"),
-     (GOOD_NPY | {"heightmap": "good.txt"}, "heightmap"),
-     (GOOD_NPY | {"heightmap": 3}, "heightmap"),
-     (GOOD_NPY | {"resolution_m": 0}, "resolution_m"),
-     (GOOD_NPY | {"resolution_m": -0.02}, "resolution_m"),
-     (GOOD_NPY | {"resolution_m": "2cm"}, "resolution_m"),
-     ({"heightmap": "good.npy"}, "resolution_m"),
-     (GOOD_NPY | {"origin_xy_m": [0.0]}, "origin_xy_m"),
-     (GOOD_NPY | {"height_scale_m": 0.5}, "height_scale_m"),
-     (GOOD_NPY | {"edge_threshold_m": 0}, "edge_threshold_m"),
-     ({"heightmap": "gray.png", "resolution_m": 0.02}, "height_scale_m"),
-     ({"heightmap": "gray.png", "resolution_m": 0.02, "height_scale_m": 0}, "height_scale_m"),
-     ({"heightmap": "color.png", "resolution_m": 0.02, "height_scale_m": 1.0}, "heightmap")],
+    [
+        ({"scenario": "stairs", "colour": "red"}, "colour"),
+        ({"scenario": "stair"}, "scenario"),
+        ({"scenario": "stairs", "params": {"tread": 0.3}}, "params.tread"),
+        ({"scenario": "stairs", "params": {"tread_m": -0.3}}, "params.tread_m"),
+        ({"scenario": "rough", "params": {"resolution_m": 0}}, "params.resolution_m"),
+        ({"scenario": "stairs", "params": [0.3]}, "params"),
+        ({"scenario": "stairs", "heightmap": "good.npy"}, "heightmap"),
+        ({"name": "nothing"}, "scenario"),
+        (GOOD_NPY | {"colour": "red"}, "colour"),
+        (GOOD_NPY | {"heightmap": "missing.npy"}, "heightmap"),
+        (GOOD_NPY | {"heightmap": "line.npy"}, "heightmap"),
+        (GOOD_NPY | {"heightmap": "holes.npy"}, "heightmap"),
+        (GOOD_NPY | {"heightmap": "broken.npy"}, "heightmap"),
+        (GOOD_NPY | {"heightmap": "good.txt"}, "heightmap"),
+        (GOOD_NPY | {"heightmap": 3}, "heightmap"),
+        (GOOD_NPY | {"resolution_m": 0}, "resolution_m"),
+        (GOOD_NPY | {"resolution_m": -0.02}, "resolution_m"),
+        (GOOD_NPY | {"resolution_m": "2cm"}, "resolution_m"),
+        ({"heightmap": "good.npy"}, "resolution_m"),
+        (GOOD_NPY | {"origin_xy_m": [0.0]}, "origin_xy_m"),
+        (GOOD_NPY | {"height_scale_m": 0.5}, "height_scale_m"),
+        (GOOD_NPY | {"edge_threshold_m": 0}, "edge_threshold_m"),
+        ({"heightmap": "gray.png", "resolution_m": 0.02}, "height_scale_m"),
+        ({"heightmap": "gray.png", "resolution_m": 0.02, "height_scale_m": 0}, "height_scale_m"),
+        ({"heightmap": "color.png", "resolution_m": 0.02, "height_scale_m": 1.0}, "heightmap"),
+    ],
 )
 def test_each_malformed_description_is_rejected_naming_the_field(maps, description, field):
     write(maps / "terrain.json", json.dumps(description))
@@ -168,9 +188,15 @@ def test_each_malformed_description_is_rejected_naming_the_field(maps, descripti
 
 @pytest.mark.parametrize(
     "name, text, field",
-    [("bad.json", '{"scenario": "stairs",', "path"), ("bad.yaml", "scenario: [stairs\n", "path"),
-     ("list.json", '["stairs"]', ""), ("empty.yaml", "", ""), ("missing.json", None, "path"),
-     ("terrain.txt", "scenario: stairs", "path"), ("map.npy", None, "path")],
+    [
+        ("bad.json", '{"scenario": "stairs",', "path"),
+        ("bad.yaml", "scenario: [stairs\n", "path"),
+        ("list.json", '["stairs"]', ""),
+        ("empty.yaml", "", ""),
+        ("missing.json", None, "path"),
+        ("terrain.txt", "scenario: stairs", "path"),
+        ("map.npy", None, "path"),
+    ],
 )
 def test_unreadable_terrain_files_are_rejected(tmp_path, name, text, field):
     if text is not None:

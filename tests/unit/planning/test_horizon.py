@@ -1,109 +1,24 @@
-"""Foothold reference generator and horizon problem generation (paper Sec. III-A, Sec. V, Fig. 4)."""
-
-import math
+"""Horizon problems from the gait, the terrain and the reference footholds (paper Sec. III-A, Fig. 2)."""
 
 import numpy as np
 import pytest
 
-from footholds.errors import ProblemError
-from footholds.legs import LEGS
+from footholds import LEGS, BoundaryState, ProblemError
+from footholds.feasibility import solve_convex
 from footholds.gait import crawl, trot
 from footholds.io import problem_from_dict, problem_to_dict
 from footholds.planning import PlanSetup, plan_problem, plan_setup
-from footholds.robot import from_parameters
-from footholds.selection import EDGE_MARGIN_M, GRAVITY_M_S2, reference_foothold
+from footholds.selection import reference_foothold
 from footholds.terrain import FlatTerrain, StairsTerrain
+from helpers import PLANNING_ROBOT as ROBOT
 
-# HyQ's numbers without its URDF; named "hyq" so problems round-trip through footholds.io.
-ROBOT = from_parameters(name="hyq", com_in_base=(0.04, 0.015, -0.045))
 FLAT, STAIRS = FlatTerrain(), StairsTerrain()
 FEET_IN_BASE = ROBOT.standing_feet_in_base()
-STANCE_S = 3.6
+
+
 # Crawl start on the stairs: every initial foothold clear of the risers, the front feet land on
 # the first tread during the first cycle.
 STAIRS_START_XY = (0.34, 0.0)
-
-
-def frg(leg, base_xy, velocity=(0.0, 0.0), terrain=FLAT, **options):
-    return reference_foothold(ROBOT, leg, base_xy, velocity, STANCE_S, terrain, **options)
-
-
-# --- foothold reference generator ---------------------------------------------------------------
-
-
-@pytest.mark.parametrize("base_xy", [(0.0, 0.0), (1.3, -0.4)])
-def test_reference_foothold_at_rest_on_flat_ground_is_the_standing_foothold(base_xy):
-    for leg in LEGS:
-        expected = [base_xy[0] + FEET_IN_BASE[leg][0], base_xy[1] + FEET_IN_BASE[leg][1], 0.0]
-        np.testing.assert_allclose(frg(leg, base_xy), expected, atol=1e-12)
-
-
-def test_reference_foothold_moves_half_a_stance_of_commanded_velocity_ahead():
-    velocity = np.array([0.3, -0.1])
-    for leg in LEGS:
-        moved = frg(leg, (0.2, 0.1), velocity) - frg(leg, (0.2, 0.1))
-        np.testing.assert_allclose(moved, [*(0.5 * STANCE_S * velocity), 0.0], atol=1e-12)
-
-
-def test_velocity_error_moves_the_foothold_by_the_capture_point_gain():
-    error = np.array([0.2, 0.05])
-    moved = frg("LF", (0.0, 0.0), velocity_error_w=error, com_height_m=0.6) - frg("LF", (0.0, 0.0))
-    np.testing.assert_allclose(moved[:2], math.sqrt(0.6 / GRAVITY_M_S2) * error, atol=1e-12)
-
-
-@pytest.mark.parametrize("terrain", [FlatTerrain(0.25), STAIRS])
-def test_reference_foothold_lies_on_the_ground(terrain):
-    for base_x in np.linspace(-0.5, 2.5, 61):
-        for leg in LEGS:
-            p = frg(leg, (base_x, 0.1), (0.05, 0.0), terrain)
-            assert p[2] == terrain.height(p[0], p[1])
-
-
-def test_no_reference_foothold_on_the_stairs_lands_within_the_edge_margin_of_a_riser():
-    moved = 0
-    for base_x in np.linspace(-0.5, 2.5, 301):
-        for leg in LEGS:
-            nominal = frg(leg, (base_x, 0.0), (0.05, 0.0), edge_margin_m=0.0)
-            p = frg(leg, (base_x, 0.0), (0.05, 0.0), STAIRS)
-            assert STAIRS.edge_distance(p[0], p[1]) >= EDGE_MARGIN_M
-            assert p[1] == nominal[1]  # only x is adjusted
-            shift = abs(p[0] - nominal[0])
-            assert shift <= EDGE_MARGIN_M + 1e-9  # the closest clear point: treads > 2 margins
-            moved += shift > 0
-    assert moved > 0
-
-
-def test_clear_reference_footholds_are_not_moved_and_a_zero_margin_disables_the_rule():
-    mid_landing = np.array([1.4, 0.0]) - FEET_IN_BASE["LF"][:2]
-    np.testing.assert_allclose(frg("LF", mid_landing, terrain=STAIRS)[:2], [1.4, 0.0], atol=1e-12)
-    on_riser = np.array([STAIRS.risers_x_m[0], 0.0]) - FEET_IN_BASE["LF"][:2]
-    assert frg("LF", on_riser, terrain=STAIRS, edge_margin_m=0.0)[0] == STAIRS.risers_x_m[0]
-
-
-def test_a_foothold_near_a_riser_moves_to_the_closest_clear_point_on_its_own_tread():
-    riser = STAIRS.risers_x_m[0]
-    for dx, expected in ((0.01, riser + EDGE_MARGIN_M), (-0.01, riser - EDGE_MARGIN_M)):
-        base = np.array([riser + dx, 0.0]) - FEET_IN_BASE["LF"][:2]
-        p = frg("LF", base, terrain=STAIRS)
-        assert p[0] == pytest.approx(expected, abs=1e-8)
-        assert p[2] == STAIRS.height(riser + dx, 0.0)
-
-
-@pytest.mark.parametrize(
-    "change, field",
-    [(dict(leg="XX"), "leg"), (dict(stance_duration_s=0.0), "stance_duration_s"),
-     (dict(velocity_w=(np.nan, 0.0)), "velocity_w"), (dict(base_xy_at_touchdown=(1.0,)), "base_xy_at_touchdown"),
-     (dict(terrain="flat"), "terrain"), (dict(edge_margin_m=-0.1), "edge_margin_m")],
-)
-def test_reference_foothold_rejects_bad_arguments_by_name(change, field):
-    args = dict(robot=ROBOT, leg="LF", base_xy_at_touchdown=(0, 0), velocity_w=(0, 0), stance_duration_s=1.0,
-                terrain=FLAT)
-    with pytest.raises(ProblemError) as error:
-        reference_foothold(**{**args, **change})
-    assert error.value.field == field
-
-
-# --- horizon problems ---------------------------------------------------------------------------
 
 
 def test_one_flat_crawl_cycle_has_four_subhorizons_chained_at_three_waypoints():
@@ -147,8 +62,9 @@ def test_phase_contacts_are_the_frg_footholds_of_the_stance_legs_on_the_ground()
     stance_s = crawl().duty_factor * crawl().period_s
     for event in setup.footholds[4:]:
         base = np.array(STAIRS_START_XY) + velocity * event.touch_down_time_s
-        np.testing.assert_allclose(event.foothold_w, reference_foothold(ROBOT, event.leg, base, velocity,
-                                                                        stance_s, STAIRS))
+        np.testing.assert_allclose(
+            event.foothold_w, reference_foothold(ROBOT, event.leg, base, velocity, stance_s, STAIRS)
+        )
     t = setup.state_times_s[0]
     for phase in setup.problem.phases:
         middle = t + 0.5 * phase.duration_s
@@ -269,8 +185,6 @@ def test_plan_setup_is_frozen_and_holds_the_problem_it_describes():
 
 
 def test_a_flat_crawl_cycle_is_accepted_by_the_convex_formulation():
-    from footholds.feasibility.convex.solve import solve_convex
-
     problem = plan_problem(ROBOT, crawl(), FLAT)
     try:
         result = solve_convex(problem)
@@ -281,11 +195,20 @@ def test_a_flat_crawl_cycle_is_accepted_by_the_convex_formulation():
 
 @pytest.mark.parametrize(
     "change, field",
-    [(dict(cycles=0), "cycles"), (dict(cycles=1.5), "cycles"), (dict(cycles=True), "cycles"),
-     (dict(velocity_w=(np.inf, 0.0)), "velocity_w"), (dict(velocity_w=0.1), "velocity_w"),
-     (dict(start_base_xy=(0.0, np.nan)), "start_base_xy"), (dict(sway=1.5), "sway"),
-     (dict(t_start_s=np.nan), "t_start_s"), (dict(start_from_rest="yes"), "start_from_rest"),
-     (dict(terrain="stairs"), "terrain"), (dict(gait="crawl"), "gait"), (dict(robot=None), "robot")],
+    [
+        (dict(cycles=0), "cycles"),
+        (dict(cycles=1.5), "cycles"),
+        (dict(cycles=True), "cycles"),
+        (dict(velocity_w=(np.inf, 0.0)), "velocity_w"),
+        (dict(velocity_w=0.1), "velocity_w"),
+        (dict(start_base_xy=(0.0, np.nan)), "start_base_xy"),
+        (dict(sway=1.5), "sway"),
+        (dict(t_start_s=np.nan), "t_start_s"),
+        (dict(start_from_rest="yes"), "start_from_rest"),
+        (dict(terrain="stairs"), "terrain"),
+        (dict(gait="crawl"), "gait"),
+        (dict(robot=None), "robot"),
+    ],
 )
 def test_plan_problem_rejects_bad_arguments_by_name(change, field):
     args = dict(robot=ROBOT, gait=crawl(), terrain=FLAT)
@@ -302,8 +225,9 @@ def test_gaits_with_flight_phases_are_rejected_naming_the_gait():
     assert error.value.field == "gait" and "flight" in error.value.reason
 
 
-@pytest.mark.parametrize("gait, t_start_s", [(crawl(), 0.5), (crawl(), 1.234), (trot(), 0.1),
-                                             (trot(duty_factor=0.5), 0.0)])
+@pytest.mark.parametrize(
+    "gait, t_start_s", [(crawl(), 0.5), (crawl(), 1.234), (trot(), 0.1), (trot(duty_factor=0.5), 0.0)]
+)
 def test_horizons_may_start_anywhere_in_the_cycle(gait, t_start_s):
     setup = plan_setup(ROBOT, gait, FLAT, t_start_s=t_start_s)
     problem = setup.problem
@@ -327,8 +251,6 @@ def _numbers(data) -> np.ndarray:
 
 
 def test_given_initial_footholds_and_state_start_the_horizon():
-    from footholds.feasibility.problem import BoundaryState
-
     robot, terrain = ROBOT, FLAT
     base = plan_setup(robot, crawl(), terrain, t_start_s=0.0)
     moved = {leg: base.foothold_at(leg, 0.0) + [0.03, -0.02, 0.0] for leg in ("LF", "LH")}
@@ -341,5 +263,5 @@ def test_given_initial_footholds_and_state_start_the_horizon():
         np.testing.assert_allclose(setup.foothold_at(leg, 0.0), base.foothold_at(leg, 0.0))
     np.testing.assert_allclose(setup.problem.initial.com, state.com)
     np.testing.assert_allclose(setup.base_xy_at(2.0), base.base_xy_at(2.0))
-    with pytest.raises(ProblemError, match="initial_footholds.XX"):
+    with pytest.raises(ProblemError, match=r"initial_footholds.XX"):
         plan_setup(robot, crawl(), terrain, initial_footholds={"XX": [0, 0, 0]})

@@ -1,12 +1,65 @@
-"""Analytic inverse kinematics of the HyQ-type leg: the inverse of leg_forward_kinematics."""
+"""Analytic leg kinematics of the HyQ-type leg: forward kinematics against pinocchio, and the
+inverse kinematics as the inverse of leg_forward_kinematics."""
 
 import numpy as np
 import pytest
 
 from footholds.robot import LEG_NAMES, from_parameters, leg_forward_kinematics
 from footholds.robot.kinematics import leg_inverse_kinematics, leg_knee_position
+from helpers import SIGN_Y
+
+# --- forward kinematics against pinocchio ----------------------------------------------------
+
+
+def joint_q_index(model, leg: str) -> list[int]:
+    return [model.joints[model.getJointId(f"{leg.lower()}_{j}_joint")].idx_q for j in ("haa", "hfe", "kfe")]
+
+
+def test_analytic_foot_kinematics_equals_pinocchio_on_random_configurations(robot, pinocchio_model):
+    pin = pytest.importorskip("pinocchio")
+    model, data = pinocchio_model
+    rng = np.random.default_rng(20220523)
+    foot_ids = {leg: model.getFrameId(f"{leg.lower()}_foot") for leg in LEG_NAMES}
+    for _ in range(20):
+        q = pin.neutral(model)
+        q_legs = {}
+        for name, leg in robot.legs.items():
+            q_legs[name] = rng.uniform(leg.joint_lower_rad, leg.joint_upper_rad)
+            q[joint_q_index(model, name)] = q_legs[name]
+        pin.framesForwardKinematics(model, data, q)
+        for name, leg in robot.legs.items():
+            p_pin = data.oMf[foot_ids[name]].translation
+            np.testing.assert_allclose(leg_forward_kinematics(leg, q_legs[name]), p_pin, rtol=0, atol=1e-9)
+
+
+def test_analytic_kinematics_reproduces_the_stored_standing_feet(robot):
+    for leg in robot.legs.values():
+        np.testing.assert_allclose(
+            leg_forward_kinematics(leg, leg.standing_joints_rad), leg.foot_in_base_standing, atol=1e-9
+        )
+
+
+def test_batched_kinematics_equals_one_configuration_at_a_time(robot):
+    leg = robot.legs["RH"]
+    q = np.random.default_rng(1).uniform(leg.joint_lower_rad, leg.joint_upper_rad, size=(7, 3))
+    expected = np.array([leg_forward_kinematics(leg, qi) for qi in q])
+    np.testing.assert_allclose(leg_forward_kinematics(leg, q), expected, atol=1e-15)
+
+
+def test_negative_haa_abducts_left_and_right_legs_alike(robot):
+    for name, leg in robot.legs.items():
+        q = leg.standing_joints_rad.copy()
+        q_out = q + [-0.1, 0.0, 0.0]
+        outward = (leg_forward_kinematics(leg, q_out)[1] - leg_forward_kinematics(leg, q)[1]) * SIGN_Y[name]
+        assert outward > 0.0
+
+
+# --- inverse kinematics -------------------------------------------------------------------------
+
 
 ROBOT = from_parameters()  # HyQ's numbers, no URDF needed
+
+
 LEGS = [ROBOT.legs[name] for name in LEG_NAMES]
 
 

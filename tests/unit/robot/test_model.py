@@ -1,4 +1,4 @@
-"""Robot model: HyQ numbers from the URDF, analytic leg kinematics against pinocchio, validation."""
+"""Robot model: HyQ numbers from the URDF, from parameters, validation."""
 
 from __future__ import annotations
 
@@ -11,38 +11,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from footholds.errors import RobotModelError
-from footholds.robot import (
-    LEG_NAMES,
-    LegModel,
-    RobotModel,
-    from_parameters,
-    from_urdf,
-    hyq,
-    leg_forward_kinematics,
-)
+from footholds import RobotModelError
+from footholds.robot import LEG_NAMES, LegModel, RobotModel, from_parameters, from_urdf, hyq
+from helpers import SIGN_X, SIGN_Y, SRC_DIR
 
-pin = pytest.importorskip("pinocchio")
+pytest.importorskip("pinocchio")
 pytest.importorskip("example_robot_data")
 
-SIGN_X = {"LF": 1, "RF": 1, "LH": -1, "RH": -1}
-SIGN_Y = {"LF": 1, "RF": -1, "LH": 1, "RH": -1}
+
 LEG_FIELDS = [f.name for f in dataclasses.fields(LegModel)]
-
-
-@pytest.fixture(scope="module")
-def robot() -> RobotModel:
-    return hyq()
-
-
-@pytest.fixture(scope="module")
-def pin_model(robot):
-    model = pin.buildModelFromUrdf(robot.urdf_path, pin.JointModelFreeFlyer())
-    return model, model.createData()
-
-
-def joint_q_index(model, leg: str) -> list[int]:
-    return [model.joints[model.getJointId(f"{leg.lower()}_{j}_joint")].idx_q for j in ("haa", "hfe", "kfe")]
 
 
 def assert_same_model(a: RobotModel, b: RobotModel) -> None:
@@ -126,47 +103,6 @@ def test_hyq_is_built_once(robot):
     assert hyq() is robot
 
 
-# --- Kinematics --------------------------------------------------------------------------------
-
-
-def test_analytic_foot_kinematics_equals_pinocchio_on_random_configurations(robot, pin_model):
-    model, data = pin_model
-    rng = np.random.default_rng(20220523)
-    foot_ids = {leg: model.getFrameId(f"{leg.lower()}_foot") for leg in LEG_NAMES}
-    for _ in range(20):
-        q = pin.neutral(model)
-        q_legs = {}
-        for name, leg in robot.legs.items():
-            q_legs[name] = rng.uniform(leg.joint_lower_rad, leg.joint_upper_rad)
-            q[joint_q_index(model, name)] = q_legs[name]
-        pin.framesForwardKinematics(model, data, q)
-        for name, leg in robot.legs.items():
-            p_pin = data.oMf[foot_ids[name]].translation
-            np.testing.assert_allclose(leg_forward_kinematics(leg, q_legs[name]), p_pin, rtol=0, atol=1e-9)
-
-
-def test_analytic_kinematics_reproduces_the_stored_standing_feet(robot):
-    for leg in robot.legs.values():
-        np.testing.assert_allclose(
-            leg_forward_kinematics(leg, leg.standing_joints_rad), leg.foot_in_base_standing, atol=1e-9
-        )
-
-
-def test_batched_kinematics_equals_one_configuration_at_a_time(robot):
-    leg = robot.legs["RH"]
-    q = np.random.default_rng(1).uniform(leg.joint_lower_rad, leg.joint_upper_rad, size=(7, 3))
-    expected = np.array([leg_forward_kinematics(leg, qi) for qi in q])
-    np.testing.assert_allclose(leg_forward_kinematics(leg, q), expected, atol=1e-15)
-
-
-def test_negative_haa_abducts_left_and_right_legs_alike(robot):
-    for name, leg in robot.legs.items():
-        q = leg.standing_joints_rad.copy()
-        q_out = q + [-0.1, 0.0, 0.0]
-        outward = (leg_forward_kinematics(leg, q_out)[1] - leg_forward_kinematics(leg, q)[1]) * SIGN_Y[name]
-        assert outward > 0.0
-
-
 # --- from_urdf ---------------------------------------------------------------------------------
 
 
@@ -208,7 +144,7 @@ def test_from_urdf_names_the_srdf_postures_when_standing_is_missing(robot, tmp_p
 
 
 def test_from_urdf_lists_foot_frames_when_one_is_unknown(robot):
-    with pytest.raises(RobotModelError, match="'lf_toe'.*lf_foot"):
+    with pytest.raises(RobotModelError, match=r"'lf_toe'.*lf_foot"):
         from_urdf(robot.urdf_path, foot_frames={"LF": "lf_toe", "RF": "rf_foot", "LH": "lh_foot", "RH": "rh_foot"})
 
 
@@ -234,9 +170,10 @@ def test_hyq_without_example_robot_data_says_what_to_install(monkeypatch):
 
 def test_importing_the_robot_package_does_not_import_pinocchio():
     code = "import sys, footholds.robot; print('pinocchio' in sys.modules)"
-    src = str(Path(__file__).resolve().parents[1] / "src")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         env={"PYTHONPATH": src, "PATH": ""})
+    src = str(SRC_DIR)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env={"PYTHONPATH": src, "PATH": ""}
+    )
     assert out.stdout.strip() == "False"
 
 

@@ -4,13 +4,14 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import two_step_horizon
 
 from footholds import ProblemError
-from footholds.feasibility.convex.solve import solve_convex
-from footholds.feasibility.nonlinear.solve import solve_nonlinear
-from footholds.feasibility.verify import verify
-from footholds.selection.dynamic import DynamicMaps, _serpentine, affected_subhorizons, confirm_selection, evaluate_patch, search_nearest_first, select_foothold, with_foothold
+from footholds.examples import crawl_transition
+from footholds.feasibility import solve_convex, verify
+from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.selection import DynamicMaps, dynamic, evaluate_patch, select_foothold, with_foothold
+from footholds.selection.dynamic import affected_subhorizons, confirm_selection, search_nearest_first
+from helpers import two_step_horizon
 
 
 def _rf_landing(problem):
@@ -88,24 +89,15 @@ def test_selection_returns_a_safe_feasible_cell_by_its_rule_or_none():
             assert s[chosen] and f[chosen]
 
 
-def _counting_processes(monkeypatch, min_work_s: float) -> list:
-    from footholds.selection import patch
-
-    calls, in_processes = [], patch._evaluate_in_processes
-    monkeypatch.setattr(patch, "PARALLEL_MIN_WORK_S", min_work_s)
-    monkeypatch.setattr(patch, "_evaluate_in_processes", lambda *args: calls.append(1) or in_processes(*args))
-    return calls
-
-
 def test_the_verdicts_do_not_depend_on_the_number_of_worker_processes(monkeypatch):
     problem = two_step_horizon(angular="zero")
     nominal = _rf_landing(problem)
     offsets = np.linspace(-0.35, 0.1, 6)
     cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(0.0, 0.45, 6)] for dx in offsets])
     one = evaluate_patch(problem, "RF", nominal, cells, workers=1)
-    forked = _counting_processes(monkeypatch, 0.0)  # however little the work, share it
+    monkeypatch.setattr(dynamic, "PARALLEL_MIN_WORK_S", 0.0)  # however little the work, share it
     two = evaluate_patch(problem, "RF", nominal, cells, workers=2)
-    assert forked == [1]
+    assert one.processes == 1 and two.processes == 2
     assert one.feasible.any() and not one.feasible.all()
     np.testing.assert_array_equal(one.feasible, two.feasible)
     np.testing.assert_allclose(one.cost, two.cost, equal_nan=True)
@@ -115,9 +107,9 @@ def test_a_patch_too_small_to_pay_for_a_worker_stays_in_one_process(monkeypatch)
     problem = two_step_horizon(angular="zero")
     nominal = _rf_landing(problem)
     cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(0.0, 0.3, 4)] for dx in np.linspace(-0.2, 0.1, 4)])
-    forked = _counting_processes(monkeypatch, 1e3)  # no patch is worth it
+    monkeypatch.setattr(dynamic, "PARALLEL_MIN_WORK_S", 1e3)  # no patch is worth it
     two = evaluate_patch(problem, "RF", nominal, cells, workers=2)
-    assert forked == []
+    assert two.processes == 1
     one = evaluate_patch(problem, "RF", nominal, cells, workers=1)
     np.testing.assert_array_equal(one.feasible, two.feasible)
 
@@ -125,7 +117,9 @@ def test_a_patch_too_small_to_pay_for_a_worker_stays_in_one_process(monkeypatch)
 def test_nearest_first_selects_what_the_full_maps_select_with_fewer_checks():
     problem = two_step_horizon(angular="zero")
     nominal = _rf_landing(problem)
-    cells = np.array([[nominal + [dx, dy, 0.0] for dy in np.linspace(-0.1, 0.45, 6)] for dx in np.linspace(-0.45, 0.1, 6)])
+    cells = np.array(
+        [[nominal + [dx, dy, 0.0] for dy in np.linspace(-0.1, 0.45, 6)] for dx in np.linspace(-0.45, 0.1, 6)]
+    )
     full = evaluate_patch(problem, "RF", nominal, cells)
     assert full.feasible.any() and not full.feasible.all()
     rng = np.random.default_rng(3)
@@ -162,7 +156,8 @@ def test_the_nonlinear_patch_gives_each_cell_the_verdict_and_cost_of_its_own_sol
 
 def test_the_serpentine_visits_every_cell_once_through_neighbours():
     for shape in [(3,), (2, 3), (3, 4), (2, 2, 3)]:
-        order = list(_serpentine(shape))
+        # private: the visiting order of evaluate_patch has no public surface (nothing returns it)
+        order = list(dynamic._serpentine(shape))
         assert sorted(order) == list(np.ndindex(shape))
         if len(shape) == 2:  # consecutive cells of a patch are grid neighbours
             assert all(sum(abs(a - b) for a, b in zip(p, q)) == 1 for p, q in zip(order, order[1:]))
@@ -188,7 +183,18 @@ def test_each_cell_stands_on_its_own_terrain_normal_in_every_path():
             assert sloped.cost[index] == pytest.approx(direct.cost, rel=1e-6)
     np.testing.assert_array_equal(sloped.feasible[:, 0], level.feasible[:, 0])  # level cells: as before
     assert (level.feasible & ~sloped.feasible).any() and not (sloped.feasible & ~level.feasible).any()
-    chosen, maps, report = search_nearest_first(problem, "RF", nominal, cells, np.ones((3, 3), bool), normals_w=normals)
+    chosen, _, report = search_nearest_first(problem, "RF", nominal, cells, np.ones((3, 3), bool), normals_w=normals)
     assert chosen is not None and sloped.feasible[chosen] and report.ok
     with pytest.raises(ProblemError, match="normals"):
         evaluate_patch(problem, "RF", nominal, cells, normals_w=normals[:, :1])
+
+
+def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped():
+    problem = crawl_transition(angular="zero")
+    nominal = problem.phases[-1].contacts["RF"]
+    cells = np.array([[nominal, nominal + [-0.6, 0.0, 0.0]]])  # the second is infeasible
+    # Maps that (wrongly) call the infeasible cell feasible and cheapest, with the "cost" rule.
+    maps = DynamicMaps(np.ones((1, 2), bool), np.ones((1, 2), bool), np.array([[5.0, 1.0]]), range(1), "convex", 0.0)
+    index, checked, report = confirm_selection(problem, "RF", nominal, cells, np.ones((1, 2), bool), maps, "cost")
+    assert index == (0, 0) and report.ok
+    assert not checked.feasible[0, 1] and np.isnan(checked.cost[0, 1])

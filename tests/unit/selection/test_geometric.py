@@ -7,7 +7,7 @@ from typing import ClassVar
 import numpy as np
 import pytest
 
-from footholds.errors import ProblemError
+from footholds import ProblemError
 from footholds.robot import LEG_NAMES, from_parameters
 from footholds.selection import (
     CRITERIA,
@@ -21,10 +21,20 @@ from footholds.selection import (
 from footholds.terrain import FlatTerrain, HeightMap, StairsTerrain, Terrain
 
 ROBOT = from_parameters()  # HyQ's numbers
+
+
 STAIRS = StairsTerrain()  # risers at x = 0.8, 1.1 (up), 1.7, 2.0 (down); 8 cm each
+
+
 FLAT = FlatTerrain()
+
+
 CRAWL = {"velocity_w": (0.05, 0.0), "stance_duration_s": 3.0}  # 4 s period, duty 0.75: 0.2 m steps
+
+
 STEP_M = 0.2
+
+
 FEET = ROBOT.standing_feet_in_base()
 
 
@@ -40,45 +50,13 @@ def evaluate_at(leg, cell_x, *, terrain=STAIRS, lift_off_x=None, cells=1, resolu
     base_x = cell_x - FEET[leg][0] - 0.5 * options["stance_duration_s"] * options["velocity_w"][0]
     grid = PatchGrid((cell_x, y, 0.0), cells=cells, resolution_m=resolution_m)
     lift_off = (lift_off_x, y, float(terrain.height(lift_off_x, y)))
-    return evaluate_geometry(ROBOT, terrain, leg, grid, lift_off_w=lift_off, base_xy_at_touchdown=(base_x, 0.0),
-                             **options)
+    return evaluate_geometry(
+        ROBOT, terrain, leg, grid, lift_off_w=lift_off, base_xy_at_touchdown=(base_x, 0.0), **options
+    )
 
 
 def verdict(maps, criterion, index=(0, 0)) -> bool:
     return bool(maps.masks[criterion][index])
-
-
-# --- the patch ---------------------------------------------------------------------------------
-
-
-def test_rows_run_along_x_and_columns_along_y_with_the_nominal_at_the_centre():
-    grid = PatchGrid((1.0, -0.3, 0.5), cells=5, resolution_m=0.02)
-    xy = grid.xy_w
-    assert xy.shape == (5, 5, 2) and grid.centre_index == (2, 2)
-    np.testing.assert_allclose(xy[2, 2], (1.0, -0.3))
-    np.testing.assert_allclose(xy[4, 1], (1.04, -0.32))  # i - h = +2 along x, j - h = -1 along y
-    assert grid.nearest_index((1.041, -0.319)) == (4, 1)
-    assert grid.nearest_index((1.2, -0.3)) is None
-    cells = grid.cells_w(STAIRS)
-    np.testing.assert_allclose(cells[..., 2], STAIRS.height(xy[..., 0], xy[..., 1]))
-
-
-@pytest.mark.parametrize(
-    "kwargs, field",
-    [
-        ({"cells": 14}, "cells"),
-        ({"cells": 0}, "cells"),
-        ({"cells": -3}, "cells"),
-        ({"resolution_m": 0.0}, "resolution_m"),
-        ({"resolution_m": -0.02}, "resolution_m"),
-        ({"centre_w": (np.nan, 0.0, 0.0)}, "centre_w"),
-        ({"centre_w": (0.0, 0.0)}, "centre_w"),
-    ],
-)
-def test_a_malformed_patch_is_rejected_naming_the_argument(kwargs, field):
-    with pytest.raises(ProblemError) as error:
-        PatchGrid(**{"centre_w": (0.4, 0.3, 0.0), **kwargs})
-    assert error.value.field == field
 
 
 # --- roughness -------------------------------------------------------------------------------
@@ -156,9 +134,17 @@ def test_kinematics_checks_the_whole_stance_not_only_the_touch_down():
     grid = PatchGrid((foot[0], foot[1], 0.0), cells=1)  # under its standing place at touch-down
 
     def reachable(settings):
-        maps = evaluate_geometry(ROBOT, FLAT, "LF", grid, lift_off_w=(foot[0] - 0.2, foot[1], 0.0),
-                                 base_xy_at_touchdown=(0.0, 0.0), velocity_w=(0.5, 0.0), stance_duration_s=2.0,
-                                 settings=settings)  # the base runs 1 m away from the foot
+        maps = evaluate_geometry(
+            ROBOT,
+            FLAT,
+            "LF",
+            grid,
+            lift_off_w=(foot[0] - 0.2, foot[1], 0.0),
+            base_xy_at_touchdown=(0.0, 0.0),
+            velocity_w=(0.5, 0.0),
+            stance_duration_s=2.0,
+            settings=settings,
+        )  # the base runs 1 m away from the foot
         return verdict(maps, "kinematics")
 
     assert reachable(GeometricSettings(stance_samples=1))
@@ -234,8 +220,13 @@ def test_the_swing_rises_to_the_step_height_above_the_higher_end_and_lands_verti
 # --- all criteria ----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("gait", [{"velocity_w": (0.05, 0.0), "stance_duration_s": 3.0, "period_s": 4.0},
-                                  {"velocity_w": (0.3, 0.1), "stance_duration_s": 0.25, "period_s": 0.5}])
+@pytest.mark.parametrize(
+    "gait",
+    [
+        {"velocity_w": (0.05, 0.0), "stance_duration_s": 3.0, "period_s": 4.0},
+        {"velocity_w": (0.3, 0.1), "stance_duration_s": 0.25, "period_s": 0.5},
+    ],
+)
 @pytest.mark.parametrize("leg", LEG_NAMES)
 def test_on_flat_ground_the_nominal_foothold_is_safe_on_every_criterion(leg, gait):
     velocity, stance_s, period_s = np.array(gait["velocity_w"]), gait["stance_duration_s"], gait["period_s"]
@@ -243,8 +234,16 @@ def test_on_flat_ground_the_nominal_foothold_is_safe_on_every_criterion(leg, gai
     nominal = reference_foothold(ROBOT, leg, base_xy, velocity, stance_s, FLAT)
     lift_off = reference_foothold(ROBOT, leg, base_xy - velocity * period_s, velocity, stance_s, FLAT)
     grid = PatchGrid(nominal)
-    maps = evaluate_geometry(ROBOT, FLAT, leg, grid, lift_off_w=lift_off, base_xy_at_touchdown=base_xy,
-                             velocity_w=velocity, stance_duration_s=stance_s)
+    maps = evaluate_geometry(
+        ROBOT,
+        FLAT,
+        leg,
+        grid,
+        lift_off_w=lift_off,
+        base_xy_at_touchdown=base_xy,
+        velocity_w=velocity,
+        stance_duration_s=stance_s,
+    )
     assert {name: verdict(maps, name, grid.centre_index) for name in CRITERIA} == dict.fromkeys(CRITERIA, True)
     assert closest_safe_cell(maps, nominal) == grid.centre_index
 
@@ -300,10 +299,15 @@ def test_a_right_leg_on_the_mirrored_terrain_gets_the_left_legs_masks_mirrored(l
         nominal = np.array([FEET[left][0] + 0.1, 0.34 * side, 0.0])
         lift_off_xy = np.array([nominal[0] - 0.2, 0.31 * side])
         return evaluate_geometry(
-            ROBOT, terrain, leg, PatchGrid(nominal, cells=15),
+            ROBOT,
+            terrain,
+            leg,
+            PatchGrid(nominal, cells=15),
             lift_off_w=(*lift_off_xy, float(terrain.height(*lift_off_xy))),
-            base_xy_at_touchdown=np.array([0.05, 0.01]) * flip, base_yaw=0.1 * side,
-            velocity_w=np.array([0.05, 0.02]) * flip, stance_duration_s=3.0,
+            base_xy_at_touchdown=np.array([0.05, 0.01]) * flip,
+            base_yaw=0.1 * side,
+            velocity_w=np.array([0.05, 0.02]) * flip,
+            stance_duration_s=3.0,
             settings=GeometricSettings(step_height_m=0.05),
         )
 
@@ -348,16 +352,31 @@ def test_the_closest_safe_cell_is_none_when_nothing_is_safe():
     ],
 )
 def test_malformed_arguments_are_rejected_naming_them(change, field):
-    arguments = {"robot": ROBOT, "terrain": FLAT, "leg": "LF", "grid": PatchGrid((0.45, 0.32, 0.0)),
-                 "lift_off_w": (0.25, 0.32, 0.0), "base_xy_at_touchdown": (0.0, 0.0), "stance_duration_s": 3.0}
+    arguments = {
+        "robot": ROBOT,
+        "terrain": FLAT,
+        "leg": "LF",
+        "grid": PatchGrid((0.45, 0.32, 0.0)),
+        "lift_off_w": (0.25, 0.32, 0.0),
+        "base_xy_at_touchdown": (0.0, 0.0),
+        "stance_duration_s": 3.0,
+    }
     arguments.update(change)
     with pytest.raises(ProblemError) as error:
         evaluate_geometry(**arguments)
     assert error.value.field == field
 
 
-@pytest.mark.parametrize("name, value", [("stance_samples", 0), ("max_slope_rad", -0.1), ("swing_samples", 2.5),
-                                         ("edge_margin_m", np.nan), ("shin_samples", True)])
+@pytest.mark.parametrize(
+    "name, value",
+    [
+        ("stance_samples", 0),
+        ("max_slope_rad", -0.1),
+        ("swing_samples", 2.5),
+        ("edge_margin_m", np.nan),
+        ("shin_samples", True),
+    ],
+)
 def test_invalid_settings_are_rejected_naming_the_field(name, value):
     with pytest.raises(ProblemError) as error:
         GeometricSettings(**{name: value})

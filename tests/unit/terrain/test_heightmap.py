@@ -1,24 +1,18 @@
-"""Grid heightmaps (bilinear height, normals, slope, roughness, edges) and the built-in scenarios."""
+"""Grid heightmaps: bilinear height, normals, slope, roughness, edges, and their validation."""
 
 import math
 
 import numpy as np
 import pytest
 
-from footholds.errors import ProblemError
-from footholds.terrain import (
-    SCENARIOS,
-    GapTerrain,
-    HeightMap,
-    StairsTerrain,
-    Terrain,
-    scenario,
-    scenario_heightmap,
-)
+from footholds import ProblemError
+from footholds.terrain import HeightMap, StairsTerrain, Terrain, scenario, scenario_heightmap
+from helpers import random_points
 
 RESOLUTION_M = 0.02
+
+
 STAIRS = StairsTerrain()
-HYQ_FEET_XY = np.array([[0.37, 0.32], [0.37, -0.32], [-0.37, 0.32], [-0.37, -0.32]])
 
 
 def plane_map(slope_x=0.3, slope_y=-0.2, offset_m=0.1, shape=(41, 61), origin=(-0.5, -0.4)):
@@ -28,13 +22,8 @@ def plane_map(slope_x=0.3, slope_y=-0.2, offset_m=0.1, shape=(41, 61), origin=(-
     return HeightMap(offset_m + slope_x * x + slope_y * y, RESOLUTION_M, origin)
 
 
-def random_points(heightmap, count=200, seed=1):
-    (x_lo, x_hi), (y_lo, y_hi) = heightmap.bounds
-    rng = np.random.default_rng(seed)
-    return rng.uniform(x_lo, x_hi, count), rng.uniform(y_lo, y_hi, count)
-
-
 # ---- point queries ----------------------------------------------------------------------
+
 
 def test_bilinear_height_is_exact_at_cell_centres_and_linear_between_them():
     heights = np.random.default_rng(0).uniform(-0.1, 0.1, (5, 7))
@@ -93,6 +82,7 @@ def test_queries_are_vectorized_and_broadcast_like_numpy():
 
 # ---- window queries ---------------------------------------------------------------------
 
+
 def brute_force_window(m, x, y, radius_m):
     """Heights and local coordinates of the window cells of one point, cut at the border."""
     k = math.floor(radius_m / m.resolution_m + 1e-9)
@@ -145,6 +135,7 @@ def test_window_smaller_than_a_cell_is_rejected():
 
 # ---- edges --------------------------------------------------------------------------------
 
+
 def test_edge_distance_is_zero_at_a_rasterized_riser_and_within_a_cell_of_the_analytic_one():
     m = HeightMap.from_terrain(STAIRS, (-1.0, 3.0), (-0.5, 0.5), RESOLUTION_M)
     np.testing.assert_array_equal(m.edge_distance(STAIRS.risers_x_m, 0.1), 0.0)
@@ -170,8 +161,18 @@ def test_edge_threshold_decides_which_jumps_are_edges():
 
 # ---- the map's domain ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("x, y, field", [(3.01, 0.0, "x"), (-1.2, 0.0, "x"), (0.0, 1.5, "y"), (0.0, -1.01, "y"),
-                                         ([0.0, 5.0], 0.0, "x"), (float("nan"), 0.0, "x")])
+
+@pytest.mark.parametrize(
+    "x, y, field",
+    [
+        (3.01, 0.0, "x"),
+        (-1.2, 0.0, "x"),
+        (0.0, 1.5, "y"),
+        (0.0, -1.01, "y"),
+        ([0.0, 5.0], 0.0, "x"),
+        (float("nan"), 0.0, "x"),
+    ],
+)
 def test_off_map_queries_raise_naming_the_coordinate_and_the_map_extent(x, y, field):
     m = scenario_heightmap("stairs")
     np.testing.assert_allclose(m.bounds, [[-1.0, 3.0], [-1.0, 1.0]], atol=1e-12)
@@ -190,6 +191,7 @@ def test_the_map_answers_up_to_its_outermost_cell_centres():
 
 
 # ---- construction and transforms ----------------------------------------------------------
+
 
 def test_from_terrain_samples_the_analytic_stairs_at_cell_centres():
     m = HeightMap.from_terrain(STAIRS, (-1.0, 3.0), (-1.0, 1.0), RESOLUTION_M)
@@ -238,12 +240,19 @@ def test_heightmaps_are_frozen_read_only_copies_and_compare_by_value():
 
 @pytest.mark.parametrize(
     "kwargs, field",
-    [(dict(heights_m=np.zeros(5)), "heights_m"), (dict(heights_m=np.zeros((1, 5))), "heights_m"),
-     (dict(heights_m=np.array([[0.0, np.nan], [0.0, 0.0]])), "heights_m"), (dict(heights_m="ab"), "heights_m"),
-     (dict(resolution_m=0.0), "resolution_m"), (dict(resolution_m=-0.02), "resolution_m"),
-     (dict(resolution_m=float("inf")), "resolution_m"), (dict(origin_xy_m=(0.0,)), "origin_xy_m"),
-     (dict(origin_xy_m=(0.0, float("nan"))), "origin_xy_m"), (dict(edge_threshold_m=0.0), "edge_threshold_m"),
-     (dict(name=""), "name")],
+    [
+        (dict(heights_m=np.zeros(5)), "heights_m"),
+        (dict(heights_m=np.zeros((1, 5))), "heights_m"),
+        (dict(heights_m=np.array([[0.0, np.nan], [0.0, 0.0]])), "heights_m"),
+        (dict(heights_m="ab"), "heights_m"),
+        (dict(resolution_m=0.0), "resolution_m"),
+        (dict(resolution_m=-0.02), "resolution_m"),
+        (dict(resolution_m=float("inf")), "resolution_m"),
+        (dict(origin_xy_m=(0.0,)), "origin_xy_m"),
+        (dict(origin_xy_m=(0.0, float("nan"))), "origin_xy_m"),
+        (dict(edge_threshold_m=0.0), "edge_threshold_m"),
+        (dict(name=""), "name"),
+    ],
 )
 def test_invalid_heightmaps_are_rejected_by_field(kwargs, field):
     arguments = dict(heights_m=np.zeros((3, 3)), resolution_m=0.02) | kwargs
@@ -253,8 +262,12 @@ def test_invalid_heightmaps_are_rejected_by_field(kwargs, field):
 
 
 def test_from_terrain_rejects_bad_grids_by_name():
-    for kwargs, field in [(dict(x_range_m=(1.0, 0.0)), "x_range_m"), (dict(y_range_m=(0.0,)), "y_range_m"),
-                          (dict(resolution_m=0.0), "resolution_m"), (dict(resolution_m=1e-6), "resolution_m")]:
+    for kwargs, field in [
+        (dict(x_range_m=(1.0, 0.0)), "x_range_m"),
+        (dict(y_range_m=(0.0,)), "y_range_m"),
+        (dict(resolution_m=0.0), "resolution_m"),
+        (dict(resolution_m=1e-6), "resolution_m"),
+    ]:
         arguments = dict(x_range_m=(0.0, 1.0), y_range_m=(0.0, 1.0), resolution_m=0.02) | kwargs
         with pytest.raises(ProblemError) as error:
             HeightMap.from_terrain(STAIRS, **arguments)
@@ -262,95 +275,6 @@ def test_from_terrain_rejects_bad_grids_by_name():
     with pytest.raises(ProblemError) as error:
         HeightMap.from_terrain("stairs", (0, 1), (0, 1), 0.02)
     assert error.value.field == "terrain"
-
-
-# ---- built-in scenarios -------------------------------------------------------------------
-
-def test_scenarios_name_every_built_in_terrain():
-    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough")
-    assert isinstance(scenario("gap"), GapTerrain)
-    for name in ("stepping_stones", "rough"):
-        assert isinstance(scenario(name), HeightMap) and scenario(name).name == name
-
-
-@pytest.mark.parametrize("name", SCENARIOS)
-def test_every_scenario_rasterizes_to_the_default_grid(name):
-    m = scenario_heightmap(name)
-    assert m.shape == (101, 201) and m.resolution_m == RESOLUTION_M and m.name == name
-    np.testing.assert_allclose(m.bounds, [[-1.0, 3.0], [-1.0, 1.0]], atol=1e-12)
-    coarse = scenario_heightmap(name, resolution_m=0.05, x_range_m=(0.0, 2.0), y_range_m=(-0.5, 0.5))
-    assert coarse.shape == (21, 41)
-
-
-@pytest.mark.parametrize("name", SCENARIOS)
-def test_every_scenario_lets_hyq_stand_on_flat_ground_with_its_base_at_the_origin(name):
-    terrain = scenario(name)
-    x, y = HYQ_FEET_XY.T
-    np.testing.assert_array_equal(terrain.height(x, y), 0.0)
-    np.testing.assert_allclose(terrain.normal(x, y), np.broadcast_to([0.0, 0.0, 1.0], (4, 3)))
-    assert np.all(terrain.edge_distance(x, y) >= 0.2)
-
-
-def test_rough_is_the_same_map_for_one_seed_and_another_for_another_seed():
-    assert scenario("rough", seed=7) == scenario("rough", seed=7)
-    assert not np.array_equal(scenario("rough", seed=7).heights_m, scenario("rough", seed=8).heights_m)
-
-
-def test_rough_bumps_stay_within_the_amplitude_and_do_not_depend_on_the_resolution():
-    fine = scenario("rough", amplitude_m=0.05, resolution_m=0.01)
-    coarse = scenario("rough", amplitude_m=0.05, resolution_m=0.04)
-    assert np.max(np.abs(fine.heights_m)) <= 0.05 and np.ptp(fine.heights_m) > 0.05
-    np.testing.assert_allclose(coarse.heights_m, fine.heights_m[::4, ::4], atol=1e-12)
-    points = random_points(fine)
-    longer_waves = scenario("rough", amplitude_m=0.05, wavelength_m=0.6, resolution_m=0.01)
-    assert np.max(longer_waves.slope_rad(*points)) < np.max(fine.slope_rad(*points))
-
-
-def test_stepping_stones_stand_between_gaps_of_the_given_depth():
-    m = scenario("stepping_stones", stone_m=0.2, pitch_m=0.3, gap_depth_m=0.25, stones_x=4, start_x_m=0.5)
-    gap_m = 0.1
-    stone_centres_x = 0.5 + gap_m + 0.1 + 0.3 * np.arange(4)
-    gap_centres_x = 0.5 + 0.5 * gap_m + 0.3 * np.arange(5)
-    for y_row in (0.0, 0.3, -0.3):
-        np.testing.assert_array_equal(m.height(stone_centres_x, y_row), 0.0)
-        np.testing.assert_allclose(m.height(gap_centres_x, y_row), -0.25)
-        np.testing.assert_allclose(m.edge_distance(stone_centres_x, y_row), 0.08, atol=RESOLUTION_M + 1e-9)
-    np.testing.assert_allclose(m.height(stone_centres_x, 0.15), -0.25)  # between stone rows
-    np.testing.assert_array_equal(m.height([0.3, 1.8, 2.5], 0.0), 0.0)  # start and end platforms
-    assert m.mirrored_y() == m  # rows centred on y = 0, map symmetric about it
-
-
-def test_gap_is_a_trench_of_the_given_width_and_depth_analytic_or_rasterized():
-    gap = scenario("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
-    x = np.array([0.9, 1.01, 1.1, 1.19, 1.21, 2.0])
-    np.testing.assert_array_equal(gap.height(x, 0.3), [0.0, -0.25, -0.25, -0.25, 0.0, 0.0])
-    np.testing.assert_allclose(gap.edge_distance(x, 0.3), [0.1, 0.01, 0.1, 0.01, 0.01, 0.8], atol=1e-12)
-    m = scenario_heightmap("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
-    np.testing.assert_array_equal(m.height([1.1, 2.0], 0.3), [-0.25, 0.0])
-    assert np.all(np.abs(m.edge_distance(x, 0.3) - gap.edge_distance(x, 0.3)) <= RESOLUTION_M + 1e-9)
-
-
-@pytest.mark.parametrize(
-    "name, field, value",
-    [("gap", "width_m", 0.0), ("gap", "depth_m", -0.1), ("gap", "start_x_m", float("nan")),
-     ("stepping_stones", "stone_m", 0.0), ("stepping_stones", "pitch_m", 0.2), ("stepping_stones", "gap_depth_m", 0.0),
-     ("stepping_stones", "stones_x", 0), ("stepping_stones", "stones_x", 2.5), ("rough", "amplitude_m", -0.01),
-     ("rough", "wavelength_m", 0.0), ("rough", "seed", -1), ("rough", "seed", 1.5), ("rough", "resolution_m", 0.0),
-     ("rough", "x_range_m", (2.0, 1.0))],
-)
-def test_invalid_scenario_parameters_are_rejected_by_name(name, field, value):
-    with pytest.raises(ProblemError) as error:
-        scenario(name, **{field: value})
-    assert error.value.field == field
-
-
-def test_grid_parameters_belong_to_heightmap_scenarios_only():
-    with pytest.raises(ProblemError) as error:
-        scenario("stairs", resolution_m=0.02)
-    assert error.value.field == "scenario" and "tread_m" in error.value.reason
-    with pytest.raises(ProblemError) as error:
-        scenario_heightmap("rough", wavelength=0.3)
-    assert error.value.field == "scenario" and "wavelength_m" in error.value.reason
 
 
 def test_footholds_planned_on_rasterized_stairs_are_within_a_cell_of_the_analytic_ones():

@@ -1,13 +1,31 @@
-"""Analytic terrains: the paper's stairs (two 8 cm steps up, a landing, two down) and flat ground."""
+"""The built-in terrain scenarios: flat ground, the paper's stairs, gaps, stepping stones, rough ground."""
 
 import numpy as np
 import pytest
 
-from footholds.errors import ProblemError
-from footholds.terrain import SCENARIOS, FlatTerrain, StairsTerrain, Terrain, scenario
+from footholds import ProblemError
+from footholds.terrain import (
+    SCENARIOS,
+    FlatTerrain,
+    GapTerrain,
+    HeightMap,
+    StairsTerrain,
+    Terrain,
+    scenario,
+    scenario_heightmap,
+)
+from helpers import random_points
+
+RESOLUTION_M = 0.02
+
 
 STAIRS = StairsTerrain()
+
+
 RISERS_X = (0.8, 1.1, 1.7, 2.0)  # start, + tread, + landing, + tread
+
+
+HYQ_FEET_XY = np.array([[0.37, 0.32], [0.37, -0.32], [-0.37, 0.32], [-0.37, -0.32]])
 
 
 def test_scenarios_name_flat_and_stairs():
@@ -83,11 +101,13 @@ def test_moving_the_stairs_moves_the_height_profile():
 
 
 def test_steps_and_treads_follow_their_parameters():
-    terrain = scenario("stairs", step_height_m=0.1, tread_m=0.25, steps_up=3, landing_m=0.5, steps_down=1,
-                       start_x_m=0.0)
+    terrain = scenario(
+        "stairs", step_height_m=0.1, tread_m=0.25, steps_up=3, landing_m=0.5, steps_down=1, start_x_m=0.0
+    )
     np.testing.assert_allclose(terrain.risers_x_m, [0.0, 0.25, 0.5, 1.0], atol=1e-12)
-    np.testing.assert_allclose(terrain.height(np.array([-0.1, 0.1, 0.3, 0.7, 1.2]), 0.0),
-                               [0.0, 0.1, 0.2, 0.3, 0.2], atol=1e-12)
+    np.testing.assert_allclose(
+        terrain.height(np.array([-0.1, 0.1, 0.3, 0.7, 1.2]), 0.0), [0.0, 0.1, 0.2, 0.3, 0.2], atol=1e-12
+    )
 
 
 def test_flat_terrain_is_flat_everywhere():
@@ -114,9 +134,19 @@ def test_unknown_scenario_parameters_are_rejected_listing_the_allowed_ones():
 
 @pytest.mark.parametrize(
     "field, value",
-    [("tread_m", 0.0), ("tread_m", -0.3), ("tread_m", float("nan")), ("landing_m", float("inf")),
-     ("step_height_m", 0.0), ("step_height_m", float("nan")), ("steps_up", 0), ("steps_up", 1.5),
-     ("steps_down", -1), ("start_x_m", float("inf")), ("steps_up", True)],
+    [
+        ("tread_m", 0.0),
+        ("tread_m", -0.3),
+        ("tread_m", float("nan")),
+        ("landing_m", float("inf")),
+        ("step_height_m", 0.0),
+        ("step_height_m", float("nan")),
+        ("steps_up", 0),
+        ("steps_up", 1.5),
+        ("steps_down", -1),
+        ("start_x_m", float("inf")),
+        ("steps_up", True),
+    ],
 )
 def test_invalid_stairs_parameters_are_rejected_by_name(field, value):
     with pytest.raises(ProblemError) as error:
@@ -135,7 +165,102 @@ def test_terrains_are_frozen():
         STAIRS.tread_m = 1.0  # type: ignore[misc]
 
 
-def test_the_cli_offers_every_scenario():
-    from footholds.cli import SCENARIO_NAMES
+# ---- scenarios rasterized and the heightmap scenarios --------------------------------------
 
-    assert sorted(SCENARIO_NAMES) == sorted(SCENARIOS)
+
+def test_scenarios_name_every_built_in_terrain():
+    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough")
+    assert isinstance(scenario("gap"), GapTerrain)
+    for name in ("stepping_stones", "rough"):
+        assert isinstance(scenario(name), HeightMap) and scenario(name).name == name
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_scenario_rasterizes_to_the_default_grid(name):
+    m = scenario_heightmap(name)
+    assert m.shape == (101, 201) and m.resolution_m == RESOLUTION_M and m.name == name
+    np.testing.assert_allclose(m.bounds, [[-1.0, 3.0], [-1.0, 1.0]], atol=1e-12)
+    coarse = scenario_heightmap(name, resolution_m=0.05, x_range_m=(0.0, 2.0), y_range_m=(-0.5, 0.5))
+    assert coarse.shape == (21, 41)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_scenario_lets_hyq_stand_on_flat_ground_with_its_base_at_the_origin(name):
+    terrain = scenario(name)
+    x, y = HYQ_FEET_XY.T
+    np.testing.assert_array_equal(terrain.height(x, y), 0.0)
+    np.testing.assert_allclose(terrain.normal(x, y), np.broadcast_to([0.0, 0.0, 1.0], (4, 3)))
+    assert np.all(terrain.edge_distance(x, y) >= 0.2)
+
+
+def test_rough_is_the_same_map_for_one_seed_and_another_for_another_seed():
+    assert scenario("rough", seed=7) == scenario("rough", seed=7)
+    assert not np.array_equal(scenario("rough", seed=7).heights_m, scenario("rough", seed=8).heights_m)
+
+
+def test_rough_bumps_stay_within_the_amplitude_and_do_not_depend_on_the_resolution():
+    fine = scenario("rough", amplitude_m=0.05, resolution_m=0.01)
+    coarse = scenario("rough", amplitude_m=0.05, resolution_m=0.04)
+    assert np.max(np.abs(fine.heights_m)) <= 0.05 and np.ptp(fine.heights_m) > 0.05
+    np.testing.assert_allclose(coarse.heights_m, fine.heights_m[::4, ::4], atol=1e-12)
+    points = random_points(fine)
+    longer_waves = scenario("rough", amplitude_m=0.05, wavelength_m=0.6, resolution_m=0.01)
+    assert np.max(longer_waves.slope_rad(*points)) < np.max(fine.slope_rad(*points))
+
+
+def test_stepping_stones_stand_between_gaps_of_the_given_depth():
+    m = scenario("stepping_stones", stone_m=0.2, pitch_m=0.3, gap_depth_m=0.25, stones_x=4, start_x_m=0.5)
+    gap_m = 0.1
+    stone_centres_x = 0.5 + gap_m + 0.1 + 0.3 * np.arange(4)
+    gap_centres_x = 0.5 + 0.5 * gap_m + 0.3 * np.arange(5)
+    for y_row in (0.0, 0.3, -0.3):
+        np.testing.assert_array_equal(m.height(stone_centres_x, y_row), 0.0)
+        np.testing.assert_allclose(m.height(gap_centres_x, y_row), -0.25)
+        np.testing.assert_allclose(m.edge_distance(stone_centres_x, y_row), 0.08, atol=RESOLUTION_M + 1e-9)
+    np.testing.assert_allclose(m.height(stone_centres_x, 0.15), -0.25)  # between stone rows
+    np.testing.assert_array_equal(m.height([0.3, 1.8, 2.5], 0.0), 0.0)  # start and end platforms
+    assert m.mirrored_y() == m  # rows centred on y = 0, map symmetric about it
+
+
+def test_gap_is_a_trench_of_the_given_width_and_depth_analytic_or_rasterized():
+    gap = scenario("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
+    x = np.array([0.9, 1.01, 1.1, 1.19, 1.21, 2.0])
+    np.testing.assert_array_equal(gap.height(x, 0.3), [0.0, -0.25, -0.25, -0.25, 0.0, 0.0])
+    np.testing.assert_allclose(gap.edge_distance(x, 0.3), [0.1, 0.01, 0.1, 0.01, 0.01, 0.8], atol=1e-12)
+    m = scenario_heightmap("gap", width_m=0.2, depth_m=0.25, start_x_m=1.0)
+    np.testing.assert_array_equal(m.height([1.1, 2.0], 0.3), [-0.25, 0.0])
+    assert np.all(np.abs(m.edge_distance(x, 0.3) - gap.edge_distance(x, 0.3)) <= RESOLUTION_M + 1e-9)
+
+
+@pytest.mark.parametrize(
+    "name, field, value",
+    [
+        ("gap", "width_m", 0.0),
+        ("gap", "depth_m", -0.1),
+        ("gap", "start_x_m", float("nan")),
+        ("stepping_stones", "stone_m", 0.0),
+        ("stepping_stones", "pitch_m", 0.2),
+        ("stepping_stones", "gap_depth_m", 0.0),
+        ("stepping_stones", "stones_x", 0),
+        ("stepping_stones", "stones_x", 2.5),
+        ("rough", "amplitude_m", -0.01),
+        ("rough", "wavelength_m", 0.0),
+        ("rough", "seed", -1),
+        ("rough", "seed", 1.5),
+        ("rough", "resolution_m", 0.0),
+        ("rough", "x_range_m", (2.0, 1.0)),
+    ],
+)
+def test_invalid_scenario_parameters_are_rejected_by_name(name, field, value):
+    with pytest.raises(ProblemError) as error:
+        scenario(name, **{field: value})
+    assert error.value.field == field
+
+
+def test_grid_parameters_belong_to_heightmap_scenarios_only():
+    with pytest.raises(ProblemError) as error:
+        scenario("stairs", resolution_m=0.02)
+    assert error.value.field == "scenario" and "tread_m" in error.value.reason
+    with pytest.raises(ProblemError) as error:
+        scenario_heightmap("rough", wavelength=0.3)
+    assert error.value.field == "scenario" and "wavelength_m" in error.value.reason

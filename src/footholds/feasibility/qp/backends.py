@@ -57,6 +57,8 @@ def solve_qp(
     """Solve ``qp`` with the backend named ``solver``; a non-finite solution is reported as
     numerical_error, and an answer later than ``time_limit_s`` as time_limit.
 
+    ``"auto"`` solves with PIQP once and hands what PIQP does not settle to Clarabel. An explicit
+    ``"piqp"`` retries a solve that stops at max_iterations with :data:`PIQP_REGULARIZATION_FLOOR`.
     ``piqp_regularization``: the lower limit of PIQP's proximal regularization (default: PIQP's
     own, 1e-10); see :func:`piqp_solver`.
 
@@ -64,18 +66,20 @@ def solve_qp(
         SolverNotFound: ``solver`` is not installed (the message says what to pip install).
     """
     if solver == "auto":
-        first = solve_qp(qp, "piqp", time_limit_s, piqp_regularization=piqp_regularization)
+        first = _judged(_solve_piqp(qp, time_limit_s, piqp_regularization, retry=False), time_limit_s)
         if first.status in _SETTLED:
             return first
         remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
         second = solve_qp(qp, "clarabel", remaining)
         return replace(second, solver="piqp>clarabel", solve_time_s=first.solve_time_s + second.solve_time_s)
-    if solver == "piqp":
-        solution = _solve_piqp(qp, piqp_regularization)
-    elif solver in BACKENDS:
-        solution = BACKENDS[solver](qp, time_limit_s)
-    else:
-        solution = _solve_qpsolvers(qp, solver, time_limit_s)
+    backend = BACKENDS.get(solver)
+    if backend is None:
+        return _judged(_solve_qpsolvers(qp, solver, time_limit_s), time_limit_s)
+    return _judged(backend(qp, time_limit_s, piqp_regularization), time_limit_s)
+
+
+def _judged(solution: QPSolution, time_limit_s: float | None) -> QPSolution:
+    """``solution`` as a verdict: a non-finite one is a numerical error, a late one a time-out."""
     if solution.z is not None and not np.all(np.isfinite(solution.z)):
         return replace(solution, status=Status.NUMERICAL_ERROR, z=None)
     if time_limit_s is not None and solution.solve_time_s > time_limit_s:
@@ -119,7 +123,7 @@ def _bounds_as_rows(qp: QuadraticProgram) -> tuple[sp.csc_matrix, np.ndarray]:
     return g, np.concatenate([qp.h, -qp.lb[low], qp.ub[high]])
 
 
-def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None) -> QPSolution:
+def _solve_clarabel(qp: QuadraticProgram, time_limit_s: float | None, piqp_regularization: float = 0.0) -> QPSolution:
     clarabel = _require("clarabel")
     settings = clarabel.DefaultSettings()
     settings.verbose = False
@@ -183,17 +187,24 @@ def piqp_status(code) -> Status:
     }.get(code, Status.NUMERICAL_ERROR)
 
 
-def _solve_piqp(qp: QuadraticProgram, regularization: float = PIQP_DEFAULT_REGULARIZATION) -> QPSolution:
+def _solve_piqp(
+    qp: QuadraticProgram,
+    time_limit_s: float | None = None,
+    regularization: float = PIQP_DEFAULT_REGULARIZATION,
+    *,
+    retry: bool = True,
+) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
     Every candidate of a foothold patch has the same pattern, so only the numeric
-    factorization is redone (``update``), not the symbolic analysis. A solve that stops at
-    max_iterations with a regularization below :data:`PIQP_REGULARIZATION_FLOOR` is retried
-    once from scratch with the floor (its iterations and time are added).
+    factorization is redone (``update``), not the symbolic analysis. With ``retry``, a solve
+    that stops at max_iterations with a regularization below :data:`PIQP_REGULARIZATION_FLOOR`
+    is retried once with the floor (its iterations and time are added). PIQP has no clock of
+    its own: ``time_limit_s`` is judged afterwards by :func:`solve_qp`.
     """
     start = time.perf_counter()
     status, z, iterations = _piqp_attempt(qp, regularization)
-    if status == Status.MAX_ITERATIONS and regularization < PIQP_REGULARIZATION_FLOOR:
+    if retry and status == Status.MAX_ITERATIONS and regularization < PIQP_REGULARIZATION_FLOOR:
         status, z, more = _piqp_attempt(qp, PIQP_REGULARIZATION_FLOOR)
         iterations += more
     return QPSolution(status, z, "piqp", time.perf_counter() - start, iterations)
@@ -233,11 +244,13 @@ def _solve_qpsolvers(qp: QuadraticProgram, solver: str, time_limit_s: float | No
     return QPSolution(Status.OPTIMAL if found else Status.NOT_SOLVED, result.x if found else None, solver, elapsed)
 
 
-BACKENDS: dict[str, Callable[[QuadraticProgram, float | None], QPSolution]] = {
+BACKENDS: dict[str, Callable[[QuadraticProgram, float | None, float], QPSolution]] = {
     "clarabel": _solve_clarabel,
-    "piqp": lambda qp, time_limit_s: _solve_piqp(qp),
+    "piqp": _solve_piqp,
 }
-"""This module's own backends by name (``auto`` and qpsolvers' names are handled by :func:`solve_qp`)."""
+"""This module's own backends by name, each called as ``backend(qp, time_limit_s,
+piqp_regularization)`` (Clarabel ignores the last); ``auto`` and qpsolvers' names are handled by
+:func:`solve_qp`."""
 
 _MODULES = {"clarabel": "clarabel", "piqp": "piqp"}
 """The Python module each of :data:`BACKENDS` needs."""

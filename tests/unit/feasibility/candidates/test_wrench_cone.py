@@ -5,15 +5,21 @@ import pytest
 from scipy.optimize import linprog
 
 from footholds.examples import crawl_transition
+from footholds.feasibility.candidates.wrench_cone import cone_facets, cone_facets_through_origin, wrench_polytope
 from footholds.feasibility.model.dynamics import wrench_generators
-from footholds.feasibility.candidates.wrench_cone import _cone_facets_through_origin, cone_facets, wrench_polytope
 
 
 def _exertable_lp(generators, w, n_legs=None, f_max=None) -> bool:
     """Is w = sum lambda_g v_g with lambda >= 0 (and each foot's sum <= f_max)? By HiGHS."""
     bound = {} if f_max is None else dict(A_ub=np.repeat(np.eye(n_legs), 4, axis=1), b_ub=np.full(n_legs, f_max))
-    lp = linprog(np.zeros(len(generators)), A_eq=generators.T, b_eq=w, bounds=[(0, None)] * len(generators),
-                 method="highs", **bound)
+    lp = linprog(
+        np.zeros(len(generators)),
+        A_eq=generators.T,
+        b_eq=w,
+        bounds=[(0, None)] * len(generators),
+        method="highs",
+        **bound,
+    )
     return lp.status == 0
 
 
@@ -64,7 +70,7 @@ def test_the_cut_through_the_cone_and_the_hull_through_its_apex_give_the_same_fa
     for phase in (0, 1):
         rays = _phase_generators(phase)
         rays = rays / np.linalg.norm(rays, axis=1, keepdims=True)
-        assert np.allclose(cone_facets(rays), _cone_facets_through_origin(rays), atol=1e-9)
+        assert np.allclose(cone_facets(rays), cone_facets_through_origin(rays), atol=1e-9)
 
 
 def test_a_cone_its_mean_direction_does_not_cut_is_found_through_its_apex():

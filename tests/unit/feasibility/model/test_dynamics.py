@@ -4,9 +4,24 @@ import numpy as np
 import pytest
 
 from footholds.feasibility.model.bezier import Bezier, BoundaryCurve
-from footholds.feasibility.model.dynamics import angular_momentum, angular_momentum_rate, body_wrench, contact_frame, contact_matrix, contact_wrench, euler_rate_matrix, euler_rate_matrix_dot, friction_pyramid_rows, rotation_zyx, wrench_at, wrench_curve
+from footholds.feasibility.model.dynamics import (
+    angular_momentum,
+    angular_momentum_rate,
+    body_wrench,
+    contact_frame,
+    contact_matrix,
+    contact_wrench,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    friction_pyramid_rows,
+    rotation_zyx,
+    wrench_at,
+    wrench_curve,
+)
 
 RNG = np.random.default_rng(3)
+
+
 INERTIA = np.array([[4.08, 0.006, -0.37], [0.006, 11.39, -0.068], [-0.37, -0.068, 12.61]])
 
 
@@ -42,7 +57,9 @@ def test_euler_rate_matrix_maps_euler_rates_to_world_angular_velocity():
 def test_euler_rate_matrix_derivative_agrees_with_finite_differences():
     theta_curve = _orientation_curve()
     t, h = 0.61, 1e-6
-    fd = (euler_rate_matrix(theta_curve.evaluate(t + h)[0]) - euler_rate_matrix(theta_curve.evaluate(t - h)[0])) / (2 * h)
+    fd = (euler_rate_matrix(theta_curve.evaluate(t + h)[0]) - euler_rate_matrix(theta_curve.evaluate(t - h)[0])) / (
+        2 * h
+    )
     analytic = euler_rate_matrix_dot(theta_curve.evaluate(t)[0], theta_curve.evaluate(t, 1)[0])
     np.testing.assert_allclose(analytic, fd, atol=1e-7)
 
@@ -53,7 +70,9 @@ def test_l_dot_formula_agrees_with_finite_differences_of_angular_momentum():
     h = 1e-6
     momentum = lambda s: angular_momentum(theta_curve.evaluate(s), theta_curve.evaluate(s, 1), INERTIA)
     fd = (momentum(t + h) - momentum(t - h)) / (2 * h)
-    l_dot = angular_momentum_rate(theta_curve.evaluate(t), theta_curve.evaluate(t, 1), theta_curve.evaluate(t, 2), INERTIA)
+    l_dot = angular_momentum_rate(
+        theta_curve.evaluate(t), theta_curve.evaluate(t, 1), theta_curve.evaluate(t, 2), INERTIA
+    )
     np.testing.assert_allclose(l_dot, fd, rtol=1e-6, atol=1e-6)
 
 

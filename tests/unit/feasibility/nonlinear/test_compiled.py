@@ -5,9 +5,9 @@ import shutil
 import numpy as np
 import pytest
 
-from footholds.feasibility import compiled as compiled_module
-from footholds.feasibility.nonlinear.compiled import compiled
+from footholds import clear_caches
 from footholds.feasibility.model.symbolic import orientation_functions
+from footholds.feasibility.nonlinear.compiled import compiled
 
 
 def _random_args(function, rng):
@@ -32,7 +32,7 @@ def test_compiled_functions_give_the_virtual_machines_numbers_and_are_kept_for_t
     # A second load (another process) finds the library and compiles nothing.
     library = next(tmp_path.iterdir())
     stamp = library.stat().st_mtime_ns
-    compiled_module._load.cache_clear()
+    clear_caches("nonlinear.compiled_functions")
     again = compiled("test_orientation_cached", functions)
     assert [f.class_name() for f in again] == ["External"] * len(functions)
     assert library.stat().st_mtime_ns == stamp

@@ -1,0 +1,30 @@
+"""The benchmark report: targets are judged met only by figures on the right side."""
+
+from footholds.bench.report import targets
+
+
+def test_targets_are_met_only_by_figures_on_the_right_side():
+    report = {
+        "convex_patch": {"patch_parallel_ms": 40.0},
+        "ccroc": {"available": True, "patch_ms": 60.0},
+        "nonlinear": {"candidate_warm_ms": 12.0, "cycle_ms": 50.0, "cycle_convex_ms": 5.5},
+        "planning_step": {"total_ms": 99.0},
+        "memory": {"patch_peak_rss_mb": 301.0},
+        "stairs_patch": {"convex_ms": 90.0, "nonlinear_ms": None},
+    }
+    met = {row["target"]: row["met"] for row in targets(report)}
+    assert met == {
+        "15x15 convex patch, default mode [ms]": True,
+        "C-CROC patch time / ours (default mode)": False,  # 1.5x, not 2x
+        "nonlinear per warm-started candidate [ms]": False,
+        "nonlinear per crawl cycle [ms]": True,
+        "one planning step [ms]": True,
+        "peak memory of a patch sweep [MB]": False,
+        "convex crawl cycle [ms]": False,
+        "stairs patch, convex [ms]": True,
+        "stairs patch, nonlinear [ms]": None,  # --quick: not run
+    }
+    report["ccroc"] = {"available": False}
+    assert targets(report)[1]["met"] is None  # not measured is not "missed"
+    report["quick"] = True  # a 9 x 9 patch says nothing about the 15 x 15 target
+    assert targets(report)[0]["met"] is None

@@ -1,0 +1,31 @@
+"""`footholds simulate`: bad options exit 2 and write nothing."""
+
+import pytest
+
+from footholds.cli import main
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "--duration", "0"], "--duration"),
+        (["simulate", "--angular", "bounded"], "--angular-bound"),
+    ],
+)
+def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "--trials", "3"], "--randomize"),
+        (["simulate", "--trials", "3", "--randomize", "--scenario", "flat"], "--scenario"),
+        (["simulate", "--trials", "0", "--randomize"], "--trials"),
+    ],
+)
+def test_trials_reject_bad_options(argv, message, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    assert message in capsys.readouterr().err and not (tmp_path / "out").exists()
