@@ -112,7 +112,7 @@ def evaluate_patch(
     cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
     normals = _cell_normals(normals_w, cells)
     shape = mask.shape
-    todo = [index for index in _serpentine(shape) if mask[index]]
+    todo = [index for index in serpentine(shape) if mask[index]]
     start = time.perf_counter()
     nominal = np.asarray(nominal_w, float)
     # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
@@ -174,7 +174,7 @@ cells): starting them (fork, then copy-on-write faults as they touch the parent'
 costs more than a small patch of fast cells saves."""
 
 
-def _serpentine(shape: tuple[int, ...]):
+def serpentine(shape: tuple[int, ...]):
     """The indices of an array of ``shape`` row by row, every other row backwards: consecutive
     cells are neighbours, so each nonlinear solve warm-starts from the cell next to it."""
     if not shape:

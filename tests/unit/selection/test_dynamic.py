@@ -156,8 +156,7 @@ def test_the_nonlinear_patch_gives_each_cell_the_verdict_and_cost_of_its_own_sol
 
 def test_the_serpentine_visits_every_cell_once_through_neighbours():
     for shape in [(3,), (2, 3), (3, 4), (2, 2, 3)]:
-        # private: the visiting order of evaluate_patch has no public surface (nothing returns it)
-        order = list(dynamic._serpentine(shape))
+        order = list(dynamic.serpentine(shape))
         assert sorted(order) == list(np.ndindex(shape))
         if len(shape) == 2:  # consecutive cells of a patch are grid neighbours
             assert all(sum(abs(a - b) for a, b in zip(p, q)) == 1 for p, q in zip(order, order[1:]))

@@ -211,6 +211,11 @@ class SubhorizonQP:
         return self._anchored
 
     @property
+    def forces_qp_ready(self) -> bool:
+        """Whether the QP with its forces (:attr:`full`) has been set up (it is at first need)."""
+        return "full" in vars(self)
+
+    @property
     def wrench_space_ready(self) -> bool:
         """Whether the wrench-space form (:attr:`wrench_space`) has been set up (it is at first need)."""
         return "wrench_space" in vars(self)

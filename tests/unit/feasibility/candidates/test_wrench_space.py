@@ -58,7 +58,7 @@ def test_a_cell_whose_foot_cannot_carry_the_relaxed_optimum_is_solved_in_wrench_
     solver.check = None  # every cell to the wrench-space QP: the same answers
     agree(problem, "RF", nominal, OFFSETS[:4])
     assert evaluator.evaluate(near).settled_by == ("wrench_space",)
-    assert "full" not in vars(evaluator.subhorizons[0])  # the QP with forces was never set up (a cached_property)
+    assert not evaluator.subhorizons[0].forces_qp_ready  # the QP with its forces was never set up
 
 
 def test_a_cell_the_wrench_space_qp_does_not_settle_goes_to_the_qp_with_forces(monkeypatch):
