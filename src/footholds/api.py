@@ -72,21 +72,25 @@ def check(
         nonlinear = options or NonlinearOptions()
         if time_limit_s is not None:
             nonlinear = replace(nonlinear, time_limit_s=time_limit_s)
+
+        def solve(problem):
+            # CasADi is a heavy import: loaded at the first nonlinear check only.
+            from .feasibility.nonlinear.solve import solve_nonlinear
+
+            return solve_nonlinear(problem, nonlinear)
     else:
         if options is not None and not isinstance(options, ConvexOptions):
             raise ProblemError(
                 "options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}"
             )
         convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
-    items = _problems(problems, overrides)
-    if formulation == "nonlinear":
-        # CasADi is a heavy import: loaded at the first nonlinear check only.
-        from .feasibility.nonlinear.solve import solve_nonlinear
 
-        results = [solve_nonlinear(p, nonlinear) for p in items[1]]
-    else:
-        results = [solve_convex(p, convex) for p in items[1]]
-    return results if items[0] else results[0]
+        def solve(problem):
+            return solve_convex(problem, convex)
+
+    given_a_list, items = _problems(problems, overrides)
+    results = [solve(problem) for problem in items]
+    return results if given_a_list else results[0]
 
 
 def _problems(problems, overrides: dict) -> tuple[bool, list]:

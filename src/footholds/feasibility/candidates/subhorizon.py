@@ -4,7 +4,7 @@ their own QP (see :mod:`.evaluator` for the whole story).
 
 A :class:`SubhorizonQP` exposes what it settled and how (:attr:`SubhorizonQP.settled`,
 :attr:`SubhorizonQP.relaxation`, :attr:`SubhorizonQP.anchored`,
-:attr:`SubhorizonQP.wrench_space_ready`) so that tests and benchmarks can see which path ran.
+:attr:`SubhorizonQP.wrench_space_ready`, :attr:`SubhorizonQP.forces_qp_ready`) so that tests and benchmarks can see which path ran.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ class UpdatableQP:
         self.solver = piqp_solver(qp, REGULARIZATION)
         self.a_eq, self.g = qp.A_eq.copy(), qp.G.copy()  # their data is rewritten per candidate
 
-    def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[str, int]:
+    def solve(self, arm: np.ndarray, rows: np.ndarray) -> tuple[Status, int]:
         """(status, iterations) with the candidate's moment arms and contact rows written in."""
         self.a_eq.data[self.eq_positions], self.g.data[self.g_positions] = arm, rows
         self.solver.update(A=self.a_eq, G=self.g)
@@ -95,7 +95,7 @@ class SubhorizonQP:
         if not normals:
             return
         self.nominal_normal_w = normals[0]
-        self._rows_by_normal = {}  # see _rows_on
+        self._rows_by_normal = {}  # see contact_rows_on
         self._nominal_rows = self.contact_rows_on(None)[1]
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
         self._wrench_space = (problem, build, leg, touched) if eliminate else None

@@ -106,19 +106,17 @@ def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMe
             raise ProblemError("method", 'the "assembled" build needs sampled constraints; use "numpy" or "auto"')
         assembler = _ASSEMBLERS.get(key) or _ASSEMBLERS.put(key, _make_assembler(problem, terms, trajectory))
         return _assembled_build(problem, assembler, start)
-    if method is BuildMethod.AUTO and terms is None and key is not None:
-        assembler = _ASSEMBLERS.get(key)
-        if assembler:
-            return _assembled_build(problem, assembler, start)
-    else:
-        key = None  # a numpy build by request, or from cached terms: the history is not touched
+    # Only "auto" builds of problems whose terms are not cached count as meeting the structure
+    # (a numpy build by request, or from cached terms, leaves the history as it is).
+    counted = method is BuildMethod.AUTO and terms is None and key is not None
+    assembler = _ASSEMBLERS.get(key) if counted else None
+    if assembler:
+        return _assembled_build(problem, assembler, start)
     if terms is None:
         terms = TRAJECTORY_TERMS.put(trajectory, compute_trajectory_terms(problem))
     build = _numpy_build(problem, terms, start)
-    if key is not None and assembler is None:  # met once: remembered
-        _ASSEMBLERS.put(key, False)
-    elif key is not None:  # met twice: its assembler is made
-        _ASSEMBLERS.put(key, _assembler_for(problem, build.blocks, terms))
+    if counted:  # met once: remembered (False); met twice: its assembler is made
+        _ASSEMBLERS.put(key, False if assembler is None else _assembler_for(problem, build.blocks, terms))
     return build
 
 

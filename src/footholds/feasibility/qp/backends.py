@@ -91,7 +91,7 @@ def _judged(solution: QPSolution, time_limit_s: float | None) -> QPSolution:
 
 def available_solvers() -> list[str]:
     """The backends that are installed: this module's own, then qpsolvers' others."""
-    names = [name for name, module in _MODULES.items() if _importable(module)]
+    names = [name for name in BACKENDS if _importable(name)]
     try:
         import qpsolvers  # optional: the other backends
     except ImportError:
@@ -248,9 +248,6 @@ BACKENDS: dict[str, Callable[[QuadraticProgram, float | None, float], QPSolution
     "clarabel": _solve_clarabel,
     "piqp": _solve_piqp,
 }
-"""This module's own backends by name, each called as ``backend(qp, time_limit_s,
-piqp_regularization)`` (Clarabel ignores the last); ``auto`` and qpsolvers' names are handled by
-:func:`solve_qp`."""
-
-_MODULES = {"clarabel": "clarabel", "piqp": "piqp"}
-"""The Python module each of :data:`BACKENDS` needs."""
+"""This module's own backends by name (the name of the Python package each needs), each called as
+``backend(qp, time_limit_s, piqp_regularization)`` (Clarabel ignores the last); ``auto`` and
+qpsolvers' names are handled by :func:`solve_qp`."""
