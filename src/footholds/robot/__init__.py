@@ -1,22 +1,31 @@
-"""The robot block: mass, composite inertia and HyQ-type legs (kinematics and limits).
+"""The robot block: mass, composite inertia and legs (kinematics and limits) of any quadruped.
 
 ``import footholds.robot`` is cheap; pinocchio and example-robot-data are imported only by
-:func:`from_urdf` and :func:`hyq`.
+:func:`from_urdf` and :func:`load`.
 """
 
-from .kinematics import LegModel, hyq_leg_defaults, leg_forward_kinematics
+from .catalog import DEFAULT_ROBOT, ROBOTS, hyq, load
+from .kinematics import (
+    LegModel,
+    hyq_leg_defaults,
+    leg_forward_kinematics,
+    leg_inverse_kinematics,
+    leg_jacobian,
+    leg_knee_position,
+)
 from .model import (
     DEFAULT_FOOT_FRAMES,
     LEG_NAMES,
     RobotModel,
     from_parameters,
     from_urdf,
-    hyq,
 )
 
 __all__ = [
     "DEFAULT_FOOT_FRAMES",
+    "DEFAULT_ROBOT",
     "LEG_NAMES",
+    "ROBOTS",
     "LegModel",
     "RobotModel",
     "from_parameters",
@@ -24,4 +33,8 @@ __all__ = [
     "hyq",
     "hyq_leg_defaults",
     "leg_forward_kinematics",
+    "leg_inverse_kinematics",
+    "leg_jacobian",
+    "leg_knee_position",
+    "load",
 ]

@@ -1,10 +1,13 @@
-"""One HyQ-type leg: its kinematic data (:class:`LegModel`), analytic forward and inverse kinematics.
+"""One leg of three revolute joints (HAA, HFE, KFE): its data (:class:`LegModel`) and kinematics.
 
-A HyQ-type leg is a serial chain base → HAA → HFE → KFE → foot. At the zero configuration, and
-in the base frame, the HAA axis is ``±x``, the HFE and KFE axes are ``±y`` and the three segments
-hang straight down (``−z``). This matches the HyQ URDF of example-robot-data, where every joint is
-a local ``z`` axis and the segments are local ``x`` offsets of rotated joint frames; the formula
-of :func:`leg_forward_kinematics` is what those rotations amount to (checked against pinocchio).
+A leg is a serial chain base → HAA → HFE → KFE → foot. :class:`LegModel` stores it as the
+URDF gives it at the zero configuration, in the base frame: the three joint positions, the three
+unit joint axes and the foot centre. The forward kinematics is the product of exponentials of
+those three screws, so any joint axes, offsets, zero pose and knee direction are represented.
+
+Where the layout is the usual one of quadrupeds (HAA about ±x, HFE and KFE about ±y at the
+zero configuration: HyQ, the Unitree robots, ANYmal, Solo), the inverse kinematics is in closed
+form; for any other layout it is a damped Gauss–Newton solve within the joint limits.
 """
 
 from __future__ import annotations
@@ -18,11 +21,13 @@ from ..errors import RobotModelError
 from ..legs import LEGS
 
 LEG_NAMES = LEGS
-"""The legs by the paper's names (:data:`footholds.legs.LEGS`)."""
-"""The legs, named as in the paper: left/right front, left/right hind."""
+"""The legs, named as in the paper (:data:`footholds.legs.LEGS`): left/right front, left/right hind."""
 
 #: Tolerance [m] between a stored standing foot position and the forward kinematics.
 FK_CONSISTENCY_TOL_M = 1e-6
+
+#: Largest angle [rad] between a joint axis and the base axis of the closed-form layout.
+_LAYOUT_TOL_RAD = 1e-6
 
 # HyQ's leg numbers (example-robot-data URDF).
 _HYQ_FRONT = {
@@ -65,10 +70,10 @@ def _per_leg(value, field: str) -> dict:
     return {n: value for n in LEG_NAMES}
 
 
-def _make_leg(name: str, **kwargs) -> LegModel:
-    """``LegModel.from_geometry`` with the leg's name prefixed to any validation message."""
+def _make_leg(name: str, build, **kwargs) -> LegModel:
+    """``build(**kwargs)`` (a LegModel constructor) with the leg's name prefixed to any validation message."""
     try:
-        return LegModel.from_geometry(**kwargs)
+        return build(**kwargs)
     except RobotModelError as exc:
         raise RobotModelError(f"leg {name}: {exc}") from exc
 
@@ -103,13 +108,14 @@ def _positive(value, field: str, unit: str, *, allow_zero: bool = False) -> floa
 
 @dataclass(frozen=True, eq=False)
 class LegModel:
-    """Kinematic data and actuator limits of one HyQ-type leg; joints ordered (HAA, HFE, KFE).
+    """Kinematic data and actuator limits of one leg; joints ordered (HAA, HFE, KFE).
 
     Attributes:
-        hip_in_base: Position of the HAA joint in the base frame [m].
-        haa_to_hfe_m: HAA→HFE distance [m] (HyQ 0.08).
-        upper_leg_m: HFE→KFE distance [m] (HyQ 0.35).
-        lower_leg_m: KFE→foot-centre distance [m] (HyQ 0.346).
+        joint_positions_in_base: Positions of the HAA, HFE and KFE joints at the zero
+            configuration, base frame [m], shape (3, 3) (one row per joint).
+        joint_axes_in_base: Unit axes of the three joints at the zero configuration, base
+            frame, shape (3, 3): a positive angle turns about its row by the right-hand rule.
+        foot_in_base_zero: Foot centre at the zero configuration, base frame [m].
         joint_lower_rad: Lower position limits [rad].
         joint_upper_rad: Upper position limits [rad], each > the lower one.
         torque_limit_nm: Joint torque limits [N m], > 0.
@@ -117,32 +123,37 @@ class LegModel:
         standing_joints_rad: Standing configuration [rad], inside the limits.
         foot_in_base_standing: Foot centre in the base frame at the standing configuration [m];
             must equal ``leg_forward_kinematics(leg, standing_joints_rad)``.
-        joint_axis_signs: ``s`` such that, at the zero configuration, HAA turns about ``s[0]·x``
-            and HFE/KFE about ``s[1]·y`` / ``s[2]·y`` of the base frame. HyQ: left legs
-            ``(−1, 1, 1)``, right legs ``(1, 1, 1)``, so a negative HAA angle abducts every leg.
 
-    Equality is identity (``eq=False``): numpy fields make field-wise ``==`` ambiguous.
+    Build one from a URDF with :func:`footholds.robot.from_urdf`, or from HyQ-type segment
+    lengths with :meth:`from_geometry`. Equality is identity (``eq=False``).
     """
 
-    hip_in_base: np.ndarray
-    haa_to_hfe_m: float
-    upper_leg_m: float
-    lower_leg_m: float
+    joint_positions_in_base: np.ndarray
+    joint_axes_in_base: np.ndarray
+    foot_in_base_zero: np.ndarray
     joint_lower_rad: np.ndarray
     joint_upper_rad: np.ndarray
     torque_limit_nm: np.ndarray
     velocity_limit_rad_s: np.ndarray
     standing_joints_rad: np.ndarray
     foot_in_base_standing: np.ndarray
-    joint_axis_signs: np.ndarray = (1.0, 1.0, 1.0)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         def put(name: str, value) -> None:
             object.__setattr__(self, name, value)
 
-        put("hip_in_base", _vector(self.hip_in_base, "LegModel.hip_in_base", "[m]"))
-        for name in ("haa_to_hfe_m", "upper_leg_m", "lower_leg_m"):
-            put(name, _positive(getattr(self, name), f"LegModel.{name}", "[m]"))
+        put(
+            "joint_positions_in_base",
+            _vector(self.joint_positions_in_base, "LegModel.joint_positions_in_base", "[m]", shape=(3, 3)),
+        )
+        axes = _vector(self.joint_axes_in_base, "LegModel.joint_axes_in_base", "[-]", shape=(3, 3))
+        norms = np.linalg.norm(axes, axis=1)
+        if np.any(np.abs(norms - 1.0) > 1e-6):
+            raise RobotModelError(f"LegModel.joint_axes_in_base rows must be unit vectors, got norms {norms.tolist()}")
+        axes = axes / norms[:, None]
+        axes.setflags(write=False)
+        put("joint_axes_in_base", axes)
+        put("foot_in_base_zero", _vector(self.foot_in_base_zero, "LegModel.foot_in_base_zero", "[m]"))
         for name, unit in (
             ("joint_lower_rad", "[rad]"),
             ("joint_upper_rad", "[rad]"),
@@ -150,9 +161,11 @@ class LegModel:
             ("velocity_limit_rad_s", "[rad/s]"),
             ("standing_joints_rad", "[rad]"),
             ("foot_in_base_standing", "[m]"),
-            ("joint_axis_signs", "[-]"),
         ):
             put(name, _vector(getattr(self, name), f"LegModel.{name}", unit))
+        for name in ("upper_leg_m", "lower_leg_m"):
+            if getattr(self, name) <= 0.0:
+                raise RobotModelError(f"LegModel.{name} (a segment of the chain) must be > 0 [m], got 0")
         if not np.all(self.joint_lower_rad < self.joint_upper_rad):
             raise RobotModelError(
                 "LegModel.joint_lower_rad must be < joint_upper_rad for (HAA, HFE, KFE), got "
@@ -161,8 +174,6 @@ class LegModel:
         for name in ("torque_limit_nm", "velocity_limit_rad_s"):
             if not np.all(getattr(self, name) > 0.0):
                 raise RobotModelError(f"LegModel.{name} must be > 0, got {getattr(self, name).tolist()}")
-        if not np.all(np.abs(self.joint_axis_signs) == 1.0):
-            raise RobotModelError(f"LegModel.joint_axis_signs must be ±1, got {self.joint_axis_signs.tolist()}")
         tol = 1e-9
         q = self.standing_joints_rad
         if np.any(q < self.joint_lower_rad - tol) or np.any(q > self.joint_upper_rad + tol):
@@ -179,21 +190,55 @@ class LegModel:
             )
 
     @classmethod
-    def from_geometry(cls, *, standing_joints_rad, joint_axis_signs=(1.0, 1.0, 1.0), **fields) -> LegModel:
+    def from_chain(cls, *, standing_joints_rad, **fields) -> LegModel:
         """Leg whose ``foot_in_base_standing`` is computed by :func:`leg_forward_kinematics`.
 
         Takes every other field of :class:`LegModel` as a keyword.
         """
-        foot_in_base = _foot_position(
-            _vector(fields.get("hip_in_base"), "LegModel.hip_in_base", "[m]"),
-            *(_positive(fields.get(n), f"LegModel.{n}", "[m]") for n in ("haa_to_hfe_m", "upper_leg_m", "lower_leg_m")),
-            _vector(joint_axis_signs, "LegModel.joint_axis_signs", "[-]"),
-            _vector(standing_joints_rad, "LegModel.standing_joints_rad", "[rad]"),
-        )
-        return cls(
-            standing_joints_rad=standing_joints_rad,
-            joint_axis_signs=joint_axis_signs,
-            foot_in_base_standing=foot_in_base,
+        chain = {
+            "joint_positions_in_base": _vector(
+                fields.get("joint_positions_in_base"), "LegModel.joint_positions_in_base", "[m]", shape=(3, 3)
+            ),
+            "joint_axes_in_base": _vector(
+                fields.get("joint_axes_in_base"), "LegModel.joint_axes_in_base", "[-]", shape=(3, 3)
+            ),
+            "foot_in_base_zero": _vector(fields.get("foot_in_base_zero"), "LegModel.foot_in_base_zero", "[m]"),
+        }
+        q = _vector(standing_joints_rad, "LegModel.standing_joints_rad", "[rad]")
+        foot = _chain_points(
+            chain["joint_positions_in_base"], chain["joint_axes_in_base"], chain["foot_in_base_zero"], q
+        )[-1]
+        return cls(standing_joints_rad=q, foot_in_base_standing=foot, **{**fields, **chain})
+
+    @classmethod
+    def from_geometry(
+        cls,
+        *,
+        hip_in_base,
+        haa_to_hfe_m: float,
+        upper_leg_m: float,
+        lower_leg_m: float,
+        joint_axis_signs=(1.0, 1.0, 1.0),
+        **fields,
+    ) -> LegModel:
+        """A HyQ-type leg from its segment lengths [m]: at q = 0 the HAA axis is ``s0·x``, the
+        HFE and KFE axes ``s1·y`` and ``s2·y`` (``s = joint_axis_signs``, each ±1) and the three
+        segments hang straight down (−z) from ``hip_in_base``. Takes the limits and the standing
+        joints as keywords, as :meth:`from_chain`.
+        """
+        hip = _vector(hip_in_base, "LegModel.hip_in_base", "[m]")
+        lengths = [
+            _positive(v, f"LegModel.{n}", "[m]")
+            for n, v in (("haa_to_hfe_m", haa_to_hfe_m), ("upper_leg_m", upper_leg_m), ("lower_leg_m", lower_leg_m))
+        ]
+        signs = _vector(joint_axis_signs, "LegModel.joint_axis_signs", "[-]")
+        if not np.all(np.abs(signs) == 1.0):
+            raise RobotModelError(f"LegModel.joint_axis_signs must be ±1, got {signs.tolist()}")
+        depth = np.cumsum(lengths)
+        return cls.from_chain(
+            joint_positions_in_base=[hip, hip - (0.0, 0.0, depth[0]), hip - (0.0, 0.0, depth[1])],
+            joint_axes_in_base=[(signs[0], 0.0, 0.0), (0.0, signs[1], 0.0), (0.0, signs[2], 0.0)],
+            foot_in_base_zero=hip - (0.0, 0.0, depth[2]),
             **fields,
         )
 
@@ -201,18 +246,88 @@ class LegModel:
         # Rebuild through __init__ so unpickled arrays are validated and read-only again.
         return (LegModel, tuple(getattr(self, f) for f in self.__dataclass_fields__))
 
+    @property
+    def hip_in_base(self) -> np.ndarray:
+        """Position of the HAA joint in the base frame [m] (it does not move with the joints)."""
+        return self.joint_positions_in_base[0]
+
+    @property
+    def haa_to_hfe_m(self) -> float:
+        """HAA→HFE distance [m] (HyQ 0.08)."""
+        return float(np.linalg.norm(self.joint_positions_in_base[1] - self.joint_positions_in_base[0]))
+
+    @property
+    def upper_leg_m(self) -> float:
+        """HFE→KFE distance [m], the thigh (HyQ 0.35)."""
+        return float(np.linalg.norm(self.joint_positions_in_base[2] - self.joint_positions_in_base[1]))
+
+    @property
+    def lower_leg_m(self) -> float:
+        """KFE→foot-centre distance [m], the shank (HyQ 0.346)."""
+        return float(np.linalg.norm(self.foot_in_base_zero - self.joint_positions_in_base[2]))
+
+    @property
+    def leg_length_m(self) -> float:
+        """Thigh plus shank [m] (HyQ 0.696): the length every robot-derived default scales with."""
+        return self.upper_leg_m + self.lower_leg_m
+
+    @property
+    def joint_axis_signs(self) -> np.ndarray:
+        """Signs ``s`` of the axes along (x, y, y) at q = 0: HAA about ``s0·x``, HFE and KFE about
+        ``s1·y``, ``s2·y`` (HyQ left legs (−1, 1, 1), right legs (1, 1, 1)); 0 where an axis has
+        no component along its base axis."""
+        axes = self.joint_axes_in_base
+        return np.sign(np.array([axes[0, 0], axes[1, 1], axes[2, 1]]))
+
+    @property
+    def closed_form(self) -> bool:
+        """Whether the layout has the closed-form inverse kinematics: at q = 0 the HAA axis is ±x
+        and the HFE and KFE axes are ±y of the base frame (HyQ, Unitree, ANYmal, Solo)."""
+        return _axis_signs(self.joint_axes_in_base) is not None
+
+
+def _axis_signs(axes: np.ndarray) -> np.ndarray | None:
+    """±1 per joint if the axes are (±x, ±y, ±y), else None."""
+    signs = np.array([np.sign(axes[0, 0]), np.sign(axes[1, 1]), np.sign(axes[2, 1])])
+    ideal = np.array([[signs[0], 0.0, 0.0], [0.0, signs[1], 0.0], [0.0, signs[2], 0.0]])
+    if np.any(signs == 0.0) or np.max(np.linalg.norm(axes - ideal, axis=1)) > _LAYOUT_TOL_RAD:
+        return None
+    return signs
+
+
+def _rotate(axis: np.ndarray, angle, v):
+    """Rodrigues: ``v`` turned by ``angle`` [rad] about the unit ``axis``; broadcasts over angles."""
+    angle = np.asarray(angle)[..., None]
+    cos, sin = np.cos(angle), np.sin(angle)
+    v = np.broadcast_to(v, np.broadcast_shapes(np.shape(v), angle.shape[:-1] + (3,)))
+    return v * cos + np.cross(axis, v) * sin + axis * (v @ axis)[..., None] * (1.0 - cos)
+
+
+def _chain_points(positions, axes, foot, joints_rad):
+    """Joint positions (HAA, HFE, KFE) and the foot centre at ``joints_rad``, base frame [m].
+
+    Product of exponentials: ``p_foot(q) = p1 + R1 [(p2 − p1) + R2 [(p3 − p2) + R3 (p_f − p3)]]``
+    with ``R_i`` the rotation by ``q_i`` about the zero-configuration axis ``a_i``. Returns
+    an array of shape ``(4, ..., 3)`` (HAA, HFE, KFE, foot).
+    """
+    q = np.asarray(joints_rad, dtype=float)
+    if q.shape[-1:] != (3,) or q.ndim > 2:
+        raise ValueError(f"joints_rad must have shape (3,) or (N, 3), got {q.shape}")
+    p1, p2, p3 = positions
+    a1, a2, a3 = axes
+    inner = _rotate(a3, q[..., 2], foot - p3)  # KFE → foot
+    knee_to_foot_in_1 = _rotate(a2, q[..., 1], (p3 - p2) + inner)  # HFE → foot, before HAA
+    hfe_to_knee_in_1 = _rotate(a2, q[..., 1], p3 - p2)
+    foot_w = p1 + _rotate(a1, q[..., 0], (p2 - p1) + knee_to_foot_in_1)
+    knee_w = p1 + _rotate(a1, q[..., 0], (p2 - p1) + hfe_to_knee_in_1)
+    hfe_w = p1 + _rotate(a1, q[..., 0], p2 - p1)
+    return np.stack([np.broadcast_to(p1, hfe_w.shape), hfe_w, knee_w, foot_w])
+
 
 def leg_forward_kinematics(leg: LegModel, joints_rad) -> np.ndarray:
-    """Foot-centre position in the base frame [m] for HyQ-type joint angles (HAA, HFE, KFE).
+    """Foot-centre position in the base frame [m] at joint angles (HAA, HFE, KFE) [rad].
 
-    With ``a = s0·q_HAA``, ``b = s1·q_HFE``, ``c = s2·q_KFE`` (``s = leg.joint_axis_signs``), the
-    sagittal-plane position below the HAA joint is::
-
-        x = −l1 sin b − l2 sin(b + c)
-        z = −d − l1 cos b − l2 cos(b + c)
-
-    (``d`` HAA→HFE, ``l1`` upper, ``l2`` lower leg), and the HAA rotation about ``x`` gives
-    ``p_foot_in_base = hip_in_base + (x, −z sin a, z cos a)``.
+    The product of exponentials of the three joint screws (see :class:`LegModel`).
 
     Args:
         leg: The leg.
@@ -221,32 +336,96 @@ def leg_forward_kinematics(leg: LegModel, joints_rad) -> np.ndarray:
     Returns:
         Foot positions, shape ``(3,)`` or ``(N, 3)`` like the input.
     """
-    return _foot_position(
-        leg.hip_in_base, leg.haa_to_hfe_m, leg.upper_leg_m, leg.lower_leg_m, leg.joint_axis_signs, joints_rad
-    )
-
-
-def _foot_position(hip_in_base, haa_to_hfe_m, upper_leg_m, lower_leg_m, joint_axis_signs, joints_rad):
-    q = np.asarray(joints_rad, dtype=float)
-    if q.shape[-1:] != (3,) or q.ndim > 2:
-        raise ValueError(f"joints_rad must have shape (3,) or (N, 3), got {q.shape}")
-    a, b, c = (q[..., i] * joint_axis_signs[i] for i in range(3))
-    x = -upper_leg_m * np.sin(b) - lower_leg_m * np.sin(b + c)
-    z = -haa_to_hfe_m - upper_leg_m * np.cos(b) - lower_leg_m * np.cos(b + c)
-    return hip_in_base + np.stack([x, -z * np.sin(a), z * np.cos(a)], axis=-1)
+    return _chain_points(leg.joint_positions_in_base, leg.joint_axes_in_base, leg.foot_in_base_zero, joints_rad)[3]
 
 
 def leg_knee_position(leg: LegModel, joints_rad) -> np.ndarray:
-    """KFE (knee) joint position in the base frame [m], shape ``(3,)`` or ``(N, 3)`` like the input.
+    """KFE (knee) joint position in the base frame [m], shape ``(3,)`` or ``(N, 3)`` like the input."""
+    return _chain_points(leg.joint_positions_in_base, leg.joint_axes_in_base, leg.foot_in_base_zero, joints_rad)[2]
 
-    The same chain as :func:`leg_forward_kinematics` without the lower leg: with ``a``, ``b`` as
-    there, ``x = −l1 sin b``, ``z = −d − l1 cos b`` and ``p_knee = hip_in_base + (x, −z sin a, z cos a)``.
+
+def leg_joint_positions(leg: LegModel, joints_rad) -> np.ndarray:
+    """HAA, HFE, KFE and foot-centre positions in the base frame [m], shape ``(4, ..., 3)``."""
+    return _chain_points(leg.joint_positions_in_base, leg.joint_axes_in_base, leg.foot_in_base_zero, joints_rad)
+
+
+def leg_jacobian(leg: LegModel, joints_rad) -> np.ndarray:
+    """Foot-velocity Jacobian in the base frame, ``ṗ_foot = J q̇``: shape ``(3, 3)`` or ``(N, 3, 3)``.
+
+    Column i is ``ω_i(q) × (p_foot − p_i(q))``, with ``ω_i`` the current axis of joint i.
     """
-    return _foot_position(leg.hip_in_base, leg.haa_to_hfe_m, leg.upper_leg_m, 0.0, leg.joint_axis_signs, joints_rad)
+    q = np.asarray(joints_rad, dtype=float)
+    points = leg_joint_positions(leg, q)
+    a1, a2, a3 = leg.joint_axes_in_base
+    w1 = np.broadcast_to(a1, points[0].shape)
+    w2 = _rotate(a1, q[..., 0], a2)
+    w3 = _rotate(a1, q[..., 0], _rotate(a2, q[..., 1], a3))
+    columns = [np.cross(w, points[3] - p) for w, p in zip((w1, w2, w3), points[:3])]
+    return np.stack(columns, axis=-1)
 
 
 #: Below this distance [m] from the HAA axis a foot position has no defined HAA angle.
 _IK_AXIS_TOL_M = 1e-12
+
+
+def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Each angle shifted by a multiple of 2π into [lower, upper] if one fits, else nearest to it."""
+    shifted = lower + np.mod(q - lower, 2.0 * np.pi)  # in [lower, lower + 2π)
+    below = shifted - 2.0 * np.pi  # < lower
+    over = np.maximum(shifted - upper, 0.0)
+    return np.where(over <= lower - below, shifted, below)
+
+
+def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> np.ndarray:
+    """The four (σ, knee) solutions of ``p_foot(q) − p_HAA = r`` for the (±x, ±y, ±y) layout.
+
+    With ``u, v, w`` the HAA→HFE, HFE→KFE, KFE→foot vectors at q = 0 and ``(α, β, γ) = s ⊙ q``:
+    ``r = Rx(α) [u + Ry(β)(v + Ry(γ) w)]``. The y components are invariant under Ry, so the
+    vector inside has ``Y = u_y + v_y + w_y``; the HAA rotation keeps ``ρ = |(r_y, r_z)|``,
+    hence ``Z = σ √(ρ² − Y²)`` and ``α = atan2(r_z, r_y) − atan2(Z, Y)``. In the sagittal plane
+    (complex numbers ``x + i z``, where Ry(θ) multiplies by ``e^{−iθ}``) the target
+    ``T = (r_x − u_x) + i (Z − u_z)`` equals ``e^{−iβ} (V + e^{−iγ} W)``; with
+    ``φ = arg W − arg V``, ``cos(φ − γ) = (|T|² − |V|² − |W|²) / (2 |V| |W|)`` gives γ (two
+    knee branches) and ``β = arg(V + e^{−iγ} W) − arg T``. NaN where a branch does not exist.
+    """
+    p1, p2, p3 = leg.joint_positions_in_base
+    u, v, w = p2 - p1, p3 - p2, leg.foot_in_base_zero - p3
+    y_in = u[1] + v[1] + w[1]
+    big_v, big_w = complex(v[0], v[2]), complex(w[0], w[2])
+    phi = np.angle(big_w) - np.angle(big_v)
+    rho2 = r[..., 1] ** 2 + r[..., 2] ** 2
+    out = []
+    with np.errstate(invalid="ignore"):
+        for sigma in (-1.0, 1.0):
+            z_in = sigma * np.sqrt(rho2 - y_in * y_in)
+            alpha = np.arctan2(r[..., 2], r[..., 1]) - np.arctan2(z_in, y_in)
+            target = (r[..., 0] - u[0]) + 1j * (z_in - u[2])
+            cos_k = (np.abs(target) ** 2 - abs(big_v) ** 2 - abs(big_w) ** 2) / (2.0 * abs(big_v) * abs(big_w))
+            exists = (np.abs(cos_k) <= 1.0 + 1e-12) & (rho2 >= y_in * y_in) & (np.sqrt(rho2) > _IK_AXIS_TOL_M)
+            for knee in (-1.0, 1.0):
+                gamma = phi - knee * np.arccos(np.clip(cos_k, -1.0, 1.0))
+                beta = np.angle(big_v + np.exp(-1j * gamma) * big_w) - np.angle(target)
+                q = np.stack([alpha, beta, gamma], axis=-1) * signs
+                out.append(np.where(exists[..., None], q, np.nan))
+    return np.stack(out)
+
+
+def _numeric_candidates(leg: LegModel, p: np.ndarray, iterations: int = 60) -> np.ndarray:
+    """Damped Gauss–Newton from the standing pose and two others, clipped to the limits each step."""
+    lower, upper = leg.joint_lower_rad, leg.joint_upper_rad
+    starts = [leg.standing_joints_rad, 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper]
+    out = []
+    for start in starts:
+        q = np.broadcast_to(np.clip(start, lower, upper), p.shape).copy()
+        for _ in range(iterations):
+            error = p - leg_forward_kinematics(leg, q)
+            jac = leg_jacobian(leg, q)
+            jt = np.swapaxes(jac, -1, -2)
+            step = np.linalg.solve(jt @ jac + 1e-6 * np.eye(3), (jt @ error[..., None]))[..., 0]
+            q = np.clip(q + step, lower, upper)
+        residual = np.linalg.norm(leg_forward_kinematics(leg, q) - p, axis=-1)
+        out.append(np.where((residual < 1e-9)[..., None], q, np.nan))
+    return np.stack(out)
 
 
 def leg_inverse_kinematics(
@@ -254,20 +433,11 @@ def leg_inverse_kinematics(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Joint angles (HAA, HFE, KFE) [rad] that put the foot centre at ``foot_in_base`` [m].
 
-    Inverts :func:`leg_forward_kinematics` in closed form. With ``r = foot_in_base − hip_in_base``
-    and ``ρ = |(r_y, r_z)|``, the HAA rotation about x gives ``z = σρ`` (``σ = −1``: foot below
-    the HAA axis in the leg plane, ``a = atan2(r_y, −r_z)``; ``σ = +1``: above it,
-    ``a = atan2(−r_y, r_z)``). In the sagittal plane of the HFE joint the target is
-    ``(x, w) = (r_x, z + d)``, a two-link problem:
-
-        cos c = (x² + w² − l1² − l2²) / (2 l1 l2),   c = ±acos(·),
-        b = atan2(−x, −w) − atan2(l2 sin c, l1 + l2 cos c),
-
-    and ``q = s ⊙ (a, b, c)`` (``s = leg.joint_axis_signs``). Of the four branches (σ, sign of c)
-    the one inside the joint limits is returned; HyQ-type limits (HAA range < π, KFE range of
-    one sign: front knees ``c < 0``, hind ``c > 0``) make it unique. If none is inside, the
-    branch with the smallest limit violation is returned (ties: foot below the axis, the knee
-    bent like the standing posture).
+    Closed form (:attr:`LegModel.closed_form` layouts): of the four branches (foot below or
+    above the HAA axis, two knee directions), each shifted by 2π into the limits where it fits,
+    the one with the smallest limit violation is returned, ties going to the branch nearest
+    the standing joints. Other layouts: a damped Gauss–Newton solve within the limits from
+    three starts, the same rule choosing among them.
 
     Args:
         leg: The leg.
@@ -277,10 +447,9 @@ def leg_inverse_kinematics(
 
     Returns:
         ``(joints_rad, reachable)``: angles of shape ``(3,)``/``(N, 3)`` and booleans of shape
-        ``()``/``(N,)``. ``reachable`` is False where the point is outside the workspace
-        (farther than ``l1 + l2`` from the HFE joint, closer than ``|l1 − l2|``, on the HAA
-        axis, or not finite) — there the angles are NaN — or where the solution violates the
-        (margin-shrunk) joint limits; the angles are then the solution found.
+        ``()``/``(N,)``. ``reachable`` is False where the point is outside the workspace (the
+        angles are then NaN) or where the solution violates the (margin-shrunk) joint limits
+        (the angles are then the solution found).
     """
     p = np.asarray(foot_in_base, dtype=float)
     if p.shape[-1:] != (3,) or p.ndim > 2:
@@ -290,33 +459,21 @@ def leg_inverse_kinematics(
         raise ValueError(
             f"joint_margin_rad must be >= 0 and < half of every joint range [rad], got {joint_margin_rad!r}"
         )
-    r = p - leg.hip_in_base
-    d, l1, l2, s = leg.haa_to_hfe_m, leg.upper_leg_m, leg.lower_leg_m, leg.joint_axis_signs
-    rho = np.hypot(r[..., 1], r[..., 2])
-    with np.errstate(invalid="ignore"):
-        candidates, workspace = [], np.isfinite(r).all(axis=-1) & (rho > _IK_AXIS_TOL_M)
-        for sigma in (-1.0, 1.0):
-            a = np.arctan2(-sigma * r[..., 1], sigma * r[..., 2])
-            x, w = r[..., 0], sigma * rho + d
-            cos_c = (x * x + w * w - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-            inside = workspace & (np.abs(cos_c) <= 1.0 + 1e-12)
-            for knee in (-1.0, 1.0):
-                c = knee * np.arccos(np.clip(cos_c, -1.0, 1.0))
-                b = np.arctan2(-x, -w) - np.arctan2(l2 * np.sin(c), l1 + l2 * np.cos(c))
-                b = np.mod(b + np.pi, 2.0 * np.pi) - np.pi
-                q = np.stack([a, b, c], axis=-1) * s
-                candidates.append(np.where(inside[..., None], q, np.nan))
-    q_all = np.stack(candidates)  # (4, ..., 3): (σ, knee) = (−,−), (−,+), (+,−), (+,+)
-    violation = np.sum(
-        np.maximum(leg.joint_lower_rad + margin - q_all, 0.0) + np.maximum(q_all - leg.joint_upper_rad + margin, 0.0),
-        axis=-1,
-    )
-    # Smallest violation first, then the preferred branch: foot below the axis, standing knee.
-    knee_first = -1.0 if leg.standing_joints_rad[2] * s[2] <= 0.0 else 1.0
-    preference = np.array([0.0, 1.0, 2.0, 3.0]) if knee_first < 0 else np.array([1.0, 0.0, 3.0, 2.0])
+    lower, upper = leg.joint_lower_rad, leg.joint_upper_rad
+    finite = np.isfinite(p).all(axis=-1)
+    p_safe = np.where(finite[..., None], p, leg.foot_in_base_standing)
+    signs = _axis_signs(leg.joint_axes_in_base)
+    if signs is not None:
+        q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base, signs)
+        q_all = _wrap_into_limits(q_all, lower, upper)
+    else:
+        q_all = _numeric_candidates(leg, p_safe)
+    q_all = np.where(finite[None, ..., None], q_all, np.nan)
+    violation = np.sum(np.maximum(lower + margin - q_all, 0.0) + np.maximum(q_all - upper + margin, 0.0), axis=-1)
     violation = np.where(np.isnan(violation), np.inf, violation)
+    distance = np.sum((q_all - leg.standing_joints_rad) ** 2, axis=-1)
     eligible = violation <= np.min(violation, axis=0) + 1e-12
-    best = np.argmin(np.where(eligible, preference.reshape((4,) + (1,) * (violation.ndim - 1)), np.inf), axis=0)
+    best = np.argmin(np.where(eligible, np.nan_to_num(distance, nan=np.inf), np.inf), axis=0)
     joints = np.take_along_axis(q_all, np.repeat(best[None, ..., None], 3, axis=-1), axis=0)[0]
     reachable = np.take_along_axis(violation, best[None], axis=0)[0] == 0.0
     return joints, np.asarray(reachable)

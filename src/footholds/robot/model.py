@@ -8,7 +8,6 @@ the identity orientation and the joints at the standing configuration.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import os
 import warnings
 import xml.etree.ElementTree as ET
@@ -28,8 +27,11 @@ from .kinematics import (
     _vector,
     hyq_leg_defaults,
     leg_forward_kinematics,
+    leg_inverse_kinematics,
+    leg_knee_position,
 )
 
+#: HyQ's foot frames (its URDF's names): one way to pass ``foot_frames``.
 DEFAULT_FOOT_FRAMES = MappingProxyType({"LF": "lf_foot", "RF": "rf_foot", "LH": "lh_foot", "RH": "rh_foot"})
 _INSTALL = "pip install pin example-robot-data-loaders example-robot-data"
 _GROUND_TOL_M = 1e-6
@@ -50,6 +52,7 @@ class RobotModel:
         standing_base_height_m: Height of the base origin above the ground when standing [m]:
             the lowest foot sphere touches z = 0.
         urdf_path: The URDF the model was read from, if any.
+        foot_frames: The URDF's foot frame of each leg (read-only mapping), if read from one.
 
     Equality is identity (``eq=False``): compare fields with numpy tolerances instead.
     """
@@ -62,6 +65,7 @@ class RobotModel:
     foot_radius_m: float
     standing_base_height_m: float
     urdf_path: str | None = None
+    foot_frames: Mapping[str, str] | None = None
 
     def __post_init__(self) -> None:
         def put(name: str, value) -> None:
@@ -108,11 +112,14 @@ class RobotModel:
             )
         if self.urdf_path is not None:
             put("urdf_path", os.fspath(self.urdf_path))
+        if self.foot_frames is not None:
+            put("foot_frames", MappingProxyType(_per_leg(self.foot_frames, "RobotModel.foot_frames")))
 
     def __reduce__(self):
         # MappingProxyType does not pickle; rebuild through __init__ (re-validated, read-only).
         values = {f: getattr(self, f) for f in self.__dataclass_fields__}
         values["legs"] = dict(self.legs)
+        values["foot_frames"] = None if self.foot_frames is None else dict(self.foot_frames)
         return (RobotModel, tuple(values.values()))
 
     def with_overrides(self, mass_kg: float | None = None, inertia_body=None) -> RobotModel:
@@ -135,6 +142,11 @@ class RobotModel:
     def standing_feet_in_base(self) -> dict[str, np.ndarray]:
         """Foot-centre positions in the base frame at the standing configuration [m]."""
         return {n: leg.foot_in_base_standing for n, leg in self.legs.items()}
+
+    @property
+    def leg_length_m(self) -> float:
+        """Mean thigh plus shank of the four legs [m] (HyQ 0.696): the robot's scale."""
+        return float(np.mean([leg.leg_length_m for leg in self.legs.values()]))
 
     @property
     def standing_com_height_m(self) -> float:
@@ -186,7 +198,11 @@ def from_parameters(
         ),
     }
     legs = {
-        n: _make_leg(n, **{**hyq_leg_defaults(n), **{field: v[n] for field, v in given.items()}, **common})
+        n: _make_leg(
+            n,
+            LegModel.from_geometry,
+            **{**hyq_leg_defaults(n), **{field: v[n] for field, v in given.items()}, **common},
+        )
         for n in LEG_NAMES
     }
     radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
@@ -205,8 +221,9 @@ def _import_pinocchio():
 def _leg_joints(pin, model, leg: str, frame: str) -> list[int]:
     """Joint ids (HAA, HFE, KFE) from the free-flyer down to ``frame``; exactly 3 revolute."""
     if not model.existFrame(frame):
-        feet = [f.name for f in model.frames if "foot" in f.name.lower()]
-        raise RobotModelError(f"leg {leg}: foot frame {frame!r} not in the URDF; frames named like a foot: {feet}")
+        raise RobotModelError(
+            f"leg {leg}: foot frame {frame!r} not in the URDF; frames named like a foot: {_auto_foot_frames(pin, model)}"
+        )
     chain, jid = [], model.frames[model.getFrameId(frame)].parentJoint
     while jid > 1:  # 0 is the universe, 1 the free-flyer root joint
         chain.append(jid)
@@ -218,13 +235,14 @@ def _leg_joints(pin, model, leg: str, frame: str) -> list[int]:
         found = [f"{model.names[j]} ({k})" for j, k in zip(chain, kinds)]
         raise RobotModelError(
             f"leg {leg}: expected exactly 3 revolute joints (HAA, HFE, KFE) between the free-flyer base "
-            f"and foot frame {frame!r}, found {found}"
+            f"and foot frame {frame!r}, found {found or 'none'}; footholds models quadrupeds with "
+            "three-joint legs on a floating base"
         )
     return chain
 
 
 def _standing_configuration(pin, model, chains, standing_joints, srdf_path) -> np.ndarray:
-    """q at standing, base at the origin: explicit joints > SRDF "standing" > zero clipped to limits."""
+    """q at standing, base at the origin: explicit joints > SRDF "standing"; None: neither given."""
     q = pin.neutral(model)
     if standing_joints is not None:
         joints = _per_leg(standing_joints, "standing_joints")
@@ -244,55 +262,157 @@ def _standing_configuration(pin, model, chains, standing_joints, srdf_path) -> n
             )
         q = np.array(model.referenceConfigurations["standing"], dtype=float)
     else:
-        q = np.clip(q, model.lowerPositionLimit, model.upperPositionLimit)
+        return None
     q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
     return q
 
 
-def _xml_sphere_at_link_origin(collision: ET.Element) -> float | None:
-    """Radius [m] of a URDF ``<collision>`` sphere centred on its link's origin, else None."""
-    sphere, origin = collision.find("geometry/sphere"), collision.find("origin")
-    xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-    return float(sphere.get("radius")) if sphere is not None and np.allclose(xyz, 0.0) else None
-
-
-def _foot_sphere_radius(pin, model, path: str, frames: dict[str, str]) -> float:
-    """Radius [m] of the collision spheres centred on the foot frames, or 0.0 if there are none."""
-    dirs = [os.path.dirname(os.path.abspath(path))]  # package:// resolves against any ancestor
+def _package_dirs(path: str) -> list[str]:
+    """The URDF's directory and its ancestors: ``package://`` URIs resolve against any of them."""
+    dirs = [os.path.dirname(os.path.abspath(path))]
     while os.path.dirname(dirs[-1]) != dirs[-1]:
         dirs.append(os.path.dirname(dirs[-1]))
+    return dirs
+
+
+def collision_geometry(pin, model, path: str):
+    """The URDF's collision geometry (pinocchio/coal), meshes loaded; None if a mesh is missing."""
     try:
-        geometry = pin.buildGeomFromUrdf(model, path, pin.GeometryType.COLLISION, package_dirs=dirs)
-    except (RuntimeError, ValueError):  # meshes not found: read the foot links' spheres in the XML
-        links = {link.get("name"): link for link in ET.parse(path).getroot().iter("link")}
-        radii = [
-            radius
-            for name in frames.values()
-            for collision in links.get(name, ET.Element("link")).findall("collision")
-            if (radius := _xml_sphere_at_link_origin(collision)) is not None
-        ]
+        return pin.buildGeomFromUrdf(model, path, pin.GeometryType.COLLISION, package_dirs=_package_dirs(path))
+    except (RuntimeError, ValueError):
+        return None
+
+
+def _xml_foot_spheres(path: str, model, frames: dict[str, str]) -> dict[str, tuple[np.ndarray, float]]:
+    """Foot spheres read from the URDF's XML (when meshes cannot be loaded): frame-relative centres."""
+    links = {link.get("name"): link for link in ET.parse(path).getroot().iter("link")}
+    spheres = {}
+    for leg, frame in frames.items():
+        for collision in links.get(frame, ET.Element("link")).findall("collision"):
+            sphere, origin = collision.find("geometry/sphere"), collision.find("origin")
+            if sphere is not None:
+                xyz = origin.get("xyz", "0 0 0") if origin is not None else "0 0 0"
+                placement = model.frames[model.getFrameId(frame)].placement
+                spheres[leg] = (placement.act(np.array([float(v) for v in xyz.split()])), float(sphere.get("radius")))
+                break
+    return spheres
+
+
+def _foot_spheres(pin, model, geometry, frames: dict[str, str]) -> dict[str, tuple[np.ndarray, float]]:
+    """Per leg: the foot sphere's centre in its parent joint's frame [m] and its radius [m].
+
+    A sphere among the foot link's collision shapes is taken as it is. A foot given as a mesh
+    gets the documented rule: radius half the mesh's extent along its link's x axis, centre
+    that far above the mesh's lowest point (its link's z axis) at the mid-point of x and y.
+    """
+    spheres = {}
+    for leg, frame in frames.items():
+        fid = model.getFrameId(frame)
+        shapes = [g for g in geometry.geometryObjects if g.parentFrame == fid]
+        balls = [g for g in shapes if type(g.geometry).__name__ == "Sphere"]
+        meshes = [g for g in shapes if hasattr(g.geometry, "vertices")]
+        if balls:
+            spheres[leg] = (balls[0].placement.translation.copy(), float(balls[0].geometry.radius))
+        elif meshes:
+            vertices = np.array(meshes[0].geometry.vertices(), dtype=float)
+            low, high = vertices.min(axis=0), vertices.max(axis=0)
+            radius = 0.5 * (high[0] - low[0])
+            centre = np.array([0.5 * (low[0] + high[0]), 0.5 * (low[1] + high[1]), low[2] + radius])
+            spheres[leg] = (meshes[0].placement.act(centre), float(radius))
+    return spheres
+
+
+def _auto_foot_frames(pin, model) -> list[str]:
+    """Body frames whose name ends in "foot" (any case): the foot links of most quadruped URDFs."""
+    return [f.name for f in model.frames if f.type == pin.FrameType.BODY and f.name.lower().endswith("foot")]
+
+
+def _legs_by_position(pin, model, frames: list[str]) -> dict[str, str]:
+    """Map four foot frames onto LF/RF/LH/RH by where their HAA joints sit in the base frame."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    named = {}
+    for frame in frames:
+        jid = model.frames[model.getFrameId(frame)].parentJoint
+        while model.parents[jid] > 1:
+            jid = model.parents[jid]
+        x, y = data.oMi[jid].translation[:2]
+        if abs(x) < 1e-6 or abs(y) < 1e-6:
+            raise RobotModelError(
+                f"foot frame {frame!r}: its first joint {model.names[jid]!r} sits at x = {x:.3g}, y = {y:.3g} m in "
+                "the base frame; a quadruped leg must be front or hind (x ≠ 0) and left or right (y ≠ 0); "
+                "pass foot_frames as a mapping {'LF': ..., 'RF': ..., 'LH': ..., 'RH': ...}"
+            )
+        leg = ("L" if y > 0 else "R") + ("F" if x > 0 else "H")
+        if leg in named:
+            raise RobotModelError(
+                f"foot frames {named[leg]!r} and {frame!r} are both on the {leg} side of the base; "
+                "pass foot_frames as a mapping {'LF': ..., 'RF': ..., 'LH': ..., 'RH': ...}"
+            )
+        named[leg] = frame
+    return {leg: named[leg] for leg in LEG_NAMES}
+
+
+def _foot_frames(pin, model, foot_frames, path: str) -> dict[str, str]:
+    """The foot frame of each leg: a mapping as given, four names mapped by position, or found by name."""
+    if isinstance(foot_frames, Mapping):
+        frames = _per_leg(foot_frames, "foot_frames")
     else:
-        feet = [model.frames[model.getFrameId(f)] for f in frames.values()]
-        radii = [
-            float(g.geometry.radius)
-            for foot in feet
-            for g in geometry.geometryObjects
-            if type(g.geometry).__name__ == "Sphere"
-            and g.parentJoint == foot.parentJoint
-            and np.allclose(g.placement.translation, foot.placement.translation, atol=1e-9)
-        ]
-    if not radii:
-        warnings.warn(f"no collision sphere on the foot frames of {path}; using foot_radius_m = 0.0", stacklevel=3)
-        return 0.0
-    if max(radii) - min(radii) > 1e-9:
-        raise RobotModelError(f"foot spheres of {path} differ in radius {sorted(set(radii))} [m]; pass foot_radius_m")
-    return radii[0]
+        if foot_frames is None:
+            names = _auto_foot_frames(pin, model)
+            if len(names) != len(LEG_NAMES):
+                raise RobotModelError(
+                    f"URDF {path!r}: expected four foot links (body frames ending in 'foot'), found {names}; "
+                    "pass foot_frames"
+                )
+        elif isinstance(foot_frames, str) or len(foot_frames) != len(LEG_NAMES):
+            raise RobotModelError(
+                f"foot_frames must map each of {LEG_NAMES} to a frame name, or list four frame names, got {foot_frames!r}"
+            )
+        else:
+            names = [str(f) for f in foot_frames]
+        for frame in names:
+            if not model.existFrame(frame):
+                raise RobotModelError(
+                    f"foot frame {frame!r} not in the URDF; frames named like a foot: {_auto_foot_frames(pin, model)}"
+                )
+        frames = _legs_by_position(pin, model, names)
+    if len(set(frames.values())) != len(LEG_NAMES):
+        raise RobotModelError(f"foot_frames must name four different frames, got {frames}")
+    return frames
+
+
+def _standing_rule(leg: LegModel) -> np.ndarray:
+    """Joints [rad] of the documented standing rule: the foot under the HFE joint, 80 % of the leg down.
+
+    The target is the HFE joint's x and the zero-configuration foot's y, at 0.8 × (thigh +
+    shank) below the HFE joint; of the inverse kinematics' branches the one inside the limits
+    wins, ties going to the knee that points rearwards.
+    """
+    hfe = leg.joint_positions_in_base[1]
+    target = np.array([hfe[0], leg.foot_in_base_zero[1], hfe[2] - 0.8 * leg.leg_length_m])
+    best, best_key = None, None
+    for knee_sign in (-1.0, 1.0):  # seed the standing joints with each knee direction
+        seed = np.clip(np.array([0.0, 0.0, knee_sign]), leg.joint_lower_rad, leg.joint_upper_rad)
+        trial = dataclasses.replace(
+            leg, standing_joints_rad=seed, foot_in_base_standing=leg_forward_kinematics(leg, seed)
+        )
+        q, ok = leg_inverse_kinematics(trial, target)
+        if np.any(np.isnan(q)):
+            continue
+        knee_x = leg_knee_position(trial, q)[0] - target[0]
+        key = (not bool(ok), knee_x > 0.0)
+        if best_key is None or key < best_key:
+            best, best_key = q, key
+    if best is None:
+        raise RobotModelError("no standing pose: the foot cannot reach 80 % of the leg length below the HFE joint")
+    return np.clip(best, leg.joint_lower_rad, leg.joint_upper_rad)
 
 
 def from_urdf(
     path,
     *,
-    foot_frames: Mapping[str, str] | None = None,
+    foot_frames=None,
     name: str | None = None,
     standing_joints: Mapping | None = None,
     foot_radius_m: float | None = None,
@@ -302,21 +422,26 @@ def from_urdf(
 
     Args:
         path: URDF file.
-        foot_frames: Foot frame per leg (default ``DEFAULT_FOOT_FRAMES``); the frame is the foot
-            sphere centre.
+        foot_frames: The foot frame of each leg: a mapping ``{"LF": ..., "RF": ..., "LH": ...,
+            "RH": ...}``; or four frame names, put on the legs by where their hips are (front:
+            x > 0, left: y > 0 in the base frame); or None (default): the four body frames
+            whose name ends in "foot". The frame is the foot sphere centre.
         name: Robot name (default: the URDF's).
         standing_joints: (HAA, HFE, KFE) per leg [rad]. Takes precedence over ``srdf_path``.
         foot_radius_m: Foot radius [m] (default: the foot collision sphere, else 0.0).
         srdf_path: SRDF whose group_state "standing" gives the standing joints if
-            ``standing_joints`` is None; with neither, zero clipped into the limits is used.
+            ``standing_joints`` is None. With neither, each foot stands under its HFE joint at
+            80 % of thigh plus shank below it (the knee as the limits allow, else rearwards).
 
-    Joints are matched to legs by name through the kinematic tree, never by position in q
-    (pinocchio orders HyQ's joints lf, lh, rf, rh). Mass is ``pin.computeTotalMass``, the
-    composite inertia ``pin.ccrba(...).Ig`` and the CoM ``pin.centerOfMass`` at standing.
+    Each leg must be three revolute joints from the base to its foot frame; their positions
+    and axes at q = 0, the limits (position, effort, velocity) and the foot are read from the
+    model. Joints are matched to legs through the kinematic tree, never by position in q.
+    Mass is ``pin.computeTotalMass``, the composite inertia ``pin.ccrba(...).Ig`` and the CoM
+    ``pin.centerOfMass`` at standing.
 
     Raises:
-        RobotModelError: unreadable file, a missing foot frame, a leg that is not 3 revolute
-            joints, or a leg geometry that :func:`leg_forward_kinematics` cannot represent.
+        RobotModelError: unreadable file, a missing foot frame, not four legs, or a leg that is
+            not 3 revolute joints between the free-flyer base and its foot.
     """
     pin = _import_pinocchio()
     path = os.fspath(path)
@@ -326,61 +451,85 @@ def from_urdf(
         model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
     except (RuntimeError, ValueError) as exc:
         raise RobotModelError(f"URDF {path!r} cannot be parsed by pinocchio: {exc}") from exc
-    if foot_frames is not None and not isinstance(foot_frames, Mapping):
-        raise RobotModelError(f"foot_frames must map each of {LEG_NAMES} to a frame name, got {foot_frames!r}")
-    frames = _per_leg(DEFAULT_FOOT_FRAMES if foot_frames is None else foot_frames, "foot_frames")
-    if len(set(frames.values())) != len(LEG_NAMES):
-        raise RobotModelError(f"foot_frames must name four different frames, got {frames}")
+    frames = _foot_frames(pin, model, foot_frames, path)
     chains = {leg: _leg_joints(pin, model, leg, frames[leg]) for leg in LEG_NAMES}
     foot_ids = {leg: model.getFrameId(frames[leg]) for leg in LEG_NAMES}
+    geometry = collision_geometry(pin, model, path)
+    spheres = (
+        _xml_foot_spheres(path, model, frames) if geometry is None else _foot_spheres(pin, model, geometry, frames)
+    )
+    if len(spheres) < len(LEG_NAMES):
+        warnings.warn(
+            f"no collision sphere or mesh on the foot links of {path}; the foot frames are the foot centres",
+            stacklevel=2,
+        )
+        spheres = {leg: (model.frames[fid].placement.translation.copy(), 0.0) for leg, fid in foot_ids.items()}
+    radii = sorted({round(radius, 9) for _, radius in spheres.values()})
+    if len(radii) > 1 and foot_radius_m is None:
+        raise RobotModelError(f"foot spheres of {path} differ in radius {radii} [m]; pass foot_radius_m")
+    kfe = {leg: chains[leg][-1] for leg in LEG_NAMES}
     data = model.createData()
 
-    def feet_in_base(q) -> dict[str, np.ndarray]:
-        pin.framesForwardKinematics(model, data, q)
-        return {leg: data.oMf[fid].translation.copy() for leg, fid in foot_ids.items()}
+    def foot_centres(q) -> dict[str, np.ndarray]:
+        pin.forwardKinematics(model, data, q)
+        return {leg: data.oMi[kfe[leg]].act(spheres[leg][0]) for leg in LEG_NAMES}
 
-    # Geometry at the zero configuration: hips and the joint axes in the base frame.
+    # The chain at the zero configuration: joint positions and axes, the foot, in the base frame.
     q_zero = pin.neutral(model)
+    zero_feet = foot_centres(q_zero)
     pin.computeJointJacobians(model, data, q_zero)
     iq = {leg: [model.joints[j].idx_q for j in chain] for leg, chain in chains.items()}  # by name, not order
     iv = {leg: [model.joints[j].idx_v for j in chain] for leg, chain in chains.items()}
+    chain_fields = {
+        leg: {
+            "joint_positions_in_base": [data.oMi[j].translation.copy() for j in chains[leg]],
+            "joint_axes_in_base": [
+                pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[3:, v].copy()
+                for j, v in zip(chains[leg], iv[leg])
+            ],
+            "foot_in_base_zero": zero_feet[leg],
+            "joint_lower_rad": model.lowerPositionLimit[iq[leg]],
+            "joint_upper_rad": model.upperPositionLimit[iq[leg]],
+            "torque_limit_nm": model.effortLimit[iv[leg]],
+            "velocity_limit_rad_s": model.velocityLimit[iv[leg]],
+        }
+        for leg in LEG_NAMES
+    }
     q_stand = _standing_configuration(pin, model, chains, standing_joints, srdf_path)
-    legs = {}
-    for leg, (haa, hfe, kfe) in chains.items():
-        axes = [
-            pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[3:, v] for j, v in zip(chains[leg], iv[leg])
-        ]
-        legs[leg] = _make_leg(
-            leg,
-            hip_in_base=data.oMi[haa].translation.copy(),
-            haa_to_hfe_m=float(np.linalg.norm(model.jointPlacements[hfe].translation)),
-            upper_leg_m=float(np.linalg.norm(model.jointPlacements[kfe].translation)),
-            lower_leg_m=float(np.linalg.norm(model.frames[foot_ids[leg]].placement.translation)),
-            # A wrong axis (e.g. HAA about y) gets some sign here and fails the FK check below.
-            joint_axis_signs=[np.copysign(1.0, axes[0][0]), np.copysign(1.0, axes[1][1]), np.copysign(1.0, axes[2][1])],
-            joint_lower_rad=model.lowerPositionLimit[iq[leg]],
-            joint_upper_rad=model.upperPositionLimit[iq[leg]],
-            torque_limit_nm=model.effortLimit[iv[leg]],
-            velocity_limit_rad_s=model.velocityLimit[iv[leg]],
-            standing_joints_rad=q_stand[iq[leg]],
-        )
-    # The analytic FK must reproduce the URDF, not only at standing: check two more postures.
-    q_mid = 0.7 * model.lowerPositionLimit + 0.3 * model.upperPositionLimit
+    if q_stand is None:  # the documented rule, leg by leg
+        q_stand = q_zero.copy()
+        for leg in LEG_NAMES:
+            zero_leg = _make_leg(
+                leg,
+                LegModel.from_chain,
+                standing_joints_rad=np.clip(
+                    np.zeros(3), chain_fields[leg]["joint_lower_rad"], chain_fields[leg]["joint_upper_rad"]
+                ),
+                **chain_fields[leg],
+            )
+            q_stand[iq[leg]] = _standing_rule(zero_leg)
+    legs = {
+        leg: _make_leg(leg, LegModel.from_chain, standing_joints_rad=q_stand[iq[leg]], **chain_fields[leg])
+        for leg in LEG_NAMES
+    }
+    # The chain model must reproduce pinocchio's foot positions, not only at standing.
+    q_mid = 0.7 * np.clip(model.lowerPositionLimit, -np.pi, np.pi) + 0.3 * np.clip(
+        model.upperPositionLimit, -np.pi, np.pi
+    )
     q_mid[:7] = q_zero[:7]
-    for q in (q_stand, q_zero, q_mid):
-        for leg, p_pin in feet_in_base(q).items():
-            error_m = float(np.max(np.abs(leg_forward_kinematics(legs[leg], q[iq[leg]]) - p_pin)))
+    for q in (q_stand, q_mid):
+        for leg, centre in foot_centres(q).items():
+            error_m = float(np.max(np.abs(leg_forward_kinematics(legs[leg], q[iq[leg]]) - centre)))
             if error_m > 1e-6:
                 raise RobotModelError(
-                    f"leg {leg}: the URDF geometry is not a HyQ-type leg (HAA about base x, HFE/KFE about y, "
-                    f"segments along -z at q = 0); leg_forward_kinematics is off by {error_m:.3g} m at q = {q[iq[leg]].tolist()}"
+                    f"leg {leg}: the chain model is off pinocchio's foot by {error_m:.3g} m at q = {q[iq[leg]].tolist()}"
                 )
-    feet_standing = feet_in_base(q_stand)
+    feet_standing = foot_centres(q_stand)
     pin.ccrba(model, data, q_stand, np.zeros(model.nv))
     inertia_body = data.Ig.inertia.copy()
     com_in_base = pin.centerOfMass(model, data, q_stand).copy()
     if foot_radius_m is None:
-        foot_radius_m = _foot_sphere_radius(pin, model, path, frames)
+        foot_radius_m = radii[0]
     radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
     base_height_m = radius - min(p[2] for p in feet_standing.values())
     return RobotModel(
@@ -392,22 +541,5 @@ def from_urdf(
         radius,
         base_height_m,
         urdf_path=path,
+        foot_frames=frames,
     )
-
-
-@functools.lru_cache(maxsize=1)
-def hyq() -> RobotModel:
-    """HyQ from example-robot-data (URDF + SRDF "standing" posture), built once and cached."""
-    try:
-        import example_robot_data  # heavy: imported at the first robot model
-    except ImportError as exc:
-        raise RobotModelError(f"the HyQ model needs example-robot-data: {_INSTALL}") from exc
-    robot = example_robot_data.load("hyq")
-    standing = {
-        leg: [
-            robot.q0[robot.model.joints[robot.model.getJointId(f"{leg.lower()}_{j}_joint")].idx_q]
-            for j in ("haa", "hfe", "kfe")
-        ]
-        for leg in LEG_NAMES
-    }
-    return from_urdf(robot.urdf, name="hyq", standing_joints=standing)

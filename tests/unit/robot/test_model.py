@@ -12,7 +12,17 @@ import numpy as np
 import pytest
 
 from footholds import RobotModelError
-from footholds.robot import LEG_NAMES, LegModel, RobotModel, from_parameters, from_urdf, hyq
+from footholds.robot import (
+    LEG_NAMES,
+    LegModel,
+    RobotModel,
+    from_parameters,
+    from_urdf,
+    hyq,
+    leg_forward_kinematics,
+    leg_inverse_kinematics,
+    load,
+)
 from helpers import SIGN_X, SIGN_Y, SRC_DIR
 
 pytest.importorskip("pinocchio")
@@ -128,12 +138,23 @@ def test_from_urdf_rejects_a_leg_without_three_revolute_joints_and_names_it(robo
         from_urdf(path)
 
 
-def test_from_urdf_rejects_a_leg_the_analytic_kinematics_cannot_represent(robot, tmp_path):
-    # Turn LH's HFE axis from base y to base z: still 3 revolute joints, no longer HyQ-type.
+def test_from_urdf_reads_a_leg_of_another_layout_and_solves_it_numerically(robot, tmp_path, pinocchio_model):
+    # Turn LH's HFE axis from base y to base z: still 3 revolute joints, no closed form any more.
     old = '<origin rpy="1.57079632679 0 0" xyz="0.08 0 0"/>\n    <parent link="lh_hipassembly"/>'
     path = _edited_urdf(robot, tmp_path, old, old.replace('rpy="1.57079632679 0 0"', 'rpy="0 0 0"'))
-    with pytest.raises(RobotModelError, match="leg LH: the URDF geometry is not a HyQ-type leg"):
-        from_urdf(path, foot_radius_m=0.02)
+    model = from_urdf(
+        path, foot_radius_m=0.02, standing_joints={n: leg.standing_joints_rad for n, leg in robot.legs.items()}
+    )
+    leg = model.legs["LH"]
+    assert not leg.closed_form and model.legs["LF"].closed_form
+    rng = np.random.default_rng(3)
+    q = rng.uniform(leg.joint_lower_rad + 0.1, leg.joint_upper_rad - 0.1, (40, 3))
+    joints, reachable = leg_inverse_kinematics(leg, leg_forward_kinematics(leg, q))
+    assert reachable.mean() > 0.9
+    np.testing.assert_allclose(
+        leg_forward_kinematics(leg, joints[reachable]), leg_forward_kinematics(leg, q[reachable]), atol=1e-8
+    )
+    assert np.all((joints[reachable] >= leg.joint_lower_rad) & (joints[reachable] <= leg.joint_upper_rad))
 
 
 def test_from_urdf_names_the_srdf_postures_when_standing_is_missing(robot, tmp_path):
@@ -165,7 +186,7 @@ def test_from_urdf_without_a_standing_posture_stays_inside_the_joint_limits(robo
 def test_hyq_without_example_robot_data_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "example_robot_data", None)
     with pytest.raises(RobotModelError, match="pip install pin example-robot-data-loaders example-robot-data"):
-        hyq.__wrapped__()
+        load.__wrapped__("hyq")
 
 
 def test_importing_the_robot_package_does_not_import_pinocchio():
@@ -246,7 +267,7 @@ def test_model_arrays_and_legs_are_read_only(robot):
     arrays = [robot.inertia_body, robot.com_in_base]
     for leg in robot.legs.values():
         arrays += [getattr(leg, f) for f in LEG_FIELDS if isinstance(getattr(leg, f), np.ndarray)]
-    assert len(arrays) == 2 + 4 * 8
+    assert len(arrays) == 2 + 4 * 9
     for arr in arrays:
         with pytest.raises(ValueError):
             arr[0] = 1.0

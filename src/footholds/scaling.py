@@ -1,0 +1,174 @@
+"""Defaults derived from the robot: every HyQ number of the paper, scaled by a documented rule.
+
+The paper's numbers are HyQ's (leg length 0.696 m, foot radius 0.02175 m, 86.8 kg): a 4 s crawl
+of 0.2 m steps, f_max 1500 N, a 15 × 15 patch of 2 cm cells, 8 cm stairs. For another robot each
+is scaled from HyQ's by the robot's own leg length ``L`` (thigh plus shank), foot radius ``r``,
+mass ``m`` and torque limits — never by its name. With ``s = L / 0.696``:
+
+* **gait timing** (Froude similarity, equal ``v² / (g L)``): periods ``× √s`` (crawl 4 s, trot
+  0.6 s), duty factors unchanged, step length ``× s`` (0.2 m), so the speed is ``× √s``;
+* **f_max**: the smaller of (a) the vertical force the legs' torque limits bear at the standing
+  pose through the stance Jacobian (``min_j τ_max,j / |J_zj|``, the weakest leg), times the paper's
+  HyQ ratio 1500 N / 648.94 N, and (b) the paper's HyQ multiple of the weight, 1500 N / (86.774 kg
+  g) = 1.76 m g (URDF effort limits are sometimes placeholders, e.g. Solo-12's 1000 N m);
+* **patch**: cells of ``2 cm × r / 0.02175`` (a foot covers about two), spanning ``±0.14 m × s``
+  (the odd number of cells that covers it);
+* **geometric thresholds**: those about the foot (edge margin 4 cm, footprint 3 cm, height range
+  2 cm, swing clearance 3 cm) ``× r / 0.02175``; those about the leg (shin clearance 3 cm, shin
+  foot exclusion 5 cm, swing apex 10 cm) ``× s``;
+* **stairs**: step height 8 cm, tread 30 cm, landing 60 cm, first riser at 0.8 m and the walk's
+  start at 0.35 m, all ``× s``.
+
+For HyQ every rule returns the paper's number, so HyQ's results do not change.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ProblemError
+from .gait import Gait, crawl, trot
+from .robot import RobotModel, leg_jacobian
+from .selection.geometric import GeometricSettings
+from .terrain import Terrain, scenario
+from .terrain.scenarios import STAIRS_START_X_M, StairsTerrain
+
+#: HyQ's reference numbers (example-robot-data URDF and the paper).
+HYQ_LEG_LENGTH_M = 0.696
+HYQ_FOOT_RADIUS_M = 0.02175
+HYQ_MASS_KG = 86.774
+HYQ_MAX_NORMAL_FORCE_N = 1500.0
+HYQ_TORQUE_LIMITED_FORCE_N = 648.94
+"""The vertical force [N] HyQ's 150 N m joints bear at its standing pose (its weakest joint)."""
+
+_GRAVITY = 9.81
+_HYQ_PATCH_HALF_WIDTH_M = 0.14
+_HYQ_CELL_M = 0.02
+
+
+def torque_limited_force_n(robot: RobotModel) -> float:
+    """The largest vertical foot force [N] every leg bears at standing within its torque limits.
+
+    ``τ = Jᵀ f``: a vertical force ``F`` asks ``F |J_zj|`` of joint j, so a leg bears
+    ``min_j τ_max,j / |J_zj|``; the robot, the weakest of its legs.
+    """
+    forces = []
+    for leg in robot.legs.values():
+        vertical = np.abs(leg_jacobian(leg, leg.standing_joints_rad)[2])
+        forces.append(float(np.min(leg.torque_limit_nm / np.maximum(vertical, 1e-9))))
+    return min(forces)
+
+
+@dataclass(frozen=True)
+class RobotDefaults:
+    """The defaults of one robot (see the module for the rule behind each).
+
+    Attributes:
+        robot_name: The robot they were derived for.
+        length_scale: ``L / 0.696`` (leg length over HyQ's).
+        foot_scale: ``r / 0.02175`` (foot radius over HyQ's).
+        max_normal_force_n: f_max of the transition-feasibility problems [N].
+        crawl_period_s, trot_period_s: Gait periods [s] (duty factors are HyQ's: 0.9, 0.6).
+        step_length_m: Crawl step per period [m]; ``velocity_m_s`` = step / crawl period.
+        patch_cells, patch_resolution_m: The foothold patch (odd cells per side, cell size [m]).
+        geometric: The thresholds of the geometric checks.
+        stairs_step_height_m, stairs_tread_m: The built-in stairs scaled to the robot [m].
+        stairs_start_x_m: Where a walk over those stairs starts (base x [m]).
+    """
+
+    robot_name: str
+    length_scale: float
+    foot_scale: float
+    max_normal_force_n: float
+    crawl_period_s: float
+    trot_period_s: float
+    step_length_m: float
+    patch_cells: int
+    patch_resolution_m: float
+    geometric: GeometricSettings
+    stairs_step_height_m: float
+    stairs_tread_m: float
+    stairs_start_x_m: float
+
+    @property
+    def velocity_m_s(self) -> float:
+        """Crawl speed [m/s]: one step per period (HyQ 0.05)."""
+        return self.step_length_m / self.crawl_period_s
+
+    def gait(self, name: str = "crawl") -> Gait:
+        """The built-in gait ``name`` ("crawl" or "trot") with this robot's period."""
+        if name == "crawl":
+            return crawl(period_s=self.crawl_period_s)
+        if name == "trot":
+            return trot(period_s=self.trot_period_s)
+        raise ProblemError("gait", f"unknown gait {name!r}; allowed: ['crawl', 'trot']")
+
+    def stairs(self, step_height_m: float | None = None, tread_m: float | None = None) -> StairsTerrain:
+        """The paper's stairs scaled to the robot; ``step_height_m`` / ``tread_m`` [m] override."""
+        s = self.length_scale
+        return StairsTerrain(
+            step_height_m=self.stairs_step_height_m if step_height_m is None else step_height_m,
+            tread_m=self.stairs_tread_m if tread_m is None else tread_m,
+            landing_m=0.60 * s,
+            start_x_m=0.8 * s,
+        )
+
+    def scenario(self, name: str, **params) -> Terrain:
+        """Built-in terrain ``name``; the stairs scaled to the robot unless ``params`` say otherwise."""
+        if name != "stairs":
+            return scenario(name, **params)
+        s = self.length_scale
+        scaled = {
+            "step_height_m": self.stairs_step_height_m,
+            "tread_m": self.stairs_tread_m,
+            "landing_m": 0.60 * s,
+            "start_x_m": 0.8 * s,
+        }
+        return scenario("stairs", **{**scaled, **{k: v for k, v in params.items() if v is not None}})
+
+
+def robot_defaults(robot: RobotModel) -> RobotDefaults:
+    """The defaults derived from ``robot`` by the rules of this module (HyQ: the paper's)."""
+    if not isinstance(robot, RobotModel):
+        raise ProblemError("robot", f"must be a RobotModel (footholds.robot.load), got {type(robot).__name__}")
+    s = robot.leg_length_m / HYQ_LEG_LENGTH_M
+    r = (robot.foot_radius_m if robot.foot_radius_m > 0.0 else HYQ_FOOT_RADIUS_M * s) / HYQ_FOOT_RADIUS_M
+    by_torque = HYQ_MAX_NORMAL_FORCE_N * torque_limited_force_n(robot) / HYQ_TORQUE_LIMITED_FORCE_N
+    by_weight = HYQ_MAX_NORMAL_FORCE_N * robot.mass_kg / HYQ_MASS_KG
+    resolution = _round(_HYQ_CELL_M * r)
+    half_cells = math.ceil(_HYQ_PATCH_HALF_WIDTH_M * s / resolution - 1e-9)
+    base = GeometricSettings()
+    geometric = dataclasses.replace(
+        base,
+        edge_margin_m=_round(base.edge_margin_m * r),
+        footprint_radius_m=_round(base.footprint_radius_m * r),
+        max_height_range_m=_round(base.max_height_range_m * r),
+        swing_clearance_m=_round(base.swing_clearance_m * r),
+        shin_clearance_m=_round(base.shin_clearance_m * s),
+        shin_foot_exclusion_m=_round(base.shin_foot_exclusion_m * s),
+        step_height_m=_round(base.step_height_m * s),
+    )
+    return RobotDefaults(
+        robot_name=robot.name,
+        length_scale=s,
+        foot_scale=r,
+        max_normal_force_n=_round(min(by_torque, by_weight), 1e-1),
+        crawl_period_s=_round(4.0 * math.sqrt(s), 1e-2),
+        trot_period_s=_round(0.6 * math.sqrt(s), 1e-2),
+        step_length_m=_round(0.2 * s),
+        patch_cells=2 * half_cells + 1,
+        patch_resolution_m=resolution,
+        geometric=geometric,
+        stairs_step_height_m=_round(0.08 * s),
+        stairs_tread_m=_round(0.30 * s),
+        stairs_start_x_m=_round(STAIRS_START_X_M * s),
+    )
+
+
+def _round(value: float, step: float = 1e-3) -> float:
+    """``value`` to a multiple of ``step`` (mm by default): defaults that read well in files."""
+    return round(round(value / step) * step, 10)
