@@ -5,6 +5,7 @@
 """
 
 from .catalog import DEFAULT_ROBOT, ROBOTS, hyq, load
+from .defaults import RobotDefaults, robot_defaults
 from .kinematics import (
     LegModel,
     hyq_leg_defaults,
@@ -27,6 +28,7 @@ __all__ = [
     "LEG_NAMES",
     "ROBOTS",
     "LegModel",
+    "RobotDefaults",
     "RobotModel",
     "from_parameters",
     "from_urdf",
@@ -37,4 +39,5 @@ __all__ = [
     "leg_jacobian",
     "leg_knee_position",
     "load",
+    "robot_defaults",
 ]

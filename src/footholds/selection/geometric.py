@@ -31,7 +31,8 @@ import numpy.typing as npt
 from ..errors import ProblemError
 from ..feasibility.model.dynamics import rotation_zyx
 from ..planning.nominal import planar
-from ..robot import RobotModel
+from ..robot import RobotModel, robot_defaults
+from ..robot.defaults import round_to
 from ..robot.kinematics import (
     leg_forward_kinematics,
     leg_inverse_kinematics,
@@ -129,6 +130,27 @@ class GeometricSettings:
                 getattr(self, f.name), f"settings.{f.name}", low=low, low_open=low_open, high=high, integer=integer
             )
             object.__setattr__(self, f.name, value)
+
+    @classmethod
+    def for_robot(cls, robot: RobotModel) -> GeometricSettings:
+        """The defaults scaled to ``robot`` (:func:`footholds.robot.robot_defaults`): the foot's
+        thresholds (edge margin, footprint, height range, swing clearance) by its foot radius over
+        HyQ's, the leg's (shin clearance, shin foot exclusion, swing apex) by its leg length over
+        HyQ's. HyQ gets the defaults."""
+        scales = robot_defaults(robot)
+        r, s = scales.foot_scale, scales.length_scale
+        base = cls()
+        return cls(
+            **{
+                **{f.name: getattr(base, f.name) for f in fields(cls)},
+                **{name: round_to(getattr(base, name) * r) for name in _FOOT_SCALED},
+                **{name: round_to(getattr(base, name) * s) for name in _LEG_SCALED},
+            }
+        )
+
+
+_FOOT_SCALED = ("edge_margin_m", "footprint_radius_m", "max_height_range_m", "swing_clearance_m")
+_LEG_SCALED = ("shin_clearance_m", "shin_foot_exclusion_m", "step_height_m")
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,5 +1,8 @@
 """Defaults derived from the robot: every HyQ number of the paper, scaled by a documented rule.
 
+The geometric thresholds are scaled by :meth:`footholds.selection.GeometricSettings.for_robot`
+with the same factors.
+
 The paper's numbers are HyQ's (leg length 0.696 m, foot radius 0.02175 m, 86.8 kg): a 4 s crawl
 of 0.2 m steps, f_max 1500 N, a 15 × 15 patch of 2 cm cells, 8 cm stairs. For another robot each
 is scaled from HyQ's by the robot's own leg length ``L`` (thigh plus shank), foot radius ``r``,
@@ -24,18 +27,18 @@ For HyQ every rule returns the paper's number, so HyQ's results do not change.
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ProblemError
-from .gait import Gait, crawl, trot
-from .robot import RobotModel, leg_jacobian
-from .selection.geometric import GeometricSettings
-from .terrain import Terrain, scenario
-from .terrain.scenarios import STAIRS_START_X_M, StairsTerrain
+from ..errors import ProblemError
+from ..gait import Gait, crawl, trot
+from ..terrain import Terrain, scenario
+from ..terrain.scenarios import STAIRS_START_X_M, StairsTerrain
+from .kinematics import leg_jacobian
+from .model import RobotModel
 
 #: HyQ's reference numbers (example-robot-data URDF and the paper).
 HYQ_LEG_LENGTH_M = 0.696
@@ -75,7 +78,6 @@ class RobotDefaults:
         crawl_period_s, trot_period_s: Gait periods [s] (duty factors are HyQ's: 0.9, 0.6).
         step_length_m: Crawl step per period [m]; ``velocity_m_s`` = step / crawl period.
         patch_cells, patch_resolution_m: The foothold patch (odd cells per side, cell size [m]).
-        geometric: The thresholds of the geometric checks.
         stairs_step_height_m, stairs_tread_m: The built-in stairs scaled to the robot [m].
         stairs_start_x_m: Where a walk over those stairs starts (base x [m]).
     """
@@ -89,7 +91,6 @@ class RobotDefaults:
     step_length_m: float
     patch_cells: int
     patch_resolution_m: float
-    geometric: GeometricSettings
     stairs_step_height_m: float
     stairs_tread_m: float
     stairs_start_x_m: float
@@ -135,40 +136,33 @@ def robot_defaults(robot: RobotModel) -> RobotDefaults:
     """The defaults derived from ``robot`` by the rules of this module (HyQ: the paper's)."""
     if not isinstance(robot, RobotModel):
         raise ProblemError("robot", f"must be a RobotModel (footholds.robot.load), got {type(robot).__name__}")
+    return _derived(robot)
+
+
+@functools.lru_cache(maxsize=32)
+def _derived(robot: RobotModel) -> RobotDefaults:
     s = robot.leg_length_m / HYQ_LEG_LENGTH_M
     r = (robot.foot_radius_m if robot.foot_radius_m > 0.0 else HYQ_FOOT_RADIUS_M * s) / HYQ_FOOT_RADIUS_M
     by_torque = HYQ_MAX_NORMAL_FORCE_N * torque_limited_force_n(robot) / HYQ_TORQUE_LIMITED_FORCE_N
     by_weight = HYQ_MAX_NORMAL_FORCE_N * robot.mass_kg / HYQ_MASS_KG
-    resolution = _round(_HYQ_CELL_M * r)
+    resolution = round_to(_HYQ_CELL_M * r)
     half_cells = math.ceil(_HYQ_PATCH_HALF_WIDTH_M * s / resolution - 1e-9)
-    base = GeometricSettings()
-    geometric = dataclasses.replace(
-        base,
-        edge_margin_m=_round(base.edge_margin_m * r),
-        footprint_radius_m=_round(base.footprint_radius_m * r),
-        max_height_range_m=_round(base.max_height_range_m * r),
-        swing_clearance_m=_round(base.swing_clearance_m * r),
-        shin_clearance_m=_round(base.shin_clearance_m * s),
-        shin_foot_exclusion_m=_round(base.shin_foot_exclusion_m * s),
-        step_height_m=_round(base.step_height_m * s),
-    )
     return RobotDefaults(
         robot_name=robot.name,
         length_scale=s,
         foot_scale=r,
-        max_normal_force_n=_round(min(by_torque, by_weight), 1e-1),
-        crawl_period_s=_round(4.0 * math.sqrt(s), 1e-2),
-        trot_period_s=_round(0.6 * math.sqrt(s), 1e-2),
-        step_length_m=_round(0.2 * s),
+        max_normal_force_n=round_to(min(by_torque, by_weight), 1e-1),
+        crawl_period_s=round_to(4.0 * math.sqrt(s), 1e-2),
+        trot_period_s=round_to(0.6 * math.sqrt(s), 1e-2),
+        step_length_m=round_to(0.2 * s),
         patch_cells=2 * half_cells + 1,
         patch_resolution_m=resolution,
-        geometric=geometric,
-        stairs_step_height_m=_round(0.08 * s),
-        stairs_tread_m=_round(0.30 * s),
-        stairs_start_x_m=_round(STAIRS_START_X_M * s),
+        stairs_step_height_m=round_to(0.08 * s),
+        stairs_tread_m=round_to(0.30 * s),
+        stairs_start_x_m=round_to(STAIRS_START_X_M * s),
     )
 
 
-def _round(value: float, step: float = 1e-3) -> float:
+def round_to(value: float, step: float = 1e-3) -> float:
     """``value`` to a multiple of ``step`` (mm by default): defaults that read well in files."""
     return round(round(value / step) * step, 10)
