@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import RobotModelError
 from ..legs import LEGS
+from .collision import Capsule
 
 LEG_NAMES = LEGS
 """The legs, named as in the paper (:data:`footholds.legs.LEGS`): left/right front, left/right hind."""
@@ -123,6 +124,8 @@ class LegModel:
         standing_joints_rad: Standing configuration [rad], inside the limits.
         foot_in_base_standing: Foot centre in the base frame at the standing configuration [m];
             must equal ``leg_forward_kinematics(leg, standing_joints_rad)``.
+        capsules: The leg's collision capsules (:mod:`footholds.robot.collision`): thigh and
+            shank, or none for a leg built without them.
 
     Build one from a URDF with :func:`footholds.robot.from_urdf`, or from HyQ-type segment
     lengths with :meth:`from_geometry`. Equality is identity (``eq=False``).
@@ -137,6 +140,7 @@ class LegModel:
     velocity_limit_rad_s: np.ndarray
     standing_joints_rad: np.ndarray
     foot_in_base_standing: np.ndarray
+    capsules: tuple[Capsule, ...] = ()
 
     def __post_init__(self) -> None:
         def put(name: str, value) -> None:
@@ -174,6 +178,12 @@ class LegModel:
         for name in ("torque_limit_nm", "velocity_limit_rad_s"):
             if not np.all(getattr(self, name) > 0.0):
                 raise RobotModelError(f"LegModel.{name} must be > 0, got {getattr(self, name).tolist()}")
+        capsules = tuple(self.capsules)
+        if not all(isinstance(c, Capsule) for c in capsules):
+            raise RobotModelError(
+                f"LegModel.capsules must be Capsule objects, got {[type(c).__name__ for c in capsules]}"
+            )
+        put("capsules", capsules)
         tol = 1e-9
         q = self.standing_joints_rad
         if np.any(q < self.joint_lower_rad - tol) or np.any(q > self.joint_upper_rad + tol):
@@ -347,6 +357,27 @@ def leg_knee_position(leg: LegModel, joints_rad) -> np.ndarray:
 def leg_joint_positions(leg: LegModel, joints_rad) -> np.ndarray:
     """HAA, HFE, KFE and foot-centre positions in the base frame [m], shape ``(4, ..., 3)``."""
     return _chain_points(leg.joint_positions_in_base, leg.joint_axes_in_base, leg.foot_in_base_zero, joints_rad)
+
+
+def link_points(leg: LegModel, joint_index: int, points_in_base_zero, joints_rad) -> np.ndarray:
+    """Points fixed to the link that joint ``joint_index`` (0 HAA, 1 HFE, 2 KFE) turns, given at
+    q = 0 in the base frame [m], moved to ``joints_rad``: shape ``(..., M, 3)`` for M points."""
+    q = np.asarray(joints_rad, dtype=float)[..., None, :]
+    x = np.asarray(points_in_base_zero, dtype=float)
+    positions, axes = leg.joint_positions_in_base, leg.joint_axes_in_base
+    moved = x - positions[joint_index]
+    for i in range(joint_index, 0, -1):
+        moved = (positions[i] - positions[i - 1]) + _rotate(axes[i], q[..., i], moved)
+    return positions[0] + _rotate(axes[0], q[..., 0], moved)
+
+
+def capsule_segments(leg: LegModel, joints_rad) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """Each capsule's axis end points [m] at ``joints_rad`` (shape ``(..., 3)`` each) and radius [m]."""
+    out = []
+    for capsule in leg.capsules:
+        ends = link_points(leg, capsule.joint_index, [capsule.start_in_base_zero, capsule.end_in_base_zero], joints_rad)
+        out.append((ends[..., 0, :], ends[..., 1, :], capsule.radius_m))
+    return out
 
 
 def leg_jacobian(leg: LegModel, joints_rad) -> np.ndarray:

@@ -18,6 +18,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import RobotModelError
+from .collision import DEFAULT_RADII_M, LINKS, Capsule, box_points, capsule_axes, cylinder_points, fit_capsule
 from .kinematics import (
     LEG_NAMES,
     LegModel,
@@ -53,6 +54,8 @@ class RobotModel:
             the lowest foot sphere touches z = 0.
         urdf_path: The URDF the model was read from, if any.
         foot_frames: The URDF's foot frame of each leg (read-only mapping), if read from one.
+        joint_names: The URDF's (HAA, HFE, KFE) joint names of each leg, if read from one.
+        base_link: The URDF's root link (the free-flyer body), if read from one.
 
     Equality is identity (``eq=False``): compare fields with numpy tolerances instead.
     """
@@ -66,6 +69,8 @@ class RobotModel:
     standing_base_height_m: float
     urdf_path: str | None = None
     foot_frames: Mapping[str, str] | None = None
+    joint_names: Mapping[str, tuple[str, str, str]] | None = None
+    base_link: str | None = None
 
     def __post_init__(self) -> None:
         def put(name: str, value) -> None:
@@ -114,12 +119,16 @@ class RobotModel:
             put("urdf_path", os.fspath(self.urdf_path))
         if self.foot_frames is not None:
             put("foot_frames", MappingProxyType(_per_leg(self.foot_frames, "RobotModel.foot_frames")))
+        if self.joint_names is not None:
+            names = _per_leg(self.joint_names, "RobotModel.joint_names")
+            put("joint_names", MappingProxyType({leg: tuple(str(n) for n in names[leg]) for leg in LEG_NAMES}))
 
     def __reduce__(self):
         # MappingProxyType does not pickle; rebuild through __init__ (re-validated, read-only).
         values = {f: getattr(self, f) for f in self.__dataclass_fields__}
         values["legs"] = dict(self.legs)
         values["foot_frames"] = None if self.foot_frames is None else dict(self.foot_frames)
+        values["joint_names"] = None if self.joint_names is None else dict(self.joint_names)
         return (RobotModel, tuple(values.values()))
 
     def with_overrides(self, mass_kg: float | None = None, inertia_body=None) -> RobotModel:
@@ -197,17 +206,67 @@ def from_parameters(
             np.full(3, velocity_limit_rad_s) if np.ndim(velocity_limit_rad_s) == 0 else velocity_limit_rad_s
         ),
     }
-    legs = {
-        n: _make_leg(
+    radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
+    legs = {}
+    for n in LEG_NAMES:
+        leg = _make_leg(
             n,
             LegModel.from_geometry,
             **{**hyq_leg_defaults(n), **{field: v[n] for field, v in given.items()}, **common},
         )
-        for n in LEG_NAMES
-    }
-    radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
+        legs[n] = dataclasses.replace(leg, capsules=_capsules(leg, radius, DEFAULT_RADII_M))
     base_height_m = radius - min(leg.foot_in_base_standing[2] for leg in legs.values())
     return RobotModel(name, mass_kg, inertia_body, com_in_base, legs, radius, base_height_m)
+
+
+def _capsules(leg: LegModel, foot_radius_m: float, radii_m: Mapping[str, float]) -> tuple[Capsule, ...]:
+    """The thigh and shank capsules of ``leg`` with the given radii (axes by the collision module's rule)."""
+    axes = capsule_axes(leg.joint_positions_in_base, leg.foot_in_base_zero, foot_radius_m, radii_m)
+    return tuple(Capsule(link, tuple(a), tuple(b), radii_m[link]) for link, (a, b) in zip(LINKS, axes))
+
+
+def _shape_points(geometry_object) -> np.ndarray | None:
+    """Points of a box, cylinder, capsule or mesh in its parent joint's frame; None for others."""
+    shape = geometry_object.geometry
+    kind = type(shape).__name__
+    if kind == "Box":
+        local = box_points(np.asarray(shape.halfSide, dtype=float))
+    elif kind in ("Cylinder", "Capsule"):
+        local = cylinder_points(float(shape.radius), 2.0 * float(shape.halfLength))
+    elif hasattr(shape, "vertices"):
+        local = np.asarray(shape.vertices(), dtype=float)
+    else:
+        return None
+    placement = geometry_object.placement
+    return local @ placement.rotation.T + placement.translation
+
+
+def _fitted_capsules(pin, model, data, geometry, chain, foot_in_base_zero, foot_radius_m) -> tuple[Capsule, ...]:
+    """Thigh and shank capsules of one leg fitted to its collision shapes (``data`` at q = 0)."""
+    positions = np.array([data.oMi[j].translation for j in chain])
+    fallback = capsule_axes(positions, foot_in_base_zero, foot_radius_m, DEFAULT_RADII_M)
+    capsules = []
+    for link, joint, axis in zip(LINKS, chain[1:], fallback):
+        shapes = [] if geometry is None else [g for g in geometry.geometryObjects if g.parentJoint == joint]
+        local = [p for g in shapes if (p := _shape_points(g)) is not None]
+        fitted = None
+        if local:
+            placement = data.oMi[joint]
+            points = np.vstack(local) @ placement.rotation.T + placement.translation
+            if link == "shank":
+                fitted = fit_capsule(points, foot_in_base_zero, foot_radius_m + DEFAULT_RADII_M["shank"])
+                if fitted is not None:  # the gap again with the shank's own radius
+                    fitted = fit_capsule(points, foot_in_base_zero, foot_radius_m + fitted[2])
+            else:
+                fitted = fit_capsule(points)
+        start, end, radius = (*axis, DEFAULT_RADII_M[link]) if fitted is None else fitted
+        capsules.append(Capsule(link, tuple(start), tuple(end), radius))
+    return tuple(capsules)
+
+
+def _root_link(pin, model) -> str:
+    """The URDF's root link: the first body frame the free-flyer joint carries."""
+    return next(f.name for f in model.frames if f.parentJoint == 1 and f.type == pin.FrameType.BODY)
 
 
 def _import_pinocchio():
@@ -508,8 +567,16 @@ def from_urdf(
                 **chain_fields[leg],
             )
             q_stand[iq[leg]] = _standing_rule(zero_leg)
+    radius = _positive(radii[0] if foot_radius_m is None else foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
+    pin.forwardKinematics(model, data, q_zero)
     legs = {
-        leg: _make_leg(leg, LegModel.from_chain, standing_joints_rad=q_stand[iq[leg]], **chain_fields[leg])
+        leg: _make_leg(
+            leg,
+            LegModel.from_chain,
+            standing_joints_rad=q_stand[iq[leg]],
+            capsules=_fitted_capsules(pin, model, data, geometry, chains[leg], zero_feet[leg], radius),
+            **chain_fields[leg],
+        )
         for leg in LEG_NAMES
     }
     # The chain model must reproduce pinocchio's foot positions, not only at standing.
@@ -528,9 +595,6 @@ def from_urdf(
     pin.ccrba(model, data, q_stand, np.zeros(model.nv))
     inertia_body = data.Ig.inertia.copy()
     com_in_base = pin.centerOfMass(model, data, q_stand).copy()
-    if foot_radius_m is None:
-        foot_radius_m = radii[0]
-    radius = _positive(foot_radius_m, "foot_radius_m", "[m]", allow_zero=True)
     base_height_m = radius - min(p[2] for p in feet_standing.values())
     return RobotModel(
         name or model.name,
@@ -542,4 +606,6 @@ def from_urdf(
         base_height_m,
         urdf_path=path,
         foot_frames=frames,
+        joint_names={leg: tuple(model.names[j] for j in chains[leg]) for leg in LEG_NAMES},
+        base_link=_root_link(pin, model),
     )

@@ -1,0 +1,126 @@
+"""The legs' collision capsules, fitted to the URDF's collision geometry.
+
+Each leg has two capsules, the thigh (turning with the HFE joint) and the shank (with the
+KFE joint), fitted by :func:`fit_capsule` to the collision shapes the URDF attaches to that link
+(boxes, cylinders, capsules and meshes alike, as points on their surfaces; the foot sphere is
+the foot, not the shank). The shank stops ``foot radius + shank radius`` before the foot centre:
+there the foot sphere takes over, and on flat ground with the foot down the shank is clear of
+the ground. A link without shapes gets the joint-to-joint axis of :func:`capsule_axes` and
+HyQ's radius. The geometric check and the MuJoCo model use these same capsules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RobotModelError
+
+LINKS = ("thigh", "shank")
+"""The capsules of a leg, in chain order: thigh (moves with HFE), shank (moves with KFE)."""
+
+#: Radii [m] when a link has no collision shape: HyQ's (thigh 0.03, shank cylinder 0.02).
+DEFAULT_RADII_M = {"thigh": 0.03, "shank": 0.02}
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A capsule fixed to one link of a leg, given at the zero configuration in the base frame.
+
+    Attributes:
+        link: "thigh" (moves with the HFE joint) or "shank" (with the KFE joint).
+        start_in_base_zero, end_in_base_zero: End points of the axis [m] at q = 0.
+        radius_m: Radius [m], > 0.
+    """
+
+    link: str
+    start_in_base_zero: tuple[float, float, float]
+    end_in_base_zero: tuple[float, float, float]
+    radius_m: float
+
+    def __post_init__(self) -> None:
+        if self.link not in LINKS:
+            raise RobotModelError(f"Capsule.link must be one of {LINKS}, got {self.link!r}")
+        for name in ("start_in_base_zero", "end_in_base_zero"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,) or not np.all(np.isfinite(value)):
+                raise RobotModelError(f"Capsule.{name} must be 3 finite numbers [m], got {getattr(self, name)!r}")
+            object.__setattr__(self, name, tuple(float(v) for v in value))
+        radius = float(self.radius_m)
+        if not (np.isfinite(radius) and radius > 0.0):
+            raise RobotModelError(f"Capsule.radius_m must be > 0 [m], got {self.radius_m!r}")
+        object.__setattr__(self, "radius_m", radius)
+
+    @property
+    def joint_index(self) -> int:
+        """Index of the joint (0 HAA, 1 HFE, 2 KFE) the capsule's link turns with."""
+        return 1 + LINKS.index(self.link)
+
+
+def fit_capsule(points: np.ndarray, stop_at: np.ndarray | None = None, gap_m: float = 0.0):
+    """Capsule (start, end, radius) [m] fitted to a link's shape points, or None for too few.
+
+    The axis is the points' principal direction through their centroid, spanning their extent
+    along it less the radius at each end. The radius is the median, over 8 equal slices of the
+    middle 80 % of that extent, of each slice's 90th-percentile distance from the axis: a motor
+    housing or a knee cap in one or two slices does not widen the whole segment. With
+    ``stop_at`` (the foot centre) the axis ends ``gap_m`` before its projection there.
+    """
+    if len(points) < 4:
+        return None
+    centre = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
+    direction = vt[0]
+    t = (points - centre) @ direction
+    low, high = float(t.min()), float(t.max())
+    if stop_at is not None:
+        t_foot = float((stop_at - centre) @ direction)
+        if t_foot < 0.0:  # point the axis towards the foot
+            direction, t, low, high, t_foot = -direction, -t, -high, -low, -t_foot
+        high = min(high, t_foot - gap_m)
+    distance = np.linalg.norm(points - centre - t[:, None] * direction, axis=1)
+    edges = np.linspace(low + 0.1 * (high - low), high - 0.1 * (high - low), 9)
+    slices = [distance[(t >= a) & (t < b)] for a, b in zip(edges[:-1], edges[1:])]
+    widths = [float(np.percentile(d, 90.0)) for d in slices if len(d)]
+    if not widths or high - low <= 0.0:
+        return None
+    radius = float(np.median(widths))
+    if radius <= 1e-4:
+        return None
+    inset = min(radius, 0.25 * (high - low))
+    return centre + (low + inset) * direction, centre + (high - inset) * direction, radius
+
+
+def capsule_axes(
+    joint_positions_in_base: np.ndarray, foot_in_base_zero: np.ndarray, foot_radius_m: float, radii_m: dict
+) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """The thigh and shank axes (start, end) at q = 0 without collision shapes: joint to joint,
+    the shank stopping ``foot radius + shank radius`` before the foot centre [m]."""
+    hfe, kfe = joint_positions_in_base[1], joint_positions_in_base[2]
+    along = foot_in_base_zero - kfe
+    length = float(np.linalg.norm(along))
+    gap = min(foot_radius_m + radii_m["shank"], 0.5 * length)
+    return (hfe, kfe), (kfe, foot_in_base_zero - gap * along / length)
+
+
+def box_points(half_size: np.ndarray, count: int = 9) -> np.ndarray:
+    """Points along the 12 edges of a box of half sizes ``half_size``, in its frame."""
+    s = np.linspace(-1.0, 1.0, count)
+    out = []
+    for axis in range(3):
+        others = [i for i in range(3) if i != axis]
+        for a in (-1.0, 1.0):
+            for b in (-1.0, 1.0):
+                edge = np.zeros((count, 3))
+                edge[:, axis] = s
+                edge[:, others[0]], edge[:, others[1]] = a, b
+                out.append(edge)
+    return np.vstack(out) * half_size
+
+
+def cylinder_points(radius: float, length: float, count: int = 16, levels: int = 9) -> np.ndarray:
+    """Points on rings along a cylinder's z axis (both rims included), in its frame."""
+    angle = np.linspace(0.0, 2.0 * np.pi, count, endpoint=False)
+    ring = np.c_[radius * np.cos(angle), radius * np.sin(angle)]
+    return np.vstack([np.c_[ring, np.full(count, z)] for z in np.linspace(-0.5 * length, 0.5 * length, levels)])
