@@ -29,7 +29,7 @@ pytest.importorskip("pinocchio")
 pytest.importorskip("example_robot_data")
 
 
-LEG_FIELDS = [f.name for f in dataclasses.fields(LegModel)]
+LEG_FIELDS = [f.name for f in dataclasses.fields(LegModel) if f.name != "capsules"]
 
 
 def assert_same_model(a: RobotModel, b: RobotModel) -> None:
@@ -42,6 +42,7 @@ def assert_same_model(a: RobotModel, b: RobotModel) -> None:
             np.testing.assert_allclose(
                 getattr(a.legs[leg], field), getattr(b.legs[leg], field), rtol=0, atol=1e-12, err_msg=f"{leg}.{field}"
             )
+        assert a.legs[leg].capsules == b.legs[leg].capsules
 
 
 # --- HyQ numbers -------------------------------------------------------------------------------
