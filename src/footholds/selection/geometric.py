@@ -9,9 +9,10 @@ per criterion (True = safe), computed for all cells at once:
   variation within the footprint);
 * ``kinematics``: the leg reaches the foot, within its joint limits, at touch-down and along
   the predicted stance (the base moving at the commanded velocity);
-* ``leg_collision``: along the same stance, the lower leg (shin) stays clear of the ground;
+* ``leg_collision``: along the same stance, the leg's collision capsules (thigh and shank, fitted
+  to the URDF's collision shapes, :mod:`footholds.robot.collision`) stay clear of the ground;
 * ``swing_collision``: the swing foot, from the lift-off to the cell, stays clear of the ground
-  (the frontal-collision check of the VFA follow-ups).
+  (the frontal-collision check of the VFA follow-ups), and so do the swing leg's capsules.
 
 ``safe`` is their AND; :func:`closest_safe_cell` is the VFA selection rule. Conventions: world
 frame z up; a foothold is the contact point (on the ground), the foot centre is ``foot_radius_m``
@@ -34,6 +35,7 @@ from ..planning.nominal import planar
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
 from ..robot.kinematics import (
+    capsule_segments,
     leg_forward_kinematics,
     leg_inverse_kinematics,
     leg_knee_position,
@@ -81,7 +83,16 @@ class GeometricSettings:
             checked: there the shin necessarily comes down to the ground the foot stands on.
             With 0.05 a shin on flat ground passes up to 80° from vertical (HyQ's stay within
             33–54° over a nominal stance).
-        shin_samples: Points checked along the rest of the lower leg, knee included (>= 2).
+        shin_samples: Points checked along the rest of the lower leg, knee included (>= 2);
+            also the points along each collision capsule's axis.
+        leg_clearance_margin_m: For legs with collision capsules (every leg read from a URDF):
+            each point of a capsule's axis must be its radius plus this margin [m] above the
+            highest ground within its radius (the ground "under" a capsule includes a riser
+            beside it). 0.01 as HyQ's shin (0.02 radius + 0.01 = ``shin_clearance_m``). The
+            shin-axis test with ``shin_clearance_m`` and ``shin_foot_exclusion_m`` is for legs
+            without capsules.
+        leg_swing_samples: Points of the swing at which the swing leg's capsules are checked
+            (>= 2; inverse kinematics at the touch-down base pose).
 
     Swing (lift-off → cell), see :func:`swing_trajectory`:
         step_height_m: Apex of the swing above the higher of its two end points [m]. 0.10:
@@ -104,6 +115,8 @@ class GeometricSettings:
     shin_clearance_m: float = 0.03
     shin_foot_exclusion_m: float = 0.05
     shin_samples: int = 8
+    leg_clearance_margin_m: float = 0.01
+    leg_swing_samples: int = 12
     step_height_m: float = 0.10
     swing_clearance_m: float = 0.03
     swing_samples: int = 48
@@ -120,6 +133,8 @@ class GeometricSettings:
             "shin_clearance_m": (0.0, False, 1.0, False),
             "shin_foot_exclusion_m": (0.0, False, 1.0, False),
             "shin_samples": (2, False, 1000, True),
+            "leg_clearance_margin_m": (0.0, False, 1.0, False),
+            "leg_swing_samples": (2, False, 10000, True),
             "step_height_m": (0.0, False, 2.0, False),
             "swing_clearance_m": (0.0, False, 1.0, False),
             "swing_samples": (3, False, 10000, True),
@@ -150,7 +165,7 @@ class GeometricSettings:
 
 
 _FOOT_SCALED = ("edge_margin_m", "footprint_radius_m", "max_height_range_m", "swing_clearance_m")
-_LEG_SCALED = ("shin_clearance_m", "shin_foot_exclusion_m", "step_height_m")
+_LEG_SCALED = ("shin_clearance_m", "shin_foot_exclusion_m", "leg_clearance_margin_m", "step_height_m")
 
 
 @dataclass(frozen=True, eq=False)
@@ -271,14 +286,24 @@ def evaluate_geometry(
     joints, reachable = leg_inverse_kinematics(
         model, feet_in_base.reshape(-1, 3), joint_margin_rad=settings.joint_margin_rad
     )
-    shin = _shin_clear(model, terrain, joints, base_w, base_to_world, settings)
+    shin = _leg_clear(model, terrain, joints, base_w, base_to_world, settings)
 
     lift_off_centre = lift_off + radius_m * terrain.normal(lift_off[0], lift_off[1])
+    swing = _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings)
+    if model.capsules:  # the swing leg's capsules, at the touch-down base pose
+        path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples)
+        path_in_base = (path - base_w[0]) @ base_to_world[0]  # R_0^T (p - b_0), (C, S, 3)
+        swing_joints, _ = leg_inverse_kinematics(model, path_in_base.reshape(-1, 3))
+        swing &= (
+            _leg_clear(model, terrain, swing_joints, base_w[:1], base_to_world[:1], settings)
+            .reshape(len(flat), -1)
+            .all(axis=1)
+        )
     masks = {
         "roughness": _roughness_ok(terrain, flat, settings),
         "kinematics": reachable.reshape(-1, samples).all(axis=1),
         "leg_collision": shin.reshape(-1, samples).all(axis=1),
-        "swing_collision": _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings),
+        "swing_collision": swing,
     }
     masks = {name: mask.reshape(grid.shape) for name, mask in masks.items()}
     safe = np.logical_and.reduce([masks[n] for n in CRITERIA])
@@ -359,23 +384,38 @@ def _roughness_ok(terrain: Terrain, cells_w: np.ndarray, settings: GeometricSett
     return ok
 
 
-def _shin_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.ndarray:
-    """Per (cell, stance sample) pair, flattened: the checked part of the lower leg is clear.
+def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.ndarray:
+    """Per (cell, base sample) pair, flattened: the leg is clear of the ground.
 
-    Pairs without an IK solution (outside the workspace) count as clear: ``kinematics`` rejects
-    them already, and the masks stay separate criteria.
+    With collision capsules: every point of each capsule's axis (``shin_samples`` per capsule)
+    is its radius plus ``leg_clearance_margin_m`` above the highest ground within its radius.
+    Without: the shin-axis test (``shin_clearance_m``, ``shin_foot_exclusion_m``). Pairs
+    without an IK solution (outside the workspace) count as clear: ``kinematics`` rejects them
+    already, and the masks stay separate criteria.
     """
     solved = ~np.isnan(joints).any(axis=-1)  # (C K,), pairs ordered cell-major
     cells = joints.shape[0] // base_w.shape[0]
     base = np.tile(base_w, (cells, 1))[solved]
     rotation = np.tile(base_to_world, (cells, 1, 1))[solved]
+    clear = np.ones(joints.shape[0], dtype=bool)
+    if model.capsules:
+        u = np.linspace(0.0, 1.0, settings.shin_samples)[:, None]
+        ok = np.ones(int(solved.sum()), dtype=bool)
+        for start, end, radius_m in capsule_segments(model, joints[solved]):
+            start_w = np.einsum("nij,nj->ni", rotation, start) + base
+            end_w = np.einsum("nij,nj->ni", rotation, end) + base
+            points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (pairs, n, 3)
+            offsets = _disc_offsets(radius_m, rings=1)
+            ground = np.max(terrain.height(points[..., 0:1] + offsets[:, 0], points[..., 1:2] + offsets[:, 1]), axis=-1)
+            ok &= np.all(points[..., 2] - ground >= radius_m + settings.leg_clearance_margin_m, axis=-1)
+        clear[solved] = ok
+        return clear
     knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base
     foot_w = np.einsum("nij,nj->ni", rotation, leg_forward_kinematics(model, joints[solved])) + base
     top = 1.0 - min(settings.shin_foot_exclusion_m / model.lower_leg_m, 1.0)
     u = np.linspace(0.0, top, settings.shin_samples)[:, None]
     points = knee_w[:, None, :] + u * (foot_w - knee_w)[:, None, :]  # (solved pairs, n, 3)
     clearance_m = points[..., 2] - terrain.height(points[..., 0], points[..., 1])
-    clear = np.ones(joints.shape[0], dtype=bool)
     clear[solved] = np.all(clearance_m >= settings.shin_clearance_m, axis=-1)
     return clear
 
