@@ -91,7 +91,8 @@ class GeometricSettings:
             beside it). 0.01 as HyQ's shin (0.02 radius + 0.01 = ``shin_clearance_m``). The
             shin-axis test with ``shin_clearance_m`` and ``shin_foot_exclusion_m`` is for legs
             without capsules.
-        leg_swing_samples: Points of the swing at which the swing leg's capsules are checked
+        leg_swing_samples: Points of the swing, strictly between lift-off and touch-down (whose
+            poses are the stances' business), at which the swing leg's capsules are checked
             (>= 2; inverse kinematics at the touch-down base pose).
 
     Swing (lift-off → cell), see :func:`swing_trajectory`:
@@ -291,7 +292,8 @@ def evaluate_geometry(
     lift_off_centre = lift_off + radius_m * terrain.normal(lift_off[0], lift_off[1])
     swing = _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings)
     if model.capsules:  # the swing leg's capsules, at the touch-down base pose
-        path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples)
+        path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples + 2)
+        path = path[:, 1:-1]  # the end poses are the stances' (leg_collision)
         path_in_base = (path - base_w[0]) @ base_to_world[0]  # R_0^T (p - b_0), (C, S, 3)
         swing_joints, _ = leg_inverse_kinematics(model, path_in_base.reshape(-1, 3))
         swing &= (

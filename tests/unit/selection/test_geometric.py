@@ -194,9 +194,11 @@ def test_the_same_low_swing_is_clear_far_from_risers():
 
 
 def test_stepping_down_next_to_the_foot_of_a_riser_collides_with_a_low_apex():
-    # Lift-off on the landing (0.16 m), foothold 6 cm past the riser at 1.7 on the 0.08 m tread.
-    assert not _swing(1.76, 1.56, step_height_m=0.02)
-    assert _swing(1.76, 1.56, step_height_m=0.10)
+    # Lift-off on the landing (0.16 m), foothold 8 cm past the riser at 1.7 on the 0.08 m tread
+    # (at 6 cm the shank, coming down just before touch-down, grazes the riser's upper edge).
+    assert not _swing(1.78, 1.58, step_height_m=0.02)
+    assert _swing(1.78, 1.58, step_height_m=0.10)
+    assert not _swing(1.76, 1.56, step_height_m=0.10)
     assert _swing(1.85, 1.65, step_height_m=0.02)  # mid-tread
 
 
@@ -315,7 +317,9 @@ def test_a_right_leg_on_the_mirrored_terrain_gets_the_left_legs_masks_mirrored(l
     for name in CRITERIA:  # column j <-> y: mirroring y reverses the columns
         np.testing.assert_array_equal(right_maps.masks[name], left_maps.masks[name][:, ::-1], err_msg=name)
     mixed = [name for name, mask in left_maps.masks.items() if mask.any() and not mask.all()]
-    assert mixed == (list(CRITERIA) if left == "LF" else ["roughness", "kinematics"])  # not a trivial map
+    assert mixed == (
+        list(CRITERIA) if left == "LF" else ["roughness", "kinematics", "leg_collision"]
+    )  # not a trivial map
 
 
 def test_the_closest_safe_cell_is_safe_and_no_safe_cell_is_closer():
