@@ -35,13 +35,15 @@ from ..errors import ProblemError
 from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
 from ..gait import Gait, SubHorizon
 from ..legs import LEGS
-from ..robot import RobotModel
+from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from .nominal import EDGE_MARGIN_M, planar, reference_foothold
+from .nominal import planar, reference_foothold
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100
+ROBOT_F_MAX = "robot"
+"""``max_normal_force_n`` value meaning the robot's derived f_max (:func:`footholds.robot.robot_defaults`)."""
 _TIME_TOL_S = 1e-9  # a foothold placed at a touch-down counts from that instant on
 
 
@@ -103,16 +105,16 @@ def plan_setup(
     gait: Gait,
     terrain: Terrain,
     *,
-    velocity_w=(0.05, 0.0),
+    velocity_w=None,
     cycles: int = 1,
     start_base_xy=(0.0, 0.0),
     t_start_s: float = 0.0,
     friction: float = 0.6,
-    max_normal_force_n: float | None = 1500.0,
+    max_normal_force_n: float | str | None = ROBOT_F_MAX,
     sway: float | None = None,
     start_from_rest: bool = False,
     steady_state: bool = True,
-    edge_margin_m: float = EDGE_MARGIN_M,
+    edge_margin_m: float | None = None,
     initial_footholds=None,
     initial_state: BoundaryState | None = None,
     **problem_fields,
@@ -123,12 +125,14 @@ def plan_setup(
         robot: The robot (mass, inertia, standing feet and CoM).
         gait: The periodic gait (:func:`footholds.gait.crawl`, :func:`footholds.gait.trot`).
         terrain: The ground (:func:`footholds.terrain.scenario`).
-        velocity_w: Commanded base velocity, world xy [m/s]; the default 0.05 m/s is the 0.2 m
-            crawl step per 4 s period of :mod:`footholds.examples`.
+        velocity_w: Commanded base velocity, world xy [m/s]. Default: the robot's crawl speed
+            along +x (:func:`footholds.robot.robot_defaults`; HyQ 0.05 m/s, the 0.2 m crawl step
+            per 4 s period of :mod:`footholds.examples`).
         cycles: Number of gait periods in the horizon (integer >= 1).
         start_base_xy: Base position, world xy [m], at ``t_start_s``.
         t_start_s: Gait time [s] the horizon starts at.
-        friction, max_normal_force_n: Contact limits (see TransitionProblem).
+        friction, max_normal_force_n: Contact limits (see TransitionProblem); the default
+            ``"robot"`` is the robot's derived f_max (HyQ 1500 N), None no bound.
         sway: Fraction in [0, 1] of the way the CoM leans towards the support polygons.
             Default: 0.5 for gaits that swing one leg at a time (crawl), 1.0 for gaits that
             swing pairs (trot): a trot's way-point CoM then sits where the two support
@@ -139,7 +143,8 @@ def plan_setup(
             touch-down before t_start, as if the robot had been walking at ``velocity_w``
             (default). Raibert-style footholds are then centred on each stance, so the CoM
             crosses a trot's support diagonal at mid-stance. False: the standing footholds.
-        edge_margin_m: Clearance [m] of the FRG footholds from terrain edges.
+        edge_margin_m: Clearance [m] of the FRG footholds from terrain edges. Default: the
+            robot's (``EDGE_MARGIN_M`` = 8 cm for HyQ, scaled with the leg length).
         initial_footholds: Where legs stand at t_start (leg -> contact point, world [m]), e.g.
             where a robot's feet really landed; they replace the steady-state or standing
             footholds of those legs.
@@ -148,6 +153,17 @@ def plan_setup(
         **problem_fields: Any other TransitionProblem field (angular, boundary, name, ...).
     """
     _check_types(robot, gait, terrain)
+    derived = robot_defaults(robot)
+    if velocity_w is None:
+        velocity_w = (derived.velocity_m_s, 0.0)
+    if isinstance(max_normal_force_n, str):
+        if max_normal_force_n != ROBOT_F_MAX:
+            raise ProblemError(
+                "max_normal_force_n", f'must be a force [N], None (no bound) or "robot", got {max_normal_force_n!r}'
+            )
+        max_normal_force_n = derived.max_normal_force_n
+    if edge_margin_m is None:
+        edge_margin_m = derived.frg_edge_margin_m
     velocity = planar(velocity_w, "velocity_w", max_abs=10.0)
     start_xy = planar(start_base_xy, "start_base_xy")
     cycles = number(cycles, "cycles", low=1, high=MAX_CYCLES, integer=True)

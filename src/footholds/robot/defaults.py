@@ -19,6 +19,7 @@ mass ``m`` and torque limits — never by its name. With ``s = L / 0.696``:
 * **geometric thresholds**: those about the foot (edge margin 4 cm, footprint 3 cm, height range
   2 cm, swing clearance 3 cm) ``× r / 0.02175``; those about the leg (shin clearance 3 cm, shin
   foot exclusion 5 cm, swing apex 10 cm) ``× s``;
+* **reference footholds**: their clearance from terrain edges, 8 cm, ``× s``;
 * **stairs**: step height 8 cm, tread 30 cm, landing 60 cm, first riser at 0.8 m and the walk's
   start at 0.35 m, all ``× s``.
 
@@ -80,6 +81,7 @@ class RobotDefaults:
         patch_cells, patch_resolution_m: The foothold patch (odd cells per side, cell size [m]).
         stairs_step_height_m, stairs_tread_m: The built-in stairs scaled to the robot [m].
         stairs_start_x_m: Where a walk over those stairs starts (base x [m]).
+        frg_edge_margin_m: Clearance of the reference footholds from terrain edges [m].
     """
 
     robot_name: str
@@ -94,6 +96,7 @@ class RobotDefaults:
     stairs_step_height_m: float
     stairs_tread_m: float
     stairs_start_x_m: float
+    frg_edge_margin_m: float
 
     @property
     def velocity_m_s(self) -> float:
@@ -160,6 +163,7 @@ def _derived(robot: RobotModel) -> RobotDefaults:
         stairs_step_height_m=round_to(0.08 * s),
         stairs_tread_m=round_to(0.30 * s),
         stairs_start_x_m=round_to(STAIRS_START_X_M * s),
+        frg_edge_margin_m=round_to(0.08 * s),
     )
 
 

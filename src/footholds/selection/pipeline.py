@@ -17,7 +17,7 @@ from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..legs import LEGS
 from ..planning import PlanSetup, plan_setup
-from ..robot import RobotModel
+from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import choice
 from .dynamic import (
@@ -92,9 +92,9 @@ def evaluate_foothold_patch(
     leg: str,
     *,
     formulation: str = "convex",
-    cells: int = 15,
-    resolution_m: float = 0.02,
-    velocity_w=(0.05, 0.0),
+    cells: int | None = None,
+    resolution_m: float | None = None,
+    velocity_w=None,
     start_base_xy=(0.0, 0.0),
     cycles: int = 2,
     evaluate_all: bool = False,
@@ -114,6 +114,11 @@ def evaluate_foothold_patch(
     ``setup`` (from :func:`~footholds.planning.plan_setup`, e.g. with the robot's real footholds)
     is evaluated instead of planning one; ``velocity_w``, ``start_base_xy``, ``cycles`` and
     ``problem_fields`` are then not used.
+
+    Defaults come from the robot (:func:`footholds.robot.robot_defaults`; HyQ's are the paper's):
+    ``cells`` and ``resolution_m`` its patch (HyQ 15 × 2 cm), ``velocity_w`` its crawl speed along
+    +x (HyQ 0.05 m/s), ``geometric`` :meth:`GeometricSettings.for_robot`, and the problems'
+    ``max_normal_force_n`` its f_max (HyQ 1500 N).
     """
     choice(leg, "leg", LEGS)
     choice(rule, "rule", SELECTION_RULES)
@@ -135,13 +140,18 @@ def evaluate_foothold_patch(
         raise ProblemError("leg", f"{leg} does not touch down in the planned horizon")
     step = steps[0]
     nominal = np.asarray(step.foothold_w, dtype=float)
-    grid = PatchGrid(nominal, cells=cells, resolution_m=resolution_m)
+    derived = robot_defaults(robot)
+    grid = PatchGrid(
+        nominal,
+        cells=derived.patch_cells if cells is None else cells,
+        resolution_m=derived.patch_resolution_m if resolution_m is None else resolution_m,
+    )
     cells_w = grid.cells_w(terrain)
     normals_w = terrain.normal(cells_w[..., 0], cells_w[..., 1])  # each cell's friction pyramid stands on it
     previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
     stance_s = gait.duty_factor * gait.period_s
     base_xy = setup.base_xy_at(step.touch_down_time_s)
-    settings = geometric or GeometricSettings()
+    settings = geometric or GeometricSettings.for_robot(robot)
     # The base height along the stance follows the ground under the feet, as the planner's CoM.
     times = step.touch_down_time_s + np.linspace(0.0, stance_s, settings.stance_samples)
     heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
