@@ -1,0 +1,65 @@
+"""The legs' collision capsules: fitted to the URDF's shapes, moving with the leg."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from footholds import RobotModelError
+from footholds.robot import ROBOTS, load
+from footholds.robot.collision import Capsule, fit_capsule
+from footholds.robot.kinematics import capsule_segments, leg_forward_kinematics, leg_knee_position
+
+pytest.importorskip("example_robot_data")
+
+
+def test_hyq_s_shank_capsule_is_its_urdf_cylinder():
+    shank = next(c for c in load("hyq").legs["LF"].capsules if c.link == "shank")
+    assert shank.radius_m == pytest.approx(0.02, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_every_leg_has_a_thigh_and_a_shank_of_a_plausible_size(name):
+    robot = load(name)
+    for leg in robot.legs.values():
+        assert [c.link for c in leg.capsules] == ["thigh", "shank"]
+        for capsule in leg.capsules:
+            length = np.linalg.norm(np.subtract(capsule.end_in_base_zero, capsule.start_in_base_zero))
+            assert 0.0 < capsule.radius_m < 0.25 * leg.leg_length_m
+            assert 0.2 * leg.leg_length_m < length + 2 * capsule.radius_m < 1.2 * leg.leg_length_m
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_capsules_move_with_their_links(name):
+    leg = load(name).legs["RH"]
+    q = np.random.default_rng(5).uniform(
+        np.maximum(leg.joint_lower_rad, -3), np.minimum(leg.joint_upper_rad, 3), (6, 3)
+    )
+    (thigh_a, thigh_b, _), (shank_a, shank_b, _) = capsule_segments(leg, q)
+    knee, foot = leg_knee_position(leg, q), leg_forward_kinematics(leg, q)
+    zero = capsule_segments(leg, np.zeros(3))
+    for (a, b, _), (a0, b0, _) in zip(((thigh_a, thigh_b, 0), (shank_a, shank_b, 0)), zero):
+        np.testing.assert_allclose(np.linalg.norm(b - a, axis=-1), np.linalg.norm(b0 - a0), atol=1e-12)  # rigid
+    # The shank is fixed to the knee-to-foot link: its distances to knee and foot never change.
+    for point, point0 in ((shank_a, zero[1][0]), (shank_b, zero[1][1])):
+        d_knee0 = np.linalg.norm(point0 - leg_knee_position(leg, np.zeros(3)))
+        d_foot0 = np.linalg.norm(point0 - leg_forward_kinematics(leg, np.zeros(3)))
+        np.testing.assert_allclose(np.linalg.norm(point - knee, axis=-1), d_knee0, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(point - foot, axis=-1), d_foot0, atol=1e-12)
+
+
+def test_a_housing_at_one_end_does_not_widen_the_whole_capsule():
+    t = np.linspace(0.0, 0.3, 31)
+    angle = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    tube = np.array([[0.02 * np.cos(a), 0.02 * np.sin(a), -z] for z in t for a in angle])
+    housing = np.array([[0.06 * np.cos(a), 0.06 * np.sin(a), -z] for z in t[:4] for a in angle])
+    start, end, radius = fit_capsule(np.vstack([tube, housing]))
+    assert radius == pytest.approx(0.02, abs=2e-3)
+    assert abs(start[2] - end[2]) > 0.2
+
+
+def test_a_capsule_must_have_a_known_link_and_a_positive_radius():
+    with pytest.raises(RobotModelError, match="link"):
+        Capsule("tail", (0, 0, 0), (0, 0, -1), 0.1)
+    with pytest.raises(RobotModelError, match="radius_m"):
+        Capsule("shank", (0, 0, 0), (0, 0, -1), 0.0)
