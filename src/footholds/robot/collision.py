@@ -1,12 +1,15 @@
-"""The legs' collision capsules, fitted to the URDF's collision geometry.
+"""The legs' collision capsules, one per collision shape of the URDF.
 
-Each leg has two capsules, the thigh (turning with the HFE joint) and the shank (with the
-KFE joint), fitted by :func:`fit_capsule` to the collision shapes the URDF attaches to that link
-(boxes, cylinders, capsules and meshes alike, as points on their surfaces; the foot sphere is
-the foot, not the shank). The shank stops ``foot radius + shank radius`` before the foot centre:
-there the foot sphere takes over, and on flat ground with the foot down the shank is clear of
-the ground. A link without shapes gets the joint-to-joint axis of :func:`capsule_axes` and
-HyQ's radius. The geometric check and the MuJoCo model use these same capsules.
+Every collision shape the URDF attaches to a leg's thigh (the link the HFE joint turns) or
+shank (the KFE joint's, with the links fixed to it, e.g. a foot link carrying a shank tube)
+becomes one capsule that contains it: a cylinder or capsule along its own axis and radius, a
+box along its longest side with the half-diagonal of its cross-section, a sphere as a capsule of
+zero length; a mesh gets :func:`fit_capsule`. The foot sphere is the foot, not a capsule. Where
+a capsule comes closer than ``foot radius + its radius`` to the foot centre, its axis is cut
+back to that distance: there the foot sphere takes over, and with the foot down on flat ground
+the leg is clear of the ground. A link without shapes gets the joint-to-joint axis of
+:func:`capsule_axes` and HyQ's radius. The geometric check and the MuJoCo model use these same
+capsules.
 """
 
 from __future__ import annotations
@@ -90,6 +93,51 @@ def fit_capsule(points: np.ndarray, stop_at: np.ndarray | None = None, gap_m: fl
         return None
     inset = min(radius, 0.25 * (high - low))
     return centre + (low + inset) * direction, centre + (high - inset) * direction, radius
+
+
+def shape_capsule(kind: str, size: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray, float]:
+    """The capsule containing a primitive, in the shape's frame: (start, end, radius) [m].
+
+    ``kind`` "box" (``size`` = half sizes), "cylinder" or "capsule" (radius, half length; axis z),
+    "sphere" (radius).
+    """
+    if kind == "box":
+        half = np.asarray(size, dtype=float)
+        axis = int(np.argmax(half))
+        others = [i for i in range(3) if i != axis]
+        end = np.zeros(3)
+        end[axis] = half[axis]
+        return -end, end, float(np.hypot(half[others[0]], half[others[1]]))
+    if kind in ("cylinder", "capsule"):
+        radius, half_length = (float(v) for v in size)
+        return np.array([0.0, 0.0, -half_length]), np.array([0.0, 0.0, half_length]), radius
+    if kind == "sphere":
+        return np.zeros(3), np.zeros(3), float(size[0])
+    raise RobotModelError(f"no capsule for a shape of kind {kind!r}")
+
+
+def clear_of_foot(start: np.ndarray, end: np.ndarray, radius: float, foot: np.ndarray, foot_radius: float):
+    """The axis (start, end) cut back where it comes within ``foot_radius + radius`` of ``foot``;
+    None if nothing of it is that far from the foot."""
+    gap = foot_radius + radius
+    along = end - start
+    length = float(np.linalg.norm(along))
+    if length < 1e-12:
+        return (start, end) if np.linalg.norm(start - foot) >= gap else None
+    t = np.linspace(0.0, 1.0, 201)
+    far = np.linalg.norm(start + t[:, None] * along - foot, axis=1) >= gap
+    if not far.any():
+        return None
+    # keep the longest run of the axis that stays clear of the foot
+    best, run_start, best_span = None, None, -1
+    for i, ok in enumerate(np.append(far, False)):
+        if ok and run_start is None:
+            run_start = i
+        elif not ok and run_start is not None:
+            if i - 1 - run_start > best_span:
+                best, best_span = (run_start, i - 1), i - 1 - run_start
+            run_start = None
+    return start + t[best[0]] * along, start + t[best[1]] * along
 
 
 def capsule_axes(

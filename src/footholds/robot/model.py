@@ -18,7 +18,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import RobotModelError
-from .collision import DEFAULT_RADII_M, LINKS, Capsule, box_points, capsule_axes, cylinder_points, fit_capsule
+from .collision import DEFAULT_RADII_M, LINKS, Capsule, capsule_axes, clear_of_foot, fit_capsule, shape_capsule
 from .kinematics import (
     LEG_NAMES,
     LegModel,
@@ -225,42 +225,48 @@ def _capsules(leg: LegModel, foot_radius_m: float, radii_m: Mapping[str, float])
     return tuple(Capsule(link, tuple(a), tuple(b), radii_m[link]) for link, (a, b) in zip(LINKS, axes))
 
 
-def _shape_points(geometry_object) -> np.ndarray | None:
-    """Points of a box, cylinder, capsule or mesh in its parent joint's frame; None for others."""
+def _shape_capsule(geometry_object) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The capsule of one collision shape in its parent joint's frame, or None for other kinds."""
     shape = geometry_object.geometry
     kind = type(shape).__name__
     if kind == "Box":
-        local = box_points(np.asarray(shape.halfSide, dtype=float))
+        local = shape_capsule("box", tuple(np.asarray(shape.halfSide, dtype=float)))
     elif kind in ("Cylinder", "Capsule"):
-        local = cylinder_points(float(shape.radius), 2.0 * float(shape.halfLength))
+        local = shape_capsule(kind.lower(), (float(shape.radius), float(shape.halfLength)))
+    elif kind == "Sphere":
+        local = shape_capsule("sphere", (float(shape.radius),))
     elif hasattr(shape, "vertices"):
-        local = np.asarray(shape.vertices(), dtype=float)
+        local = fit_capsule(np.asarray(shape.vertices(), dtype=float))
     else:
         return None
+    if local is None:
+        return None
     placement = geometry_object.placement
-    return local @ placement.rotation.T + placement.translation
+    start, end, radius = local
+    return placement.act(np.asarray(start)), placement.act(np.asarray(end)), radius
 
 
-def _fitted_capsules(pin, model, data, geometry, chain, foot_in_base_zero, foot_radius_m) -> tuple[Capsule, ...]:
-    """Thigh and shank capsules of one leg fitted to its collision shapes (``data`` at q = 0)."""
+def _leg_capsules(
+    pin, model, data, geometry, chain, foot_in_base_zero, foot_radius_m, foot_sphere
+) -> tuple[Capsule, ...]:
+    """One capsule per collision shape on the leg's thigh and shank (``data`` at q = 0)."""
     positions = np.array([data.oMi[j].translation for j in chain])
     fallback = capsule_axes(positions, foot_in_base_zero, foot_radius_m, DEFAULT_RADII_M)
     capsules = []
     for link, joint, axis in zip(LINKS, chain[1:], fallback):
         shapes = [] if geometry is None else [g for g in geometry.geometryObjects if g.parentJoint == joint]
-        local = [p for g in shapes if (p := _shape_points(g)) is not None]
-        fitted = None
-        if local:
-            placement = data.oMi[joint]
-            points = np.vstack(local) @ placement.rotation.T + placement.translation
-            if link == "shank":
-                fitted = fit_capsule(points, foot_in_base_zero, foot_radius_m + DEFAULT_RADII_M["shank"])
-                if fitted is not None:  # the gap again with the shank's own radius
-                    fitted = fit_capsule(points, foot_in_base_zero, foot_radius_m + fitted[2])
-            else:
-                fitted = fit_capsule(points)
-        start, end, radius = (*axis, DEFAULT_RADII_M[link]) if fitted is None else fitted
-        capsules.append(Capsule(link, tuple(start), tuple(end), radius))
+        found = []
+        for shape in shapes:
+            if shape.name == foot_sphere:
+                continue
+            local = _shape_capsule(shape)
+            if local is None:
+                continue
+            start, end = data.oMi[joint].act(local[0]), data.oMi[joint].act(local[1])
+            kept = clear_of_foot(start, end, local[2], foot_in_base_zero, foot_radius_m)
+            if kept is not None:
+                found.append(Capsule(link, tuple(kept[0]), tuple(kept[1]), local[2]))
+        capsules += found or [Capsule(link, tuple(axis[0]), tuple(axis[1]), DEFAULT_RADII_M[link])]
     return tuple(capsules)
 
 
@@ -352,13 +358,15 @@ def _xml_foot_spheres(path: str, model, frames: dict[str, str]) -> dict[str, tup
             if sphere is not None:
                 xyz = origin.get("xyz", "0 0 0") if origin is not None else "0 0 0"
                 placement = model.frames[model.getFrameId(frame)].placement
-                spheres[leg] = (placement.act(np.array([float(v) for v in xyz.split()])), float(sphere.get("radius")))
+                centre = placement.act(np.array([float(v) for v in xyz.split()]))
+                spheres[leg] = (centre, float(sphere.get("radius")), None)
                 break
     return spheres
 
 
-def _foot_spheres(pin, model, geometry, frames: dict[str, str]) -> dict[str, tuple[np.ndarray, float]]:
-    """Per leg: the foot sphere's centre in its parent joint's frame [m] and its radius [m].
+def _foot_spheres(pin, model, geometry, frames: dict[str, str]) -> dict[str, tuple[np.ndarray, float, str]]:
+    """Per leg: the foot sphere's centre in its parent joint's frame [m], its radius [m] and
+    the name of the collision shape it comes from.
 
     A sphere among the foot link's collision shapes is taken as it is. A foot given as a mesh
     gets the documented rule: radius half the mesh's extent along its link's x axis, centre
@@ -371,13 +379,13 @@ def _foot_spheres(pin, model, geometry, frames: dict[str, str]) -> dict[str, tup
         balls = [g for g in shapes if type(g.geometry).__name__ == "Sphere"]
         meshes = [g for g in shapes if hasattr(g.geometry, "vertices")]
         if balls:
-            spheres[leg] = (balls[0].placement.translation.copy(), float(balls[0].geometry.radius))
+            spheres[leg] = (balls[0].placement.translation.copy(), float(balls[0].geometry.radius), balls[0].name)
         elif meshes:
             vertices = np.array(meshes[0].geometry.vertices(), dtype=float)
             low, high = vertices.min(axis=0), vertices.max(axis=0)
             radius = 0.5 * (high[0] - low[0])
             centre = np.array([0.5 * (low[0] + high[0]), 0.5 * (low[1] + high[1]), low[2] + radius])
-            spheres[leg] = (meshes[0].placement.act(centre), float(radius))
+            spheres[leg] = (meshes[0].placement.act(centre), float(radius), meshes[0].name)
     return spheres
 
 
@@ -522,8 +530,8 @@ def from_urdf(
             f"no collision sphere or mesh on the foot links of {path}; the foot frames are the foot centres",
             stacklevel=2,
         )
-        spheres = {leg: (model.frames[fid].placement.translation.copy(), 0.0) for leg, fid in foot_ids.items()}
-    radii = sorted({round(radius, 9) for _, radius in spheres.values()})
+        spheres = {leg: (model.frames[fid].placement.translation.copy(), 0.0, None) for leg, fid in foot_ids.items()}
+    radii = sorted({round(radius, 9) for _, radius, _ in spheres.values()})
     if len(radii) > 1 and foot_radius_m is None:
         raise RobotModelError(f"foot spheres of {path} differ in radius {radii} [m]; pass foot_radius_m")
     kfe = {leg: chains[leg][-1] for leg in LEG_NAMES}
@@ -574,7 +582,7 @@ def from_urdf(
             leg,
             LegModel.from_chain,
             standing_joints_rad=q_stand[iq[leg]],
-            capsules=_fitted_capsules(pin, model, data, geometry, chains[leg], zero_feet[leg], radius),
+            capsules=_leg_capsules(pin, model, data, geometry, chains[leg], zero_feet[leg], radius, spheres[leg][2]),
             **chain_fields[leg],
         )
         for leg in LEG_NAMES
