@@ -1,8 +1,12 @@
 """The JSON problem and result formats (the public contract) and safe file writing.
 
-A problem file holds one JSON object or a list of them; see the README for every field. Each
-object becomes a :class:`~footholds.feasibility.problem.TransitionProblem`. Errors are
+A problem file holds one JSON object or a list of them; see docs/file-formats.md for every
+field. Each object becomes a :class:`~footholds.feasibility.problem.TransitionProblem`. Errors are
 :class:`~footholds.errors.ProblemError` naming the field path, e.g. ``[2].phases[0].duration``.
+
+A problem may name its robot (``"robot": "go2"``, one of :data:`footholds.robot.ROBOTS`); its mass
+and inertia then default to that robot's URDF. A problem that names none is the reader's
+``robot`` (HyQ unless told otherwise).
 """
 
 from __future__ import annotations
@@ -14,10 +18,9 @@ from pathlib import Path
 
 from ..errors import ProblemError, RobotModelError
 from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
-from ..robot import hyq
+from ..robot import DEFAULT_ROBOT, ROBOTS, RobotModel, load
 from ..validation import choice, field_prefix
 
-ROBOTS = ("hyq",)
 PROBLEM_KEYS = {
     "name",
     "robot",
@@ -39,6 +42,8 @@ PROBLEM_KEYS = {
 REQUIRED_KEYS = ("friction", "phases", "initial", "final")
 PHASE_KEYS = {"duration", "contacts", "normals"}
 STATE_KEYS = {"com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate"}
+RobotArgument = str | RobotModel | None
+"""The robot of problems that name none: a name of ROBOTS, a model, or None (HyQ)."""
 
 
 def _check_keys(data, allowed: set[str], required=(), what: str = "") -> None:
@@ -65,22 +70,46 @@ def _phase_from_dict(data) -> Phase:
     return Phase(data["duration"], data["contacts"], data.get("normals", {}))
 
 
-def _robot_mass_inertia(data: Mapping):
-    """Mass and inertia: the explicit overrides, else the named robot's model."""
-    name = choice(data.get("robot", "hyq"), "robot", ROBOTS)
+def _robot_mass_inertia(data: Mapping, robot: RobotArgument):
+    """The robot's name, mass and inertia: the explicit overrides, else the robot's model.
+
+    The robot is the one the problem names, else ``robot``; a name must be one of ROBOTS or the
+    name of the ``robot`` model given. A model is loaded only for a missing mass or inertia.
+    """
+    if isinstance(robot, RobotModel):
+        default, known = robot.name, tuple(dict.fromkeys((*ROBOTS, robot.name)))
+    else:
+        default = choice(DEFAULT_ROBOT if robot is None else robot, "robot", tuple(ROBOTS))
+        known = tuple(ROBOTS)
+    name = data.get("robot", default)
+    if not isinstance(name, str) or name not in known:
+        allowed = ", ".join(f'"{robot}"' for robot in known)
+        raise ProblemError(
+            "robot",
+            f"must be one of {allowed}, got {name!r}; a robot read from a URDF names its problems: read them with "
+            "that robot (footholds check --urdf PATH, or load_problems(..., robot=model))",
+        )
     mass, inertia = data.get("mass"), data.get("inertia")
     if mass is None or inertia is None:
-        try:
-            model = hyq()
-        except RobotModelError as error:
-            raise ProblemError("robot", str(error)) from None
+        model = robot if isinstance(robot, RobotModel) and name == robot.name else _model(name)
         mass = model.mass_kg if mass is None else mass
         inertia = model.inertia_body if inertia is None else inertia
     return name, mass, inertia
 
 
-def problem_from_dict(data) -> TransitionProblem:
-    """Validate a JSON-like mapping and build the problem it describes."""
+def _model(name: str) -> RobotModel:
+    try:
+        return load(name)
+    except RobotModelError as error:
+        raise ProblemError("robot", str(error)) from None
+
+
+def problem_from_dict(data, robot: RobotArgument = None) -> TransitionProblem:
+    """Validate a JSON-like mapping and build the problem it describes.
+
+    ``robot``: the robot of a problem that names none (a name of ROBOTS or a RobotModel; default
+    HyQ). A problem naming a model's own name uses that model.
+    """
     _check_keys(data, PROBLEM_KEYS, REQUIRED_KEYS, "a problem")
     phases = data["phases"]
     if not isinstance(phases, list) or not phases:
@@ -100,7 +129,7 @@ def problem_from_dict(data) -> TransitionProblem:
     for i, state in enumerate(waypoints):
         with field_prefix(f"waypoints[{i}]"):
             parsed_waypoints.append(_state_from_dict(state))
-    robot, mass, inertia = _robot_mass_inertia(data)
+    robot, mass, inertia = _robot_mass_inertia(data, robot)
     optional = {
         "max_normal_force_n": data.get("max_normal_force"),
         "angular_bound_nm": data.get("angular_bound"),
@@ -184,19 +213,20 @@ def read_json(path) -> object:
         raise ProblemError(str(path), "JSON nested too deeply") from None
 
 
-def load_problems(source) -> list[TransitionProblem]:
+def load_problems(source, robot: RobotArgument = None) -> list[TransitionProblem]:
     """Problems from a file path, a mapping, a TransitionProblem or a list of those.
 
     Always returns a list (one entry for a single object). Field paths in errors start with
-    ``[i]`` when the source is a list.
+    ``[i]`` when the source is a list. ``robot``: as for :func:`problem_from_dict`.
     """
     if isinstance(source, (str, os.PathLike)):
         source = read_json(source)
-    return problems_from_data(source)
+    return problems_from_data(source, robot)
 
 
-def problems_from_data(data) -> list[TransitionProblem]:
-    """Problems from parsed JSON (an object or a list of objects) or TransitionProblems."""
+def problems_from_data(data, robot: RobotArgument = None) -> list[TransitionProblem]:
+    """Problems from parsed JSON (an object or a list of objects) or TransitionProblems;
+    ``robot``: as for :func:`problem_from_dict`."""
     single = not isinstance(data, list)
     items = [data] if single else data
     if not items:
@@ -210,5 +240,5 @@ def problems_from_data(data) -> list[TransitionProblem]:
             where = "" if single else f"[{i}]"
             raise ProblemError(where, f"a problem must be a JSON object, got {type(item).__name__}")
         with field_prefix("" if single else f"[{i}]"):
-            problems.append(problem_from_dict(item))
+            problems.append(problem_from_dict(item, robot))
     return problems

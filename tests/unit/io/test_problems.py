@@ -2,6 +2,7 @@
 
 import copy
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ import footholds
 from footholds import ProblemError
 from footholds.examples import crawl_transition
 from footholds.io import load_problems, problem_from_dict, problem_to_dict, read_json
+from footholds.robot import ROBOTS, load
 from helpers import (
     delete_field,
     fresh,
@@ -189,7 +191,7 @@ BAD_FIELDS = [
     ("fractional samples", set_field(["samples_per_phase"], 2.5), "samples_per_phase", "integer"),
     ("non-symmetric inertia", set_field(["inertia"], [[4, 1, 0], [0, 11, 0], [0, 0, 12]]), "inertia", "symmetric"),
     ("negative mass", set_field(["mass"], -90.0), "mass", "> 0"),
-    ("unknown robot", set_field(["robot"], "anymal"), "robot", '"hyq"'),
+    ("unknown robot", set_field(["robot"], "spot"), "robot", '"hyq", "go1", "go2"'),
 ]
 
 
@@ -247,11 +249,11 @@ def test_non_object_problem_is_rejected(crawl_dict):
 
 def test_unknown_robot_is_rejected_naming_the_allowed_robots(crawl_dict):
     data = fresh(crawl_dict)
-    data["robot"] = "anymal"
+    data["robot"] = "spot"
     with pytest.raises(ProblemError) as info:
         problem_from_dict(data)
     assert info.value.field == "robot"
-    assert '"hyq"' in info.value.reason and "anymal" in info.value.reason
+    assert all(f'"{name}"' in info.value.reason for name in ROBOTS) and "spot" in info.value.reason
 
 
 def test_mass_and_inertia_default_to_the_named_robot_model(crawl_problem, crawl_dict):
@@ -278,6 +280,44 @@ def test_inertia_override_is_used_with_the_model_mass(crawl_problem, crawl_dict)
     problem = problem_from_dict(data)
     assert problem.mass_kg == crawl_problem.mass_kg
     assert np.array_equal(problem.inertia_body, data["inertia"])
+
+
+@pytest.mark.parametrize("name", ["go2", "solo12"])
+def test_a_problem_naming_its_robot_takes_that_robot_s_urdf_mass_and_inertia(crawl_dict, name):
+    data = fresh(crawl_dict)
+    del data["mass"], data["inertia"]
+    data["robot"] = name
+    problem = problem_from_dict(data)
+    assert problem.robot == name
+    assert problem.mass_kg == load(name).mass_kg
+    assert np.array_equal(problem.inertia_body, load(name).inertia_body)
+
+
+def test_the_reader_s_robot_is_the_robot_of_problems_that_name_none(crawl_dict):
+    unnamed = fresh(crawl_dict)
+    del unnamed["robot"], unnamed["mass"], unnamed["inertia"]
+    named = {**unnamed, "robot": "hyq"}
+    first, second = load_problems([unnamed, named], robot="go2")
+    assert (first.robot, first.mass_kg) == ("go2", load("go2").mass_kg)
+    assert (second.robot, second.mass_kg) == ("hyq", load("hyq").mass_kg)  # the file's name wins
+
+
+def test_a_robot_model_given_to_the_reader_is_known_by_its_name(crawl_dict):
+    model = replace(load("go2"), name="my_quadruped")  # as a URDF read with from_urdf would be
+    data = fresh(crawl_dict)
+    del data["mass"], data["inertia"]
+    data["robot"] = "my_quadruped"
+    problem = problem_from_dict(data, robot=model)
+    assert problem.robot == "my_quadruped" and problem.mass_kg == model.mass_kg
+    with pytest.raises(ProblemError) as info:
+        problem_from_dict(data)  # without the model the name is unknown
+    assert info.value.field == "robot" and "my_quadruped" in info.value.reason
+
+
+def test_a_problem_that_names_no_robot_reads_as_hyq_as_before(crawl_dict):
+    data = fresh(crawl_dict)
+    del data["robot"]
+    assert problem_from_dict(data).robot == "hyq"
 
 
 def test_mass_override_changes_the_solution(crawl_dict):
