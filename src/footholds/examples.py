@@ -1,4 +1,8 @@
-"""Built-in problems made from the robot model and a gait: what the quick start evaluates.
+"""Built-in problems made from the robot model and a gait (what the quick start evaluates), and
+the commanded speed of each built-in gait for a robot.
+
+Every default is the robot's own (:func:`footholds.robot.robot_defaults`): for HyQ the paper's
+numbers, for another robot those numbers scaled to its legs, foot and weight.
 
 The crawl transition is one sub-horizon of a crawl cycle (paper Sec. III-A): four feet down,
 one leg swings, four feet down again with the swing foot ``step_m`` ahead. The other feet stay
@@ -14,12 +18,31 @@ import numpy as np
 
 from .errors import ProblemError
 from .feasibility.problem import BoundaryState, Phase, TransitionProblem
-from .gait import Gait, crawl
+from .gait import GAITS, Gait
 from .legs import LEGS
 from .planning import support_centre, swinging_legs
-from .robot import hyq
+from .planning.horizon import ROBOT_F_MAX
+from .robot import RobotModel, hyq, robot_defaults
+from .robot.defaults import round_to
+from .validation import choice
 
 EXAMPLES = ("crawl",)
+TROT_SPEED_RATIO = 4.0
+"""A trot's commanded speed over the crawl's: HyQ's 0.2 m/s over 0.05 m/s (both scale as √L)."""
+PLAN_STAIRS_START_X_M = 0.3
+"""HyQ's base x [m] at the start of a plan on the stairs: its first cycle climbs the first step."""
+
+
+def gait_speed_m_s(robot: RobotModel, gait: str = "crawl") -> float:
+    """The commanded forward speed [m/s] of built-in ``gait`` for ``robot``: the crawl's one step
+    per period (HyQ 0.05), a trot :data:`TROT_SPEED_RATIO` times that (HyQ 0.2)."""
+    crawl_speed = robot_defaults(robot).velocity_m_s
+    return crawl_speed * TROT_SPEED_RATIO if choice(gait, "gait", tuple(GAITS)) == "trot" else crawl_speed
+
+
+def plan_stairs_start_x_m(robot: RobotModel) -> float:
+    """:data:`PLAN_STAIRS_START_X_M` scaled to ``robot`` by leg length [m] (HyQ 0.3)."""
+    return round_to(PLAN_STAIRS_START_X_M * robot_defaults(robot).length_scale)
 
 
 def standing_footholds_w(robot) -> dict[str, np.ndarray]:
@@ -35,12 +58,12 @@ def standing_com_w(robot) -> np.ndarray:
 
 def crawl_transition(
     leg: str = "RF",
-    step_m: float = 0.2,
+    step_m: float | None = None,
     *,
     robot=None,
     gait: Gait | None = None,
     friction: float = 0.6,
-    max_normal_force_n: float | None = 1500.0,
+    max_normal_force_n: float | str | None = ROBOT_F_MAX,
     landing_w=None,
     sway: float = 0.5,
     **problem_fields,
@@ -49,9 +72,12 @@ def crawl_transition(
 
     Args:
         leg: The swinging leg (LF, RF, LH, RH).
-        step_m: Forward step of the swing foot [m]; the base moves step_m per gait period.
+        step_m: Forward step of the swing foot [m]; the base moves step_m per gait period
+            (default: the robot's step, HyQ 0.2).
         robot: A RobotModel (default: HyQ from its URDF).
-        gait: A crawl-like gait (default :func:`footholds.gait.crawl`).
+        gait: A crawl-like gait (default: the robot's crawl, HyQ :func:`footholds.gait.crawl`).
+        max_normal_force_n: f_max [N], None for unbounded; "robot" (the default): the robot's
+            (HyQ 1500).
         landing_w: Explicit landing point [m] of the swing foot (overrides step_m for the
             foot, not for the base motion, which follows the nominal landing) — used to sweep
             landing candidates.
@@ -62,7 +88,11 @@ def crawl_transition(
         raise ProblemError("leg", f"unknown leg {leg!r}; allowed legs are {list(LEGS)}")
     if robot is None:
         robot = hyq()
-    gait = gait or crawl()
+    defaults = robot_defaults(robot)
+    gait = gait or defaults.gait("crawl")
+    step_m = defaults.step_length_m if step_m is None else step_m
+    if max_normal_force_n == ROBOT_F_MAX:
+        max_normal_force_n = defaults.max_normal_force_n
     subs = gait.cycle_subhorizons()
     index = next((i for i, s in enumerate(subs) if any(leg in w.lift_off for w in s.switches)), None)
     if index is None:
@@ -111,8 +141,9 @@ def _sway(com_w: np.ndarray, feet_w: dict, swings: tuple[frozenset, frozenset], 
     return out
 
 
-def example_problem(name: str) -> TransitionProblem:
+def example_problem(name: str, robot: RobotModel | None = None) -> TransitionProblem:
+    """Built-in problem ``name`` (one of :data:`EXAMPLES`) for ``robot`` (default HyQ)."""
     choice_names = ", ".join(EXAMPLES)
     if name != "crawl":
         raise ProblemError("example", f"unknown example {name!r}; available: {choice_names}")
-    return crawl_transition()
+    return crawl_transition(robot=robot)
