@@ -13,11 +13,10 @@ from typing import NamedTuple
 
 from ..api import check
 from ..errors import FootholdsError
-from ..gait import gait_by_name
+from ..io.problems import load_problems
 from ..io.terrain import load_terrain
-from ..robot import hyq
+from ..robot import robot_defaults
 from ..selection.pipeline import evaluate_foothold_patch
-from ..terrain import scenario
 from .items import CheckItem, PatchItem, SweepItem
 
 
@@ -82,8 +81,7 @@ PATCH_LINE_KEYS = ("touch_down_time_s", "nominal", "selected", "subhorizons", "d
 def check_item(item: CheckItem) -> tuple[dict, list]:
     """As ``footholds check FILE``: every problem decided, feasible ones verified."""
 
-    results = check(item.path, item.formulation)
-    results = results if isinstance(results, list) else [results]
+    results = check(load_problems(item.path, item.robot.for_problems()), item.formulation)
     full, problems = [], []
     for result in results:
         entry = result.to_dict()
@@ -97,13 +95,15 @@ def check_item(item: CheckItem) -> tuple[dict, list]:
 def _patch(item: PatchItem) -> tuple[dict, dict]:
     """As ``footholds patch``, one process (the sweep's parallelism is over items)."""
 
+    robot = item.robot.load()
+    defaults = robot_defaults(robot)
     if item.terrain_file is not None:
         terrain = load_terrain(item.terrain_file)
     else:
-        terrain = scenario(item.scenario)
+        terrain = defaults.scenario(item.scenario, **item.stairs_params)
     result = evaluate_foothold_patch(
-        hyq(),
-        gait_by_name(item.gait),
+        robot,
+        defaults.gait(item.gait),
         terrain,
         item.leg,
         formulation=item.formulation,
