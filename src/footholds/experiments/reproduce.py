@@ -1,6 +1,8 @@
 """The paper's comparisons (Sec. V), re-run in simulation: what ``footholds reproduce`` writes.
 
-Runs on the stairs scenario (two 8 cm steps up, a landing, two down), crawl at 0.05 m/s:
+Runs on the stairs scenario (two 8 cm steps up, a landing, two down), crawl at 0.05 m/s: HyQ,
+the paper's robot. Another robot runs the same experiment on the stairs, gait and speed scaled
+to it (:func:`footholds.robot.robot_defaults`):
 
 * ``zero``: convex references with L̇ = 0 (paper Fig. 5, left);
 * ``nonlinear``: nonlinear references, the base orientation optimized (Fig. 5 right, Fig. 7);
@@ -17,14 +19,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..closed_loop.metrics import STAIRS_START_X_M, metrics, stairs_goal_x_m
+from ..closed_loop.metrics import metrics, stairs_goal_x_m
 from ..closed_loop.planner import PlannerSettings
 from ..closed_loop.simulate import LoopSettings, run_closed_loop
-from ..gait import crawl
 from ..io.files import write_bytes_atomic, write_json_atomic
-from ..robot import hyq
+from ..robot import RobotModel, hyq, robot_defaults
 from ..selection.pipeline import evaluate_foothold_patch
-from ..terrain import scenario
 from ..viz.patch import plot_patch
 from ..viz.tracking import plot_comparison, plot_tracking
 
@@ -34,8 +34,8 @@ RUNS = {
     "convex": PlannerSettings(angular="tracked"),
 }
 PAPER = {"convex_s": 2.90, "nonlinear_s": 12.78}
-CROSS_S, QUICK_S = 44.0, 30.0
-"""Simulated time: the whole crossing, or (quick) the two steps up."""
+CROSS_CYCLES, QUICK_CYCLES = 11, 7.5
+"""Simulated gait cycles: the whole crossing, or (quick) the two steps up (HyQ: 44 s, 30 s)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,29 +47,32 @@ class Reproduction:
     patch: object
     duration_s: float
     quick: bool
+    robot: str = "hyq"
+    speed_m_s: float = 0.05
+    step_height_m: float = 0.08
 
 
-def reproduce(quick: bool = False, progress=None) -> Reproduction:
-    """Run the comparisons (module doc); ``quick`` climbs the two steps only."""
+def reproduce(robot: RobotModel | None = None, quick: bool = False, progress=None) -> Reproduction:
+    """Run the comparisons (module doc) for ``robot`` (default HyQ); ``quick`` climbs the two steps only."""
 
-    robot, stairs = hyq(), scenario("stairs")
-    duration = QUICK_S if quick else CROSS_S
+    robot = robot or hyq()
+    defaults = robot_defaults(robot)
+    stairs, gait = defaults.stairs(), defaults.gait("crawl")
+    start_xy = (defaults.stairs_start_x_m, 0.0)
+    duration = (QUICK_CYCLES if quick else CROSS_CYCLES) * gait.period_s
     goal = stairs_goal_x_m(stairs, risers=2 if quick else None)
     figures, logs = {}, {}
     for name, settings in RUNS.items():
         if progress is not None:
             progress(name)
-        result = run_closed_loop(
-            robot, crawl(), stairs, settings, LoopSettings(duration_s=duration, start_xy_w=(STAIRS_START_X_M, 0.0))
-        )
+        result = run_closed_loop(robot, gait, stairs, settings, LoopSettings(duration_s=duration, start_xy_w=start_xy))
         figures[name] = metrics(result, goal_x_m=goal, duration_s=duration)
         logs[name] = result.log
     if progress is not None:
         progress("patch")
-    patch = evaluate_foothold_patch(
-        robot, crawl(), stairs, "RF", start_base_xy=(STAIRS_START_X_M, 0.0), angular="zero", workers=2
-    )
-    return Reproduction(figures, logs, patch, duration, quick)
+    patch = evaluate_foothold_patch(robot, gait, stairs, "RF", start_base_xy=start_xy, angular="zero", workers=2)
+    speed = defaults.velocity_m_s
+    return Reproduction(figures, logs, patch, duration, quick, robot.name, speed, stairs.step_height_m)
 
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
@@ -95,10 +98,10 @@ def write_report(rep: Reproduction, out: Path) -> list[str]:
         p.dynamics.cost,
         p.nominal_w,
         p.selected_w,
-        "stairs, RF, L_dot = 0",
+        f"{rep.robot}, stairs, RF, L_dot = 0",
     )
     for name, log in rep.logs.items():
-        plot_tracking(log, out / f"tracking_{name}.png", f"stairs, {name}")
+        plot_tracking(log, out / f"tracking_{name}.png", f"{rep.robot}, stairs, {name}")
     write_json_atomic(out / "metrics.json", rep.figures)
     write_bytes_atomic(out / "report.md", _markdown(rep).encode("utf-8"))
     return [
@@ -109,6 +112,15 @@ def write_report(rep: Reproduction, out: Path) -> list[str]:
         "fig7_convex_vs_nonlinear.png",
         *(f"tracking_{name}.png" for name in rep.logs),
     ]
+
+
+def _robot_line(rep: Reproduction) -> str:
+    if rep.robot == "hyq":
+        return "HyQ (example-robot-data URDF)"
+    return (
+        f"{rep.robot} (the paper's experiment is HyQ's; here its stairs, gait and speed scaled to {rep.robot}: "
+        f"steps of {100 * rep.step_height_m:.3g} cm)"
+    )
 
 
 def _markdown(rep: Reproduction) -> str:
@@ -129,7 +141,7 @@ def _markdown(rep: Reproduction) -> str:
     )
     return f"""# The paper's comparisons in simulation
 
-HyQ (example-robot-data URDF) in MuJoCo, crawl at 0.05 m/s over the stairs scenario ({what};
+{_robot_line(rep)} in MuJoCo, crawl at {rep.speed_m_s:.3g} m/s over the stairs scenario ({what};
 {rep.duration_s:.0f} s simulated), the closed loop of `footholds simulate`: re-planning at every
 sub-horizon from the real footholds, the foothold chosen by VFA + the convex check nearest first,
 references from the named formulation, a whole-body controller (force QP) at 500 Hz.
