@@ -3,6 +3,7 @@
 import pytest
 
 from footholds.bench import ccroc, sections
+from footholds.robot import load, robot_defaults
 
 
 def test_the_fast_and_straightforward_paths_agree_on_the_benchmark_patch(robot):
@@ -23,3 +24,14 @@ def test_the_stairs_patch_section_says_what_settled_its_qps_and_agrees_with_the_
     settled = section["convex_settled_by"]
     assert sum(settled.values()) == section["safe_cells"] * section["subhorizons"]  # every cell feasible: all answered
     assert settled["partial"] > 0 and section["straightforward"] == {"cells": 4, "agree": 4}
+
+
+def test_another_robot_s_benchmark_times_its_own_problems():
+    go2 = load("go2")
+    d = robot_defaults(go2)
+    section = sections.convex_patch(go2, cells=3, workers=1, straightforward=3)
+    assert section["mode"]["max_normal_force_n"] == d.max_normal_force_n
+    assert section["straightforward"]["verdicts_agree"] == 3
+    stairs = sections.stairs_patch(go2, workers=1, nonlinear=False, straightforward=2)
+    assert stairs["safe_cells"] > 0 and stairs["convex_feasible"] > 0
+    assert stairs["straightforward"] == {"cells": 2, "agree": 2}

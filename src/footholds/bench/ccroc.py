@@ -71,7 +71,7 @@ from ..feasibility.verify import (
     VerificationReport,
     min_wrench_residual,
 )
-from ..robot import hyq
+from ..robot import hyq, robot_defaults
 from ..selection.grid import PatchGrid
 from ..validation import choice, number
 
@@ -493,9 +493,11 @@ def compare(
     return Comparison(tuple(ours), tuple(theirs))
 
 
-def nominal_landing_w(robot, leg: str = "RF", step_m: float = 0.2) -> np.ndarray:
-    """The swing foot's nominal landing in :func:`footholds.examples.crawl_transition` [m]."""
+def nominal_landing_w(robot, leg: str = "RF", step_m: float | None = None) -> np.ndarray:
+    """The swing foot's nominal landing in :func:`footholds.examples.crawl_transition` [m]
+    (``step_m`` default: the robot's step, HyQ 0.2)."""
 
+    step_m = robot_defaults(robot).step_length_m if step_m is None else step_m
     return standing_footholds_w(robot)[leg] + np.array([step_m, 0.0, 0.0])
 
 
@@ -504,7 +506,7 @@ def landing_problem(
     *,
     robot=None,
     leg: str = "RF",
-    step_m: float = 0.2,
+    step_m: float | None = None,
     constraints: str = "continuous",
     boundary=BOUNDARY_ORDERS[:3],
     **problem_fields,
@@ -533,11 +535,18 @@ def landing_problem(
 
 
 def landing_patch_problems(
-    cells: int = 15, resolution_m: float = 0.02, *, robot=None, leg: str = "RF", step_m: float = 0.2, **options
+    cells: int = 15,
+    resolution_m: float = 0.02,
+    *,
+    robot=None,
+    leg: str = "RF",
+    step_m: float | None = None,
+    **options,
 ) -> list[TransitionProblem]:
     """:func:`landing_problem` for every cell of a ``cells`` x ``cells`` patch around the nominal
     landing (flat ground, z = 0), in the order of ``PatchGrid(...).xy_w.reshape(-1, 2)``
-    (row i along world x, column j along world y). ``options`` go to :func:`landing_problem`."""
+    (row i along world x, column j along world y). ``step_m``: as for :func:`nominal_landing_w`;
+    ``options`` go to :func:`landing_problem`."""
 
     if robot is None:
         robot = hyq()

@@ -69,7 +69,7 @@ def format_report(report: dict) -> str:
     m = report.get("machine", {})
     lines = [
         f"machine: {m.get('cpu') or 'unknown CPU'}, {m.get('cpus')} cores, AVX-512 {'yes' if m.get('avx512') else 'no'}, "
-        f"Python {m.get('python')}, footholds {report.get('footholds')}"
+        f"Python {m.get('python')}, footholds {report.get('footholds')}, robot {report.get('robot', 'hyq')}"
     ]
     p = report["convex_patch"]
     s = p["straightforward"]

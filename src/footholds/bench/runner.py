@@ -19,7 +19,9 @@ Every section runs on the same machine in the same run, on the same problems:
   * how the time grows with the number of candidates and with the horizon length;
   * the peak memory (resident set) of a stairs patch sweep, in a fresh process.
 
-Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared).
+Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared). The
+problems are HyQ's (the paper's, and the targets'), or another robot's: its crawl, stairs, patch
+and f_max (:func:`footholds.robot.robot_defaults`); the calibration is always HyQ's.
 """
 
 from __future__ import annotations
@@ -29,7 +31,8 @@ import platform
 from collections.abc import Callable
 
 from .. import __version__
-from ..robot import hyq
+from ..io.robots import RobotSource
+from ..robot import DEFAULT_ROBOT
 from .report import format_report, targets
 from .sections import (
     calibration,
@@ -68,17 +71,25 @@ def machine() -> dict:
     }
 
 
-def run(quick: bool = False, workers: int | None = None, progress: Callable[[str], None] | None = None) -> dict:
-    """Every section; ``quick`` uses smaller patches and fewer repeats (about a minute)."""
+def run(
+    quick: bool = False,
+    workers: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    robot: RobotSource | str = DEFAULT_ROBOT,
+) -> dict:
+    """Every section on ``robot``'s problems (a RobotSource or a name; default HyQ); ``quick``
+    uses smaller patches and fewer repeats (about a minute)."""
 
     workers = workers or min(2, os.cpu_count() or 1)
     say = progress or (lambda _: None)
-    robot = hyq()
+    source = robot if isinstance(robot, RobotSource) else RobotSource(robot)
+    robot = source.load()
     cells = 9 if quick else 15
     report = {
         "footholds": __version__,
         "machine": machine(),
         "quick": quick,
+        "robot": robot.name,
     }
     sections = [
         ("convex_patch", lambda: convex_patch(robot, cells, workers, 10 if quick else 30)),
@@ -88,7 +99,7 @@ def run(quick: bool = False, workers: int | None = None, progress: Callable[[str
         ("planning_step", lambda: planning_step(robot, workers, 3 if quick else 8)),
         ("stairs_patch", lambda: stairs_patch(robot, workers, nonlinear=not quick)),
         ("scaling", lambda: scaling(robot, quick)),
-        ("memory", lambda: memory(workers)),
+        ("memory", lambda: memory(workers, source)),
     ]
     say("calibration")
     before = calibration()

@@ -1,8 +1,12 @@
 """The sections of ``footholds bench`` (listed in :mod:`.runner`): each measures one figure, side
-by side with its reference on the same problems. Times are wall-clock medians [ms]."""
+by side with its reference on the same problems. Times are wall-clock medians [ms].
+
+Each section's problems are the robot's: its crawl, its stairs and where a walk over them starts,
+its patch resolution and f_max (:func:`footholds.robot.robot_defaults`; HyQ: the paper's)."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import time
@@ -11,18 +15,17 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..examples import crawl_transition
+from ..examples import crawl_transition, plan_stairs_start_x_m
 from ..feasibility.candidates.evaluator import CandidateEvaluator
 from ..feasibility.convex.build import build_convex, clear_assemblers
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.qp.backends import piqp_solver
-from ..gait import crawl
+from ..io.robots import RobotSource
 from ..planning import plan_problem
+from ..robot import robot_defaults
 from ..selection.dynamic import evaluate_patch, with_foothold
 from ..selection.grid import PatchGrid
 from ..selection.pipeline import evaluate_foothold_patch
-from ..terrain import scenario
-from ..terrain.scenarios import STAIRS_START_X_M
 from . import ccroc, paper_stack
 
 
@@ -36,8 +39,9 @@ def _timed(fn: Callable):
     return out, time.perf_counter() - start
 
 
-def _patch_candidates(nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
-    xy = PatchGrid(nominal_w, cells, 0.02).xy_w.reshape(-1, 2)
+def _patch_candidates(robot, nominal_w: np.ndarray, cells: int) -> list[np.ndarray]:
+    """A ``cells`` x ``cells`` patch of the robot's resolution (HyQ 2 cm) around ``nominal_w``."""
+    xy = PatchGrid(nominal_w, cells, robot_defaults(robot).patch_resolution_m).xy_w.reshape(-1, 2)
     return [np.array([x, y, nominal_w[2]]) for x, y in xy]
 
 
@@ -84,7 +88,7 @@ def convex_patch(robot, cells: int, workers: int, straightforward: int) -> dict:
 
     problem = crawl_transition(robot=robot)
     nominal = problem.phases[-1].contacts["RF"]
-    candidates = _patch_candidates(nominal, cells)
+    candidates = _patch_candidates(robot, nominal, cells)
     fast = _fast_patch(problem, "RF", nominal, candidates, workers)
     index = list(range(0, len(candidates), max(1, len(candidates) // straightforward)))[:straightforward]
     runs = [_timed(lambda c=candidates[i]: solve_convex(with_foothold(problem, "RF", nominal, c))) for i in index]
@@ -109,7 +113,7 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
     if not ccroc.available():
         return {"available": False, "install": ccroc.INSTALL}
     nominal = ccroc.nominal_landing_w(robot)
-    problems = ccroc.landing_patch_problems(cells, robot=robot)
+    problems = ccroc.landing_patch_problems(cells, robot_defaults(robot).patch_resolution_m, robot=robot)
     ccroc.solve_ccroc(problems[0])  # loads the library
     results = {}
     for shared in (False, True):
@@ -118,7 +122,7 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
         results[shared] = (runs, wall)
     runs, wall = results[False]
     ours = _fast_patch(
-        ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(nominal, cells), workers
+        ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(robot, nominal, cells), workers
     )
     agree = sum(a == b.feasible for a, b in zip(ours.pop("verdicts"), runs))
     return {
@@ -141,7 +145,8 @@ def versus_paper_stack(robot, count: int) -> dict:
         return {"available": False, "install": paper_stack.INSTALL}
     solver = paper_stack.cvxpy_solver()
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
-    offsets = [(0.02 * i, -0.02 * i, 0.0) for i in range(count)]
+    apart = robot_defaults(robot).patch_resolution_m
+    offsets = [(apart * i, -apart * i, 0.0) for i in range(count)]
     problems = [crawl_transition(robot=robot, landing_w=nominal + np.array(o)) for o in offsets]
     paper_stack.solve_cvxpy(problems[0], solver)  # imports and CVXPY's own caches
     runs = [_timed(lambda p=p: paper_stack.solve_cvxpy(p, solver)) for p in problems]
@@ -168,20 +173,22 @@ def nonlinear(robot, repeats: int) -> dict:
         solve_nonlinear,
     )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
+    defaults = robot_defaults(robot)
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
-    cells = [crawl_transition(robot=robot, landing_w=nominal + [0.02 * i, 0.0, 0.0]) for i in range(repeats + 1)]
+    apart = defaults.patch_resolution_m
+    cells = [crawl_transition(robot=robot, landing_w=nominal + [apart * i, 0.0, 0.0]) for i in range(repeats + 1)]
     previous, warm = solve_nonlinear(cells[0]), []
     for problem in cells[1:]:
         result, seconds = _timed(lambda p=problem, w=previous: solve_nonlinear(p, warm_start=w))
         warm.append((seconds, result.iterations, result.feasible))
         previous = result if result.feasible else previous
-    stairs = scenario("stairs")
-    cycles = [plan_problem(robot, crawl(), stairs, start_base_xy=(0.30 + 0.01 * i, 0.0)) for i in range(repeats + 1)]
+    stairs, gait, start_x = defaults.stairs(), defaults.gait("crawl"), plan_stairs_start_x_m(robot)
+    cycles = [plan_problem(robot, gait, stairs, start_base_xy=(start_x + 0.01 * i, 0.0)) for i in range(repeats + 1)]
     # The convex cycles start 5 mm further: problems of their own, whose foothold-free terms
     # neither run finds cached from the other, as a planner meets every problem new (their
     # structures' assemblers are made in the warm-up and timed on their own).
     convex_cycles = [
-        plan_problem(robot, crawl(), stairs, start_base_xy=(0.305 + 0.01 * i, 0.0)) for i in range(repeats + 1)
+        plan_problem(robot, gait, stairs, start_base_xy=(start_x + 0.005 + 0.01 * i, 0.0)) for i in range(repeats + 1)
     ]
     clear_assemblers()  # the nonlinear runs' convex warm starts made them; here their set-up is timed
     # the first cycle sets its structures up: sparsity patterns, then (a structure met twice) assemblers
@@ -220,18 +227,19 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
         solve_nonlinear,
     )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
-    stairs = scenario("stairs")
+    defaults = robot_defaults(robot)
+    stairs, gait = defaults.stairs(), defaults.gait("crawl")
 
     def step(i: int):
         start = (0.01 * i, 0.0)
-        patch = evaluate_foothold_patch(robot, crawl(), stairs, "RF", search="nearest_first", start_base_xy=start)
+        patch = evaluate_foothold_patch(robot, gait, stairs, "RF", search="nearest_first", start_base_xy=start)
         span = patch.dynamics.subhorizons
         local = patch.setup.problem.subhorizon_slice(span.start, min(span.start + refine_subhorizons, span.stop))
         chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
         return patch, solve_nonlinear(chosen), local.n_subhorizons
 
     step(steps)  # not timed: builds the solver patterns and the NLP of this structure
-    full = evaluate_foothold_patch(robot, crawl(), stairs, "RF", workers=workers)
+    full = evaluate_foothold_patch(robot, gait, stairs, "RF", workers=workers)
     runs = []
     for i in range(steps):
         (patch, refined, refined_n), seconds = _timed(lambda i=i: step(i))
@@ -265,14 +273,16 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
         clear_structures,
     )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
+    defaults = robot_defaults(robot)
+
     def patch(formulation):
         return evaluate_foothold_patch(
             robot,
-            crawl(),
-            scenario("stairs"),
+            defaults.gait("crawl"),
+            defaults.stairs(),
             "RF",
             formulation=formulation,
-            start_base_xy=(STAIRS_START_X_M, 0.0),
+            start_base_xy=(defaults.stairs_start_x_m, 0.0),
             workers=workers,
         )
 
@@ -338,7 +348,8 @@ def scaling(robot, quick: bool) -> dict:
         candidates = _patch_candidates(nominal, cells)
         _, seconds = _timed(lambda c=candidates: [evaluator.evaluate(x) for x in c])
         by_candidates.append({"candidates": len(candidates), "serial_ms": _ms(seconds)})
-    horizon = plan_problem(robot, crawl(), scenario("flat"), cycles=2)
+    defaults = robot_defaults(robot)
+    horizon = plan_problem(robot, defaults.gait("crawl"), defaults.scenario("flat"), cycles=2)
     by_length = []
     for n in (1, 2, 4) if quick else (1, 2, 4, 8):
         part = horizon.subhorizon_slice(0, n)
@@ -361,25 +372,32 @@ def scaling(robot, quick: bool) -> dict:
 
 
 _MEMORY_SCRIPT = """
-import re, resource, sys
-from footholds.gait import crawl
-from footholds.robot import hyq
+import json, re, resource, sys
+from footholds.io.robots import RobotSource
+from footholds.robot import robot_defaults
 from footholds.selection.pipeline import evaluate_foothold_patch
-from footholds.terrain import scenario
-evaluate_foothold_patch(hyq(), crawl(), scenario("stairs"), "RF", workers=int(sys.argv[1]))
+robot = RobotSource.from_dict(json.loads(sys.argv[2])).load()
+d = robot_defaults(robot)
+evaluate_foothold_patch(robot, d.gait("crawl"), d.stairs(), "RF", workers=int(sys.argv[1]))
 with open("/proc/self/status") as status:
     own_kb = int(re.search(r"VmHWM:\\s+(\\d+)", status.read()).group(1))
 print(own_kb, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
 """
 
 
-def memory(workers: int) -> dict:
-    """Peak resident set [MB] of a fresh process evaluating the stairs patch (and of its workers).
+def memory(workers: int, robot: RobotSource | None = None) -> dict:
+    """Peak resident set [MB] of a fresh process evaluating ``robot``'s stairs patch (default
+    HyQ), and of its workers.
 
     The workers are forks of that process: most of their pages are shared with it.
     """
+    source = json.dumps((robot or RobotSource()).to_dict())
     out = subprocess.run(
-        [sys.executable, "-c", _MEMORY_SCRIPT, str(workers)], capture_output=True, text=True, check=True, timeout=600
+        [sys.executable, "-c", _MEMORY_SCRIPT, str(workers), source],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
     )
     own_kb, children_kb = (int(v) for v in out.stdout.split()[-2:])
     return {"patch_peak_rss_mb": own_kb / 1024.0, "worker_peak_rss_mb": children_kb / 1024.0, "workers": workers}
