@@ -8,10 +8,12 @@ import pytest
 from footholds import ProblemError, evaluate_foothold_patch
 from footholds.cli import main
 from footholds.gait import crawl
-from footholds.robot import hyq
+from footholds.robot import ROBOTS, hyq, load, robot_defaults
 from footholds.terrain import scenario
 
 STAIRS_START = (0.35, 0.0)
+FAST_ROBOTS = ("hyq", "go2", "anymal_c", "solo12")
+"""The robots whose stairs patch runs in the default suite; the others' run with ``-m slow``."""
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +105,25 @@ def test_the_nearest_first_search_picks_the_same_stairs_foothold(stairs_zero):
     assert lazy.dynamics.evaluated.sum() < stairs_zero.dynamics.evaluated.sum()
     with pytest.raises(ProblemError, match="search"):
         evaluate_foothold_patch(hyq(), crawl(), scenario("flat"), "RF", cells=5, rule="cost", search="nearest_first")
+
+
+@pytest.mark.parametrize(
+    "name", [n if n in FAST_ROBOTS else pytest.param(n, marks=pytest.mark.slow) for n in sorted(ROBOTS)]
+)
+def test_every_robot_selects_a_safe_feasible_verified_foothold_on_its_own_stairs(name, tmp_path, capsys):
+    out = tmp_path / "patch"
+    code = main(["patch", "--robot", name, "--scenario", "stairs", "--leg", "RF", "--workers", "1", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    data = json.loads((out / "patch.json").read_text())
+    d = robot_defaults(load(name))
+    settings = data["settings"]
+    assert settings["robot"] == name
+    assert (settings["step_height_m"], settings["tread_m"]) == (d.stairs_step_height_m, d.stairs_tread_m)
+    assert (settings["cells"], settings["resolution_m"]) == (d.patch_cells, d.patch_resolution_m)
+    assert settings["start_base_xy"] == [d.stairs_start_x_m, 0.0]
+    assert data["nominal"][2] == pytest.approx(d.stairs_step_height_m)  # RF lands on the first step
+    chosen = data["selected"]
+    assert chosen is not None and chosen["verified"]
+    i, j = chosen["index"]
+    assert data["safe"][i][j] and data["feasible"][i][j]
+    assert chosen["position"][2] == pytest.approx(d.stairs_step_height_m)

@@ -14,6 +14,8 @@ import pytest
 import footholds
 from footholds import ProblemError
 from footholds.cli import main
+from footholds.io import load_problems
+from footholds.robot import load, robot_defaults
 from footholds.sweep import PatchItem, folder_items, grid_items, read_results, run_sweep
 from footholds.sweep import evaluate as sweep_evaluate
 from helpers import write_json
@@ -413,6 +415,38 @@ def test_cli_grid_sweep_writes_one_line_per_patch(tmp_path, capsys):
     assert [(r["leg"], r["cells_total"], r["scenario"]) for r in records] == [("RF", 9, "flat"), ("LF", 9, "flat")]
 
 
+def test_cli_grid_sweep_of_another_robot_takes_its_gait_stairs_and_patch(tmp_path, capsys):
+    out = tmp_path / "out"
+    grid = ["--grid", "--robot", "go2", "--cells", "3", "--out", out, "--executor", "serial"]
+    code, stdout, err = run_cli(capsys, *grid)
+    assert code == 0, err
+    assert "go2" in err and "verdicts feasible 1" in stdout
+    (record,) = lines(out)
+    d = robot_defaults(load("go2"))
+    assert record["robot"] == "go2" and record["key"].startswith("go2_stairs_RF_")
+    assert record["velocity_w"] == [pytest.approx(d.velocity_m_s), 0.0]
+    assert record["resolution_m"] == d.patch_resolution_m and record["start_base_xy"] == [d.stairs_start_x_m, 0.0]
+    assert record["nominal"][2] == pytest.approx(d.stairs_step_height_m)  # on the first of go2's steps
+    code, stdout, err = run_cli(capsys, *grid, "--step-height", "0.03")
+    assert code == 0, err
+    assert "1 evaluated, 0 resumed" in stdout  # other stairs: a new item
+    assert {r["step_height_m"] for r in lines(out)} == {None, 0.03}
+
+
+def test_cli_folder_sweep_reads_the_problems_that_name_no_robot_with_robot(tmp_path, capsys, crawl_dict):
+    folder = tmp_path / "problems"
+    folder.mkdir()
+    unnamed = {k: v for k, v in crawl_dict.items() if k not in ("robot", "mass", "inertia")}
+    write_json(folder / "unnamed.json", unnamed)
+    code, _, err = run_cli(capsys, folder, "--robot", "solo12", "--out", tmp_path / "out", "--executor", "serial")
+    assert code == 0, err
+    (record,) = lines(tmp_path / "out")
+    assert record["robot"] == "solo12" and record["key"].startswith("solo12_unnamed-")
+    expected = footholds.check(load_problems(folder / "unnamed.json", robot="solo12"))[0]
+    assert record["problems"][0]["feasible"] == expected.feasible
+    assert record["problems"][0]["cost"] == pytest.approx(expected.cost, rel=1e-9)
+
+
 def test_cli_reports_failed_items_and_still_exits_0(problem_dir, tmp_path, capsys):
     write_json(problem_dir / "x_bad.json", "[]")
     code, stdout, err = run_cli(capsys, problem_dir, "--out", tmp_path / "out", "--executor", "serial")
@@ -491,6 +525,11 @@ def test_cli_sweep_help_explains_every_option(capsys):
         "--resolution",
         "--start-x",
         "--rule",
+        "--robot",
+        "--urdf",
+        "--foot-frames",
+        "--step-height",
+        "--tread",
         "--executor",
         "--workers",
         "--ray-address",

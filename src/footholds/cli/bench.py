@@ -8,7 +8,7 @@ from ..bench.runner import format_report, run
 from ..io.files import check_writable, write_json_atomic
 from ..validation import number
 from ..viz.bench import plot_scaling
-from .common import EXIT_OK
+from .common import EXIT_OK, add_robot_options, robot_model, robot_source
 
 
 def add_bench(sub) -> None:
@@ -22,8 +22,10 @@ def add_bench(sub) -> None:
         "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
         "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
         "a patch in a fresh process. Prints a table with the ratios and the speed targets, and a calibration "
-        "(a fixed workload timed before and after: the machine's speed during the run).",
+        "(a fixed workload timed before and after: the machine's speed during the run). The problems are HyQ's "
+        "(the paper's, which the targets are for) unless --robot or --urdf names another robot.",
     )
+    add_robot_options(bench, "the robot whose problems are timed")
     bench.add_argument(
         "--quick", action="store_true", help="9x9 patches, fewer repeats and no nonlinear stairs patch (a quicker run)"
     )
@@ -42,10 +44,15 @@ def run_bench(args) -> int:
         if path:
             check_writable(path)
     workers = None if args.workers is None else number(args.workers, "--workers", low=1, high=64, integer=True)
-    report = run(quick=args.quick, workers=workers, progress=lambda name: print(f"bench: {name}", file=sys.stderr))
+    robot_model(args)  # a bad robot is a usage error before any timing
+    report = run(quick=args.quick, workers=workers, progress=_say, robot=robot_source(args))
     print(format_report(report))
     if args.json:
         write_json_atomic(args.json, report)
     if args.plot:
         plot_scaling(report, args.plot)
     return EXIT_OK
+
+
+def _say(name: str) -> None:
+    print(f"bench: {name}", file=sys.stderr)

@@ -1,31 +1,116 @@
-"""What the subcommands share: exit codes, scenario names and defaults, terrain and progress."""
+"""What the subcommands share: exit codes, the robot, scenario names and defaults, terrain and progress.
+
+Every default that depends on the robot comes from :func:`footholds.robot.robot_defaults` of the
+robot of ``--robot``/``--urdf`` (HyQ: the paper's numbers).
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
+from ..errors import ProblemError, RobotModelError
 from ..feasibility.problem import ANGULAR_MODES
+from ..io.robots import RobotSource, parse_foot_frames
 from ..io.terrain import load_terrain
-from ..terrain import scenario
-from ..terrain.scenarios import STAIRS_START_X_M
+from ..robot import DEFAULT_ROBOT, ROBOTS, RobotModel, robot_defaults
+from ..terrain import Terrain
+from ..validation import number
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
 EXIT_ITEMS_FAILED = 3  # sweep --strict: the sweep ran, and some of its items are recorded as errors
 SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough"]  # footholds.terrain.SCENARIOS
-PLAN_DEFAULT_SPEED = {"crawl": 0.05, "trot": 0.2}
-PLAN_DEFAULT_START_X = {"stairs": 0.3}  # other scenarios start at 0
-PATCH_DEFAULT_START_X = {"stairs": STAIRS_START_X_M}  # RF then lands on the first tread, near the second riser
+STAIRS_OPTIONS = {"step_height_m": "--step-height", "tread_m": "--tread"}
+
+
+def add_robot_options(parser: argparse.ArgumentParser, robot_help: str = "the robot") -> None:
+    """--robot NAME, or --urdf PATH with --foot-frames: the robot a subcommand works with."""
+    group = parser.add_argument_group("robot")
+    which = group.add_mutually_exclusive_group()
+    which.add_argument(
+        "--robot",
+        choices=list(ROBOTS),
+        help=f"{robot_help}, from example-robot-data (default: {DEFAULT_ROBOT}); the gait's period and speed, "
+        "f_max, the patch and the stairs are scaled to it",
+    )
+    which.add_argument("--urdf", metavar="PATH", help="a quadruped's URDF instead of --robot")
+    group.add_argument(
+        "--foot-frames",
+        metavar="LF=a,RF=b,LH=c,RH=d",
+        help="with --urdf: the foot frame of each leg, or four frames (put on the legs by position) "
+        '(default: the four body frames whose name ends in "foot")',
+    )
+
+
+def robot_source(args) -> RobotSource:
+    """Where the robot of --robot / --urdf / --foot-frames comes from (every option checked)."""
+    if args.urdf is None:
+        if args.foot_frames is not None:
+            raise ProblemError("--foot-frames", "applies to --urdf only")
+        return RobotSource(args.robot or DEFAULT_ROBOT)
+    if not Path(args.urdf).is_file():
+        raise ProblemError("--urdf", f"{args.urdf}: file not found")
+    frames = None
+    if args.foot_frames is not None:
+        try:
+            frames = parse_foot_frames(args.foot_frames)
+        except ProblemError as error:
+            raise ProblemError("--foot-frames", error.reason) from None
+    return RobotSource(None, Path(args.urdf), frames)
+
+
+def robot_model(args) -> RobotModel:
+    """The robot of --robot / --urdf / --foot-frames; errors name the option."""
+    try:
+        return robot_source(args).load()
+    except RobotModelError as error:
+        if args.urdf is None:
+            option = "--robot"
+        else:  # a frame the URDF lacks, or four feet not found: the frames are what to fix
+            option = "--foot-frames" if args.foot_frames is not None and "frame" in str(error) else "--urdf"
+        raise ProblemError(option, str(error)) from None
+
+
+def robot_fields(args, robot: RobotModel) -> dict:
+    """The robot as output files name it: ``robot`` (its name) and, for --urdf, ``urdf`` and ``foot_frames``."""
+    return {**robot_source(args).to_dict(), "robot": robot.name}
+
+
+def add_stairs_options(parser: argparse.ArgumentParser) -> None:
+    """--step-height and --tread of the stairs scenario (default: scaled to the robot)."""
+    parser.add_argument(
+        "--step-height",
+        type=float,
+        metavar="M",
+        help="stairs: the height of every step [m] (default: the robot's, HyQ 0.08)",
+    )
+    parser.add_argument(
+        "--tread", type=float, metavar="M", help="stairs: the depth of every tread [m] (default: the robot's, HyQ 0.30)"
+    )
+
+
+def stairs_params(args) -> dict:
+    """The stairs parameters given on the command line (positive, [m]); an error for another terrain."""
+    given = {}
+    for key, value in (("step_height_m", args.step_height), ("tread_m", args.tread)):
+        if value is None:
+            continue
+        if getattr(args, "terrain", None) or args.scenario != "stairs":
+            raise ProblemError(STAIRS_OPTIONS[key], "applies to --scenario stairs only")
+        given[key] = number(value, STAIRS_OPTIONS[key], low=0.0, low_open=True, high=10.0)
+    return given
 
 
 def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) -> None:
-    """Terrain, gait and dynamic-check options shared by plan and patch."""
+    """Robot, terrain, gait and dynamic-check options shared by plan and patch."""
+    add_robot_options(parser)
     parser.add_argument(
         "--scenario",
         default=default_scenario,
         choices=SCENARIO_NAMES,
-        help=f"terrain (default: {default_scenario}): flat; stairs (the paper's: two 8 cm steps up, a "
-        "landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)",
+        help=f"terrain (default: {default_scenario}): flat; stairs (the paper's, scaled to the robot: for HyQ two "
+        "8 cm steps up, a landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)",
     )
     parser.add_argument(
         "--terrain",
@@ -33,11 +118,12 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
         help="a terrain file instead of --scenario: .json/.yaml scenario "
         "or height-map description, or .npz saved by footholds.io.terrain",
     )
+    add_stairs_options(parser)
     parser.add_argument(
         "--gait",
         default="crawl",
         choices=["crawl", "trot"],
-        help="crawl (4 s period, duty 0.9; default) or trot (0.6 s, duty 0.6)",
+        help="crawl (duty 0.9; default) or trot (duty 0.6); the period is the robot's (HyQ: crawl 4 s, trot 0.6 s)",
     )
     parser.add_argument(
         "--formulation",
@@ -49,12 +135,35 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
 
 
-def terrain(args):
-    """The terrain of --terrain FILE if given, else the built-in --scenario."""
+def terrain(args, robot: RobotModel) -> Terrain:
+    """The terrain of --terrain FILE if given, else the built-in --scenario (stairs scaled to
+    ``robot`` unless --step-height / --tread say otherwise)."""
 
-    if args.terrain:
+    params = stairs_params(args)
+    if getattr(args, "terrain", None):
         return load_terrain(args.terrain)
-    return scenario(args.scenario)
+    return robot_defaults(robot).scenario(args.scenario, **params)
+
+
+def terrain_fields(args, ground: Terrain) -> dict:
+    """The terrain as output files name it: ``scenario`` or ``terrain_file`` and, on the stairs
+    scenario, their ``step_height_m`` and ``tread_m``."""
+    fields = {"scenario": args.scenario}
+    if hasattr(args, "terrain"):  # the subcommands that read terrain files
+        fields = {"scenario": None if args.terrain else args.scenario, "terrain_file": args.terrain}
+    if fields["scenario"] == "stairs":
+        fields.update(step_height_m=ground.step_height_m, tread_m=ground.tread_m)
+    return fields
+
+
+def start_x_m(args, robot: RobotModel, stairs_x_m: float | None = None) -> float:
+    """--start-x, else 0 off the stairs and on them ``stairs_x_m`` [m] (default: where the robot's
+    walks over the stairs start, HyQ 0.35)."""
+    if args.start_x is not None:
+        return args.start_x
+    if args.scenario != "stairs":
+        return 0.0
+    return robot_defaults(robot).stairs_start_x_m if stairs_x_m is None else stairs_x_m
 
 
 def draw_bar(label: str, done: float, total: float, count: str) -> None:

@@ -8,19 +8,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ProblemError
-from ..gait import gait_by_name
+from ..examples import gait_speed_m_s
 from ..io.files import write_json_atomic
 from ..legs import LEGS
-from ..robot import hyq
+from ..robot import robot_defaults
 from ..selection.pipeline import evaluate_foothold_patch
 from ..viz.patch import plot_patch
 from .common import (
     EXIT_OK,
-    PATCH_DEFAULT_START_X,
-    PLAN_DEFAULT_SPEED,
     add_walking_options,
     progress,
+    robot_fields,
+    robot_model,
+    start_x_m,
     terrain,
+    terrain_fields,
 )
 
 
@@ -37,11 +39,14 @@ def add_patch(sub) -> None:
     add_walking_options(patch, default_scenario="stairs")
     patch.add_argument("--leg", default="RF", choices=LEGS, help="the leg whose foothold is evaluated (default RF)")
     patch.add_argument(
-        "--cells", type=int, default=15, metavar="N", help="cells per side of the patch, odd (default 15)"
+        "--cells", type=int, metavar="N", help="cells per side of the patch, odd (default: the robot's, HyQ 15)"
     )
-    patch.add_argument("--resolution", type=float, default=0.02, metavar="M", help="cell size [m] (default 0.02)")
+    patch.add_argument("--resolution", type=float, metavar="M", help="cell size [m] (default: the robot's, HyQ 0.02)")
     patch.add_argument(
-        "--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0.35 on stairs, 0 on flat)"
+        "--start-x",
+        type=float,
+        metavar="X",
+        help="base x at the start [m] (default: 0 off the stairs; on them HyQ 0.35, scaled to the robot)",
     )
     patch.add_argument(
         "--rule",
@@ -74,17 +79,22 @@ def run_patch(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
-    speed = PLAN_DEFAULT_SPEED[args.gait]
+    robot = robot_model(args)
+    defaults = robot_defaults(robot)
     workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 8))
-    start_x = PATCH_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
+    start_x = start_x_m(args, robot)
+    speed = gait_speed_m_s(robot, args.gait)
+    cells = defaults.patch_cells if args.cells is None else args.cells
+    resolution = defaults.patch_resolution_m if args.resolution is None else args.resolution
+    ground = terrain(args, robot)
     result = evaluate_foothold_patch(
-        hyq(),
-        gait_by_name(args.gait),
-        terrain(args),
+        robot,
+        defaults.gait(args.gait),
+        ground,
         args.leg,
         formulation=args.formulation,
-        cells=args.cells,
-        resolution_m=args.resolution,
+        cells=cells,
+        resolution_m=resolution,
         velocity_w=(speed, 0.0),
         start_base_xy=(start_x, 0.0),
         evaluate_all=args.all_cells,
@@ -97,15 +107,15 @@ def run_patch(args) -> int:
     )
     out.mkdir(parents=True, exist_ok=True)
     settings = {
-        "scenario": args.scenario if not args.terrain else None,
-        "terrain_file": args.terrain,
+        **robot_fields(args, robot),
+        **terrain_fields(args, ground),
         "gait": args.gait,
         "leg": args.leg,
         "formulation": args.formulation,
         "angular": args.angular,
         "angular_bound": args.angular_bound,
-        "cells": args.cells,
-        "resolution_m": args.resolution,
+        "cells": cells,
+        "resolution_m": resolution,
         "velocity": [speed, 0.0],
         "start_base_xy": [start_x, 0.0],
         "rule": args.rule,

@@ -8,19 +8,22 @@ import numpy as np
 
 from ..api import check
 from ..errors import ProblemError
-from ..examples import example_problem
+from ..examples import example_problem, gait_speed_m_s, plan_stairs_start_x_m
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from ..gait import gait_by_name
 from ..io.files import check_writable, write_json_atomic
 from ..io.problems import problem_to_dict, problems_from_data, read_json
 from ..planning import plan_setup
-from ..robot import hyq
+from ..robot import robot_defaults
 from .common import (
     EXIT_OK,
-    PLAN_DEFAULT_SPEED,
-    PLAN_DEFAULT_START_X,
+    add_robot_options,
     add_walking_options,
+    robot_fields,
+    robot_model,
+    robot_source,
+    start_x_m,
     terrain,
+    terrain_fields,
 )
 from .report import details, table
 
@@ -61,6 +64,7 @@ def add_check(sub) -> None:
         "--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)"
     )
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
+    add_robot_options(check, "the robot of the problems that name none (mass and inertia from its URDF)")
 
 
 def add_plan(sub) -> None:
@@ -68,20 +72,24 @@ def add_plan(sub) -> None:
         "plan",
         help="build and solve the horizon problem of a gait over a terrain scenario",
         description="Plan CoM (and, nonlinear, base orientation) trajectories over whole gait cycles: nominal "
-        "footholds from a simple Raibert-style reference generator (kept 8 cm from stair edges), desired "
+        "footholds from a simple Raibert-style reference generator (kept from stair edges: HyQ 8 cm, scaled), desired "
         "way-point states from the commanded velocity with the CoM height following the terrain, one "
         "sub-horizon per swing (paper Sec. III-A), solved with the chosen formulation and re-checked.",
     )
     add_walking_options(plan, default_scenario="flat")
     plan.add_argument("--cycles", type=int, default=1, metavar="N", help="gait cycles in the horizon (default 1)")
     plan.add_argument(
-        "--velocity", type=float, metavar="V", help="commanded forward speed [m/s] (default: crawl 0.05, trot 0.2)"
+        "--velocity",
+        type=float,
+        metavar="V",
+        help="commanded forward speed [m/s] (default: the robot's, HyQ crawl 0.05, trot 0.2)",
     )
     plan.add_argument(
         "--start-x",
         type=float,
         metavar="X",
-        help="base x at the start [m] (default: 0 on flat, 0.3 on stairs: the first cycle climbs the first step)",
+        help="base x at the start [m] (default: 0 on flat; on stairs HyQ 0.3, scaled to the robot: "
+        "the first cycle climbs the first step)",
     )
     plan.add_argument("-o", "--output", metavar="OUT.json", help="write the plan: settings, footholds and the result")
     plan.add_argument(
@@ -98,18 +106,22 @@ def add_example(sub) -> None:
     )
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
     example.add_argument("-o", "--output", metavar="PROBLEM.json", help="write to a file instead of printing")
+    add_robot_options(example)
 
 
 def run_check(args) -> int:
     if args.output:
         check_writable(args.output)  # before any work: a bad path is a usage error
+    source = robot_source(args)
     if args.example:
-        data = example_problem(args.example)
+        data = example_problem(args.example, robot_model(args))
     else:
         data = read_json(args.problems)
         if not isinstance(data, (dict, list)):
             raise ProblemError(args.problems, "must hold a JSON object (one problem) or a list of objects")
-        data = problems_from_data(data) if isinstance(data, list) else problems_from_data(data)[0]
+        robot = source.name if source.urdf is None else robot_model(args)  # a name loads only if needed
+        problems = problems_from_data(data, robot)
+        data = problems if isinstance(data, list) else problems[0]
     results = check(
         data,
         args.formulation,
@@ -142,12 +154,14 @@ def run_plan(args) -> int:
     for path in (args.output, args.emit_problem):
         if path:
             check_writable(path)
-    speed = PLAN_DEFAULT_SPEED[args.gait] if args.velocity is None else args.velocity
-    start_x = PLAN_DEFAULT_START_X.get(args.scenario, 0.0) if args.start_x is None else args.start_x
+    robot = robot_model(args)
+    speed = gait_speed_m_s(robot, args.gait) if args.velocity is None else args.velocity
+    start_x = start_x_m(args, robot, plan_stairs_start_x_m(robot))
+    ground = terrain(args, robot)
     setup = plan_setup(
-        hyq(),
-        gait_by_name(args.gait),
-        terrain(args),
+        robot,
+        robot_defaults(robot).gait(args.gait),
+        ground,
         velocity_w=(speed, 0.0),
         cycles=args.cycles,
         start_base_xy=(start_x, 0.0),
@@ -161,7 +175,7 @@ def run_plan(args) -> int:
         entry["verification"] = result.verify().to_dict()
     where = args.terrain or args.scenario
     print(
-        f"plan: {args.gait} on {where}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
+        f"plan: {robot.name} {args.gait} on {where}, {args.cycles} cycle(s) at {speed:g} m/s from x = {start_x:g} m, "
         f"{problem.n_subhorizons} sub-horizons ({len(problem.phases)} phases), formulation {args.formulation}"
     )
     for event in setup.footholds:
@@ -174,8 +188,8 @@ def run_plan(args) -> int:
         write_json_atomic(
             args.output,
             {
-                "scenario": None if args.terrain else args.scenario,
-                "terrain_file": args.terrain,
+                **robot_fields(args, robot),
+                **terrain_fields(args, ground),
                 "gait": args.gait,
                 "formulation": args.formulation,
                 "cycles": args.cycles,
@@ -193,7 +207,7 @@ def run_plan(args) -> int:
 
 
 def run_example(args) -> int:
-    data = problem_to_dict(example_problem(args.name))
+    data = problem_to_dict(example_problem(args.name, robot_model(args)))
     if args.output:
         write_json_atomic(args.output, data)
         print(f"example {args.name!r} written to {args.output}")

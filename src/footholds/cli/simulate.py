@@ -11,28 +11,37 @@ from pathlib import Path
 import numpy as np
 
 from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
-from ..closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
+from ..closed_loop.metrics import stairs_goal_x_m
 from ..closed_loop.simulate import FRAMES_PER_S
 from ..closed_loop.trials import run_trials
 from ..errors import ProblemError
-from ..experiments.reproduce import reproduce, write_report
+from ..experiments.reproduce import CROSS_CYCLES, reproduce, write_report
 from ..feasibility.problem import ANGULAR_MODES
-from ..gait import gait_by_name
 from ..io.files import write_bytes_atomic, write_json_atomic
-from ..robot import hyq
-from ..terrain import scenario
+from ..robot import robot_defaults
 from ..validation import number
 from ..viz.tracking import plot_tracking
-from .common import SCENARIO_NAMES, draw_bar
+from .common import (
+    SCENARIO_NAMES,
+    add_robot_options,
+    add_stairs_options,
+    draw_bar,
+    robot_fields,
+    robot_model,
+    start_x_m,
+    terrain,
+    terrain_fields,
+)
 
-DEFAULT_DURATION_S = {"stairs": 44.0}
-"""Stairs: long enough at 0.05 m/s to cross both steps up and down (otherwise 8 s)."""
+DEFAULT_CYCLES = {"stairs": CROSS_CYCLES}
+"""Gait cycles simulated by default: on the stairs enough to cross both steps up and down (HyQ
+44 s), elsewhere 2 (HyQ 8 s)."""
 
 
 def add_simulate(sub) -> None:
     parser = sub.add_parser(
         "simulate",
-        help="walk HyQ in MuJoCo with the closed loop: planner, whole-body controller, physics",
+        help="walk a quadruped (HyQ by default) in MuJoCo with the closed loop: planner, whole-body controller, physics",
         description="Run the paper's closed loop (Fig. 4) around MuJoCo: at every sub-horizon the planner "
         "re-plans one gait cycle from where the feet are, picks the next foothold (VFA, then the dynamic check "
         "nearest first, re-checked) and solves the coming sub-horizons; a whole-body controller tracks the CoM and "
@@ -40,12 +49,15 @@ def add_simulate(sub) -> None:
         "kinematics. Writes DIR/metrics.json, DIR/tracking.png (references vs robot), DIR/log.npz and, with "
         "--video, DIR/video.mp4.",
     )
+    add_robot_options(parser)
     parser.add_argument(
         "--scenario",
         default="stairs",
         choices=SCENARIO_NAMES,
-        help="terrain (default: stairs, the paper's two 8 cm steps up and down; first riser at x = 0.8 m)",
+        help="terrain (default: stairs, the paper's scaled to the robot: for HyQ two 8 cm steps up and down, "
+        "first riser at x = 0.8 m)",
     )
+    add_stairs_options(parser)
     parser.add_argument(
         "--formulation",
         default="convex",
@@ -60,13 +72,17 @@ def add_simulate(sub) -> None:
     )
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     parser.add_argument(
-        "--gait", default="crawl", choices=["crawl"], help="crawl (4 s period, duty 0.9; the only one so far)"
+        "--gait",
+        default="crawl",
+        choices=["crawl"],
+        help="crawl (duty 0.9, the robot's period, HyQ 4 s; the only one so far)",
     )
     parser.add_argument(
         "--duration",
         type=float,
         metavar="S",
-        help="simulated time [s] (default: 44 on stairs, enough to cross them; 8 elsewhere)",
+        help=f"simulated time [s] (default: {CROSS_CYCLES:g} gait cycles on stairs, enough to cross them, "
+        f"HyQ {CROSS_CYCLES * 4:g} s; 2 cycles elsewhere, HyQ 8 s)",
     )
     parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
     parser.add_argument(
@@ -74,8 +90,8 @@ def add_simulate(sub) -> None:
         type=int,
         metavar="N",
         help="with --randomize (stairs only): run N seeded variations (friction 0.5-1.0, step height "
-        "6-10 cm, tread depth +-20%%, a lateral push of up to 50 N for 0.1 s, noise on the base state) "
-        "and write the success rate and the failures' seeds to DIR/metrics.json",
+        "6-10 cm, tread depth +-20%% for HyQ; a lateral push of up to 50 N for 0.1 s, noise on the base "
+        "state) and write the success rate and the failures' seeds to DIR/metrics.json",
     )
     parser.add_argument("--randomize", action="store_true", help="randomize each trial (see --trials)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
@@ -94,17 +110,23 @@ def add_reproduce(sub) -> None:
         description="Run the stairs crossing with L_dot = 0, with the nonlinear formulation and with the convex one "
         "(L_dot tracked), and the RF foothold patch; write DIR/report.md with the paper's Fig. 5 (pitch rate), Fig. 6 "
         "(patch), Fig. 7 (convex vs nonlinear), the computation times next to the paper's, and whether each run "
-        "crossed the two steps up and down; DIR/metrics.json holds every run's metrics.",
+        "crossed the two steps up and down; DIR/metrics.json holds every run's metrics. The paper's experiment is "
+        "HyQ's; with --robot or --urdf the same runs on that robot's scaled stairs.",
     )
+    add_robot_options(parser, "the robot of the experiment")
     parser.add_argument("--out", default="reproduce_out", metavar="DIR", help="output folder (default: reproduce_out)")
-    parser.add_argument("--quick", action="store_true", help="climb the two steps only (30 s simulated instead of 44)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="climb the two steps only (7.5 gait cycles simulated instead of 11: HyQ 30 s instead of 44)",
+    )
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
-    rep = reproduce(quick=args.quick, progress=lambda name: print(f"reproduce: {name}", file=sys.stderr, flush=True))
+    rep = reproduce(robot_model(args), quick=args.quick, progress=_say)
     out.mkdir(parents=True, exist_ok=True)
     written = write_report(rep, out)
     for name, m in rep.figures.items():
@@ -124,24 +146,28 @@ def run_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
-    duration = DEFAULT_DURATION_S.get(args.scenario, 8.0) if args.duration is None else args.duration
-    duration = number(duration, "--duration", low=0.5, high=600.0)
+    if args.duration is not None:
+        number(args.duration, "--duration", low=0.5, high=600.0)
     if args.angular == "bounded" and args.angular_bound is None:
         raise ProblemError("--angular-bound", "--angular bounded needs a bound [N m]")
     if args.video:
         _video_writer()  # fails now, not after the run, if the encoder is missing
     if args.trials is not None or args.randomize:
         return _run_trials(args, out)
-    terrain = scenario(args.scenario)
-    start_x = STAIRS_START_X_M if args.scenario == "stairs" else 0.0
+    robot = robot_model(args)
+    gait = robot_defaults(robot).gait(args.gait)
+    ground = terrain(args, robot)
+    duration = DEFAULT_CYCLES.get(args.scenario, 2) * gait.period_s if args.duration is None else args.duration
+    start_x = start_x_m(args, robot)
     planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
     frames = [] if args.video else None
-    result = run_closed_loop(hyq(), gait_by_name(args.gait), terrain, planner, loop, progress=_progress, frames=frames)
-    goal = stairs_goal_x_m(terrain) if args.scenario == "stairs" else None
+    result = run_closed_loop(robot, gait, ground, planner, loop, progress=_progress, frames=frames)
+    goal = stairs_goal_x_m(ground) if args.scenario == "stairs" else None
     figures = metrics(result, goal_x_m=goal, duration_s=duration)
     figures["settings"] = {
-        "scenario": args.scenario,
+        **robot_fields(args, robot),
+        **terrain_fields(args, ground),
         "formulation": args.formulation,
         "angular": args.angular,
         "angular_bound_nm": args.angular_bound,
@@ -179,7 +205,12 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
         raise ProblemError("--scenario", f"randomized trials vary the stairs; got {args.scenario!r}")
     if args.video or args.duration is not None:
         raise ProblemError("--trials", "trials choose their own duration and write no video")
+    if args.step_height is not None or args.tread is not None:
+        raise ProblemError(
+            "--step-height" if args.step_height is not None else "--tread", "trials draw their own stairs"
+        )
     count = number(args.trials, "--trials", low=1, high=1000, integer=True)
+    robot = robot_model(args)
     planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
 
     def report(done: int, total: int, ok: bool) -> None:
@@ -189,8 +220,9 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
             flush=True,
         )
 
-    summary = run_trials(hyq(), gait_by_name(args.gait), planner, count, args.seed, progress=report)
+    summary = run_trials(robot, robot_defaults(robot).gait(args.gait), planner, count, args.seed, progress=report)
     summary["settings"] = {
+        **robot_fields(args, robot),
         "scenario": "stairs",
         "formulation": args.formulation,
         "angular": args.angular,
@@ -205,6 +237,10 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
     )
     print(f"wrote {out / 'metrics.json'}")
     return 0
+
+
+def _say(name: str) -> None:
+    print(f"reproduce: {name}", file=sys.stderr, flush=True)
 
 
 def _progress(done_s: float, total_s: float) -> None:

@@ -9,16 +9,21 @@ from pathlib import Path
 
 from .. import sweep as sweeps
 from ..errors import ProblemError
+from ..examples import gait_speed_m_s
 from ..feasibility.problem import ANGULAR_MODES
 from ..legs import LEGS
+from ..robot import robot_defaults
 from ..sweep import folder_items, grid_items
 from .common import (
     EXIT_ITEMS_FAILED,
     EXIT_OK,
-    PATCH_DEFAULT_START_X,
-    PLAN_DEFAULT_SPEED,
     SCENARIO_NAMES,
+    STAIRS_OPTIONS,
+    add_robot_options,
+    add_stairs_options,
     draw_bar,
+    robot_model,
+    robot_source,
 )
 
 
@@ -59,6 +64,7 @@ def add_sweep(sub) -> None:
     sweep.add_argument(
         "--no-verify", action="store_true", help="PROBLEM_DIR only: skip the independent re-check of feasible results"
     )
+    add_robot_options(sweep, "the robot of every patch, and of the problems that name none")
     grid = sweep.add_argument_group("grid (with --grid only)")
     grid.add_argument(
         "--scenarios",
@@ -76,18 +82,22 @@ def add_sweep(sub) -> None:
         "--velocities",
         metavar="LIST",
         help="commanded velocities [m/s], comma-separated, each VX or VX:VY "
-        "(e.g. 0.05,0.1:0.02; default: the gait's speed, crawl 0.05, trot 0.2)",
+        "(e.g. 0.05,0.1:0.02; default: the gait's speed for the robot, HyQ crawl 0.05, trot 0.2)",
     )
+    add_stairs_options(grid)
     grid.add_argument("--gait", choices=["crawl", "trot"], help="crawl (default) or trot")
     grid.add_argument("--angular", choices=ANGULAR_MODES, help="angular mode (default: tracked)")
     grid.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
-    grid.add_argument("--cells", type=int, metavar="N", help="cells per side of each patch, odd (default 15)")
-    grid.add_argument("--resolution", type=float, metavar="M", help="cell size [m] (default 0.02)")
+    grid.add_argument(
+        "--cells", type=int, metavar="N", help="cells per side of each patch, odd (default: the robot's, HyQ 15)"
+    )
+    grid.add_argument("--resolution", type=float, metavar="M", help="cell size [m] (default: the robot's, HyQ 0.02)")
     grid.add_argument(
         "--start-x",
         type=float,
         metavar="X",
-        help="base x at the start [m] for every terrain (default: as patch, 0.35 on stairs, 0 elsewhere)",
+        help="base x at the start [m] for every terrain (default: as patch, 0 off the stairs; "
+        "on them HyQ 0.35, scaled to the robot)",
     )
     grid.add_argument("--rule", choices=["closest", "cost"], help="selection rule, as for patch (default: closest)")
     run = sweep.add_argument_group("execution")
@@ -131,6 +141,8 @@ GRID_OPTIONS = {
     "terrains": "--terrains",
     "legs": "--legs",
     "velocities": "--velocities",
+    "step_height": "--step-height",
+    "tread": "--tread",
     "gait": "--gait",
     "angular": "--angular",
     "angular_bound": "--angular-bound",
@@ -151,20 +163,25 @@ GRID_FIELD_OPTIONS = {
     "cells": "--cells",
     "resolution_m": "--resolution",
     "start_base_xy": "--start-x",
+    "robot": "--robot",
+    "foot_frames": "--foot-frames",
+    **STAIRS_OPTIONS,
 }
 
 
 def run_sweep(args) -> int:
     out = Path(args.out)
+    source = robot_source(args)
+    robot = robot_model(args) if args.grid or source.urdf is not None else None  # checked before the sweep
     if args.grid:
         if args.no_verify:
             raise ProblemError("--no-verify", "applies to a PROBLEM_DIR sweep only (patches have no verification)")
-        items, what = _grid_items(args)
+        items, what = _grid_items(args, robot)
     else:
         given = [option for name, option in GRID_OPTIONS.items() if getattr(args, name) is not None]
         if given:
             raise ProblemError(given[0], "applies to --grid only, not to a PROBLEM_DIR sweep")
-        items = folder_items(args.problem_dir, formulation=args.formulation, verify=not args.no_verify)
+        items = folder_items(args.problem_dir, formulation=args.formulation, verify=not args.no_verify, robot=source)
         what = f"{len(items)} problem files of {args.problem_dir}"
         if out.exists() and out.resolve() == Path(args.problem_dir).resolve():
             raise ProblemError("--out", "must not be the problem folder (its summary.json would be read as a problem)")
@@ -174,7 +191,7 @@ def run_sweep(args) -> int:
         raise ProblemError("--ray-address", f"applies to --executor ray only, not {args.executor}")
     default_workers = "the cluster's CPUs" if args.executor == "ray" else os.cpu_count() or 1
     workers = "" if args.executor == "serial" else f", workers: {args.workers or default_workers}"
-    header = f"sweep: {what}, {args.formulation}, executor {args.executor}{workers}, into {out}"
+    header = f"sweep: {what}, {args.formulation}, {source.label}, executor {args.executor}{workers}, into {out}"
     try:
         summary = sweeps.run_sweep(
             items,
@@ -206,8 +223,8 @@ def run_sweep(args) -> int:
     return EXIT_ITEMS_FAILED if args.strict and summary.errors else EXIT_OK
 
 
-def _grid_items(args):
-    """The patch items of --grid, every option checked (ProblemErrors name the option)."""
+def _grid_items(args, robot):
+    """The patch items of --grid for ``robot``, every option checked (ProblemErrors name the option)."""
 
     scenarios = _names(args.scenarios, "--scenarios", SCENARIO_NAMES, "scenario")
     terrains = [] if args.terrains is None else _split(args.terrains, "--terrains")
@@ -215,9 +232,11 @@ def _grid_items(args):
         scenarios = ["stairs"]
     legs = _names(args.legs, "--legs", list(LEGS), "leg") if args.legs is not None else ["RF"]
     gait = args.gait or "crawl"
-    velocities = _velocities(args.velocities) if args.velocities is not None else [PLAN_DEFAULT_SPEED[gait]]
-    start_x = PATCH_DEFAULT_START_X if args.start_x is None else args.start_x
+    velocities = _velocities(args.velocities) if args.velocities is not None else [gait_speed_m_s(robot, gait)]
+    start_x = {"stairs": robot_defaults(robot).stairs_start_x_m} if args.start_x is None else args.start_x
+    stairs = {key: v for key, v in (("step_height_m", args.step_height), ("tread_m", args.tread)) if v is not None}
     settings = {
+        "robot": robot_source(args),
         "gait": gait,
         "formulation": args.formulation,
         "angular": args.angular or "tracked",
@@ -226,7 +245,9 @@ def _grid_items(args):
     }
     settings.update({k: v for k, v in (("cells", args.cells), ("resolution_m", args.resolution)) if v is not None})
     try:
-        items = grid_items(legs, velocities, scenarios=scenarios, terrain_files=terrains, start_x_m=start_x, **settings)
+        items = grid_items(
+            legs, velocities, scenarios=scenarios, terrain_files=terrains, start_x_m=start_x, stairs=stairs, **settings
+        )
     except ProblemError as error:
         field = GRID_FIELD_OPTIONS.get(error.field.split("[")[0], error.field)
         raise ProblemError(field, error.reason) from None

@@ -1,8 +1,85 @@
-"""What the subcommands share: the scenario names they offer."""
+"""What the subcommands share: the scenario names they offer, and the robot options
+(--robot, --urdf, --foot-frames) with their errors."""
 
-from footholds.cli import SCENARIO_NAMES
+import pytest
+
+from footholds.cli import SCENARIO_NAMES, main
+from footholds.robot import load
 from footholds.terrain import SCENARIOS
+
+ROBOT_COMMANDS = {
+    "check": ["check", "--example", "crawl"],
+    "plan": ["plan"],
+    "patch": ["patch"],
+    "sweep": ["sweep", "--grid"],
+    "bench": ["bench", "--quick"],
+    "simulate": ["simulate"],
+    "reproduce": ["reproduce"],
+    "example": ["example"],
+}
+"""Every subcommand that works with a robot, with what it needs besides the robot."""
 
 
 def test_the_cli_offers_every_scenario():
     assert sorted(SCENARIO_NAMES) == sorted(SCENARIOS)
+
+
+def run(capsys, argv: list[str], out_dir) -> tuple[int, str]:
+    """``footholds ARGV --out/-o ...`` in this process: the exit code and stderr."""
+    where = ["-o", str(out_dir / "out.json")] if argv[0] in ("check", "plan", "example") else []
+    where = where or ([] if argv[0] == "bench" else ["--out", str(out_dir / "out")])
+    try:
+        code = main([*argv, *where])
+    except SystemExit as exit_:  # argparse's own usage errors
+        code = exit_.code
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", list(ROBOT_COMMANDS))
+def test_every_robot_command_rejects_an_unknown_robot_naming_the_option(command, capsys, tmp_path):
+    code, err = run(capsys, [*ROBOT_COMMANDS[command], "--robot", "spot"], tmp_path)
+    assert code == 2 and "--robot" in err and "go2" in err  # lists the known robots
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", list(ROBOT_COMMANDS))
+def test_every_robot_command_rejects_a_missing_urdf_before_any_work(command, capsys, tmp_path):
+    code, err = run(capsys, [*ROBOT_COMMANDS[command], "--urdf", str(tmp_path / "none.urdf")], tmp_path)
+    assert code == 2 and "--urdf" in err and "not found" in err
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "extra, option",
+    [
+        (["--robot", "go2", "--urdf", "x.urdf"], "--urdf"),  # one robot at a time (argparse)
+        (["--foot-frames", "LF=a,RF=b,LH=c,RH=d"], "--foot-frames"),  # without --urdf
+        (["--urdf", "GO2", "--foot-frames", "LF=a,RF=b"], "--foot-frames"),
+        (["--urdf", "GO2", "--foot-frames", "LF=a,RF=b,LH=c,XX=d"], "--foot-frames"),
+        (["--urdf", "GO2", "--foot-frames", "LF=FL_foot,RF=FR_foot,LH=RL_foot,RH=no_such_frame"], "--foot-frames"),
+    ],
+    ids=["robot and urdf", "frames without urdf", "three frames", "unknown leg", "frame not in the urdf"],
+)
+def test_bad_robot_options_exit_2_naming_the_option(extra, option, capsys, tmp_path):
+    extra = [load("go2").urdf_path if value == "GO2" else value for value in extra]
+    code, err = run(capsys, ["plan", *extra], tmp_path)
+    assert code == 2 and option in err
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["plan", "--scenario", "flat", "--step-height", "0.05"], "--step-height"),
+        (["patch", "--scenario", "gap", "--tread", "0.2"], "--tread"),
+        (["plan", "--scenario", "stairs", "--step-height", "-0.05"], "--step-height"),
+        (["simulate", "--scenario", "flat", "--tread", "0.2"], "--tread"),
+        (["simulate", "--trials", "2", "--randomize", "--step-height", "0.05"], "--step-height"),
+        (["sweep", "--grid", "--scenarios", "flat", "--step-height", "0.05"], "--step-height"),
+        (["sweep", "--grid", "--tread", "0"], "--tread"),
+    ],
+)
+def test_stairs_options_apply_to_the_stairs_only_and_must_be_positive(argv, option, capsys, tmp_path):
+    code, err = run(capsys, argv, tmp_path)
+    assert code == 2 and option in err
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []

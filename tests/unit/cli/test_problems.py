@@ -11,6 +11,7 @@ import pytest
 from footholds.cli import main
 from footholds.examples import crawl_transition
 from footholds.io import problem_to_dict
+from footholds.robot import load, robot_defaults
 from helpers import delete_field, fresh, infeasible, read_strict, set_field, write_json
 
 CHECK_OPTIONS = [
@@ -25,6 +26,9 @@ CHECK_OPTIONS = [
     "--samples",
     "--time-limit",
     "--no-verify",
+    "--robot",
+    "--urdf",
+    "--foot-frames",
     "PROBLEMS.json",
 ]
 
@@ -212,6 +216,19 @@ def test_check_example_crawl_exits_0_and_writes_one_result(tmp_path, capsys):
     assert "crawl" in out
     result = read_strict(out_path)
     assert isinstance(result, dict) and result["verification"]["ok"] is True
+
+
+def test_the_example_of_another_robot_is_its_own_crawl_and_is_feasible(tmp_path, capsys):
+    path = tmp_path / "solo12.json"
+    assert main(["example", "--robot", "solo12", "-o", str(path)]) == 0
+    data = read_strict(path)
+    assert data == problem_to_dict(crawl_transition(robot=load("solo12")))
+    d = robot_defaults(load("solo12"))
+    assert data["robot"] == "solo12" and data["max_normal_force"] == d.max_normal_force_n
+    assert f"step {d.step_length_m:g} m" in data["name"]
+    code, out, err = run_check(capsys, path)
+    assert code == 0, err
+    assert "verdict: FEASIBLE" in out and "solo12 2.50 kg" in out
 
 
 def test_unknown_example_name_is_a_usage_error(capsys):
