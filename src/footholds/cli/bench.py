@@ -25,7 +25,9 @@ def add_bench(sub) -> None:
         "(a fixed workload timed before and after: the machine's speed during the run). The problems are HyQ's "
         "(the paper's, which the targets are for) unless --robot or --urdf names another robot.",
     )
-    add_robot_options(bench, "the robot whose problems are timed")
+    add_robot_options(
+        bench, "the robot whose problems are timed: its crawl, stairs, patch and f_max (default: hyq, the targets')"
+    )
     bench.add_argument(
         "--quick", action="store_true", help="9x9 patches, fewer repeats and no nonlinear stairs patch (a quicker run)"
     )

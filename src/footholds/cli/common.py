@@ -24,16 +24,17 @@ SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough"]  # footho
 STAIRS_OPTIONS = {"step_height_m": "--step-height", "tread_m": "--tread"}
 
 
-def add_robot_options(parser: argparse.ArgumentParser, robot_help: str = "the robot") -> None:
+ROBOT_HELP = (
+    "the robot, from example-robot-data (default: hyq); the gait's period and speed, f_max, the patch and the "
+    "stairs are scaled to it"
+)
+
+
+def add_robot_options(parser: argparse.ArgumentParser, robot_help: str = ROBOT_HELP) -> None:
     """--robot NAME, or --urdf PATH with --foot-frames: the robot a subcommand works with."""
     group = parser.add_argument_group("robot")
     which = group.add_mutually_exclusive_group()
-    which.add_argument(
-        "--robot",
-        choices=list(ROBOTS),
-        help=f"{robot_help}, from example-robot-data (default: {DEFAULT_ROBOT}); the gait's period and speed, "
-        "f_max, the patch and the stairs are scaled to it",
-    )
+    which.add_argument("--robot", choices=list(ROBOTS), help=robot_help)
     which.add_argument("--urdf", metavar="PATH", help="a quadruped's URDF instead of --robot")
     group.add_argument(
         "--foot-frames",

@@ -64,7 +64,9 @@ def add_check(sub) -> None:
         "--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)"
     )
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
-    add_robot_options(check, "the robot of the problems that name none (mass and inertia from its URDF)")
+    add_robot_options(
+        check, "the robot of the problems that name none: their mass and inertia from its URDF (default: hyq)"
+    )
 
 
 def add_plan(sub) -> None:
@@ -106,7 +108,7 @@ def add_example(sub) -> None:
     )
     example.add_argument("name", nargs="?", default="crawl", choices=["crawl"], help="which example (default: crawl)")
     example.add_argument("-o", "--output", metavar="PROBLEM.json", help="write to a file instead of printing")
-    add_robot_options(example)
+    add_robot_options(example, "the robot of the example: its mass, inertia, crawl and f_max (default: hyq)")
 
 
 def run_check(args) -> int:

@@ -113,7 +113,9 @@ def add_reproduce(sub) -> None:
         "crossed the two steps up and down; DIR/metrics.json holds every run's metrics. The paper's experiment is "
         "HyQ's; with --robot or --urdf the same runs on that robot's scaled stairs.",
     )
-    add_robot_options(parser, "the robot of the experiment")
+    add_robot_options(
+        parser, "the robot of the experiment: the paper's runs on its scaled stairs, gait and speed (default: hyq)"
+    )
     parser.add_argument("--out", default="reproduce_out", metavar="DIR", help="output folder (default: reproduce_out)")
     parser.add_argument(
         "--quick",

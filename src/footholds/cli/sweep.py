@@ -64,7 +64,11 @@ def add_sweep(sub) -> None:
     sweep.add_argument(
         "--no-verify", action="store_true", help="PROBLEM_DIR only: skip the independent re-check of feasible results"
     )
-    add_robot_options(sweep, "the robot of every patch, and of the problems that name none")
+    add_robot_options(
+        sweep,
+        "the robot of every patch (its gait, f_max, patch and stairs scaled to it) and of the problems of "
+        "PROBLEM_DIR that name none (default: hyq)",
+    )
     grid = sweep.add_argument_group("grid (with --grid only)")
     grid.add_argument(
         "--scenarios",
