@@ -160,7 +160,7 @@ def terrain_fields(args, ground: Terrain) -> dict:
 def start_x_m(args, robot: RobotModel, stairs_x_m: float | None = None) -> float:
     """--start-x, else 0 off the stairs and on them ``stairs_x_m`` [m] (default: where the robot's
     walks over the stairs start, HyQ 0.35)."""
-    if args.start_x is not None:
+    if getattr(args, "start_x", None) is not None:  # simulate has no --start-x
         return args.start_x
     if args.scenario != "stairs":
         return 0.0

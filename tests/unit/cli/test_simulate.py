@@ -1,4 +1,6 @@
-"""`footholds simulate`: bad options exit 2 and write nothing."""
+"""`footholds simulate`: bad options exit 2 and write nothing; a run records its robot."""
+
+import json
 
 import pytest
 
@@ -29,3 +31,12 @@ def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, messa
 def test_trials_reject_bad_options(argv, message, tmp_path, capsys):
     assert main([*argv, "--out", str(tmp_path / "out")]) == 2
     assert message in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def test_a_short_simulation_records_the_robot_and_where_it_started(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["simulate", "--scenario", "flat", "--duration", "0.6", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    settings = json.loads((out / "metrics.json").read_text())["settings"]
+    assert settings["robot"] == "hyq" and settings["scenario"] == "flat"
+    assert settings["start_x_m"] == 0.0 and settings["duration_s"] == 0.6
