@@ -1,19 +1,21 @@
-"""HyQ as a MuJoCo model, built in code from the URDF the planner reads, on a terrain scenario.
+"""A quadruped as a MuJoCo model, built in code from the URDF the planner reads, on a terrain scenario.
 
-The robot comes from ``robot.urdf_path`` (example-robot-data's HyQ for :func:`footholds.robot.hyq`),
-so masses, inertias and kinematics are the ones pinocchio reads. MuJoCo's URDF import needs the
-file prepared in memory (see :func:`prepare_urdf`): it cannot read the .dae meshes, rejects the
-singular inertia of the 1e-6 kg dummy links and would fuse the foot links into the shins. The
-collision geometry is then primitives (:class:`CollisionShapes`): a trunk box, a capsule per
-upper and lower leg, the URDF's foot spheres.
+The robot comes from ``robot.urdf_path`` (example-robot-data's for :func:`footholds.robot.load`),
+so masses, inertias and kinematics are the ones pinocchio reads, and the names of its joints,
+foot frames and root link are the robot model's (``robot.joint_names``, ``robot.foot_frames``,
+``robot.base_link``), never assumed. MuJoCo's URDF import needs the file prepared in memory (see
+:func:`prepare_urdf`): it cannot read .dae meshes, rejects unphysical inertias (HyQ's 1e-6 kg
+dummy links, ANYmal C's cameras) and would fuse fixed links into their parents. The collision
+geometry is then primitives (:mod:`footholds.sim.shapes`): a trunk box, the legs' capsules of
+the robot model, foot spheres at the foot centres.
 
 Conventions (see the sim section of the project notes):
 
-* The free joint sits on the URDF root link ``base_link``, the frame pinocchio's free-flyer
-  moves. MuJoCo's free-joint ``qvel`` is [linear velocity in the world frame, angular velocity
-  in the body frame]; quaternions are (w, x, y, z).
-* Joints, actuators and every 12-vector are in ``JOINT_NAMES`` order (legs LF, RF, LH, RH as
-  ``LEG_NAMES``; HAA, HFE, KFE). Pinocchio orders HyQ's joints lf, lh, rf, rh: map by name.
+* The free joint sits on the URDF root link ``robot.base_link``, the frame pinocchio's
+  free-flyer moves. MuJoCo's free-joint ``qvel`` is [linear velocity in the world frame, angular
+  velocity in the body frame]; quaternions are (w, x, y, z).
+* Joints, actuators and every 12-vector are in :func:`joint_names` order (legs LF, RF, LH, RH as
+  ``LEG_NAMES``; HAA, HFE, KFE). Pinocchio's own order differs (HyQ: lf, lh, rf, rh): map by name.
 * Contacts: robot geoms collide with the terrain only (never with each other). The terrain
   geoms have contact priority, so their friction and ``CONTACT_SOLREF`` are what every contact
   uses. Implicit-fast integration, elliptic friction cones, ``IMPRATIO``.
@@ -23,7 +25,6 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
@@ -31,6 +32,7 @@ import numpy as np
 from ..errors import ProblemError, SimulatorError
 from ..robot.model import LEG_NAMES, RobotModel
 from ..validation import number
+from .shapes import CollisionShapes, trunk_box
 from .terrain_geometry import (
     BASE_DEPTH_M,
     GroundBox,
@@ -43,20 +45,17 @@ from .terrain_geometry import (
 JOINT_NAMES: tuple[str, ...] = tuple(
     f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe")
 )
-"""The 12 actuated joints, legs in ``LEG_NAMES`` order, each HAA, HFE, KFE."""
+"""HyQ's 12 actuated joints, legs in ``LEG_NAMES`` order, each HAA, HFE, KFE: ``joint_names(hyq())``."""
 
 FOOT_FRAMES = MappingProxyType({"LF": "lf_foot", "RF": "rf_foot", "LH": "lh_foot", "RH": "rh_foot"})
-"""Foot link (MuJoCo body, pinocchio frame) per leg; its origin is the foot sphere's centre."""
-
-BASE_BODY = "base_link"
-"""The body carrying the free joint: the URDF root, pinocchio's free-flyer frame."""
-
-TRUNK_BODY = "trunk"
-"""The trunk link (fixed to the base at the identity): the trunk box and pushes act on it."""
+"""HyQ's foot links per leg (``hyq().foot_frames``); their origins are the foot sphere centres."""
 
 FREE_JOINT = "base_free_joint"
 TERRAIN_PREFIX = "terrain"
 """Names of the terrain geoms start with this."""
+
+TRUNK_GEOM = "trunk_box"
+"""Name of the trunk's collision box (on the base body)."""
 
 CONTACT_SOLREF = (0.005, 1.0)
 """Contact (time constant [s], damping ratio): 5 ms keeps sinking below 1 mm at 1 kHz (notes)."""
@@ -73,36 +72,33 @@ sees the terrain only."""
 
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 0, 1  # robot geoms: collide with terrain only
 _TERRAIN_CONTYPE, _TERRAIN_CONAFFINITY = 1, 0  # terrain geoms: collide with robot only
-_DUMMY_MASS_KG = 1e-3  # links lighter than this get their off-diagonal inertia zeroed
 _INSTALL = "pip install 'mujoco>=3.2'"
 
 
-@dataclass(frozen=True)
-class CollisionShapes:
-    """Primitive collision geometry standing in for the URDF's meshes [m].
+def joint_names(robot: RobotModel) -> tuple[str, ...]:
+    """The robot's 12 actuated joints as its URDF names them: legs in ``LEG_NAMES`` order, each
+    (HAA, HFE, KFE). The order of every 12-vector of the simulator (and of the controller)."""
+    if robot.joint_names is None:
+        raise SimulatorError(
+            f"robot {robot.name!r} has no URDF joint names; build it with footholds.robot.load(name) "
+            "(e.g. hyq()) or from_urdf(path)"
+        )
+    return tuple(name for leg in LEG_NAMES for name in robot.joint_names[leg])
 
-    Attributes:
-        trunk_half_size_m: Half sizes of the trunk box (centred on the trunk frame).
-        upper_leg_radius_m: Radius of the capsule from the HFE to the KFE joint.
-        lower_leg_radius_m: Radius of the shin capsule (the URDF's shin cylinder is 0.02 m).
-        lower_leg_gap_m: The shin capsule's axis stops this far before the foot centre, so
-            on flat ground with the foot down the shin is clear of the ground (it would be
-            only ~2 mm above it if the axis ended at the foot centre) while the capsule's
-            end still meets the foot sphere (gap <= lower_leg_radius + foot radius).
-    """
 
-    trunk_half_size_m: tuple[float, float, float] = (0.50, 0.20, 0.09)
-    upper_leg_radius_m: float = 0.03
-    lower_leg_radius_m: float = 0.02
-    lower_leg_gap_m: float = 0.04
+def motor_name(joint: str) -> str:
+    """The actuator of ``joint``: its name with a trailing "_joint" replaced by "_motor"."""
+    return joint.removesuffix("_joint") + "_motor"
 
-    def __post_init__(self) -> None:
-        half = tuple(number(v, "trunk_half_size_m", low=0.0, low_open=True, high=10.0) for v in self.trunk_half_size_m)
-        if len(half) != 3:
-            raise ProblemError("trunk_half_size_m", f"must be 3 half sizes [m], got {self.trunk_half_size_m!r}")
-        object.__setattr__(self, "trunk_half_size_m", half)
-        for field in ("upper_leg_radius_m", "lower_leg_radius_m", "lower_leg_gap_m"):
-            object.__setattr__(self, field, number(getattr(self, field), field, low=0.0, low_open=True, high=1.0))
+
+def foot_geom_name(leg: str) -> str:
+    """The foot sphere geom of ``leg`` (one of ``LEG_NAMES``)."""
+    return f"{leg}_foot_sphere"
+
+
+def capsule_geom_name(leg: str, link: str, index: int) -> str:
+    """The geom of capsule ``index`` of ``leg.capsules`` (on its ``link``, "thigh" or "shank")."""
+    return f"{leg}_{link}_capsule_{index}"
 
 
 def import_mujoco():
@@ -114,13 +110,23 @@ def import_mujoco():
     return mujoco
 
 
+def physical_inertia(ixx, iyy, izz, ixy, ixz, iyz) -> bool:
+    """Whether an inertia tensor [kg m²] is one MuJoCo accepts: principal moments > 0 meeting
+    the triangle inequality (each at most the sum of the other two)."""
+    tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+    moments = np.linalg.eigvalsh(tensor)
+    scale = max(float(moments[-1]), 1e-300)
+    return bool(moments[0] > 1e-12 * scale and moments[0] + moments[1] >= moments[2] * (1.0 - 1e-9))
+
+
 def prepare_urdf(urdf_path: str) -> str:
     """The URDF's XML, edited so that MuJoCo compiles it into the same rigid bodies.
 
-    * Every ``<visual>`` and every non-sphere ``<collision>`` is removed (meshes MuJoCo cannot
-      read, the shin cylinder and the base marker); the foot spheres stay.
-    * Links lighter than 1 g (HyQ's 1e-6 kg base_link and feet, whose URDF inertia is the
-      singular all-1e-6 matrix) keep their mass and diagonal inertia, off-diagonals zeroed.
+    * Every ``<visual>`` and ``<collision>`` is removed (meshes MuJoCo cannot read, and the
+      collision geometry is added as primitives, :mod:`footholds.sim.shapes`).
+    * A link whose inertia tensor is not physical (:func:`physical_inertia`: HyQ's 1e-6 kg
+      base_link and feet, whose URDF inertia is the singular all-1e-6 matrix; ANYmal C's
+      cameras and hatch) keeps its mass and diagonal inertia, off-diagonals zeroed.
     * A ``<mujoco><compiler fusestatic="false"/></mujoco>`` extension (replacing any the file
       has) keeps fixed-joint links (feet, trunk) as their own bodies, so their frames are there
       to read.
@@ -129,23 +135,22 @@ def prepare_urdf(urdf_path: str) -> str:
     """
     if urdf_path is None or not os.path.isfile(urdf_path):
         raise SimulatorError(
-            f"URDF {urdf_path!r} does not exist; build the robot with footholds.robot.hyq() or "
-            "from_urdf(path) so that robot.urdf_path is set"
+            f"URDF {urdf_path!r} does not exist; build the robot with footholds.robot.load(name) (e.g. "
+            "hyq()) or from_urdf(path) so that robot.urdf_path is set"
         )
     try:
         root = ET.parse(urdf_path).getroot()
     except ET.ParseError as exc:
         raise SimulatorError(f"URDF {urdf_path!r} is not valid XML: {exc}") from exc
     for link in root.iter("link"):
-        for element in link.findall("visual"):
+        for element in link.findall("visual") + link.findall("collision"):
             link.remove(element)
-        for element in link.findall("collision"):
-            if element.find("geometry/sphere") is None:
-                link.remove(element)
-        mass, inertia = link.find("inertial/mass"), link.find("inertial/inertia")
-        if mass is not None and inertia is not None and float(mass.get("value", "0")) < _DUMMY_MASS_KG:
-            for key in ("ixy", "ixz", "iyz"):
-                inertia.set(key, "0")
+        inertia = link.find("inertial/inertia")
+        if inertia is not None:
+            values = {key: float(inertia.get(key, "0")) for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+            if not physical_inertia(**values):
+                for key in ("ixy", "ixz", "iyz"):
+                    inertia.set(key, "0")
     for old in root.findall("mujoco"):
         root.remove(old)
     ET.SubElement(ET.SubElement(root, "mujoco"), "compiler", fusestatic="false")
@@ -160,28 +165,30 @@ def build_spec(
     x_range_m=(-1.0, 4.0),
     y_range_m=(-1.5, 1.5),
     friction: float = 0.8,
-    shapes: CollisionShapes = CollisionShapes(),
+    shapes: CollisionShapes | None = None,
 ):
     """The ``mujoco.MjSpec`` of :func:`build_model`, before compiling (to edit it further)."""
     mujoco = import_mujoco()
     if not isinstance(robot, RobotModel):
-        raise ProblemError("robot", f"must be a RobotModel (footholds.robot.hyq()), got {type(robot).__name__}")
+        raise ProblemError("robot", f"must be a RobotModel (footholds.robot.load(name)), got {type(robot).__name__}")
     timestep_s = number(timestep_s, "timestep_s", low=0.0, low_open=True, high=0.1)
     friction = number(friction, "friction", low=0.0, low_open=True, high=10.0)
+    if shapes is not None and not isinstance(shapes, CollisionShapes):
+        raise ProblemError("shapes", f"must be a CollisionShapes or None, got {type(shapes).__name__}")
     pieces = terrain_geometry(terrain, x_range_m, y_range_m, resolution_m=HEIGHT_FIELD_RESOLUTION_M)
+    xml = prepare_urdf(robot.urdf_path)
+    names = joint_names(robot)
+    if robot.base_link is None:
+        raise SimulatorError(f"robot {robot.name!r} has no URDF root link; build it with footholds.robot.load(name)")
     try:
-        spec = mujoco.MjSpec.from_string(prepare_urdf(robot.urdf_path))
+        spec = mujoco.MjSpec.from_string(xml)
     except ValueError as exc:
         raise SimulatorError(f"MuJoCo cannot read the prepared URDF {robot.urdf_path!r}: {exc}") from exc
     joints = {joint.name for joint in spec.joints}
-    if missing := [name for name in JOINT_NAMES if name not in joints]:
-        raise SimulatorError(
-            f"URDF {robot.urdf_path!r} lacks the joints {missing}; the simulator expects HyQ's "
-            f"joint names {JOINT_NAMES}"
-        )
-    bodies = {body.name for body in spec.bodies}
-    if missing := [name for name in (BASE_BODY, TRUNK_BODY, *FOOT_FRAMES.values()) if name not in bodies]:
-        raise SimulatorError(f"URDF {robot.urdf_path!r} lacks the links {missing}")
+    if missing := [name for name in names if name not in joints]:
+        raise SimulatorError(f"URDF {robot.urdf_path!r} lacks the joints {missing} of robot {robot.name!r}")
+    if robot.base_link not in {body.name for body in spec.bodies}:
+        raise SimulatorError(f"URDF {robot.urdf_path!r} lacks the root link {robot.base_link!r}")
 
     spec.modelname = f"{robot.name}_on_{getattr(terrain, 'name', type(terrain).__name__)}"
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE  # the URDF's inertials only
@@ -189,17 +196,17 @@ def build_spec(
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = IMPRATIO
-    spec.body(BASE_BODY).add_freejoint(name=FREE_JOINT)
-    _add_robot_geoms(mujoco, spec, shapes)
-    for leg, joint in zip(np.repeat(LEG_NAMES, 3), JOINT_NAMES):
-        limit_nm = float(robot.legs[leg].torque_limit_nm[JOINT_NAMES.index(joint) % 3])
+    spec.body(robot.base_link).add_freejoint(name=FREE_JOINT)
+    for k, joint in enumerate(names):
+        limit_nm = float(robot.legs[LEG_NAMES[k // 3]].torque_limit_nm[k % 3])
         spec.add_actuator(
-            name=joint.replace("_joint", "_motor"),
+            name=motor_name(joint),
             target=joint,
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
             ctrlrange=[-limit_nm, limit_nm],
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
+    _add_robot_geoms(mujoco, spec, robot, trunk_box(robot) if shapes is None else shapes)
     _add_terrain(mujoco, spec, pieces, friction)
     spec.worldbody.add_light(
         name="sun", pos=[0.0, 0.0, 5.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
@@ -215,21 +222,22 @@ def build_model(
     x_range_m=(-1.0, 4.0),
     y_range_m=(-1.5, 1.5),
     friction: float = 0.8,
-    shapes: CollisionShapes = CollisionShapes(),
+    shapes: CollisionShapes | None = None,
 ):
-    """HyQ with a free base and 12 torque motors on ``terrain``, as a compiled ``mujoco.MjModel``.
+    """The robot with a free base and 12 torque motors on ``terrain``, as a compiled ``mujoco.MjModel``.
 
     Args:
-        robot: A robot read from a URDF (``robot.urdf_path`` set) with HyQ's joint and link
-            names; its torque limits become the motors' control ranges [N m].
+        robot: A robot read from a URDF (:func:`footholds.robot.load` or
+            :func:`~footholds.robot.from_urdf`: ``urdf_path``, ``joint_names``, ``foot_frames``
+            and ``base_link`` set); its torque limits become the motors' control ranges [N m].
         terrain: A footholds terrain; see :mod:`footholds.sim.terrain_geometry` for the
             geometry it becomes over ``x_range_m`` x ``y_range_m`` [m].
         timestep_s: Physics step [s] (1 kHz by default).
         friction: Coulomb friction coefficient of every contact.
-        shapes: The primitive collision geometry of the robot.
+        shapes: The trunk's collision box; default :func:`~footholds.sim.shapes.trunk_box`.
 
     Raises:
-        SimulatorError: MuJoCo missing, no URDF, or a URDF without HyQ's names.
+        SimulatorError: MuJoCo missing, no URDF, or a URDF without the robot's names.
         ProblemError: a bad argument (field = its name).
     """
     spec = build_spec(
@@ -244,7 +252,7 @@ def build_model(
     try:
         return spec.compile()
     except ValueError as exc:
-        raise SimulatorError(f"MuJoCo cannot compile HyQ from {robot.urdf_path!r}: {exc}") from exc
+        raise SimulatorError(f"MuJoCo cannot compile {robot.name} from {robot.urdf_path!r}: {exc}") from exc
 
 
 def _robot_contacts(geom) -> None:
@@ -253,49 +261,66 @@ def _robot_contacts(geom) -> None:
     geom.solref = CONTACT_SOLREF
 
 
-def _add_robot_geoms(mujoco, spec, shapes: CollisionShapes) -> None:
-    """Foot spheres named ``<foot>_geom``; trunk box; upper- and lower-leg capsules along link x."""
+def _add_robot_geoms(mujoco, spec, robot: RobotModel, shapes: CollisionShapes) -> None:
+    """Foot spheres on the foot links, leg capsules on the links their joints turn, the trunk box on the base.
+
+    The robot model gives them at q = 0 in the base frame; the bodies' frames at q = 0 come from
+    compiling the spec as it is (no geoms yet) and running its kinematics at ``qpos0``.
+    """
+    try:
+        bare = spec.compile()
+    except ValueError as exc:
+        raise SimulatorError(f"MuJoCo cannot compile {robot.name} from {robot.urdf_path!r}: {exc}") from exc
+    data = mujoco.MjData(bare)
+    mujoco.mj_kinematics(bare, data)
+    base = bare.body(robot.base_link).id
+    R_base, p_base = data.xmat[base].reshape(3, 3), data.xpos[base]
+
+    def frame_of(body: int):
+        """Body ``body`` of the spec and the map of q = 0 base-frame points into its frame."""
+        R = R_base.T @ data.xmat[body].reshape(3, 3)  # body axes in the base frame
+        origin = R_base.T @ (data.xpos[body] - p_base)
+        return spec.body(bare.body(body).name), lambda p: R.T @ (np.asarray(p, dtype=float) - origin)
+
+    def body_of(joint: str):
+        """The body the joint moves, and the map of points into its frame."""
+        return frame_of(int(bare.jnt_bodyid[bare.joint(joint).id]))
+
     capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
-    for leg, foot in FOOT_FRAMES.items():
-        spheres = [g for g in spec.body(foot).geoms if g.type == mujoco.mjtGeom.mjGEOM_SPHERE]
-        if len(spheres) != 1:
-            raise SimulatorError(f"foot link {foot!r} must have exactly one collision sphere, has {len(spheres)}")
-        spheres[0].name = f"{foot}_geom"
-        _robot_contacts(spheres[0])
-        prefix = leg.lower()
-        upper_to_knee_m = _child_offset_m(spec, f"{prefix}_upperleg", f"{prefix}_lowerleg")
-        knee_to_foot_m = _child_offset_m(spec, f"{prefix}_lowerleg", foot)
-        shin_end_m = knee_to_foot_m - shapes.lower_leg_gap_m
-        for body, length_m, radius_m in (
-            (f"{prefix}_upperleg", upper_to_knee_m, shapes.upper_leg_radius_m),
-            (f"{prefix}_lowerleg", shin_end_m, shapes.lower_leg_radius_m),
-        ):
-            geom = spec.body(body).add_geom(
-                name=f"{body}_geom",
+    bodies = {bare.body(b).name: b for b in range(bare.nbody)}
+    for leg_name in LEG_NAMES:
+        leg = robot.legs[leg_name]
+        hfe, kfe = robot.joint_names[leg_name][1:]
+        foot_link = robot.foot_frames.get(leg_name) if robot.foot_frames is not None else None
+        # The URDF's foot link (welded to the shank) carries the sphere where it has one, as the
+        # URDF's own foot spheres were; the same point either way.
+        foot_body, to_foot_body = frame_of(bodies[foot_link]) if foot_link in bodies else body_of(kfe)
+        sphere = foot_body.add_geom(
+            name=foot_geom_name(leg_name),
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[max(robot.foot_radius_m, 1e-3), 0.0, 0.0],
+            pos=to_foot_body(leg.foot_in_base_zero).tolist(),
+            rgba=[0.2, 0.2, 0.2, 1.0],
+        )
+        _robot_contacts(sphere)
+        for index, piece in enumerate(leg.capsules):
+            body, to_body = body_of(hfe if piece.link == "thigh" else kfe)
+            geom = body.add_geom(
+                name=capsule_geom_name(leg_name, piece.link, index),
                 type=capsule,
-                size=[radius_m, 0.0, 0.0],
-                fromto=[0.0, 0.0, 0.0, length_m, 0.0, 0.0],
+                size=[piece.radius_m, 0.0, 0.0],
+                fromto=[*to_body(piece.start_in_base_zero), *to_body(piece.end_in_base_zero)],
                 rgba=[0.7, 0.7, 0.7, 1.0],
             )
             _robot_contacts(geom)
-    trunk = spec.body(TRUNK_BODY).add_geom(
-        name="trunk_geom",
+    trunk = spec.body(robot.base_link).add_geom(
+        name=TRUNK_GEOM,
         type=mujoco.mjtGeom.mjGEOM_BOX,
+        pos=list(shapes.trunk_center_in_base_m),
         size=list(shapes.trunk_half_size_m),
         rgba=[0.3, 0.3, 0.35, 1.0],
     )
     _robot_contacts(trunk)
-
-
-def _child_offset_m(spec, parent: str, child: str) -> float:
-    """Distance [m] along the parent link's x axis to the child link's origin (HyQ's legs)."""
-    pos = np.asarray(spec.body(child).pos, dtype=float)
-    if spec.body(child).parent.name != parent or abs(pos[1]) > 1e-9 or abs(pos[2]) > 1e-9 or pos[0] <= 0.0:
-        raise SimulatorError(
-            f"link {child!r} must hang from {parent!r} along its +x axis (a HyQ-type leg), "
-            f"is at {pos.tolist()} in {spec.body(child).parent.name!r}"
-        )
-    return float(pos[0])
 
 
 def _add_terrain(mujoco, spec, pieces, friction: float) -> None:

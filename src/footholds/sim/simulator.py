@@ -1,11 +1,11 @@
-"""Stepping HyQ in MuJoCo with joint torques, and reading its state in the planner's conventions.
+"""Stepping a quadruped in MuJoCo with joint torques, and reading its state in the planner's conventions.
 
-:class:`HyqSim` owns one ``MjModel``/``MjData`` pair from :func:`~footholds.sim.model.build_model`.
-:meth:`HyqSim.state` returns a :class:`SimState` whose every quantity belongs to the same instant:
-after stepping, MuJoCo's derived quantities (body poses, contacts, forces) still describe the
-start of the last step, so ``state()`` first runs ``mj_forward`` at the current ``qpos, qvel``
-(once per change of state). The contact forces it reports are therefore those of the current
-configuration under the last commanded torques.
+:class:`QuadrupedSim` (alias :data:`HyqSim`) owns one ``MjModel``/``MjData`` pair from
+:func:`~footholds.sim.model.build_model`. :meth:`QuadrupedSim.state` returns a :class:`SimState`
+whose every quantity belongs to the same instant: after stepping, MuJoCo's derived quantities
+(body poses, contacts, forces) still describe the start of the last step, so ``state()`` first
+runs ``mj_forward`` at the current ``qpos, qvel`` (once per change of state). The contact forces
+it reports are therefore those of the current configuration under the last commanded torques.
 """
 
 from __future__ import annotations
@@ -23,14 +23,13 @@ from ..feasibility.model.dynamics import rotation_zyx
 from ..robot.model import LEG_NAMES, RobotModel
 from ..validation import array, number, read_only
 from .model import (
-    BASE_BODY,
-    FOOT_FRAMES,
     FREE_JOINT,
-    JOINT_NAMES,
-    TRUNK_BODY,
     SimulatorError,
     build_model,
+    foot_geom_name,
     import_mujoco,
+    joint_names,
+    motor_name,
 )
 from .terrain_geometry import TerrainLike
 
@@ -44,13 +43,13 @@ class SimState:
 
     Attributes:
         t_s: Simulated time [s].
-        base_pos_w: Base (``base_link`` = trunk frame) origin [m], (3,).
+        base_pos_w: Base origin (the URDF root link's frame, ``robot.base_link``) [m], (3,).
         base_quat_wxyz: Base orientation, unit quaternion (w, x, y, z), (4,).
         base_rpy: ZYX Euler angles (roll, pitch, yaw) [rad] with R = Rz Ry Rx, as
             :func:`footholds.feasibility.model.dynamics.rotation_zyx`; pitch in [-pi/2, pi/2].
         base_lin_vel_w: Velocity of the base origin [m/s], (3,).
         base_ang_vel_w: Angular velocity of the base [rad/s], world frame, (3,).
-        joint_pos, joint_vel: (12,) in ``JOINT_NAMES`` order [rad], [rad/s].
+        joint_pos, joint_vel: (12,) in the simulator's ``joint_names`` order [rad], [rad/s].
         com_w, com_vel_w: Whole-body centre of mass [m] and its velocity [m/s].
         foot_pos_w: Foot sphere centre [m] per leg.
         foot_contact: Whether the leg's foot sphere touches the terrain.
@@ -111,7 +110,7 @@ _VECTOR_SIZES = {
 
 def _read_only(value, field: str, shape: tuple[int, ...]) -> np.ndarray:
     """A read-only float array of ``shape``: ``value`` itself if it already is one that owns its
-    data (what :meth:`HyqSim.state` passes, so the 1 kHz loop copies nothing twice), else a copy."""
+    data (what :meth:`QuadrupedSim.state` passes, so the 1 kHz loop copies nothing twice), else a copy."""
     if not (
         isinstance(value, np.ndarray)
         and value.dtype == np.float64
@@ -145,14 +144,18 @@ def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
     return np.array([math.atan2(r21, r22), pitch, math.atan2(r10, r00)])
 
 
-class HyqSim:
-    """HyQ in MuJoCo on a terrain, driven by joint torques (see the module docstring).
+class QuadrupedSim:
+    """A quadruped in MuJoCo on a terrain, driven by joint torques (see the module docstring).
 
     Attributes:
         robot: The robot model the simulator was built from.
         terrain: The terrain.
         model, data: The ``mujoco.MjModel`` and ``mujoco.MjData``.
-        torque_limit_nm: Per-joint torque bound [N m], (12,) in ``JOINT_NAMES`` order.
+        joint_names: The 12 actuated joints (:func:`~footholds.sim.model.joint_names`): the
+            order of every 12-vector (torques, joint positions and velocities).
+        torque_limit_nm: Per-joint torque bound [N m], (12,) in ``joint_names`` order.
+        push_body: The body pushes act on: the heaviest of the bodies welded to the base (HyQ's
+            trunk).
     """
 
     def __init__(
@@ -174,22 +177,26 @@ class HyqSim:
         self.model = build_model(robot, terrain, timestep_s=timestep_s, friction=friction)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        joint_ids = [m.joint(name).id for name in JOINT_NAMES]
+        self.joint_names = joint_names(robot)
+        joint_ids = [m.joint(name).id for name in self.joint_names]
         self._qpos_index = np.array([m.jnt_qposadr[j] for j in joint_ids])
         self._qvel_index = np.array([m.jnt_dofadr[j] for j in joint_ids])
         free = m.joint(FREE_JOINT).id
         self._free_qpos, self._free_qvel = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
-        actuators = [m.actuator(name.replace("_joint", "_motor")).id for name in JOINT_NAMES]
-        if actuators != list(range(len(JOINT_NAMES))):
-            raise SimulatorError(f"actuators must be in JOINT_NAMES order, found ids {actuators}")
+        actuators = [m.actuator(motor_name(name)).id for name in self.joint_names]
+        if actuators != list(range(len(self.joint_names))):
+            raise SimulatorError(f"actuators must be in joint_names order, found ids {actuators}")
         self.torque_limit_nm = np.concatenate([robot.legs[leg].torque_limit_nm for leg in LEG_NAMES])
         self.torque_limit_nm.setflags(write=False)
-        self._base_id, self._trunk_id = m.body(BASE_BODY).id, m.body(TRUNK_BODY).id
-        self._foot_body = {leg: m.body(FOOT_FRAMES[leg]).id for leg in LEG_NAMES}
+        self._base_id = m.body(robot.base_link).id
+        welded = np.flatnonzero(m.body_weldid == self._base_id)  # the base and the links fixed to it
+        self._push_id = int(welded[np.argmax(m.body_mass[welded])])
+        self.push_body = m.body(self._push_id).name
+        self._foot_geom = {leg: m.geom(foot_geom_name(leg)).id for leg in LEG_NAMES}
         roles = np.where(m.geom_bodyid == 0, _TERRAIN, _OTHER)
-        roles[np.isin(m.geom_bodyid, [self._base_id, self._trunk_id])] = _TRUNK
+        roles[np.isin(m.geom_bodyid, welded)] = _TRUNK
         for k, leg in enumerate(LEG_NAMES):
-            roles[m.geom(f"{FOOT_FRAMES[leg]}_geom").id] = k
+            roles[self._foot_geom[leg]] = k
         self._geom_role = roles
         self._push_end_s = -np.inf
         self._fresh = False
@@ -202,7 +209,7 @@ class HyqSim:
 
     def reset(self, base_pos_w, base_rpy=(0.0, 0.0, 0.0), joint_pos=None) -> None:
         """Time 0, the base at ``base_pos_w`` [m] with ZYX angles ``base_rpy`` [rad], the joints
-        at ``joint_pos`` [rad] (``JOINT_NAMES`` order; default the robot's standing pose), all
+        at ``joint_pos`` [rad] (``joint_names`` order; default the robot's standing pose), all
         velocities, torques and pushes zero."""
         mujoco, m, d = self._mujoco, self.model, self.data
         base_pos_w = array(base_pos_w, "base_pos_w", (3,))
@@ -220,7 +227,7 @@ class HyqSim:
         self._fresh = True
 
     def step(self, torques, n: int = 1) -> None:
-        """Apply joint ``torques`` [N m] (``JOINT_NAMES`` order, clipped to the robot's limits,
+        """Apply joint ``torques`` [N m] (``joint_names`` order, clipped to the robot's limits,
         +-150 N m for HyQ) and advance ``n`` physics steps with them held."""
         torques = array(torques, "torques", (12,))
         n = number(n, "n", low=1, integer=True)
@@ -232,7 +239,7 @@ class HyqSim:
                 k = min(n, steps)
                 mujoco.mj_step(m, d, k)
                 if d.time >= self._push_end_s - 1e-6 * m.opt.timestep:
-                    d.xfrc_applied[self._trunk_id, :] = 0.0
+                    d.xfrc_applied[self._push_id, :] = 0.0
                     self._push_end_s = -np.inf
             else:
                 k = n
@@ -241,11 +248,11 @@ class HyqSim:
         self._fresh = False
 
     def apply_push(self, force_w, duration_s: float) -> None:
-        """Push the trunk (at its centre of mass) with ``force_w`` [N], world frame, for the next
+        """Push :attr:`push_body` (at its centre of mass) with ``force_w`` [N], world frame, for the next
         ``duration_s`` [s] of stepping (rounded up to whole physics steps); replaces any push."""
         force_w = array(force_w, "force_w", (3,))
         duration_s = number(duration_s, "duration_s", low=0.0, low_open=True, high=1e6)
-        self.data.xfrc_applied[self._trunk_id, :] = np.concatenate([force_w, np.zeros(3)])
+        self.data.xfrc_applied[self._push_id, :] = np.concatenate([force_w, np.zeros(3)])
         self._push_end_s = self.data.time + duration_s
         self._fresh = False
 
@@ -298,7 +305,7 @@ class HyqSim:
             joint_vel=read_only(d.qvel[self._qvel_index]),
             com_w=read_only(d.subtree_com[self._base_id].copy()),
             com_vel_w=read_only(d.subtree_linvel[self._base_id].copy()),
-            foot_pos_w={leg: read_only(d.xpos[body].copy()) for leg, body in self._foot_body.items()},
+            foot_pos_w={leg: read_only(d.geom_xpos[geom].copy()) for leg, geom in self._foot_geom.items()},
             foot_contact=dict(zip(LEG_NAMES, touching.tolist())),
             foot_force_w={leg: read_only(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
             trunk_contact=trunk_contact,
@@ -314,7 +321,7 @@ class HyqSim:
         joint velocities]: pinocchio's free-flyer convention. Joints are placed by name.
         """
         state = self.state() if state is None else state
-        nq, nv, q_index, v_index = _pinocchio_layout(self.robot.urdf_path)
+        nq, nv, q_index, v_index = _pinocchio_layout(self.robot.urdf_path, self.joint_names)
         R = state.R_base_to_world
         w, x, y, z = state.base_quat_wxyz
         q, v = np.zeros(nq), np.zeros(nv)
@@ -363,16 +370,20 @@ class HyqSim:
             ) from exc
 
 
-@functools.lru_cache(maxsize=4)
-def _pinocchio_layout(urdf_path: str) -> tuple[int, int, np.ndarray, np.ndarray]:
-    """(nq, nv, q indices, v indices) of the ``JOINT_NAMES`` joints in pinocchio's free-flyer model."""
+@functools.lru_cache(maxsize=16)
+def _pinocchio_layout(urdf_path: str, names: tuple[str, ...]) -> tuple[int, int, np.ndarray, np.ndarray]:
+    """(nq, nv, q indices, v indices) of the joints ``names`` in pinocchio's free-flyer model."""
     import pinocchio as pin  # heavy: imported at the first robot model
 
     model = pin.buildModelFromUrdf(urdf_path, pin.JointModelFreeFlyer())
-    if missing := [name for name in JOINT_NAMES if not model.existJointName(name)]:
+    if missing := [name for name in names if not model.existJointName(name)]:
         raise SimulatorError(f"pinocchio's model of {urdf_path!r} lacks the joints {missing}")
-    joints = [model.joints[model.getJointId(name)] for name in JOINT_NAMES]
+    joints = [model.joints[model.getJointId(name)] for name in names]
     q_index, v_index = np.array([j.idx_q for j in joints]), np.array([j.idx_v for j in joints])
     q_index.setflags(write=False)
     v_index.setflags(write=False)
     return model.nq, model.nv, q_index, v_index
+
+
+HyqSim = QuadrupedSim
+"""The simulator's former name, from when it knew HyQ only: the same class."""

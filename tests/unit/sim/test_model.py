@@ -1,6 +1,9 @@
-"""HyQ's MuJoCo model: the same robot as pinocchio's, one motor per joint, the terrain exactly, collisions."""
+"""The MuJoCo model of every robot: the same robot as pinocchio's and the robot model's (mass, CoM,
+inertia, foot spheres, the geometric check's capsules), one motor per joint within its URDF
+effort limit, the trunk box of the documented rule; the terrain exactly; collisions."""
 
 import itertools
+import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
@@ -8,9 +11,18 @@ import pinocchio as pin
 import pytest
 
 from footholds.feasibility.model.dynamics import rotation_zyx
-from footholds.robot import LEG_NAMES, from_parameters
-from footholds.sim import FOOT_FRAMES, JOINT_NAMES, SimulatorError, build_model
-from footholds.sim.model import ROBOT_GEOM_GROUP, TERRAIN_GEOM_GROUP
+from footholds.robot import LEG_NAMES, ROBOTS, from_parameters, leg_forward_kinematics, load
+from footholds.robot.kinematics import capsule_segments
+from footholds.sim import (
+    FOOT_FRAMES,
+    JOINT_NAMES,
+    QuadrupedSim,
+    SimulatorError,
+    build_model,
+    joint_names,
+    trunk_box,
+)
+from footholds.sim.model import ROBOT_GEOM_GROUP, TERRAIN_GEOM_GROUP, capsule_geom_name, foot_geom_name
 from footholds.terrain import GapTerrain, SteppingStones, scenario
 from helpers import random_configuration
 
@@ -115,3 +127,113 @@ def test_robot_geoms_collide_with_the_terrain_only(flat_sim):
 def test_a_robot_without_a_urdf_is_refused_with_the_fix():
     with pytest.raises(SimulatorError, match=r"hyq()"):
         build_model(from_parameters(), scenario("flat"))
+
+
+# --------------------------------------------------------------------------- every robot
+
+
+@pytest.fixture(scope="module", params=list(ROBOTS))
+def robot_sim(request):
+    """(robot, its simulator on flat ground) for each robot of example-robot-data."""
+    pytest.importorskip("example_robot_data")
+    robot = load(request.param)
+    return robot, QuadrupedSim(robot, scenario("flat"))
+
+
+def configurations(robot, count=3, seed=4):
+    """The standing pose at the origin, then ``count`` random poses (base anywhere, joints within limits)."""
+    rng = np.random.default_rng(seed)
+    return [((0.0, 0.0, robot.standing_base_height_m), (0.0, 0.0, 0.0), None)] + [
+        random_configuration(robot, rng) for _ in range(count)
+    ]
+
+
+def composite_inertia_w(model, data, com_w):
+    """The whole body's inertia about ``com_w`` [kg m²], world axes, from MuJoCo's bodies."""
+    total = np.zeros((3, 3))
+    for body in range(1, model.nbody):
+        R = data.ximat[body].reshape(3, 3)
+        r = data.xipos[body] - com_w
+        total += R @ np.diag(model.body_inertia[body]) @ R.T + model.body_mass[body] * (
+            r @ r * np.eye(3) - np.outer(r, r)
+        )
+    return total
+
+
+def test_every_robot_has_its_urdf_mass_com_and_inertia_in_mujoco(robot_sim):
+    robot, sim = robot_sim
+    model, data = sim.model, sim.data
+    assert np.sum(model.body_mass) == pytest.approx(robot.mass_kg, rel=1e-9)
+    sim.reset((0.0, 0.0, robot.standing_base_height_m))
+    state = sim.state()
+    np.testing.assert_allclose(state.com_w, state.base_pos_w + robot.com_in_base, atol=1e-9)
+    # The inertias MuJoCo rejects (ANYmal C's cameras, 5e-4 kg m² off-diagonal) lose their
+    # off-diagonal terms (prepare_urdf): within 5e-4 of the largest entry for every robot.
+    inertia = composite_inertia_w(model, data, state.com_w)
+    assert np.max(np.abs(inertia - robot.inertia_body)) <= 5e-4 * np.max(np.abs(robot.inertia_body))
+
+
+def test_every_robots_foot_spheres_sit_on_its_foot_centres(robot_sim):
+    robot, sim = robot_sim
+    for leg in LEG_NAMES:
+        assert sim.model.geom(foot_geom_name(leg)).size[0] == pytest.approx(robot.foot_radius_m, abs=1e-12)
+    for base_pos, rpy, joints in configurations(robot):
+        sim.reset(base_pos, rpy, joints)
+        state = sim.state()
+        for k, leg in enumerate(LEG_NAMES):
+            q_leg = robot.legs[leg].standing_joints_rad if joints is None else joints[3 * k : 3 * k + 3]
+            expected = state.base_pos_w + rotation_zyx(rpy) @ leg_forward_kinematics(robot.legs[leg], q_leg)
+            np.testing.assert_allclose(state.foot_pos_w[leg], expected, atol=1e-9, err_msg=f"{robot.name} {leg}")
+    sim.reset((0.0, 0.0, robot.standing_base_height_m))
+    lowest = min(p[2] for p in sim.state().foot_pos_w.values())
+    assert lowest == pytest.approx(robot.foot_radius_m, abs=1e-9)  # standing: the feet touch z = 0
+
+
+def test_every_robots_leg_geoms_are_the_capsules_of_the_geometric_check(robot_sim):
+    robot, sim = robot_sim
+    model, data = sim.model, sim.data
+    for base_pos, rpy, joints in configurations(robot, seed=5):
+        sim.reset(base_pos, rpy, joints)
+        R = rotation_zyx(rpy)
+        for k, leg in enumerate(LEG_NAMES):
+            q_leg = robot.legs[leg].standing_joints_rad if joints is None else joints[3 * k : 3 * k + 3]
+            segments = capsule_segments(robot.legs[leg], q_leg)
+            assert len(segments) == len(robot.legs[leg].capsules) >= 2
+            for index, ((start, end, radius), piece) in enumerate(zip(segments, robot.legs[leg].capsules)):
+                geom = model.geom(capsule_geom_name(leg, piece.link, index)).id
+                axis_w = data.geom_xmat[geom].reshape(3, 3)[:, 2]
+                half_m = model.geom_size[geom, 1]
+                ends_w = np.array([data.geom_xpos[geom] - half_m * axis_w, data.geom_xpos[geom] + half_m * axis_w])
+                expected_w = np.asarray(base_pos) + np.array([start, end]) @ R.T
+                gap_m = min(np.abs(ends_w - expected_w).max(), np.abs(ends_w[::-1] - expected_w).max())
+                assert gap_m < 1e-9, (robot.name, leg, index)  # the same segment (MuJoCo's axis may point back)
+                assert model.geom_size[geom, 0] == pytest.approx(radius, abs=1e-12)
+
+
+def test_every_robots_motors_drive_its_joints_within_their_urdf_effort_limits(robot_sim):
+    robot, sim = robot_sim
+    m = sim.model
+    names = joint_names(robot)
+    assert names == tuple(n for leg in LEG_NAMES for n in robot.joint_names[leg])
+    assert m.nu == 12 and m.nq == 19 and m.nv == 18
+    assert [m.joint(int(m.actuator_trnid[a, 0])).name for a in range(m.nu)] == list(names)
+    efforts = {
+        joint.get("name"): float(joint.find("limit").get("effort"))
+        for joint in ET.parse(robot.urdf_path).getroot().iter("joint")
+        if joint.find("limit") is not None
+    }
+    expected = np.array([efforts[name] for name in names])
+    np.testing.assert_array_equal(m.actuator_ctrlrange, np.c_[-expected, expected])
+    assert np.all(m.actuator_ctrllimited == 1)
+    np.testing.assert_array_equal(sim.torque_limit_nm, expected)
+
+
+def test_a_trunk_box_is_the_box_bounding_the_bases_collision_shapes():
+    pytest.importorskip("example_robot_data")
+    # A1's base carries its trunk's 0.267 x 0.194 x 0.114 m box and the 1 mm box of its IMU inside it.
+    box = trunk_box(load("a1"))
+    np.testing.assert_allclose(box.trunk_center_in_base_m, 0.0, atol=1e-12)
+    np.testing.assert_allclose(box.trunk_half_size_m, [0.1335, 0.097, 0.057], atol=1e-12)
+    # HyQ's base is a mesh: its box holds every vertex, and the trunk rests on the box's bottom.
+    hyq_box = trunk_box(load("hyq"))
+    assert hyq_box.trunk_half_size_m[0] > 0.5 and hyq_box.trunk_half_size_m[2] > 0.09
