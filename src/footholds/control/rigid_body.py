@@ -3,8 +3,13 @@
 The state is a pinocchio pair ``(q, v)`` for ``pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer())``:
 ``q = [base position (world), base quaternion (x, y, z, w), joints in pinocchio's order]`` and
 ``v = [base linear velocity (base frame), base angular velocity (base frame), joint velocities]``.
-Pinocchio orders HyQ's joints lf, lh, rf, rh; the controller's 12-vectors are in
-:data:`JOINT_NAMES` order (lf, rf, lh, rh). The two are mapped by joint name, never by position.
+The controller's 12-vectors are in :func:`joint_names` order (legs LF, RF, LH, RH, each HAA,
+HFE, KFE, by the URDF's names: HyQ's are :data:`JOINT_NAMES`); pinocchio orders HyQ's joints
+lf, lh, rf, rh. The two are mapped by joint name, never by position.
+
+The feet are the foot-sphere centres of the robot model (``LegModel.foot_in_base_zero``), which
+for some robots are offset from the URDF's foot frames (ANYmal's spheres sit above their frames;
+Go2's and Solo-12's feet are meshes): each gets an operational frame of its own on the KFE joint.
 """
 
 from __future__ import annotations
@@ -15,12 +20,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError, RobotModelError
-from ..robot.model import DEFAULT_FOOT_FRAMES, LEG_NAMES, RobotModel
+from ..robot.model import LEG_NAMES, RobotModel
 
 JOINT_NAMES: tuple[str, ...] = tuple(
     f"{leg.lower()}_{joint}_joint" for leg in LEG_NAMES for joint in ("haa", "hfe", "kfe")
 )
-"""Order of every 12-vector of joint positions, velocities and torques (shared with the simulator)."""
+"""HyQ's 12 actuated joints in the controller's order: ``joint_names(hyq())``."""
+
+FOOT_CENTRE_FRAME = "footholds_{leg}_foot_centre"
+"""Name pattern of the frames added at the foot centres."""
+
+
+def joint_names(robot: RobotModel) -> tuple[str, ...]:
+    """Order of every 12-vector of joint positions, velocities and torques: the URDF's names of
+    the legs' (HAA, HFE, KFE) joints, legs in ``LEG_NAMES`` order (the simulator's order too)."""
+    if robot.joint_names is None:
+        raise RobotModelError(
+            f"robot {robot.name!r} has no URDF joint names; the whole-body controller needs the URDF "
+            "(use footholds.robot.load(name) or from_urdf)"
+        )
+    return tuple(name for leg in LEG_NAMES for name in robot.joint_names[leg])
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,10 +57,10 @@ class RobotState:
         nonlinear_effects: h(q, v) = Coriolis, centrifugal and gravity terms (18,), pinocchio's
             v order (base rows are a spatial force in the base frame).
         mass_matrix: M(q) (18, 18), symmetric.
-        feet_w: Foot-frame (sphere centre) positions [m] per leg.
+        feet_w: Foot-sphere centre positions [m] per leg.
         foot_jacobians_w: Linear foot Jacobians (3, 18), LOCAL_WORLD_ALIGNED: ``ṗ_foot_w = J v``.
-        joint_pos_rad: Joint positions (12,), :data:`JOINT_NAMES` order.
-        joint_vel_rad_s: Joint velocities (12,), :data:`JOINT_NAMES` order.
+        joint_pos_rad: Joint positions (12,), :func:`joint_names` order.
+        joint_vel_rad_s: Joint velocities (12,), :func:`joint_names` order.
         q: The configuration the state was computed at (19,), quaternion normalized.
         v: The generalized velocity the state was computed at (18,).
     """
@@ -71,17 +90,20 @@ class RigidBodyModel:
         model, data: Pinocchio model and its work data (the data is overwritten by every call).
         mass_kg: Total mass [kg] (``pin.computeTotalMass``).
         gravity_w: Gravity [m/s²] of the pinocchio model.
-        joint_idx_q, joint_idx_v: For each name of :data:`JOINT_NAMES`, its index in q and in v.
+        joint_names: The 12 joints (:func:`joint_names`), the order of every 12-vector.
+        joint_idx_q, joint_idx_v: For each name of ``joint_names``, its index in q and in v.
         leg_idx_v: Per leg, the v indices of its (HAA, HFE, KFE) joints.
-        leg_slice: Per leg, its slice of a :data:`JOINT_NAMES`-ordered 12-vector.
-        foot_frame_ids: Per leg, the pinocchio frame id of its foot.
+        leg_slice: Per leg, its slice of a ``joint_names``-ordered 12-vector.
+        foot_frame_ids: Per leg, the pinocchio frame id of its foot: by default a frame added at
+            the foot-sphere centre (named :data:`FOOT_CENTRE_FRAME`); with ``foot_frames``, the
+            URDF frames named there.
     """
 
     def __init__(self, robot: RobotModel, foot_frames: Mapping[str, str] | None = None):
         if robot.urdf_path is None:
             raise RobotModelError(
                 f"robot {robot.name!r} has no urdf_path; the whole-body controller needs the URDF "
-                "(use footholds.robot.hyq() or from_urdf)"
+                "(use footholds.robot.load(name) or from_urdf)"
             )
         try:
             import pinocchio as pin  # heavy: imported at the first robot model
@@ -91,37 +113,53 @@ class RigidBodyModel:
             ) from exc
         self._pin = pin
         self.robot = robot
-        self.model = pin.buildModelFromUrdf(robot.urdf_path, pin.JointModelFreeFlyer())
-        self.data = self.model.createData()
-        self.mass_kg = float(pin.computeTotalMass(self.model))
-        self.gravity_w = np.array(self.model.gravity.linear, dtype=float)
-        missing = [n for n in JOINT_NAMES if not self.model.existJointName(n)]
+        self.model = model = pin.buildModelFromUrdf(robot.urdf_path, pin.JointModelFreeFlyer())
+        self.mass_kg = float(pin.computeTotalMass(model))
+        self.gravity_w = np.array(model.gravity.linear, dtype=float)
+        self.joint_names = names = joint_names(robot)
+        missing = [n for n in names if not model.existJointName(n)]
         if missing:
-            raise RobotModelError(
-                f"URDF {robot.urdf_path!r} lacks joints {missing}; it has {list(self.model.names)[1:]}"
-            )
-        joints = [self.model.joints[self.model.getJointId(n)] for n in JOINT_NAMES]
+            raise RobotModelError(f"URDF {robot.urdf_path!r} lacks joints {missing}; it has {list(model.names)[1:]}")
+        joints = [model.joints[model.getJointId(n)] for n in names]
         if any(j.nq != 1 or j.nv != 1 for j in joints):
-            raise RobotModelError(f"every joint of {JOINT_NAMES} must be 1-dof (revolute)")
+            raise RobotModelError(f"every joint of {names} must be 1-dof (revolute)")
         self.joint_idx_q = np.array([j.idx_q for j in joints])
         self.joint_idx_v = np.array([j.idx_v for j in joints])
         self.leg_slice = {leg: slice(3 * k, 3 * k + 3) for k, leg in enumerate(LEG_NAMES)}
         self.leg_idx_v = {leg: self.joint_idx_v[self.leg_slice[leg]] for leg in LEG_NAMES}
-        frames = dict(DEFAULT_FOOT_FRAMES if foot_frames is None else foot_frames)
+        if foot_frames is None:
+            frames = self._add_foot_centre_frames(pin)
+        else:
+            frames = dict(foot_frames)
+            for leg in LEG_NAMES:
+                if leg not in frames or not model.existFrame(frames[leg]):
+                    raise RobotModelError(f"foot frame of leg {leg} ({frames.get(leg)!r}) is not in the URDF")
+        self.foot_frame_ids = {leg: model.getFrameId(frames[leg]) for leg in LEG_NAMES}
+        self.data = model.createData()
+
+    def _add_foot_centre_frames(self, pin) -> dict[str, str]:
+        """An operational frame per leg at its foot-sphere centre, fixed to the KFE joint (the
+        robot model's ``foot_in_base_zero`` expressed in that joint's frame at q = 0)."""
+        model = self.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        frames = {}
         for leg in LEG_NAMES:
-            if leg not in frames or not self.model.existFrame(frames[leg]):
-                raise RobotModelError(f"foot frame of leg {leg} ({frames.get(leg)!r}) is not in the URDF")
-        self.foot_frame_ids = {leg: self.model.getFrameId(frames[leg]) for leg in LEG_NAMES}
+            kfe = model.getJointId(self.robot.joint_names[leg][2])
+            offset = data.oMi[kfe].actInv(np.asarray(self.robot.legs[leg].foot_in_base_zero, dtype=float))
+            frames[leg] = FOOT_CENTRE_FRAME.format(leg=leg)
+            model.addFrame(pin.Frame(frames[leg], kfe, pin.SE3(np.eye(3), offset), pin.FrameType.OP_FRAME))
+        return frames
 
     def configuration(self, base_pos_w, quat_xyzw, joint_pos_rad) -> np.ndarray:
-        """q from a base pose and joints in :data:`JOINT_NAMES` order."""
+        """q from a base pose and joints in ``joint_names`` order."""
         q = np.zeros(self.model.nq)
         q[:3], q[3:7] = base_pos_w, quat_xyzw
         q[self.joint_idx_q] = joint_pos_rad
         return q
 
     def velocity(self, base_lin_vel_b, base_ang_vel_b, joint_vel_rad_s) -> np.ndarray:
-        """v from base velocities in the base frame and joint velocities in :data:`JOINT_NAMES` order."""
+        """v from base velocities in the base frame and joint velocities in ``joint_names`` order."""
         v = np.zeros(self.model.nv)
         v[:3], v[3:6] = base_lin_vel_b, base_ang_vel_b
         v[self.joint_idx_v] = joint_vel_rad_s
@@ -131,6 +169,15 @@ class RigidBodyModel:
         """q with the robot's standing joints, base level at ``standing_base_height_m``, at x = y = 0."""
         joints = np.concatenate([self.robot.legs[leg].standing_joints_rad for leg in LEG_NAMES])
         return self.configuration((0.0, 0.0, self.robot.standing_base_height_m), (0.0, 0.0, 0.0, 1.0), joints)
+
+    def standing_joint_inertias_kg_m2(self) -> np.ndarray:
+        """The legs' joint-space inertias (HAA, HFE, KFE) [kg m²] at the standing configuration:
+        the diagonal of the mass matrix M(q) on each leg's joints, averaged over the four legs.
+        Entry j is the inertia the joint's motor accelerates with the base held (its distal
+        links about its axis)."""
+        pin = self._pin
+        mass_matrix = pin.crba(self.model, self.model.createData(), self.standing_configuration())
+        return np.mean([np.diag(mass_matrix[np.ix_(cols, cols)]) for cols in self.leg_idx_v.values()], axis=0)
 
     def check_state(self, q, v) -> tuple[np.ndarray, np.ndarray]:
         """``(q, v)`` as float arrays of the model's sizes, finite, quaternion normalized."""

@@ -3,18 +3,50 @@
 Gains of the base task are accelerations per unit error (the desired wrench multiplies them by
 the mass or the inertia), so they read as natural frequencies: ``kp = ω_n²``, ``kd = 2 ζ ω_n``.
 The defaults are critically damped (ζ = 1).
+
+The defaults are HyQ's. :meth:`WbcSettings.for_robot` derives another robot's from them by the
+robot's own leg length ``L`` (``s = L / 0.696``, :func:`footholds.robot.robot_defaults`), mass
+``m``, leg inertias and URDF torque limits, never by its name:
+
+* **base gains** (accelerations): Froude similarity, ``ω_n ∝ √(g / L)``: ``kp / s``, ``kd / √s``
+  (ζ kept);
+* **normal-force bounds**: the largest ``1000 N × f_max / 1500 N`` with f_max of
+  :func:`~footholds.robot.robot_defaults` (the planner's bound, HyQ 1500 N); the least
+  ``10 N × m / 86.774 kg`` (the same share of the weight);
+* **torque limit**: the largest of the URDF's joint effort limits (each joint's own applies too);
+* **wrench weights**: the moment weights ``× 1 / s²`` (they stand for a lever arm ∝ L);
+* **swing-leg joint gains**: per joint j, by the leg's joint-space inertia ``I_j`` at standing
+  (:meth:`~footholds.control.rigid_body.RigidBodyModel.standing_joint_inertias_kg_m2`) over HyQ's
+  ``I_j^HyQ`` = (0.3068, 0.2295, 0.02618) kg m², with the Froude frequency:
+  ``kp_j × (I_j / I_j^HyQ) / s``, ``kd_j × (I_j / I_j^HyQ) / √s``. The damping ratio
+  ``kd / (2 √(kp I))`` is HyQ's, the natural frequency ``× 1 / √s`` and ``kd dt / I`` (the
+  explicit-discretization margin, bound 2) ``× 1 / √s``: HyQ's 0.61 for the shank at 500 Hz
+  becomes 0.90 on Solo-12 (s = 0.47), the smallest robot of :data:`footholds.robot.ROBOTS`;
+* **swing velocity damping** λ [m] ``× s`` (the Jacobian's entries are lengths).
+
+Every derived number is rounded to 4 significant digits, so HyQ's are exactly the defaults.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from ..errors import ProblemError, SolverNotFound
+from ..robot.defaults import HYQ_MASS_KG, HYQ_MAX_NORMAL_FORCE_N, robot_defaults
+from ..robot.model import RobotModel
 from ..validation import array, number
+from .rigid_body import RigidBodyModel
 
 _QP_SOLVER_PREFERENCE = ("daqp", "piqp", "proxqp", "clarabel", "osqp")
+
+HYQ_JOINT_INERTIAS_KG_M2 = (0.30679825, 0.22947246, 0.02618499)
+"""HyQ's joint-space leg inertias (HAA, HFE, KFE) [kg m²] at standing, mean over its legs
+(:meth:`~footholds.control.rigid_body.RigidBodyModel.standing_joint_inertias_kg_m2`)."""
+
+_SIGNIFICANT_DIGITS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +80,8 @@ class WbcSettings:
         swing_kd: Swing-leg joint damping [N m s/rad]. Default (8, 8, 8): ζ ≈ 0.42, 0.48, 1.4;
             ``kd dt / I`` = 0.3 for the shank at 1 kHz (0.6 at 500 Hz), well below the
             explicit-discretization bound 2.
+
+    :meth:`for_robot` derives all of them for another robot (module docstring).
         swing_velocity_damping_m: Damping λ [m] of the least-squares inverse of the leg Jacobian
             that maps the foot velocity to joint velocities; only matters near a stretched leg.
         qp_solver: qpsolvers backend for the force QP, or None for the first installed of
@@ -113,6 +147,45 @@ class WbcSettings:
         )
         if self.qp_solver is not None and not isinstance(self.qp_solver, str):
             raise ProblemError("WbcSettings.qp_solver", f"must be a solver name or None, got {self.qp_solver!r}")
+
+    @classmethod
+    def for_robot(cls, robot: RobotModel, **overrides) -> WbcSettings:
+        """The defaults derived for ``robot`` by the rules of the module docstring (HyQ: the
+        defaults themselves); ``overrides`` set any field directly.
+
+        Reads the leg inertias from the URDF with pinocchio (``robot.urdf_path`` must be set).
+        """
+        if not isinstance(robot, RobotModel):
+            raise ProblemError("robot", f"must be a RobotModel (footholds.robot.load), got {type(robot).__name__}")
+        unknown = sorted(set(overrides) - {f.name for f in fields(cls)})
+        if unknown:
+            raise ProblemError("overrides", f"unknown WbcSettings fields {unknown}")
+        base, defaults = cls(), robot_defaults(robot)
+        s = defaults.length_scale
+        inertia_ratio = RigidBodyModel(robot).standing_joint_inertias_kg_m2() / np.array(HYQ_JOINT_INERTIAS_KG_M2)
+        moments = base.wrench_weights[3:] / s**2
+        derived = {
+            "kp_com": base.kp_com / s,
+            "kd_com": base.kd_com / math.sqrt(s),
+            "kp_rot": base.kp_rot / s,
+            "kd_rot": base.kd_rot / math.sqrt(s),
+            "min_normal_force_n": base.min_normal_force_n * robot.mass_kg / HYQ_MASS_KG,
+            "max_normal_force_n": base.max_normal_force_n * defaults.max_normal_force_n / HYQ_MAX_NORMAL_FORCE_N,
+            "max_torque_nm": max(float(np.max(leg.torque_limit_nm)) for leg in robot.legs.values()),
+            "wrench_weights": np.concatenate([base.wrench_weights[:3], moments]),
+            "swing_kp": base.swing_kp * inertia_ratio / s,
+            "swing_kd": base.swing_kd * inertia_ratio / math.sqrt(s),
+            "swing_velocity_damping_m": base.swing_velocity_damping_m * s,
+        }
+        rounded = {name: _significant(value) for name, value in derived.items()}
+        return cls(**{**rounded, **overrides})
+
+
+def _significant(value, digits: int = _SIGNIFICANT_DIGITS):
+    """``value`` (a number or an array) rounded to ``digits`` significant digits."""
+    values = np.atleast_1d(np.asarray(value, dtype=float))
+    out = np.array([float(f"{v:.{digits}g}") for v in values])
+    return float(out[0]) if np.ndim(value) == 0 else out
 
 
 def resolve_qp_solver(name: str | None) -> str:

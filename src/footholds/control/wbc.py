@@ -33,10 +33,10 @@ from ..errors import ProblemError
 from ..feasibility.status import Status
 from ..robot.model import LEG_NAMES, RobotModel
 from .grf import build_force_qp, gravity_sharing_forces, solve_force_qp
-from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState
+from .rigid_body import RigidBodyModel, RobotState
 from .setpoints import BaseReference, SwingTarget
 from .settings import WbcSettings, resolve_qp_solver
-from .swing_leg import damped_solve, swing_joint_reference
+from .swing_leg import damped_solve, one_turn_leg, swing_joint_reference
 from .wrench import desired_wrench_w
 
 _UP_W = np.array([0.0, 0.0, 1.0])
@@ -49,7 +49,8 @@ class ControlOutput:
     """One control step's torques and diagnostics.
 
     Attributes:
-        torques: (12,) joint torques [N m], :data:`JOINT_NAMES` order, within ±max_torque.
+        torques: (12,) joint torques [N m], in the order of the rigid-body model's ``joint_names``,
+            within ±max_torque.
         forces_w: Stance-foot ground reaction forces [N], world frame, keyed by leg.
         status: "optimal" (QP solved), "no_stance" (no foot on the ground: swing control
             only), or "fallback_gravity_sharing (qp: <why>)" when the QP failed.
@@ -93,13 +94,13 @@ class WholeBodyController:
     """Stance forces by QP, swing legs by impedance; see the module docstring.
 
     Args:
-        robot: Robot with a URDF (``robot.urdf_path``; e.g. :func:`footholds.robot.hyq`): pinocchio
+        robot: Robot with a URDF (``robot.urdf_path``; e.g. :func:`footholds.robot.load`): pinocchio
             is loaded from it with a free-flyer base.
-        settings: Gains and limits (default :class:`WbcSettings`).
+        settings: Gains and limits (default :meth:`WbcSettings.for_robot`, HyQ's: :class:`WbcSettings`).
 
     Attributes:
         rigid_body: The pinocchio model and the joint-name maps.
-        torque_limits_nm: (12,) per-joint limits, :data:`JOINT_NAMES` order: the lower of
+        torque_limits_nm: (12,) per-joint limits, ``rigid_body.joint_names`` order: the lower of
             ``settings.max_torque_nm`` and the robot's own limit.
         qp_solver: The resolved qpsolvers backend.
 
@@ -108,7 +109,7 @@ class WholeBodyController:
 
     def __init__(self, robot: RobotModel, settings: WbcSettings | None = None):
         self.robot = robot
-        self.settings = WbcSettings() if settings is None else settings
+        self.settings = WbcSettings.for_robot(robot) if settings is None else settings
         if not isinstance(self.settings, WbcSettings):
             raise ProblemError("settings", f"must be a WbcSettings, got {type(self.settings).__name__}")
         self.rigid_body = RigidBodyModel(robot)
@@ -116,6 +117,7 @@ class WholeBodyController:
         own_limits = np.concatenate([robot.legs[leg].torque_limit_nm for leg in LEG_NAMES])
         self.torque_limits_nm = np.minimum(own_limits, self.settings.max_torque_nm)
         self.torque_limits_nm.setflags(write=False)
+        self._swing_legs = {leg: one_turn_leg(robot.legs[leg]) for leg in LEG_NAMES}
 
     def compute(
         self,
@@ -158,7 +160,7 @@ class WholeBodyController:
             swing_joint_targets=MappingProxyType(targets),
             swing_joint_vel_targets=MappingProxyType(vel_targets),
             clamped_swing_legs=tuple(clamped),
-            saturated_joints=tuple(name for name, hit in zip(JOINT_NAMES, saturated) if hit),
+            saturated_joints=tuple(name for name, hit in zip(self.rigid_body.joint_names, saturated) if hit),
             qp_solver=self.qp_solver,
             qp_time_s=qp_time,
             compute_time_s=time.perf_counter() - start,
@@ -211,7 +213,7 @@ class WholeBodyController:
             target, cols, part = swing[leg], rb.leg_idx_v[leg], rb.leg_slice[leg]
             jacobian = state.foot_jacobians_w[leg]
             ref = swing_joint_reference(
-                self.robot.legs[leg],
+                self._swing_legs[leg],
                 target,
                 state.base_pos_w,
                 state.R_base_to_world,

@@ -1,4 +1,5 @@
-"""The controller's rigid-body model: the joint order, the mass matrix, the feet's drift acceleration.
+"""The controller's rigid-body model: the joint order, the feet at every robot's foot centres, the
+mass matrix, the feet's drift acceleration.
 
 Independent checks use pinocchio directly rather than the model's own RobotState, so a wrong
 joint map or sign shows up."""
@@ -7,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from footholds.control import JOINT_NAMES
-from footholds.robot import LEG_NAMES
+from footholds.control import JOINT_NAMES, RigidBodyModel, joint_names
+from footholds.robot import LEG_NAMES, ROBOTS, leg_forward_kinematics, load
 from helpers import standing, tilted_state
 
 
@@ -55,3 +56,26 @@ def test_foot_drift_acceleration_matches_finite_differences(wbc):
         after = rb.evaluate(pin.integrate(rb.model, q, v * dt), v).foot_jacobians_w[leg] @ v
         before = rb.evaluate(pin.integrate(rb.model, q, -v * dt), v).foot_jacobians_w[leg] @ v
         np.testing.assert_allclose(drift[leg], (after - before) / (2 * dt), atol=1e-5)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_every_robots_feet_are_its_foot_centres_and_its_joints_the_simulators(name):
+    pytest.importorskip("example_robot_data")
+    robot = load(name)
+    rb = RigidBodyModel(robot)
+    assert rb.joint_names == joint_names(robot) == tuple(n for leg in LEG_NAMES for n in robot.joint_names[leg])
+    sim_model = pytest.importorskip("footholds.sim.model")
+    assert sim_model.joint_names(robot) == rb.joint_names
+    rng = np.random.default_rng(2)
+    for _ in range(3):  # any base pose and joints: the foot centre moves with the KFE joint's link
+        joints = np.concatenate(
+            [rng.uniform(robot.legs[leg].joint_lower_rad, robot.legs[leg].joint_upper_rad) for leg in LEG_NAMES]
+        )
+        rotation = pin.Quaternion(pin.exp3(rng.normal(size=3))).normalized()
+        q = rb.configuration(rng.normal(size=3), rotation.coeffs(), joints)
+        state = rb.evaluate(q, np.zeros(rb.model.nv))
+        for k, leg in enumerate(LEG_NAMES):
+            expected = state.base_pos_w + state.R_base_to_world @ leg_forward_kinematics(
+                robot.legs[leg], joints[3 * k : 3 * k + 3]
+            )
+            np.testing.assert_allclose(state.feet_w[leg], expected, atol=1e-9, err_msg=f"{name} {leg}")
