@@ -8,6 +8,7 @@ import pytest
 from footholds import RobotModelError
 from footholds.robot import (
     ROBOTS,
+    from_urdf,
     leg_forward_kinematics,
     leg_inverse_kinematics,
     leg_jacobian,
@@ -120,3 +121,17 @@ def test_every_foot_has_a_radius(robot):
 def test_an_unknown_name_lists_the_known_robots():
     with pytest.raises(RobotModelError, match=r"one of \['a1', 'anymal'.*'spot'"):
         load("spot")
+
+
+def test_a_robot_arm_is_not_a_quadruped_and_the_error_says_what_is_missing():
+    from example_robot_data.robots_loader import ROBOTS as LOADERS
+
+    with pytest.raises(RobotModelError, match=r"expected four foot links .*found \[\]; pass foot_frames"):
+        from_urdf(LOADERS["ur5"]().df_path)
+
+
+def test_a_two_joint_leg_is_named_with_the_joints_it_has():
+    from example_robot_data.robots_loader import ROBOTS as LOADERS
+
+    with pytest.raises(RobotModelError, match=r"leg LF: expected exactly 3 revolute joints .*FL_HFE.*FL_KFE"):
+        from_urdf(LOADERS["solo8"]().df_path)

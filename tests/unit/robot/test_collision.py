@@ -47,7 +47,7 @@ def test_capsules_move_with_their_links(name):
         np.maximum(leg.joint_lower_rad, -3), np.minimum(leg.joint_upper_rad, 3), (6, 3)
     )
     segments = capsule_segments(leg, q)
-    (thigh_a, thigh_b, _), (shank_a, shank_b, _) = segments[0], segments[-1]
+    shank_a, shank_b, _ = segments[-1]
     knee, foot = leg_knee_position(leg, q), leg_forward_kinematics(leg, q)
     zero = capsule_segments(leg, np.zeros(3))
     for (a, b, _), (a0, b0, _) in zip(segments, zero):
