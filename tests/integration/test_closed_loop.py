@@ -1,4 +1,4 @@
-"""The closed loop: HyQ in MuJoCo under the whole-body controller, with receding-horizon plans."""
+"""The closed loop: each robot in MuJoCo under the whole-body controller, with receding-horizon plans."""
 
 import numpy as np
 import pytest
@@ -6,10 +6,12 @@ import pytest
 from footholds import LEGS
 from footholds.closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
 from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
-from footholds.closed_loop.simulate import LoopResult
+from footholds.closed_loop.simulate import LoopResult, swing_clearance_m
+from footholds.closed_loop.trials import crossing_time_s
 from footholds.control import BaseReference, WholeBodyController
 from footholds.feasibility.model.dynamics import friction_pyramid_rows
 from footholds.gait import crawl
+from footholds.robot import ROBOTS, load, robot_defaults
 from footholds.sim import HyqSim
 from footholds.terrain import scenario
 
@@ -129,3 +131,33 @@ def test_a_lateral_push_moves_the_robot_and_it_keeps_walking(robot, flat_crawl):
     after = pushed.log["t_s"] > 0.6
     deviation = np.abs(pushed.log["com"][after, 1] - flat_crawl.log["com"][after, 1]).max()
     assert deviation > 1e-4  # 50 N for 0.1 s: 0.06 m/s of lateral velocity, fought by the controller
+
+
+@pytest.mark.parametrize("name", [name for name in ROBOTS if name != "hyq"])  # HyQ: the tests above
+def test_every_robot_crawls_a_gait_cycle_on_flat_ground(name):
+    pytest.importorskip("example_robot_data")
+    robot = load(name)
+    defaults = robot_defaults(robot)
+    period_s = defaults.crawl_period_s
+    result = run_closed_loop(robot, None, scenario("flat"), loop=LoopSettings(duration_s=period_s))
+    figures = metrics(result, duration_s=period_s)
+    assert figures["success"] and figures["leg_contact_s"] == 0.0, figures
+    assert figures["distance_m"] > 0.5 * defaults.velocity_m_s * period_s  # it walked, from rest
+    assert figures["com_tracking_rms_m"] < 0.03 * defaults.length_scale and figures["pitch_tracking_rms_rad"] < 0.05
+    assert all(p.feasible for p in result.plans) and not figures["fallback_steps"]
+    lifted = result.log["feet_z"].max(axis=0) - result.log["feet_z"].min(axis=0)
+    assert np.all(lifted > 0.5 * swing_clearance_m(robot))  # every leg swung
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["go2", "anymal_c", "solo12"])  # HyQ: test_hyq_crosses_the_stairs
+def test_a_robot_crosses_its_stairs_without_touching_them_with_a_leg(name):  # about 1 min each: pytest -m slow
+    pytest.importorskip("example_robot_data")
+    robot = load(name)
+    stairs = robot_defaults(robot).scenario("stairs")
+    duration = crossing_time_s(stairs, robot)
+    result = run_closed_loop(robot, None, stairs, loop=LoopSettings(duration_s=duration))
+    figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs, robot=robot), duration_s=duration)
+    assert figures["success"] and figures["leg_contact_s"] == 0.0, figures
+    assert figures["com_tracking_rms_m"] <= 0.03 * robot_defaults(robot).length_scale
+    assert figures["pitch_tracking_rms_rad"] <= 0.05

@@ -1,4 +1,5 @@
-"""The closed loop: receding-horizon planning, the whole-body controller and HyQ in MuJoCo."""
+"""The closed loop: receding-horizon planning, the whole-body controller and any robot of
+:func:`footholds.robot.load` in MuJoCo, every setting derived from the robot unless given."""
 
 from .metrics import metrics
 from .planner import PlannerSettings, StepPlan, StepPlanner

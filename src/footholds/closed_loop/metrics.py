@@ -5,17 +5,26 @@ from __future__ import annotations
 import numpy as np
 
 from ..feasibility.model.dynamics import euler_rate_matrix
-from ..terrain.scenarios import STAIRS_START_X_M  # noqa: F401 (where the metrics' stairs walks start)
-from .simulate import MIN_BASE_HEIGHT_M, LoopResult
+from ..robot import RobotModel, robot_defaults
+from ..robot.defaults import round_to
+from ..terrain.scenarios import STAIRS_START_X_M  # noqa: F401 (HyQ's stairs start; others: robot_defaults)
+from .simulate import LoopResult
 
 STAIRS_CLEAR_M = 0.5
-"""The CoM has crossed the stairs this far past their last riser (the hind feet over it) [m]."""
+"""HyQ's CoM has crossed the stairs this far past their last riser (the hind feet over it) [m]."""
 
 
-def stairs_goal_x_m(stairs, risers: int | None = None) -> float:
-    """The CoM x [m] that counts as crossing ``stairs`` (or its first ``risers`` risers)."""
+def stairs_clear_m(robot: RobotModel | None = None) -> float:
+    """How far past the last riser [m] ``robot``'s CoM must get: :data:`STAIRS_CLEAR_M` × its leg
+    length over HyQ's (``robot_defaults(robot).length_scale``); HyQ's 0.5 m for None."""
+    return STAIRS_CLEAR_M if robot is None else round_to(STAIRS_CLEAR_M * robot_defaults(robot).length_scale)
+
+
+def stairs_goal_x_m(stairs, risers: int | None = None, robot: RobotModel | None = None) -> float:
+    """The CoM x [m] that counts as crossing ``stairs`` (or its first ``risers`` risers): the last
+    riser crossed plus :func:`stairs_clear_m` of ``robot`` (HyQ's 0.5 m for None)."""
     crossed = stairs.risers_x_m if risers is None else stairs.risers_x_m[:risers]
-    return float(crossed[-1]) + STAIRS_CLEAR_M
+    return float(crossed[-1]) + stairs_clear_m(robot)
 
 
 def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:
@@ -25,7 +34,8 @@ def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:
 
 def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: float | None = None) -> dict:
     """The run's figures. ``goal_x_m``: the base must get past this x (crossing the stairs);
-    without it, a run succeeds if it does not fall and covers its whole ``duration_s``."""
+    without it, a run succeeds if it does not fall (trunk on the ground, or the base below the
+    run's ``fall_height_m``) and covers its whole ``duration_s``."""
     log = result.log
     walking = log["t_s"] >= 0.0
     if not walking.any():
@@ -34,7 +44,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
     com, com_ref = log["com"][walking], log["com_ref"][walking]
     rpy, rpy_ref = log["rpy"][walking], log["rpy_ref"][walking]
     height = log["base_height"][walking]
-    fell = bool(result.trunk_contact or height.min() < MIN_BASE_HEIGHT_M)
+    fell = bool(result.trunk_contact or height.min() < result.fall_height_m)
     distance = float(com[-1, 0] - com[0, 0])
     full_time = duration_s is None or t[-1] >= duration_s - 0.01
     reached = True if goal_x_m is None else bool(com[-1, 0] >= goal_x_m)

@@ -21,16 +21,18 @@ tried (it only asks the linear dynamics), and the step is marked ``fallback``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..control.swing_leg import one_turn_leg
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
 from ..planning import plan_setup
-from ..robot import RobotModel
+from ..robot import RobotModel, robot_defaults
+from ..robot.defaults import round_to
 from ..selection.dynamic import with_foothold
 from ..selection.geometric import GeometricSettings
 from ..selection.pipeline import evaluate_foothold_patch
@@ -38,37 +40,59 @@ from ..terrain import Terrain
 from .reference import PlanReference
 
 SHIN_CLEARANCE_M = 0.05
-"""The closed loop's shin clearance in the geometric check (the patch command's default is 3 cm)."""
+"""HyQ's shin clearance [m] in the closed loop's geometric check (the patch command's 3 cm is the
+geometric default); it applies to legs without collision capsules (every URDF leg has them)."""
 
 
 @dataclass(frozen=True)
 class PlannerSettings:
-    """How each step is planned.
+    """How each step is planned. A field left None is the robot's (:meth:`for_robot`).
 
     Attributes:
         formulation: "convex" or "nonlinear" for the reference trajectory.
         angular: Angular mode of the convex problems ("zero", "tracked", "bounded").
         angular_bound_nm: The bound for "bounded" [N m].
-        velocity_w: Commanded base velocity, world xy [m/s].
+        velocity_w: Commanded base velocity, world xy [m/s]; None: the robot's crawl speed
+            (``robot_defaults(robot).velocity_m_s`` along x, HyQ 0.05 m/s).
         reference_subhorizons: Sub-horizons solved for the reference (2: the CSH of the
             coming swing and the next one).
-        patch_cells, patch_resolution_m: The foothold patch.
+        patch_cells, patch_resolution_m: The foothold patch; None: the robot's
+            (:func:`~footholds.robot.robot_defaults`, HyQ 15 cells of 2 cm).
         friction: Friction coefficient the planner assumes.
-        geometric: The VFA settings. The default keeps the shin 5 cm (not 3 cm) above the
-            ground: the geometric check models a level base, while the plans pitch the base
-            on stairs, which brings the hind shins closer to the next riser's edge (seen in
-            simulation with 3 cm).
+        max_normal_force_n: f_max of the transition problems [N]; None: the robot's
+            (:func:`~footholds.robot.robot_defaults`, HyQ 1500 N).
+        geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
+            clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
+            3 cm: the geometric check models a level base, while the plans pitch the base on
+            stairs, which brings the hind shins closer to the next riser's edge). Legs with
+            collision capsules are checked by their capsules instead (``leg_clearance_margin_m``).
     """
 
     formulation: str = "convex"
     angular: str = "tracked"
     angular_bound_nm: float | None = None
-    velocity_w: tuple[float, float] = (0.05, 0.0)
+    velocity_w: tuple[float, float] | None = None
     reference_subhorizons: int = 2
-    patch_cells: int = 15
-    patch_resolution_m: float = 0.02
+    patch_cells: int | None = None
+    patch_resolution_m: float | None = None
     friction: float = 0.6
-    geometric: GeometricSettings = field(default_factory=lambda: GeometricSettings(shin_clearance_m=SHIN_CLEARANCE_M))
+    max_normal_force_n: float | None = None
+    geometric: GeometricSettings | None = None
+
+    def for_robot(self, robot: RobotModel) -> PlannerSettings:
+        """These settings with every None field set to ``robot``'s value (see the attributes)."""
+        defaults = robot_defaults(robot)
+        fill = {
+            "velocity_w": (defaults.velocity_m_s, 0.0),
+            "patch_cells": defaults.patch_cells,
+            "patch_resolution_m": defaults.patch_resolution_m,
+            "max_normal_force_n": defaults.max_normal_force_n,
+            "geometric": replace(
+                GeometricSettings.for_robot(robot),
+                shin_clearance_m=round_to(SHIN_CLEARANCE_M * defaults.length_scale),
+            ),
+        }
+        return replace(self, **{name: value for name, value in fill.items() if getattr(self, name) is None})
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,21 +120,42 @@ class StepPlan:
     planning_time_s: float
 
 
+def one_turn_robot(robot: RobotModel) -> RobotModel:
+    """``robot`` with every leg's joints that span more than a turn cut to the turn around
+    standing (:func:`footholds.control.swing_leg.one_turn_leg`), the rest unchanged; ``robot``
+    itself when no joint does. The inverse kinematics of the geometric checks then picks the
+    knee branch the swing controller drives (Solo-12's and ANYmal's ranges are wider than 2π)."""
+    legs = {name: one_turn_leg(leg) for name, leg in robot.legs.items()}
+    if all(legs[name] is leg for name, leg in robot.legs.items()):
+        return robot
+    return replace(robot, legs=legs)
+
+
 class StepPlanner:
-    """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc)."""
+    """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc).
+
+    ``settings`` (default :class:`PlannerSettings`) are completed for the robot
+    (:meth:`PlannerSettings.for_robot`): :attr:`settings` has no None field left. The plans use
+    :func:`one_turn_robot` of ``robot``.
+    """
 
     def __init__(
         self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
     ) -> None:
-        self.robot, self.gait, self.terrain = robot, gait, terrain
-        self.settings = settings or PlannerSettings()
+        self.robot, self.gait, self.terrain = one_turn_robot(robot), gait, terrain
+        self.settings = (settings or PlannerSettings()).for_robot(robot)
 
     def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
         """One step from gait time ``t0_s``: the base at ``base_xy_w`` (plan frame), the feet on
         ``feet_w`` (contact points of the legs in stance), the CoM state ``start``."""
         began = time.perf_counter()
         s = self.settings
-        fields = dict(angular=s.angular, angular_bound_nm=s.angular_bound_nm, friction=s.friction)
+        fields = dict(
+            angular=s.angular,
+            angular_bound_nm=s.angular_bound_nm,
+            friction=s.friction,
+            max_normal_force_n=s.max_normal_force_n,
+        )
         setup = plan_setup(
             self.robot,
             self.gait,

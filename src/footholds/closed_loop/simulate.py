@@ -1,4 +1,4 @@
-"""The closed loop (paper Fig. 4): planner → references → whole-body controller → HyQ in MuJoCo.
+"""The closed loop (paper Fig. 4): planner → references → whole-body controller → the robot in MuJoCo.
 
 Time is gait time from 0 (the robot standing). Every sub-horizon boundary the
 :class:`~footholds.closed_loop.planner.StepPlanner` re-plans from where the feet are; between
@@ -11,6 +11,14 @@ boundaries the controller runs every ``control_period_s`` with
 
 The log holds the references and the measured state at every control step; the metrics are
 computed from it (:mod:`footholds.closed_loop.metrics`).
+
+Any robot of :func:`footholds.robot.load` walks: what the caller leaves out comes from the robot
+(:func:`footholds.robot.robot_defaults`, HyQ's being the paper's numbers): the gait (its crawl,
+period ``4 s × √s`` with ``s = L / 0.696`` its leg length over HyQ's), the planner's speed, patch
+and f_max (:meth:`PlannerSettings.for_robot`), the controller's gains
+(:meth:`~footholds.control.WbcSettings.for_robot`), the swing clearance and the fall height
+(``× s``: :func:`swing_clearance_m`, :func:`fall_height_m`) and, on the stairs, where the walk
+starts (``robot_defaults(robot).stairs_start_x_m``).
 """
 
 from __future__ import annotations
@@ -32,14 +40,32 @@ from ..control import (
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
-from ..robot import RobotModel
-from ..sim.simulator import HyqSim
-from ..terrain import Terrain
+from ..robot import RobotModel, robot_defaults
+from ..robot.defaults import round_to
+from ..sim.simulator import QuadrupedSim
+from ..terrain import StairsTerrain, Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
 FRAMES_PER_S = 25
 MIN_BASE_HEIGHT_M = 0.3
-"""Below this height above the ground under it the base counts as fallen (HyQ stands at 0.6 m)."""
+"""HyQ's fall height [m]: below it above the ground under it the base counts as fallen (HyQ
+stands at 0.6 m). Other robots: :func:`fall_height_m`."""
+
+SWING_CLEARANCE_M = 0.08
+"""HyQ's swing apex above the higher end and the terrain under the path [m] (its stairs' 8 cm
+steps). Other robots: :func:`swing_clearance_m`."""
+
+
+def fall_height_m(robot: RobotModel) -> float:
+    """The base height [m] below which ``robot`` has fallen: HyQ's 0.3 m × its leg length over
+    HyQ's (``robot_defaults(robot).length_scale``), about half of every robot's standing height."""
+    return round_to(MIN_BASE_HEIGHT_M * robot_defaults(robot).length_scale)
+
+
+def swing_clearance_m(robot: RobotModel) -> float:
+    """``robot``'s swing clearance [m]: HyQ's 8 cm × its leg length over HyQ's (its stairs' step
+    height, :func:`footholds.robot.robot_defaults`)."""
+    return round_to(SWING_CLEARANCE_M * robot_defaults(robot).length_scale)
 
 
 @dataclass(frozen=True)
@@ -69,15 +95,18 @@ class LoopSettings:
     Attributes:
         duration_s: Simulated time [s].
         control_period_s: Controller period [s] (a multiple of the 1 ms physics step).
-        swing_clearance_m: Apex of the swing above the higher end and the terrain under it [m].
-        start_xy_w: Where the base starts, world xy [m].
+        swing_clearance_m: Apex of the swing above the higher end and the terrain under it [m];
+            None: the robot's (:func:`swing_clearance_m`, HyQ 8 cm).
+        start_xy_w: Where the base starts, world xy [m]; None: on a
+            :class:`~footholds.terrain.StairsTerrain` the robot's stairs start
+            (``robot_defaults(robot).stairs_start_x_m``, 0), elsewhere (0, 0).
         settle_s: Standing time before the gait starts [s].
     """
 
     duration_s: float = 8.0
     control_period_s: float = 0.002
-    swing_clearance_m: float = 0.08
-    start_xy_w: tuple[float, float] = (0.0, 0.0)
+    swing_clearance_m: float | None = None
+    start_xy_w: tuple[float, float] | None = None
     settle_s: float = 0.5
 
 
@@ -105,7 +134,8 @@ class Log:
 @dataclass(frozen=True, eq=False)
 class LoopResult:
     """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time,
-    and for how long [s] a leg (shin, knee) touched it."""
+    the simulated time, for how long [s] a leg (shin, knee) touched it, and the base height [m]
+    below which the robot counts as fallen (:func:`fall_height_m`)."""
 
     log: dict[str, np.ndarray]
     plans: tuple[StepPlan, ...]
@@ -113,11 +143,12 @@ class LoopResult:
     wall_time_s: float
     sim_time_s: float
     leg_contact_s: float = 0.0
+    fall_height_m: float = MIN_BASE_HEIGHT_M
 
 
 def run_closed_loop(
     robot: RobotModel,
-    gait: Gait,
+    gait: Gait | None,
     terrain: Terrain,
     planner: PlannerSettings | None = None,
     loop: LoopSettings | None = None,
@@ -126,24 +157,36 @@ def run_closed_loop(
     progress: Callable[[float, float], None] | None = None,
     frames: list | None = None,
     disturbances: Disturbances | None = None,
+    controller: WbcSettings | None = None,
 ) -> LoopResult:
     """Walk ``robot`` with ``gait`` over ``terrain`` in MuJoCo for ``loop.duration_s``.
 
-    ``frames``: a list to append rendered RGB frames to, 25 per simulated second (offscreen
-    rendering: set ``MUJOCO_GL=egl`` before mujoco is imported when there is no display).
+    ``gait`` None is the robot's crawl (``robot_defaults(robot).gait("crawl")``); ``planner``
+    and ``loop`` fields left None are the robot's (module docstring). ``controller``: the
+    whole-body controller's settings (default :meth:`WbcSettings.for_robot`, with
+    ``disturbances.controller_friction`` if given). ``frames``: a list to append rendered RGB
+    frames to, 25 per simulated second (offscreen rendering: set ``MUJOCO_GL=egl`` before
+    mujoco is imported when there is no display).
     """
 
+    defaults = robot_defaults(robot)
+    gait = defaults.gait("crawl") if gait is None else gait
     loop = loop or LoopSettings()
-    sim = HyqSim(robot, terrain, friction=friction)
-    start_xy = np.asarray(loop.start_xy_w, float)
+    sim = QuadrupedSim(robot, terrain, friction=friction)
+    if loop.start_xy_w is not None:
+        start_xy = np.asarray(loop.start_xy_w, float)
+    else:
+        start_xy = np.array([defaults.stairs_start_x_m if isinstance(terrain, StairsTerrain) else 0.0, 0.0])
     ground = float(terrain.height(start_xy[0], start_xy[1]))
     sim.reset(base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005])
     disturb = disturbances or Disturbances()
     rng = np.random.default_rng(disturb.seed)
-    wbc_settings = (
-        WbcSettings() if disturb.controller_friction is None else WbcSettings(friction=disturb.controller_friction)
-    )
-    wbc = WholeBodyController(robot, wbc_settings)
+    if controller is None:
+        assumed = {} if disturb.controller_friction is None else {"friction": disturb.controller_friction}
+        controller = WbcSettings.for_robot(robot, **assumed)
+    wbc = WholeBodyController(robot, controller)
+    fall_m = fall_height_m(robot)
+    clearance_m = swing_clearance_m(robot) if loop.swing_clearance_m is None else loop.swing_clearance_m
     pushed = disturb.push_force_w is None
     steps = StepPlanner(robot, gait, terrain, planner)
     physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
@@ -159,7 +202,7 @@ def run_closed_loop(
     hold = BaseReference(np.asarray(state.com_w))  # standing still until the first plan
     boundaries = [s.t_start_s for s in gait.subhorizons(0.0, loop.duration_s + gait.period_s)]
     next_boundary, plan = 0, None
-    swing_legs = _SwingLegs(gait, terrain, radius, loop.swing_clearance_m)
+    swing_legs = _SwingLegs(gait, terrain, radius, clearance_m)
     trunk_contact, leg_contact_s = False, 0.0
     t_gait = -loop.settle_s
     while t_gait < loop.duration_s - 1e-9:
@@ -191,10 +234,16 @@ def run_closed_loop(
         t_gait += dt
         if progress is not None and t_gait >= 0.0:
             progress(min(t_gait, loop.duration_s), loop.duration_s)
-        if trunk_contact or log.base_height[-1] < MIN_BASE_HEIGHT_M:
+        if trunk_contact or log.base_height[-1] < fall_m:
             break  # fallen (as the metrics judge it): nothing more to learn
     return LoopResult(
-        log.arrays(), tuple(plans), trunk_contact, time.perf_counter() - began, max(t_gait, 0.0), leg_contact_s
+        log.arrays(),
+        tuple(plans),
+        trunk_contact,
+        time.perf_counter() - began,
+        max(t_gait, 0.0),
+        leg_contact_s,
+        fall_m,
     )
 
 

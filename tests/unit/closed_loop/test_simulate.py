@@ -1,9 +1,17 @@
-"""The closed loop's state estimate: noise that keeps a unit quaternion and has the asked spread."""
+"""The closed loop's state estimate (noise that keeps a unit quaternion and has the asked spread)
+and its robot-scaled thresholds."""
 
 import numpy as np
 import pytest
 
-from footholds.closed_loop.simulate import noisy_state
+from footholds.closed_loop.simulate import (
+    MIN_BASE_HEIGHT_M,
+    SWING_CLEARANCE_M,
+    fall_height_m,
+    noisy_state,
+    swing_clearance_m,
+)
+from footholds.robot import ROBOTS, load, robot_defaults
 
 
 def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
@@ -14,3 +22,15 @@ def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
     assert np.std([a[0] for a, _ in draws]) == pytest.approx(0.002, rel=0.1)
     assert np.std([b[4] for _, b in draws]) == pytest.approx(0.02, rel=0.1)
     assert np.std([2 * a[3] for a, _ in draws]) == pytest.approx(0.005, rel=0.1)  # roll ~ 2 q_x
+
+
+def test_the_fall_height_and_the_swing_clearance_scale_with_the_leg(robot):
+    assert fall_height_m(robot) == MIN_BASE_HEIGHT_M == 0.3
+    assert swing_clearance_m(robot) == SWING_CLEARANCE_M == 0.08
+    pytest.importorskip("example_robot_data")
+    for name in ROBOTS:
+        other = load(name)
+        s = robot_defaults(other).length_scale
+        assert fall_height_m(other) == pytest.approx(0.3 * s, abs=1e-3)
+        assert 0.4 < fall_height_m(other) / other.standing_base_height_m < 0.7  # about half its standing height
+        assert swing_clearance_m(other) == pytest.approx(robot_defaults(other).stairs_step_height_m, abs=1e-3)

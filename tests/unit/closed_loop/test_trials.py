@@ -1,6 +1,13 @@
-"""Randomized closed-loop trials: reproducible setups within their ranges."""
+"""Randomized closed-loop trials: reproducible setups within their ranges, scaled to the robot."""
 
-from footholds.closed_loop.trials import draw
+import math
+
+import pytest
+
+from footholds.closed_loop.metrics import stairs_clear_m, stairs_goal_x_m
+from footholds.closed_loop.trials import crossing_time_s, draw
+from footholds.robot import load, robot_defaults
+from footholds.terrain import StairsTerrain
 
 
 def test_randomized_trials_draw_reproducible_setups_within_their_ranges():
@@ -15,3 +22,28 @@ def test_randomized_trials_draw_reproducible_setups_within_their_ranges():
         for s in setups
     )
     assert len({round(s.friction, 6) for s in setups}) == 50
+
+
+def test_hyqs_trials_are_the_papers_and_another_robots_are_scaled(robot):
+    assert all(draw(seed, 48.0, robot) == draw(seed, 48.0) for seed in range(5))
+    assert crossing_time_s(StairsTerrain(), robot) == crossing_time_s(StairsTerrain()) == 48.0
+    pytest.importorskip("example_robot_data")
+    go2 = load("go2")
+    s, mass = robot_defaults(go2).length_scale, go2.mass_kg / robot.mass_kg
+    for seed in range(20):
+        hyq_setup, go2_setup = draw(seed, 48.0), draw(seed, 48.0, go2)
+        assert go2_setup.friction == hyq_setup.friction
+        assert go2_setup.step_height_m == pytest.approx(hyq_setup.step_height_m * s)
+        assert go2_setup.tread_m == pytest.approx(hyq_setup.tread_m * s)
+        assert go2_setup.push_force_n == pytest.approx(hyq_setup.push_force_n * mass * math.sqrt(s), rel=1e-3)
+    # The same number of gait periods crosses the scaled stairs: Froude similarity.
+    stairs = robot_defaults(go2).stairs()
+    assert crossing_time_s(stairs, go2) / robot_defaults(go2).crawl_period_s == pytest.approx(12.0)
+
+
+def test_the_stairs_goal_is_a_robot_length_past_the_last_riser(robot):
+    stairs = StairsTerrain()
+    assert stairs_goal_x_m(stairs) == stairs_goal_x_m(stairs, robot=robot) == stairs.risers_x_m[-1] + 0.5
+    pytest.importorskip("example_robot_data")
+    solo = load("solo12")
+    assert stairs_clear_m(solo) == pytest.approx(0.5 * robot_defaults(solo).length_scale, abs=1e-3)
