@@ -21,7 +21,7 @@ robot's own leg length ``L`` (``s = L / 0.696``, :func:`footholds.robot.robot_de
   ``kp_j × (I_j / I_j^HyQ) / s``, ``kd_j × (I_j / I_j^HyQ) / √s``. The damping ratio
   ``kd / (2 √(kp I))`` is HyQ's, the natural frequency ``× 1 / √s`` and ``kd dt / I`` (the
   explicit-discretization margin, bound 2) ``× 1 / √s``: HyQ's 0.61 for the shank at 500 Hz
-  becomes 0.90 on Solo-12 (s = 0.47), the smallest robot of :data:`footholds.robot.ROBOTS`;
+  becomes 0.89 on Solo-12 (s = 0.47), the smallest robot of :data:`footholds.robot.ROBOTS`;
 * **swing velocity damping** λ [m] ``× s`` (the Jacobian's entries are lengths).
 
 Every derived number is rounded to 4 significant digits, so HyQ's are exactly the defaults.
