@@ -399,12 +399,16 @@ def leg_jacobian(leg: LegModel, joints_rad) -> np.ndarray:
 _IK_AXIS_TOL_M = 1e-12
 
 
-def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Each angle shifted by a multiple of 2π into [lower, upper] if one fits, else nearest to it."""
-    shifted = lower + np.mod(q - lower, 2.0 * np.pi)  # in [lower, lower + 2π)
-    below = shifted - 2.0 * np.pi  # < lower
-    over = np.maximum(shifted - upper, 0.0)
-    return np.where(over <= lower - below, shifted, below)
+def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Each angle shifted by a multiple of 2π: of the shifts inside [lower, upper] the one nearest
+    ``reference`` (a joint whose range is wider than a turn has several), else the one nearest
+    the range."""
+    shifts = 2.0 * np.pi * np.arange(-3, 4).reshape((7,) + (1,) * q.ndim)
+    options = q[None] + shifts  # (7, ..., 3)
+    violation = np.maximum(lower - options, 0.0) + np.maximum(options - upper, 0.0)
+    score = np.where(violation > 0.0, 1e6 + violation, np.abs(options - reference))
+    best = np.argmin(np.nan_to_num(score, nan=np.inf), axis=0)
+    return np.take_along_axis(options, best[None], axis=0)[0]
 
 
 def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> np.ndarray:
@@ -465,9 +469,10 @@ def leg_inverse_kinematics(
     """Joint angles (HAA, HFE, KFE) [rad] that put the foot centre at ``foot_in_base`` [m].
 
     Closed form (:attr:`LegModel.closed_form` layouts): of the four branches (foot below or
-    above the HAA axis, two knee directions), each shifted by 2π into the limits where it fits,
-    the one with the smallest limit violation is returned, ties going to the branch nearest
-    the standing joints. Other layouts: a damped Gauss–Newton solve within the limits from
+    above the HAA axis, two knee directions), each shifted by multiples of 2π into the limits
+    where it fits (nearest the standing joints, for joints whose range is wider than a turn), the
+    one with the smallest limit violation is returned, ties going to the branch nearest the
+    standing joints. Other layouts: a damped Gauss–Newton solve within the limits from
     three starts, the same rule choosing among them.
 
     Args:
@@ -496,7 +501,7 @@ def leg_inverse_kinematics(
     signs = _axis_signs(leg.joint_axes_in_base)
     if signs is not None:
         q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base, signs)
-        q_all = _wrap_into_limits(q_all, lower, upper)
+        q_all = _wrap_into_limits(q_all, lower, upper, leg.standing_joints_rad)
     else:
         q_all = _numeric_candidates(leg, p_safe)
     q_all = np.where(finite[None, ..., None], q_all, np.nan)

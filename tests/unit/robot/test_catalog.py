@@ -135,3 +135,14 @@ def test_a_two_joint_leg_is_named_with_the_joints_it_has():
 
     with pytest.raises(RobotModelError, match=r"leg LF: expected exactly 3 revolute joints .*FL_HFE.*FL_KFE"):
         from_urdf(LOADERS["solo8"]().df_path)
+
+
+def test_near_the_standing_pose_the_inverse_kinematics_returns_the_standing_branch(robot):
+    # Joints with ranges wider than a turn (Solo-12, ANYmal B) admit several equivalent angles and
+    # both knee branches inside the limits: the solution is the one nearest the standing joints.
+    rng = np.random.default_rng(2)
+    for leg in robot.legs.values():
+        q = leg.standing_joints_rad + rng.uniform(-0.1, 0.1, (20, 3))
+        joints, reachable = leg_inverse_kinematics(leg, leg_forward_kinematics(leg, q))
+        assert np.all(reachable)
+        np.testing.assert_allclose(joints, q, atol=1e-7)
