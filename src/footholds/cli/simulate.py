@@ -165,7 +165,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
     frames = [] if args.video else None
     result = run_closed_loop(robot, gait, ground, planner, loop, progress=_progress, frames=frames)
-    goal = stairs_goal_x_m(ground) if args.scenario == "stairs" else None
+    goal = stairs_goal_x_m(ground, robot=robot) if args.scenario == "stairs" else None
     figures = metrics(result, goal_x_m=goal, duration_s=duration)
     figures["settings"] = {
         **robot_fields(args, robot),

@@ -60,7 +60,7 @@ def reproduce(robot: RobotModel | None = None, quick: bool = False, progress=Non
     stairs, gait = defaults.stairs(), defaults.gait("crawl")
     start_xy = (defaults.stairs_start_x_m, 0.0)
     duration = (QUICK_CYCLES if quick else CROSS_CYCLES) * gait.period_s
-    goal = stairs_goal_x_m(stairs, risers=2 if quick else None)
+    goal = stairs_goal_x_m(stairs, risers=2 if quick else None, robot=robot)
     figures, logs = {}, {}
     for name, settings in RUNS.items():
         if progress is not None:
