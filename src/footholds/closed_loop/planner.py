@@ -25,7 +25,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..control.swing_leg import one_turn_leg
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
@@ -120,29 +119,17 @@ class StepPlan:
     planning_time_s: float
 
 
-def one_turn_robot(robot: RobotModel) -> RobotModel:
-    """``robot`` with every leg's joints that span more than a turn cut to the turn around
-    standing (:func:`footholds.control.swing_leg.one_turn_leg`), the rest unchanged; ``robot``
-    itself when no joint does. The inverse kinematics of the geometric checks then picks the
-    knee branch the swing controller drives (Solo-12's and ANYmal's ranges are wider than 2π)."""
-    legs = {name: one_turn_leg(leg) for name, leg in robot.legs.items()}
-    if all(legs[name] is leg for name, leg in robot.legs.items()):
-        return robot
-    return replace(robot, legs=legs)
-
-
 class StepPlanner:
     """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc).
 
     ``settings`` (default :class:`PlannerSettings`) are completed for the robot
-    (:meth:`PlannerSettings.for_robot`): :attr:`settings` has no None field left. The plans use
-    :func:`one_turn_robot` of ``robot``.
+    (:meth:`PlannerSettings.for_robot`): :attr:`settings` has no None field left.
     """
 
     def __init__(
         self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
     ) -> None:
-        self.robot, self.gait, self.terrain = one_turn_robot(robot), gait, terrain
+        self.robot, self.gait, self.terrain = robot, gait, terrain
         self.settings = (settings or PlannerSettings()).for_robot(robot)
 
     def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:

@@ -6,8 +6,8 @@ For a swing leg with target ``(p_des, ṗ_des[, p̈_des])`` (world frame):
   the foot follows the world-frame curve whatever the base does. If the target is out of reach
   (outside the workspace or the joint limits), it is moved along the segment from the current
   foot position (the current joints clipped to their limits) toward the target to the farthest
-  reachable point found, and the leg is reported as clamped. The leg's joint ranges are cut to
-  one turn around its standing angles first (:func:`one_turn_leg`);
+  reachable point found, and the leg is reported as clamped (for joints whose range is wider
+  than a turn the inverse kinematics takes the angles nearest the standing ones);
 * ``q̇_des = J_leg⁺ (ṗ_des − J_base v_base)`` (damped least squares; zero when clamped), with J
   the foot's linear Jacobian (LOCAL_WORLD_ALIGNED) split into the base and leg columns;
 * ``τ = Kp (q_des − q) + Kd (q̇_des − q̇) + h_leg(q, v) [+ M_leg q̈_des]``, the last term when the
@@ -17,7 +17,6 @@ For a swing leg with target ``(p_des, ṗ_des[, p̈_des])`` (world frame):
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,24 +44,6 @@ class SwingJointReference:
     joint_vel_rad_s: np.ndarray
     foot_in_base: np.ndarray
     clamped: bool
-
-
-def one_turn_leg(leg: LegModel) -> LegModel:
-    """``leg`` with the range of each joint that spans more than a turn cut to the turn centred
-    on its standing angle, ``[q_stand − π, q_stand + π]``; other joints keep their limits.
-
-    Each configuration then has one representative within the limits, so the inverse
-    kinematics (which shifts each solution by whole turns into the limits, then prefers the
-    branch nearest the standing joints) compares the branches as the angles they are. With a
-    range wider than 2π (Solo-12's ±10 rad, ANYmal's ±9.42 rad) the shifted solutions can
-    otherwise favour the flipped knee. A leg without such joints is returned as it is.
-    """
-    wide = leg.joint_upper_rad - leg.joint_lower_rad > 2.0 * np.pi
-    if not np.any(wide):
-        return leg
-    lower = np.where(wide, np.maximum(leg.joint_lower_rad, leg.standing_joints_rad - np.pi), leg.joint_lower_rad)
-    upper = np.where(wide, np.minimum(leg.joint_upper_rad, leg.standing_joints_rad + np.pi), leg.joint_upper_rad)
-    return dataclasses.replace(leg, joint_lower_rad=lower, joint_upper_rad=upper)
 
 
 def reachable_joints(leg: LegModel, target_in_base: np.ndarray, current_joints_rad: np.ndarray):

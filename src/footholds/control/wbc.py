@@ -36,7 +36,7 @@ from .grf import build_force_qp, gravity_sharing_forces, solve_force_qp
 from .rigid_body import RigidBodyModel, RobotState
 from .setpoints import BaseReference, SwingTarget
 from .settings import WbcSettings, resolve_qp_solver
-from .swing_leg import damped_solve, one_turn_leg, swing_joint_reference
+from .swing_leg import damped_solve, swing_joint_reference
 from .wrench import desired_wrench_w
 
 _UP_W = np.array([0.0, 0.0, 1.0])
@@ -117,7 +117,7 @@ class WholeBodyController:
         own_limits = np.concatenate([robot.legs[leg].torque_limit_nm for leg in LEG_NAMES])
         self.torque_limits_nm = np.minimum(own_limits, self.settings.max_torque_nm)
         self.torque_limits_nm.setflags(write=False)
-        self._swing_legs = {leg: one_turn_leg(robot.legs[leg]) for leg in LEG_NAMES}
+        self._swing_legs = {leg: robot.legs[leg] for leg in LEG_NAMES}
 
     def compute(
         self,

@@ -1,10 +1,9 @@
 """The planner's settings completed for the robot: HyQ keeps the paper's numbers, the others get theirs."""
 
-import numpy as np
 import pytest
 
 from footholds.closed_loop import PlannerSettings
-from footholds.closed_loop.planner import SHIN_CLEARANCE_M, one_turn_robot
+from footholds.closed_loop.planner import SHIN_CLEARANCE_M
 from footholds.robot import ROBOTS, load, robot_defaults
 from footholds.selection import GeometricSettings
 
@@ -28,14 +27,3 @@ def test_every_robot_plans_with_its_own_speed_patch_and_force_limit(name):
     assert settings.geometric.edge_margin_m == GeometricSettings.for_robot(robot).edge_margin_m
     given = PlannerSettings(velocity_w=(0.01, 0.0), patch_cells=5).for_robot(robot)
     assert given.velocity_w == (0.01, 0.0) and given.patch_cells == 5
-
-
-def test_the_planners_robot_has_its_wide_joints_cut_to_one_turn():
-    pytest.importorskip("example_robot_data")
-    hyq, solo = load("hyq"), load("solo12")
-    assert one_turn_robot(hyq) is hyq  # every HyQ joint spans less than a turn
-    cut = one_turn_robot(solo)
-    for name, leg in cut.legs.items():
-        np.testing.assert_allclose(leg.joint_upper_rad - leg.joint_lower_rad, 2.0 * np.pi)
-        np.testing.assert_array_equal(leg.standing_joints_rad, solo.legs[name].standing_joints_rad)
-    assert cut.mass_kg == solo.mass_kg and cut.urdf_path == solo.urdf_path

@@ -3,11 +3,9 @@ targets, joints of more than a turn solved on the turn around standing."""
 
 import numpy as np
 import pinocchio as pin
-import pytest
 
 from footholds.control import JOINT_NAMES, SwingTarget, WbcSettings, WholeBodyController
-from footholds.control.swing_leg import one_turn_leg
-from footholds.robot import hyq, leg_forward_kinematics, leg_inverse_kinematics, load
+from footholds.robot import hyq
 from helpers import ALL_STANCE, hold, joint_q_indices, standing, tilted_state
 
 
@@ -69,15 +67,3 @@ def test_unreachable_swing_target_is_clamped_and_reported(wbc):
     pin.framesForwardKinematics(model, data, q_des)
     reached = data.oMf[model.getFrameId("rf_foot")].translation
     assert np.linalg.norm(reached - far) < np.linalg.norm(state.feet_w["RF"] - far) - 0.05
-
-
-def test_a_leg_whose_joints_turn_more_than_once_is_solved_on_the_turn_around_standing():
-    pytest.importorskip("example_robot_data")
-    leg = load("solo12").legs["LF"]  # ±10 rad on every joint
-    one_turn = one_turn_leg(leg)
-    np.testing.assert_allclose(one_turn.joint_upper_rad - one_turn.joint_lower_rad, 2.0 * np.pi)
-    # A foot a little off its standing place: the solution is the standing knee branch, close by.
-    near = leg.standing_joints_rad + [0.05, -0.1, 0.15]
-    joints, ok = leg_inverse_kinematics(one_turn, leg_forward_kinematics(leg, near))
-    assert ok and np.allclose(joints, near, atol=1e-9)
-    assert one_turn_leg(hyq().legs["LF"]) is hyq().legs["LF"]  # HyQ's ranges are within one turn
