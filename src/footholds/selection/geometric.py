@@ -86,9 +86,9 @@ class GeometricSettings:
         shin_samples: Points checked along the rest of the lower leg, knee included (>= 2);
             also the points along each collision capsule's axis.
         leg_clearance_margin_m: For legs with collision capsules (every leg read from a URDF):
-            each point of a capsule's axis must be its radius plus this margin [m] above the
-            highest ground within its radius (the ground "under" a capsule includes a riser
-            beside it). 0.01 as HyQ's shin (0.02 radius + 0.01 = ``shin_clearance_m``). The
+            each capsule's axis must stay its radius plus this margin [m] from the ground (the
+            ground points around the axis, a riser edge beside it included). 0.01 as HyQ's shin
+            (0.02 radius + 0.01 = ``shin_clearance_m``). The
             shin-axis test with ``shin_clearance_m`` and ``shin_foot_exclusion_m`` is for legs
             without capsules.
         leg_swing_samples: Points of the swing, strictly between lift-off and touch-down (whose
@@ -389,8 +389,11 @@ def _roughness_ok(terrain: Terrain, cells_w: np.ndarray, settings: GeometricSett
 def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.ndarray:
     """Per (cell, base sample) pair, flattened: the leg is clear of the ground.
 
-    With collision capsules: every point of each capsule's axis (``shin_samples`` per capsule)
-    is its radius plus ``leg_clearance_margin_m`` above the highest ground within its radius.
+    With collision capsules: each capsule's axis, sampled at most a radius apart (and at least
+    ``shin_samples`` points), stays its radius plus ``leg_clearance_margin_m`` (``reach``) from
+    the ground: every ground point within ``reach`` horizontally of an axis point is below it and
+    at least ``reach`` away from it (so a riser edge beside a sloped shank counts, and so does a
+    riser wall the axis passes beside).
     Without: the shin-axis test (``shin_clearance_m``, ``shin_foot_exclusion_m``). Pairs
     without an IK solution (outside the workspace) count as clear: ``kinematics`` rejects them
     already, and the masks stay separate criteria.
@@ -401,15 +404,19 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
     rotation = np.tile(base_to_world, (cells, 1, 1))[solved]
     clear = np.ones(joints.shape[0], dtype=bool)
     if model.capsules:
-        u = np.linspace(0.0, 1.0, settings.shin_samples)[:, None]
         ok = np.ones(int(solved.sum()), dtype=bool)
         for start, end, radius_m in capsule_segments(model, joints[solved]):
+            reach_m = radius_m + settings.leg_clearance_margin_m
+            length_m = float(np.max(np.linalg.norm(end - start, axis=-1), initial=0.0))
+            u = np.linspace(0.0, 1.0, max(settings.shin_samples, math.ceil(length_m / radius_m) + 1))[:, None]
             start_w = np.einsum("nij,nj->ni", rotation, start) + base
             end_w = np.einsum("nij,nj->ni", rotation, end) + base
-            points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (pairs, n, 3)
-            offsets = _disc_offsets(radius_m, rings=1)
-            ground = np.max(terrain.height(points[..., 0:1] + offsets[:, 0], points[..., 1:2] + offsets[:, 1]), axis=-1)
-            ok &= np.all(points[..., 2] - ground >= radius_m + settings.leg_clearance_margin_m, axis=-1)
+            points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (pairs, n, 3), <= r apart
+            offsets = _disc_offsets(reach_m, rings=2, per_ring=12)
+            sx, sy = points[..., 0:1] + offsets[:, 0], points[..., 1:2] + offsets[:, 1]
+            ground = terrain.height(sx, sy)  # (pairs, n, samples): the surface around each point
+            gap = np.sqrt(offsets[:, 0] ** 2 + offsets[:, 1] ** 2 + (points[..., 2:3] - ground) ** 2)
+            ok &= np.all((points[..., 2:3] > ground) & (gap >= reach_m), axis=(-2, -1))
         clear[solved] = ok
         return clear
     knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base

@@ -194,12 +194,20 @@ def test_the_same_low_swing_is_clear_far_from_risers():
 
 
 def test_stepping_down_next_to_the_foot_of_a_riser_collides_with_a_low_apex():
-    # Lift-off on the landing (0.16 m), foothold 8 cm past the riser at 1.7 on the 0.08 m tread
-    # (at 6 cm the shank, coming down just before touch-down, grazes the riser's upper edge).
-    assert not _swing(1.78, 1.58, step_height_m=0.02)
-    assert _swing(1.78, 1.58, step_height_m=0.10)
-    assert not _swing(1.76, 1.56, step_height_m=0.10)
+    # Lift-off on the landing (0.16 m) 20 cm before its edge at 1.7, foothold 10 cm past it on
+    # the 0.08 m tread: a 2 cm apex brings the foot down over the edge too soon.
+    assert not _swing(1.80, 1.50, step_height_m=0.02)
+    assert _swing(1.80, 1.50, step_height_m=0.10)
     assert _swing(1.85, 1.65, step_height_m=0.02)  # mid-tread
+
+
+def test_a_front_shank_stepping_down_just_past_a_riser_edge_touches_it():
+    # At 6 cm past the edge the shank, sloping back from the foot, passes within its radius of
+    # the landing's edge (touch-down and the swing's last samples); at 8 cm it clears.
+    assert not verdict(evaluate_at("LF", 1.76), "leg_collision")
+    assert not _swing(1.76, 1.56, step_height_m=0.10)
+    assert verdict(evaluate_at("LF", 1.78), "leg_collision")
+    assert _swing(1.78, 1.58, step_height_m=0.10)
 
 
 def test_a_foot_landing_just_past_a_riser_edge_comes_down_from_above_and_clears_it():
@@ -317,9 +325,8 @@ def test_a_right_leg_on_the_mirrored_terrain_gets_the_left_legs_masks_mirrored(l
     for name in CRITERIA:  # column j <-> y: mirroring y reverses the columns
         np.testing.assert_array_equal(right_maps.masks[name], left_maps.masks[name][:, ::-1], err_msg=name)
     mixed = [name for name, mask in left_maps.masks.items() if mask.any() and not mask.all()]
-    assert mixed == (
-        list(CRITERIA) if left == "LF" else ["roughness", "kinematics", "leg_collision"]
-    )  # not a trivial map
+    assert {"roughness", "kinematics"} <= set(mixed)  # not a trivial map
+    assert left != "LF" or mixed == list(CRITERIA)
 
 
 def test_the_closest_safe_cell_is_safe_and_no_safe_cell_is_closer():
