@@ -32,14 +32,9 @@ FOOT_CENTRE_FRAME = "footholds_{leg}_foot_centre"
 
 
 def joint_names(robot: RobotModel) -> tuple[str, ...]:
-    """Order of every 12-vector of joint positions, velocities and torques: the URDF's names of
-    the legs' (HAA, HFE, KFE) joints, legs in ``LEG_NAMES`` order (the simulator's order too)."""
-    if robot.joint_names is None:
-        raise RobotModelError(
-            f"robot {robot.name!r} has no URDF joint names; the whole-body controller needs the URDF "
-            "(use footholds.robot.load(name) or from_urdf)"
-        )
-    return tuple(name for leg in LEG_NAMES for name in robot.joint_names[leg])
+    """Order of every 12-vector of joint positions, velocities and torques:
+    :attr:`RobotModel.actuated_joints` (the simulator's order too)."""
+    return robot.actuated_joints
 
 
 @dataclass(frozen=True, eq=False)

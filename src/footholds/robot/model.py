@@ -153,6 +153,21 @@ class RobotModel:
         return {n: leg.foot_in_base_standing for n, leg in self.legs.items()}
 
     @property
+    def actuated_joints(self) -> tuple[str, ...]:
+        """The 12 actuated joints as the URDF names them, legs in ``LEG_NAMES`` order, each (HAA,
+        HFE, KFE): the order of every 12-vector of the simulator and the controller.
+
+        Raises:
+            RobotModelError: the model was not read from a URDF (no ``joint_names``).
+        """
+        if self.joint_names is None:
+            raise RobotModelError(
+                f"robot {self.name!r} has no URDF joint names; build it with footholds.robot.load(name) "
+                "(e.g. hyq()) or from_urdf(path)"
+            )
+        return tuple(name for leg in LEG_NAMES for name in self.joint_names[leg])
+
+    @property
     def leg_length_m(self) -> float:
         """Mean thigh plus shank of the four legs [m] (HyQ 0.696): the robot's scale."""
         return float(np.mean([leg.leg_length_m for leg in self.legs.values()]))

@@ -29,7 +29,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..errors import ProblemError, SimulatorError
+from ..errors import ProblemError, RobotModelError, SimulatorError
 from ..robot.model import LEG_NAMES, RobotModel
 from ..validation import number
 from .shapes import CollisionShapes, trunk_box
@@ -76,14 +76,12 @@ _INSTALL = "pip install 'mujoco>=3.2'"
 
 
 def joint_names(robot: RobotModel) -> tuple[str, ...]:
-    """The robot's 12 actuated joints as its URDF names them: legs in ``LEG_NAMES`` order, each
-    (HAA, HFE, KFE). The order of every 12-vector of the simulator (and of the controller)."""
-    if robot.joint_names is None:
-        raise SimulatorError(
-            f"robot {robot.name!r} has no URDF joint names; build it with footholds.robot.load(name) "
-            "(e.g. hyq()) or from_urdf(path)"
-        )
-    return tuple(name for leg in LEG_NAMES for name in robot.joint_names[leg])
+    """The robot's 12 actuated joints as its URDF names them (:attr:`RobotModel.actuated_joints`):
+    the order of every 12-vector of the simulator (and of the controller)."""
+    try:
+        return robot.actuated_joints
+    except RobotModelError as exc:
+        raise SimulatorError(str(exc)) from None
 
 
 def motor_name(joint: str) -> str:
