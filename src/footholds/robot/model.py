@@ -18,7 +18,17 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import RobotModelError
-from .collision import DEFAULT_RADII_M, LINKS, Capsule, capsule_axes, clear_of_foot, fit_capsule, shape_capsule
+from .collision import (
+    DEFAULT_RADII_M,
+    LINKS,
+    Capsule,
+    box_points,
+    capsule_axes,
+    clear_of_foot,
+    cylinder_points,
+    fit_capsule,
+    shape_capsule,
+)
 from .kinematics import (
     LEG_NAMES,
     LegModel,
@@ -56,6 +66,10 @@ class RobotModel:
         foot_frames: The URDF's foot frame of each leg (read-only mapping), if read from one.
         joint_names: The URDF's (HAA, HFE, KFE) joint names of each leg, if read from one.
         base_link: The URDF's root link (the free-flyer body), if read from one.
+        base_collision_box_m: ``(centre, half sizes)`` [m] of the box, axis-aligned in the base
+            frame, that bounds every collision shape the URDF fixes to the base (box corners,
+            cylinder and capsule rims sampled at 64 points, sphere extremes, mesh vertices);
+            None without such shapes or when the meshes cannot be loaded.
 
     Equality is identity (``eq=False``): compare fields with numpy tolerances instead.
     """
@@ -71,6 +85,7 @@ class RobotModel:
     foot_frames: Mapping[str, str] | None = None
     joint_names: Mapping[str, tuple[str, str, str]] | None = None
     base_link: str | None = None
+    base_collision_box_m: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     def __post_init__(self) -> None:
         def put(name: str, value) -> None:
@@ -283,6 +298,45 @@ def _leg_capsules(
                 found.append(Capsule(link, tuple(kept[0]), tuple(kept[1]), local[2]))
         capsules += found or [Capsule(link, tuple(axis[0]), tuple(axis[1]), DEFAULT_RADII_M[link])]
     return tuple(capsules)
+
+
+_RIM_POINTS = 64
+"""Points on a cylinder's rim: their bounding box is within 0.12 % of the circle's."""
+
+
+def _bounding_points(geometry_object) -> np.ndarray | None:
+    """Points bounding a box, cylinder, capsule, sphere or mesh, in its parent joint's frame."""
+    shape = geometry_object.geometry
+    kind = type(shape).__name__
+    if kind == "Box":
+        local = box_points(np.asarray(shape.halfSide, dtype=float), count=2)
+    elif kind == "Cylinder":
+        local = cylinder_points(float(shape.radius), 2.0 * float(shape.halfLength), count=_RIM_POINTS, levels=2)
+    elif kind == "Capsule":  # the rims of its cylinder and the tips of its caps
+        radius, half = float(shape.radius), float(shape.halfLength)
+        tips = [[0.0, 0.0, half + radius], [0.0, 0.0, -half - radius]]
+        local = np.vstack([cylinder_points(radius, 2.0 * half, count=_RIM_POINTS, levels=2), tips])
+    elif kind == "Sphere":
+        local = float(shape.radius) * np.vstack([np.eye(3), -np.eye(3)])
+    elif hasattr(shape, "vertices"):
+        local = np.asarray(shape.vertices(), dtype=float)
+    else:
+        return None
+    placement = geometry_object.placement
+    return local @ placement.rotation.T + placement.translation
+
+
+def _base_collision_box(geometry) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """``(centre, half sizes)`` [m] of the base's collision shapes (on the free flyer, joint 1)."""
+    if geometry is None:
+        return None
+    points = [_bounding_points(g) for g in geometry.geometryObjects if g.parentJoint == 1]
+    points = [p for p in points if p is not None]
+    if not points:
+        return None
+    stacked = np.vstack(points)
+    low, high = stacked.min(axis=0), stacked.max(axis=0)
+    return tuple(float(v) for v in 0.5 * (low + high)), tuple(float(v) for v in 0.5 * (high - low))
 
 
 def _root_link(pin, model) -> str:
@@ -631,4 +685,5 @@ def from_urdf(
         foot_frames=frames,
         joint_names={leg: tuple(model.names[j] for j in chains[leg]) for leg in LEG_NAMES},
         base_link=_root_link(pin, model),
+        base_collision_box_m=_base_collision_box(geometry),
     )
