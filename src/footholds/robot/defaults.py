@@ -113,16 +113,11 @@ class RobotDefaults:
 
     def stairs(self, step_height_m: float | None = None, tread_m: float | None = None) -> StairsTerrain:
         """The paper's stairs scaled to the robot; ``step_height_m`` / ``tread_m`` [m] override."""
-        s = self.length_scale
-        return StairsTerrain(
-            step_height_m=self.stairs_step_height_m if step_height_m is None else step_height_m,
-            tread_m=self.stairs_tread_m if tread_m is None else tread_m,
-            landing_m=0.60 * s,
-            start_x_m=0.8 * s,
-        )
+        return self.scenario("stairs", step_height_m=step_height_m, tread_m=tread_m)
 
     def scenario(self, name: str, **params) -> Terrain:
-        """Built-in terrain ``name``; the stairs scaled to the robot unless ``params`` say otherwise."""
+        """Built-in terrain ``name``; the stairs scaled to the robot unless ``params`` say otherwise
+        (a None value keeps the robot's)."""
         if name != "stairs":
             return scenario(name, **params)
         s = self.length_scale
