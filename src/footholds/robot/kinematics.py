@@ -313,25 +313,27 @@ def _rotate(axis: np.ndarray, angle, v):
     return v * cos + np.cross(axis, v) * sin + axis * (v @ axis)[..., None] * (1.0 - cos)
 
 
-def _chain_points(positions, axes, foot, joints_rad):
-    """Joint positions (HAA, HFE, KFE) and the foot centre at ``joints_rad``, base frame [m].
+def _moved(positions, axes, joint_index: int, points, q):
+    """Points fixed to the link joint ``joint_index`` turns, given at q = 0 [m], moved to ``q``.
 
-    Product of exponentials: ``p_foot(q) = p1 + R1 [(p2 − p1) + R2 [(p3 − p2) + R3 (p_f − p3)]]``
-    with ``R_i`` the rotation by ``q_i`` about the zero-configuration axis ``a_i``. Returns
-    an array of shape ``(4, ..., 3)`` (HAA, HFE, KFE, foot).
+    Product of exponentials: ``p(q) = p1 + R1 [(p2 − p1) + R2 [(p3 − p2) + R3 (x − p3)]]`` for
+    the KFE link, and the inner brackets cut short for the HFE and HAA links; ``R_i`` turns by
+    ``q_i`` about the zero-configuration axis ``a_i``. ``points`` and ``q[..., 0]`` broadcast.
     """
+    moved = points - positions[joint_index]
+    for i in range(joint_index, 0, -1):
+        moved = (positions[i] - positions[i - 1]) + _rotate(axes[i], q[..., i], moved)
+    return positions[0] + _rotate(axes[0], q[..., 0], moved)
+
+
+def _chain_points(positions, axes, foot, joints_rad):
+    """Joint positions (HAA, HFE, KFE) and the foot centre at ``joints_rad``, base frame [m]:
+    an array of shape ``(4, ..., 3)`` (HAA, HFE, KFE, foot)."""
     q = np.asarray(joints_rad, dtype=float)
     if q.shape[-1:] != (3,) or q.ndim > 2:
         raise ValueError(f"joints_rad must have shape (3,) or (N, 3), got {q.shape}")
-    p1, p2, p3 = positions
-    a1, a2, a3 = axes
-    inner = _rotate(a3, q[..., 2], foot - p3)  # KFE → foot
-    knee_to_foot_in_1 = _rotate(a2, q[..., 1], (p3 - p2) + inner)  # HFE → foot, before HAA
-    hfe_to_knee_in_1 = _rotate(a2, q[..., 1], p3 - p2)
-    foot_w = p1 + _rotate(a1, q[..., 0], (p2 - p1) + knee_to_foot_in_1)
-    knee_w = p1 + _rotate(a1, q[..., 0], (p2 - p1) + hfe_to_knee_in_1)
-    hfe_w = p1 + _rotate(a1, q[..., 0], p2 - p1)
-    return np.stack([np.broadcast_to(p1, hfe_w.shape), hfe_w, knee_w, foot_w])
+    hfe, knee, foot_w = (_moved(positions, axes, i, x, q) for i, x in ((0, positions[1]), (1, positions[2]), (2, foot)))
+    return np.stack([np.broadcast_to(positions[0], hfe.shape), hfe, knee, foot_w])
 
 
 def leg_forward_kinematics(leg: LegModel, joints_rad) -> np.ndarray:
@@ -363,12 +365,8 @@ def link_points(leg: LegModel, joint_index: int, points_in_base_zero, joints_rad
     """Points fixed to the link that joint ``joint_index`` (0 HAA, 1 HFE, 2 KFE) turns, given at
     q = 0 in the base frame [m], moved to ``joints_rad``: shape ``(..., M, 3)`` for M points."""
     q = np.asarray(joints_rad, dtype=float)[..., None, :]
-    x = np.asarray(points_in_base_zero, dtype=float)
-    positions, axes = leg.joint_positions_in_base, leg.joint_axes_in_base
-    moved = x - positions[joint_index]
-    for i in range(joint_index, 0, -1):
-        moved = (positions[i] - positions[i - 1]) + _rotate(axes[i], q[..., i], moved)
-    return positions[0] + _rotate(axes[0], q[..., 0], moved)
+    points = np.asarray(points_in_base_zero, dtype=float)
+    return _moved(leg.joint_positions_in_base, leg.joint_axes_in_base, joint_index, points, q)
 
 
 def capsule_segments(leg: LegModel, joints_rad) -> list[tuple[np.ndarray, np.ndarray, float]]:
