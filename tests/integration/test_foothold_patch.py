@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from footholds import ProblemError, evaluate_foothold_patch
+from footholds import LEGS, ProblemError, evaluate_foothold_patch
 from footholds.cli import main
 from footholds.gait import crawl
+from footholds.planning import plan_setup
 from footholds.robot import ROBOTS, hyq, load, robot_defaults
 from footholds.terrain import scenario
 
@@ -105,6 +106,47 @@ def test_the_nearest_first_search_picks_the_same_stairs_foothold(stairs_zero):
     assert lazy.dynamics.evaluated.sum() < stairs_zero.dynamics.evaluated.sum()
     with pytest.raises(ProblemError, match="search"):
         evaluate_foothold_patch(hyq(), crawl(), scenario("flat"), "RF", cells=5, rule="cost", search="nearest_first")
+
+
+def _straight_stance_base(robot, setup, calls):
+    """The reference generator's base model (the pipeline's default) as a ``stance_base``."""
+
+    def base(times_s):
+        calls.append(np.asarray(times_s))
+        xy = np.array([setup.base_xy_at(t) for t in times_s])
+        heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times_s]
+        pitches = np.interp(times_s, setup.state_times_s, [state.orientation[1] for state in setup.states])
+        return np.column_stack([xy, heights]), np.column_stack([0.0 * pitches, pitches, 0.0 * pitches])
+
+    return base
+
+
+def test_a_planned_stance_base_poses_the_geometric_checks():
+    robot, gait, stairs = hyq(), crawl(), scenario("stairs")
+    setup = plan_setup(robot, gait, stairs, cycles=2, start_base_xy=STAIRS_START)
+    patch = {"cells": 9, "resolution_m": 0.035, "setup": setup, "search": "nearest_first"}
+    default = evaluate_foothold_patch(robot, gait, stairs, "RF", **patch)
+    calls = []
+    given = evaluate_foothold_patch(
+        robot, gait, stairs, "RF", stance_base=_straight_stance_base(robot, setup, calls), **patch
+    )
+    for name in default.geometry.masks:
+        assert np.array_equal(default.geometry.masks[name], given.geometry.masks[name]), name
+    (times_s,) = calls  # the stance's samples, from touch-down to lift-off
+    assert times_s[0] == pytest.approx(default.touch_down_time_s)
+    assert times_s[-1] - times_s[0] == pytest.approx(gait.duty_factor * gait.period_s)
+
+    def lagging(times_s):
+        positions_w, angles = _straight_stance_base(robot, setup, [])(times_s)
+        return positions_w - [0.1, 0.0, 0.0], angles
+
+    moved = evaluate_foothold_patch(robot, gait, stairs, "RF", stance_base=lagging, **patch)
+    assert not np.array_equal(moved.geometry.safe, default.geometry.safe)
+    with pytest.raises(ProblemError) as error:
+        evaluate_foothold_patch(
+            robot, gait, stairs, "RF", stance_base=lambda t: (np.zeros((len(t), 3)), np.zeros(3)), **patch
+        )
+    assert error.value.field == "stance_base angles"
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,11 @@ lifts off) the :class:`StepPlanner`
    footholds from the reference generator (FRG);
 2. evaluates the patch around the next swing leg's nominal foothold: geometric checks (VFA),
    then the dynamic check nearest first, the chosen cell re-solved and verified
-   (:func:`~footholds.selection.pipeline.evaluate_foothold_patch`, ``search="nearest_first"``);
+   (:func:`~footholds.selection.pipeline.evaluate_foothold_patch`, ``search="nearest_first"``).
+   The geometric checks pose the base along the leg's stance where the loop will take it: on
+   the CoM trajectory of the cycle solved with the nominal footholds (convex), which sways over
+   the support triangles by up to a third of the stance width (HyQ: ±10 cm sideways, −7 cm
+   along the path, against the straight path of the reference generator's model);
 3. solves the horizon with the chosen foothold over ``reference_subhorizons`` sub-horizons with
    the chosen formulation; its CoM (and, nonlinear, base orientation) trajectory becomes the
    reference until the next boundary.
@@ -26,6 +30,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..feasibility.convex.solve import solve_convex
+from ..feasibility.model.dynamics import rotation_zyx
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
@@ -62,9 +67,9 @@ class PlannerSettings:
             (:func:`~footholds.robot.robot_defaults`, HyQ 1500 N).
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
-            3 cm: the geometric check models a level base, while the plans pitch the base on
-            stairs, which brings the hind shins closer to the next riser's edge). Legs with
-            collision capsules are checked by their capsules instead (``leg_clearance_margin_m``).
+            3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
+            the hind shins closer to the next riser's edge). Legs with collision capsules are
+            checked by their capsules instead (``leg_clearance_margin_m``).
     """
 
     formulation: str = "convex"
@@ -171,6 +176,7 @@ class StepPlanner:
                 search="nearest_first",
                 formulation="convex",
                 geometric=s.geometric,
+                stance_base=self._planned_base(setup),
             )
             chosen = nominal if patch.selected_w is None else np.asarray(patch.selected_w)
             verified = patch.verification is not None and patch.verification.ok
@@ -192,6 +198,25 @@ class StepPlanner:
             verified,
             time.perf_counter() - began,
         )
+
+    def _planned_base(self, setup):
+        """The base along the cycle solved with the nominal footholds (a
+        :data:`~footholds.selection.pipeline.StanceBase`): the CoM trajectory less the CoM's
+        offset in the base, with the designed orientation; held after the cycle's end. None
+        (the reference generator's straight path) when that cycle is infeasible."""
+        result = solve_convex(setup.problem)
+        if not result.feasible:
+            return None
+        reference = PlanReference.from_result(result, setup.problem, setup.state_times_s[0])
+        com_in_base = np.asarray(self.robot.com_in_base, dtype=float)
+
+        def base(times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            at = [reference.at(t) for t in times_s]
+            rpy = np.array([r.rpy for r in at])
+            com_w = np.array([r.com_w for r in at])
+            return com_w - rotation_zyx(rpy) @ com_in_base, rpy
+
+        return base
 
     def _solve(self, horizon):
         if self.settings.formulation == "nonlinear":

@@ -27,7 +27,7 @@ from .geometric import (
     swing_trajectory,
 )
 from .grid import PatchGrid
-from .pipeline import FootholdPatch, evaluate_foothold_patch
+from .pipeline import FootholdPatch, StanceBase, evaluate_foothold_patch
 
 __all__ = [
     "CRITERIA",
@@ -39,6 +39,7 @@ __all__ = [
     "GeometricMaps",
     "GeometricSettings",
     "PatchGrid",
+    "StanceBase",
     "away_from_edges",
     "closest_safe_cell",
     "evaluate_foothold_patch",

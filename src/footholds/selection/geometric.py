@@ -16,7 +16,8 @@ per criterion (True = safe), computed for all cells at once:
 
 ``safe`` is their AND; :func:`closest_safe_cell` is the VFA selection rule. Conventions: world
 frame z up; a foothold is the contact point (on the ground), the foot centre is ``foot_radius_m``
-along the terrain normal from it; the base is level (roll = pitch = 0) with yaw ``base_yaw``.
+along the terrain normal from it; the base moves along the stance with the roll, pitch and yaw
+given to :func:`evaluate_geometry` (level by default).
 """
 
 from __future__ import annotations
@@ -214,12 +215,14 @@ def evaluate_geometry(
     *,
     lift_off_w: npt.ArrayLike,
     base_xy_at_touchdown: npt.ArrayLike,
-    base_yaw: float = 0.0,
+    base_yaw: float | npt.ArrayLike = 0.0,
     base_pitch: float | npt.ArrayLike = 0.0,
     base_height_m: float | npt.ArrayLike | None = None,
     velocity_w: npt.ArrayLike = (0.0, 0.0),
     stance_duration_s: float,
     settings: GeometricSettings = GeometricSettings(),
+    base_positions_w: npt.ArrayLike | None = None,
+    base_roll: float | npt.ArrayLike = 0.0,
 ) -> GeometricMaps:
     """Label every cell of ``grid`` with the four geometric criteria for ``leg`` landing there.
 
@@ -230,7 +233,7 @@ def evaluate_geometry(
         grid: The candidate cells.
         lift_off_w: Where the swing starts: the current foothold, world frame [m], (3,).
         base_xy_at_touchdown: Base origin at touch-down, world xy [m].
-        base_yaw: Base yaw [rad] during the stance.
+        base_yaw: Base yaw [rad] along the stance: one number, or one per stance sample.
         base_pitch: Base pitch [rad] (ZYX, climbing < 0) along the stance: one number, or one
             per stance sample, as the planner pitches the base with the stairs (roll = 0).
         base_height_m: Base-origin height [m] along the stance: one number, or one per stance
@@ -240,11 +243,17 @@ def evaluate_geometry(
             stance, keeping its yaw.
         stance_duration_s: Duration of the stance after touch-down [s], > 0.
         settings: Thresholds (:class:`GeometricSettings`).
+        base_positions_w: The base origin along the stance, world frame [m], one row per stance
+            sample, shape ``(stance_samples, 3)``, e.g. from a solved CoM trajectory that sways
+            over the support polygons; it replaces the straight path (``base_xy_at_touchdown``,
+            ``velocity_w``, ``base_height_m``). Default: the straight path.
+        base_roll: Base roll [rad] along the stance: one number or one per stance sample.
 
     The base at stance sample ``k`` (time ``t_k``, evenly in ``[0, stance_duration_s]``) is
-    at ``b_k = (base_xy + v t_k, h_k)`` with yaw ``ψ`` and pitch ``θ_k``; the foot centre of a
-    cell ``p`` (contact point + foot radius along the normal) is fixed in the world, so the leg
-    must reach ``R_kᵀ (p − b_k)`` in the base frame for every ``k``, R_k = R_z(ψ) R_y(θ_k).
+    at ``b_k = (base_xy + v t_k, h_k)`` (or row ``k`` of ``base_positions_w``) with yaw ``ψ_k``,
+    pitch ``θ_k`` and roll ``φ_k``; the foot centre of a cell ``p`` (contact point + foot radius
+    along the normal) is fixed in the world, so the leg must reach ``R_kᵀ (p − b_k)`` in the
+    base frame for every ``k``, R_k = R_z(ψ_k) R_y(θ_k) R_x(φ_k).
 
     Raises:
         ProblemError: an unknown leg or a malformed argument, named.
@@ -261,7 +270,6 @@ def evaluate_geometry(
     lift_off = array(lift_off_w, "lift_off_w", (3,), max_abs=MAX_ABS_COORDINATE_M)
     base_xy = planar(base_xy_at_touchdown, "base_xy_at_touchdown")
     velocity = planar(velocity_w, "velocity_w", max_abs=100.0)
-    yaw = number(base_yaw, "base_yaw", low=-100.0, high=100.0)
     stance_s = number(stance_duration_s, "stance_duration_s", low=0.0, low_open=True, high=100.0)
     samples = settings.stance_samples
     if base_height_m is None:
@@ -277,12 +285,19 @@ def evaluate_geometry(
     flat = cells_w.reshape(-1, 3)
     centres_w = flat + radius_m * terrain.normal(flat[:, 0], flat[:, 1])  # foot centres, (C, 3)
     times_s = np.linspace(0.0, stance_s, samples)
-    base_w = np.column_stack([base_xy + times_s[:, None] * velocity, heights])  # (K, 3)
-    if np.ndim(base_pitch) == 0:
-        pitches = np.full(samples, number(base_pitch, "base_pitch", low=-math.pi / 2, high=math.pi / 2))
+    if base_positions_w is None:
+        base_w = np.column_stack([base_xy + times_s[:, None] * velocity, heights])  # (K, 3)
     else:
-        pitches = array(base_pitch, "base_pitch", (samples,), max_abs=math.pi / 2)
-    base_to_world = np.array([rotation_zyx([0.0, pitch, yaw]) for pitch in pitches])  # (K, 3, 3)
+        base_w = array(base_positions_w, "base_positions_w", (samples, 3), max_abs=MAX_ABS_COORDINATE_M)
+    angles = [
+        _per_sample(value, name, samples, limit)
+        for value, name, limit in (
+            (base_roll, "base_roll", math.pi / 2),
+            (base_pitch, "base_pitch", math.pi / 2),
+            (base_yaw, "base_yaw", 100.0),
+        )
+    ]
+    base_to_world = rotation_zyx(np.column_stack(angles))  # (K, 3, 3)
     feet_in_base = np.einsum("ckj,kji->cki", centres_w[:, None, :] - base_w[None], base_to_world)  # R_k^T (p - b_k)
     joints, reachable = leg_inverse_kinematics(
         model, feet_in_base.reshape(-1, 3), joint_margin_rad=settings.joint_margin_rad
@@ -310,6 +325,13 @@ def evaluate_geometry(
     masks = {name: mask.reshape(grid.shape) for name, mask in masks.items()}
     safe = np.logical_and.reduce([masks[n] for n in CRITERIA])
     return GeometricMaps(grid, cells_w, masks, safe, settings)
+
+
+def _per_sample(value, name: str, samples: int, limit: float) -> np.ndarray:
+    """An angle [rad] given once or per stance sample, as ``samples`` values within ±``limit``."""
+    if np.ndim(value) == 0:
+        return np.full(samples, number(value, name, low=-limit, high=limit))
+    return array(value, name, (samples,), max_abs=limit)
 
 
 def closest_safe_cell(maps: GeometricMaps, nominal_w: npt.ArrayLike) -> tuple[int, int] | None:

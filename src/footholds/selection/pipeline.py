@@ -19,7 +19,7 @@ from ..legs import LEGS
 from ..planning import PlanSetup, plan_setup
 from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
-from ..validation import choice
+from ..validation import array, choice
 from .dynamic import (
     SEARCH_MODES,
     SELECTION_RULES,
@@ -29,6 +29,10 @@ from .dynamic import (
     search_nearest_first,
 )
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
+
+StanceBase = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+"""The planned base along a stance: gait times [s], shape (K,), to base-origin positions, world
+frame [m], (K, 3), and ZYX angles (roll, pitch, yaw) [rad], (K, 3)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,6 +108,7 @@ def evaluate_foothold_patch(
     progress: Callable[[int, int], None] | None = None,
     workers: int = 1,
     setup: PlanSetup | None = None,
+    stance_base: StanceBase | None = None,
     **problem_fields,
 ) -> FootholdPatch:
     """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
@@ -114,6 +119,13 @@ def evaluate_foothold_patch(
     ``setup`` (from :func:`~footholds.planning.plan_setup`, e.g. with the robot's real footholds)
     is evaluated instead of planning one; ``velocity_w``, ``start_base_xy``, ``cycles`` and
     ``problem_fields`` are then not used.
+
+    The geometric checks pose the base along the leg's stance. By default it moves on the
+    commanded straight path, its height following the ground under the feet and its pitch the
+    way-points' (the reference generator's model). ``stance_base`` gives the planned base instead.
+    It maps gait times [s], shape (K,), to base-origin positions, world frame [m], (K, 3), and
+    ZYX angles (roll, pitch, yaw) [rad], (K, 3). A closed loop passes its solved CoM trajectory,
+    which sways over the support polygons.
 
     Defaults come from the robot (:func:`footholds.robot.robot_defaults`; HyQ's are the paper's):
     ``cells`` and ``resolution_m`` its patch (HyQ 15 × 2 cm), ``velocity_w`` its crawl speed along
@@ -152,11 +164,22 @@ def evaluate_foothold_patch(
     stance_s = gait.duty_factor * gait.period_s
     base_xy = setup.base_xy_at(step.touch_down_time_s)
     settings = geometric or GeometricSettings.for_robot(robot)
-    # The base height along the stance follows the ground under the feet, as the planner's CoM.
     times = step.touch_down_time_s + np.linspace(0.0, stance_s, settings.stance_samples)
-    heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
-    # ... and its pitch follows the planned way-point orientations (the stairs pitch the base).
-    pitches = np.interp(times, setup.state_times_s, [state.orientation[1] for state in setup.states])
+    if stance_base is None:
+        # The base height along the stance follows the ground under the feet, as the planner's
+        # CoM, and its pitch the planned way-point orientations (the stairs pitch the base).
+        heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
+        pitches = np.interp(times, setup.state_times_s, [state.orientation[1] for state in setup.states])
+        pose = {"base_height_m": np.array(heights), "base_pitch": pitches}
+    else:
+        positions_w, angles = stance_base(times)
+        angles = array(angles, "stance_base angles", (len(times), 3))
+        pose = {
+            "base_positions_w": positions_w,
+            "base_roll": angles[:, 0],
+            "base_pitch": angles[:, 1],
+            "base_yaw": angles[:, 2],
+        }
     geometry = evaluate_geometry(
         robot,
         terrain,
@@ -164,11 +187,10 @@ def evaluate_foothold_patch(
         grid,
         lift_off_w=previous.foothold_w,
         base_xy_at_touchdown=base_xy,
-        base_height_m=np.array(heights),
-        base_pitch=pitches,
         velocity_w=velocity_w,
         stance_duration_s=stance_s,
         settings=settings,
+        **pose,
     )
     if search == "nearest_first":
         selected, dynamics, report = search_nearest_first(

@@ -210,6 +210,31 @@ def test_a_front_shank_stepping_down_just_past_a_riser_edge_touches_it():
     assert _swing(1.78, 1.58, step_height_m=0.10)
 
 
+def _straight_base(leg, cell_x, terrain=STAIRS):
+    """The base positions ``evaluate_at`` poses along the stance, as explicit rows."""
+    base_x = cell_x - FEET[leg][0] - 0.5 * CRAWL["stance_duration_s"] * CRAWL["velocity_w"][0]
+    times_s = np.linspace(0.0, CRAWL["stance_duration_s"], GeometricSettings().stance_samples)
+    height_m = float(terrain.height(base_x, 0.0)) + ROBOT.standing_base_height_m
+    return np.column_stack([base_x + CRAWL["velocity_w"][0] * times_s, 0.0 * times_s, height_m + 0.0 * times_s])
+
+
+@pytest.mark.parametrize("leg, cell_x", [("LF", 1.78), ("RH", 0.72), ("LH", 0.9)])
+def test_the_straight_path_given_as_base_positions_gives_the_same_masks(leg, cell_x):
+    straight = _straight_base(leg, cell_x)
+    default = evaluate_at(leg, cell_x, cells=5)
+    given = evaluate_at(leg, cell_x, cells=5, base_positions_w=straight, base_roll=[0.0] * len(straight))
+    for name in CRITERIA:
+        assert np.array_equal(default.masks[name], given.masks[name]), name
+
+
+def test_a_base_lagging_behind_the_straight_path_brings_the_front_shin_onto_the_edge_it_cleared():
+    # Stepping down 8 cm past the edge clears it on the straight path; with the base 5 cm behind
+    # (the CoM swaying back over the hind feet), the hip is behind and the shin slopes onto it.
+    lagging = _straight_base("LF", 1.78) - [0.05, 0.0, 0.0]
+    assert verdict(evaluate_at("LF", 1.78), "leg_collision")
+    assert not verdict(evaluate_at("LF", 1.78, base_positions_w=lagging), "leg_collision")
+
+
 def test_a_foot_landing_just_past_a_riser_edge_comes_down_from_above_and_clears_it():
     # The apex is above the higher end point, so the foot descends onto the upper tread.
     assert _swing(0.85, 0.65, step_height_m=0.02)
@@ -357,6 +382,12 @@ def test_the_closest_safe_cell_is_none_when_nothing_is_safe():
         ({"base_yaw": np.nan}, "base_yaw"),
         ({"base_height_m": [0.6, 0.6]}, "base_height_m"),
         ({"base_height_m": np.nan}, "base_height_m"),
+        ({"base_positions_w": np.zeros((4, 3))}, "base_positions_w"),
+        ({"base_positions_w": np.full((5, 3), np.nan)}, "base_positions_w"),
+        ({"base_roll": [0.0, 0.1]}, "base_roll"),
+        ({"base_roll": 2.0}, "base_roll"),
+        ({"base_pitch": np.inf}, "base_pitch"),
+        ({"base_yaw": [0.0] * 4}, "base_yaw"),
         ({"stance_duration_s": 0.0}, "stance_duration_s"),
         ({"terrain": "flat"}, "terrain"),
         ({"grid": (0.4, 0.3, 0.0)}, "grid"),
