@@ -110,6 +110,9 @@ class StepPlan:
         feasible: The reference horizon was feasible with the chosen formulation.
         fallback: The reference came from the fallback (module doc). verified: the chosen
             foothold passed the re-check. planning_time_s: wall time of the step [s].
+        planned_base: The geometric checks posed the base on the nominal cycle's CoM trajectory;
+            False: on the reference generator's straight path (that cycle was infeasible, or no
+            leg swings next).
     """
 
     t0_s: float
@@ -122,6 +125,7 @@ class StepPlan:
     fallback: bool
     verified: bool
     planning_time_s: float
+    planned_base: bool = False
 
 
 class StepPlanner:
@@ -162,7 +166,9 @@ class StepPlanner:
         )
         leg = _next_swing_leg(self.gait, t0_s)
         problem, nominal, chosen, verified, touch_down = setup.problem, None, None, False, None
+        stance_base = None
         if leg is not None:
+            stance_base = self._planned_base(setup)
             steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0_s + 1e-9]
             nominal, touch_down = np.asarray(steps[0].foothold_w), steps[0].touch_down_time_s
             patch = evaluate_foothold_patch(
@@ -176,7 +182,7 @@ class StepPlanner:
                 search="nearest_first",
                 formulation="convex",
                 geometric=s.geometric,
-                stance_base=self._planned_base(setup),
+                stance_base=stance_base,
             )
             chosen = nominal if patch.selected_w is None else np.asarray(patch.selected_w)
             verified = patch.verification is not None and patch.verification.ok
@@ -197,6 +203,7 @@ class StepPlanner:
             fallback,
             verified,
             time.perf_counter() - began,
+            stance_base is not None,
         )
 
     def _planned_base(self, setup):

@@ -1,8 +1,10 @@
 """The planner's settings completed for the robot: HyQ keeps the paper's numbers, the others get theirs."""
 
+import numpy as np
 import pytest
 
-from footholds.closed_loop import PlannerSettings
+from footholds import BoundaryState
+from footholds.closed_loop import PlannerSettings, StepPlanner
 from footholds.closed_loop.planner import SHIN_CLEARANCE_M
 from footholds.robot import ROBOTS, load, robot_defaults
 from footholds.selection import GeometricSettings
@@ -27,3 +29,26 @@ def test_every_robot_plans_with_its_own_speed_patch_and_force_limit(name):
     assert settings.geometric.edge_margin_m == GeometricSettings.for_robot(robot).edge_margin_m
     given = PlannerSettings(velocity_w=(0.01, 0.0), patch_cells=5).for_robot(robot)
     assert given.velocity_w == (0.01, 0.0) and given.patch_cells == 5
+
+
+def _first_step(robot, terrain, settings):
+    gait = robot_defaults(robot).gait("crawl")
+    planner = StepPlanner(robot, gait, terrain, settings)
+    start_xy = np.array([robot_defaults(robot).stairs_start_x_m, 0.0])
+    feet = _standing_feet(robot, terrain, start_xy)
+    com = np.array([*start_xy, terrain.height(*start_xy) + robot.standing_com_height_m]) + [*robot.com_in_base[:2], 0.0]
+    t0_s = gait.subhorizons(0.0, gait.period_s)[0].t_start_s
+    return planner.plan(t0_s, start_xy, feet, BoundaryState(com=com))
+
+
+def _standing_feet(robot, terrain, base_xy):
+    feet = robot.standing_feet_in_base()
+    return {leg: np.array([*(base_xy + p[:2]), terrain.height(*(base_xy + p[:2]))]) for leg, p in feet.items()}
+
+
+def test_the_geometric_checks_pose_the_base_on_the_planned_cycle_when_it_is_feasible(robot):
+    stairs = robot_defaults(robot).stairs()
+    step = _first_step(robot, stairs, None)
+    assert step.leg is not None and step.planned_base and step.verified
+    starved = _first_step(robot, stairs, PlannerSettings(max_normal_force_n=50.0))  # cannot carry 87 kg
+    assert not starved.planned_base and not starved.verified
