@@ -35,7 +35,8 @@ def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:
 def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: float | None = None) -> dict:
     """The run's figures. ``goal_x_m``: the base must get past this x (crossing the stairs);
     without it, a run succeeds if it does not fall (trunk on the ground, or the base below the
-    run's ``fall_height_m``) and covers its whole ``duration_s``."""
+    run's ``fall_height_m``) and covers its whole ``duration_s``. ``loop_time_split_s`` is where
+    the wall time went (:class:`~footholds.closed_loop.simulate.LoopTiming`)."""
     log = result.log
     walking = log["t_s"] >= 0.0
     if not walking.any():
@@ -70,4 +71,5 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "fallback_steps": int(sum(p.fallback for p in result.plans)),
         "unverified_steps": int(sum(p.leg is not None and not p.verified for p in result.plans)),
         "real_time_factor": float(result.sim_time_s / result.wall_time_s) if result.wall_time_s > 0 else None,
+        "loop_time_split_s": result.timing.as_dict(),
     }

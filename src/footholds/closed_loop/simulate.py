@@ -24,15 +24,15 @@ starts (``robot_defaults(robot).stairs_start_x_m``).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..control import (
     BaseReference,
-    SwingTarget,
     WbcSettings,
     WholeBodyController,
     swing_trajectory,
@@ -131,11 +131,50 @@ class Log:
         return {name: np.asarray(values, dtype=float) for name, values in vars(self).items()}
 
 
+@dataclass(frozen=True)
+class LoopTiming:
+    """Where a run's wall time went [s], each part timed with ``time.perf_counter`` around its
+    calls in :func:`run_closed_loop`; the parts are disjoint, so their sum is at most the wall
+    time (the rest is the loop's own bookkeeping).
+
+    Attributes:
+        physics_s: MuJoCo stepping (:meth:`QuadrupedSim.step`, pushes included).
+        state_s: Reading the simulator's state and converting it to pinocchio's ``(q, v)``
+            (:meth:`QuadrupedSim.state`, :meth:`QuadrupedSim.pinocchio_state`, state noise).
+        planner_s: Re-planning at the sub-horizon boundaries (:class:`StepPlanner`).
+        references_s: Evaluating the plan's CoM and orientation references and the stance flags.
+        swing_s: The swing legs: their trajectories (lift-off to foothold) and, inside the
+            whole-body controller, their inverse kinematics and joint impedance.
+        controller_s: The rest of the whole-body controller: rigid-body terms, desired wrench,
+            force QP, stance torques.
+        logging_s: Recording the log row (terrain height under the base included), rendering
+            frames and the progress callback.
+    """
+
+    physics_s: float = 0.0
+    state_s: float = 0.0
+    planner_s: float = 0.0
+    references_s: float = 0.0
+    swing_s: float = 0.0
+    controller_s: float = 0.0
+    logging_s: float = 0.0
+
+    @property
+    def total_s(self) -> float:
+        """The sum of the parts [s]."""
+        return sum(self.as_dict().values())
+
+    def as_dict(self) -> dict[str, float]:
+        """The parts by name (``physics_s`` ...) [s]: the ``loop_time_split_s`` of metrics.json."""
+        return {name: float(value) for name, value in vars(self).items()}
+
+
 @dataclass(frozen=True, eq=False)
 class LoopResult:
     """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time,
-    the simulated time, for how long [s] a leg (shin, knee) touched it, and the base height [m]
-    below which the robot counts as fallen (:func:`fall_height_m`)."""
+    the simulated time, for how long [s] a leg (shin, knee) touched it, the base height [m]
+    below which the robot counts as fallen (:func:`fall_height_m`) and where the wall time went
+    (:class:`LoopTiming`)."""
 
     log: dict[str, np.ndarray]
     plans: tuple[StepPlan, ...]
@@ -144,6 +183,7 @@ class LoopResult:
     sim_time_s: float
     leg_contact_s: float = 0.0
     fall_height_m: float = MIN_BASE_HEIGHT_M
+    timing: LoopTiming = field(default_factory=LoopTiming)
 
 
 def run_closed_loop(
@@ -204,47 +244,89 @@ def run_closed_loop(
     next_boundary, plan = 0, None
     swing_legs = _SwingLegs(gait, terrain, radius, clearance_m)
     trunk_contact, leg_contact_s = False, 0.0
-    t_gait = -loop.settle_s
-    while t_gait < loop.duration_s - 1e-9:
+    ticks = _tick_times(loop.settle_s, loop.duration_s, dt)
+    stances = _stance_table(gait, ticks)
+    standing = MappingProxyType(dict.fromkeys(LEGS, True))
+    clock = time.perf_counter
+    physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = 0.0
+    t_end = -loop.settle_s
+    for t_gait, walking_stance in zip(ticks, stances):
+        tick = clock()
         state = sim.state()
+        lap = clock()
+        state_s += lap - tick
         if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
             new = _replan(steps, plan, boundaries[next_boundary], start_xy, contact_points(state), state.com_w)
             plans.append(new)
             plan = new if new.reference is not None else plan
             next_boundary += 1
+            tick, lap = lap, clock()
+            planner_s += lap - tick
         if t_gait < 0.0 or plan is None or plan.reference is None:
-            reference, stance = hold, {leg: True for leg in LEGS}
+            reference, stance = hold, standing
         else:
-            reference = plan.reference.at(t_gait)
-            stance = {leg: bool(gait.in_stance(leg, t_gait)) for leg in LEGS}
-        targets = swing_legs.targets(t_gait, stance, contact_points(state), plans)
+            reference, stance = plan.reference.at(t_gait), walking_stance
+        tick, lap = lap, clock()
+        references_s += lap - tick
+        targets = swing_legs.targets(t_gait, stance, state, plans)
+        tick, lap = lap, clock()
+        swing_s += lap - tick
         if not pushed and t_gait >= disturb.push_time_s:
             sim.apply_push(disturb.push_force_w, disturb.push_duration_s)
             pushed = True
         q, v = sim.pinocchio_state(state)
         if disturb.state_noise is not None:
             q, v = noisy_state(q, v, disturb.state_noise, rng)
+        tick, lap = lap, clock()
+        state_s += lap - tick
         out = wbc.compute(q, v, stance, reference, targets)
+        tick, lap = lap, clock()
+        controller_s += lap - tick - out.swing_time_s
+        swing_s += out.swing_time_s
         sim.step(out.torques, physics_steps)
+        tick, lap = lap, clock()
+        physics_s += lap - tick
         trunk_contact = trunk_contact or state.trunk_contact
         leg_contact_s += dt if state.leg_contact else 0.0
         _record(log, t_gait, reference, state, stance, terrain)
         if frames is not None and len(frames) <= (t_gait + loop.settle_s) * FRAMES_PER_S:
             frames.append(sim.render_frame(480, 360))
-        t_gait += dt
-        if progress is not None and t_gait >= 0.0:
-            progress(min(t_gait, loop.duration_s), loop.duration_s)
+        t_end = t_gait + dt
+        if progress is not None and t_end >= 0.0:
+            progress(min(t_end, loop.duration_s), loop.duration_s)
+        logging_s += clock() - lap
         if trunk_contact or log.base_height[-1] < fall_m:
             break  # fallen (as the metrics judge it): nothing more to learn
+    timing = LoopTiming(physics_s, state_s, planner_s, references_s, swing_s, controller_s, logging_s)
     return LoopResult(
         log.arrays(),
         tuple(plans),
         trunk_contact,
         time.perf_counter() - began,
-        max(t_gait, 0.0),
+        max(t_end, 0.0),
         leg_contact_s,
         fall_m,
+        timing,
     )
+
+
+def _tick_times(settle_s: float, duration_s: float, dt: float) -> list[float]:
+    """The gait times [s] of the control steps: from ``−settle_s`` by ``dt`` (accumulated, one
+    addition a step) while below ``duration_s`` (less 1 ns)."""
+    ticks, t_s = [], -settle_s
+    while t_s < duration_s - 1e-9:
+        ticks.append(t_s)
+        t_s += dt
+    return ticks
+
+
+def _stance_table(gait: Gait, ticks: list[float]) -> list[Mapping[str, bool]]:
+    """The gait's stance flags at every control step (one vectorized ``in_stance`` per leg, the
+    same flags as one call a step); steps with the same flags share one read-only mapping."""
+    times = np.asarray(ticks, dtype=float)
+    flags = np.array([np.atleast_1d(gait.in_stance(leg, times)) for leg in LEGS]).T.tolist() if ticks else []
+    shared: dict[tuple[bool, ...], Mapping[str, bool]] = {}
+    return [shared.setdefault(tuple(row), MappingProxyType(dict(zip(LEGS, row)))) for row in flags]
 
 
 def _replan(
@@ -272,23 +354,26 @@ class _SwingLegs:
         self.gait, self.terrain, self.radius, self.clearance = gait, terrain, foot_radius_m, clearance_m
         self.curves: dict = {}
 
-    def targets(self, t_s: float, stance: dict, contacts_w: dict, plans: list) -> dict:
-        lift = np.array([0.0, 0.0, self.radius])  # contact point -> foot centre
+    def targets(self, t_s: float, stance: Mapping[str, bool], state, plans: list) -> dict:
+        """The swing legs' targets at gait time ``t_s`` [s] (``state``: the simulator's, for
+        where a foot lifts off)."""
         out = {}
         for leg in LEGS:
             if stance[leg]:
                 self.curves.pop(leg, None)
                 continue
             if leg not in self.curves:  # lift-off
+                lift = np.array([0.0, 0.0, self.radius])  # contact point -> foot centre
+                contact_w = np.asarray(state.foot_pos_w[leg], dtype=float) - lift
                 landing = next(
                     (p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None
                 )
-                goal = contacts_w[leg] if landing is None else np.asarray(landing)
+                goal = contact_w if landing is None else np.asarray(landing)
                 duration = _swing_end(self.gait, leg, t_s) - t_s
                 self.curves[leg] = (
                     t_s,
                     swing_trajectory(
-                        contacts_w[leg] + lift,
+                        contact_w + lift,
                         goal + lift,
                         duration,
                         self.clearance,
@@ -297,8 +382,7 @@ class _SwingLegs:
                     ),
                 )
             t_lift, curve = self.curves[leg]
-            pos, vel, _ = curve.at(t_s - t_lift)
-            out[leg] = SwingTarget(pos, vel)
+            out[leg] = curve.target(t_s - t_lift, acceleration=False)
         return out
 
 
@@ -324,6 +408,8 @@ def _swing_end(gait: Gait, leg: str, t_s: float) -> float:
 
 
 def _record(log: Log, t_s: float, reference, state, stance, terrain) -> None:
+    x, y, z = state.base_pos_w.tolist()
+    feet = state.foot_pos_w
     log.t_s.append(t_s)
     log.com_ref.append(reference.com_w)
     log.com.append(state.com_w)
@@ -332,7 +418,7 @@ def _record(log: Log, t_s: float, reference, state, stance, terrain) -> None:
     log.rpy_ref.append(reference.rpy)
     log.rpy.append(state.base_rpy)
     log.ang_vel.append(state.base_ang_vel_w)
-    log.base_height.append(state.base_pos_w[2] - float(terrain.height(state.base_pos_w[0], state.base_pos_w[1])))
-    log.feet_z.append([state.foot_pos_w[leg][2] for leg in LEGS])
+    log.base_height.append(z - float(terrain.height(x, y)))
+    log.feet_z.append([float(feet[leg][2]) for leg in LEGS])
     log.stance.append([stance[leg] for leg in LEGS])
     log.contact.append([state.foot_contact[leg] for leg in LEGS])

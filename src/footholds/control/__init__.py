@@ -11,8 +11,8 @@
   12-vector (shared with the simulator; pinocchio's own order differs and is mapped by name;
   HyQ's is :data:`JOINT_NAMES`).
 
-``import footholds.control`` does not import pinocchio or the QP backends; constructing a
-:class:`WholeBodyController` does.
+``import footholds.control`` does not import pinocchio or qpsolvers (only DAQP, the force QP's
+default backend, a dependency of the package); constructing a :class:`WholeBodyController` does.
 """
 
 from .rigid_body import JOINT_NAMES, RigidBodyModel, RobotState, joint_names

@@ -14,6 +14,13 @@ limits by construction. The feet are the foot-sphere centres: the contact point 
 lower, and the moment of the tangential forces about that offset (r × f_t, ~1 N m on HyQ) is
 neglected. The variables are scaled, ``z = f / s`` with ``s`` the robot's weight
 [N], so that every entry is of order one; the cost is divided by ``s²`` (same minimizer).
+
+:func:`build_force_qp` and :func:`solve_force_qp` build and solve one problem from scratch.
+The controller instead keeps a :class:`ForceQpWorkspace`: the matrices of each stance count
+allocated once, their constant entries written once, the rest overwritten in place every
+control step (the same numbers as :func:`build_force_qp`), and DAQP called through its own
+``daqp.solve`` when it is the backend (what qpsolvers would call, without its per-call checks
+and conversions).
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ import time
 from dataclasses import dataclass
 from functools import lru_cache
 
+import daqp
 import numpy as np
 
 from ..feasibility.model.dynamics import contact_matrix, friction_pyramid_rows
@@ -149,12 +157,122 @@ def solve_force_qp(problem: ForceProblem, solver: str) -> ForceSolution:
 
     start = time.perf_counter()
     z = qpsolvers.solve_qp(problem.P, problem.q, problem.G, problem.h, solver=solver)
-    elapsed = time.perf_counter() - start
-    if z is None or not np.all(np.isfinite(z)):
+    return _checked(problem, z, solver, time.perf_counter() - start)
+
+
+def _checked(problem: ForceProblem, z: np.ndarray | None, solver: str, elapsed: float) -> ForceSolution:
+    """The solution of a backend's answer ``z`` (None: none found), re-checked against G z <= h."""
+    if z is None or not np.isfinite(z).all():
         return ForceSolution(Status.NOT_SOLVED, None, solver, elapsed)
     if np.max(problem.G @ z - problem.h, initial=0.0) > FEASIBILITY_TOL:
         return ForceSolution("inaccurate", None, solver, elapsed)
     return ForceSolution(Status.OPTIMAL, z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
+
+
+class ForceQpWorkspace:
+    """The force QP of one controller, set up once (module docstring).
+
+    Args:
+        settings: μ, force bounds, W and ε (fixed for the workspace's life).
+        force_scale_n: s [N], > 0.
+        solver: The qpsolvers backend name; "daqp" is called directly.
+
+    The :class:`ForceProblem` that :meth:`build` returns holds this workspace's buffers for its
+    stance count: the next :meth:`build` with as many legs overwrites it.
+    """
+
+    def __init__(self, settings: WbcSettings, force_scale_n: float, solver: str) -> None:
+        self.settings, self.force_scale_n, self.solver = settings, float(force_scale_n), solver
+        self._buffers: dict[int, _ForceQpBuffers] = {}
+        self._direct = solver == "daqp"
+
+    def build(
+        self,
+        legs: tuple[str, ...],
+        feet_rel_com_w: np.ndarray,
+        normals_w: np.ndarray,
+        leg_jacobians_w: np.ndarray,
+        leg_bias_torques_nm: np.ndarray,
+        torque_limits_nm: np.ndarray,
+        desired_wrench_w: np.ndarray,
+    ) -> ForceProblem:
+        """:func:`build_force_qp` of these arguments (same shapes), written into the buffers.
+
+        The same numbers: 2 (Aᵀ W A + ε I) is computed as (Aᵀ 2W) A + 2ε I and −2 Aᵀ W w / s as
+        (Aᵀ 2W)(w / −s), equal in floating point (scaling by 2 and negating are exact).
+        """
+        k, s = len(legs), self.force_scale_n
+        buffers = self._buffers.get(k)
+        if buffers is None:
+            buffers = self._buffers[k] = _ForceQpBuffers(k, self.settings, s)
+        a, aw, p = buffers.contact_map, buffers.weighted_transpose, buffers.P
+        rel = np.asarray(feet_rel_com_w, dtype=float)
+        a.flat[buffers.skew_index] = rel[:, _SKEW_AXES] * _SKEW_SIGNS  # [p_i]x, as contact_matrix
+        np.multiply(a.T, buffers.weights_twice, out=aw)  # Aᵀ 2W
+        np.matmul(aw, a, out=p)
+        p += buffers.regularization_twice
+        wrench = np.array(desired_wrench_w, dtype=float)
+        q = aw @ (wrench / -s)
+        normals = np.asarray(normals_w, dtype=float)
+        if normals.tobytes() != buffers.normals:
+            for i, normal in enumerate(normals.tolist()):
+                buffers.diagonal_blocks[i, :6] = _force_rows(tuple(normal), self.settings.friction)
+            buffers.normals = normals.tobytes()
+        jt = np.swapaxes(np.asarray(leg_jacobians_w, dtype=float), 1, 2)  # (k, 3 joints, 3 axes)
+        np.negative(jt, out=buffers.diagonal_blocks[:, 6:9])
+        buffers.diagonal_blocks[:, 9:] = jt
+        h = buffers.h_rows
+        np.subtract(torque_limits_nm, leg_bias_torques_nm, out=h[:, 6:9])
+        np.add(torque_limits_nm, leg_bias_torques_nm, out=h[:, 9:])
+        h[:, 6:] /= s
+        return ForceProblem(tuple(legs), p, q, buffers.G, buffers.h, a, wrench, s)
+
+    def solve(self, problem: ForceProblem) -> ForceSolution:
+        """:func:`solve_force_qp` of ``problem`` with the workspace's backend (DAQP called as
+        qpsolvers calls it: no lower bounds, every row an inequality)."""
+        if not self._direct:
+            return solve_force_qp(problem, self.solver)
+        buffers = self._buffers[len(problem.legs)]
+        start = time.perf_counter()
+        z, _, exitflag, _ = daqp.solve(problem.P, problem.q, problem.G, problem.h, buffers.lower, buffers.sense.copy())
+        elapsed = time.perf_counter() - start
+        return _checked(problem, z if exitflag > 0 else None, self.solver, elapsed)
+
+
+_SKEW_AXES = np.array([2, 1, 2, 0, 1, 0])
+_SKEW_SIGNS = np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
+"""[p]x row by row: row 3 holds (−z, y) in columns (y, z), row 4 (z, −x) in (x, z), row 5 (−y, x) in (x, y)."""
+_SKEW_ENTRIES = ((3, 1), (3, 2), (4, 0), (4, 2), (5, 0), (5, 1))
+
+
+class _ForceQpBuffers:
+    """The arrays of the force QP for k stance feet, their constant entries written once.
+
+    ``diagonal_blocks`` is a (k, 12, 3) view of G's diagonal blocks (foot i's 12 rows on its 3
+    force axes); ``normals`` the bytes of the normals its force rows were written for;
+    ``skew_index`` the flat indices in A of the entries of the blocks [p_i]x, foot by foot in
+    the order of ``_SKEW_AXES``."""
+
+    def __init__(self, k: int, settings: WbcSettings, force_scale_n: float) -> None:
+        self.contact_map = np.zeros((6, 3 * k))
+        self.contact_map[0, 0::3] = self.contact_map[1, 1::3] = self.contact_map[2, 2::3] = 1.0
+        self.skew_index = np.array([[row * 3 * k + 3 * i + col for row, col in _SKEW_ENTRIES] for i in range(k)])
+        self.weights_twice = 2.0 * np.asarray(settings.wrench_weights, dtype=float)
+        self.weighted_transpose = np.empty((3 * k, 6))
+        self.P = np.empty((3 * k, 3 * k))
+        self.regularization_twice = 2.0 * (settings.force_regularization * np.eye(3 * k))
+        self.G = np.zeros((ROWS_PER_FOOT * k, 3 * k))
+        row_bytes, item = self.G.strides
+        self.diagonal_blocks = np.lib.stride_tricks.as_strided(
+            self.G, shape=(k, ROWS_PER_FOOT, 3), strides=(ROWS_PER_FOOT * row_bytes + 3 * item, row_bytes, item)
+        )
+        self.normals = b""
+        self.h = np.zeros(ROWS_PER_FOOT * k)
+        self.h_rows = self.h.reshape(k, ROWS_PER_FOOT)
+        self.h_rows[:, 4] = -settings.min_normal_force_n / force_scale_n
+        self.h_rows[:, 5] = settings.max_normal_force_n / force_scale_n
+        self.lower = np.full(ROWS_PER_FOOT * k, -1e30)
+        self.sense = np.zeros(ROWS_PER_FOOT * k, dtype=np.intc)
 
 
 def gravity_sharing_forces(feet_rel_com_w: np.ndarray, weight_n: float, settings: WbcSettings) -> np.ndarray:

@@ -14,6 +14,7 @@ Go2's and Solo-12's feet are meshes): each gets an operational frame of its own 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -52,12 +53,15 @@ class RobotState:
         nonlinear_effects: h(q, v) = Coriolis, centrifugal and gravity terms (18,), pinocchio's
             v order (base rows are a spatial force in the base frame).
         mass_matrix: M(q) (18, 18), symmetric.
-        feet_w: Foot-sphere centre positions [m] per leg.
-        foot_jacobians_w: Linear foot Jacobians (3, 18), LOCAL_WORLD_ALIGNED: ``ṗ_foot_w = J v``.
+        feet_w: Foot-sphere centre positions [m] per leg (rows of ``feet_stacked_w``).
+        foot_jacobians_w: Linear foot Jacobians (3, 18), LOCAL_WORLD_ALIGNED: ``ṗ_foot_w = J v``
+            (blocks of ``foot_jacobians_stacked_w``).
         joint_pos_rad: Joint positions (12,), :func:`joint_names` order.
         joint_vel_rad_s: Joint velocities (12,), :func:`joint_names` order.
         q: The configuration the state was computed at (19,), quaternion normalized.
         v: The generalized velocity the state was computed at (18,).
+        feet_stacked_w: The foot positions (4, 3) [m], rows in ``LEG_NAMES`` order.
+        foot_jacobians_stacked_w: The foot Jacobians (4, 3, 18), ``LEG_NAMES`` order.
     """
 
     base_pos_w: np.ndarray
@@ -75,6 +79,8 @@ class RobotState:
     joint_vel_rad_s: np.ndarray
     q: np.ndarray
     v: np.ndarray
+    feet_stacked_w: np.ndarray
+    foot_jacobians_stacked_w: np.ndarray
 
 
 class RigidBodyModel:
@@ -130,6 +136,7 @@ class RigidBodyModel:
                 if leg not in frames or not model.existFrame(frames[leg]):
                     raise RobotModelError(f"foot frame of leg {leg} ({frames.get(leg)!r}) is not in the URDF")
         self.foot_frame_ids = {leg: model.getFrameId(frames[leg]) for leg in LEG_NAMES}
+        self._foot_frames = tuple(self.foot_frame_ids[leg] for leg in LEG_NAMES)
         self.data = model.createData()
 
     def _add_foot_centre_frames(self, pin) -> dict[str, str]:
@@ -175,19 +182,20 @@ class RigidBodyModel:
         return np.mean([np.diag(mass_matrix[np.ix_(cols, cols)]) for cols in self.leg_idx_v.values()], axis=0)
 
     def check_state(self, q, v) -> tuple[np.ndarray, np.ndarray]:
-        """``(q, v)`` as float arrays of the model's sizes, finite, quaternion normalized."""
+        """``(q, v)`` as float arrays of the model's sizes, finite, quaternion normalized (q a copy)."""
         q = np.array(q, dtype=float)
         v = np.asarray(v, dtype=float)
         if q.shape != (self.model.nq,) or v.shape != (self.model.nv,):
             raise ProblemError(
                 "state", f"q must have shape ({self.model.nq},) and v ({self.model.nv},), got {q.shape} and {v.shape}"
             )
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise ProblemError("state", "q and v must be finite")
-        norm = float(np.linalg.norm(q[3:7]))
+        quat = q[3:7]
+        norm = math.sqrt(float(quat @ quat))
         if not 0.5 < norm < 2.0:
             raise ProblemError("state", f"q[3:7] must be a unit quaternion (x, y, z, w), got norm {norm:.3g}")
-        q[3:7] /= norm
+        quat /= norm
         return q, v
 
     def evaluate(self, q, v) -> RobotState:
@@ -197,11 +205,9 @@ class RigidBodyModel:
         pin.computeAllTerms(model, data, q, v)  # FK, joint Jacobians, M, h, CoM, vcom, Ig
         pin.updateFramePlacements(model, data)
         rotation = data.oMi[1].rotation.copy()
-        feet = {leg: data.oMf[fid].translation.copy() for leg, fid in self.foot_frame_ids.items()}
-        jacobians = {
-            leg: pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3].copy()
-            for leg, fid in self.foot_frame_ids.items()
-        }
+        placements, frame = data.oMf, pin.LOCAL_WORLD_ALIGNED
+        feet = np.array([placements[fid].translation for fid in self._foot_frames])
+        jacobians = np.array([pin.getFrameJacobian(model, data, fid, frame)[:3] for fid in self._foot_frames])
         # computeAllTerms fills both triangles of M in pinocchio 3 (crba alone fills the upper
         # one); tests/unit/control/test_rigid_body.py checks the symmetry.
         mass_matrix = data.M.copy()
@@ -215,12 +221,14 @@ class RigidBodyModel:
             inertia_com_w=data.Ig.inertia.copy(),
             nonlinear_effects=data.nle.copy(),
             mass_matrix=mass_matrix,
-            feet_w=feet,
-            foot_jacobians_w=jacobians,
+            feet_w=dict(zip(LEG_NAMES, feet)),
+            foot_jacobians_w=dict(zip(LEG_NAMES, jacobians)),
             joint_pos_rad=q[self.joint_idx_q],
             joint_vel_rad_s=v[self.joint_idx_v],
             q=q,
             v=v.copy(),
+            feet_stacked_w=feet,
+            foot_jacobians_stacked_w=jacobians,
         )
 
     def feet_drift_acceleration_w(self, state: RobotState) -> dict[str, np.ndarray]:

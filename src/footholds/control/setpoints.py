@@ -10,9 +10,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, array
 
 _ZERO3 = (0.0, 0.0, 0.0)
+_BASE_FIELDS = ("com_w", "com_vel_w", "com_acc_w", "rpy", "rpy_rate", "rpy_acc")
+_SWING_FIELDS = ("foot_pos_w", "foot_vel_w", "foot_acc_w")
+
+
+def _stacked_rows(rows, field: str, shapes: tuple[tuple[int, ...], ...]) -> np.ndarray:
+    """``rows`` as a new float array of one of ``shapes``, else ProblemError(field)."""
+    try:
+        stacked = np.array(rows, dtype=float)
+    except (TypeError, ValueError):
+        stacked = None
+    if stacked is None or stacked.shape not in shapes:
+        wanted = " or ".join("x".join(map(str, shape)) for shape in shapes)
+        raise ProblemError(field, f"must be a {wanted} array of numbers, got {rows!r}")
+    return stacked
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,9 +55,23 @@ class BaseReference:
     rpy_acc: np.ndarray = _ZERO3  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        for name in ("com_w", "com_vel_w", "com_acc_w", "rpy", "rpy_rate", "rpy_acc"):
+        for name in _BASE_FIELDS:
             value = array(getattr(self, name), f"BaseReference.{name}", (3,), max_abs=MAX_ABS_COORDINATE_M)
             object.__setattr__(self, name, value)
+
+    @classmethod
+    def from_rows(cls, rows) -> BaseReference:
+        """The reference whose fields, in declaration order (``com_w`` … ``rpy_acc``), are the rows
+        of the (6, 3) array ``rows``: one read-only copy, checked at once (the same errors as the
+        constructor's), each field a row of it."""
+        stacked = _stacked_rows(rows, "BaseReference rows", ((6, 3),))
+        if not np.abs(stacked).max() <= MAX_ABS_COORDINATE_M:  # NaN fails too
+            return cls(*stacked)  # the field-by-field checks say what is wrong
+        stacked.setflags(write=False)
+        reference = object.__new__(cls)
+        for name, row in zip(_BASE_FIELDS, stacked):
+            object.__setattr__(reference, name, row)
+        return reference
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +90,23 @@ class SwingTarget:
     foot_acc_w: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("foot_pos_w", "foot_vel_w", "foot_acc_w"):
+        for name in _SWING_FIELDS:
             value = getattr(self, name)
             if value is not None or name != "foot_acc_w":
                 object.__setattr__(self, name, array(value, f"SwingTarget.{name}", (3,), max_abs=MAX_ABS_COORDINATE_M))
+
+    @classmethod
+    def from_rows(cls, rows) -> SwingTarget:
+        """The target whose position, velocity and (if there is a third row) acceleration are
+        the rows of ``rows`` (2, 3) or (3, 3): as :meth:`BaseReference.from_rows`, one copy
+        checked at once."""
+        stacked = _stacked_rows(rows, "SwingTarget rows", ((2, 3), (3, 3)))
+        if not np.abs(stacked).max() <= MAX_ABS_COORDINATE_M:  # NaN fails too
+            return cls(*stacked)  # the field-by-field checks say what is wrong
+        stacked.setflags(write=False)
+        target = object.__new__(cls)
+        for name, row in zip(_SWING_FIELDS, stacked):
+            object.__setattr__(target, name, row)
+        if len(stacked) == 2:
+            object.__setattr__(target, "foot_acc_w", None)
+        return target

@@ -20,7 +20,7 @@ smaller; it is full only at the apex — keep footholds away from edges (the geo
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -36,8 +36,8 @@ the horizontal motion); larger lifts and lands more vertically at the price of a
 horizontal motion (peak speed ∝ 1 / (1 − 2φ))."""
 
 
-def _smoothstep(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Quintic s(u) and its first two derivatives in u, for u in [0, 1]."""
+def _smoothstep(u):
+    """Quintic s(u) and its first two derivatives in u, for u in [0, 1] (an array or a float)."""
     u2 = u * u
     return (
         u2 * u * (10.0 - 15.0 * u + 6.0 * u2),
@@ -63,6 +63,7 @@ class SwingCurve:
     duration_s: float
     apex_z_m: float
     xy_margin_fraction: float = DEFAULT_XY_MARGIN_FRACTION
+    _ends: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)
@@ -71,6 +72,7 @@ class SwingCurve:
         put("duration_s", number(self.duration_s, "duration_s", low=0.0, low_open=True, high=1e3))
         put("apex_z_m", number(self.apex_z_m, "apex_z_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
         put("xy_margin_fraction", number(self.xy_margin_fraction, "xy_margin_fraction", low=0.0, high=0.45))
+        put("_ends", (tuple(self.lift_off_w.tolist()), tuple(self.touch_down_w.tolist())))
         highest_end_m = max(self.lift_off_w[2], self.touch_down_w[2])
         if self.apex_z_m < highest_end_m:
             raise ProblemError(
@@ -83,6 +85,9 @@ class SwingCurve:
         ``t_s`` is a scalar or an array; the results have shape ``t.shape + (3,)``. Times
         outside [0, T] give the end points at rest.
         """
+        if np.ndim(t_s) == 0:
+            pos, vel, acc = self._rows_at(float(t_s))
+            return pos, vel, acc
         t = np.asarray(t_s, dtype=float)
         big_t, phi = self.duration_s, self.xy_margin_fraction
         tau = np.clip(t / big_t, 0.0, 1.0)
@@ -110,10 +115,37 @@ class SwingCurve:
         acc[outside] = 0.0
         return pos, vel, acc
 
-    def target(self, t_s: float) -> SwingTarget:
-        """The :class:`SwingTarget` (position, velocity, acceleration) at time ``t_s`` [s]."""
-        pos, vel, acc = self.at(float(t_s))
-        return SwingTarget(pos, vel, acc)
+    def target(self, t_s: float, *, acceleration: bool = True) -> SwingTarget:
+        """The :class:`SwingTarget` at time ``t_s`` [s]: position, velocity and, unless
+        ``acceleration`` is False, acceleration (the leg-inertia feed-forward)."""
+        rows = self._rows_at(float(t_s))
+        return SwingTarget.from_rows(rows if acceleration else rows[:2])
+
+    def _rows_at(self, t_s: float) -> np.ndarray:
+        """:meth:`at` of one time in Python floats (the same operations, one array made):
+        (3, 3), rows position, velocity, acceleration."""
+        big_t, phi = self.duration_s, self.xy_margin_fraction
+        tau = min(max(t_s / big_t, 0.0), 1.0)
+        (x0, y0, z0), (x1, y1, z1) = self._ends
+        window_s = (1.0 - 2.0 * phi) * big_t
+        s, ds, dds = _smoothstep(min(max((tau - phi) / (1.0 - 2.0 * phi), 0.0), 1.0))
+        dx, dy = x1 - x0, y1 - y0
+        speed, rate = ds / window_s, dds / window_s**2
+
+        half_s = 0.5 * big_t
+        rising = tau <= 0.5
+        sz, dsz, ddsz = _smoothstep(2.0 * tau if rising else 2.0 * tau - 1.0)
+        start = z0 if rising else self.apex_z_m
+        rise_m = self.apex_z_m - z0 if rising else z1 - self.apex_z_m
+        if t_s < 0.0 or t_s > big_t:
+            return np.array([[x0 + s * dx, y0 + s * dy, start + sz * rise_m], [0.0] * 3, [0.0] * 3])
+        return np.array(
+            [
+                [x0 + s * dx, y0 + s * dy, start + sz * rise_m],
+                [speed * dx, speed * dy, dsz / half_s * rise_m],
+                [rate * dx, rate * dy, ddsz / half_s**2 * rise_m],
+            ]
+        )
 
 
 def path_terrain_max_m(terrain: Terrain, start_w, end_w, step_m: float) -> float:

@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..feasibility.status import Status
 from ..robot.model import LEG_NAMES, RobotModel
-from .grf import build_force_qp, gravity_sharing_forces, solve_force_qp
+from .grf import ForceQpWorkspace, gravity_sharing_forces
 from .rigid_body import RigidBodyModel, RobotState
 from .setpoints import BaseReference, SwingTarget
 from .settings import WbcSettings, resolve_qp_solver
@@ -65,6 +65,7 @@ class ControlOutput:
         qp_solver: Backend used.
         qp_time_s: Wall time of the QP backend [s] (0 without stance).
         compute_time_s: Wall time of the whole :meth:`WholeBodyController.compute` call [s].
+        swing_time_s: Wall time of its swing-leg part (inverse kinematics, joint impedance) [s].
     """
 
     torques: np.ndarray
@@ -79,6 +80,7 @@ class ControlOutput:
     qp_solver: str
     qp_time_s: float
     compute_time_s: float
+    swing_time_s: float = 0.0
 
     @property
     def wrench_error_w(self) -> np.ndarray:
@@ -104,7 +106,8 @@ class WholeBodyController:
             ``settings.max_torque_nm`` and the robot's own limit.
         qp_solver: The resolved qpsolvers backend.
 
-    The controller keeps no state between calls (only pinocchio's work data).
+    The controller keeps no state between calls: only pinocchio's work data and the force QP's
+    buffers (:class:`~.grf.ForceQpWorkspace`), overwritten by every call.
     """
 
     def __init__(self, robot: RobotModel, settings: WbcSettings | None = None):
@@ -118,6 +121,13 @@ class WholeBodyController:
         self.torque_limits_nm = np.minimum(own_limits, self.settings.max_torque_nm)
         self.torque_limits_nm.setflags(write=False)
         self._swing_legs = {leg: robot.legs[leg] for leg in LEG_NAMES}
+        rb = self.rigid_body
+        self._weight_n = rb.mass_kg * float(np.linalg.norm(rb.gravity_w))
+        self._force_qp = ForceQpWorkspace(self.settings, self._weight_n, self.qp_solver)
+        self._leg_columns = np.array([rb.leg_idx_v[leg] for leg in LEG_NAMES])  # (4, 3) v indices
+        self._leg_limits_nm = self.torque_limits_nm.reshape(len(LEG_NAMES), 3)
+        self._stance_rows: dict[tuple[str, ...], _StanceRows] = {}
+        self._report_limits_nm = self.torque_limits_nm + _CLIP_REPORT_TOL_NM
 
     def compute(
         self,
@@ -146,8 +156,10 @@ class WholeBodyController:
         wrench = desired_wrench_w(state, reference, self.settings, self.rigid_body.mass_kg, self.rigid_body.gravity_w)
         torques = np.zeros(12)
         forces, status, achieved, qp_time = self._stance(state, stance_legs, wrench, normals_w, torques)
+        swing_start = time.perf_counter()
         targets, vel_targets, clamped = self._swing(state, swing_legs, swing, torques)
-        saturated = np.abs(torques) > self.torque_limits_nm + _CLIP_REPORT_TOL_NM
+        swing_time = time.perf_counter() - swing_start
+        saturated = np.flatnonzero(np.abs(torques) > self._report_limits_nm)
         torques = np.clip(torques, -self.torque_limits_nm, self.torque_limits_nm)
         for array in (torques, wrench, achieved, *forces.values(), *targets.values(), *vel_targets.values()):
             array.setflags(write=False)
@@ -160,10 +172,11 @@ class WholeBodyController:
             swing_joint_targets=MappingProxyType(targets),
             swing_joint_vel_targets=MappingProxyType(vel_targets),
             clamped_swing_legs=tuple(clamped),
-            saturated_joints=tuple(name for name, hit in zip(self.rigid_body.joint_names, saturated) if hit),
+            saturated_joints=tuple(self.rigid_body.joint_names[j] for j in saturated),
             qp_solver=self.qp_solver,
             qp_time_s=qp_time,
             compute_time_s=time.perf_counter() - start,
+            swing_time_s=swing_time,
         )
 
     def _split_legs(self, stance, swing) -> tuple[list[str], list[str]]:
@@ -184,24 +197,30 @@ class WholeBodyController:
         """Solve the force QP, write the stance torques; (forces, status, achieved wrench, qp time)."""
         if not legs:
             return {}, "no_stance", np.zeros(6), 0.0
-        rb, h = self.rigid_body, state.nonlinear_effects
-        normals = np.array([_unit_normal(normals_w, leg) for leg in legs])
-        rel = np.array([state.feet_w[leg] - state.com_w for leg in legs])
-        jacobians = np.array([state.foot_jacobians_w[leg][:, rb.leg_idx_v[leg]] for leg in legs])
-        bias = np.array([h[rb.leg_idx_v[leg]] for leg in legs])
-        limits = np.array([self.torque_limits_nm[rb.leg_slice[leg]] for leg in legs])
-        weight_n = rb.mass_kg * float(np.linalg.norm(rb.gravity_w))
-        problem = build_force_qp(tuple(legs), rel, normals, jacobians, bias, limits, wrench, self.settings, weight_n)
-        solution = solve_force_qp(problem, self.qp_solver)
+        stance = tuple(legs)
+        rows = self._stance_rows.get(stance)
+        if rows is None:
+            rows = self._stance_rows[stance] = _StanceRows.of(
+                stance, self._leg_columns, self._leg_limits_nm, self.rigid_body.model.nv
+            )
+        if normals_w is None:
+            normals = rows.up_normals
+        else:
+            normals = np.array([_unit_normal(normals_w, leg) for leg in legs])
+        rel = state.feet_stacked_w[rows.legs] - state.com_w
+        jacobians = state.foot_jacobians_stacked_w.take(rows.jacobian_index)  # (k, 3 axes, 3 joints)
+        bias = state.nonlinear_effects[rows.columns]
+        problem = self._force_qp.build(stance, rel, normals, jacobians, bias, rows.limits_nm, wrench)
+        solution = self._force_qp.solve(problem)
         if solution.forces_w is not None:
             forces, status = solution.forces_w, Status.OPTIMAL
         else:
-            forces = gravity_sharing_forces(rel, weight_n, self.settings)
+            forces = gravity_sharing_forces(rel, self._weight_n, self.settings)
             status = f"fallback_gravity_sharing (qp: {solution.status})"
-        for i, leg in enumerate(legs):
-            torques[rb.leg_slice[leg]] = bias[i] - jacobians[i].T @ forces[i]
+        torques[rows.torque_index] = bias - (forces[:, None, :] @ jacobians)[:, 0]  # h_i − J_iᵀ f_i
         achieved = problem.contact_map_w @ forces.reshape(-1)
-        return {leg: forces[i].copy() for i, leg in enumerate(legs)}, status, achieved, solution.solve_time_s
+        forces.setflags(write=False)
+        return dict(zip(legs, forces)), status, achieved, solution.solve_time_s
 
     def _swing(self, state: RobotState, legs: list[str], swing, torques):
         """Write the swing torques; (q_des per leg, q̇_des per leg, clamped legs)."""
@@ -237,6 +256,37 @@ class WholeBodyController:
             if ref.clamped:
                 clamped.append(leg)
         return targets, vel_targets, clamped
+
+
+@dataclass(frozen=True, eq=False)
+class _StanceRows:
+    """Where one set of stance legs sits in the controller's arrays (computed once per set).
+
+    Attributes:
+        legs: The legs' rows in ``LEG_NAMES`` order (k,).
+        columns: Their joints' v indices (k, 3).
+        jacobian_index: Flat indices into the stacked foot Jacobians (4, 3, nv) of each leg's
+            block on its own joints (k, 3, 3).
+        torque_index: Their entries of the 12 joint torques (k, 3).
+        limits_nm: Their joints' torque limits (k, 3) [N m].
+        up_normals: +z for every leg (k, 3), the default normals.
+    """
+
+    legs: np.ndarray
+    columns: np.ndarray
+    jacobian_index: np.ndarray
+    torque_index: np.ndarray
+    limits_nm: np.ndarray
+    up_normals: np.ndarray
+
+    @classmethod
+    def of(cls, stance: tuple[str, ...], leg_columns: np.ndarray, leg_limits_nm: np.ndarray, nv: int) -> _StanceRows:
+        legs = np.array([LEG_NAMES.index(leg) for leg in stance])
+        columns = leg_columns[legs]
+        axes = np.arange(3)
+        jacobian_index = (legs[:, None, None] * 3 + axes[None, :, None]) * nv + columns[:, None, :]
+        torque_index = 3 * legs[:, None] + axes
+        return cls(legs, columns, jacobian_index, torque_index, leg_limits_nm[legs], np.tile(_UP_W, (len(stance), 1)))
 
 
 def _unit_normal(normals_w, leg: str) -> np.ndarray:

@@ -89,6 +89,16 @@ class SimState:
         object.__setattr__(self, "trunk_contact", bool(self.trunk_contact))
         object.__setattr__(self, "leg_contact", bool(self.leg_contact))
 
+    @classmethod
+    def _trusted(cls, **fields) -> SimState:
+        """A state from read-only arrays, per-leg read-only mappings and plain bools the
+        simulator made itself: no checks, no copies (what :meth:`QuadrupedSim.state` builds at
+        every control step)."""
+        state = object.__new__(cls)
+        for name, value in fields.items():
+            object.__setattr__(state, name, value)
+        return state
+
     @property
     def R_base_to_world(self) -> np.ndarray:
         """Rotation matrix of the base, (3, 3), from the quaternion (no gimbal lock)."""
@@ -139,9 +149,14 @@ def matrix_from_quat_wxyz(quat_wxyz) -> np.ndarray:
 def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
     """(roll, pitch, yaw) [rad] with R = Rz(yaw) Ry(pitch) Rx(roll), the inverse of ``rotation_zyx``
     (pitch in [-pi/2, pi/2])."""
-    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    return np.array(_rpy_from_rows(np.asarray(R, dtype=float).ravel().tolist()))
+
+
+def _rpy_from_rows(R: list[float]) -> tuple[float, float, float]:
+    """:func:`rpy_from_matrix` of the 9 entries of R, row by row."""
+    r00, r10, r20, r21, r22 = R[0], R[3], R[6], R[7], R[8]
     pitch = math.asin(min(1.0, max(-1.0, -r20)))
-    return np.array([math.atan2(r21, r22), pitch, math.atan2(r10, r00)])
+    return math.atan2(r21, r22), pitch, math.atan2(r10, r00)
 
 
 class QuadrupedSim:
@@ -188,16 +203,21 @@ class QuadrupedSim:
             raise SimulatorError(f"actuators must be in joint_names order, found ids {actuators}")
         self.torque_limit_nm = np.concatenate([robot.legs[leg].torque_limit_nm for leg in LEG_NAMES])
         self.torque_limit_nm.setflags(write=False)
+        self._lower_torque_nm = -self.torque_limit_nm
         self._base_id = m.body(robot.base_link).id
         welded = np.flatnonzero(m.body_weldid == self._base_id)  # the base and the links fixed to it
         self._push_id = int(welded[np.argmax(m.body_mass[welded])])
         self.push_body = m.body(self._push_id).name
         self._foot_geom = {leg: m.geom(foot_geom_name(leg)).id for leg in LEG_NAMES}
+        self._foot_geom_ids = np.array([self._foot_geom[leg] for leg in LEG_NAMES])
+        self._pin_layout: tuple[int, int, np.ndarray, np.ndarray] | None = None
         roles = np.where(m.geom_bodyid == 0, _TERRAIN, _OTHER)
         roles[np.isin(m.geom_bodyid, welded)] = _TRUNK
         for k, leg in enumerate(LEG_NAMES):
             roles[self._foot_geom[leg]] = k
         self._geom_role = roles
+        self._geom_roles = roles.tolist()
+        self._wrench = np.zeros(6)
         self._push_end_s = -np.inf
         self._fresh = False
         self._renderer = None
@@ -229,10 +249,17 @@ class QuadrupedSim:
     def step(self, torques, n: int = 1) -> None:
         """Apply joint ``torques`` [N m] (``joint_names`` order, clipped to the robot's limits,
         +-150 N m for HyQ) and advance ``n`` physics steps with them held."""
-        torques = array(torques, "torques", (12,))
-        n = number(n, "n", low=1, integer=True)
-        self.data.ctrl[:] = np.clip(torques, -self.torque_limit_nm, self.torque_limit_nm)
+        if not (
+            isinstance(torques, np.ndarray)
+            and torques.dtype == np.float64
+            and torques.shape == (12,)
+            and np.isfinite(torques).all()
+        ):
+            torques = array(torques, "torques", (12,))  # checks what it is given, names the error
+        if type(n) is not int or n < 1:
+            n = number(n, "n", low=1, integer=True)
         mujoco, m, d = self._mujoco, self.model, self.data
+        np.clip(torques, self._lower_torque_nm, self.torque_limit_nm, out=d.ctrl)
         while n > 0:
             if np.isfinite(self._push_end_s):
                 steps = max(1, int(np.ceil((self._push_end_s - d.time) / m.opt.timestep - 1e-6)))
@@ -270,47 +297,75 @@ class QuadrupedSim:
             mujoco.mj_forward(m, d)
             self._fresh = True
         mujoco.mj_subtreeVel(m, d)
-        R = d.xmat[self._base_id].reshape(3, 3)
-        free_v = d.qvel[self._free_qvel : self._free_qvel + 6]
-        forces = np.zeros((len(LEG_NAMES), 3))
-        touching = np.zeros(len(LEG_NAMES), dtype=bool)
-        trunk_contact = leg_contact = False
-        if d.ncon:
-            contact = d.contact  # one view: each attribute access of d.contact builds a new one
-            roles = self._geom_role[contact.geom]  # (ncon, 2)
-            terrain_is_geom1 = roles[:, 0] == _TERRAIN
-            with_terrain = terrain_is_geom1 != (roles[:, 1] == _TERRAIN)
-            robot_role = np.where(terrain_is_geom1, roles[:, 1], roles[:, 0])
-            trunk_contact = bool(np.any(with_terrain & (robot_role == _TRUNK)))
-            leg_contact = bool(np.any(with_terrain & (robot_role == _OTHER)))
-            frames = contact.frame.reshape(-1, 3, 3)
-            wrench = np.zeros(6)
-            for i in np.flatnonzero(with_terrain & (robot_role < _OTHER)):
-                mujoco.mj_contactForce(m, d, i, wrench)
-                # The contact frame's first row is the normal, from geom1 to geom2; the force
-                # mj_contactForce returns is the one geom1 exerts on geom2, in that frame.
-                on_geom2_w = frames[i].T @ wrench[:3]
-                role = robot_role[i]
-                touching[role] = True
-                forces[role] += on_geom2_w if terrain_is_geom1[i] else -on_geom2_w
-        quat = d.qpos[self._free_qpos + 3 : self._free_qpos + 7]
-        return SimState(
+        # Few numpy calls (each costs microseconds at the control rate): one copy of qpos and of
+        # qvel, the vectors read-only views of them; 3-vectors in Python floats.
+        qpos, qvel = read_only(d.qpos.copy()), read_only(d.qvel.copy())
+        base, fq, fv = self._base_id, self._free_qpos, self._free_qvel
+        R = d.xmat[base].tolist()  # row-major 3 x 3
+        wx, wy, wz = qvel[fv + 3 : fv + 6].tolist()  # base frame
+        touching, forces, trunk_contact, leg_contact = self._contacts()
+        quat = qpos[fq + 3 : fq + 7]
+        feet = read_only(d.geom_xpos[self._foot_geom_ids])
+        com = read_only(np.concatenate([d.subtree_com[base], d.subtree_linvel[base]]))
+        return SimState._trusted(
             t_s=float(d.time),
-            base_pos_w=read_only(d.qpos[self._free_qpos : self._free_qpos + 3].copy()),
+            base_pos_w=qpos[fq : fq + 3],
             base_quat_wxyz=read_only(quat / math.sqrt(quat @ quat)),
-            base_rpy=read_only(rpy_from_matrix(R)),
-            base_lin_vel_w=read_only(free_v[:3].copy()),
-            base_ang_vel_w=read_only(R @ free_v[3:]),
-            joint_pos=read_only(d.qpos[self._qpos_index]),
-            joint_vel=read_only(d.qvel[self._qvel_index]),
-            com_w=read_only(d.subtree_com[self._base_id].copy()),
-            com_vel_w=read_only(d.subtree_linvel[self._base_id].copy()),
-            foot_pos_w={leg: read_only(d.geom_xpos[geom].copy()) for leg, geom in self._foot_geom.items()},
-            foot_contact=dict(zip(LEG_NAMES, touching.tolist())),
-            foot_force_w={leg: read_only(force.copy()) for leg, force in zip(LEG_NAMES, forces)},
+            base_rpy=read_only(np.array(_rpy_from_rows(R))),
+            base_lin_vel_w=qvel[fv : fv + 3],
+            base_ang_vel_w=read_only(
+                np.array(
+                    [
+                        R[0] * wx + R[1] * wy + R[2] * wz,
+                        R[3] * wx + R[4] * wy + R[5] * wz,
+                        R[6] * wx + R[7] * wy + R[8] * wz,
+                    ]
+                )
+            ),
+            joint_pos=qpos[self._qpos_index],
+            joint_vel=qvel[self._qvel_index],
+            com_w=com[:3],
+            com_vel_w=com[3:],
+            foot_pos_w=MappingProxyType(dict(zip(LEG_NAMES, feet))),
+            foot_contact=MappingProxyType(dict(zip(LEG_NAMES, touching))),
+            foot_force_w=MappingProxyType(dict(zip(LEG_NAMES, forces))),
             trunk_contact=trunk_contact,
             leg_contact=leg_contact,
         )
+
+    def _contacts(self) -> tuple[list[bool], np.ndarray, bool, bool]:
+        """(foot touching per leg, terrain force on each foot (4, 3) [N] world frame, read-only,
+        trunk contact, leg contact) from MuJoCo's current contacts (a handful: Python floats)."""
+        mujoco, m, d = self._mujoco, self.model, self.data
+        touching = [False] * len(LEG_NAMES)
+        forces = [[0.0, 0.0, 0.0] for _ in LEG_NAMES]
+        trunk_contact = leg_contact = False
+        if d.ncon:
+            contact = d.contact  # one view: each attribute access of d.contact builds a new one
+            roles, wrench = self._geom_roles, self._wrench
+            frames = None
+            for i, (geom1, geom2) in enumerate(contact.geom.tolist()):
+                role1, role2 = roles[geom1], roles[geom2]
+                if (role1 == _TERRAIN) == (role2 == _TERRAIN):
+                    continue  # not between the terrain and the robot
+                role = role2 if role1 == _TERRAIN else role1
+                if role == _TRUNK:
+                    trunk_contact = True
+                elif role == _OTHER:
+                    leg_contact = True
+                else:
+                    frames = contact.frame.tolist() if frames is None else frames
+                    mujoco.mj_contactForce(m, d, i, wrench)
+                    # The contact frame's first row is the normal, from geom1 to geom2; the force
+                    # mj_contactForce returns is the one geom1 exerts on geom2, in that frame.
+                    f0, f1, f2 = wrench[:3].tolist()
+                    frame = frames[i]
+                    sign = 1.0 if role1 == _TERRAIN else -1.0
+                    total = forces[role]
+                    for axis in range(3):
+                        total[axis] += sign * (frame[axis] * f0 + frame[3 + axis] * f1 + frame[6 + axis] * f2)
+                    touching[role] = True
+        return touching, read_only(np.array(forces)), trunk_contact, leg_contact
 
     def pinocchio_state(self, state: SimState | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) of ``state`` (default: the current one) for the pinocchio model
@@ -321,13 +376,15 @@ class QuadrupedSim:
         joint velocities]: pinocchio's free-flyer convention. Joints are placed by name.
         """
         state = self.state() if state is None else state
-        nq, nv, q_index, v_index = _pinocchio_layout(self.robot.urdf_path, self.joint_names)
-        R = state.R_base_to_world
-        w, x, y, z = state.base_quat_wxyz
-        q, v = np.zeros(nq), np.zeros(nv)
-        q[:7] = [*state.base_pos_w, x, y, z, w]
+        if self._pin_layout is None:
+            self._pin_layout = _pinocchio_layout(self.robot.urdf_path, self.joint_names)
+        nq, nv, q_index, v_index = self._pin_layout
+        R_transposed = state.R_base_to_world.T
+        quat = state.base_quat_wxyz
+        q, v = np.empty(nq), np.empty(nv)
+        q[:3], q[3:6], q[6] = state.base_pos_w, quat[1:], quat[0]
         q[q_index] = state.joint_pos
-        v[:3], v[3:6] = R.T @ state.base_lin_vel_w, R.T @ state.base_ang_vel_w
+        v[:3], v[3:6] = R_transposed @ state.base_lin_vel_w, R_transposed @ state.base_ang_vel_w
         v[v_index] = state.joint_vel
         return q, v
 

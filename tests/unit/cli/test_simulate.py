@@ -1,4 +1,5 @@
-"""`footholds simulate`: bad options exit 2 and write nothing; a run records its robot."""
+"""`footholds simulate`: bad options exit 2 and write nothing; a run records its robot and where
+its wall time went."""
 
 import json
 
@@ -37,6 +38,10 @@ def test_a_short_simulation_records_the_robot_and_where_it_started(tmp_path, cap
     out = tmp_path / "out"
     code = main(["simulate", "--scenario", "flat", "--duration", "0.6", "--out", str(out)])
     assert code == 0, capsys.readouterr().err
-    settings = json.loads((out / "metrics.json").read_text())["settings"]
+    figures = json.loads((out / "metrics.json").read_text())
+    settings = figures["settings"]
     assert settings["robot"] == "hyq" and settings["scenario"] == "flat"
     assert settings["start_x_m"] == 0.0 and settings["duration_s"] == 0.6
+    split = figures["loop_time_split_s"]
+    assert set(split) == {"physics_s", "state_s", "planner_s", "references_s", "swing_s", "controller_s", "logging_s"}
+    assert all(seconds >= 0.0 for seconds in split.values())

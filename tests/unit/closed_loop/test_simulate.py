@@ -1,17 +1,22 @@
-"""The closed loop's state estimate (noise that keeps a unit quaternion and has the asked spread)
-and its robot-scaled thresholds."""
+"""The closed loop's state estimate (noise that keeps a unit quaternion and has the asked spread),
+its robot-scaled thresholds and the split of its wall time."""
+
+import dataclasses
 
 import numpy as np
 import pytest
 
+from footholds.closed_loop import LoopSettings, metrics, run_closed_loop
 from footholds.closed_loop.simulate import (
     MIN_BASE_HEIGHT_M,
     SWING_CLEARANCE_M,
+    LoopTiming,
     fall_height_m,
     noisy_state,
     swing_clearance_m,
 )
 from footholds.robot import ROBOTS, load, robot_defaults
+from footholds.terrain import scenario
 
 
 def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
@@ -34,3 +39,13 @@ def test_the_fall_height_and_the_swing_clearance_scale_with_the_leg(robot):
         assert fall_height_m(other) == pytest.approx(0.3 * s, abs=1e-3)
         assert 0.4 < fall_height_m(other) / other.standing_base_height_m < 0.7  # about half its standing height
         assert swing_clearance_m(other) == pytest.approx(robot_defaults(other).stairs_step_height_m, abs=1e-3)
+
+
+def test_the_wall_time_split_has_every_part_non_negative_and_within_the_wall_time(robot):
+    result = run_closed_loop(robot, None, scenario("flat"), loop=LoopSettings(duration_s=0.2, settle_s=0.1))
+    split = result.timing.as_dict()
+    assert set(split) == {f.name for f in dataclasses.fields(LoopTiming)}
+    assert all(seconds >= 0.0 for seconds in split.values())
+    assert result.timing.total_s == pytest.approx(sum(split.values()))
+    assert result.timing.total_s <= result.wall_time_s
+    assert metrics(result)["loop_time_split_s"] == split

@@ -1,11 +1,12 @@
 """The controller's force QP and its fallback: rows that are the constraints' slacks, an optimum
-that reproduces an achievable wrench, gravity sharing without a moment."""
+that reproduces an achievable wrench, gravity sharing without a moment, and the set-up-once
+workspace that builds and solves the same problem."""
 
 import numpy as np
 import pytest
 
 from footholds.control import WbcSettings
-from footholds.control.grf import build_force_qp, gravity_sharing_forces
+from footholds.control.grf import ForceQpWorkspace, build_force_qp, gravity_sharing_forces, solve_force_qp
 from footholds.feasibility.model.dynamics import friction_pyramid_rows
 from footholds.robot import LEG_NAMES
 
@@ -67,3 +68,27 @@ def test_force_qp_optimum_reproduces_an_achievable_wrench():
         forces = z.reshape(4, 3) * problem.force_scale_n
         np.testing.assert_allclose(problem.contact_map_w @ forces.ravel(), wrench, atol=1e-3, err_msg=solver)
         assert problem.max_violation_n(forces) < 1e-3, solver
+
+
+def test_the_workspace_builds_build_force_qps_problem_in_place_and_solves_it_as_qpsolvers():
+    """The controller's set-up-once QP: the pure builder's matrices (to rounding) for every stance
+    count and after the normals change; DAQP called directly returns what qpsolvers does."""
+    rng = np.random.default_rng(11)
+    settings, scale_n = WbcSettings(), 850.0
+    workspace = ForceQpWorkspace(settings, scale_n, "daqp")
+    for k in (4, 3, 4, 2, 3):
+        legs = tuple(LEG_NAMES[:k])
+        normals = np.tile([0.0, 0.0, 1.0], (k, 1)) if k != 2 else rng.normal([0.0, 0.0, 1.0], 0.1, (k, 3))
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        feet = rng.normal([0.0, 0.0, -0.55], 0.3, size=(k, 3))
+        jacobians, bias = rng.normal(0.0, 0.3, size=(k, 3, 3)), rng.normal(0.0, 20.0, size=(k, 3))
+        limits, wrench = np.full((k, 3), 150.0), np.r_[rng.normal(0.0, 50.0, 2), 850.0, rng.normal(0.0, 20.0, 3)]
+        args = (legs, feet, normals, jacobians, bias, limits, wrench)
+        expected, built = build_force_qp(*args, settings, scale_n), workspace.build(*args)
+        for name in ("P", "q", "G", "h", "contact_map_w", "desired_wrench_w"):
+            np.testing.assert_allclose(
+                getattr(built, name), getattr(expected, name), rtol=1e-13, atol=1e-14, err_msg=name
+            )
+        direct, through_qpsolvers = workspace.solve(built), solve_force_qp(expected, "daqp")
+        assert direct.status == through_qpsolvers.status == "optimal"
+        np.testing.assert_allclose(direct.forces_w, through_qpsolvers.forces_w, rtol=1e-12, atol=1e-9)

@@ -67,3 +67,16 @@ def test_swing_curve_target_feeds_the_controller(wbc):
     np.testing.assert_array_equal(target.foot_pos_w, pos)
     np.testing.assert_array_equal(target.foot_vel_w, vel)
     np.testing.assert_array_equal(target.foot_acc_w, acc)
+
+
+def test_one_time_gives_what_the_vectorized_curve_gives_and_the_target_without_acceleration():
+    curve = swing_trajectory([0.1, 0.2, 0.03], [0.4, 0.15, 0.11], 0.4, 0.08)
+    times = np.array([-0.05, 0.0, 0.03, 0.1, 0.2, 0.31, 0.4, 0.45])
+    along = curve.at(times)
+    for k, t in enumerate(times):
+        for one, many in zip(curve.at(float(t)), along):
+            np.testing.assert_array_equal(one, many[k])
+    target = curve.target(0.1, acceleration=False)
+    assert target.foot_acc_w is None
+    np.testing.assert_array_equal(target.foot_pos_w, along[0][3])
+    np.testing.assert_array_equal(curve.target(0.1).foot_acc_w, along[2][3])

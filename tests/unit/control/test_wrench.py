@@ -1,11 +1,17 @@
-"""The desired wrench: the rotation error's log, and the feed-forward moment of the paper's L_dot (eq. 1, 3)."""
+"""The desired wrench: the rotation error's log, the feed-forward moment of the paper's L_dot (eq. 1,
+3), and the Euler-angle terms in floats equal to the vectorized ones."""
 
 import numpy as np
 import pinocchio as pin
 
 from footholds.control import BaseReference
-from footholds.control.wrench import rotation_log
-from footholds.feasibility.model.dynamics import angular_momentum_rate, euler_rate_matrix, rotation_zyx
+from footholds.control.wrench import euler_terms, rotation_log
+from footholds.feasibility.model.dynamics import (
+    angular_momentum_rate,
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    rotation_zyx,
+)
 from footholds.robot import LEG_NAMES, hyq
 from helpers import ALL_STANCE, quat_xyzw
 
@@ -39,3 +45,12 @@ def test_feed_forward_moment_is_the_paper_angular_momentum_rate_when_tracking(wb
         out.desired_wrench_w[3:], angular_momentum_rate(rpy, rpy_rate, rpy_acc, inertia_body), rtol=1e-9, atol=1e-9
     )
     np.testing.assert_allclose(out.desired_wrench_w[:3], rb.mass_kg * np.array([0.5, 0.0, -1.0 + 9.81]), rtol=1e-12)
+
+
+def test_the_euler_terms_in_floats_are_the_vectorized_ones():
+    rng = np.random.default_rng(5)
+    for rpy, rate in zip(rng.uniform(-1.5, 1.5, (20, 3)), rng.normal(0.0, 1.0, (20, 3))):
+        rotation, t, t_dot = euler_terms(rpy, rate)
+        np.testing.assert_allclose(rotation, rotation_zyx(rpy), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(t, euler_rate_matrix(rpy), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(t_dot, euler_rate_matrix_dot(rpy, rate), rtol=0, atol=1e-15)
