@@ -6,18 +6,22 @@ lifts off) the :class:`StepPlanner`
 1. plans one gait cycle from that instant (:func:`~footholds.planning.plan_setup`) with the feet
    where they really stand and the previous plan's reference state as the start, nominal
    footholds from the reference generator (FRG);
-2. evaluates the patch around the next swing leg's nominal foothold: geometric checks (VFA),
-   then the dynamic check nearest first, the chosen cell re-solved and verified
+2. evaluates the patch around the nominal foothold of each leg that lifts off next (one in a
+   crawl, a pair in a trot or pace, the others at their nominal footholds): geometric checks
+   (VFA), then the dynamic check nearest first, the chosen cell re-solved and verified
    (:func:`~footholds.selection.pipeline.evaluate_foothold_patch`, ``search="nearest_first"``).
    The geometric checks pose the base along the leg's stance where the loop will take it: on
    the CoM trajectory of the cycle solved with the nominal footholds (convex), which sways over
    the support triangles by up to a third of the stance width (HyQ: ±10 cm sideways, −7 cm
-   along the path, against the straight path of the reference generator's model);
+   along the path, against the straight path of the reference generator's model). A pair's
+   footholds are then solved and verified together, the next candidates taking over from a
+   pair that fails (:func:`~footholds.selection.joint.select_jointly`);
 3. solves the horizon with the chosen foothold over ``reference_subhorizons`` sub-horizons with
    the chosen formulation; its CoM (and, nonlinear, base orientation) trajectory becomes the
    reference until the next boundary.
 
-When no cell is both safe and feasible the nominal foothold is kept; when the chosen
+When no cell is both safe and feasible (or no pair passes together) the leg's own choice, or its
+nominal foothold, is kept and the step is not ``verified``; when the chosen
 formulation finds the reference horizon infeasible the convex formulation with L̇ tracked is
 tried (it only asks the linear dynamics), and the step is marked ``fallback``.
 """
@@ -39,6 +43,7 @@ from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
 from ..selection.dynamic import with_foothold
 from ..selection.geometric import GeometricSettings
+from ..selection.joint import select_jointly
 from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import Terrain
 from .reference import PlanReference
@@ -100,19 +105,34 @@ class PlannerSettings:
 
 
 @dataclass(frozen=True, eq=False)
+class SwingStep:
+    """One leg's next step in a plan: ``leg`` lands at ``touch_down_s`` [s] on ``foothold_w``
+    [m] (contact point) instead of its nominal ``nominal_w``."""
+
+    leg: str
+    nominal_w: np.ndarray
+    foothold_w: np.ndarray
+    touch_down_s: float
+
+
+@dataclass(frozen=True, eq=False)
 class StepPlan:
     """What one planning step decided.
 
     Attributes:
-        t0_s: Gait time [s] the plan starts at. leg: The leg that swings next.
-        nominal_w, foothold_w: Its nominal and chosen landing [m] (contact point).
-        touch_down_s: When it lands [s]. reference: The CoM/orientation reference.
+        t0_s: Gait time [s] the plan starts at.
+        swings: The legs that lift off next, together (one in a crawl, two in a trot or pace).
+        leg, nominal_w, foothold_w, touch_down_s: The first of them (None if none swings).
+        reference: The CoM/orientation reference.
         feasible: The reference horizon was feasible with the chosen formulation.
         fallback: The reference came from the fallback (module doc). verified: the chosen
-            foothold passed the re-check. planning_time_s: wall time of the step [s].
+            footholds passed the re-check, all moved at once.
+        planning_time_s: wall time of the step [s].
         planned_base: The geometric checks posed the base on the nominal cycle's CoM trajectory;
             False: on the reference generator's straight path (that cycle was infeasible, or no
             leg swings next).
+        rejected_combinations: Combinations of the swing legs' candidates that failed when
+            solved together before one passed (:func:`~footholds.selection.joint.select_jointly`).
     """
 
     t0_s: float
@@ -126,6 +146,13 @@ class StepPlan:
     verified: bool
     planning_time_s: float
     planned_base: bool = False
+    swings: tuple[SwingStep, ...] = ()
+    rejected_combinations: int = 0
+
+    @property
+    def footholds_w(self) -> dict[str, np.ndarray]:
+        """The chosen landing of each swing leg [m]."""
+        return {step.leg: step.foothold_w for step in self.swings}
 
 
 class StepPlanner:
@@ -164,46 +191,54 @@ class StepPlanner:
             initial_state=start,
             **fields,
         )
-        leg = _next_swing_leg(self.gait, t0_s)
-        problem, nominal, chosen, verified, touch_down = setup.problem, None, None, False, None
-        stance_base = None
-        if leg is not None:
-            stance_base = self._planned_base(setup)
-            steps = [e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0_s + 1e-9]
-            nominal, touch_down = np.asarray(steps[0].foothold_w), steps[0].touch_down_time_s
-            patch = evaluate_foothold_patch(
-                self.robot,
-                self.gait,
-                self.terrain,
-                leg,
-                setup=setup,
-                cells=s.patch_cells,
-                resolution_m=s.patch_resolution_m,
-                search="nearest_first",
-                formulation="convex",
-                geometric=s.geometric,
-                stance_base=stance_base,
+        legs = next_swing_legs(self.gait, t0_s)
+        problem, swings, verified, rejected = setup.problem, (), False, 0
+        stance_base = self._planned_base(setup) if legs else None
+        if legs:
+            patches = {
+                leg: evaluate_foothold_patch(
+                    self.robot,
+                    self.gait,
+                    self.terrain,
+                    leg,
+                    setup=setup,
+                    cells=s.patch_cells,
+                    resolution_m=s.patch_resolution_m,
+                    search="nearest_first",
+                    formulation="convex",
+                    geometric=s.geometric,
+                    stance_base=stance_base,
+                )
+                for leg in legs
+            }
+            joint = select_jointly(setup.problem, patches)
+            verified, rejected = joint.verified, joint.rejected
+            swings = tuple(
+                SwingStep(leg, patch.nominal_w, joint.footholds_w[leg], patch.touch_down_time_s)
+                for leg, patch in patches.items()
             )
-            chosen = nominal if patch.selected_w is None else np.asarray(patch.selected_w)
-            verified = patch.verification is not None and patch.verification.ok
-            problem = with_foothold(problem, leg, nominal, chosen)
+            for step in swings:
+                problem = with_foothold(problem, step.leg, step.nominal_w, step.foothold_w)
         horizon = problem.subhorizon_slice(0, min(s.reference_subhorizons, problem.n_subhorizons))
         result, fallback = self._solve(horizon), False
         if not result.feasible:
             result, fallback = solve_convex(horizon.replace(angular="tracked")), True
         reference = PlanReference.from_result(result, horizon, t0_s) if result.feasible else None
+        first = swings[0] if swings else None
         return StepPlan(
             t0_s,
-            leg,
-            nominal,
-            chosen,
-            touch_down,
+            None if first is None else first.leg,
+            None if first is None else first.nominal_w,
+            None if first is None else first.foothold_w,
+            None if first is None else first.touch_down_s,
             reference,
             not fallback,
             fallback,
             verified,
             time.perf_counter() - began,
             stance_base is not None,
+            swings,
+            rejected,
         )
 
     def _planned_base(self, setup):
@@ -235,9 +270,10 @@ class StepPlanner:
         return solve_convex(horizon)
 
 
-def _next_swing_leg(gait: Gait, t0_s: float) -> str | None:
-    """The leg whose lift-off comes first after ``t0_s`` (in one gait period)."""
+def next_swing_legs(gait: Gait, t0_s: float) -> tuple[str, ...]:
+    """The legs whose lift-off comes first after ``t0_s`` (in one gait period), in LF, RF, LH,
+    RH order; empty if none lifts off."""
     for switch in gait.switches(t0_s, gait.period_s):
         if switch.lift_off and switch.time_s > t0_s + 1e-9:
-            return sorted(switch.lift_off, key=LEGS.index)[0]
-    return None
+            return tuple(sorted(switch.lift_off, key=LEGS.index))
+    return ()

@@ -374,20 +374,25 @@ def search_nearest_first(
 
 
 def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str, normal_w=None):
-    """The cell's problem solved by the straightforward path and, if feasible, re-checked:
-    (result, verification or None)."""
-    candidate = with_foothold(local, leg, nominal_w, cell_w, normal_w)
+    """The cell's problem solved and re-checked (:func:`solve_and_verify`)."""
+    return solve_and_verify(with_foothold(local, leg, nominal_w, cell_w, normal_w), formulation)
+
+
+def solve_and_verify(problem: TransitionProblem, formulation: str = "convex"):
+    """``problem`` solved by the straightforward path of ``formulation`` and, if feasible,
+    re-checked by :func:`~footholds.feasibility.verify.verify` (at dense times too in the
+    continuous constraint mode): (result, verification or None)."""
     if formulation == "convex":
-        result = solve_convex(candidate)
+        result = solve_convex(problem)
     else:
         from ..feasibility.nonlinear.solve import (
             solve_nonlinear,
         )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
-        result = solve_nonlinear(candidate)
+        result = solve_nonlinear(problem)
     # Sampled constraints promise nothing between the samples: no dense check needed.
-    dense = 0 if candidate.constraints == "sampled" else 20
-    return result, (verify(result, candidate, dense_per_phase=dense) if result.feasible else None)
+    dense = 0 if problem.constraints == "sampled" else 20
+    return result, (verify(result, problem, dense_per_phase=dense) if result.feasible else None)
 
 
 def confirm_selection(

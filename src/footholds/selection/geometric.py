@@ -434,11 +434,16 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             start_w = np.einsum("nij,nj->ni", rotation, start) + base
             end_w = np.einsum("nij,nj->ni", rotation, end) + base
             points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (pairs, n, 3), <= r apart
+            # A point ``reach`` above every ground height within ``reach`` passes: only the rest
+            # samples the ground around it (the same verdicts, a fraction of the queries).
+            near = points[..., 2] - terrain.height_bound(points[..., 0], points[..., 1], reach_m) < reach_m
+            close = points[near]  # (m, 3)
             offsets = _disc_offsets(reach_m, rings=2, per_ring=12)
-            sx, sy = points[..., 0:1] + offsets[:, 0], points[..., 1:2] + offsets[:, 1]
-            ground = terrain.height(sx, sy)  # (pairs, n, samples): the surface around each point
-            gap = np.sqrt(offsets[:, 0] ** 2 + offsets[:, 1] ** 2 + (points[..., 2:3] - ground) ** 2)
-            ok &= np.all((points[..., 2:3] > ground) & (gap >= reach_m), axis=(-2, -1))
+            ground = terrain.height(close[:, 0:1] + offsets[:, 0], close[:, 1:2] + offsets[:, 1])  # (m, samples)
+            gap = np.sqrt(offsets[:, 0] ** 2 + offsets[:, 1] ** 2 + (close[:, 2:3] - ground) ** 2)
+            point_ok = np.ones(near.shape, dtype=bool)
+            point_ok[near] = np.all((close[:, 2:3] > ground) & (gap >= reach_m), axis=-1)
+            ok &= point_ok.all(axis=-1)
         clear[solved] = ok
         return clear
     knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base

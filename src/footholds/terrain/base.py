@@ -38,3 +38,10 @@ class Terrain(ABC):
         """Horizontal distance [m] from ``(x, y)`` to the nearest edge; ``inf`` without edges."""
         x, _ = grid(x, y)
         return np.full(x.shape, np.inf)
+
+    def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """An upper bound [m] of the ground height within ``radius_m`` [m] horizontally of
+        ``(x, y)``; ``inf`` where none is known (the default). Collision checks use it to skip
+        the points high above the ground before they sample the ground around the rest."""
+        x, _ = grid(x, y)
+        return np.full(x.shape, np.inf)

@@ -207,6 +207,27 @@ class HeightMap(Terrain):
             return np.full(u.shape, np.inf)
         return _bilinear(self._edge_distance_grid_m, u, v)
 
+    def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """The highest cell height whose cell can reach within ``radius_m`` of ``(x, y)``: the
+        bilinear surface over a cell stays below its four corners. ``inf`` where the disc leaves
+        the map (the heights there are not known)."""
+        x, y = grid(x, y)
+        radius_m = number(radius_m, "radius_m", low=0.0, high=1000.0)
+        k = int(np.ceil(radius_m / self.resolution_m - 1e-9))
+        filtered = self._max_filtered(k)  # the max over rows/columns within k of each cell
+        ny, nx = self.shape
+        u = (x - self.origin_xy_m[0]) / self.resolution_m
+        v = (y - self.origin_xy_m[1]) / self.resolution_m
+        r = radius_m / self.resolution_m
+        with np.errstate(invalid="ignore"):
+            off = ~((u - r >= -1e-9) & (u + r <= nx - 1 + 1e-9) & (v - r >= -1e-9) & (v + r <= ny - 1 + 1e-9))
+        i = np.clip(np.floor(np.nan_to_num(u)), 0, nx - 2).astype(int)
+        j = np.clip(np.floor(np.nan_to_num(v)), 0, ny - 2).astype(int)
+        corners = np.maximum(
+            np.maximum(filtered[j, i], filtered[j, i + 1]), np.maximum(filtered[j + 1, i], filtered[j + 1, i + 1])
+        )
+        return np.where(off, np.inf, corners)
+
     # ---- window queries -----------------------------------------------------------------
 
     def roughness_m(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
@@ -301,6 +322,17 @@ class HeightMap(Terrain):
         rows = slice(max(int(ci.min()) - k, 0), min(int(ci.max()) + k + 1, ny))
         cols = slice(max(int(cj.min()) - k, 0), min(int(cj.max()) + k + 1, nx))
         return (ci, cj), k, (rows, cols)
+
+    def _max_filtered(self, k: int) -> np.ndarray:
+        """The heights' maximum over the (2k + 1)² cells around each cell (cached per k)."""
+        cache = self._max_filters
+        if k not in cache:
+            cache[k] = ndimage.maximum_filter(self.heights_m, 2 * k + 1, mode="nearest")
+        return cache[k]
+
+    @cached_property
+    def _max_filters(self) -> dict[int, np.ndarray]:
+        return {}
 
     @cached_property
     def _edge_distance_grid_m(self) -> np.ndarray | None:

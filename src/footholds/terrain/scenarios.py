@@ -51,6 +51,9 @@ class FlatTerrain(Terrain):
         x, _ = grid(x, y)
         return np.full(x.shape, self.height_m)
 
+    def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        return self.height(x, y)
+
 
 STAIRS_START_X_M = 0.35
 """Where a walk on the built-in stairs starts: the base at x = 0.35 m, 0.45 m before the first
@@ -124,6 +127,16 @@ class StairsTerrain(Terrain):
         x, _ = grid(x, y)
         return np.min(np.abs(x[..., None] - self.risers_x_m), axis=-1)
 
+    def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """The highest level over ``[x - radius_m, x + radius_m]`` (exact)."""
+        x, _ = grid(x, y)
+        risers, levels = self.risers_x_m, self.levels_m
+        first = np.searchsorted(risers, x - radius_m, side="right")  # the level at x - r ...
+        last = np.searchsorted(risers, x + radius_m, side="right")  # ... to the level at x + r
+        k = np.arange(len(levels))
+        within = (k >= first[..., None]) & (k <= last[..., None])
+        return np.max(np.where(within, levels, -np.inf), axis=-1)
+
 
 @dataclass(frozen=True)
 class GapTerrain(Terrain):
@@ -148,6 +161,11 @@ class GapTerrain(Terrain):
     def edge_distance(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
         x, _ = grid(x, y)
         return np.minimum(np.abs(x - self.start_x_m), np.abs(x - self.start_x_m - self.width_m))
+
+    def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """0, the ground either side of the trench (exact unless the disc is inside it)."""
+        x, _ = grid(x, y)
+        return np.zeros(x.shape)
 
 
 @dataclass(frozen=True)

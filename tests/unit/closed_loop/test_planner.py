@@ -5,9 +5,10 @@ import pytest
 
 from footholds import BoundaryState
 from footholds.closed_loop import PlannerSettings, StepPlanner
-from footholds.closed_loop.planner import SHIN_CLEARANCE_M
+from footholds.closed_loop.planner import SHIN_CLEARANCE_M, next_swing_legs
 from footholds.robot import ROBOTS, load, robot_defaults
 from footholds.selection import GeometricSettings
+from footholds.terrain import FlatTerrain
 
 
 def test_hyqs_planner_settings_are_the_papers(robot):
@@ -52,3 +53,17 @@ def test_the_geometric_checks_pose_the_base_on_the_planned_cycle_when_it_is_feas
     assert step.leg is not None and step.planned_base and step.verified
     starved = _first_step(robot, stairs, PlannerSettings(max_normal_force_n=50.0))  # cannot carry 87 kg
     assert not starved.planned_base and not starved.verified
+
+
+def test_a_trot_step_plans_both_legs_of_the_diagonal_and_verifies_them_together(robot):
+    gait = robot_defaults(robot).gait("trot")
+    planner = StepPlanner(robot, gait, FlatTerrain(), PlannerSettings(velocity_w=(0.3, 0.0)))
+    feet = _standing_feet(robot, FlatTerrain(), np.zeros(2))
+    com = np.array([*robot.com_in_base[:2], robot.standing_com_height_m])
+    t0_s = gait.subhorizons(0.0, gait.period_s)[0].t_start_s
+    step = planner.plan(t0_s, np.zeros(2), feet, BoundaryState(com=com))
+    assert [s.leg for s in step.swings] == list(next_swing_legs(gait, t0_s)) == ["LF", "RH"]
+    assert step.verified and step.leg == "LF" and set(step.footholds_w) == {"LF", "RH"}
+    for swing in step.swings:
+        assert swing.foothold_w[0] > feet[swing.leg][0]  # forward, at 0.3 m/s
+        assert swing.touch_down_s > t0_s

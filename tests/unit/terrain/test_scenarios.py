@@ -264,3 +264,42 @@ def test_grid_parameters_belong_to_heightmap_scenarios_only():
     with pytest.raises(ProblemError) as error:
         scenario_heightmap("rough", wavelength=0.3)
     assert error.value.field == "scenario" and "wavelength_m" in error.value.reason
+
+
+def _disc_max(terrain, x, y, radius_m, rings=40, per_ring=64):
+    """The highest of many samples of ``terrain`` within ``radius_m`` of each point (x, y)."""
+    r = radius_m * np.sqrt(np.linspace(0.0, 1.0, rings))[:, None]
+    angle = 2 * np.pi * np.arange(per_ring) / per_ring
+    dx, dy = (r * np.cos(angle)).ravel(), (r * np.sin(angle)).ravel()
+    return np.max(terrain.height(x[:, None] + dx, y[:, None] + dy), axis=-1)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("radius_m", [0.0, 0.01, 0.05, 0.2])
+def test_the_height_bound_is_at_or_above_the_ground_anywhere_within_the_radius(name, radius_m):
+    terrain = scenario(name)
+    x = np.random.default_rng(3).uniform(-0.7, 2.7, 400)
+    y = np.random.default_rng(4).uniform(-0.7, 0.7, 400)
+    bound = terrain.height_bound(x, y, radius_m)
+    assert bound.shape == x.shape and np.all(np.isfinite(bound))
+    assert np.all(bound >= _disc_max(terrain, x, y, radius_m) - 1e-12)
+
+
+def test_the_stairs_height_bound_is_the_highest_level_within_the_radius():
+    x = np.linspace(0.5, 2.3, 361)
+    bound = STAIRS.height_bound(x, 0.0 * x, 0.05)
+    np.testing.assert_array_equal(bound, _disc_max(STAIRS, x, 0.0 * x, 0.05, rings=2, per_ring=4))
+    assert STAIRS.height_bound(1.4, 0.0, 0.05) == 0.16 and STAIRS.height_bound(0.74, 0.0, 0.05) == 0.0
+
+
+def test_a_height_map_knows_no_bound_where_the_disc_leaves_the_map_and_a_terrain_by_default_none():
+    m = scenario_heightmap("stairs")  # x in [-1, 3]
+    assert m.height_bound(2.99, 0.0, 0.05) == np.inf and np.isfinite(m.height_bound(2.9, 0.0, 0.05))
+
+    class Ramp(Terrain):
+        name = "ramp"
+
+        def height(self, x, y):
+            return 0.1 * np.asarray(x, dtype=float)
+
+    assert Ramp().height_bound(0.3, 0.0, 0.1) == np.inf
