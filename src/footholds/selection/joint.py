@@ -38,10 +38,13 @@ class JointSelection:
         footholds_w: The foothold of each leg [m] (contact point): the verified combination, or,
             when none was, each leg's own choice (its nominal where its patch had none).
         verified: That combination passed the re-check with all legs moved at once.
-        verification: Its re-check, or None.
-        tried: Combinations solved (0 for a single leg: its patch verified it already).
+        verification: The re-check of the sub-horizons solved together, or None (none was:
+            the legs' own verifications cover it, module doc; or it failed).
+        tried: Combinations checked (0 for a single leg: its patch verified it already).
         rejected: Of them, those that failed (the loop's fallbacks).
         subhorizons: The sub-horizons the legs' footholds affect (indices into the problem).
+        solved_subhorizons: The sub-horizons the passing combination was solved over (empty
+            when no solve was needed, module doc).
     """
 
     footholds_w: Mapping[str, np.ndarray]
@@ -50,6 +53,7 @@ class JointSelection:
     tried: int
     rejected: int
     subhorizons: range
+    solved_subhorizons: range = range(0)
 
 
 def select_jointly(
@@ -82,16 +86,28 @@ def select_jointly(
     ranked = {leg: _candidates(patch)[:limit] for leg, patch in patches.items()}  # a rank >= limit never makes it
     combinations = sorted(itertools.product(*(range(len(c)) for c in ranked.values())), key=sum)[:limit]
     for tried, ranks in enumerate(combinations, start=1):
-        moved, footholds = problem, {}
-        for (leg, patch), rank in zip(patches.items(), ranks):
+        moved, footholds, off_nominal = problem, {}, []
+        for (leg, patch), leg_span, rank in zip(patches.items(), spans, ranks):
             index = ranked[leg][rank]
             footholds[leg] = patch.cells_w[index]
             normal = None if patch.normals_w is None else patch.normals_w[index]
             moved = with_foothold(moved, leg, patch.nominal_w, footholds[leg], normal)
-        _, report = solve_and_verify(moved.subhorizon_slice(span.start, span.stop), formulation)
+            if not np.array_equal(footholds[leg], patch.nominal_w):
+                off_nominal.append(leg_span)
+        solve = span if any(ranks) else _shared(off_nominal)
+        if not solve:  # every sub-horizon is one a leg's own patch verified
+            return JointSelection(_frozen(footholds), True, None, tried, tried - 1, span, solve)
+        _, report = solve_and_verify(moved.subhorizon_slice(solve.start, solve.stop), formulation)
         if report is not None and report.ok:
-            return JointSelection(_frozen(footholds), True, report, tried, tried - 1, span)
+            return JointSelection(_frozen(footholds), True, report, tried, tried - 1, span, solve)
     return JointSelection(_frozen(own), False, None, len(combinations), len(combinations), span)
+
+
+def _shared(spans: list[range]) -> range:
+    """The sub-horizons (a range covering them) in which two or more of ``spans`` overlap."""
+    shared = [set(a) & set(b) for a, b in itertools.combinations(spans, 2)]
+    hits = set().union(*shared) if shared else set()
+    return range(min(hits), max(hits) + 1) if hits else range(0)
 
 
 def _candidates(patch: FootholdPatch) -> list[tuple[int, ...]]:
