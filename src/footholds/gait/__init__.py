@@ -10,6 +10,7 @@ from footholds.gait.schedule import (
     SubHorizon,
     crawl,
     gait_by_name,
+    pace,
     trot,
 )
 
@@ -23,5 +24,6 @@ __all__ = [
     "SubHorizon",
     "crawl",
     "gait_by_name",
+    "pace",
     "trot",
 ]

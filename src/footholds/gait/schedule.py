@@ -321,7 +321,18 @@ def trot(period_s: float = 0.6, duty_factor: float = 0.6) -> Gait:
     return Gait("trot", period_s, duty_factor, {"LF": d, "RH": d, "RF": 0.5 + d, "LH": 0.5 + d})
 
 
-GAITS: Mapping[str, Callable[..., Gait]] = MappingProxyType({"crawl": crawl, "trot": trot})
+def pace(period_s: float = 0.6, duty_factor: float = 0.6) -> Gait:
+    """Pace: lateral pairs LF+LH lift off at d, RF+RH at 0.5 + d (d as for :func:`trot`).
+
+    The support line of each half cycle runs along the body, on one side: the CoM must sway
+    sideways over it (or the base roll) at every step.
+    """
+    duty_factor = _finite(duty_factor, "duty_factor")
+    d = max(duty_factor - 0.5, 0.0) / 2.0
+    return Gait("pace", period_s, duty_factor, {"LF": d, "LH": d, "RF": 0.5 + d, "RH": 0.5 + d})
+
+
+GAITS: Mapping[str, Callable[..., Gait]] = MappingProxyType({"crawl": crawl, "trot": trot, "pace": pace})
 
 
 def gait_by_name(name: str, **kwargs: float) -> Gait:

@@ -9,7 +9,7 @@ is scaled from HyQ's by the robot's own leg length ``L`` (thigh plus shank), foo
 mass ``m`` and torque limits — never by its name. With ``s = L / 0.696``:
 
 * **gait timing** (Froude similarity, equal ``v² / (g L)``): periods ``× √s`` (crawl 4 s, trot
-  0.6 s), duty factors unchanged, step length ``× s`` (0.2 m), so the speed is ``× √s``;
+  and pace 0.6 s), duty factors unchanged, step length ``× s`` (0.2 m), so the speed is ``× √s``;
 * **f_max**: the smaller of (a) the vertical force the legs' torque limits bear at the standing
   pose through the stance Jacobian (``min_j τ_max,j / |J_zj|``, the weakest leg), times the paper's
   HyQ ratio 1500 N / 648.94 N, and (b) the paper's HyQ multiple of the weight, 1500 N / (86.774 kg
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
-from ..gait import Gait, crawl, trot
+from ..gait import Gait, crawl, gait_by_name
 from ..terrain import Terrain, scenario
 from ..terrain.scenarios import STAIRS_START_X_M, StairsTerrain
 from .kinematics import leg_jacobian
@@ -104,12 +104,13 @@ class RobotDefaults:
         return self.step_length_m / self.crawl_period_s
 
     def gait(self, name: str = "crawl") -> Gait:
-        """The built-in gait ``name`` ("crawl" or "trot") with this robot's period."""
+        """The built-in gait ``name`` ("crawl", "trot" or "pace") with this robot's period (a
+        pace's is the trot's)."""
         if name == "crawl":
             return crawl(period_s=self.crawl_period_s)
-        if name == "trot":
-            return trot(period_s=self.trot_period_s)
-        raise ProblemError("gait", f"unknown gait {name!r}; allowed: ['crawl', 'trot']")
+        if name in ("trot", "pace"):
+            return gait_by_name(name, period_s=self.trot_period_s)
+        raise ProblemError("gait", f"unknown gait {name!r}; allowed: ['crawl', 'pace', 'trot']")
 
     def stairs(self, step_height_m: float | None = None, tread_m: float | None = None) -> StairsTerrain:
         """The paper's stairs scaled to the robot; ``step_height_m`` / ``tread_m`` [m] override."""

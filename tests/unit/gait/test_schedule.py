@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from footholds import LEGS, ProblemError
-from footholds.gait import GAITS, ContactSwitch, Gait, SubHorizon, crawl, gait_by_name, trot
+from footholds.gait import GAITS, ContactSwitch, Gait, SubHorizon, crawl, gait_by_name, pace, trot
 
 FAST = settings(max_examples=60, derandomize=True, deadline=None)
 
@@ -109,6 +109,16 @@ def test_trot_cycle_splits_into_two_diagonal_pair_subhorizons():
         assert touch_down.touch_down == pair and not touch_down.lift_off
         assert sh.phases[0].stance == ALL and sh.phases[-1].stance == ALL
     assert subhorizons[0].t_end_s == pytest.approx(0.5 * gait.period_s)
+
+
+def test_a_pace_swings_the_lateral_pairs_left_then_right():
+    gait = pace(duty_factor=0.6)
+    subhorizons = gait.cycle_subhorizons(0.0)
+    for sh, pair in zip(subhorizons, [{"LF", "LH"}, {"RF", "RH"}]):
+        lift_off, touch_down = sh.switches
+        assert lift_off.lift_off == pair and touch_down.touch_down == pair
+        assert sh.phases[0].stance == ALL and sh.phases[1].stance == ALL - pair
+    assert [len(sh.switches) for sh in subhorizons] == [2, 2] and gait.csh(0.0, gait.period_s) == 4
 
 
 def test_trot_with_duty_half_cuts_at_the_simultaneous_switch():
@@ -232,11 +242,11 @@ def test_crawl_with_duty_below_three_quarters_is_rejected():
 
 
 def test_unknown_gait_name_lists_the_allowed_names():
-    with pytest.raises(ProblemError, match=r"crawl.*trot") as error:
+    with pytest.raises(ProblemError, match=r"crawl.*pace.*trot") as error:
         gait_by_name("gallop")
     assert error.value.field == "name"
     assert gait_by_name("trot", period_s=0.5).period_s == 0.5
-    assert set(GAITS) == {"crawl", "trot"}
+    assert set(GAITS) == {"crawl", "trot", "pace"}
 
 
 def test_gait_and_events_are_read_only():

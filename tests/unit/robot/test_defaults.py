@@ -48,6 +48,7 @@ def test_gait_timing_follows_froude_similarity(robot):
     froude = d.velocity_m_s**2 / (9.81 * robot.leg_length_m)
     assert froude == pytest.approx(0.05**2 / (9.81 * 0.696), rel=0.02)  # the same Froude number as HyQ's
     assert d.gait("crawl").period_s == d.crawl_period_s and d.gait("trot").period_s == d.trot_period_s
+    assert d.gait("pace").period_s == d.trot_period_s and d.gait("pace").name == "pace"
 
 
 def test_f_max_is_within_the_torque_limits_scaled_and_the_weight_multiple(robot):
