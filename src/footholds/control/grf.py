@@ -164,7 +164,7 @@ def _checked(problem: ForceProblem, z: np.ndarray | None, solver: str, elapsed: 
     """The solution of a backend's answer ``z`` (None: none found), re-checked against G z <= h."""
     if z is None or not np.isfinite(z).all():
         return ForceSolution(Status.NOT_SOLVED, None, solver, elapsed)
-    if np.max(problem.G @ z - problem.h, initial=0.0) > FEASIBILITY_TOL:
+    if (problem.G @ z - problem.h).max() > FEASIBILITY_TOL:  # G has rows: k >= 1 feet
         return ForceSolution("inaccurate", None, solver, elapsed)
     return ForceSolution(Status.OPTIMAL, z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
 

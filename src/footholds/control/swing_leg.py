@@ -72,8 +72,27 @@ def reachable_joints(leg: LegModel, target_in_base: np.ndarray, current_joints_r
 
 
 def damped_solve(jacobian: np.ndarray, rhs: np.ndarray, damping_m: float) -> np.ndarray:
-    """x = (JᵀJ + λ² I)⁻¹ Jᵀ rhs: least-squares inverse of a 3×3 leg Jacobian, damped near singularities."""
-    return np.linalg.solve(jacobian.T @ jacobian + damping_m**2 * np.eye(3), jacobian.T @ rhs)
+    """x = (JᵀJ + λ² I)⁻¹ Jᵀ rhs: least-squares inverse of a 3×3 leg Jacobian, damped near singularities.
+
+    The 3×3 system is solved by its adjugate in Python floats (``np.linalg.solve``'s call costs
+    more than the arithmetic); JᵀJ + λ² I is symmetric positive definite for λ > 0.
+    """
+    normal = jacobian.T @ jacobian
+    (a, b, c), (_, d, e), (_, _, f) = normal.tolist()  # symmetric: the upper triangle
+    damping = damping_m * damping_m
+    a, d, f = a + damping, d + damping, f + damping
+    u, v, w = (jacobian.T @ rhs).tolist()
+    # The adjugate of the symmetric [[a, b, c], [b, d, e], [c, e, f]].
+    m00, m01, m02 = d * f - e * e, c * e - b * f, b * e - c * d
+    m11, m12, m22 = a * f - c * c, b * c - a * e, a * d - b * b
+    det = a * m00 + b * m01 + c * m02
+    return np.array(
+        [
+            (m00 * u + m01 * v + m02 * w) / det,
+            (m01 * u + m11 * v + m12 * w) / det,
+            (m02 * u + m12 * v + m22 * w) / det,
+        ]
+    )
 
 
 def swing_joint_reference(

@@ -1,10 +1,12 @@
 """Swing legs: joint targets by IK that put the foot on its world target, impedance torques, clamped
-targets, joints of more than a turn solved on the turn around standing."""
+targets, joints of more than a turn solved on the turn around standing, and the damped
+least-squares solve they use."""
 
 import numpy as np
 import pinocchio as pin
 
 from footholds.control import JOINT_NAMES, SwingTarget, WbcSettings, WholeBodyController
+from footholds.control.swing_leg import damped_solve
 from footholds.robot import hyq
 from helpers import ALL_STANCE, hold, joint_q_indices, standing, tilted_state
 
@@ -67,3 +69,11 @@ def test_unreachable_swing_target_is_clamped_and_reported(wbc):
     pin.framesForwardKinematics(model, data, q_des)
     reached = data.oMf[model.getFrameId("rf_foot")].translation
     assert np.linalg.norm(reached - far) < np.linalg.norm(state.feet_w["RF"] - far) - 0.05
+
+
+def test_the_damped_solve_is_the_damped_least_squares_solution():
+    rng = np.random.default_rng(4)
+    for jacobian, rhs in zip(rng.normal(0.0, 0.3, (20, 3, 3)), rng.normal(0.0, 1.0, (20, 3))):
+        for damping_m in (1e-3, 0.01, 0.2):
+            expected = np.linalg.solve(jacobian.T @ jacobian + damping_m**2 * np.eye(3), jacobian.T @ rhs)
+            np.testing.assert_allclose(damped_solve(jacobian, rhs, damping_m), expected, rtol=1e-9, atol=1e-12)
