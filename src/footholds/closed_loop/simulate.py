@@ -23,13 +23,13 @@ starts (``robot_defaults(robot).stairs_start_x_m``).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..control import (
     BaseReference,
@@ -388,15 +388,35 @@ class _SwingLegs:
 
 def noisy_state(q: np.ndarray, v: np.ndarray, sigma, rng) -> tuple[np.ndarray, np.ndarray]:
     """Pinocchio (q, v) with Gaussian noise on the base pose and twist (sigma: position [m],
-    orientation [rad], linear and angular velocity); the quaternion stays unit."""
+    orientation [rad], linear and angular velocity); the quaternion stays unit.
+
+    The orientation noise is a rotation vector about the world axes, applied on the left of
+    the base's quaternion (Python floats: this runs at every control step of a noisy trial)."""
     position, orientation, linear, angular = sigma
     q, v = q.copy(), v.copy()
     q[:3] += rng.normal(0.0, position, 3)
-    turn = Rotation.from_rotvec(rng.normal(0.0, orientation, 3))  # about the world axes
-    q[3:7] = (turn * Rotation.from_quat(q[3:7])).as_quat()  # pinocchio's xyzw, as scipy's
+    q[3:7] = _turned_quat_xyzw(rng.normal(0.0, orientation, 3).tolist(), q[3:7].tolist())
     v[:3] += rng.normal(0.0, linear, 3)
     v[3:6] += rng.normal(0.0, angular, 3)
     return q, v
+
+
+def _turned_quat_xyzw(rotation_vector, quat_xyzw) -> list[float]:
+    """The unit quaternion (x, y, z, w) of exp(rotation_vector) ∘ quat_xyzw."""
+    rx, ry, rz = rotation_vector
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    # sin(θ/2) / θ, by its series where θ is small
+    scale = 0.5 - angle**2 / 48.0 + angle**4 / 3840.0 if angle <= 1e-3 else math.sin(0.5 * angle) / angle
+    tx, ty, tz, tw = scale * rx, scale * ry, scale * rz, math.cos(0.5 * angle)
+    x, y, z, w = quat_xyzw
+    product = [
+        tw * x + tx * w + ty * z - tz * y,
+        tw * y - tx * z + ty * w + tz * x,
+        tw * z + tx * y - ty * x + tz * w,
+        tw * w - tx * x - ty * y - tz * z,
+    ]
+    norm = math.sqrt(sum(c * c for c in product))
+    return [c / norm for c in product]
 
 
 def _swing_end(gait: Gait, leg: str, t_s: float) -> float:

@@ -261,7 +261,7 @@ class QuadrupedSim:
         mujoco, m, d = self._mujoco, self.model, self.data
         np.clip(torques, self._lower_torque_nm, self.torque_limit_nm, out=d.ctrl)
         while n > 0:
-            if np.isfinite(self._push_end_s):
+            if math.isfinite(self._push_end_s):
                 steps = max(1, int(np.ceil((self._push_end_s - d.time) / m.opt.timestep - 1e-6)))
                 k = min(n, steps)
                 mujoco.mj_step(m, d, k)

@@ -1,10 +1,12 @@
 """The closed loop's state estimate (noise that keeps a unit quaternion and has the asked spread),
-its robot-scaled thresholds and the split of its wall time."""
+its robot-scaled thresholds, the split of its wall time, and the orientation noise as scipy's
+rotations compose."""
 
 import dataclasses
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from footholds.closed_loop import LoopSettings, metrics, run_closed_loop
 from footholds.closed_loop.simulate import (
@@ -27,6 +29,15 @@ def test_state_noise_keeps_a_unit_quaternion_and_has_the_asked_spread():
     assert np.std([a[0] for a, _ in draws]) == pytest.approx(0.002, rel=0.1)
     assert np.std([b[4] for _, b in draws]) == pytest.approx(0.02, rel=0.1)
     assert np.std([2 * a[3] for a, _ in draws]) == pytest.approx(0.005, rel=0.1)  # roll ~ 2 q_x
+
+
+def test_the_orientation_noise_turns_the_quaternion_as_scipy_composes_rotations():
+    for sigma_rad in (1e-5, 0.005, 0.5):
+        q = np.r_[0.0, 0.0, 0.6, Rotation.random(random_state=3).as_quat(), np.zeros(12)]
+        noisy, _ = noisy_state(q, np.zeros(18), (0.0, sigma_rad, 0.0, 0.0), np.random.default_rng(1))
+        turn = Rotation.from_rotvec(np.random.default_rng(1).normal(0.0, sigma_rad, (2, 3))[1])  # the same draws
+        expected = (turn * Rotation.from_quat(q[3:7])).as_quat()
+        assert min(np.abs(noisy[3:7] - expected).max(), np.abs(noisy[3:7] + expected).max()) < 1e-14
 
 
 def test_the_fall_height_and_the_swing_clearance_scale_with_the_leg(robot):
