@@ -12,5 +12,6 @@ from .horizon import (
     support_centre,
     swinging_legs,
 )
+from .path import BasePath
 
-__all__ = ["FootholdEvent", "PlanSetup", "plan_problem", "plan_setup", "support_centre", "swinging_legs"]
+__all__ = ["BasePath", "FootholdEvent", "PlanSetup", "plan_problem", "plan_setup", "support_centre", "swinging_legs"]

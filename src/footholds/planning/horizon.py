@@ -6,18 +6,21 @@ nominal ones of the foothold reference generator (FRG) and the way-points are us
 desired states x_d. Here:
 
 * the base moves at the commanded velocity, b_xy(t) = b_xy(t_start) + v (t - t_start), yaw 0;
+  with a yaw rate ω the heading turns, ψ(t) = ψ_start + ω (t - t_start), the velocity turns with
+  it and the base follows an arc (:class:`~footholds.planning.path.BasePath`);
 * the footholds at t_start are the standing ones under the base; each leg's foothold changes
   at its touch-down to :func:`footholds.planning.nominal.reference_foothold` (base at touch-down,
-  stance duration duty_factor * period);
+  stance duration duty_factor * period, the heading's turn over the stance);
 * a desired state at time t (the ends and every junction) has
-  - CoM xy: b_xy(t) + the standing CoM offset, swayed ``sway`` of the way towards the mean of
+  - CoM xy: b_xy(t) + the standing CoM offset (turned by ψ), swayed ``sway`` of the way towards the mean of
     the support centroids of the swing before and the swing after t (a triangle in a crawl,
     a diagonal pair's midpoint in a trot), as :mod:`footholds.examples` does;
   - CoM z: mean ground height under the four current footholds + the standing CoM height;
-  - CoM velocity (v, vz) with vz the finite-difference slope of the neighbouring states' CoM
+  - CoM velocity (v(t), vz) with vz the finite-difference slope of the neighbouring states' CoM
     heights; acceleration and jerk 0;
-  - orientation (0, pitch, 0), pitch = -atan2(front - hind mean foot height, their x distance)
-    (ZYX: climbing gives a negative pitch), its rate by finite differences.
+  - orientation (0, pitch, ψ(t)), pitch = -atan2(front - hind mean foot height, their distance
+    along the heading) (ZYX: climbing gives a negative pitch), its rate by finite differences,
+    the yaw rate ω.
 
 Everything is computed once in gait time (absolute, from ``t_start_s``); the problem's own
 time starts at 0 with its first phase.
@@ -30,6 +33,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import ProblemError
 from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
@@ -39,6 +43,7 @@ from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .nominal import planar, reference_foothold
+from .path import BasePath, rotate
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100
@@ -67,8 +72,9 @@ class PlanSetup:
         footholds: Every foothold, time ordered: the initial ones, then one per touch-down.
         state_times_s: Gait times [s] of the desired states: t_start, the junctions, the end.
         states: The desired states at ``state_times_s``: initial, the way-points, final.
-        base_velocity_w: Commanded base velocity, world xy [m/s].
+        base_velocity_w: Commanded base velocity, world xy [m/s], at ``state_times_s[0]``.
         start_base_xy: Base position, world xy [m], at ``state_times_s[0]``.
+        base_path: The commanded base motion (position, heading) from then on.
     """
 
     problem: TransitionProblem
@@ -77,10 +83,15 @@ class PlanSetup:
     states: tuple[BoundaryState, ...]
     base_velocity_w: np.ndarray
     start_base_xy: np.ndarray
+    base_path: BasePath
 
     def base_xy_at(self, t_s: float) -> np.ndarray:
         """The planned base position, world xy [m], at gait time ``t_s`` [s]."""
-        return self.start_base_xy + self.base_velocity_w * (t_s - self.state_times_s[0])
+        return self.base_path.xy_at(t_s)
+
+    def base_yaw_at(self, t_s: npt.ArrayLike) -> np.ndarray | float:
+        """The planned heading [rad] at gait time(s) ``t_s`` [s]."""
+        return self.base_path.yaw_at(t_s)
 
     @property
     def junction_times_s(self) -> tuple[float, ...]:
@@ -117,6 +128,8 @@ def plan_setup(
     edge_margin_m: float | None = None,
     initial_footholds=None,
     initial_state: BoundaryState | None = None,
+    yaw_rate_rad_s: float = 0.0,
+    start_base_yaw_rad: float = 0.0,
     **problem_fields,
 ) -> PlanSetup:
     """The horizon of ``cycles`` gait periods from ``t_start_s``, as a problem and its setup.
@@ -150,6 +163,9 @@ def plan_setup(
             footholds of those legs.
         initial_state: The CoM and orientation state at t_start (e.g. the previous plan's
             reference there), instead of the desired one.
+        yaw_rate_rad_s: Commanded yaw rate [rad/s]: the heading turns from
+            ``start_base_yaw_rad`` and ``velocity_w`` (its value at t_start) turns with it.
+        start_base_yaw_rad: Heading [rad] at t_start.
         **problem_fields: Any other TransitionProblem field (angular, boundary, name, ...).
     """
     _check_types(robot, gait, terrain)
@@ -175,8 +191,7 @@ def plan_setup(
         if not isinstance(value, bool):
             raise ProblemError(flag, f"must be True or False, got {value!r}")
 
-    def base_xy(t_s: float) -> np.ndarray:
-        return start_xy + velocity * (t_s - t0)
+    path = BasePath(start_xy, velocity, yaw_rate_rad_s, t0, start_base_yaw_rad)
 
     subs = gait.subhorizons(t0, cycles * gait.period_s)
     if any(not phase.stance for sub in subs for phase in sub.phases):
@@ -193,8 +208,7 @@ def plan_setup(
         robot,
         gait,
         terrain,
-        base_xy,
-        velocity,
+        path,
         t0,
         cycles * gait.period_s,
         edge_margin_m,
@@ -219,7 +233,7 @@ def plan_setup(
             duration = round(phase.t_end_s - phase.t_start_s, 9)
             phases.append(Phase(duration, {leg: feet[leg] for leg in legs}, normals))
     times = [t0] + [s.t_end_s for s in subs]
-    states = _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest)
+    states = _desired_states(robot, subs, times, timeline, path, sway, start_from_rest)
     if initial_state is not None:
         states[0] = initial_state
     plural = "" if cycles == 1 else "s"
@@ -242,7 +256,7 @@ def plan_setup(
     )
     velocity.setflags(write=False)
     start_xy.setflags(write=False)
-    return PlanSetup(problem, tuple(footholds), tuple(float(t) for t in times), tuple(states), velocity, start_xy)
+    return PlanSetup(problem, tuple(footholds), tuple(float(t) for t in times), tuple(states), velocity, start_xy, path)
 
 
 def plan_problem(robot: RobotModel, gait: Gait, terrain: Terrain, **options) -> TransitionProblem:
@@ -265,7 +279,7 @@ def _initial_footholds(value) -> dict[str, np.ndarray]:
 
 
 def _plan_footholds(
-    robot, gait, terrain, base_xy, velocity, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
+    robot, gait, terrain, path: BasePath, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
 ) -> list[FootholdEvent]:
     """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
 
@@ -280,24 +294,35 @@ def _plan_footholds(
         if leg in given:
             p = given[leg]
         elif steady_state and leg in previous and gait.in_stance(leg, t0):
-            p = reference_foothold(
-                robot, leg, base_xy(previous[leg]), velocity, stance_s, terrain, edge_margin_m=edge_margin_m
-            )
+            p = _frg(robot, leg, path, previous[leg], stance_s, terrain, edge_margin_m)
         else:
-            p = _on_ground(terrain, base_xy(t0) + feet_in_base[leg][:2])
+            p = _on_ground(terrain, path.xy_at(t0) + rotate(feet_in_base[leg][:2], path.start_yaw_rad))
         p.setflags(write=False)
         footholds.append(FootholdEvent(leg, t0, p))
     for switch in gait.switches(t0, horizon_s):
         for leg in sorted(switch.touch_down, key=LEGS.index):
-            p = reference_foothold(
-                robot, leg, base_xy(switch.time_s), velocity, stance_s, terrain, edge_margin_m=edge_margin_m
-            )
+            p = _frg(robot, leg, path, switch.time_s, stance_s, terrain, edge_margin_m)
             p.setflags(write=False)
             footholds.append(FootholdEvent(leg, switch.time_s, p))
     return footholds
 
 
-def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start_from_rest) -> list[BoundaryState]:
+def _frg(robot, leg, path: BasePath, t_s, stance_s, terrain, edge_margin_m) -> np.ndarray:
+    """The FRG foothold of ``leg`` touching down at gait time ``t_s`` on ``path``."""
+    return reference_foothold(
+        robot,
+        leg,
+        path.xy_at(t_s),
+        path.velocity_at(t_s),
+        stance_s,
+        terrain,
+        edge_margin_m=edge_margin_m,
+        base_yaw_rad=float(path.yaw_at(t_s)),
+        yaw_rate_rad_s=path.yaw_rate_rad_s,
+    )
+
+
+def _desired_states(robot, subs, times, timeline, path: BasePath, sway, start_from_rest) -> list[BoundaryState]:
     """The user-defined states x_d at ``times`` (t_start, the junctions, the end); module doc."""
     swings = [swinging_legs(s) for s in subs]
     # The horizon is whole periods: the swing before t_start is the last one, shifted.
@@ -306,23 +331,25 @@ def _desired_states(robot, subs, times, timeline, base_xy, velocity, sway, start
     com, pitch = [], []
     for i, t in enumerate(times):
         feet = timeline.at(t)
-        com_xy = base_xy(t) + com_offset
+        heading = float(path.yaw_at(t))
+        com_xy = path.xy_at(t) + rotate(com_offset, heading)
         targets = [support_centre(feet, legs) for legs in (around[i], around[i + 1]) if legs]
         if targets:
             com_xy = com_xy + sway * (np.mean(targets, axis=0) - com_xy)
         com.append([*com_xy, np.mean([feet[k][2] for k in LEGS]) + robot.standing_com_height_m])
-        pitch.append(_pitch(feet))
+        pitch.append(_pitch(feet, heading))
     com, pitch = np.array(com), np.array(pitch)
     com_vz, pitch_rate = _slopes(times, com[:, 2]), _slopes(times, pitch)
     states = []
-    for i in range(len(times)):
+    for i, t in enumerate(times):
         still = start_from_rest and i == 0
+        velocity = path.velocity_at(t)
         states.append(
             BoundaryState(
                 com=com[i],
                 com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
-                orientation=[0.0, pitch[i], 0.0],
-                orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0],
+                orientation=[0.0, pitch[i], float(path.yaw_at(t))],
+                orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0 if still else path.yaw_rate_rad_s],
             )
         )
     return states
@@ -364,10 +391,12 @@ def support_centre(feet: dict[str, np.ndarray], swinging: frozenset[str]) -> np.
     return np.mean([feet[leg][:2] for leg in LEGS if leg not in swinging], axis=0)
 
 
-def _pitch(feet: dict[str, np.ndarray]) -> float:
-    """Base pitch [rad] aligning the body with the front and hind feet (ZYX, + = nose down)."""
+def _pitch(feet: dict[str, np.ndarray], heading_rad: float = 0.0) -> float:
+    """Base pitch [rad] aligning the body with the front and hind feet (ZYX, + = nose down),
+    their distance measured along the heading."""
     front, hind = (np.mean([feet[k] for k in legs], axis=0) for legs in (FRONT, HIND))
-    return -math.atan2(front[2] - hind[2], front[0] - hind[0])
+    along = rotate(front[:2] - hind[:2], -heading_rad)[0]
+    return -math.atan2(front[2] - hind[2], along)
 
 
 def _slopes(times_s, values) -> np.ndarray:

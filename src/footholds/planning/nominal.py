@@ -7,7 +7,9 @@ of the IIT-DLS code the paper builds on):
 
 with b_xy(t_td) the base position at touch-down, f_xy the leg's standing foot offset in the
 base frame, T_stance the stance duration, v the commanded velocity and h the CoM height. The
-foot then sits under its standing position at mid-stance. The foothold is projected on the
+foot then sits under its standing position at mid-stance. With a heading ψ and a yaw rate ω,
+f_xy is turned to the mid-stance heading ψ + ω T_stance / 2 and (T_stance / 2) v becomes the
+arc the base travels to mid-stance (:mod:`footholds.planning.path`). The foothold is projected on the
 terrain: z is the ground height at p_xy, the point where the foot sphere touches the ground.
 
 The standing foot offset is used rather than the hip (HAA joint) position: HyQ stands with its
@@ -32,6 +34,7 @@ from ..errors import ProblemError
 from ..legs import LEGS
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
+from .path import MAX_YAW_RATE_RAD_S, BasePath, rotate
 
 GRAVITY_M_S2 = 9.81
 EDGE_MARGIN_M = 0.08
@@ -62,19 +65,25 @@ def reference_foothold(
     com_height_m: float | None = None,
     velocity_error_w: npt.ArrayLike = (0.0, 0.0),
     edge_margin_m: float = EDGE_MARGIN_M,
+    base_yaw_rad: float = 0.0,
+    yaw_rate_rad_s: float = 0.0,
 ) -> np.ndarray:
     """Nominal foothold [m] of ``leg`` touching down with the base at ``base_xy_at_touchdown``.
 
     Args:
         robot: A :class:`footholds.robot.RobotModel` (standing foot offsets, CoM height).
         leg: LF, RF, LH or RH.
-        base_xy_at_touchdown: World xy of the base origin at touch-down [m] (yaw 0).
-        velocity_w: Commanded base velocity, world xy [m/s].
+        base_xy_at_touchdown: World xy of the base origin at touch-down [m].
+        velocity_w: Commanded base velocity at touch-down, world xy [m/s].
         stance_duration_s: Stance duration T_stance of the coming stance [s], > 0.
         terrain: The ground; gives the foothold's z and the edges to keep away from.
         com_height_m: h of the capture-point term [m] (default: the robot's standing height).
         velocity_error_w: Actual minus commanded velocity, world xy [m/s] (default 0).
         edge_margin_m: Minimum horizontal distance to a terrain edge [m] (0 disables the rule).
+        base_yaw_rad: Heading ψ [rad] at touch-down.
+        yaw_rate_rad_s: Commanded yaw rate ω [rad/s]: the foot goes under its standing place
+            at mid-stance on the turning path, ``b(T/2) + R(ψ + ω T/2) f``
+            (:class:`~footholds.planning.path.BasePath`); ω = ψ = 0 is the rule above.
 
     Returns:
         The contact point in the world frame [m], shape (3,).
@@ -94,8 +103,11 @@ def reference_foothold(
     height_m = robot.standing_com_height_m if com_height_m is None else com_height_m
     height_m = number(height_m, "com_height_m", low=0.0, low_open=True, high=100.0)
     margin_m = number(edge_margin_m, "edge_margin_m", low=0.0, high=EDGE_SEARCH_RANGE_M / 2)
-    offset = np.asarray(robot.standing_feet_in_base()[leg][:2], dtype=float)
-    xy = base_xy + offset + 0.5 * stance_s * velocity + math.sqrt(height_m / GRAVITY_M_S2) * error
+    yaw = number(base_yaw_rad, "base_yaw_rad", low=-1e3, high=1e3)
+    rate = number(yaw_rate_rad_s, "yaw_rate_rad_s", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
+    offset = rotate(np.asarray(robot.standing_feet_in_base()[leg][:2], dtype=float), yaw + 0.5 * stance_s * rate)
+    travel = BasePath(np.zeros(2), velocity, rate).xy_at(0.5 * stance_s)  # (T/2) v on a straight path
+    xy = base_xy + offset + travel + math.sqrt(height_m / GRAVITY_M_S2) * error
     if margin_m > 0.0:
         xy = away_from_edges(terrain, xy, margin_m)
     return np.array([xy[0], xy[1], float(terrain.height(xy[0], xy[1]))])

@@ -121,7 +121,8 @@ def evaluate_foothold_patch(
     ``problem_fields`` are then not used.
 
     The geometric checks pose the base along the leg's stance. By default it moves on the
-    commanded straight path, its height following the ground under the feet and its pitch the
+    commanded path (straight, or an arc with a yaw rate: ``setup.base_path``) with its heading,
+    its height following the ground under the feet and its pitch the
     way-points' (the reference generator's model). ``stance_base`` gives the planned base instead.
     It maps gait times [s], shape (K,), to base-origin positions, world frame [m], (K, 3), and
     ZYX angles (roll, pitch, yaw) [rad], (K, 3). A closed loop passes its solved CoM trajectory,
@@ -170,7 +171,11 @@ def evaluate_foothold_patch(
         # CoM, and its pitch the planned way-point orientations (the stairs pitch the base).
         heights = [np.mean([setup.foothold_at(k, t)[2] for k in LEGS]) + robot.standing_base_height_m for t in times]
         pitches = np.interp(times, setup.state_times_s, [state.orientation[1] for state in setup.states])
-        pose = {"base_height_m": np.array(heights), "base_pitch": pitches}
+        pose = {
+            "base_positions_w": np.column_stack([setup.base_xy_at(times), heights]),
+            "base_pitch": pitches,
+            "base_yaw": setup.base_yaw_at(times),
+        }
     else:
         positions_w, angles = stance_base(times)
         angles = array(angles, "stance_base angles", (len(times), 3))
