@@ -1,13 +1,15 @@
-"""Randomized stairs crossings: how robust is the closed loop? (``footholds simulate --trials N --randomize``)
+"""Randomized walks: how robust is the closed loop? (``footholds simulate --trials N --randomize``)
 
-Trial ``i`` draws, from seed ``seed + i``, HyQ's ranges scaled to the robot by its leg length
-over HyQ's, ``s``, and its mass ``m`` over HyQ's 86.774 kg (:func:`footholds.robot.robot_defaults`;
-for HyQ these are the numbers below, s = 1):
+A trial walks a gait (any: crawl, trot, pace) over the stairs, crossing them, or over flat
+ground for as long as the stairs crossing takes. Trial ``i`` draws, from seed ``seed + i``,
+HyQ's ranges scaled to the robot by its leg length over HyQ's, ``s``, and its mass ``m`` over
+HyQ's 86.774 kg (:func:`footholds.robot.robot_defaults`; for HyQ these are the numbers below,
+s = 1):
 
 * the friction of the ground, uniform in [0.5, 1.0] (the planner and the controller assume
   0.5, the lowest: the robot does not know the true value);
-* the stairs: step height uniform in [6, 10] cm × s, tread depth 30 cm × s ±20 %, the landing
-  and the first riser where the robot's stairs have them;
+* on the stairs: step height uniform in [6, 10] cm × s, tread depth 30 cm × s ±20 %, the
+  landing and the first riser where the robot's stairs have them;
 * a lateral push on the push body of up to 50 N × (m / 86.774 kg) × √s (either side) for 0.1 s,
   at a random time from 1 s × √s to 2 s × √s before the end: the same velocity change relative
   to the robot's Froude-scaled speed;
@@ -15,7 +17,9 @@ for HyQ these are the numbers below, s = 1):
   0.02 rad/s / √s.
 
 A trial succeeds when the robot crosses the stairs (the CoM :func:`~footholds.closed_loop.metrics.stairs_clear_m`
-past the last riser, HyQ 0.5 m) without falling (:func:`~footholds.closed_loop.metrics.metrics`).
+past the last riser, HyQ 0.5 m), or on flat ground walks the whole time, without falling
+(:func:`~footholds.closed_loop.metrics.metrics`). The time is the stairs crossing's at the gait's
+speed (:func:`crossing_time_s`).
 """
 
 from __future__ import annotations
@@ -28,11 +32,13 @@ import numpy as np
 from ..gait import Gait
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import HYQ_MASS_KG
-from ..terrain.scenarios import STAIRS_START_X_M, StairsTerrain
+from ..terrain.scenarios import STAIRS_START_X_M, FlatTerrain, StairsTerrain
+from ..validation import choice, number
 from .metrics import metrics, stairs_goal_x_m
 from .planner import PlannerSettings
 from .simulate import Disturbances, LoopSettings, run_closed_loop
 
+TRIAL_SCENARIOS = ("stairs", "flat")
 ASSUMED_FRICTION = 0.5
 STATE_NOISE = (0.002, 0.005, 0.01, 0.02)
 """HyQ's state-noise standard deviations: position [m], orientation [rad], linear [m/s] and
@@ -75,24 +81,40 @@ def draw(seed: int, duration_s: float, robot: RobotModel | None = None) -> Trial
     )
 
 
-def crossing_time_s(stairs: StairsTerrain, robot: RobotModel | None = None) -> float:
-    """Simulated time [s] ``robot``'s crawl (None: HyQ's) needs to get the CoM past the stairs from
-    its stairs start, with 5 % margin, in whole gait periods."""
+def crossing_time_s(
+    stairs: StairsTerrain,
+    robot: RobotModel | None = None,
+    gait: Gait | None = None,
+    speed_m_s: float | None = None,
+) -> float:
+    """Simulated time [s] ``robot`` (None: HyQ) needs to get the CoM past the stairs from its
+    stairs start at ``speed_m_s`` [m/s] with ``gait``, with 5 % margin, in whole gait periods.
+    Defaults: the robot's crawl at its crawl speed."""
     if robot is None:
-        start_m, speed_m_s, period_s = STAIRS_START_X_M, _HYQ_CRAWL_M_S, _HYQ_PERIOD_S
+        start_m, speed, period_s = STAIRS_START_X_M, _HYQ_CRAWL_M_S, _HYQ_PERIOD_S
     else:
         defaults = robot_defaults(robot)
-        start_m, speed_m_s, period_s = defaults.stairs_start_x_m, defaults.velocity_m_s, defaults.crawl_period_s
+        start_m, speed, period_s = defaults.stairs_start_x_m, defaults.velocity_m_s, defaults.crawl_period_s
+    if gait is not None:
+        period_s = gait.period_s
+    if speed_m_s is not None:
+        speed = number(speed_m_s, "speed_m_s", low=0.0, low_open=True, high=100.0)
     distance = stairs_goal_x_m(stairs, robot=robot) - start_m
-    return float(np.ceil(distance / speed_m_s * 1.05 / period_s) * period_s)
+    return float(np.ceil(distance / speed * 1.05 / period_s) * period_s)
 
 
-def run_trial(robot: RobotModel, gait: Gait | None, setup: TrialSetup, planner: PlannerSettings) -> dict:
-    """One randomized crossing: its setup and metrics (``gait`` None: the robot's crawl)."""
+def run_trial(
+    robot: RobotModel, gait: Gait | None, setup: TrialSetup, planner: PlannerSettings, scenario: str = "stairs"
+) -> dict:
+    """One randomized walk (``scenario`` "stairs" or "flat"): its setup and metrics (``gait``
+    None: the robot's crawl)."""
+    choice(scenario, "scenario", TRIAL_SCENARIOS)
     defaults = robot_defaults(robot)
     s = defaults.length_scale
+    gait = defaults.gait("crawl") if gait is None else gait
     stairs = defaults.stairs(step_height_m=setup.step_height_m, tread_m=setup.tread_m)
-    duration = crossing_time_s(stairs, robot)
+    duration = crossing_time_s(stairs, robot, gait, _speed(planner, robot))
+    terrain = stairs if scenario == "stairs" else FlatTerrain()
     position, orientation, linear, angular = STATE_NOISE
     disturbances = Disturbances(
         push_force_w=(0.0, setup.push_force_n, 0.0),
@@ -105,26 +127,42 @@ def run_trial(robot: RobotModel, gait: Gait | None, setup: TrialSetup, planner: 
     result = run_closed_loop(
         robot,
         gait,
-        stairs,
+        terrain,
         replace(planner, friction=ASSUMED_FRICTION),
         LoopSettings(duration_s=duration, start_xy_w=(defaults.stairs_start_x_m, 0.0)),
         friction=setup.friction,
         disturbances=disturbances,
     )
-    figures = metrics(result, goal_x_m=stairs_goal_x_m(stairs, robot=robot), duration_s=duration)
+    goal_x_m = stairs_goal_x_m(stairs, robot=robot) if scenario == "stairs" else None
+    figures = metrics(result, goal_x_m=goal_x_m, duration_s=duration)
     return {"setup": asdict(setup), **figures}
 
 
+def _speed(planner: PlannerSettings, robot: RobotModel) -> float:
+    """The forward speed [m/s] of ``planner`` for ``robot`` (its crawl speed when not given)."""
+    return float(np.linalg.norm(planner.for_robot(robot).velocity_w))
+
+
 def run_trials(
-    robot: RobotModel, gait: Gait | None, planner: PlannerSettings, count: int, seed: int = 0, progress=None
+    robot: RobotModel,
+    gait: Gait | None,
+    planner: PlannerSettings,
+    count: int,
+    seed: int = 0,
+    progress=None,
+    scenario: str = "stairs",
 ) -> dict:
-    """``count`` randomized crossings from seeds ``seed .. seed + count - 1``: the success rate,
-    the failures' seeds and every trial's setup and metrics."""
-    stairs = robot_defaults(robot).stairs()
+    """``count`` randomized walks (``scenario`` "stairs" or "flat", module doc) from seeds
+    ``seed .. seed + count - 1``: the success rate, the failures' seeds and every trial's setup
+    and metrics."""
+    choice(scenario, "scenario", TRIAL_SCENARIOS)
+    defaults = robot_defaults(robot)
+    gait = defaults.gait("crawl") if gait is None else gait
+    duration = crossing_time_s(defaults.stairs(), robot, gait, _speed(planner, robot))
     trials = []
     for i in range(count):
-        setup = draw(seed + i, crossing_time_s(stairs, robot), robot)
-        trials.append(run_trial(robot, gait, setup, planner))
+        setup = draw(seed + i, duration, robot)
+        trials.append(run_trial(robot, gait, setup, planner, scenario))
         if progress is not None:
             progress(i + 1, count, trials[-1]["success"])
     failed = [t["setup"]["seed"] for t in trials if not t["success"]]

@@ -4,8 +4,10 @@ import math
 
 import pytest
 
+from footholds import ProblemError
+from footholds.closed_loop import PlannerSettings
 from footholds.closed_loop.metrics import stairs_clear_m, stairs_goal_x_m
-from footholds.closed_loop.trials import crossing_time_s, draw
+from footholds.closed_loop.trials import crossing_time_s, draw, run_trials
 from footholds.robot import load, robot_defaults
 from footholds.terrain import StairsTerrain
 
@@ -47,3 +49,19 @@ def test_the_stairs_goal_is_a_robot_length_past_the_last_riser(robot):
     pytest.importorskip("example_robot_data")
     solo = load("solo12")
     assert stairs_clear_m(solo) == pytest.approx(0.5 * robot_defaults(solo).length_scale, abs=1e-3)
+
+
+def test_a_faster_gait_gets_the_time_its_speed_needs_in_whole_periods(robot):
+    stairs = StairsTerrain()
+    trot = robot_defaults(robot).gait("trot")
+    time_s = crossing_time_s(stairs, robot, trot, 0.3)
+    distance_m = stairs_goal_x_m(stairs, robot=robot) - robot_defaults(robot).stairs_start_x_m
+    assert time_s / trot.period_s == pytest.approx(round(time_s / trot.period_s))
+    assert distance_m / 0.3 * 1.05 <= time_s < distance_m / 0.3 * 1.05 + trot.period_s
+    assert crossing_time_s(stairs, robot, robot_defaults(robot).gait("crawl"), 0.05) == 48.0
+
+
+def test_an_unknown_trial_scenario_is_named(robot):
+    with pytest.raises(ProblemError) as error:
+        run_trials(robot, None, PlannerSettings(), 1, scenario="gap")
+    assert error.value.field == "scenario"
