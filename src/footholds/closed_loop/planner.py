@@ -39,7 +39,7 @@ from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
 from ..planning import plan_setup
-from ..planning.path import BasePath, rotate
+from ..planning.path import BasePath, CommandSchedule
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
 from ..selection.dynamic import with_foothold
@@ -67,6 +67,10 @@ class PlannerSettings:
             (``robot_defaults(robot).velocity_m_s`` along x, HyQ 0.05 m/s).
         yaw_rate_rad_s: Commanded yaw rate [rad/s]: the heading turns from 0 at gait time 0
             and the velocity with it (:meth:`StepPlanner.base_path`).
+        commands: Velocity steps and turns instead: (t [s], vx, vy [m/s] in the heading frame,
+            yaw rate [rad/s]) rows by increasing time, the first at gait time 0
+            (:class:`~footholds.planning.path.CommandSchedule`); ``velocity_w`` and
+            ``yaw_rate_rad_s`` are then not used.
         reference_subhorizons: Sub-horizons solved for the reference (2: the CSH of the
             coming swing and the next one).
         patch_cells, patch_resolution_m: The foothold patch; None: the robot's
@@ -86,6 +90,7 @@ class PlannerSettings:
     angular_bound_nm: float | None = None
     velocity_w: tuple[float, float] | None = None
     yaw_rate_rad_s: float = 0.0
+    commands: tuple[tuple[float, float, float, float], ...] | None = None
     reference_subhorizons: int = 2
     patch_cells: int | None = None
     patch_resolution_m: float | None = None
@@ -172,26 +177,23 @@ class StepPlanner:
     ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
         self.settings = (settings or PlannerSettings()).for_robot(robot)
+        self._path = self.base_path(np.zeros(2))  # re-anchored at each step's base position
 
-    def base_path(self, start_xy_w) -> BasePath:
+    def base_path(self, start_xy_w) -> BasePath | CommandSchedule:
         """The commanded base motion from ``start_xy_w`` [m] at gait time 0, heading 0: the
-        settings' velocity turning at their yaw rate (a straight line without one)."""
-        return BasePath(np.asarray(start_xy_w, dtype=float), self.settings.velocity_w, self.settings.yaw_rate_rad_s)
+        settings' commands, or their velocity turning at their yaw rate (a straight line
+        without one)."""
+        s = self.settings
+        if s.commands is not None:
+            return CommandSchedule.of(s.commands, start_xy_w)
+        return BasePath(np.asarray(start_xy_w, dtype=float), s.velocity_w, s.yaw_rate_rad_s)
 
-    def plan(
-        self,
-        t0_s: float,
-        base_xy_w,
-        feet_w: dict[str, np.ndarray],
-        start: BoundaryState,
-        base_yaw_rad: float | None = None,
-    ) -> StepPlan:
+    def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
         """One step from gait time ``t0_s``: the base at ``base_xy_w`` (on the commanded path,
-        :meth:`base_path`) with heading ``base_yaw_rad`` (default: the yaw rate times ``t0_s``),
-        the feet on ``feet_w`` (contact points of the legs in stance), the CoM state ``start``."""
+        :meth:`base_path`, with its heading then), the feet on ``feet_w`` (contact points of the
+        legs in stance), the CoM state ``start``."""
         began = time.perf_counter()
         s = self.settings
-        yaw = s.yaw_rate_rad_s * t0_s if base_yaw_rad is None else float(base_yaw_rad)
         fields = dict(
             angular=s.angular,
             angular_bound_nm=s.angular_bound_nm,
@@ -202,14 +204,12 @@ class StepPlanner:
             self.robot,
             self.gait,
             self.terrain,
-            velocity_w=rotate(s.velocity_w, yaw),
             cycles=1,
             start_base_xy=base_xy_w,
             t_start_s=t0_s,
             initial_footholds=feet_w,
             initial_state=start,
-            yaw_rate_rad_s=s.yaw_rate_rad_s,
-            start_base_yaw_rad=yaw,
+            base_path=self._path,
             **fields,
         )
         legs = next_swing_legs(self.gait, t0_s)

@@ -12,6 +12,15 @@ from .horizon import (
     support_centre,
     swinging_legs,
 )
-from .path import BasePath
+from .path import BasePath, CommandSchedule
 
-__all__ = ["BasePath", "FootholdEvent", "PlanSetup", "plan_problem", "plan_setup", "support_centre", "swinging_legs"]
+__all__ = [
+    "BasePath",
+    "CommandSchedule",
+    "FootholdEvent",
+    "PlanSetup",
+    "plan_problem",
+    "plan_setup",
+    "support_centre",
+    "swinging_legs",
+]

@@ -7,7 +7,8 @@ desired states x_d. Here:
 
 * the base moves at the commanded velocity, b_xy(t) = b_xy(t_start) + v (t - t_start), yaw 0;
   with a yaw rate ω the heading turns, ψ(t) = ψ_start + ω (t - t_start), the velocity turns with
-  it and the base follows an arc (:class:`~footholds.planning.path.BasePath`);
+  it and the base follows an arc (:class:`~footholds.planning.path.BasePath`); a
+  :class:`~footholds.planning.path.CommandSchedule` steps the velocity and the yaw rate;
 * the footholds at t_start are the standing ones under the base; each leg's foothold changes
   at its touch-down to :func:`footholds.planning.nominal.reference_foothold` (base at touch-down,
   stance duration duty_factor * period, the heading's turn over the stance);
@@ -43,7 +44,7 @@ from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .nominal import planar, reference_foothold
-from .path import BasePath, rotate
+from .path import BasePath, CommandSchedule, rotate
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100
@@ -83,7 +84,7 @@ class PlanSetup:
     states: tuple[BoundaryState, ...]
     base_velocity_w: np.ndarray
     start_base_xy: np.ndarray
-    base_path: BasePath
+    base_path: BasePath | CommandSchedule
 
     def base_xy_at(self, t_s: float) -> np.ndarray:
         """The planned base position, world xy [m], at gait time ``t_s`` [s]."""
@@ -130,6 +131,7 @@ def plan_setup(
     initial_state: BoundaryState | None = None,
     yaw_rate_rad_s: float = 0.0,
     start_base_yaw_rad: float = 0.0,
+    base_path: BasePath | CommandSchedule | None = None,
     **problem_fields,
 ) -> PlanSetup:
     """The horizon of ``cycles`` gait periods from ``t_start_s``, as a problem and its setup.
@@ -166,6 +168,10 @@ def plan_setup(
         yaw_rate_rad_s: Commanded yaw rate [rad/s]: the heading turns from
             ``start_base_yaw_rad`` and ``velocity_w`` (its value at t_start) turns with it.
         start_base_yaw_rad: Heading [rad] at t_start.
+        base_path: The commanded motion as a path (a :class:`~footholds.planning.path.BasePath`
+            or a :class:`~footholds.planning.path.CommandSchedule` of velocity steps and turns),
+            taken from t_start on at ``start_base_xy``; it replaces ``velocity_w``,
+            ``yaw_rate_rad_s`` and ``start_base_yaw_rad``.
         **problem_fields: Any other TransitionProblem field (angular, boundary, name, ...).
     """
     _check_types(robot, gait, terrain)
@@ -191,7 +197,13 @@ def plan_setup(
         if not isinstance(value, bool):
             raise ProblemError(flag, f"must be True or False, got {value!r}")
 
-    path = BasePath(start_xy, velocity, yaw_rate_rad_s, t0, start_base_yaw_rad)
+    if base_path is None:
+        path = BasePath(start_xy, velocity, yaw_rate_rad_s, t0, start_base_yaw_rad)
+    elif isinstance(base_path, (BasePath, CommandSchedule)):
+        path = base_path.advanced(t0, start_xy)
+        velocity = np.array(path.velocity_at(t0))
+    else:
+        raise ProblemError("base_path", f"must be a BasePath or a CommandSchedule, got {type(base_path).__name__}")
 
     subs = gait.subhorizons(t0, cycles * gait.period_s)
     if any(not phase.stance for sub in subs for phase in sub.phases):
@@ -279,7 +291,7 @@ def _initial_footholds(value) -> dict[str, np.ndarray]:
 
 
 def _plan_footholds(
-    robot, gait, terrain, path: BasePath, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
+    robot, gait, terrain, path, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
 ) -> list[FootholdEvent]:
     """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
 
@@ -296,7 +308,7 @@ def _plan_footholds(
         elif steady_state and leg in previous and gait.in_stance(leg, t0):
             p = _frg(robot, leg, path, previous[leg], stance_s, terrain, edge_margin_m)
         else:
-            p = _on_ground(terrain, path.xy_at(t0) + rotate(feet_in_base[leg][:2], path.start_yaw_rad))
+            p = _on_ground(terrain, path.xy_at(t0) + rotate(feet_in_base[leg][:2], float(path.yaw_at(t0))))
         p.setflags(write=False)
         footholds.append(FootholdEvent(leg, t0, p))
     for switch in gait.switches(t0, horizon_s):
@@ -307,7 +319,7 @@ def _plan_footholds(
     return footholds
 
 
-def _frg(robot, leg, path: BasePath, t_s, stance_s, terrain, edge_margin_m) -> np.ndarray:
+def _frg(robot, leg, path, t_s, stance_s, terrain, edge_margin_m) -> np.ndarray:
     """The FRG foothold of ``leg`` touching down at gait time ``t_s`` on ``path``."""
     return reference_foothold(
         robot,
@@ -318,11 +330,11 @@ def _frg(robot, leg, path: BasePath, t_s, stance_s, terrain, edge_margin_m) -> n
         terrain,
         edge_margin_m=edge_margin_m,
         base_yaw_rad=float(path.yaw_at(t_s)),
-        yaw_rate_rad_s=path.yaw_rate_rad_s,
+        yaw_rate_rad_s=path.yaw_rate_at(t_s),
     )
 
 
-def _desired_states(robot, subs, times, timeline, path: BasePath, sway, start_from_rest) -> list[BoundaryState]:
+def _desired_states(robot, subs, times, timeline, path, sway, start_from_rest) -> list[BoundaryState]:
     """The user-defined states x_d at ``times`` (t_start, the junctions, the end); module doc."""
     swings = [swinging_legs(s) for s in subs]
     # The horizon is whole periods: the swing before t_start is the last one, shifted.
@@ -349,7 +361,7 @@ def _desired_states(robot, subs, times, timeline, path: BasePath, sway, start_fr
                 com=com[i],
                 com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
                 orientation=[0.0, pitch[i], float(path.yaw_at(t))],
-                orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0 if still else path.yaw_rate_rad_s],
+                orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0 if still else path.yaw_rate_at(t)],
             )
         )
     return states

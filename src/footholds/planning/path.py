@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..errors import ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 
 MAX_YAW_RATE_RAD_S = 10.0
@@ -67,11 +68,88 @@ class BasePath:
         """Commanded velocity, world xy [m/s], at gait time ``t_s`` [s]."""
         return rotate(self.velocity_w, self.yaw_rate_rad_s * (float(t_s) - self.start_time_s))
 
-    def advanced(self, t_s: float) -> BasePath:
-        """The same command from gait time ``t_s`` on: its position, velocity and heading then."""
-        return BasePath(
-            self.xy_at(t_s), self.velocity_at(t_s), self.yaw_rate_rad_s, float(t_s), float(self.yaw_at(t_s))
-        )
+    def yaw_rate_at(self, t_s: float) -> float:
+        """Commanded yaw rate [rad/s] at gait time ``t_s`` [s] (constant)."""
+        return self.yaw_rate_rad_s
+
+    def advanced(self, t_s: float, xy_w: npt.ArrayLike | None = None) -> BasePath:
+        """The same command from gait time ``t_s`` on: its velocity and heading then, from its
+        position then (or from ``xy_w`` [m])."""
+        start = self.xy_at(t_s) if xy_w is None else xy_w
+        return BasePath(start, self.velocity_at(t_s), self.yaw_rate_rad_s, float(t_s), float(self.yaw_at(t_s)))
+
+
+Command = tuple[float, float, float, float]
+"""A command from a gait time on: (t [s], forward vx [m/s], lateral vy [m/s] in the heading
+frame, yaw rate [rad/s])."""
+
+
+@dataclass(frozen=True, eq=False)
+class CommandSchedule:
+    """Commands that change at given times (velocity steps, a turn that starts and stops).
+
+    Segment k is the :class:`BasePath` of command k from its time on: its velocity is command
+    k's heading-frame velocity turned to the heading then, and it starts where segment k − 1
+    is at that time, so position and heading are continuous and the velocity steps. Before the
+    first command's time the first segment extends backwards.
+
+    Attributes:
+        segments: One :class:`BasePath` per command, by start time.
+    """
+
+    segments: tuple[BasePath, ...]
+
+    @classmethod
+    def of(cls, commands, start_xy_w: npt.ArrayLike = (0.0, 0.0), start_yaw_rad: float = 0.0) -> CommandSchedule:
+        """The schedule of ``commands`` (:data:`Command` rows by increasing time) from
+        ``start_xy_w`` [m] and heading ``start_yaw_rad`` [rad] at the first command's time."""
+        count = len(commands) if isinstance(commands, (list, tuple, np.ndarray)) else 0
+        if count == 0:
+            raise ProblemError("commands", f"must be rows of (t [s], vx, vy [m/s], yaw rate [rad/s]), got {commands!r}")
+        rows = array(commands, "commands", (count, 4), max_abs=1e6)
+        if np.any(np.diff(rows[:, 0]) <= 0.0):
+            raise ProblemError("commands", f"times must increase, got {rows[:, 0].tolist()}")
+        segments: list[BasePath] = []
+        xy, yaw = np.asarray(start_xy_w, dtype=float), float(start_yaw_rad)
+        for t_s, vx, vy, rate in rows:
+            if segments:
+                xy, yaw = segments[-1].xy_at(t_s), float(segments[-1].yaw_at(t_s))
+            segments.append(BasePath(xy, rotate((vx, vy), yaw), rate, t_s, yaw))
+        return cls(tuple(segments))
+
+    def _at(self, t_s: float) -> BasePath:
+        starts = [segment.start_time_s for segment in self.segments]
+        return self.segments[max(int(np.searchsorted(starts, float(t_s), side="right")) - 1, 0)]
+
+    def xy_at(self, t_s: npt.ArrayLike) -> np.ndarray:
+        """Base position, world xy [m], at gait time(s) ``t_s`` [s]."""
+        times = np.asarray(t_s, dtype=float)
+        return np.array([self._at(t).xy_at(t) for t in times.ravel()]).reshape(times.shape + (2,))
+
+    def yaw_at(self, t_s: npt.ArrayLike) -> np.ndarray | float:
+        """Heading [rad] at gait time(s) ``t_s`` [s]."""
+        times = np.asarray(t_s, dtype=float)
+        yaws = np.array([self._at(t).yaw_at(t) for t in times.ravel()]).reshape(times.shape)
+        return float(yaws) if times.ndim == 0 else yaws
+
+    def velocity_at(self, t_s: float) -> np.ndarray:
+        """Commanded velocity, world xy [m/s], at gait time ``t_s`` [s]."""
+        return self._at(t_s).velocity_at(t_s)
+
+    def yaw_rate_at(self, t_s: float) -> float:
+        """Commanded yaw rate [rad/s] at gait time ``t_s`` [s]."""
+        return self._at(t_s).yaw_rate_rad_s
+
+    def advanced(self, t_s: float, xy_w: npt.ArrayLike | None = None) -> CommandSchedule:
+        """The commands from gait time ``t_s`` on, from their position then (or ``xy_w`` [m])."""
+        offset = np.zeros(2) if xy_w is None else np.asarray(xy_w, dtype=float) - self.xy_at(t_s)
+        first = self._at(t_s).advanced(t_s, self.xy_at(t_s) + offset)
+        later = [
+            BasePath(s.start_xy_w + offset, s.velocity_w, s.yaw_rate_rad_s, s.start_time_s, s.start_yaw_rad)
+            for s in self.segments
+            if s.start_time_s > t_s
+        ]
+        return CommandSchedule((first, *later))
 
 
 def rotate(xy: npt.ArrayLike, angle_rad: float) -> np.ndarray:

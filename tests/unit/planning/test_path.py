@@ -9,7 +9,7 @@ from footholds import ProblemError
 from footholds.gait import trot
 from footholds.planning import plan_setup
 from footholds.planning.nominal import reference_foothold
-from footholds.planning.path import BasePath
+from footholds.planning.path import BasePath, CommandSchedule
 from footholds.terrain import FlatTerrain
 
 
@@ -70,3 +70,41 @@ def test_a_turning_trot_plans_its_way_points_on_the_heading(robot):
     base_w = setup.base_xy_at(last.touch_down_time_s)
     heading = math.atan2(*(last.foothold_w[:2] - base_w)[::-1])
     assert heading > math.atan2(robot.standing_feet_in_base()["LF"][1], robot.standing_feet_in_base()["LF"][0])
+
+
+def test_velocity_steps_keep_the_path_continuous_and_step_the_velocity():
+    steps = CommandSchedule.of([(0.0, 0.0, 0.0, 0.0), (2.0, 0.4, 0.0, 0.0), (6.0, 0.0, 0.0, 0.0)], (0.5, 0.0))
+    np.testing.assert_allclose(
+        steps.xy_at([1.0, 2.0, 4.0, 6.0, 8.0]), [[0.5, 0], [0.5, 0], [1.3, 0], [2.1, 0], [2.1, 0]]
+    )
+    assert [steps.velocity_at(t)[0] for t in (1.0, 3.0, 7.0)] == [0.0, 0.4, 0.0]
+
+
+def test_a_turn_that_starts_later_keeps_the_heading_continuous():
+    turn = CommandSchedule.of([(0.0, 0.2, 0.0, 0.0), (1.0, 0.2, 0.0, 0.5), (3.0, 0.2, 0.0, 0.0)])
+    assert turn.yaw_at(1.0) == 0.0 and turn.yaw_at(2.0) == pytest.approx(0.5) and turn.yaw_at(5.0) == pytest.approx(1.0)
+    np.testing.assert_allclose(turn.velocity_at(4.0), 0.2 * np.array([math.cos(1.0), math.sin(1.0)]))  # forward, turned
+    before, after = turn.xy_at(3.0 - 1e-9), turn.xy_at(3.0 + 1e-9)
+    np.testing.assert_allclose(before, after, atol=1e-9)
+    moved = turn.advanced(2.0, (5.0, 5.0))
+    np.testing.assert_allclose(moved.xy_at(4.0) - moved.xy_at(2.0), turn.xy_at(4.0) - turn.xy_at(2.0), atol=1e-12)
+
+
+@pytest.mark.parametrize("commands", [[], [(0.0, 0.1, 0.0)], [(1.0, 0.1, 0.0, 0.0), (1.0, 0.2, 0.0, 0.0)], "fast"])
+def test_bad_commands_are_named(commands):
+    with pytest.raises(ProblemError) as error:
+        CommandSchedule.of(commands)
+    assert error.value.field == "commands"
+
+
+def test_a_velocity_step_reaches_the_way_points_of_a_plan(robot):
+    steps = CommandSchedule.of([(0.0, 0.0, 0.0, 0.0), (0.6, 0.3, 0.0, 0.0)])
+    setup = plan_setup(robot, trot(), FlatTerrain(), base_path=steps, cycles=3)
+    speeds = [state.com_vel[0] for state in setup.states]
+    times = setup.state_times_s
+    assert all(v == 0.0 for v, t in zip(speeds, times) if t < 0.6) and all(
+        v == 0.3 for v, t in zip(speeds, times) if t >= 0.6
+    )
+    with pytest.raises(ProblemError) as error:
+        plan_setup(robot, trot(), FlatTerrain(), base_path=(0.3, 0.0))
+    assert error.value.field == "base_path"
