@@ -322,8 +322,8 @@ class QuadrupedSim:
                     ]
                 )
             ),
-            joint_pos=qpos[self._qpos_index],
-            joint_vel=qvel[self._qvel_index],
+            joint_pos=read_only(qpos[self._qpos_index]),
+            joint_vel=read_only(qvel[self._qvel_index]),
             com_w=com[:3],
             com_vel_w=com[3:],
             foot_pos_w=MappingProxyType(dict(zip(LEG_NAMES, feet))),

@@ -1,4 +1,5 @@
-"""HyQ in MuJoCo, stepped: world-frame state, a settled stance, contacts, torque limits and pushes."""
+"""HyQ in MuJoCo, stepped: world-frame state, a settled stance, contacts, torque limits and pushes;
+a read-only state whose foot forces are MuJoCo's contact forces."""
 
 import mujoco
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from footholds.feasibility.model.dynamics import rotation_zyx
 from footholds.robot import LEG_NAMES
 from footholds.sim import HyqSim
+from footholds.sim.model import foot_geom_name
 from footholds.terrain import scenario
 from helpers import random_configuration
 
@@ -117,3 +119,27 @@ def test_a_push_adds_its_impulse_to_the_momentum(robot):
     # One physics step more or less of push would be 2 % off.
     np.testing.assert_allclose(sim.state().com_vel_w, force_w * duration_s / mass_kg, rtol=1e-3)
     assert np.all(sim.data.xfrc_applied == 0.0)
+
+
+def test_a_stepped_state_is_read_only_and_its_foot_forces_are_mujocos_contact_forces(robot, flat_sim):
+    flat_sim.reset((0.0, 0.0, robot.standing_base_height_m + 0.005))
+    q0 = np.concatenate([robot.legs[leg].standing_joints_rad for leg in LEG_NAMES])
+    state = pd_to_standing(flat_sim, q0, 0.3)
+    vectors = [value for value in vars(state).values() if isinstance(value, np.ndarray)]
+    vectors += [*state.foot_pos_w.values(), *state.foot_force_w.values()]
+    assert len(vectors) == 9 + 8 and not any(vector.flags.writeable for vector in vectors)
+    m, d = flat_sim.model, flat_sim.data
+    feet = {m.geom(foot_geom_name(leg)).id: leg for leg in LEG_NAMES}
+    expected, wrench = {leg: np.zeros(3) for leg in LEG_NAMES}, np.zeros(6)
+    for i in range(d.ncon):
+        geom1, geom2 = d.contact[i].geom
+        if geom1 in feet or geom2 in feet:
+            mujoco.mj_contactForce(m, d, i, wrench)
+            on_geom2 = d.contact[i].frame.reshape(3, 3).T @ wrench[:3]  # the force geom1 exerts on geom2
+            if geom2 in feet:
+                expected[feet[geom2]] += on_geom2
+            else:
+                expected[feet[geom1]] -= on_geom2
+    assert all(state.foot_contact.values())
+    for leg in LEG_NAMES:
+        np.testing.assert_allclose(state.foot_force_w[leg], expected[leg], rtol=1e-12, atol=1e-9)
