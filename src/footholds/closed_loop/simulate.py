@@ -142,7 +142,8 @@ class LoopTiming:
         state_s: Reading the simulator's state and converting it to pinocchio's ``(q, v)``
             (:meth:`QuadrupedSim.state`, :meth:`QuadrupedSim.pinocchio_state`, state noise).
         planner_s: Re-planning at the sub-horizon boundaries (:class:`StepPlanner`).
-        references_s: Evaluating the plan's CoM and orientation references and the stance flags.
+        references_s: Evaluating the plan's CoM and orientation references (the stance flags of
+            every step are tabulated before the loop).
         swing_s: The swing legs: their trajectories (lift-off to foothold) and, inside the
             whole-body controller, their inverse kinematics and joint impedance.
         controller_s: The rest of the whole-body controller: rigid-body terms, desired wrench,
