@@ -164,7 +164,8 @@ def _checked(problem: ForceProblem, z: np.ndarray | None, solver: str, elapsed: 
     """The solution of a backend's answer ``z`` (None: none found), re-checked against G z <= h."""
     if z is None or not np.isfinite(z).all():
         return ForceSolution(Status.NOT_SOLVED, None, solver, elapsed)
-    if (problem.G @ z - problem.h).max() > FEASIBILITY_TOL:  # G has rows: k >= 1 feet
+    violation = problem.G @ z - problem.h
+    if violation.size and violation.max() > FEASIBILITY_TOL:
         return ForceSolution("inaccurate", None, solver, elapsed)
     return ForceSolution(Status.OPTIMAL, z.reshape(-1, 3) * problem.force_scale_n, solver, elapsed)
 
