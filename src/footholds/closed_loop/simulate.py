@@ -6,8 +6,9 @@ boundaries the controller runs every ``control_period_s`` with
 
 * the stance legs of the gait schedule, their forces from the WBC's QP tracking the plan's CoM
   and orientation references (feedback + feed-forward);
-* the swing leg following a swing trajectory from where it lifted off to the chosen foothold
-  (clearance over the terrain under the way), through inverse kinematics and joint impedance.
+* the swing legs (one in a crawl, a pair in a trot or a pace), each following a swing
+  trajectory from where it lifted off to the foothold the plan chose for it (clearance over the
+  terrain under the way), through inverse kinematics and joint impedance.
 
 The log holds the references and the measured state at every control step; the metrics are
 computed from it (:mod:`footholds.closed_loop.metrics`).
@@ -340,9 +341,9 @@ def _replan(
         if plan is not None and plan.reference is not None
         else BoundaryState(com=np.asarray(com_w))
     )
-    # The base path of the plans: start + v t. (The measured base sways with the CoM; re-planning
-    # from it would walk the footholds sideways step after step.)
-    base_xy = start_xy_w + np.asarray(steps.settings.velocity_w) * t0_s
+    # The base path of the commands (start + v t without a yaw rate). (The measured base sways
+    # with the CoM; re-planning from it would walk the footholds sideways step after step.)
+    base_xy = steps.base_path(start_xy_w).xy_at(t0_s)
     stance = {leg: p for leg, p in feet_w.items() if steps.gait.in_stance(leg, t0_s)}
     return steps.plan(t0_s, base_xy, stance, start)
 
@@ -366,9 +367,7 @@ class _SwingLegs:
             if leg not in self.curves:  # lift-off
                 lift = np.array([0.0, 0.0, self.radius])  # contact point -> foot centre
                 contact_w = np.asarray(state.foot_pos_w[leg], dtype=float) - lift
-                landing = next(
-                    (p.foothold_w for p in reversed(plans) if p.leg == leg and p.foothold_w is not None), None
-                )
+                landing = next((p.footholds_w[leg] for p in reversed(plans) if leg in p.footholds_w), None)
                 goal = contact_w if landing is None else np.asarray(landing)
                 duration = _swing_end(self.gait, leg, t_s) - t_s
                 self.curves[leg] = (
