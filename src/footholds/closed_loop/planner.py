@@ -33,9 +33,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.model.dynamics import rotation_zyx
 from ..feasibility.problem import BoundaryState
+from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..gait import Gait
 from ..legs import LEGS
 from ..planning import plan_setup
@@ -48,6 +50,11 @@ from ..selection.joint import select_jointly
 from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import Terrain
 from .reference import PlanReference
+
+PLANNER_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR)
+"""The planner's convex solves: PIQP's regularization floored at 1e-8, which settles a trot's and
+a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.ConvexOptions`);
+the planner needs verdicts and references, not an NLP's starting point."""
 
 SHIN_CLEARANCE_M = 0.05
 """HyQ's shin clearance [m] in the closed loop's geometric check (the patch command's 3 cm is the
@@ -229,10 +236,11 @@ class StepPlanner:
                     formulation="convex",
                     geometric=s.geometric,
                     stance_base=stance_base,
+                    convex_options=PLANNER_CONVEX,
                 )
                 for leg in legs
             }
-            joint = select_jointly(setup.problem, patches)
+            joint = select_jointly(setup.problem, patches, convex_options=PLANNER_CONVEX)
             verified, rejected = joint.verified, joint.rejected
             swings = tuple(
                 SwingStep(leg, patch.nominal_w, joint.footholds_w[leg], patch.touch_down_time_s)
@@ -243,7 +251,7 @@ class StepPlanner:
         horizon = problem.subhorizon_slice(0, min(s.reference_subhorizons, problem.n_subhorizons))
         result, fallback = self._solve(horizon), False
         if not result.feasible:
-            result, fallback = solve_convex(horizon.replace(angular="tracked")), True
+            result, fallback = solve_convex(horizon.replace(angular="tracked"), PLANNER_CONVEX), True
         reference = PlanReference.from_result(result, horizon, t0_s) if result.feasible else None
         first = swings[0] if swings else None
         return StepPlan(
@@ -267,7 +275,7 @@ class StepPlanner:
         :data:`~footholds.selection.pipeline.StanceBase`): the CoM trajectory less the CoM's
         offset in the base, with the designed orientation; held after the cycle's end. None
         (the reference generator's straight path) when that cycle is infeasible."""
-        result = solve_convex(setup.problem)
+        result = solve_convex(setup.problem, PLANNER_CONVEX)
         if not result.feasible:
             return None
         reference = PlanReference.from_result(result, setup.problem, setup.state_times_s[0])
@@ -288,7 +296,7 @@ class StepPlanner:
             )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
             return solve_nonlinear(horizon)
-        return solve_convex(horizon)
+        return solve_convex(horizon, PLANNER_CONVEX)
 
 
 def next_swing_legs(gait: Gait, t0_s: float) -> tuple[str, ...]:

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.candidates.evaluator import CandidateEvaluator
+from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import TransitionProblem
 from ..feasibility.verify import verify
@@ -331,9 +332,11 @@ def search_nearest_first(
     *,
     formulation: str = "convex",
     normals_w: np.ndarray | None = None,
+    convex_options: ConvexOptions | None = None,
 ):
     """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
-    normals as for :func:`evaluate_patch`.
+    normals as for :func:`evaluate_patch`; ``convex_options`` for the full solve of each chosen
+    cell (the straightforward path).
 
     Returns:
         (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
@@ -350,7 +353,9 @@ def search_nearest_first(
         members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
         if len(members) == 1:  # (the nominal cell, typically) solved in full and verified at once
             index = members[0]
-            result, report = _solve_and_verify(local, leg, nominal, cells[index], formulation, normals[index])
+            result, report = _solve_and_verify(
+                local, leg, nominal, cells[index], formulation, normals[index], convex_options
+            )
             ok = report is not None and report.ok
             evaluated[index], feasible[index], cost[index] = True, ok, result.cost if ok else np.nan
             elapsed += time.perf_counter() - start
@@ -366,24 +371,30 @@ def search_nearest_first(
         elapsed += time.perf_counter() - start
         if feasible.any():
             maps = DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed)
-            index, maps, report = confirm_selection(problem, leg, nominal, cells, safe, maps, "closest", normals_w)
+            index, maps, report = confirm_selection(
+                problem, leg, nominal, cells, safe, maps, "closest", normals_w, convex_options
+            )
             if index is not None:
                 return index, maps, report
             feasible, cost = maps.feasible.copy(), maps.cost.copy()  # the ring failed the re-check
     return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
 
 
-def _solve_and_verify(local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str, normal_w=None):
+def _solve_and_verify(
+    local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str, normal_w=None, convex_options=None
+):
     """The cell's problem solved and re-checked (:func:`solve_and_verify`)."""
-    return solve_and_verify(with_foothold(local, leg, nominal_w, cell_w, normal_w), formulation)
+    return solve_and_verify(with_foothold(local, leg, nominal_w, cell_w, normal_w), formulation, convex_options)
 
 
-def solve_and_verify(problem: TransitionProblem, formulation: str = "convex"):
-    """``problem`` solved by the straightforward path of ``formulation`` and, if feasible,
-    re-checked by :func:`~footholds.feasibility.verify.verify` (at dense times too in the
-    continuous constraint mode): (result, verification or None)."""
+def solve_and_verify(
+    problem: TransitionProblem, formulation: str = "convex", convex_options: ConvexOptions | None = None
+):
+    """``problem`` solved by the straightforward path of ``formulation`` (convex: with
+    ``convex_options``) and, if feasible, re-checked by :func:`~footholds.feasibility.verify.verify`
+    (at dense times too in the continuous constraint mode): (result, verification or None)."""
     if formulation == "convex":
-        result = solve_convex(problem)
+        result = solve_convex(problem, convex_options)
     else:
         from ..feasibility.nonlinear.solve import (
             solve_nonlinear,
@@ -404,9 +415,11 @@ def confirm_selection(
     dynamic: DynamicMaps,
     rule: str = "closest",
     normals_w: np.ndarray | None = None,
+    convex_options: ConvexOptions | None = None,
 ):
     """Select by ``rule``, then solve the chosen cell's problem in full and re-check it
-    (on its terrain normal, ``normals_w`` as for :func:`evaluate_patch`).
+    (on its terrain normal, ``normals_w`` as for :func:`evaluate_patch`; convex with
+    ``convex_options``).
 
     The chosen cell's sub-horizons (``dynamic.subhorizons`` of ``problem``) are solved by the
     straightforward path of the formulation (``solve_convex`` / ``solve_nonlinear``) and the
@@ -422,7 +435,7 @@ def confirm_selection(
     normals = _cell_normals(normals_w, np.asarray(cells_w, dtype=float))
     while (index := select_foothold(cells_w, safe, dynamic, nominal_w, rule)) is not None:
         cell = np.asarray(cells_w)[index]
-        _, report = _solve_and_verify(local, leg, nominal_w, cell, dynamic.formulation, normals[index])
+        _, report = _solve_and_verify(local, leg, nominal_w, cell, dynamic.formulation, normals[index], convex_options)
         if report is not None and report.ok:
             return index, dynamic, report
         feasible, cost = dynamic.feasible.copy(), dynamic.cost.copy()

@@ -19,6 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ProblemError
+from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.problem import TransitionProblem
 from ..feasibility.verify import VerificationReport
 from ..validation import number
@@ -62,9 +63,10 @@ def select_jointly(
     *,
     formulation: str = "convex",
     max_combinations: int = MAX_COMBINATIONS,
+    convex_options: ConvexOptions | None = None,
 ) -> JointSelection:
     """The footholds of the legs of ``patches`` (each leg's patch, evaluated on ``problem``'s
-    nominal footholds), solved and verified together (module doc).
+    nominal footholds), solved and verified together (module doc; convex with ``convex_options``).
 
     Raises:
         ProblemError: no patches, a patch of another leg than its key, or a bad ``max_combinations``.
@@ -97,7 +99,7 @@ def select_jointly(
         solve = span if any(ranks) else _shared(off_nominal)
         if not solve:  # every sub-horizon is one a leg's own patch verified
             return JointSelection(_frozen(footholds), True, None, tried, tried - 1, span, solve)
-        _, report = solve_and_verify(moved.subhorizon_slice(solve.start, solve.stop), formulation)
+        _, report = solve_and_verify(moved.subhorizon_slice(solve.start, solve.stop), formulation, convex_options)
         if report is not None and report.ok:
             return JointSelection(_frozen(footholds), True, report, tried, tried - 1, span, solve)
     return JointSelection(_frozen(own), False, None, len(combinations), len(combinations), span)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ProblemError
+from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..legs import LEGS
@@ -109,6 +110,7 @@ def evaluate_foothold_patch(
     workers: int = 1,
     setup: PlanSetup | None = None,
     stance_base: StanceBase | None = None,
+    convex_options: ConvexOptions | None = None,
     **problem_fields,
 ) -> FootholdPatch:
     """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
@@ -127,6 +129,9 @@ def evaluate_foothold_patch(
     It maps gait times [s], shape (K,), to base-origin positions, world frame [m], (K, 3), and
     ZYX angles (roll, pitch, yaw) [rad], (K, 3). A closed loop passes its solved CoM trajectory,
     which sways over the support polygons.
+
+    ``convex_options`` (:class:`~footholds.feasibility.convex.options.ConvexOptions`) solve the
+    chosen cell in full (the straightforward path; default ``ConvexOptions()``).
 
     Defaults come from the robot (:func:`footholds.robot.robot_defaults`; HyQ's are the paper's):
     ``cells`` and ``resolution_m`` its patch (HyQ 15 × 2 cm), ``velocity_w`` its crawl speed along
@@ -199,7 +204,14 @@ def evaluate_foothold_patch(
     )
     if search == "nearest_first":
         selected, dynamics, report = search_nearest_first(
-            setup.problem, leg, nominal, cells_w, geometry.safe, formulation=formulation, normals_w=normals_w
+            setup.problem,
+            leg,
+            nominal,
+            cells_w,
+            geometry.safe,
+            formulation=formulation,
+            normals_w=normals_w,
+            convex_options=convex_options,
         )
     else:
         mask = None if evaluate_all else geometry.safe
@@ -215,7 +227,7 @@ def evaluate_foothold_patch(
             normals_w=normals_w,
         )
         selected, dynamics, report = confirm_selection(
-            setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule, normals_w
+            setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule, normals_w, convex_options
         )
     return FootholdPatch(
         leg,

@@ -21,11 +21,18 @@ class ConvexOptions:
             None: no limit.
         build: How the QP's numbers are computed (:class:`BuildMethod`; the same numbers to
             rounding either way): "auto" lets the structure's history decide.
+        piqp_regularization: The lower limit of PIQP's proximal regularization; None: PIQP's
+            own (1e-10), whose optimum starts the NLP best. 1e-8
+            (:data:`~footholds.feasibility.qp.backends.PIQP_REGULARIZATION_FLOOR`) settles a trot's
+            and a pace's QPs (forces far from unique on two feet) in ~7 iterations instead of ~50,
+            at the same verdicts and costs to ~3e-9: what a planner that only needs verdicts and
+            references wants (:func:`~footholds.feasibility.qp.backends.piqp_solver`).
     """
 
     solver: str = DEFAULT_SOLVER
     time_limit_s: float | None = None
     build: BuildMethod = BuildMethod.AUTO
+    piqp_regularization: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.solver, str) or not self.solver:
@@ -35,6 +42,9 @@ class ConvexOptions:
         if self.time_limit_s is not None:
             object.__setattr__(self, "time_limit_s", number(self.time_limit_s, "time_limit_s", low=0.0, low_open=True))
         object.__setattr__(self, "build", BuildMethod(choice(self.build, "build", tuple(BuildMethod))))
+        if self.piqp_regularization is not None:
+            value = number(self.piqp_regularization, "piqp_regularization", low=0.0, low_open=True, high=1.0)
+            object.__setattr__(self, "piqp_regularization", value)
 
     @classmethod
     def of(cls, options: ConvexOptions | str | None = None, **changes) -> ConvexOptions:

@@ -27,7 +27,10 @@ def solve_subhorizons(
     parts = []
     for sub in problem.subproblems():
         build = build_convex(sub, options.build)
-        parts.append((build, solve_qp(build.qp, options.solver, options.time_limit_s)))
+        regularization = (
+            {} if options.piqp_regularization is None else {"piqp_regularization": options.piqp_regularization}
+        )
+        parts.append((build, solve_qp(build.qp, options.solver, options.time_limit_s, **regularization)))
         if not parts[-1][1].found:
             break
     return parts
