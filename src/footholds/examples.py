@@ -35,9 +35,10 @@ PLAN_STAIRS_START_X_M = 0.3
 
 def gait_speed_m_s(robot: RobotModel, gait: str = "crawl") -> float:
     """The commanded forward speed [m/s] of built-in ``gait`` for ``robot``: the crawl's one step
-    per period (HyQ 0.05), a trot :data:`TROT_SPEED_RATIO` times that (HyQ 0.2)."""
+    per period (HyQ 0.05), a trot or a pace :data:`TROT_SPEED_RATIO` times that (HyQ 0.2)."""
     crawl_speed = robot_defaults(robot).velocity_m_s
-    return crawl_speed * TROT_SPEED_RATIO if choice(gait, "gait", tuple(GAITS)) == "trot" else crawl_speed
+    paired = choice(gait, "gait", tuple(GAITS)) in ("trot", "pace")
+    return crawl_speed * TROT_SPEED_RATIO if paired else crawl_speed
 
 
 def plan_stairs_start_x_m(robot: RobotModel) -> float:

@@ -13,11 +13,13 @@ import numpy as np
 from ..closed_loop import LoopSettings, PlannerSettings, metrics, run_closed_loop
 from ..closed_loop.metrics import stairs_goal_x_m
 from ..closed_loop.simulate import FRAMES_PER_S
-from ..closed_loop.trials import run_trials
+from ..closed_loop.trials import TRIAL_SCENARIOS, run_trials
 from ..errors import ProblemError
+from ..examples import gait_speed_m_s
 from ..experiments.reproduce import CROSS_CYCLES, reproduce, write_report
 from ..feasibility.problem import ANGULAR_MODES
 from ..io.files import write_bytes_atomic, write_json_atomic
+from ..planning.path import MAX_YAW_RATE_RAD_S
 from ..robot import robot_defaults
 from ..validation import number
 from ..viz.tracking import plot_tracking
@@ -33,9 +35,32 @@ from .common import (
     terrain_fields,
 )
 
-DEFAULT_CYCLES = {"stairs": CROSS_CYCLES}
-"""Gait cycles simulated by default: on the stairs enough to cross both steps up and down (HyQ
-44 s), elsewhere 2 (HyQ 8 s)."""
+FLAT_CRAWL_CYCLES = 2
+"""Off the stairs a run lasts this many of the robot's crawl periods by default (HyQ 8 s)."""
+
+
+def default_duration_s(robot, gait, scenario: str, speed_m_s: float) -> float:
+    """The simulated time [s] of a run: on the stairs the crawl's :data:`CROSS_CYCLES` periods
+    at the crawl speed (enough to cross them, HyQ 44 s), scaled to ``speed_m_s`` [m/s] and
+    rounded up to whole periods of ``gait``; elsewhere :data:`FLAT_CRAWL_CYCLES` crawl periods
+    (HyQ 8 s)."""
+    defaults = robot_defaults(robot)
+    if scenario != "stairs":
+        return FLAT_CRAWL_CYCLES * defaults.crawl_period_s
+    crawl_s = CROSS_CYCLES * defaults.crawl_period_s * defaults.velocity_m_s / max(speed_m_s, 1e-9)
+    return float(np.ceil(crawl_s / gait.period_s - 1e-9) * gait.period_s)
+
+
+def velocity_argument(text: str) -> tuple[float, float]:
+    """``VX`` or ``VX,VY`` [m/s] as a pair (argparse type)."""
+    parts = text.split(",")
+    try:
+        values = [float(part) for part in parts]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 2) or not all(np.isfinite(values)):
+        raise argparse.ArgumentTypeError(f"must be VX or VX,VY in m/s, got {text!r}")
+    return (values[0], values[1] if len(values) == 2 else 0.0)
 
 
 def add_simulate(sub) -> None:
@@ -43,11 +68,11 @@ def add_simulate(sub) -> None:
         "simulate",
         help="walk a quadruped (HyQ by default) in MuJoCo with the closed loop: planner, whole-body controller, physics",
         description="Run the paper's closed loop (Fig. 4) around MuJoCo: at every sub-horizon the planner "
-        "re-plans one gait cycle from where the feet are, picks the next foothold (VFA, then the dynamic check "
-        "nearest first, re-checked) and solves the coming sub-horizons; a whole-body controller tracks the CoM and "
-        "orientation references with a force QP (friction and torque limits) and moves the swing leg by inverse "
-        "kinematics. Writes DIR/metrics.json, DIR/tracking.png (references vs robot), DIR/log.npz and, with "
-        "--video, DIR/video.mp4.",
+        "re-plans one gait cycle from where the feet are, picks the next footholds (a crawl's swing leg, a trot's or "
+        "a pace's pair: VFA, then the dynamic check nearest first, re-checked, a pair together) and solves the "
+        "coming sub-horizons; a whole-body controller tracks the CoM and orientation references with a force QP "
+        "(friction and torque limits) and moves the swing legs by inverse kinematics. Writes DIR/metrics.json, "
+        "DIR/tracking.png (references vs robot), DIR/log.npz and, with --video, DIR/video.mp4.",
     )
     add_robot_options(parser)
     parser.add_argument(
@@ -74,24 +99,39 @@ def add_simulate(sub) -> None:
     parser.add_argument(
         "--gait",
         default="crawl",
-        choices=["crawl"],
-        help="crawl (duty 0.9, the robot's period, HyQ 4 s; the only one so far)",
+        choices=["crawl", "trot", "pace"],
+        help="crawl (duty 0.9, HyQ period 4 s; default), trot or pace (duty 0.6, HyQ period 0.6 s): the periods "
+        "scale with the square root of the robot's leg length",
+    )
+    parser.add_argument(
+        "--velocity",
+        type=velocity_argument,
+        metavar="VX[,VY]",
+        help="commanded velocity [m/s] in the heading frame (default: the robot's, HyQ crawl 0.05, trot and pace "
+        "0.2, along x)",
+    )
+    parser.add_argument(
+        "--yaw-rate",
+        type=float,
+        default=0.0,
+        metavar="W",
+        help="commanded yaw rate [rad/s] (default 0): the heading turns and the velocity with it",
     )
     parser.add_argument(
         "--duration",
         type=float,
         metavar="S",
-        help=f"simulated time [s] (default: {CROSS_CYCLES:g} gait cycles on stairs, enough to cross them, "
-        f"HyQ {CROSS_CYCLES * 4:g} s; 2 cycles elsewhere, HyQ 8 s)",
+        help=f"simulated time [s] (default: on stairs enough to cross them, HyQ's crawl {CROSS_CYCLES * 4:g} s, "
+        f"shorter at higher speeds; elsewhere {FLAT_CRAWL_CYCLES} crawl periods, HyQ 8 s)",
     )
     parser.add_argument("--out", default="sim_out", metavar="DIR", help="output folder (default: sim_out)")
     parser.add_argument(
         "--trials",
         type=int,
         metavar="N",
-        help="with --randomize (stairs only): run N seeded variations (friction 0.5-1.0, step height "
-        "6-10 cm, tread depth +-20%% for HyQ; a lateral push of up to 50 N for 0.1 s, noise on the base "
-        "state) and write the success rate and the failures' seeds to DIR/metrics.json",
+        help="with --randomize (stairs or flat): run N seeded variations (friction 0.5-1.0; on the stairs "
+        "step height 6-10 cm and tread depth +-20%% for HyQ; a lateral push of up to 50 N for 0.1 s, noise on "
+        "the base state) and write the success rate and the failures' seeds to DIR/metrics.json",
     )
     parser.add_argument("--randomize", action="store_true", help="randomize each trial (see --trials)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
@@ -159,9 +199,10 @@ def run_simulate(args: argparse.Namespace) -> int:
     robot = robot_model(args)
     gait = robot_defaults(robot).gait(args.gait)
     ground = terrain(args, robot)
-    duration = DEFAULT_CYCLES.get(args.scenario, 2) * gait.period_s if args.duration is None else args.duration
+    planner = _planner(args, robot)
+    speed = float(np.hypot(*planner.velocity_w))
+    duration = default_duration_s(robot, gait, args.scenario, speed) if args.duration is None else args.duration
     start_x = start_x_m(args, robot)
-    planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
     frames = [] if args.video else None
     result = run_closed_loop(robot, gait, ground, planner, loop, progress=_progress, frames=frames)
@@ -174,6 +215,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         "angular": args.angular,
         "angular_bound_nm": args.angular_bound,
         "gait": args.gait,
+        "velocity_m_s": list(planner.velocity_w),
+        "yaw_rate_rad_s": planner.yaw_rate_rad_s,
         "duration_s": duration,
         "start_x_m": start_x,
         "goal_x_m": goal,
@@ -203,8 +246,10 @@ def run_simulate(args: argparse.Namespace) -> int:
 def _run_trials(args: argparse.Namespace, out: Path) -> int:
     if args.trials is None or not args.randomize:
         raise ProblemError("--trials", "--trials N and --randomize go together")
-    if args.scenario != "stairs":
-        raise ProblemError("--scenario", f"randomized trials vary the stairs; got {args.scenario!r}")
+    if args.scenario not in TRIAL_SCENARIOS:
+        raise ProblemError(
+            "--scenario", f"randomized trials walk {' or '.join(TRIAL_SCENARIOS)}; got {args.scenario!r}"
+        )
     if args.video or args.duration is not None:
         raise ProblemError("--trials", "trials choose their own duration and write no video")
     if args.step_height is not None or args.tread is not None:
@@ -213,7 +258,7 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
         )
     count = number(args.trials, "--trials", low=1, high=1000, integer=True)
     robot = robot_model(args)
-    planner = PlannerSettings(formulation=args.formulation, angular=args.angular, angular_bound_nm=args.angular_bound)
+    planner = _planner(args, robot)
 
     def report(done: int, total: int, ok: bool) -> None:
         print(
@@ -222,10 +267,13 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
             flush=True,
         )
 
-    summary = run_trials(robot, robot_defaults(robot).gait(args.gait), planner, count, args.seed, progress=report)
+    gait = robot_defaults(robot).gait(args.gait)
+    summary = run_trials(robot, gait, planner, count, args.seed, progress=report, scenario=args.scenario)
     summary["settings"] = {
         **robot_fields(args, robot),
-        "scenario": "stairs",
+        "scenario": args.scenario,
+        "velocity_m_s": list(planner.velocity_w),
+        "yaw_rate_rad_s": planner.yaw_rate_rad_s,
         "formulation": args.formulation,
         "angular": args.angular,
         "angular_bound_nm": args.angular_bound,
@@ -234,11 +282,30 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
     }
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", summary)
+    walks = "crossings" if args.scenario == "stairs" else "walks"
     print(
-        f"{summary['successes']}/{count} crossings ({args.formulation}); failed seeds: {summary['failed_seeds'] or 'none'}"
+        f"{summary['successes']}/{count} {walks} ({args.gait}, {args.formulation}); "
+        f"failed seeds: {summary['failed_seeds'] or 'none'}"
     )
     print(f"wrote {out / 'metrics.json'}")
     return 0
+
+
+def _planner(args: argparse.Namespace, robot) -> PlannerSettings:
+    """The planner of ``args``: the formulation, the angular mode and the commands (the robot's
+    speed for the gait when ``--velocity`` is not given)."""
+    number(args.yaw_rate, "--yaw-rate", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
+    if args.velocity is not None:
+        for value in args.velocity:
+            number(value, "--velocity", low=-10.0, high=10.0)
+    velocity = args.velocity if args.velocity is not None else (gait_speed_m_s(robot, args.gait), 0.0)
+    return PlannerSettings(
+        formulation=args.formulation,
+        angular=args.angular,
+        angular_bound_nm=args.angular_bound,
+        velocity_w=velocity,
+        yaw_rate_rad_s=args.yaw_rate,
+    )
 
 
 def _say(name: str) -> None:
