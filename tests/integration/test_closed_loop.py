@@ -49,6 +49,30 @@ def test_a_short_flat_crawl_succeeds_and_tracks_its_references(flat_crawl):
     assert len(flat_crawl.plans) == 2 and all(p.verified and p.feasible for p in flat_crawl.plans)
     lifted = flat_crawl.log["feet_z"].max(axis=0) - flat_crawl.log["feet_z"].min(axis=0)
     assert (lifted > 0.05).sum() == 2  # two legs swung (clearance 8 cm), two stood
+    assert 0.0 < figures["mean_forward_velocity_m_s"] < 0.1 and abs(figures["yaw_change_rad"]) < 0.05
+    assert 0.0 < figures["velocity_tracking_rms_m_s"] < 0.5  # the crawl's CoM sways over its triangles
+    assert figures["heading_tracking_rms_rad"] < 0.05
+    assert figures["foot_slip_m"]["stances"] >= 4 and figures["foot_slip_m"]["max"] < 0.02
+
+
+def test_a_short_trot_lands_both_legs_of_every_pair_where_its_plan_chose(robot):
+    gait = robot_defaults(robot).gait("trot")
+    duration_s = 2 * gait.period_s
+    result = run_closed_loop(
+        robot, gait, scenario("flat"), PlannerSettings(velocity_w=(0.3, 0.0)), LoopSettings(duration_s=duration_s)
+    )
+    figures = metrics(result, duration_s=duration_s)
+    assert figures["success"] and figures["leg_contact_s"] == 0.0, figures
+    assert figures["distance_m"] > 0.5 * 0.3 * duration_s
+    stepping = [plan for plan in result.plans if plan.swings]
+    assert stepping and all(len(plan.swings) == 2 and plan.verified for plan in stepping)
+    feet = result.log["feet_w"]
+    for plan in stepping:
+        for swing in plan.swings:
+            if swing.touch_down_s + 0.05 < result.log["t_s"][-1]:  # landed: the foot centre is above the foothold
+                after = np.searchsorted(result.log["t_s"], swing.touch_down_s + 0.05)
+                landed = feet[after, LEGS.index(swing.leg)]
+                assert np.linalg.norm(landed[:2] - swing.foothold_w[:2]) < 0.03
 
 
 def test_each_plan_starts_where_the_previous_reference_was(flat_crawl):

@@ -32,11 +32,31 @@ def pitch_rates(rpy: np.ndarray, ang_vel_w: np.ndarray) -> np.ndarray:
     return np.array([np.linalg.solve(euler_rate_matrix(theta), w)[1] for theta, w in zip(rpy, ang_vel_w)])
 
 
+def foot_slip(feet_w: np.ndarray, contact: np.ndarray) -> dict:
+    """How far the feet slid while on the ground: per stance (a run of contact samples of one
+    foot, (time, leg) boolean ``contact``), the horizontal distance [m] between where the foot
+    centre (``feet_w``, (time, leg, 3)) was at its first and its last sample; their mean and
+    max, and how many stances there were."""
+    slips = []
+    for leg in range(contact.shape[1]):
+        edges = np.flatnonzero(np.diff(np.r_[0, contact[:, leg].astype(int), 0]))
+        for start, stop in zip(edges[::2], edges[1::2]):
+            slips.append(float(np.linalg.norm(feet_w[stop - 1, leg, :2] - feet_w[start, leg, :2])))
+    return {
+        "mean": float(np.mean(slips)) if slips else 0.0,
+        "max": float(np.max(slips)) if slips else 0.0,
+        "stances": len(slips),
+    }
+
+
 def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: float | None = None) -> dict:
     """The run's figures. ``goal_x_m``: the base must get past this x (crossing the stairs);
     without it, a run succeeds if it does not fall (trunk on the ground, or the base below the
     run's ``fall_height_m``) and covers its whole ``duration_s``. ``loop_time_split_s`` is where
-    the wall time went (:class:`~footholds.closed_loop.simulate.LoopTiming`)."""
+    the wall time went (:class:`~footholds.closed_loop.simulate.LoopTiming`). The commands'
+    figures compare the CoM velocity and the base heading with the commanded ones, from the
+    first second of the gait on for the velocity (the start-up aside); ``foot_slip_m`` is
+    :func:`foot_slip`."""
     log = result.log
     walking = log["t_s"] >= 0.0
     if not walking.any():
@@ -53,6 +73,18 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
     settled = t >= min(1.0, t[-1])  # the start-up transient aside
     lateral = log["com_vel"][walking][settled, 1]
     planning = np.array([p.planning_time_s for p in result.plans]) if result.plans else np.zeros(1)
+    yaw = np.unwrap(rpy[:, 2])
+    heading = np.column_stack([np.cos(yaw), np.sin(yaw)])
+    velocity_xy = log["com_vel"][walking][:, :2]
+    commands = {}
+    if "vel_cmd" in log:  # logs of older runs have no commands
+        error = velocity_xy[settled] - log["vel_cmd"][walking][settled]
+        heading_error = np.angle(np.exp(1j * (yaw - log["yaw_cmd"][walking])))
+        commands = {
+            "velocity_tracking_rms_m_s": float(np.sqrt(np.mean(np.sum(error**2, axis=1)))) if error.size else 0.0,
+            "heading_tracking_rms_rad": float(np.sqrt(np.mean(heading_error**2))),
+            "foot_slip_m": foot_slip(log["feet_w"][walking], log["contact"][walking] > 0.5),
+        }
     return {
         "success": bool(not fell and reached and full_time),
         "fell": fell,
@@ -65,6 +97,9 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "peak_pitch_rate_rad_s": float(np.max(np.abs(pitch_rate))),
         "pitch_rate_rms_rad_s": float(np.sqrt(np.mean(pitch_rate**2))),
         "lateral_velocity_amplitude_m_s": float(0.5 * (lateral.max() - lateral.min())) if lateral.size else 0.0,
+        "mean_forward_velocity_m_s": float(np.mean(np.sum(velocity_xy * heading, axis=1))),
+        "yaw_change_rad": float(yaw[-1] - yaw[0]),
+        **commands,
         "min_base_height_m": float(height.min()),
         "planner_time_per_step_s": {"median": float(np.median(planning)), "max": float(np.max(planning))},
         "planning_steps": len(result.plans),

@@ -127,6 +127,9 @@ class Log:
     feet_z: list = field(default_factory=list)
     stance: list = field(default_factory=list)
     contact: list = field(default_factory=list)
+    feet_w: list = field(default_factory=list)  # the four foot centres (LF, RF, LH, RH), (4, 3)
+    vel_cmd: list = field(default_factory=list)  # the commanded base velocity, world xy (0 before the gait)
+    yaw_cmd: list = field(default_factory=list)  # the commanded heading [rad]
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(values, dtype=float) for name, values in vars(self).items()}
@@ -231,6 +234,7 @@ def run_closed_loop(
     clearance_m = swing_clearance_m(robot) if loop.swing_clearance_m is None else loop.swing_clearance_m
     pushed = disturb.push_force_w is None
     steps = StepPlanner(robot, gait, terrain, planner)
+    command = steps.base_path(start_xy)
     physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
     dt = physics_steps * sim.model.opt.timestep
     radius = robot.foot_radius_m
@@ -290,7 +294,7 @@ def run_closed_loop(
         physics_s += lap - tick
         trunk_contact = trunk_contact or state.trunk_contact
         leg_contact_s += dt if state.leg_contact else 0.0
-        _record(log, t_gait, reference, state, stance, terrain)
+        _record(log, t_gait, reference, state, stance, terrain, command)
         if frames is not None and len(frames) <= (t_gait + loop.settle_s) * FRAMES_PER_S:
             frames.append(sim.render_frame(480, 360))
         t_end = t_gait + dt
@@ -427,9 +431,12 @@ def _swing_end(gait: Gait, leg: str, t_s: float) -> float:
     return t_s + gait.swing_duration_s
 
 
-def _record(log: Log, t_s: float, reference, state, stance, terrain) -> None:
+def _record(log: Log, t_s: float, reference, state, stance, terrain, command) -> None:
     x, y, z = state.base_pos_w.tolist()
     feet = state.foot_pos_w
+    log.feet_w.append([feet[leg] for leg in LEGS])
+    log.vel_cmd.append(command.velocity_at(t_s) if t_s >= 0.0 else (0.0, 0.0))
+    log.yaw_cmd.append(float(command.yaw_at(max(t_s, 0.0))))
     log.t_s.append(t_s)
     log.com_ref.append(reference.com_w)
     log.com.append(state.com_w)

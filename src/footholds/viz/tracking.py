@@ -12,14 +12,15 @@ from ..legs import LEGS
 
 
 def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
-    """CoM x and y (reference vs actual), CoM velocities, pitch, and the feet heights over time (PNG)."""
+    """CoM x and y (reference vs actual), CoM velocities (and the commanded velocity), pitch and
+    roll, the heading against the commanded one, and the feet heights over time (PNG)."""
     import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
 
     t = log["t_s"]
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    fig, axes = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
     for axis, label in ((0, "x"), (1, "y")):
         axes[0].plot(t, log["com_ref"][:, axis], "--", label=f"CoM {label} reference")
         axes[0].plot(t, log["com"][:, axis], label=f"CoM {label}")
@@ -27,15 +28,21 @@ def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     for axis, label in ((0, "x"), (1, "y")):
         axes[1].plot(t, log["com_vel_ref"][:, axis], "--", label=f"v{label} reference")
         axes[1].plot(t, log["com_vel"][:, axis], label=f"v{label}")
+        if "vel_cmd" in log:
+            axes[1].plot(t, log["vel_cmd"][:, axis], ":", color="k", lw=1, label=f"v{label} command")
     axes[1].set_ylabel("CoM velocity [m/s]")
     axes[2].plot(t, np.degrees(log["rpy_ref"][:, 1]), "--", label="pitch reference")
     axes[2].plot(t, np.degrees(log["rpy"][:, 1]), label="pitch")
     axes[2].plot(t, np.degrees(log["rpy"][:, 0]), ":", label="roll")
     axes[2].set_ylabel("angle [deg]")
+    if "yaw_cmd" in log:
+        axes[3].plot(t, np.degrees(log["yaw_cmd"]), ":", color="k", label="heading command")
+    axes[3].plot(t, np.degrees(np.unwrap(log["rpy"][:, 2])), label="heading (yaw)")
+    axes[3].set_ylabel("heading [deg]")
     for i, leg in enumerate(LEGS):
-        axes[3].plot(t, log["feet_z"][:, i], label=leg)
-    axes[3].set_ylabel("foot height [m]")
-    axes[3].set_xlabel("time [s]")
+        axes[4].plot(t, log["feet_z"][:, i], label=leg)
+    axes[4].set_ylabel("foot height [m]")
+    axes[4].set_xlabel("time [s]")
     for axis in axes:
         axis.legend(fontsize=7, ncol=4, loc="upper left")
         axis.grid(alpha=0.3)
