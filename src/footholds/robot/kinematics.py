@@ -12,8 +12,11 @@ form; for any other layout it is a damped Gauss–Newton solve within the joint 
 
 from __future__ import annotations
 
+import cmath
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -293,7 +296,12 @@ class LegModel:
     def closed_form(self) -> bool:
         """Whether the layout has the closed-form inverse kinematics: at q = 0 the HAA axis is ±x
         and the HFE and KFE axes are ±y of the base frame (HyQ, Unitree, ANYmal, Solo)."""
-        return _axis_signs(self.joint_axes_in_base) is not None
+        return self._layout_signs is not None
+
+    @cached_property
+    def _layout_signs(self) -> np.ndarray | None:
+        """:attr:`joint_axis_signs` when the layout is the closed form's, else None (computed once)."""
+        return _axis_signs(self.joint_axes_in_base)
 
 
 def _axis_signs(axes: np.ndarray) -> np.ndarray | None:
@@ -443,6 +451,71 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
     return np.stack(out)
 
 
+def _closed_form_point(leg: LegModel, p: np.ndarray, signs: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`leg_inverse_kinematics` of one point by the closed form, in Python floats: the same
+    branches (:func:`_closed_form_candidates`), 2π shifts (:func:`_wrap_into_limits`) and choice,
+    without the array machinery that costs more than the arithmetic for a single point."""
+    p1, p2, p3 = leg.joint_positions_in_base.tolist()
+    foot0 = leg.foot_in_base_zero.tolist()
+    u = [p2[k] - p1[k] for k in range(3)]
+    v = [p3[k] - p2[k] for k in range(3)]
+    w = [foot0[k] - p3[k] for k in range(3)]
+    y_in = u[1] + v[1] + w[1]
+    big_v, big_w = complex(v[0], v[2]), complex(w[0], w[2])
+    phi = cmath.phase(big_w) - cmath.phase(big_v)
+    rx, ry, rz = (p - leg.hip_in_base).tolist()
+    rho2 = ry * ry + rz * rz
+    sign = signs.tolist()
+    lower, upper, standing = (
+        leg.joint_lower_rad.tolist(),
+        leg.joint_upper_rad.tolist(),
+        leg.standing_joints_rad.tolist(),
+    )
+    best = None  # (violation, distance, joints)
+    for sigma in (-1.0, 1.0):
+        if rho2 < y_in * y_in or math.sqrt(rho2) <= _IK_AXIS_TOL_M:
+            break  # no branch exists (the vectorized form gives NaN for all four)
+        z_in = sigma * math.sqrt(rho2 - y_in * y_in)
+        alpha = math.atan2(rz, ry) - math.atan2(z_in, y_in)
+        target = complex(rx - u[0], z_in - u[2])
+        cos_k = (abs(target) ** 2 - abs(big_v) ** 2 - abs(big_w) ** 2) / (2.0 * abs(big_v) * abs(big_w))
+        if abs(cos_k) > 1.0 + 1e-12:
+            continue
+        for knee in (-1.0, 1.0):
+            gamma = phi - knee * math.acos(min(max(cos_k, -1.0), 1.0))
+            beta = cmath.phase(big_v + cmath.exp(-1j * gamma) * big_w) - cmath.phase(target)
+            q = [
+                _wrap_angle(a * s, lo, hi, ref)
+                for a, s, lo, hi, ref in zip((alpha, beta, gamma), sign, lower, upper, standing)
+            ]
+            violation = sum(max(lo + margin - a, 0.0) + max(a - hi + margin, 0.0) for a, lo, hi in zip(q, lower, upper))
+            distance = sum((a - ref) ** 2 for a, ref in zip(q, standing))
+            if best is None or violation < best[0] - 1e-12 or (violation <= best[0] + 1e-12 and distance < best[1]):
+                best = (violation, distance, q)
+    if best is None:
+        return np.full(3, np.nan), np.asarray(False)
+    return np.array(best[2]), np.asarray(best[0] == 0.0)
+
+
+def _wrap_angle(q: float, lower: float, upper: float, reference: float) -> float:
+    """One angle of :func:`_wrap_into_limits`: of the 2π shifts (-3 to 3 turns) inside the range
+    the one nearest ``reference``, else the one nearest the range."""
+    if upper - lower < 2.0 * math.pi:  # at most one shift fits: look next to where it would be
+        k = math.ceil((lower - q) / (2.0 * math.pi))
+        for shift in (k, k - 1, k + 1):
+            option = q + 2.0 * math.pi * shift
+            if -3 <= shift <= 3 and lower <= option <= upper:
+                return option
+    best, best_score = q, math.inf
+    for k in range(-3, 4):
+        option = q + 2.0 * math.pi * k
+        violation = max(lower - option, 0.0) + max(option - upper, 0.0)
+        score = 1e6 + violation if violation > 0.0 else abs(option - reference)
+        if score < best_score:
+            best, best_score = option, score
+    return best
+
+
 def _numeric_candidates(leg: LegModel, p: np.ndarray, iterations: int = 60) -> np.ndarray:
     """Damped Gauss–Newton from the standing pose and two others, clipped to the limits each step."""
     lower, upper = leg.joint_lower_rad, leg.joint_upper_rad
@@ -495,8 +568,10 @@ def leg_inverse_kinematics(
         )
     lower, upper = leg.joint_lower_rad, leg.joint_upper_rad
     finite = np.isfinite(p).all(axis=-1)
+    signs = leg._layout_signs
+    if signs is not None and p.ndim == 1 and bool(finite):  # one point, as a swing leg asks every tick
+        return _closed_form_point(leg, p, signs, margin)
     p_safe = np.where(finite[..., None], p, leg.foot_in_base_standing)
-    signs = _axis_signs(leg.joint_axes_in_base)
     if signs is not None:
         q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base, signs)
         q_all = _wrap_into_limits(q_all, lower, upper, leg.standing_joints_rad)

@@ -4,7 +4,7 @@ inverse kinematics as the inverse of leg_forward_kinematics."""
 import numpy as np
 import pytest
 
-from footholds.robot import LEG_NAMES, from_parameters, leg_forward_kinematics
+from footholds.robot import LEG_NAMES, from_parameters, leg_forward_kinematics, load
 from footholds.robot.kinematics import leg_inverse_kinematics, leg_knee_position
 from helpers import SIGN_Y
 
@@ -219,3 +219,18 @@ def test_knee_matches_pinocchio():
             q[model.joints[model.getJointId(f"{name.lower()}_{j}_joint")].idx_q] = angles[k]
         pin.forwardKinematics(model, data, q)
         np.testing.assert_allclose(leg_knee_position(leg, angles), data.oMi[joint].translation, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["hyq", "go2", "anymal_c", "solo12"])
+def test_one_point_gets_the_joints_the_batched_inverse_kinematics_gives(name):
+    pytest.importorskip("example_robot_data")
+    robot = load(name)
+    rng = np.random.default_rng(7)
+    for leg in robot.legs.values():
+        points = leg.foot_in_base_standing + rng.uniform(-0.6, 0.6, (150, 3)) * robot.leg_length_m
+        joints, reachable = leg_inverse_kinematics(leg, points, joint_margin_rad=0.05)
+        for point, expected, ok in zip(points, joints, reachable):
+            one, one_ok = leg_inverse_kinematics(leg, point, joint_margin_rad=0.05)
+            assert bool(one_ok) == bool(ok) and one.shape == (3,)
+            np.testing.assert_allclose(one, expected, atol=1e-12)  # NaN where out of reach, in both
+        assert reachable.any() and not reachable.all()  # the sample covers both
