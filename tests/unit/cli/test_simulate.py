@@ -25,7 +25,9 @@ def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, messa
     "argv, message",
     [
         (["simulate", "--trials", "3"], "--randomize"),
-        (["simulate", "--trials", "3", "--randomize", "--scenario", "flat"], "--scenario"),
+        (["simulate", "--trials", "3", "--randomize", "--scenario", "gap"], "--scenario"),
+        (["simulate", "--velocity", "0.3", "--yaw-rate", "99"], "--yaw-rate"),
+        (["simulate", "--velocity", "30"], "--velocity"),
         (["simulate", "--trials", "0", "--randomize"], "--trials"),
     ],
 )
@@ -45,3 +47,15 @@ def test_a_short_simulation_records_the_robot_and_where_it_started(tmp_path, cap
     split = figures["loop_time_split_s"]
     assert set(split) == {"physics_s", "state_s", "planner_s", "references_s", "swing_s", "controller_s", "logging_s"}
     assert all(seconds >= 0.0 for seconds in split.values())
+
+
+def test_a_short_trot_records_its_commands_and_their_tracking(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["simulate", "--scenario", "flat", "--gait", "trot", "--velocity", "0.3,0.05", "--yaw-rate", "0.1"]
+    assert main([*argv, "--duration", "0.6", "--out", str(out)]) == 0, capsys.readouterr().err
+    figures = json.loads((out / "metrics.json").read_text())
+    settings = figures["settings"]
+    assert settings["gait"] == "trot" and settings["velocity_m_s"] == [0.3, 0.05] and settings["yaw_rate_rad_s"] == 0.1
+    for key in ("mean_forward_velocity_m_s", "velocity_tracking_rms_m_s", "yaw_change_rad", "heading_tracking_rms_rad"):
+        assert isinstance(figures[key], float)
+    assert figures["foot_slip_m"]["stances"] >= 2
