@@ -91,9 +91,9 @@ def add_simulate(sub) -> None:
     )
     parser.add_argument(
         "--angular",
-        default="tracked",
         choices=ANGULAR_MODES,
-        help="angular mode of the convex problems (default: tracked)",
+        help="angular mode of the convex problems (default: the gait's: tracked for a crawl; bounded at the "
+        "robot's bound, a 3-degree tilt within one swing, for a trot or a pace: HyQ 73 N m)",
     )
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     parser.add_argument(
@@ -199,7 +199,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     robot = robot_model(args)
     gait = robot_defaults(robot).gait(args.gait)
     ground = terrain(args, robot)
-    planner = _planner(args, robot)
+    planner = _planner(args, robot, gait)
     speed = float(np.hypot(*planner.velocity_w))
     duration = default_duration_s(robot, gait, args.scenario, speed) if args.duration is None else args.duration
     start_x = start_x_m(args, robot)
@@ -212,8 +212,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         **robot_fields(args, robot),
         **terrain_fields(args, ground),
         "formulation": args.formulation,
-        "angular": args.angular,
-        "angular_bound_nm": args.angular_bound,
+        "angular": planner.angular,
+        "angular_bound_nm": planner.angular_bound_nm,
         "gait": args.gait,
         "velocity_m_s": list(planner.velocity_w),
         "yaw_rate_rad_s": planner.yaw_rate_rad_s,
@@ -223,7 +223,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     }
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", figures)
-    plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {args.angular}")
+    plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {planner.angular}")
 
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **result.log)
@@ -258,7 +258,8 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
         )
     count = number(args.trials, "--trials", low=1, high=1000, integer=True)
     robot = robot_model(args)
-    planner = _planner(args, robot)
+    gait = robot_defaults(robot).gait(args.gait)
+    planner = _planner(args, robot, gait)
 
     def report(done: int, total: int, ok: bool) -> None:
         print(
@@ -267,7 +268,6 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
             flush=True,
         )
 
-    gait = robot_defaults(robot).gait(args.gait)
     summary = run_trials(robot, gait, planner, count, args.seed, progress=report, scenario=args.scenario)
     summary["settings"] = {
         **robot_fields(args, robot),
@@ -275,8 +275,8 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
         "velocity_m_s": list(planner.velocity_w),
         "yaw_rate_rad_s": planner.yaw_rate_rad_s,
         "formulation": args.formulation,
-        "angular": args.angular,
-        "angular_bound_nm": args.angular_bound,
+        "angular": planner.angular,
+        "angular_bound_nm": planner.angular_bound_nm,
         "gait": args.gait,
         "seed": args.seed,
     }
@@ -291,9 +291,10 @@ def _run_trials(args: argparse.Namespace, out: Path) -> int:
     return 0
 
 
-def _planner(args: argparse.Namespace, robot) -> PlannerSettings:
-    """The planner of ``args``: the formulation, the angular mode and the commands (the robot's
-    speed for the gait when ``--velocity`` is not given)."""
+def _planner(args: argparse.Namespace, robot, gait) -> PlannerSettings:
+    """The planner of ``args``: the formulation, the angular mode (the gait's when not given,
+    :meth:`PlannerSettings.for_gait`) and the commands (the robot's speed for the gait when
+    ``--velocity`` is not given)."""
     number(args.yaw_rate, "--yaw-rate", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
     if args.velocity is not None:
         for value in args.velocity:
@@ -305,7 +306,7 @@ def _planner(args: argparse.Namespace, robot) -> PlannerSettings:
         angular_bound_nm=args.angular_bound,
         velocity_w=velocity,
         yaw_rate_rad_s=args.yaw_rate,
-    )
+    ).for_gait(robot, gait)
 
 
 def _say(name: str) -> None:

@@ -43,7 +43,7 @@ from ..legs import LEGS
 from ..planning import plan_setup
 from ..planning.path import BasePath, CommandSchedule
 from ..robot import RobotModel, robot_defaults
-from ..robot.defaults import round_to
+from ..robot.defaults import angular_bound_nm, round_to
 from ..selection.dynamic import with_foothold
 from ..selection.geometric import GeometricSettings
 from ..selection.joint import select_jointly
@@ -63,12 +63,19 @@ geometric default); it applies to legs without collision capsules (every URDF le
 
 @dataclass(frozen=True)
 class PlannerSettings:
-    """How each step is planned. A field left None is the robot's (:meth:`for_robot`).
+    """How each step is planned. A field left None is the robot's (:meth:`for_robot`) or, for the
+    angular mode, the gait's (:meth:`for_gait`).
 
     Attributes:
         formulation: "convex" or "nonlinear" for the reference trajectory.
-        angular: Angular mode of the convex problems ("zero", "tracked", "bounded").
-        angular_bound_nm: The bound for "bounded" [N m].
+        angular: Angular mode of the convex problems ("zero", "tracked", "bounded"); None: the
+            gait's (:meth:`for_gait`): "tracked" for a gait that swings one leg at a time (the
+            crawl: the nonlinear formulation refutes none of its verdicts), "bounded" at the
+            robot's bound for one that swings pairs (trot, pace: "tracked" accepts trots and
+            paces the nonlinear formulation refutes; docs/formulations.md, "Trots and paces").
+        angular_bound_nm: The bound for "bounded" [N m]; None: the robot's for the gait
+            (:func:`~footholds.robot.defaults.angular_bound_nm`, a 3° tilt within one swing:
+            HyQ's trot 73 N m).
         velocity_w: Commanded base velocity [m/s] in the heading frame (world xy at gait time
             0, where the heading is 0); None: the robot's crawl speed
             (``robot_defaults(robot).velocity_m_s`` along x, HyQ 0.05 m/s).
@@ -93,7 +100,7 @@ class PlannerSettings:
     """
 
     formulation: str = "convex"
-    angular: str = "tracked"
+    angular: str | None = None
     angular_bound_nm: float | None = None
     velocity_w: tuple[float, float] | None = None
     yaw_rate_rad_s: float = 0.0
@@ -119,6 +126,18 @@ class PlannerSettings:
             ),
         }
         return replace(self, **{name: value for name, value in fill.items() if getattr(self, name) is None})
+
+    def for_gait(self, robot: RobotModel, gait: Gait) -> PlannerSettings:
+        """These settings with the angular mode (and bound) of ``gait`` for ``robot`` where left
+        None (see the attributes)."""
+        angular = self.angular
+        if angular is None:
+            pairs = any(len(switch.lift_off) > 1 for switch in gait.switches(0.0, gait.period_s))
+            angular = "bounded" if pairs else "tracked"
+        bound = self.angular_bound_nm
+        if angular == "bounded" and bound is None:
+            bound = angular_bound_nm(robot, gait)
+        return replace(self, angular=angular, angular_bound_nm=bound)
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,15 +194,16 @@ class StepPlan:
 class StepPlanner:
     """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc).
 
-    ``settings`` (default :class:`PlannerSettings`) are completed for the robot
-    (:meth:`PlannerSettings.for_robot`): :attr:`settings` has no None field left.
+    ``settings`` (default :class:`PlannerSettings`) are completed for the robot and the gait
+    (:meth:`PlannerSettings.for_robot`, :meth:`PlannerSettings.for_gait`): :attr:`settings` has
+    no None field left but ``commands`` (and the bound of a mode other than "bounded").
     """
 
     def __init__(
         self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
     ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
-        self.settings = (settings or PlannerSettings()).for_robot(robot)
+        self.settings = (settings or PlannerSettings()).for_robot(robot).for_gait(robot, gait)
         self._path = self.base_path(np.zeros(2))  # re-anchored at each step's base position
 
     def base_path(self, start_xy_w) -> BasePath | CommandSchedule:

@@ -163,6 +163,21 @@ def _derived(robot: RobotModel) -> RobotDefaults:
     )
 
 
+TOLERATED_TILT_RAD = math.radians(3.0)
+"""The base tilt [rad] a swing may ask of the controller in :func:`angular_bound_nm`: the largest
+of the measured tilts with no convex verdict the nonlinear formulation refutes, on HyQ's and
+Go2's trots (docs/formulations.md, "Trots and paces")."""
+
+
+def angular_bound_nm(robot: RobotModel, gait: Gait, tilt_rad: float = TOLERATED_TILT_RAD) -> float:
+    """The L̇ bound [N m] of ``robot`` for ``gait``: the peak rate of angular momentum of the
+    smoothest rotation out by ``tilt_rad`` and back within one swing ``T = (1 − duty) · period``
+    about the axis of least inertia, ``b = 2π² I_min θ / T²`` (HyQ's trot at 3°: 73.0 N m)."""
+    inertia_min = float(np.min(np.linalg.eigvalsh(robot.inertia_body)))
+    swing_s = (1.0 - gait.duty_factor) * gait.period_s
+    return round_to(2.0 * math.pi**2 * inertia_min * tilt_rad / swing_s**2, 0.01)
+
+
 def round_to(value: float, step: float = 1e-3) -> float:
     """``value`` to a multiple of ``step`` (mm by default): defaults that read well in files."""
     return round(round(value / step) * step, 10)

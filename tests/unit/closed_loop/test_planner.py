@@ -67,3 +67,18 @@ def test_a_trot_step_plans_both_legs_of_the_diagonal_and_verifies_them_together(
     for swing in step.swings:
         assert swing.foothold_w[0] > feet[swing.leg][0]  # forward, at 0.3 m/s
         assert swing.touch_down_s > t0_s
+
+
+def test_a_crawl_plans_with_lddot_tracked_and_a_trot_or_a_pace_within_the_robots_bound(robot):
+    defaults = robot_defaults(robot)
+    crawl = PlannerSettings().for_gait(robot, defaults.gait("crawl"))
+    assert (crawl.angular, crawl.angular_bound_nm) == ("tracked", None)
+    for name in ("trot", "pace"):
+        paired = PlannerSettings().for_gait(robot, defaults.gait(name))
+        assert paired.angular == "bounded" and paired.angular_bound_nm == pytest.approx(73.0, abs=0.05)  # 3° in a swing
+    given = PlannerSettings(angular="zero").for_gait(robot, defaults.gait("trot"))
+    assert (given.angular, given.angular_bound_nm) == ("zero", None)
+    assert (
+        PlannerSettings(angular="bounded", angular_bound_nm=5.0).for_gait(robot, defaults.gait("trot")).angular_bound_nm
+        == 5.0
+    )

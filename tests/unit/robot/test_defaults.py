@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from footholds import ProblemError
 from footholds.robot import ROBOTS, from_parameters, load, robot_defaults
-from footholds.robot.defaults import HYQ_MASS_KG, HYQ_MAX_NORMAL_FORCE_N, torque_limited_force_n
+from footholds.robot.defaults import (
+    HYQ_MASS_KG,
+    HYQ_MAX_NORMAL_FORCE_N,
+    TOLERATED_TILT_RAD,
+    angular_bound_nm,
+    torque_limited_force_n,
+)
 from footholds.selection.geometric import GeometricSettings
 
 pytest.importorskip("example_robot_data")
@@ -83,3 +90,12 @@ def test_an_unknown_gait_and_a_non_robot_are_rejected_by_name():
         robot_defaults(load("hyq")).gait("gallop")
     with pytest.raises(ProblemError, match="robot"):
         robot_defaults("hyq")
+
+
+def test_the_angular_bound_is_a_tilt_within_one_swing_and_scales_with_the_inertia(robot):
+    trot = robot_defaults(robot).gait("trot")
+    bound = angular_bound_nm(robot, trot)
+    swing_s = (1.0 - trot.duty_factor) * trot.period_s
+    inertia_min = float(np.min(np.linalg.eigvalsh(robot.inertia_body)))
+    assert bound == pytest.approx(2 * math.pi**2 * inertia_min * TOLERATED_TILT_RAD / swing_s**2, abs=0.005)
+    assert angular_bound_nm(robot, trot, 2 * TOLERATED_TILT_RAD) == pytest.approx(2 * bound, abs=0.016)  # both rounded
