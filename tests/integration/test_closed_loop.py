@@ -185,3 +185,26 @@ def test_a_robot_crosses_its_stairs_without_touching_them_with_a_leg(name):  # a
     assert figures["success"] and figures["leg_contact_s"] == 0.0, figures
     assert figures["com_tracking_rms_m"] <= 0.03 * robot_defaults(robot).length_scale
     assert figures["pitch_tracking_rms_rad"] <= 0.05
+
+
+@pytest.mark.slow
+def test_a_turning_trot_turns_by_its_yaw_rate(robot):  # about 20 s: pytest -m slow
+    gait = robot_defaults(robot).gait("trot")
+    planner = PlannerSettings(velocity_w=(0.2, 0.0), yaw_rate_rad_s=0.3)
+    result = run_closed_loop(robot, gait, scenario("flat"), planner, LoopSettings(duration_s=10.0))
+    figures = metrics(result, duration_s=10.0)
+    assert figures["success"] and figures["yaw_change_rad"] == pytest.approx(3.0, rel=0.25), figures
+    assert figures["heading_tracking_rms_rad"] < 0.1
+
+
+@pytest.mark.slow
+def test_a_trot_follows_velocity_steps(robot):  # about 15 s: pytest -m slow
+    gait = robot_defaults(robot).gait("trot")
+    commands = ((0.0, 0.0, 0.0, 0.0), (1.0, 0.4, 0.0, 0.0), (5.0, 0.0, 0.0, 0.0))
+    result = run_closed_loop(
+        robot, gait, scenario("flat"), PlannerSettings(commands=commands), LoopSettings(duration_s=7.0)
+    )
+    assert metrics(result, duration_s=7.0)["success"]
+    t, vx = result.log["t_s"], result.log["com_vel"][:, 0]
+    cruising, stopped = (t > 2.5) & (t < 4.9), t > 6.0
+    assert vx[cruising].mean() == pytest.approx(0.4, abs=0.05) and abs(vx[stopped].mean()) < 0.05
