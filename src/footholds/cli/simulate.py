@@ -19,7 +19,7 @@ from ..examples import gait_speed_m_s
 from ..experiments.reproduce import CROSS_CYCLES, reproduce, write_report
 from ..feasibility.problem import ANGULAR_MODES
 from ..io.files import write_bytes_atomic, write_json_atomic
-from ..planning.path import MAX_YAW_RATE_RAD_S
+from ..planning.path import MAX_YAW_RATE_RAD_S, CommandSchedule
 from ..robot import robot_defaults
 from ..validation import number
 from ..viz.tracking import plot_tracking
@@ -49,6 +49,21 @@ def default_duration_s(robot, gait, scenario: str, speed_m_s: float) -> float:
         return FLAT_CRAWL_CYCLES * defaults.crawl_period_s
     crawl_s = CROSS_CYCLES * defaults.crawl_period_s * defaults.velocity_m_s / max(speed_m_s, 1e-9)
     return float(np.ceil(crawl_s / gait.period_s - 1e-9) * gait.period_s)
+
+
+def commands_argument(text: str) -> tuple[tuple[float, float, float, float], ...]:
+    """``T:VX,VY,W;T:VX,VY,W;...`` as command rows (t [s], vx, vy [m/s], yaw rate [rad/s]) (argparse type)."""
+    rows = []
+    for item in text.split(";"):
+        time_s, _, rest = item.partition(":")
+        try:
+            values = [float(time_s), *(float(part) for part in rest.split(","))]
+        except ValueError:
+            values = []
+        if len(values) != 4 or not all(np.isfinite(values)):
+            raise argparse.ArgumentTypeError(f"must be T:VX,VY,W items separated by ';', got {item!r}")
+        rows.append(tuple(values))
+    return tuple(rows)
 
 
 def velocity_argument(text: str) -> tuple[float, float]:
@@ -116,6 +131,14 @@ def add_simulate(sub) -> None:
         default=0.0,
         metavar="W",
         help="commanded yaw rate [rad/s] (default 0): the heading turns and the velocity with it",
+    )
+    parser.add_argument(
+        "--commands",
+        type=commands_argument,
+        metavar="T:VX,VY,W;...",
+        help="commands that change over time instead of --velocity and --yaw-rate: from gait time T [s] on, the "
+        "velocity VX, VY [m/s] in the heading frame and the yaw rate W [rad/s], e.g. '0:0,0,0;1:0.4,0,0;5:0,0,0' "
+        "(velocity steps 0 -> 0.4 -> 0 m/s)",
     )
     parser.add_argument(
         "--duration",
@@ -200,7 +223,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     gait = robot_defaults(robot).gait(args.gait)
     ground = terrain(args, robot)
     planner = _planner(args, robot, gait)
-    speed = float(np.hypot(*planner.velocity_w))
+    speed = planner.top_speed_m_s
     duration = default_duration_s(robot, gait, args.scenario, speed) if args.duration is None else args.duration
     start_x = start_x_m(args, robot)
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
@@ -217,6 +240,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         "gait": args.gait,
         "velocity_m_s": list(planner.velocity_w),
         "yaw_rate_rad_s": planner.yaw_rate_rad_s,
+        "commands": None if planner.commands is None else [list(row) for row in planner.commands],
         "duration_s": duration,
         "start_x_m": start_x,
         "goal_x_m": goal,
@@ -296,6 +320,17 @@ def _planner(args: argparse.Namespace, robot, gait) -> PlannerSettings:
     :meth:`PlannerSettings.for_gait`) and the commands (the robot's speed for the gait when
     ``--velocity`` is not given)."""
     number(args.yaw_rate, "--yaw-rate", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
+    if args.commands is not None:
+        if args.velocity is not None or args.yaw_rate != 0.0:
+            raise ProblemError("--commands", "replaces --velocity and --yaw-rate: give one or the other")
+        try:
+            CommandSchedule.of(args.commands)  # a malformed schedule fails now, named
+        except ProblemError as error:
+            raise ProblemError("--commands", error.reason) from None
+        for row in args.commands:
+            for value in row[1:3]:
+                number(value, "--commands", low=-10.0, high=10.0)
+            number(row[3], "--commands", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
     if args.velocity is not None:
         for value in args.velocity:
             number(value, "--velocity", low=-10.0, high=10.0)
@@ -306,6 +341,7 @@ def _planner(args: argparse.Namespace, robot, gait) -> PlannerSettings:
         angular_bound_nm=args.angular_bound,
         velocity_w=velocity,
         yaw_rate_rad_s=args.yaw_rate,
+        commands=args.commands,
     ).for_gait(robot, gait)
 
 

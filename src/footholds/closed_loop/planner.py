@@ -127,6 +127,14 @@ class PlannerSettings:
         }
         return replace(self, **{name: value for name, value in fill.items() if getattr(self, name) is None})
 
+    @property
+    def top_speed_m_s(self) -> float:
+        """The largest commanded speed [m/s]: of ``commands`` if given, else of ``velocity_w``
+        (0 when it is still None)."""
+        if self.commands is not None:
+            return max(float(np.hypot(row[1], row[2])) for row in self.commands)
+        return 0.0 if self.velocity_w is None else float(np.hypot(*self.velocity_w))
+
     def for_gait(self, robot: RobotModel, gait: Gait) -> PlannerSettings:
         """These settings with the angular mode (and bound) of ``gait`` for ``robot`` where left
         None (see the attributes)."""

@@ -139,8 +139,8 @@ def run_trial(
 
 
 def _speed(planner: PlannerSettings, robot: RobotModel) -> float:
-    """The forward speed [m/s] of ``planner`` for ``robot`` (its crawl speed when not given)."""
-    return float(np.linalg.norm(planner.for_robot(robot).velocity_w))
+    """The top commanded speed [m/s] of ``planner`` for ``robot`` (its crawl speed when not given)."""
+    return planner.for_robot(robot).top_speed_m_s
 
 
 def run_trials(

@@ -28,6 +28,8 @@ def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, messa
         (["simulate", "--trials", "3", "--randomize", "--scenario", "gap"], "--scenario"),
         (["simulate", "--velocity", "0.3", "--yaw-rate", "99"], "--yaw-rate"),
         (["simulate", "--velocity", "30"], "--velocity"),
+        (["simulate", "--commands", "0:0,0,0;1:0.4,0,0", "--velocity", "0.2"], "--commands"),
+        (["simulate", "--commands", "1:0.4,0,0;0:0,0,0"], "--commands"),
         (["simulate", "--trials", "0", "--randomize"], "--trials"),
     ],
 )
@@ -59,3 +61,12 @@ def test_a_short_trot_records_its_commands_and_their_tracking(tmp_path, capsys):
     for key in ("mean_forward_velocity_m_s", "velocity_tracking_rms_m_s", "yaw_change_rad", "heading_tracking_rms_rad"):
         assert isinstance(figures[key], float)
     assert figures["foot_slip_m"]["stances"] >= 2
+
+
+def test_velocity_steps_from_the_command_line_are_recorded_and_followed(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["simulate", "--scenario", "flat", "--gait", "trot", "--commands", "0:0,0,0;0.3:0.3,0,0"]
+    assert main([*argv, "--duration", "0.9", "--out", str(out)]) == 0, capsys.readouterr().err
+    figures = json.loads((out / "metrics.json").read_text())
+    assert figures["settings"]["commands"] == [[0.0, 0.0, 0.0, 0.0], [0.3, 0.3, 0.0, 0.0]]
+    assert figures["distance_m"] > 0.05  # it set off at the step
