@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..feasibility.convex.build import BuildMethod
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.model.dynamics import rotation_zyx
@@ -51,10 +52,12 @@ from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import Terrain
 from .reference import PlanReference
 
-PLANNER_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR)
+PLANNER_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR, build=BuildMethod.NUMPY)
 """The planner's convex solves: PIQP's regularization floored at 1e-8, which settles a trot's and
-a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.ConvexOptions`);
-the planner needs verdicts and references, not an NLP's starting point."""
+a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.ConvexOptions`;
+the planner needs verdicts and references, not an NLP's starting point), and the QPs built by
+NumPy: each of a receding horizon's structures comes back only a few times, too few to repay
+its CasADi assembler (~0.4 s to make; a trot's first steps took up to 3 s with them)."""
 
 SHIN_CLEARANCE_M = 0.05
 """HyQ's shin clearance [m] in the closed loop's geometric check (the patch command's 3 cm is the
