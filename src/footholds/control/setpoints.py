@@ -6,6 +6,7 @@ controller running at 1 kHz can trust them without re-checking.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,14 +65,7 @@ class BaseReference:
         """The reference whose fields, in declaration order (``com_w`` … ``rpy_acc``), are the rows
         of the (6, 3) array ``rows``: one read-only copy, checked at once (the same errors as the
         constructor's), each field a row of it."""
-        stacked = _stacked_rows(rows, "BaseReference rows", ((6, 3),))
-        if not np.abs(stacked).max() <= MAX_ABS_COORDINATE_M:  # NaN fails too
-            return cls(*stacked)  # the field-by-field checks say what is wrong
-        stacked.setflags(write=False)
-        reference = object.__new__(cls)
-        for name, row in zip(_BASE_FIELDS, stacked):
-            object.__setattr__(reference, name, row)
-        return reference
+        return _from_rows(cls, _stacked_rows(rows, "BaseReference rows", ((6, 3),)), _BASE_FIELDS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,13 +94,17 @@ class SwingTarget:
         """The target whose position, velocity and (if there is a third row) acceleration are
         the rows of ``rows`` (2, 3) or (3, 3): as :meth:`BaseReference.from_rows`, one copy
         checked at once."""
-        stacked = _stacked_rows(rows, "SwingTarget rows", ((2, 3), (3, 3)))
-        if not np.abs(stacked).max() <= MAX_ABS_COORDINATE_M:  # NaN fails too
-            return cls(*stacked)  # the field-by-field checks say what is wrong
-        stacked.setflags(write=False)
-        target = object.__new__(cls)
-        for name, row in zip(_SWING_FIELDS, stacked):
-            object.__setattr__(target, name, row)
-        if len(stacked) == 2:
-            object.__setattr__(target, "foot_acc_w", None)
-        return target
+        return _from_rows(cls, _stacked_rows(rows, "SwingTarget rows", ((2, 3), (3, 3))), _SWING_FIELDS)
+
+
+def _from_rows(cls, stacked: np.ndarray, names):
+    """An instance of the frozen ``cls`` whose fields ``names`` are the rows of ``stacked``, made
+    read-only at once; a field without a row is None. Rows that are not finite or too large go
+    through the constructor, whose field-by-field checks say what is wrong."""
+    if not np.abs(stacked).max() <= MAX_ABS_COORDINATE_M:  # NaN fails too
+        return cls(*stacked)
+    stacked.setflags(write=False)
+    instance = object.__new__(cls)
+    for name, row in itertools.zip_longest(names, stacked):
+        object.__setattr__(instance, name, row)
+    return instance
