@@ -143,8 +143,7 @@ class PlannerSettings:
         None (see the attributes)."""
         angular = self.angular
         if angular is None:
-            pairs = any(len(switch.lift_off) > 1 for switch in gait.switches(0.0, gait.period_s))
-            angular = "bounded" if pairs else "tracked"
+            angular = "bounded" if gait.swings_pairs else "tracked"
         bound = self.angular_bound_nm
         if angular == "bounded" and bound is None:
             bound = angular_bound_nm(robot, gait)

@@ -157,6 +157,11 @@ class Gait:
     def swing_duration_s(self) -> float:
         return (1.0 - self.duty_factor) * self.period_s
 
+    @property
+    def swings_pairs(self) -> bool:
+        """Whether legs lift off together (a trot's diagonals, a pace's sides), not one at a time."""
+        return any(len(switch.lift_off) > 1 for switch in self.switches(0.0, self.period_s))
+
     def in_stance(self, leg: str, t_s: npt.ArrayLike) -> bool | np.ndarray:
         """True where ``leg`` is in stance at ``t_s`` [s]; swing is ``[lift_off, touch_down)``."""
         if leg not in self.lift_off_phase:

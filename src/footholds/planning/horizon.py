@@ -191,7 +191,7 @@ def plan_setup(
     cycles = number(cycles, "cycles", low=1, high=MAX_CYCLES, integer=True)
     t0 = number(t_start_s, "t_start_s", low=-1e6, high=1e6)
     if sway is None:
-        sway = 1.0 if any(len(s.switches[0].lift_off) > 1 for s in gait.cycle_subhorizons() if s.switches) else 0.5
+        sway = 1.0 if gait.swings_pairs else 0.5
     sway = number(sway, "sway", low=0.0, high=1.0)
     for flag, value in (("start_from_rest", start_from_rest), ("steady_state", steady_state)):
         if not isinstance(value, bool):
