@@ -11,6 +11,7 @@ from footholds.closed_loop.trials import crossing_time_s
 from footholds.control import BaseReference, WholeBodyController
 from footholds.feasibility.model.dynamics import friction_pyramid_rows
 from footholds.gait import crawl
+from footholds.planning.nominal import stance_feet_in_base
 from footholds.robot import ROBOTS, load, robot_defaults
 from footholds.sim import HyqSim
 from footholds.terrain import scenario
@@ -73,6 +74,23 @@ def test_a_short_trot_lands_both_legs_of_every_pair_where_its_plan_chose(robot):
                 after = np.searchsorted(result.log["t_s"], swing.touch_down_s + 0.05)
                 landed = feet[after, LEGS.index(swing.leg)]
                 assert np.linalg.norm(landed[:2] - swing.foothold_w[:2]) < 0.03
+
+
+def test_a_short_pace_leads_in_on_four_feet_then_sways_over_each_side(robot):
+    gait = robot_defaults(robot).gait("pace")
+    duration_s = 2 * gait.period_s
+    planner = PlannerSettings(velocity_w=(0.2, 0.0))
+    result = run_closed_loop(robot, gait, scenario("flat"), planner, LoopSettings(duration_s=duration_s))
+    figures = metrics(result, duration_s=duration_s)
+    assert figures["success"] and figures["fallback_steps"] == 0 and figures["unverified_steps"] == 0, figures
+    lead_in, *stepping = result.plans
+    assert lead_in.t0_s < 0.0 and not lead_in.swings and lead_in.feasible
+    assert stepping and all(len(plan.swings) == 2 and plan.verified for plan in stepping)
+    half_width = stance_feet_in_base(robot, gait, planner.friction)["LF"][1]
+    start = np.searchsorted(result.log["t_s"], 0.0)
+    np.testing.assert_allclose(np.abs(result.log["feet_w"][start, :, 1]), half_width, atol=0.01)  # stood narrow
+    t, vy = result.log["t_s"], result.log["com_vel"][:, 1]
+    assert vy[(t > 0.2) & (t < 0.4)].mean() > 0.1  # the first half cycle on the right feet swings left
 
 
 def test_each_plan_starts_where_the_previous_reference_was(flat_crawl):
@@ -185,6 +203,17 @@ def test_a_robot_crosses_its_stairs_without_touching_them_with_a_leg(name):  # a
     assert figures["success"] and figures["leg_contact_s"] == 0.0, figures
     assert figures["com_tracking_rms_m"] <= 0.03 * robot_defaults(robot).length_scale
     assert figures["pitch_tracking_rms_rad"] <= 0.05
+
+
+@pytest.mark.slow
+def test_a_pace_walks_ten_seconds(robot):  # about 10 s: pytest -m slow
+    gait = robot_defaults(robot).gait("pace")
+    result = run_closed_loop(
+        robot, gait, scenario("flat"), PlannerSettings(velocity_w=(0.2, 0.0)), LoopSettings(duration_s=10.0)
+    )
+    figures = metrics(result, duration_s=10.0)
+    assert figures["success"] and figures["distance_m"] >= 0.7 * 0.2 * 10.0, figures
+    assert figures["fallback_steps"] == 0 and figures["unverified_steps"] == 0
 
 
 @pytest.mark.slow

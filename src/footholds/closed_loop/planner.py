@@ -37,7 +37,7 @@ from ..feasibility.convex.build import BuildMethod
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.model.dynamics import rotation_zyx
-from ..feasibility.problem import BoundaryState
+from ..feasibility.problem import BoundaryState, Phase
 from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..gait import Gait
 from ..legs import LEGS
@@ -95,6 +95,12 @@ class PlannerSettings:
         friction: Friction coefficient the planner assumes.
         max_normal_force_n: f_max of the transition problems [N]; None: the robot's
             (:func:`~footholds.robot.robot_defaults`, HyQ 1500 N).
+        lead_in_s: Four-foot lead-in before the gait starts [s] (:meth:`StepPlanner.lead_in`;
+            the loop stands, then leads in); None: the gait's (:meth:`for_gait`): a period for
+            a gait that swings a side's legs together (a pace: its CoM must already sway
+            sideways when the first pair lifts off, which no CoM at rest reaches within the
+            gait's own four-foot phase; HyQ's 0.6 s keeps the feet within 6 mm, where 0.5 s
+            slides the unloaded ones 2.6 cm), 0 for the others.
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
             3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
@@ -114,6 +120,7 @@ class PlannerSettings:
     friction: float = 0.6
     max_normal_force_n: float | None = None
     geometric: GeometricSettings | None = None
+    lead_in_s: float | None = None
 
     def for_robot(self, robot: RobotModel) -> PlannerSettings:
         """These settings with every None field set to ``robot``'s value (see the attributes)."""
@@ -139,15 +146,18 @@ class PlannerSettings:
         return 0.0 if self.velocity_w is None else float(np.hypot(*self.velocity_w))
 
     def for_gait(self, robot: RobotModel, gait: Gait) -> PlannerSettings:
-        """These settings with the angular mode (and bound) of ``gait`` for ``robot`` where left
-        None (see the attributes)."""
+        """These settings with the angular mode (and bound) and the lead-in of ``gait`` for
+        ``robot`` where left None (see the attributes)."""
+        lead_in = self.lead_in_s
+        if lead_in is None:
+            lead_in = gait.period_s if gait.swings_sides else 0.0
         angular = self.angular
         if angular is None:
             angular = "bounded" if gait.swings_pairs else "tracked"
         bound = self.angular_bound_nm
         if angular == "bounded" and bound is None:
             bound = angular_bound_nm(robot, gait)
-        return replace(self, angular=angular, angular_bound_nm=bound)
+        return replace(self, angular=angular, angular_bound_nm=bound, lead_in_s=lead_in)
 
 
 @dataclass(frozen=True, eq=False)
@@ -225,18 +235,66 @@ class StepPlanner:
             return CommandSchedule.of(s.commands, start_xy_w)
         return BasePath(np.asarray(start_xy_w, dtype=float), s.velocity_w, s.yaw_rate_rad_s)
 
+    def lead_in(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
+        """The lead-in from ``start`` at gait time ``t0_s`` < 0 to the gait's start: one
+        four-foot phase on ``feet_w`` (all four feet's contact points), ending at gait time 0 in
+        the desired state the first cycle starts from but still along the commanded path (the
+        first cycle starts walking, as a gait without a lead-in does from rest): a pace's CoM
+        then already sways sideways (:mod:`~footholds.planning.pendulum`), pushed off by the
+        feet that lift off first. No leg swings, so no foothold is evaluated; ``base_xy_w`` is
+        the base's position on the commanded path at gait time 0."""
+        began = time.perf_counter()
+        duration = round(-float(t0_s), 9)
+        if not duration > 0.0:
+            raise ValueError(f"a lead-in starts before gait time 0, got t0_s={t0_s}")
+        setup = plan_setup(
+            self.robot,
+            self.gait,
+            self.terrain,
+            cycles=1,
+            start_base_xy=base_xy_w,
+            initial_footholds=feet_w,
+            base_path=self._path,
+            **self._problem_fields(),
+        )
+        normals = {leg: np.asarray(self.terrain.normal(*feet_w[leg][:2]), dtype=float) for leg in LEGS}
+        desired = setup.states[0]  # still along the path (the first cycle starts walking), swaying
+        final = replace(
+            desired,
+            com_vel=desired.com_vel - [*setup.base_velocity_w, 0.0],
+            orientation_rate=desired.orientation_rate * [1.0, 1.0, 0.0],
+        )
+        problem = setup.problem.replace(
+            phases=(Phase(duration, {leg: feet_w[leg] for leg in LEGS}, normals),),
+            subhorizon_phases=(1,),
+            initial=start,
+            final=final,
+            waypoints=(),
+            name=f"{self.gait.name} lead-in",
+        )
+        result, fallback = self._solve(problem), False
+        if not result.feasible:
+            result, fallback = solve_convex(problem.replace(angular="tracked"), PLANNER_CONVEX), True
+        reference = PlanReference.from_result(result, problem, t0_s) if result.feasible else None
+        return StepPlan(
+            t0_s, None, None, None, None, reference, not fallback, fallback, False, time.perf_counter() - began
+        )
+
+    def _problem_fields(self) -> dict:
+        s = self.settings
+        return dict(
+            angular=s.angular,
+            angular_bound_nm=s.angular_bound_nm,
+            friction=s.friction,
+            max_normal_force_n=s.max_normal_force_n,
+        )
+
     def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
         """One step from gait time ``t0_s``: the base at ``base_xy_w`` (on the commanded path,
         :meth:`base_path`, with its heading then), the feet on ``feet_w`` (contact points of the
         legs in stance), the CoM state ``start``."""
         began = time.perf_counter()
         s = self.settings
-        fields = dict(
-            angular=s.angular,
-            angular_bound_nm=s.angular_bound_nm,
-            friction=s.friction,
-            max_normal_force_n=s.max_normal_force_n,
-        )
         setup = plan_setup(
             self.robot,
             self.gait,
@@ -247,7 +305,7 @@ class StepPlanner:
             initial_footholds=feet_w,
             initial_state=start,
             base_path=self._path,
-            **fields,
+            **self._problem_fields(),
         )
         legs = next_swing_legs(self.gait, t0_s)
         problem, swings, verified, rejected = setup.problem, (), False, 0

@@ -1,8 +1,10 @@
 """The closed loop (paper Fig. 4): planner → references → whole-body controller → the robot in MuJoCo.
 
 Time is gait time from 0 (the robot standing). Every sub-horizon boundary the
-:class:`~footholds.closed_loop.planner.StepPlanner` re-plans from where the feet are; between
-boundaries the controller runs every ``control_period_s`` with
+:class:`~footholds.closed_loop.planner.StepPlanner` re-plans from where the feet are; a gait
+with a lead-in (a pace) first plans its four-foot lead-in, which starts the CoM's sway before
+gait time 0 (:meth:`~footholds.closed_loop.planner.StepPlanner.lead_in`). Between boundaries the
+controller runs every ``control_period_s`` with
 
 * the stance legs of the gait schedule, their forces from the WBC's QP tracking the plan's CoM
   and orientation references (feedback + feed-forward);
@@ -41,8 +43,10 @@ from ..control import (
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
+from ..planning.nominal import stance_feet_in_base
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
+from ..robot.kinematics import leg_inverse_kinematics
 from ..sim.simulator import QuadrupedSim
 from ..terrain import StairsTerrain, Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
@@ -101,7 +105,8 @@ class LoopSettings:
         start_xy_w: Where the base starts, world xy [m]; None: on a
             :class:`~footholds.terrain.StairsTerrain` the robot's stairs start
             (``robot_defaults(robot).stairs_start_x_m``, 0), elsewhere (0, 0).
-        settle_s: Standing time before the gait starts [s].
+        settle_s: Standing time before the gait starts [s] (and before its lead-in, if it has one:
+            :attr:`~footholds.closed_loop.planner.PlannerSettings.lead_in_s`).
     """
 
     duration_s: float = 8.0
@@ -223,7 +228,10 @@ def run_closed_loop(
     else:
         start_xy = np.array([defaults.stairs_start_x_m if isinstance(terrain, StairsTerrain) else 0.0, 0.0])
     ground = float(terrain.height(start_xy[0], start_xy[1]))
-    sim.reset(base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005])
+    sim.reset(
+        base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005],
+        joint_pos=_stance_joints(robot, gait, (planner or PlannerSettings()).friction),
+    )
     disturb = disturbances or Disturbances()
     rng = np.random.default_rng(disturb.seed)
     if controller is None:
@@ -235,6 +243,7 @@ def run_closed_loop(
     pushed = disturb.push_force_w is None
     steps = StepPlanner(robot, gait, terrain, planner)
     command = steps.base_path(start_xy)
+    lead_in_s = steps.settings.lead_in_s
     physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
     dt = physics_steps * sim.model.opt.timestep
     radius = robot.foot_radius_m
@@ -250,17 +259,24 @@ def run_closed_loop(
     next_boundary, plan = 0, None
     swing_legs = _SwingLegs(gait, terrain, radius, clearance_m)
     trunk_contact, leg_contact_s = False, 0.0
-    ticks = _tick_times(loop.settle_s, loop.duration_s, dt)
+    before_s = loop.settle_s + lead_in_s  # standing, then leading in
+    ticks = _tick_times(before_s, loop.duration_s, dt)
     stances = _stance_table(gait, ticks)
     standing = MappingProxyType(dict.fromkeys(LEGS, True))
     clock = time.perf_counter
     physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = 0.0
-    t_end = -loop.settle_s
+    t_end = -before_s
     for t_gait, walking_stance in zip(ticks, stances):
         tick = clock()
         state = sim.state()
         lap = clock()
         state_s += lap - tick
+        if plan is None and not plans and -lead_in_s - 1e-9 <= t_gait < -1e-9:
+            points = contact_points(state)
+            plan = steps.lead_in(t_gait, command.xy_at(0.0), points, BoundaryState(com=np.asarray(state.com_w)))
+            plans.append(plan)
+            tick, lap = lap, clock()
+            planner_s += lap - tick
         if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
             new = _replan(steps, plan, boundaries[next_boundary], start_xy, contact_points(state), state.com_w)
             plans.append(new)
@@ -268,10 +284,10 @@ def run_closed_loop(
             next_boundary += 1
             tick, lap = lap, clock()
             planner_s += lap - tick
-        if t_gait < 0.0 or plan is None or plan.reference is None:
+        if plan is None or plan.reference is None:
             reference, stance = hold, standing
-        else:
-            reference, stance = plan.reference.at(t_gait), walking_stance
+        else:  # (a lead-in's plan stands on four feet before gait time 0)
+            reference, stance = plan.reference.at(t_gait), walking_stance if t_gait >= 0.0 else standing
         tick, lap = lap, clock()
         references_s += lap - tick
         targets = swing_legs.targets(t_gait, stance, state, plans)
@@ -295,7 +311,7 @@ def run_closed_loop(
         trunk_contact = trunk_contact or state.trunk_contact
         leg_contact_s += dt if state.leg_contact else 0.0
         _record(log, t_gait, reference, state, stance, terrain, command)
-        if frames is not None and len(frames) <= (t_gait + loop.settle_s) * FRAMES_PER_S:
+        if frames is not None and len(frames) <= (t_gait + before_s) * FRAMES_PER_S:
             frames.append(sim.render_frame(480, 360))
         t_end = t_gait + dt
         if progress is not None and t_end >= 0.0:
@@ -316,10 +332,20 @@ def run_closed_loop(
     )
 
 
-def _tick_times(settle_s: float, duration_s: float, dt: float) -> list[float]:
-    """The gait times [s] of the control steps: from ``−settle_s`` by ``dt`` (accumulated, one
+def _stance_joints(robot: RobotModel, gait: Gait, friction: float) -> np.ndarray | None:
+    """The joints [rad] the robot starts standing on: its standing pose (None), or for a pace
+    the feet where the reference generator centres its stances
+    (:func:`~footholds.planning.nominal.stance_feet_in_base`, nearer the body)."""
+    if not gait.swings_sides:
+        return None
+    feet = stance_feet_in_base(robot, gait, friction)
+    return np.concatenate([leg_inverse_kinematics(robot.legs[leg], feet[leg])[0] for leg in LEGS])
+
+
+def _tick_times(before_s: float, duration_s: float, dt: float) -> list[float]:
+    """The gait times [s] of the control steps: from ``−before_s`` by ``dt`` (accumulated, one
     addition a step) while below ``duration_s`` (less 1 ns)."""
-    ticks, t_s = [], -settle_s
+    ticks, t_s = [], -before_s
     while t_s < duration_s - 1e-9:
         ticks.append(t_s)
         t_s += dt

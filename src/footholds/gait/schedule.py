@@ -162,6 +162,15 @@ class Gait:
         """Whether legs lift off together (a trot's diagonals, a pace's sides), not one at a time."""
         return any(len(switch.lift_off) > 1 for switch in self.switches(0.0, self.period_s))
 
+    @property
+    def swings_sides(self) -> bool:
+        """Whether legs of one side lift off together (a pace), so that a side's two feet carry
+        the robot alone: the support line then runs along the body, beside the CoM."""
+        return any(
+            len(switch.lift_off) > 1 and len({leg[0] for leg in switch.lift_off}) == 1
+            for switch in self.switches(0.0, self.period_s)
+        )
+
     def in_stance(self, leg: str, t_s: npt.ArrayLike) -> bool | np.ndarray:
         """True where ``leg`` is in stance at ``t_s`` [s]; swing is ``[lift_off, touch_down)``."""
         if leg not in self.lift_off_phase:

@@ -11,14 +11,16 @@ desired states x_d. Here:
   :class:`~footholds.planning.path.CommandSchedule` steps the velocity and the yaw rate;
 * the footholds at t_start are the standing ones under the base; each leg's foothold changes
   at its touch-down to :func:`footholds.planning.nominal.reference_foothold` (base at touch-down,
-  stance duration duty_factor * period, the heading's turn over the stance);
+  stance duration duty_factor * period, the heading's turn over the stance; a pace's feet
+  nearer the body, :func:`~footholds.planning.pendulum.pace_half_width_m`);
 * a desired state at time t (the ends and every junction) has
   - CoM xy: b_xy(t) + the standing CoM offset (turned by ψ), swayed ``sway`` of the way towards the mean of
     the support centroids of the swing before and the swing after t (a triangle in a crawl,
     a diagonal pair's midpoint in a trot), as :mod:`footholds.examples` does;
   - CoM z: mean ground height under the four current footholds + the standing CoM height;
   - CoM velocity (v(t), vz) with vz the finite-difference slope of the neighbouring states' CoM
-    heights; acceleration and jerk 0;
+    heights; acceleration and jerk 0; a pace adds the sideways velocity and jerk of the
+    periodic pendulum over the coming support line (:mod:`~footholds.planning.pendulum`);
   - orientation (0, pitch, ψ(t)), pitch = -atan2(front - hind mean foot height, their distance
     along the heading) (ZYX: climbing gives a negative pitch), its rate by finite differences,
     the yaw rate ω.
@@ -43,8 +45,9 @@ from ..legs import LEGS
 from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
-from .nominal import planar, reference_foothold
+from .nominal import planar, reference_foothold, stance_feet_in_base
 from .path import BasePath, CommandSchedule, rotate
+from .pendulum import lateral_sway
 
 FRONT, HIND = ("LF", "RF"), ("LH", "RH")
 MAX_CYCLES = 100
@@ -226,6 +229,7 @@ def plan_setup(
         edge_margin_m,
         steady_state and not start_from_rest,
         given,
+        _lateral_offset(robot, gait, friction),
     )
     timeline = _Footholds(footholds)
     phases, normal_at = [], {}  # a foot stands on one foothold for many phases: one query each
@@ -245,7 +249,7 @@ def plan_setup(
             duration = round(phase.t_end_s - phase.t_start_s, 9)
             phases.append(Phase(duration, {leg: feet[leg] for leg in legs}, normals))
     times = [t0] + [s.t_end_s for s in subs]
-    states = _desired_states(robot, subs, times, timeline, path, sway, start_from_rest)
+    states = _desired_states(robot, gait, subs, times, timeline, path, sway, start_from_rest)
     if initial_state is not None:
         states[0] = initial_state
     plural = "" if cycles == 1 else "s"
@@ -291,12 +295,13 @@ def _initial_footholds(value) -> dict[str, np.ndarray]:
 
 
 def _plan_footholds(
-    robot, gait, terrain, path, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict
+    robot, gait, terrain, path, t0, horizon_s, edge_margin_m, steady_state: bool, given: dict, lateral_m
 ) -> list[FootholdEvent]:
     """The footholds at ``t0``, then one FRG foothold per touch-down in the horizon.
 
     At ``t0`` a leg stands on its ``given`` foothold, else where the FRG put it at its last
     touch-down of the previous period (``steady_state``), else at its standing foothold.
+    ``lateral_m``: the FRG's lateral foot offset per leg (None: the standing ones).
     """
     feet_in_base = robot.standing_feet_in_base()
     stance_s = gait.duty_factor * gait.period_s
@@ -306,20 +311,20 @@ def _plan_footholds(
         if leg in given:
             p = given[leg]
         elif steady_state and leg in previous and gait.in_stance(leg, t0):
-            p = _frg(robot, leg, path, previous[leg], stance_s, terrain, edge_margin_m)
+            p = _frg(robot, leg, path, previous[leg], stance_s, terrain, edge_margin_m, lateral_m)
         else:
             p = _on_ground(terrain, path.xy_at(t0) + rotate(feet_in_base[leg][:2], float(path.yaw_at(t0))))
         p.setflags(write=False)
         footholds.append(FootholdEvent(leg, t0, p))
     for switch in gait.switches(t0, horizon_s):
         for leg in sorted(switch.touch_down, key=LEGS.index):
-            p = _frg(robot, leg, path, switch.time_s, stance_s, terrain, edge_margin_m)
+            p = _frg(robot, leg, path, switch.time_s, stance_s, terrain, edge_margin_m, lateral_m)
             p.setflags(write=False)
             footholds.append(FootholdEvent(leg, switch.time_s, p))
     return footholds
 
 
-def _frg(robot, leg, path, t_s, stance_s, terrain, edge_margin_m) -> np.ndarray:
+def _frg(robot, leg, path, t_s, stance_s, terrain, edge_margin_m, lateral_m=None) -> np.ndarray:
     """The FRG foothold of ``leg`` touching down at gait time ``t_s`` on ``path``."""
     return reference_foothold(
         robot,
@@ -331,16 +336,25 @@ def _frg(robot, leg, path, t_s, stance_s, terrain, edge_margin_m) -> np.ndarray:
         edge_margin_m=edge_margin_m,
         base_yaw_rad=float(path.yaw_at(t_s)),
         yaw_rate_rad_s=path.yaw_rate_at(t_s),
+        lateral_offset_m=None if lateral_m is None else lateral_m[leg],
     )
 
 
-def _desired_states(robot, subs, times, timeline, path, sway, start_from_rest) -> list[BoundaryState]:
+def _lateral_offset(robot, gait, friction) -> dict[str, float] | None:
+    """A pace's lateral foot offsets per leg [m] (:func:`~.nominal.stance_feet_in_base`); None
+    for other gaits (the standing ones)."""
+    if not gait.swings_sides:
+        return None
+    return {leg: abs(float(p[1])) for leg, p in stance_feet_in_base(robot, gait, friction).items()}
+
+
+def _desired_states(robot, gait, subs, times, timeline, path, sway, start_from_rest) -> list[BoundaryState]:
     """The user-defined states x_d at ``times`` (t_start, the junctions, the end); module doc."""
     swings = [swinging_legs(s) for s in subs]
     # The horizon is whole periods: the swing before t_start is the last one, shifted.
     around = [swings[-1], *swings, swings[0]]
     com_offset = np.asarray(robot.com_in_base[:2], dtype=float)
-    com, pitch = [], []
+    com, pitch, side_vel, side_jerk = [], [], [], []
     for i, t in enumerate(times):
         feet = timeline.at(t)
         heading = float(path.yaw_at(t))
@@ -350,21 +364,39 @@ def _desired_states(robot, subs, times, timeline, path, sway, start_from_rest) -
             com_xy = com_xy + sway * (np.mean(targets, axis=0) - com_xy)
         com.append([*com_xy, np.mean([feet[k][2] for k in LEGS]) + robot.standing_com_height_m])
         pitch.append(_pitch(feet, heading))
+        velocity, jerk = _side_sway(robot, gait, feet, around[i + 1], com_xy, heading)
+        side_vel.append(velocity)
+        side_jerk.append(jerk)
     com, pitch = np.array(com), np.array(pitch)
     com_vz, pitch_rate = _slopes(times, com[:, 2]), _slopes(times, pitch)
     states = []
     for i, t in enumerate(times):
         still = start_from_rest and i == 0
-        velocity = path.velocity_at(t)
+        velocity = path.velocity_at(t) + side_vel[i]
         states.append(
             BoundaryState(
                 com=com[i],
                 com_vel=np.zeros(3) if still else [velocity[0], velocity[1], com_vz[i]],
+                com_jerk=np.zeros(3) if still else [*side_jerk[i], 0.0],
                 orientation=[0.0, pitch[i], float(path.yaw_at(t))],
                 orientation_rate=[0.0, 0.0 if still else pitch_rate[i], 0.0 if still else path.yaw_rate_at(t)],
             )
         )
     return states
+
+
+def _side_sway(robot, gait, feet, swinging_next, com_xy, heading) -> tuple[np.ndarray, np.ndarray]:
+    """A pace's sideways CoM velocity [m/s] and jerk [m/s^3] (world xy) at a way-point whose
+    next swing is ``swinging_next``: the periodic pendulum over the coming support line
+    (:func:`~.pendulum.lateral_sway`); zeros for other gaits."""
+    if not gait.swings_sides or not swinging_next:
+        return np.zeros(2), np.zeros(2)
+    left = rotate(np.array([0.0, 1.0]), heading)
+    offset = float(np.dot(support_centre(feet, swinging_next) - com_xy, left))  # + : support on the left
+    four_stance_s = max(gait.duty_factor - 0.5, 0.0) * gait.period_s
+    sway = lateral_sway(abs(offset), robot.standing_com_height_m, 0.5 * gait.period_s, four_stance_s)
+    towards = math.copysign(1.0, offset) * left
+    return sway.speed_m_s * towards, -sway.jerk_m_s3 * towards
 
 
 class _Footholds:

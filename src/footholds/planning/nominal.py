@@ -16,6 +16,10 @@ The standing foot offset is used rather than the hip (HAA joint) position: HyQ s
 legs abducted (feet at y = +-0.324 m, hips at +-0.207 m), so a hip-centred rule would pull every
 foot inwards at its first step.
 
+A pace puts its feet nearer the body (:func:`stance_feet_in_base`): its CoM swings over each
+side's support line, and the sideways force that takes grows with the line's distance
+(:mod:`footholds.planning.pendulum`).
+
 The nominal foothold keeps a margin from terrain edges: one closer than ``edge_margin_m`` to an
 edge is moved along x to the nearest point at least the margin away from every edge, on the
 same level if possible (8 cm removed the shin collisions of HyQ stepping down stairs in
@@ -35,6 +39,7 @@ from ..legs import LEGS
 from ..terrain import Terrain
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .path import MAX_YAW_RATE_RAD_S, BasePath, rotate
+from .pendulum import pace_half_width_m
 
 GRAVITY_M_S2 = 9.81
 EDGE_MARGIN_M = 0.08
@@ -67,6 +72,7 @@ def reference_foothold(
     edge_margin_m: float = EDGE_MARGIN_M,
     base_yaw_rad: float = 0.0,
     yaw_rate_rad_s: float = 0.0,
+    lateral_offset_m: float | None = None,
 ) -> np.ndarray:
     """Nominal foothold [m] of ``leg`` touching down with the base at ``base_xy_at_touchdown``.
 
@@ -84,6 +90,9 @@ def reference_foothold(
         yaw_rate_rad_s: Commanded yaw rate ω [rad/s]: the foot goes under its standing place
             at mid-stance on the turning path, ``b(T/2) + R(ψ + ω T/2) f``
             (:class:`~footholds.planning.path.BasePath`); ω = ψ = 0 is the rule above.
+        lateral_offset_m: Distance [m] of the foot from the base's x axis instead of the
+            standing foot's, on the leg's side (a pace's narrower stance,
+            :func:`~footholds.planning.pendulum.pace_half_width_m`); None: the standing one.
 
     Returns:
         The contact point in the world frame [m], shape (3,).
@@ -105,12 +114,30 @@ def reference_foothold(
     margin_m = number(edge_margin_m, "edge_margin_m", low=0.0, high=EDGE_SEARCH_RANGE_M / 2)
     yaw = number(base_yaw_rad, "base_yaw_rad", low=-1e3, high=1e3)
     rate = number(yaw_rate_rad_s, "yaw_rate_rad_s", low=-MAX_YAW_RATE_RAD_S, high=MAX_YAW_RATE_RAD_S)
-    offset = rotate(np.asarray(robot.standing_feet_in_base()[leg][:2], dtype=float), yaw + 0.5 * stance_s * rate)
+    offset = np.array(robot.standing_feet_in_base()[leg][:2], dtype=float)
+    if lateral_offset_m is not None:
+        offset[1] = math.copysign(number(lateral_offset_m, "lateral_offset_m", low=0.0, high=10.0), offset[1])
+    offset = rotate(offset, yaw + 0.5 * stance_s * rate)
     travel = BasePath(np.zeros(2), velocity, rate).xy_at(0.5 * stance_s)  # (T/2) v on a straight path
     xy = base_xy + offset + travel + math.sqrt(height_m / GRAVITY_M_S2) * error
     if margin_m > 0.0:
         xy = away_from_edges(terrain, xy, margin_m)
     return np.array([xy[0], xy[1], float(terrain.height(xy[0], xy[1]))])
+
+
+def stance_feet_in_base(robot, gait, friction: float) -> dict[str, np.ndarray]:
+    """The foot offsets [m] in the base frame the FRG centres ``gait``'s stances on: the
+    standing feet, for a gait that swings a side's legs together (a pace) brought to
+    :func:`~footholds.planning.pendulum.pace_half_width_m` from the base's x axis (HyQ at μ =
+    0.6: 0.166 m instead of 0.324 m), where the loop also starts it standing."""
+    feet = {leg: np.array(p, dtype=float) for leg, p in robot.standing_feet_in_base().items()}
+    if gait.swings_sides:
+        mu = number(friction, "friction", low=0.0, low_open=True, high=10.0)
+        for p in feet.values():
+            p[1] = math.copysign(pace_half_width_m(abs(p[1]), robot.standing_com_height_m, mu), p[1])
+    for p in feet.values():
+        p.setflags(write=False)
+    return feet
 
 
 def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.ndarray:

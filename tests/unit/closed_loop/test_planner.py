@@ -82,3 +82,24 @@ def test_a_crawl_plans_with_lddot_tracked_and_a_trot_or_a_pace_within_the_robots
         PlannerSettings(angular="bounded", angular_bound_nm=5.0).for_gait(robot, defaults.gait("trot")).angular_bound_nm
         == 5.0
     )
+
+
+def test_only_a_pace_gets_a_lead_in_and_it_starts_the_sway_from_rest(robot):
+    defaults = robot_defaults(robot)
+    assert PlannerSettings().for_gait(robot, defaults.gait("trot")).lead_in_s == 0.0
+    assert PlannerSettings().for_gait(robot, defaults.gait("crawl")).lead_in_s == 0.0
+    gait = defaults.gait("pace")
+    planner = StepPlanner(robot, gait, FlatTerrain(), PlannerSettings(velocity_w=(0.2, 0.0)))
+    assert planner.settings.lead_in_s == gait.period_s
+    feet = _standing_feet(robot, FlatTerrain(), np.zeros(2))
+    com = np.array([*robot.com_in_base[:2], robot.standing_com_height_m])
+    step = planner.lead_in(-0.4, np.zeros(2), feet, BoundaryState(com=com))
+    assert step.feasible and not step.fallback and not step.swings and step.t0_s == -0.4
+    start, end = step.reference.at(-0.4), step.reference.at(0.0)
+    np.testing.assert_allclose(start.com_w, com, atol=1e-9)
+    np.testing.assert_allclose(start.com_vel_w, 0.0, atol=1e-9)
+    assert abs(end.com_vel_w[0]) < 1e-9  # still along the path: the first cycle starts walking
+    assert end.com_vel_w[1] < -0.1  # swaying towards the right feet, which carry the first swing
+    assert next_swing_legs(gait, 0.0) == ("LF", "LH")
+    with pytest.raises(ValueError, match="before gait time 0"):
+        planner.lead_in(0.0, np.zeros(2), feet, BoundaryState(com=com))

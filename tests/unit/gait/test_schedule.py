@@ -120,6 +120,7 @@ def test_a_pace_swings_the_lateral_pairs_left_then_right():
         assert sh.phases[0].stance == ALL and sh.phases[1].stance == ALL - pair
     assert [len(sh.switches) for sh in subhorizons] == [2, 2] and gait.csh(0.0, gait.period_s) == 4
     assert gait.swings_pairs and trot().swings_pairs and not crawl().swings_pairs
+    assert gait.swings_sides and not trot().swings_sides and not crawl().swings_sides
 
 
 def test_trot_with_duty_half_cuts_at_the_simultaneous_switch():

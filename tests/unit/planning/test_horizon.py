@@ -265,3 +265,45 @@ def test_given_initial_footholds_and_state_start_the_horizon():
     np.testing.assert_allclose(setup.base_xy_at(2.0), base.base_xy_at(2.0))
     with pytest.raises(ProblemError, match=r"initial_footholds.XX"):
         plan_setup(robot, crawl(), terrain, initial_footholds={"XX": [0, 0, 0]})
+
+
+def test_a_pace_sways_its_way_points_towards_the_coming_support_side_over_narrower_feet():
+    from footholds.gait import pace
+    from footholds.planning.horizon import swinging_legs
+    from footholds.planning.pendulum import lateral_sway, pace_half_width_m
+
+    gait = pace()
+    setup = plan_setup(ROBOT, gait, FLAT, velocity_w=(0.2, 0.0), friction=0.6)
+    half_width = pace_half_width_m(abs(FEET_IN_BASE["LF"][1]), ROBOT.standing_com_height_m, 0.6)
+    assert half_width < abs(FEET_IN_BASE["LF"][1])
+    for event in setup.footholds[4:]:  # every touch-down of the cycle
+        assert abs(event.foothold_w[1]) == pytest.approx(half_width, abs=1e-12)
+    expected = lateral_sway(half_width, ROBOT.standing_com_height_m, 0.5 * gait.period_s, 0.1 * gait.period_s)
+    subs = gait.subhorizons(0.0, gait.period_s)
+    for state, sub in zip(setup.states, subs):  # each state with the swing that follows it
+        support_left = "LF" not in swinging_legs(sub)
+        towards = 1.0 if support_left else -1.0
+        assert state.com_vel[1] == pytest.approx(towards * expected.speed_m_s, rel=1e-9)
+        assert state.com_jerk[1] == pytest.approx(-towards * expected.jerk_m_s3, rel=1e-9)
+        assert state.com_vel[0] == pytest.approx(0.2) and state.com_acc[1] == 0.0
+    trot_states = plan_setup(ROBOT, trot(), FLAT, velocity_w=(0.2, 0.0)).states
+    assert all(s.com_vel[1] == 0.0 and not s.com_jerk.any() for s in trot_states)  # no sideways sway
+
+
+def test_a_paces_nominal_cycle_balances_within_the_robots_bound():
+    from footholds.gait import pace
+    from footholds.robot.defaults import angular_bound_nm
+
+    gait = pace()
+    problem = plan_problem(
+        ROBOT, gait, FLAT, velocity_w=(0.2, 0.0), angular="bounded", angular_bound_nm=angular_bound_nm(ROBOT, gait)
+    )
+    result = solve_convex(problem)
+    assert result.feasible and result.verify(problem, dense_per_phase=0).ok
+    # Without the sideways sway the same cycle cannot balance: gravity rolls the body over.
+    still = [
+        BoundaryState(com=s.com, com_vel=[s.com_vel[0], 0.0, s.com_vel[2]], orientation=s.orientation)
+        for s in problem.boundary_states()
+    ]
+    swayless = problem.replace(initial=still[0], final=still[-1], waypoints=tuple(still[1:-1]))
+    assert not solve_convex(swayless).feasible
