@@ -364,6 +364,10 @@ def search_nearest_first(
             continue
         if evaluator is None and formulation == "convex":
             evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(members))  # a ring or two
+            if evaluator.none_feasible:  # certified: no cell of the patch is feasible
+                evaluated[safe], feasible[safe] = True, False
+                elapsed += time.perf_counter() - start
+                return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
         job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in members], formulation, evaluator)
         answers = _evaluate_cells(job)
         for index, (ok, value) in zip(members, answers):

@@ -197,3 +197,22 @@ def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped
     index, checked, report = confirm_selection(problem, "RF", nominal, cells, np.ones((1, 2), bool), maps, "cost")
     assert index == (0, 0) and report.ok
     assert not checked.feasible[0, 1] and np.isnan(checked.cost[0, 1])
+
+
+def test_nearest_first_stops_at_a_certificate_that_no_cell_is_feasible():
+    from footholds.gait import trot
+    from footholds.planning import plan_setup
+    from footholds.robot import hyq
+    from footholds.terrain import scenario
+
+    setup = plan_setup(hyq(), trot(), scenario("flat"), velocity_w=(0.2, 0.0), angular="zero")  # no trot balances
+    nominal = next(e.foothold_w for e in setup.footholds_of("LF") if e.touch_down_time_s > 0.0)
+    cells = np.array(
+        [[nominal + [dx, dy, 0.0] for dy in np.linspace(-0.1, 0.1, 5)] for dx in np.linspace(-0.1, 0.1, 5)]
+    )
+    safe = np.ones((5, 5), bool)
+    chosen, maps, report = search_nearest_first(setup.problem, "LF", nominal, cells, safe)
+    assert chosen is None and report is None
+    assert maps.evaluated.all() and not maps.feasible.any()
+    for index in [(0, 0), (2, 3), (4, 1)]:  # what the certificate says, each cell's own solve says
+        assert not solve_convex(with_foothold(setup.problem, "LF", nominal, cells[index])).feasible

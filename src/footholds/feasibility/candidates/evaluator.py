@@ -155,6 +155,14 @@ class CandidateEvaluator:
             sum(sub.anchored for sub in self._subhorizons),
         )
 
+    @property
+    def none_feasible(self) -> bool:
+        """True when some affected sub-horizon is infeasible even without the nodes where the
+        leg stands on the candidate (:attr:`SubhorizonQP.relaxation_infeasible`, one QP each,
+        the screen's relaxation): a certificate that no candidate foothold is feasible, so a
+        patch need not be searched. False says nothing."""
+        return any(sub.relaxation_infeasible for sub in self._subhorizons)
+
     def screen(self, footholds_w, normals_w=None) -> None:
         """Settle at once, for many candidates (M, 3) with their terrain normals (M, 3; None:
         the nominal's), each sub-horizon whose relaxation's optimum the candidate's feet carry

@@ -3,7 +3,7 @@ in the sparse data once, rewritten per candidate, and the steps that settle cand
 their own QP (see :mod:`.evaluator` for the whole story).
 
 A :class:`SubhorizonQP` exposes what it settled and how (:attr:`SubhorizonQP.settled`,
-:attr:`SubhorizonQP.relaxation`, :attr:`SubhorizonQP.anchored`,
+:attr:`SubhorizonQP.relaxation`, :attr:`SubhorizonQP.relaxation_infeasible`, :attr:`SubhorizonQP.anchored`,
 :attr:`SubhorizonQP.wrench_space_ready`, :attr:`SubhorizonQP.forces_qp_ready`) so that tests and benchmarks can see which path ran.
 """
 
@@ -154,15 +154,30 @@ class SubhorizonQP:
         return self._rows_by_normal[key]
 
     @cached_property
-    def relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
-        """(the optimal cost of the relaxation: the QP without the touched nodes' dynamics rows,
-        the same for every candidate; the nominal optimum's touched phases when that optimum
-        has this cost, else None), or None when either QP is not solved."""
+    def _relaxed(self):
+        """The relaxation's QP (without the touched nodes' dynamics rows) and its solution."""
         dropped = np.zeros(self.qp.A_eq.shape[0], dtype=bool)
         for _, block, _, _ in self._touched_blocks:
             dropped[block.dynamics_rows] = True
         relaxed_qp = replace(self.qp, A_eq=self.qp.A_eq[~dropped].tocsc(), b_eq=self.qp.b_eq[~dropped])
-        nominal, relaxed = self._nominal, solve_qp(relaxed_qp, piqp_regularization=REGULARIZATION)
+        return relaxed_qp, solve_qp(relaxed_qp, piqp_regularization=REGULARIZATION)
+
+    @property
+    def relaxation_infeasible(self) -> bool:
+        """Whether the relaxation without the touched nodes' dynamics rows is infeasible (a
+        solver's settled verdict, not trouble): it is a relaxation of every candidate's QP (a
+        candidate changes only those rows and its own contact rows, which zero forces satisfy
+        once the rows are gone), so then no candidate is feasible here. One QP, shared with
+        :attr:`relaxation`."""
+        return self._relaxed[1].status == Status.INFEASIBLE
+
+    @cached_property
+    def relaxation(self) -> tuple[float, tuple[TouchedPhase, ...] | None] | None:
+        """(the optimal cost of the relaxation: the QP without the touched nodes' dynamics rows,
+        the same for every candidate; the nominal optimum's touched phases when that optimum
+        has this cost, else None), or None when either QP is not solved."""
+        relaxed_qp, relaxed = self._relaxed
+        nominal = self._nominal
         if not (nominal.found and relaxed.found):
             return None
         cost = relaxed_qp.objective(relaxed.z)

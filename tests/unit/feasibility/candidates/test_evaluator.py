@@ -136,3 +136,27 @@ def test_the_fast_candidate_path_meets_a_binding_force_limit_as_the_straightforw
         fast, slow = evaluator.evaluate(cell), solve_convex(limited.with_foothold("RF", nominal, cell))
         assert fast.feasible == slow.feasible
         assert fast.cost == pytest.approx(slow.cost, rel=1e-6, nan_ok=True)
+
+
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_the_no_candidate_certificate_holds_only_where_every_candidate_is_infeasible(constraints):
+    from footholds.gait import trot
+    from footholds.planning import plan_setup
+    from footholds.robot import hyq
+    from footholds.selection.dynamic import affected_subhorizons
+    from footholds.terrain import scenario
+
+    setup = plan_setup(hyq(), trot(), scenario("flat"), velocity_w=(0.2, 0.0), constraints=constraints)
+    nominal = next(e.foothold_w for e in setup.footholds_of("LF") if e.touch_down_time_s > 0.0)
+    cells = [nominal + [dx, dy, 0.0] for dx in (-0.1, 0.0, 0.1) for dy in (-0.1, 0.0, 0.1)]
+    for angular, bound, certified in (("zero", None, True), ("bounded", 73.0, False)):
+        problem = setup.problem.replace(angular=angular, angular_bound_nm=bound)
+        first, last = affected_subhorizons(problem, "LF", nominal)
+        local = problem.subhorizon_slice(first, last + 1)
+        evaluator = CandidateEvaluator(local, "LF", nominal)
+        assert evaluator.none_feasible == certified
+        verdicts = [solve_convex(with_foothold(problem, "LF", nominal, cell)).feasible for cell in cells]
+        if certified:  # a trot cannot balance without L_dot, wherever the foot lands
+            assert not any(verdicts)
+        else:
+            assert verdicts[4]  # the nominal
