@@ -50,6 +50,7 @@ from ..selection.geometric import GeometricSettings
 from ..selection.joint import select_jointly
 from ..selection.pipeline import evaluate_foothold_patch
 from ..terrain import Terrain
+from ..validation import choice
 from .reference import PlanReference
 
 PLANNER_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR, build=BuildMethod.NUMPY)
@@ -58,6 +59,20 @@ a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.
 the planner needs verdicts and references, not an NLP's starting point), and the QPs built by
 NumPy: each of a receding horizon's structures comes back only a few times, too few to repay
 its CasADi assembler (~0.4 s to make; a trot's first steps took up to 3 s with them)."""
+
+SELECTOR_FORMULATIONS: dict[str, str | None] = {
+    "nominal": None,
+    "vfa": None,
+    "vfa+convex": "convex",
+    "vfa+nonlinear": "nonlinear",
+}
+"""How each foothold selector chooses a swing leg's landing (``PlannerSettings.selector``):
+``nominal`` the reference generator's foothold, no checks; ``vfa`` the nearest cell the
+geometric checks call safe; ``vfa+convex`` and ``vfa+nonlinear`` the nearest safe cell the
+dynamic check (that formulation) finds feasible, pairs verified together. The value is the
+dynamic check's formulation (None: none)."""
+
+SELECTORS: tuple[str, ...] = tuple(SELECTOR_FORMULATIONS)
 
 SHIN_CLEARANCE_M = 0.05
 """HyQ's shin clearance [m] in the closed loop's geometric check (the patch command's 3 cm is the
@@ -101,6 +116,10 @@ class PlannerSettings:
             sideways when the first pair lifts off, which no CoM at rest reaches within the
             gait's own four-foot phase; HyQ's 0.6 s keeps the feet within 6 mm, where 0.5 s
             slides the unloaded ones 2.6 cm), 0 for the others.
+        selector: How the swing legs' footholds are chosen (:data:`SELECTORS`): ``"vfa+convex"``
+            (default: geometric checks, then the convex dynamic check, as the paper), ``"vfa"``
+            (geometric checks alone), ``"vfa+nonlinear"`` or ``"nominal"`` (the reference
+            generator's footholds, unchecked). Every selector's reference is solved alike.
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
             3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
@@ -121,6 +140,7 @@ class PlannerSettings:
     max_normal_force_n: float | None = None
     geometric: GeometricSettings | None = None
     lead_in_s: float | None = None
+    selector: str = "vfa+convex"
 
     def for_robot(self, robot: RobotModel) -> PlannerSettings:
         """These settings with every None field set to ``robot``'s value (see the attributes)."""
@@ -224,6 +244,7 @@ class StepPlanner:
     ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
         self.settings = (settings or PlannerSettings()).for_robot(robot).for_gait(robot, gait)
+        choice(self.settings.selector, "selector", SELECTORS)
         self._path = self.base_path(np.zeros(2))  # re-anchored at each step's base position
 
     def base_path(self, start_xy_w) -> BasePath | CommandSchedule:
@@ -309,8 +330,10 @@ class StepPlanner:
         )
         legs = next_swing_legs(self.gait, t0_s)
         problem, swings, verified, rejected = setup.problem, (), False, 0
-        stance_base = self._planned_base(setup) if legs else None
-        if legs:
+        formulation = SELECTOR_FORMULATIONS[s.selector]
+        checked = legs and s.selector != "nominal"
+        stance_base = self._planned_base(setup) if checked else None
+        if checked:
             patches = {
                 leg: evaluate_foothold_patch(
                     self.robot,
@@ -321,21 +344,25 @@ class StepPlanner:
                     cells=s.patch_cells,
                     resolution_m=s.patch_resolution_m,
                     search="nearest_first",
-                    formulation="convex",
+                    formulation=formulation,
                     geometric=s.geometric,
                     stance_base=stance_base,
                     convex_options=PLANNER_CONVEX,
                 )
                 for leg in legs
             }
-            joint = select_jointly(setup.problem, patches, convex_options=PLANNER_CONVEX)
-            verified, rejected = joint.verified, joint.rejected
+            if formulation is None:  # geometry alone: each leg's nearest safe cell, nothing verified
+                chosen = {leg: p.nominal_w if p.selected_w is None else p.selected_w for leg, p in patches.items()}
+            else:
+                joint = select_jointly(setup.problem, patches, formulation=formulation, convex_options=PLANNER_CONVEX)
+                chosen, verified, rejected = joint.footholds_w, joint.verified, joint.rejected
             swings = tuple(
-                SwingStep(leg, patch.nominal_w, joint.footholds_w[leg], patch.touch_down_time_s)
-                for leg, patch in patches.items()
+                SwingStep(leg, patch.nominal_w, chosen[leg], patch.touch_down_time_s) for leg, patch in patches.items()
             )
-            for step in swings:
-                problem = with_foothold(problem, step.leg, step.nominal_w, step.foothold_w)
+        elif legs:  # the reference footholds, unchecked
+            swings = tuple(SwingStep(leg, *_next_foothold(setup, leg, t0_s)) for leg in legs)
+        for step in swings:
+            problem = with_foothold(problem, step.leg, step.nominal_w, step.foothold_w)
         horizon = problem.subhorizon_slice(0, min(s.reference_subhorizons, problem.n_subhorizons))
         result, fallback = self._solve(horizon), False
         if not result.feasible:
@@ -385,6 +412,12 @@ class StepPlanner:
 
             return solve_nonlinear(horizon)
         return solve_convex(horizon, PLANNER_CONVEX)
+
+
+def _next_foothold(setup, leg: str, t0_s: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(nominal, chosen = nominal, touch-down time) of ``leg``'s first touch-down after ``t0_s``."""
+    event = next(e for e in setup.footholds_of(leg) if e.touch_down_time_s > t0_s + 1e-9)
+    return event.foothold_w, event.foothold_w, event.touch_down_time_s
 
 
 def next_swing_legs(gait: Gait, t0_s: float) -> tuple[str, ...]:

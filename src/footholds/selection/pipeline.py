@@ -96,7 +96,7 @@ def evaluate_foothold_patch(
     terrain: Terrain,
     leg: str,
     *,
-    formulation: str = "convex",
+    formulation: str | None = "convex",
     cells: int | None = None,
     resolution_m: float | None = None,
     velocity_w=None,
@@ -132,6 +132,11 @@ def evaluate_foothold_patch(
 
     ``convex_options`` (:class:`~footholds.feasibility.convex.options.ConvexOptions`) solve the
     chosen cell in full (the straightforward path; default ``ConvexOptions()``).
+
+    ``formulation=None`` runs the geometric checks alone: the selection is the safe cell nearest
+    the nominal foothold (``rule`` and ``search`` aside), no cell is checked dynamically
+    (``dynamics.evaluated`` is all False, its formulation ``"none"``) and nothing is verified;
+    it is what geometry alone would choose.
 
     Defaults come from the robot (:func:`footholds.robot.robot_defaults`; HyQ's are the paper's):
     ``cells`` and ``resolution_m`` its patch (HyQ 15 × 2 cm), ``velocity_w`` its crawl speed along
@@ -202,7 +207,9 @@ def evaluate_foothold_patch(
         settings=settings,
         **pose,
     )
-    if search == "nearest_first":
+    if formulation is None:
+        selected, dynamics, report = _nearest_safe(cells_w, geometry.safe, nominal), _unchecked(geometry.safe), None
+    elif search == "nearest_first":
         selected, dynamics, report = search_nearest_first(
             setup.problem,
             leg,
@@ -243,3 +250,19 @@ def evaluate_foothold_patch(
         search,
         normals_w,
     )
+
+
+def _unchecked(safe: np.ndarray) -> DynamicMaps:
+    """The dynamic maps of a patch no cell of which was checked dynamically."""
+    shape = np.shape(safe)
+    return DynamicMaps(np.zeros(shape, bool), np.zeros(shape, bool), np.full(shape, np.nan), range(0), "none", 0.0)
+
+
+def _nearest_safe(cells_w: np.ndarray, safe: np.ndarray, nominal_w: np.ndarray) -> tuple[int, ...] | None:
+    """The index of the safe cell nearest ``nominal_w`` horizontally (the first in index order
+    among equally near ones), None without a safe cell."""
+    safe = np.asarray(safe, dtype=bool)
+    if not safe.any():
+        return None
+    distance = np.where(safe, np.linalg.norm(cells_w[..., :2] - nominal_w[:2], axis=-1), np.inf)
+    return tuple(int(i) for i in np.unravel_index(int(np.argmin(distance)), safe.shape))

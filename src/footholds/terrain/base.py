@@ -39,6 +39,18 @@ class Terrain(ABC):
         x, _ = grid(x, y)
         return np.full(x.shape, np.inf)
 
+    def friction(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """The ground's friction coefficient at ``(x, y)``; NaN where the terrain does not say
+        (the default: the planner's and the simulator's own coefficients then apply)."""
+        x, _ = grid(x, y)
+        return np.full(x.shape, np.nan)
+
+    @property
+    def lowest_friction(self) -> float | None:
+        """The lowest friction coefficient the terrain reports anywhere, None if it reports none
+        (a terrain with a friction layer overrides it)."""
+        return None
+
     def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
         """An upper bound [m] of the ground height within ``radius_m`` [m] horizontally of
         ``(x, y)``; ``inf`` where none is known (the default). Collision checks use it to skip

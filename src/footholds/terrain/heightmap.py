@@ -13,6 +13,7 @@ Queries are vectorized like numpy (``x`` and ``y`` broadcast):
   differences over one cell (exact for a plane);
 * ``roughness_m`` / ``height_range_m``: over a square window of cells (the VFA roughness check;
   ETH's ready thresholds are a 3x3 plane fit with RMS <= 0.02 m);
+* ``friction``: the friction layer, when the map has one (one value, or one per cell);
 * ``edge_distance``: horizontal distance to the nearest *edge cell*, a cell with a height jump
   of more than ``edge_threshold_m`` to one of its four neighbours. Both cells of the jump are
   edge cells, so the distance is 0 across the whole one-cell ramp a rasterized riser becomes
@@ -55,6 +56,9 @@ class HeightMap(Terrain):
         origin_xy_m: World (x, y) [m] of the centre of cell [0, 0].
         name: Terrain name (used in problem names).
         edge_threshold_m: Jump [m] between neighbouring cells that makes an edge, > 0.
+        friction_layer: The ground's friction coefficient, a layer of the map (as a grid_map
+            layer): one number for the whole map, or one per cell, shape (ny, nx); None
+            (default): not known (the planner's and the simulator's own then apply).
     """
 
     heights_m: np.ndarray
@@ -62,6 +66,7 @@ class HeightMap(Terrain):
     origin_xy_m: tuple[float, float] = (0.0, 0.0)
     name: str = "heightmap"
     edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M
+    friction_layer: float | np.ndarray | None = None
 
     def __post_init__(self) -> None:
         put = lambda name, value: object.__setattr__(self, name, value)
@@ -72,6 +77,7 @@ class HeightMap(Terrain):
         if not isinstance(self.name, str) or not self.name:
             raise ProblemError("name", f"must be a non-empty string, got {self.name!r}")
         put("edge_threshold_m", number(self.edge_threshold_m, "edge_threshold_m", low=0.0, low_open=True, high=100.0))
+        put("friction_layer", _friction_layer(self.friction_layer, self.heights_m.shape))
 
     # ---- construction -------------------------------------------------------------------
 
@@ -85,8 +91,10 @@ class HeightMap(Terrain):
         *,
         name: str = "heightmap",
         edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
+        friction_layer: float | None = None,
     ) -> HeightMap:
-        """Sample a vectorized ``height(x, y)`` [m] at the cell centres of a new map.
+        """Sample a vectorized ``height(x, y)`` [m] at the cell centres of a new map (with a
+        uniform ``friction_layer``, if given).
 
         The first cell centre is at ``(x_range_m[0], y_range_m[0])``; there are as many cells as
         cover each range at ``resolution_m`` (the last centre is at or just beyond the range's
@@ -103,7 +111,7 @@ class HeightMap(Terrain):
             )
         x, y = np.meshgrid(x_m, y_m)
         heights = np.broadcast_to(np.asarray(height(x, y), dtype=float), x.shape)
-        return cls(heights, resolution_m, (x_m[0], y_m[0]), name, edge_threshold_m)
+        return cls(heights, resolution_m, (x_m[0], y_m[0]), name, edge_threshold_m, friction_layer)
 
     @classmethod
     def from_terrain(
@@ -136,8 +144,14 @@ class HeightMap(Terrain):
         tests the mirrored problem should differ only in geometry).
         """
         y_max = self.bounds[1][1]
+        layer = self.friction_layer
         return HeightMap(
-            self.heights_m[::-1], self.resolution_m, (self.origin_xy_m[0], -y_max), self.name, self.edge_threshold_m
+            self.heights_m[::-1],
+            self.resolution_m,
+            (self.origin_xy_m[0], -y_max),
+            self.name,
+            self.edge_threshold_m,
+            layer[::-1] if isinstance(layer, np.ndarray) else layer,
         )
 
     def shifted(self, dx_m: float = 0.0, dy_m: float = 0.0, dz_m: float = 0.0) -> HeightMap:
@@ -148,7 +162,12 @@ class HeightMap(Terrain):
         )
         x0, y0 = self.origin_xy_m
         return HeightMap(
-            self.heights_m + dz_m, self.resolution_m, (x0 + dx_m, y0 + dy_m), self.name, self.edge_threshold_m
+            self.heights_m + dz_m,
+            self.resolution_m,
+            (x0 + dx_m, y0 + dy_m),
+            self.name,
+            self.edge_threshold_m,
+            self.friction_layer,
         )
 
     # ---- geometry of the grid -----------------------------------------------------------
@@ -196,6 +215,20 @@ class HeightMap(Terrain):
         dz_dx, dz_dy = self._gradient(x, y)
         n = np.stack([-dz_dx, -dz_dy, np.ones_like(dz_dx)], axis=-1)
         return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+    @property
+    def lowest_friction(self) -> float | None:
+        """The friction layer's lowest value (None without a layer)."""
+        layer = self.friction_layer
+        return None if layer is None else float(np.min(layer))
+
+    def friction(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """The friction layer at ``(x, y)``: the nearest cell's value (NaN without a layer)."""
+        u, v = self._cells(x, y)
+        layer = self.friction_layer
+        if layer is None or not isinstance(layer, np.ndarray):
+            return np.full(u.shape, np.nan if layer is None else layer)
+        return layer[np.rint(v).astype(int), np.rint(u).astype(int)]
 
     def slope_rad(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
         """Angle [rad] between the ground normal and world +z."""
@@ -363,6 +396,19 @@ class HeightMap(Terrain):
             f"x in [{x_lo:g}, {x_hi:g}], y in [{y_lo:g}, {y_hi:g}], "
             f"z in [{self.heights_m.min():g}, {self.heights_m.max():g}])"
         )
+
+
+def _friction_layer(value, shape: tuple[int, int]) -> float | np.ndarray | None:
+    """None, one friction coefficient in (0, 10], or a read-only (ny, nx) grid of them."""
+    if value is None:
+        return None
+    if np.ndim(value) == 0:
+        return number(value, "friction_layer", low=0.0, low_open=True, high=10.0)
+    layer = array(value, "friction_layer", shape, max_abs=10.0)
+    if not np.all(layer > 0.0):
+        raise ProblemError("friction_layer", "every cell must have a friction coefficient > 0")
+    layer.setflags(write=False)
+    return layer
 
 
 def _heights(value) -> np.ndarray:

@@ -12,9 +12,10 @@ Every terrain answers three vectorized queries at world ``(x, y)`` [m]:
   there is none. The simple foothold generator keeps footholds a margin away from edges with it.
 
 :func:`scenario` builds every built-in terrain by name (``SCENARIOS``): flat, stairs and gap are
-analytic here; stepping_stones and rough are grid heightmaps
+analytic here; stepping_stones, rough and tilted_stones are grid heightmaps
 (:class:`~footholds.terrain.heightmap.HeightMap`, same interface) sampled from the exact height
-fields :class:`SteppingStones` and :class:`RoughBumps`. :func:`scenario_heightmap` samples any of
+fields :class:`SteppingStones`, :class:`RoughBumps` and :class:`TiltedStones` (whose friction
+coefficient becomes the map's friction layer). :func:`scenario_heightmap` samples any of
 them on a grid. Every scenario leaves HyQ (feet +-0.37 m in x, +-0.32 m in y of the base) room to
 stand on flat ground with its base at x = 0.
 """
@@ -249,6 +250,63 @@ class RoughBumps:
         return self.amplitude_m * fade_in * (bottom + wt * (top - bottom)) + 0.0  # no -0.0 on the flat
 
 
+@dataclass(frozen=True)
+class TiltedStones:
+    """Stepping stones whose tops are tilted planes, on ground of low friction: terrain where a
+    geometrically safe foothold can be one no force distribution stands on.
+
+    The exact height field the "tilted_stones" HeightMap is sampled from (not a Terrain: use
+    ``scenario("tilted_stones")``). Square stones of ``stone_m`` on a square grid of ``pitch_m``
+    between a start platform (up to ``start_x_m``) and an end platform, gaps ``gap_depth_m``
+    deep: stone column k covers x in [start + k * pitch + gap, start + (k + 1) * pitch) with
+    gap = pitch - stone, for k < ``stones_x``, and the stone rows are centred on y = (m + 1/2)
+    ``pitch_m`` (HyQ's feet, y = +-0.32 m, stand 2.4 cm off the centre of a row with the
+    defaults). Each stone's top is the plane through its centre at z = 0 tilted by
+    ``max_tilt_deg`` × u about a horizontal axis of random direction, u uniform in [0, 1) (an
+    integer hash of ``seed`` and the stone, as :class:`RoughBumps`): every tilt stays within
+    the geometric checks' 30° slope limit, while the ground's friction coefficient ``friction``
+    (the map's friction layer) can be below the steepest tilts' tangent (28°: 0.53). A 30 cm
+    foothold patch holds several stones of different tilts.
+    """
+
+    name: ClassVar[str] = "tilted_stones"
+    stone_m: float = 0.16
+    pitch_m: float = 0.20
+    gap_depth_m: float = 0.20
+    stones_x: int = 6
+    start_x_m: float = 0.6
+    max_tilt_deg: float = 28.0
+    friction: float = 0.4
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        put = lambda name, value: object.__setattr__(self, name, value)
+        put("stone_m", number(self.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
+        put("pitch_m", number(self.pitch_m, "pitch_m", low=self.stone_m, low_open=True, high=100.0))
+        put("gap_depth_m", number(self.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
+        put("stones_x", number(self.stones_x, "stones_x", low=1, high=1000, integer=True))
+        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
+        put("max_tilt_deg", number(self.max_tilt_deg, "max_tilt_deg", low=0.0, high=60.0))
+        put("friction", number(self.friction, "friction", low=0.0, low_open=True, high=10.0))
+        put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, y = grid(x, y)
+        gap_m = self.pitch_m - self.stone_m
+        along_m = x - self.start_x_m - gap_m  # from the first stone column's start
+        column, row = np.floor(along_m / self.pitch_m), np.floor(y / self.pitch_m)
+        dx = along_m - (column * self.pitch_m + 0.5 * self.stone_m)  # from the stone's centre
+        dy = y - (row + 0.5) * self.pitch_m
+        half = 0.5 * self.stone_m + _BORDER_M
+        in_field = (along_m >= -gap_m) & (along_m < self.stones_x * self.pitch_m)
+        on_stone = in_field & (column >= 0) & (column < self.stones_x) & (np.abs(dx) <= half) & (np.abs(dy) <= half)
+        i, j = column.astype(np.int64), row.astype(np.int64)
+        tilt = np.radians(self.max_tilt_deg) * 0.5 * (_lattice_value(i, j, self.seed) + 1.0)
+        azimuth = np.pi * (_lattice_value(j, i, self.seed ^ 0x5A5A5A5A) + 1.0)
+        top = np.tan(tilt) * (np.cos(azimuth) * dx + np.sin(azimuth) * dy)
+        return np.where(on_stone, top, np.where(in_field, -self.gap_depth_m, 0.0))
+
+
 def _smoothstep(t: np.ndarray) -> np.ndarray:
     return t * t * t * (10.0 + t * (6.0 * t - 15.0))
 
@@ -272,10 +330,12 @@ _SCENARIO_TYPES: dict[str, type] = {
     "gap": GapTerrain,
     "stepping_stones": SteppingStones,
     "rough": RoughBumps,
+    "tilted_stones": TiltedStones,
 }
 SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_TYPES)
-"""Names :func:`scenario` accepts. flat, stairs and gap are analytic terrains; stepping_stones
-and rough are HeightMaps (their scenario also takes the ``RASTER_DEFAULTS`` keywords)."""
+"""Names :func:`scenario` accepts. flat, stairs and gap are analytic terrains; stepping_stones,
+rough and tilted_stones are HeightMaps (their scenario also takes the ``RASTER_DEFAULTS``
+keywords)."""
 
 RASTER_DEFAULTS: dict[str, object] = {"resolution_m": 0.02, "x_range_m": (-1.0, 3.0), "y_range_m": (-1.0, 1.0)}
 """Grid of the HeightMap scenarios and of :func:`scenario_heightmap`: 2 cm cells (VFA) over
@@ -317,7 +377,10 @@ def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3
     """
     kind = _kind(name)
     _check_parameters(name, params, tuple(f.name for f in fields(kind)))
-    return HeightMap.from_function(kind(**params).height, x_range_m, y_range_m, resolution_m, name=name)
+    field = kind(**params)
+    # A height field with a friction coefficient (a field of it): the map's friction layer.
+    friction = field.friction if "friction" in {f.name for f in fields(kind)} else None
+    return HeightMap.from_function(field.height, x_range_m, y_range_m, resolution_m, name=name, friction_layer=friction)
 
 
 def _kind(name: str) -> type:

@@ -103,3 +103,22 @@ def test_only_a_pace_gets_a_lead_in_and_it_starts_the_sway_from_rest(robot):
     assert next_swing_legs(gait, 0.0) == ("LF", "LH")
     with pytest.raises(ValueError, match="before gait time 0"):
         planner.lead_in(0.0, np.zeros(2), feet, BoundaryState(com=com))
+
+
+def test_each_selector_chooses_by_its_own_checks(robot):
+    from footholds import ProblemError
+    from footholds.closed_loop.planner import SELECTORS
+
+    assert SELECTORS == ("nominal", "vfa", "vfa+convex", "vfa+nonlinear")
+    stairs = robot_defaults(robot).stairs()
+    steps = {
+        name: _first_step(robot, stairs, PlannerSettings(selector=name)) for name in ("nominal", "vfa", "vfa+convex")
+    }
+    for name, step in steps.items():
+        assert step.swings and step.reference is not None, name
+    nominal = steps["nominal"].swings[0]
+    assert np.array_equal(nominal.foothold_w, nominal.nominal_w) and not steps["nominal"].verified
+    assert not steps["vfa"].verified and steps["vfa"].planned_base  # geometry posed on the planned base
+    assert steps["vfa+convex"].verified
+    with pytest.raises(ProblemError, match="selector"):
+        StepPlanner(robot, robot_defaults(robot).gait("crawl"), stairs, PlannerSettings(selector="dynamic"))

@@ -216,3 +216,16 @@ def test_nearest_first_stops_at_a_certificate_that_no_cell_is_feasible():
     assert maps.evaluated.all() and not maps.feasible.any()
     for index in [(0, 0), (2, 3), (4, 1)]:  # what the certificate says, each cell's own solve says
         assert not solve_convex(with_foothold(setup.problem, "LF", nominal, cells[index])).feasible
+
+
+def test_geometry_alone_selects_the_safe_cell_nearest_the_nominal_and_checks_nothing():
+    from footholds.gait import crawl
+    from footholds.robot import hyq
+    from footholds.selection import evaluate_foothold_patch
+    from footholds.terrain import StairsTerrain
+
+    patch = evaluate_foothold_patch(hyq(), crawl(), StairsTerrain(), "RF", start_base_xy=(0.35, 0.0), formulation=None)
+    assert patch.selected is not None and patch.geometry.safe[patch.selected]
+    assert not patch.dynamics.evaluated.any() and patch.dynamics.formulation == "none" and patch.verification is None
+    distance = np.linalg.norm(patch.cells_w[..., :2] - patch.nominal_w[:2], axis=-1)
+    assert distance[patch.selected] == distance[patch.geometry.safe].min()

@@ -287,3 +287,20 @@ def test_footholds_planned_on_rasterized_stairs_are_within_a_cell_of_the_analyti
         return np.array([event.foothold_w for event in setup.footholds])
 
     np.testing.assert_allclose(footholds(scenario_heightmap("stairs")), footholds(STAIRS), atol=RESOLUTION_M + 1e-9)
+
+
+def test_a_friction_layer_is_one_value_or_one_per_cell_and_moves_with_the_map():
+
+    heights = np.zeros((3, 4))
+    assert np.isnan(HeightMap(heights, 0.1).friction(0.1, 0.1)) and HeightMap(heights, 0.1).lowest_friction is None
+    uniform = HeightMap(heights, 0.1, friction_layer=0.45)
+    assert uniform.friction(0.25, 0.1) == 0.45 and uniform.lowest_friction == 0.45
+    layer = np.full((3, 4), 0.8)
+    layer[2, 3] = 0.3  # the cell centred at (0.3, 0.2)
+    cells = HeightMap(heights, 0.1, friction_layer=layer)
+    assert cells.friction(0.29, 0.19) == 0.3 and cells.friction(0.0, 0.0) == 0.8 and cells.lowest_friction == 0.3
+    assert cells.shifted(1.0, 0.0).friction(1.3, 0.2) == 0.3
+    assert cells.mirrored_y().friction(0.3, -0.2) == 0.3
+    for bad in (0.0, -1.0, np.zeros((3, 4)), np.ones((2, 2))):
+        with pytest.raises(ProblemError, match="friction_layer"):
+            HeightMap(heights, 0.1, friction_layer=bad)

@@ -11,6 +11,7 @@ from footholds.terrain import (
     HeightMap,
     StairsTerrain,
     Terrain,
+    TiltedStones,
     scenario,
     scenario_heightmap,
 )
@@ -169,9 +170,9 @@ def test_terrains_are_frozen():
 
 
 def test_scenarios_name_every_built_in_terrain():
-    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough")
+    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough", "tilted_stones")
     assert isinstance(scenario("gap"), GapTerrain)
-    for name in ("stepping_stones", "rough"):
+    for name in ("stepping_stones", "rough", "tilted_stones"):
         assert isinstance(scenario(name), HeightMap) and scenario(name).name == name
 
 
@@ -303,3 +304,25 @@ def test_a_height_map_knows_no_bound_where_the_disc_leaves_the_map_and_a_terrain
             return 0.1 * np.asarray(x, dtype=float)
 
     assert Ramp().height_bound(0.3, 0.0, 0.1) == np.inf
+
+
+def test_tilted_stones_tilt_within_the_slope_limit_on_ground_of_their_friction():
+    stones = TiltedStones(seed=4, friction=0.35)
+    terrain = scenario("tilted_stones", seed=4, friction=0.35)
+    assert terrain.lowest_friction == 0.35 and np.all(terrain.friction([0.0, 1.5], [0.0, 0.3]) == 0.35)
+    gap = stones.pitch_m - stones.stone_m
+    tilts = []
+    for k in range(stones.stones_x):
+        for m in (-2, -1, 0, 1):
+            x = stones.start_x_m + gap + k * stones.pitch_m + 0.5 * stones.stone_m  # the stone's centre
+            y = (m + 0.5) * stones.pitch_m
+            assert abs(stones.height(x, y)) < 1e-12  # the top's plane goes through the centre at z = 0
+            d = 0.3 * stones.stone_m
+            gx = (stones.height(x + d, y) - stones.height(x - d, y)) / (2 * d)
+            gy = (stones.height(x, y + d) - stones.height(x, y - d)) / (2 * d)
+            tilts.append(np.degrees(np.arctan(np.hypot(gx, gy))))
+            assert stones.height(x + 0.5 * stones.pitch_m, y) == -stones.gap_depth_m  # the gap after it
+    assert max(tilts) <= stones.max_tilt_deg + 1e-9 and max(tilts) > 0.5 * stones.max_tilt_deg
+    assert len({round(t, 6) for t in tilts}) == len(tilts)  # each stone its own tilt
+    assert TiltedStones(seed=5).height(1.0, 0.1) != stones.height(1.0, 0.1)  # another seed, other stones
+    assert stones.height(0.0, 0.3) == 0.0 and stones.height(5.0, 0.3) == 0.0  # the platforms

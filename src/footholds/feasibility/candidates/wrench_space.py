@@ -213,14 +213,16 @@ class WrenchSpaceSolver:
             self._check_rhs = qp.upper[n + qp.touched_rows] - self.a[qp.touched_rows, :n_z] @ z
             self._check_cold = np.zeros(len(qp.touched_rows), dtype=np.int32)
             self.check = daqp.Model()
-            self.check.setup(
+            ready = self.check.setup(
                 np.eye(n - n_z),
                 np.zeros(n - n_z),
                 self._check_matrix(),
                 self._check_rhs,
                 np.full(len(qp.touched_rows), -INFINITY),
                 self._check_cold.copy(),
-            )
+            )[0]
+            if ready != 1:  # DAQP keeps no model after a failed set-up (the nominal's check is
+                self.check = None  # infeasible): the cells go to the wrench-space QP instead
 
     def _check_matrix(self) -> np.ndarray:
         return np.ascontiguousarray(self.a[self.qp.touched_rows, self.qp.n_z :])
