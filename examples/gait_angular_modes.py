@@ -2,6 +2,7 @@
 
     python examples/gait_angular_modes.py            # the full sample (~10 min on 2 cores)
     python examples/gait_angular_modes.py --quick    # 16 problems (< 1 min)
+    python examples/gait_angular_modes.py --stones   # HyQ crawls on tilted stones (~5 min)
 
 Transition problems of one gait cycle are planned as the closed loop plans them
 (:func:`footholds.planning.plan_setup`, ``cycles=1``): HyQ trots at 0.2, 0.3 and 0.4 m/s and a
@@ -10,6 +11,13 @@ flat ground and on the robot's stairs at three start positions (paces: one). In 
 of the pair that lifts off first is moved, one at a time, to cells around its nominal foothold
 (:func:`cell_offsets`): the nominal, its eight neighbours (HyQ 2 cm), four cells at the patch's
 edge (HyQ 14 cm) and four beyond the patch, twice as far.
+
+``--stones`` samples HyQ's crawl on tilted stones instead
+(:class:`~footholds.terrain.scenarios.TiltedStones`, the randomized trials' course of
+:func:`~footholds.closed_loop.trials.stones_course`): seeds 0-3 at friction 0.4, the base at
+four positions over the stones, the planner's friction the pyramid inscribed in that cone and
+its 3 cm edge margin there: where a free L_dot (``tracked``) may say yes to a stone no rotation
+of the base stands on.
 
 Each problem is solved by the convex QP in every angular mode — ``tracked``, ``bounded`` at fixed
 bounds and at the robot's own bound for a tolerated tilt (:func:`robot_bound_nm`), ``zero`` — and
@@ -41,7 +49,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from footholds.closed_loop.planner import next_swing_legs
+from footholds.closed_loop.trials import STONES_EDGE_MARGIN_M, stones_course
 from footholds.feasibility.convex.solve import solve_convex
+from footholds.feasibility.model.dynamics import inscribed_pyramid_friction
 from footholds.feasibility.problem import TransitionProblem
 from footholds.feasibility.status import Status
 from footholds.planning import plan_setup
@@ -94,10 +104,12 @@ class Case:
     speed_m_s: float
     terrain: str
     start_x_m: float
+    seed: int = 0  # the stones' (tilted_stones)
 
     @property
     def label(self) -> str:
-        return f"{self.robot} {self.gait} {self.speed_m_s:g} m/s {self.terrain} x0={self.start_x_m:.2f}"
+        seed = f" seed {self.seed}" if self.terrain == "tilted_stones" else ""
+        return f"{self.robot} {self.gait} {self.speed_m_s:g} m/s {self.terrain}{seed} x0={self.start_x_m:.2f}"
 
     @property
     def dynamic(self) -> bool:
@@ -166,6 +178,16 @@ def cases(quick: bool) -> list[Case]:
     return out
 
 
+STONES_FRICTION = 0.4
+"""The tilted stones' friction (Coulomb) in the ``--stones`` sample."""
+
+
+def stones_cases() -> list[Case]:
+    """HyQ's crawl over tilted stones: seeds 0-3, the base at four positions over the field."""
+    speed = robot_defaults(load("hyq")).velocity_m_s
+    return [Case("hyq", "crawl", speed, "tilted_stones", x, seed) for seed in range(4) for x in (0.4, 0.6, 0.8, 1.0)]
+
+
 def _stairs_starts(robot_name: str) -> list[float]:
     """Base start positions on the robot's stairs [m]: its walk's start and two more, half a
     tread apart (the feet then stand before, on and past the first risers)."""
@@ -192,9 +214,14 @@ def samples(case: Case, modes_for, quick: bool = False) -> list[Sample]:
     robot = load(case.robot)
     defaults = robot_defaults(robot)
     gait = defaults.gait(case.gait)
-    terrain = scenario("flat") if case.terrain == "flat" else defaults.stairs()
+    extra = {}
+    if case.terrain == "tilted_stones":
+        terrain = stones_course(robot, gait, case.speed_m_s, case.seed, STONES_FRICTION).terrain
+        extra = dict(friction=inscribed_pyramid_friction(STONES_FRICTION), edge_margin_m=STONES_EDGE_MARGIN_M)
+    else:
+        terrain = scenario("flat") if case.terrain == "flat" else defaults.stairs()
     setup = plan_setup(
-        robot, gait, terrain, velocity_w=(case.speed_m_s, 0.0), cycles=1, start_base_xy=(case.start_x_m, 0.0)
+        robot, gait, terrain, velocity_w=(case.speed_m_s, 0.0), cycles=1, start_base_xy=(case.start_x_m, 0.0), **extra
     )
     t0 = setup.state_times_s[0]
     legs = next_swing_legs(gait, t0)
@@ -410,12 +437,13 @@ def _extreme(values: Sequence[float], pick) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="a few problems, under a minute")
+    parser.add_argument("--stones", action="store_true", help="HyQ's crawl on tilted stones instead")
     parser.add_argument("--workers", type=int, default=None, help="processes (default: 1 with --quick, else up to 2)")
     args = parser.parse_args(argv)
     if args.workers is None:
         args.workers = 1 if args.quick else min(2, os.cpu_count() or 1)
     began = time.perf_counter()
-    rows = run(cases(args.quick), args.workers, quick=args.quick)
+    rows = run(stones_cases() if args.stones else cases(args.quick), args.workers, quick=args.quick)
     for name in ("hyq", "go2"):
         robot = load(name)
         gait = robot_defaults(robot).gait("trot")

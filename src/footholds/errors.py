@@ -21,6 +21,10 @@ class ProblemError(FootholdsError, ValueError):
         super().__init__(f"{field}: {reason}" if field else reason)
 
 
+class OffMapError(ProblemError):
+    """A point queried on a height map lies outside it (``field`` "x" or "y")."""
+
+
 class SolverNotFound(FootholdsError):
     """A solver was requested by name but its Python package is not installed."""
 

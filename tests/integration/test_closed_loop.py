@@ -86,7 +86,7 @@ def test_a_short_pace_leads_in_on_four_feet_then_sways_over_each_side(robot):
     lead_in, *stepping = result.plans
     assert lead_in.t0_s < 0.0 and not lead_in.swings and lead_in.feasible
     assert stepping and all(len(plan.swings) == 2 and plan.verified for plan in stepping)
-    half_width = stance_feet_in_base(robot, gait, planner.friction)["LF"][1]
+    half_width = stance_feet_in_base(robot, gait, planner.for_terrain(scenario("flat")).friction)["LF"][1]
     start = np.searchsorted(result.log["t_s"], 0.0)
     np.testing.assert_allclose(np.abs(result.log["feet_w"][start, :, 1]), half_width, atol=0.01)  # stood narrow
     t, vy = result.log["t_s"], result.log["com_vel"][:, 1]

@@ -20,7 +20,7 @@ from ..validation import number
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
 EXIT_ITEMS_FAILED = 3  # sweep --strict: the sweep ran, and some of its items are recorded as errors
-SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough"]  # footholds.terrain.SCENARIOS
+SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough", "tilted_stones"]  # footholds.terrain.SCENARIOS
 STAIRS_OPTIONS = {"step_height_m": "--step-height", "tread_m": "--tread"}
 
 
@@ -111,7 +111,8 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
         default=default_scenario,
         choices=SCENARIO_NAMES,
         help=f"terrain (default: {default_scenario}): flat; stairs (the paper's, scaled to the robot: for HyQ two "
-        "8 cm steps up, a landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps)",
+        "8 cm steps up, a landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps); "
+        "tilted_stones (stones tilted up to 28 degrees, friction 0.4)",
     )
     parser.add_argument(
         "--terrain",

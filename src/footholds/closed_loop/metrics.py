@@ -51,8 +51,9 @@ def foot_slip(feet_w: np.ndarray, contact: np.ndarray) -> dict:
 
 def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: float | None = None) -> dict:
     """The run's figures. ``goal_x_m``: the base must get past this x (crossing the stairs);
-    without it, a run succeeds if it does not fall (trunk on the ground, or the base below the
-    run's ``fall_height_m``) and covers its whole ``duration_s``. ``loop_time_split_s`` is where
+    without it, a run succeeds if it does not fall (trunk on the ground, the base below the
+    run's ``fall_height_m``, or off the terrain's map: ``left_map``) and covers its whole
+    ``duration_s``. ``loop_time_split_s`` is where
     the wall time went (:class:`~footholds.closed_loop.simulate.LoopTiming`). The commands'
     figures compare the CoM velocity and the base heading with the commanded ones, from the
     first second of the gait on for the velocity (the start-up aside); ``foot_slip_m`` is
@@ -65,7 +66,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
     com, com_ref = log["com"][walking], log["com_ref"][walking]
     rpy, rpy_ref = log["rpy"][walking], log["rpy_ref"][walking]
     height = log["base_height"][walking]
-    fell = bool(result.trunk_contact or height.min() < result.fall_height_m)
+    fell = bool(result.trunk_contact or height.min() < result.fall_height_m or result.left_map)
     distance = float(com[-1, 0] - com[0, 0])
     full_time = duration_s is None or t[-1] >= duration_s - 0.01
     reached = True if goal_x_m is None else bool(com[-1, 0] >= goal_x_m)
@@ -89,6 +90,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "success": bool(not fell and reached and full_time),
         "fell": fell,
         "trunk_contact": bool(result.trunk_contact),
+        "left_map": bool(result.left_map),
         "leg_contact_s": float(result.leg_contact_s),
         "distance_m": distance,
         "duration_s": float(t[-1]),

@@ -36,7 +36,7 @@ import numpy as np
 from ..feasibility.convex.build import BuildMethod
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
-from ..feasibility.model.dynamics import rotation_zyx
+from ..feasibility.model.dynamics import inscribed_pyramid_friction, rotation_zyx
 from ..feasibility.problem import BoundaryState, Phase
 from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..gait import Gait
@@ -74,6 +74,9 @@ dynamic check's formulation (None: none)."""
 
 SELECTORS: tuple[str, ...] = tuple(SELECTOR_FORMULATIONS)
 
+PLANNER_FRICTION = 0.6
+"""The friction coefficient the planner assumes on ground without a friction layer."""
+
 SHIN_CLEARANCE_M = 0.05
 """HyQ's shin clearance [m] in the closed loop's geometric check (the patch command's 3 cm is the
 geometric default); it applies to legs without collision capsules (every URDF leg has them)."""
@@ -107,7 +110,9 @@ class PlannerSettings:
             coming swing and the next one).
         patch_cells, patch_resolution_m: The foothold patch; None: the robot's
             (:func:`~footholds.robot.robot_defaults`, HyQ 15 cells of 2 cm).
-        friction: Friction coefficient the planner assumes.
+        friction: Friction (pyramid) coefficient the planner assumes; None: the pyramid inscribed
+            in the terrain's lowest Coulomb coefficient, if it has a friction layer
+            (:meth:`for_terrain`), else :data:`PLANNER_FRICTION`.
         max_normal_force_n: f_max of the transition problems [N]; None: the robot's
             (:func:`~footholds.robot.robot_defaults`, HyQ 1500 N).
         lead_in_s: Four-foot lead-in before the gait starts [s] (:meth:`StepPlanner.lead_in`;
@@ -120,6 +125,10 @@ class PlannerSettings:
             (default: geometric checks, then the convex dynamic check, as the paper), ``"vfa"``
             (geometric checks alone), ``"vfa+nonlinear"`` or ``"nominal"`` (the reference
             generator's footholds, unchecked). Every selector's reference is solved alike.
+        edge_margin_m: The reference generator's clearance from terrain edges [m]; None: the
+            robot's (HyQ 8 cm, :func:`~footholds.planning.plan_setup`). 0 proposes the raw
+            Raibert foothold wherever it falls (stones smaller than twice the margin would push
+            every nominal foothold off them) and leaves the choice to the checks.
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
             3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
@@ -136,11 +145,12 @@ class PlannerSettings:
     reference_subhorizons: int = 2
     patch_cells: int | None = None
     patch_resolution_m: float | None = None
-    friction: float = 0.6
+    friction: float | None = None
     max_normal_force_n: float | None = None
     geometric: GeometricSettings | None = None
     lead_in_s: float | None = None
     selector: str = "vfa+convex"
+    edge_margin_m: float | None = None
 
     def for_robot(self, robot: RobotModel) -> PlannerSettings:
         """These settings with every None field set to ``robot``'s value (see the attributes)."""
@@ -164,6 +174,16 @@ class PlannerSettings:
         if self.commands is not None:
             return max(float(np.hypot(row[1], row[2])) for row in self.commands)
         return 0.0 if self.velocity_w is None else float(np.hypot(*self.velocity_w))
+
+    def for_terrain(self, terrain: Terrain) -> PlannerSettings:
+        """These settings with the friction of ``terrain`` where left None: the pyramid inscribed
+        in the Coulomb cone of its friction layer's lowest value (a layer that varies is read on
+        the safe side; :func:`~footholds.feasibility.model.dynamics.inscribed_pyramid_friction`,
+        μ / √2), else :data:`PLANNER_FRICTION`."""
+        if self.friction is not None:
+            return self
+        lowest = terrain.lowest_friction
+        return replace(self, friction=PLANNER_FRICTION if lowest is None else inscribed_pyramid_friction(lowest))
 
     def for_gait(self, robot: RobotModel, gait: Gait) -> PlannerSettings:
         """These settings with the angular mode (and bound) and the lead-in of ``gait`` for
@@ -235,15 +255,16 @@ class StepPlanner:
     """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc).
 
     ``settings`` (default :class:`PlannerSettings`) are completed for the robot and the gait
-    (:meth:`PlannerSettings.for_robot`, :meth:`PlannerSettings.for_gait`): :attr:`settings` has
-    no None field left but ``commands`` (and the bound of a mode other than "bounded").
+    (:meth:`PlannerSettings.for_robot`, :meth:`PlannerSettings.for_gait`,
+    :meth:`PlannerSettings.for_terrain`): :attr:`settings` has no None field left but
+    ``commands`` (and the bound of a mode other than "bounded").
     """
 
     def __init__(
         self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
     ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
-        self.settings = (settings or PlannerSettings()).for_robot(robot).for_gait(robot, gait)
+        self.settings = (settings or PlannerSettings()).for_robot(robot).for_gait(robot, gait).for_terrain(terrain)
         choice(self.settings.selector, "selector", SELECTORS)
         self._path = self.base_path(np.zeros(2))  # re-anchored at each step's base position
 
@@ -308,6 +329,7 @@ class StepPlanner:
             angular_bound_nm=s.angular_bound_nm,
             friction=s.friction,
             max_normal_force_n=s.max_normal_force_n,
+            edge_margin_m=s.edge_margin_m,
         )
 
     def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:

@@ -40,6 +40,8 @@ from ..control import (
     WholeBodyController,
     swing_trajectory,
 )
+from ..errors import OffMapError
+from ..feasibility.model.dynamics import inscribed_pyramid_friction
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
@@ -52,6 +54,8 @@ from ..terrain import StairsTerrain, Terrain
 from .planner import PlannerSettings, StepPlan, StepPlanner
 
 FRAMES_PER_S = 25
+SIM_FRICTION = 0.8
+"""The simulated ground's friction coefficient where the terrain has no friction layer."""
 MIN_BASE_HEIGHT_M = 0.3
 """HyQ's fall height [m]: below it above the ground under it the base counts as fallen (HyQ
 stands at 0.6 m). Other robots: :func:`fall_height_m`."""
@@ -183,8 +187,9 @@ class LoopTiming:
 class LoopResult:
     """A closed-loop run: the log, the plans, whether the trunk touched the ground, the wall time,
     the simulated time, for how long [s] a leg (shin, knee) touched it, the base height [m]
-    below which the robot counts as fallen (:func:`fall_height_m`) and where the wall time went
-    (:class:`LoopTiming`)."""
+    below which the robot counts as fallen (:func:`fall_height_m`), where the wall time went
+    (:class:`LoopTiming`) and whether the run ended because the robot left the terrain's map
+    (a foot or the base off a height map: it fell off it)."""
 
     log: dict[str, np.ndarray]
     plans: tuple[StepPlan, ...]
@@ -194,6 +199,7 @@ class LoopResult:
     leg_contact_s: float = 0.0
     fall_height_m: float = MIN_BASE_HEIGHT_M
     timing: LoopTiming = field(default_factory=LoopTiming)
+    left_map: bool = False
 
 
 def run_closed_loop(
@@ -203,7 +209,7 @@ def run_closed_loop(
     planner: PlannerSettings | None = None,
     loop: LoopSettings | None = None,
     *,
-    friction: float = 0.8,
+    friction: float | None = None,
     progress: Callable[[float, float], None] | None = None,
     frames: list | None = None,
     disturbances: Disturbances | None = None,
@@ -217,12 +223,22 @@ def run_closed_loop(
     ``disturbances.controller_friction`` if given). ``frames``: a list to append rendered RGB
     frames to, 25 per simulated second (offscreen rendering: set ``MUJOCO_GL=egl`` before
     mujoco is imported when there is no display).
+
+    ``friction`` is the simulated ground's; None: the terrain's friction layer if it has one
+    (its lowest value: MuJoCo holds a height map in one geom), else :data:`SIM_FRICTION`. The
+    planner and the controller then assume the pyramid inscribed in the layer's Coulomb cone
+    (μ / √2), unless told otherwise. Stance feet push
+    on the terrain's normal under them (the controller's friction pyramids stand on it).
     """
 
     defaults = robot_defaults(robot)
     gait = defaults.gait("crawl") if gait is None else gait
     loop = loop or LoopSettings()
+    ground_friction = terrain.lowest_friction
+    if friction is None:
+        friction = SIM_FRICTION if ground_friction is None else ground_friction
     sim = QuadrupedSim(robot, terrain, friction=friction)
+    steps = StepPlanner(robot, gait, terrain, planner)
     if loop.start_xy_w is not None:
         start_xy = np.asarray(loop.start_xy_w, float)
     else:
@@ -230,18 +246,20 @@ def run_closed_loop(
     ground = float(terrain.height(start_xy[0], start_xy[1]))
     sim.reset(
         base_pos_w=[*start_xy, ground + robot.standing_base_height_m + 0.005],
-        joint_pos=_stance_joints(robot, gait, (planner or PlannerSettings()).friction),
+        joint_pos=_stance_joints(robot, gait, steps.settings.friction),
     )
     disturb = disturbances or Disturbances()
     rng = np.random.default_rng(disturb.seed)
     if controller is None:
-        assumed = {} if disturb.controller_friction is None else {"friction": disturb.controller_friction}
+        assumed_friction = disturb.controller_friction
+        if assumed_friction is None and ground_friction is not None:  # the layer's Coulomb cone: its inscribed pyramid
+            assumed_friction = inscribed_pyramid_friction(ground_friction)
+        assumed = {} if assumed_friction is None else {"friction": assumed_friction}
         controller = WbcSettings.for_robot(robot, **assumed)
     wbc = WholeBodyController(robot, controller)
     fall_m = fall_height_m(robot)
     clearance_m = swing_clearance_m(robot) if loop.swing_clearance_m is None else loop.swing_clearance_m
     pushed = disturb.push_force_w is None
-    steps = StepPlanner(robot, gait, terrain, planner)
     command = steps.base_path(start_xy)
     lead_in_s = steps.settings.lead_in_s
     physics_steps = max(1, int(round(loop.control_period_s / sim.model.opt.timestep)))
@@ -263,62 +281,71 @@ def run_closed_loop(
     ticks = _tick_times(before_s, loop.duration_s, dt)
     stances = _stance_table(gait, ticks)
     standing = MappingProxyType(dict.fromkeys(LEGS, True))
+    normals_of, normals = None, None
     clock = time.perf_counter
     physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = 0.0
     t_end = -before_s
+    left_map = False
     for t_gait, walking_stance in zip(ticks, stances):
-        tick = clock()
-        state = sim.state()
-        lap = clock()
-        state_s += lap - tick
-        if plan is None and not plans and -lead_in_s - 1e-9 <= t_gait < -1e-9:
-            points = contact_points(state)
-            plan = steps.lead_in(t_gait, command.xy_at(0.0), points, BoundaryState(com=np.asarray(state.com_w)))
-            plans.append(plan)
+        try:
+            tick = clock()
+            state = sim.state()
+            lap = clock()
+            state_s += lap - tick
+            if plan is None and not plans and -lead_in_s - 1e-9 <= t_gait < -1e-9:
+                points = contact_points(state)
+                plan = steps.lead_in(t_gait, command.xy_at(0.0), points, BoundaryState(com=np.asarray(state.com_w)))
+                plans.append(plan)
+                tick, lap = lap, clock()
+                planner_s += lap - tick
+            if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
+                new = _replan(steps, plan, boundaries[next_boundary], start_xy, contact_points(state), state.com_w)
+                plans.append(new)
+                plan = new if new.reference is not None else plan
+                next_boundary += 1
+                tick, lap = lap, clock()
+                planner_s += lap - tick
+            if plan is None or plan.reference is None:
+                reference, stance = hold, standing
+            else:  # (a lead-in's plan stands on four feet before gait time 0)
+                reference, stance = plan.reference.at(t_gait), walking_stance if t_gait >= 0.0 else standing
             tick, lap = lap, clock()
-            planner_s += lap - tick
-        if t_gait >= 0.0 and next_boundary < len(boundaries) and t_gait >= boundaries[next_boundary] - 1e-9:
-            new = _replan(steps, plan, boundaries[next_boundary], start_xy, contact_points(state), state.com_w)
-            plans.append(new)
-            plan = new if new.reference is not None else plan
-            next_boundary += 1
+            references_s += lap - tick
+            targets = swing_legs.targets(t_gait, stance, state, plans)
             tick, lap = lap, clock()
-            planner_s += lap - tick
-        if plan is None or plan.reference is None:
-            reference, stance = hold, standing
-        else:  # (a lead-in's plan stands on four feet before gait time 0)
-            reference, stance = plan.reference.at(t_gait), walking_stance if t_gait >= 0.0 else standing
-        tick, lap = lap, clock()
-        references_s += lap - tick
-        targets = swing_legs.targets(t_gait, stance, state, plans)
-        tick, lap = lap, clock()
-        swing_s += lap - tick
-        if not pushed and t_gait >= disturb.push_time_s:
-            sim.apply_push(disturb.push_force_w, disturb.push_duration_s)
-            pushed = True
-        q, v = sim.pinocchio_state(state)
-        if disturb.state_noise is not None:
-            q, v = noisy_state(q, v, disturb.state_noise, rng)
-        tick, lap = lap, clock()
-        state_s += lap - tick
-        out = wbc.compute(q, v, stance, reference, targets)
-        tick, lap = lap, clock()
-        controller_s += lap - tick - out.swing_time_s
-        swing_s += out.swing_time_s
-        sim.step(out.torques, physics_steps)
-        tick, lap = lap, clock()
-        physics_s += lap - tick
-        trunk_contact = trunk_contact or state.trunk_contact
-        leg_contact_s += dt if state.leg_contact else 0.0
-        _record(log, t_gait, reference, state, stance, terrain, command)
-        if frames is not None and len(frames) <= (t_gait + before_s) * FRAMES_PER_S:
-            frames.append(sim.render_frame(480, 360))
-        t_end = t_gait + dt
-        if progress is not None and t_end >= 0.0:
-            progress(min(t_end, loop.duration_s), loop.duration_s)
-        logging_s += clock() - lap
-        if trunk_contact or log.base_height[-1] < fall_m:
-            break  # fallen (as the metrics judge it): nothing more to learn
+            swing_s += lap - tick
+            if not pushed and t_gait >= disturb.push_time_s:
+                sim.apply_push(disturb.push_force_w, disturb.push_duration_s)
+                pushed = True
+            q, v = sim.pinocchio_state(state)
+            if disturb.state_noise is not None:
+                q, v = noisy_state(q, v, disturb.state_noise, rng)
+            tick, lap = lap, clock()
+            state_s += lap - tick
+            if stance is not normals_of:  # a new contact phase: the normals under its stance feet
+                normals_of, normals = stance, stance_normals(terrain, stance, state.foot_pos_w)
+            out = wbc.compute(q, v, stance, reference, targets, normals_w=normals)
+            tick, lap = lap, clock()
+            controller_s += lap - tick - out.swing_time_s
+            swing_s += out.swing_time_s
+            sim.step(out.torques, physics_steps)
+            tick, lap = lap, clock()
+            physics_s += lap - tick
+            trunk_contact = trunk_contact or state.trunk_contact
+            leg_contact_s += dt if state.leg_contact else 0.0
+            _record(log, t_gait, reference, state, stance, terrain, command)
+            if frames is not None and len(frames) <= (t_gait + before_s) * FRAMES_PER_S:
+                frames.append(sim.render_frame(480, 360))
+            t_end = t_gait + dt
+            if progress is not None and t_end >= 0.0:
+                progress(min(t_end, loop.duration_s), loop.duration_s)
+            logging_s += clock() - lap
+            if trunk_contact or log.base_height[-1] < fall_m:
+                break  # fallen (as the metrics judge it): nothing more to learn
+        except OffMapError:  # a foot or the base off the terrain's map: the robot has left it
+            left_map = True
+            break
+
     timing = LoopTiming(physics_s, state_s, planner_s, references_s, swing_s, controller_s, logging_s)
     return LoopResult(
         log.arrays(),
@@ -329,6 +356,7 @@ def run_closed_loop(
         leg_contact_s,
         fall_m,
         timing,
+        left_map,
     )
 
 
@@ -340,6 +368,19 @@ def _stance_joints(robot: RobotModel, gait: Gait, friction: float) -> np.ndarray
         return None
     feet = stance_feet_in_base(robot, gait, friction)
     return np.concatenate([leg_inverse_kinematics(robot.legs[leg], feet[leg])[0] for leg in LEGS])
+
+
+def stance_normals(terrain: Terrain, stance: Mapping[str, bool], feet_w) -> dict[str, np.ndarray] | None:
+    """The terrain's normal under each stance foot, None where every one is +z (the
+    controller's default)."""
+    legs = [leg for leg in LEGS if stance[leg]]
+    if not legs:
+        return None
+    xy = np.array([feet_w[leg][:2] for leg in legs])
+    normals = np.asarray(terrain.normal(xy[:, 0], xy[:, 1]), dtype=float)
+    if np.all(normals[:, 2] == 1.0):
+        return None
+    return dict(zip(legs, normals))
 
 
 def _tick_times(before_s: float, duration_s: float, dt: float) -> list[float]:

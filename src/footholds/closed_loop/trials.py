@@ -1,13 +1,15 @@
 """Randomized walks: how robust is the closed loop? (``footholds simulate --trials N --randomize``)
 
-A trial walks a gait (any: crawl, trot, pace) over the stairs, crossing them, or over flat
-ground for as long as the stairs crossing takes. Trial ``i`` draws, from seed ``seed + i``,
+A trial walks a gait (any: crawl, trot, pace) over the stairs, crossing them, over flat ground
+for as long as the stairs crossing takes, or across a field of tilted stones (``tilted_stones``:
+:class:`~footholds.terrain.scenarios.TiltedStones`, its stones drawn from the trial's seed). Trial ``i`` draws, from seed ``seed + i``,
 HyQ's ranges scaled to the robot by its leg length over HyQ's, ``s``, and its mass ``m`` over
 HyQ's 86.774 kg (:func:`footholds.robot.robot_defaults`; for HyQ these are the numbers below,
 s = 1):
 
 * the friction of the ground, uniform in [0.5, 1.0] (the planner and the controller assume
-  0.5, the lowest: the robot does not know the true value);
+  0.5, the lowest: the robot does not know the true value); on the tilted stones uniform in
+  [0.3, 0.5], the map's friction layer, which the planner and the controller read;
 * on the stairs: step height uniform in [6, 10] cm × s, tread depth 30 cm × s ±20 %, the
   landing and the first riser where the robot's stairs have them;
 * a lateral push on the push body of up to 50 N × (m / 86.774 kg) × √s (either side) for 0.1 s,
@@ -17,29 +19,37 @@ s = 1):
   0.02 rad/s / √s.
 
 A trial succeeds when the robot crosses the stairs (the CoM :func:`~footholds.closed_loop.metrics.stairs_clear_m`
-past the last riser, HyQ 0.5 m), or on flat ground walks the whole time, without falling
+past the last riser, HyQ 0.5 m), on flat ground walks the whole time, or gets its base past the
+stones with its hind feet on the end platform (:func:`stones_course`), without falling
 (:func:`~footholds.closed_loop.metrics.metrics`). The time is the stairs crossing's at the gait's
-speed (:func:`crossing_time_s`).
+speed (:func:`crossing_time_s`), or the stones crossing's (stones scaled by ``s``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
+from dataclasses import fields as _fields
 
 import numpy as np
 
 from ..gait import Gait
 from ..robot import RobotModel, robot_defaults
-from ..robot.defaults import HYQ_MASS_KG
-from ..terrain.scenarios import STAIRS_START_X_M, FlatTerrain, StairsTerrain
+from ..robot.defaults import HYQ_MASS_KG, round_to
+from ..terrain import Terrain
+from ..terrain.scenarios import STAIRS_START_X_M, FlatTerrain, StairsTerrain, TiltedStones, scenario_heightmap
 from ..validation import choice, number
 from .metrics import metrics, stairs_goal_x_m
 from .planner import PlannerSettings
 from .simulate import Disturbances, LoopSettings, run_closed_loop
 
-TRIAL_SCENARIOS = ("stairs", "flat")
+TRIAL_SCENARIOS = ("stairs", "flat", "tilted_stones")
 ASSUMED_FRICTION = 0.5
+STONES_EDGE_MARGIN_M = 0.03
+"""The reference generator's edge clearance [m] on the tilted stones (× s): HyQ's 8 cm would
+push every nominal foothold off the 16 cm stones."""
+FRICTION_RANGES = {"stairs": (0.5, 1.0), "flat": (0.5, 1.0), "tilted_stones": (0.3, 0.5)}
+"""The ground friction a trial draws from, by scenario (module doc)."""
 STATE_NOISE = (0.002, 0.005, 0.01, 0.02)
 """HyQ's state-noise standard deviations: position [m], orientation [rad], linear [m/s] and
 angular velocity [rad/s]."""
@@ -67,13 +77,15 @@ def _scales(robot: RobotModel | None) -> tuple[float, float]:
     return robot_defaults(robot).length_scale, float(f"{robot.mass_kg / HYQ_MASS_KG:.4g}")
 
 
-def draw(seed: int, duration_s: float, robot: RobotModel | None = None) -> TrialSetup:
-    """The randomized setup of one trial of ``duration_s`` [s] for ``robot`` (module doc; None: HyQ)."""
+def draw(seed: int, duration_s: float, robot: RobotModel | None = None, scenario: str = "stairs") -> TrialSetup:
+    """The randomized setup of one trial of ``duration_s`` [s] for ``robot`` (module doc; None:
+    HyQ) on ``scenario`` (which sets the friction's range; the other draws do not depend on it)."""
+    choice(scenario, "scenario", TRIAL_SCENARIOS)
     s, mass = _scales(robot)
     rng = np.random.default_rng(seed)
     return TrialSetup(
         seed=int(seed),
-        friction=float(rng.uniform(0.5, 1.0)),
+        friction=float(rng.uniform(*FRICTION_RANGES[scenario])),
         step_height_m=float(rng.uniform(0.06, 0.10) * s),
         tread_m=float(0.30 * s * rng.uniform(0.8, 1.2)),
         push_force_n=float(rng.uniform(-50.0, 50.0) * mass * math.sqrt(s)),
@@ -103,18 +115,63 @@ def crossing_time_s(
     return float(np.ceil(distance / speed * 1.05 / period_s) * period_s)
 
 
+@dataclass(frozen=True, eq=False)
+class Course:
+    """Where a trial walks: the terrain, the base's start, the CoM x that counts as arriving
+    (None: walking the whole time counts) and the walk's duration [s]."""
+
+    terrain: Terrain
+    start_x_m: float
+    goal_x_m: float | None
+    duration_s: float
+
+
+def stones_course(robot: RobotModel, gait: Gait, speed_m_s: float, seed: int = 0, friction: float = 0.4) -> Course:
+    """The tilted-stones course of ``robot``: :class:`~footholds.terrain.scenarios.TiltedStones`
+    of ``seed`` and ``friction`` with its sizes × ``s`` (HyQ: 16 cm stones at a 20 cm pitch, 4
+    columns from x = 0.6 m); the base starts with its front feet 5 cm × s before the first gap
+    and arrives when its hind feet are 10 cm × s onto the end platform; the duration is the
+    distance at ``speed_m_s`` with 5 % margin, in whole gait periods."""
+    s = robot_defaults(robot).length_scale
+    base = TiltedStones()
+    sizes = {name: getattr(base, name) * s for name in ("stone_m", "pitch_m", "gap_depth_m", "start_x_m")}
+    stones = TiltedStones(**sizes, seed=seed, friction=friction)
+    feet_x = [float(p[0]) for p in robot.standing_feet_in_base().values()]
+    start_x = stones.start_x_m - max(feet_x) - 0.05 * s
+    field_end = stones.start_x_m + stones.stones_x * stones.pitch_m + (stones.pitch_m - stones.stone_m)
+    goal_x = field_end - min(feet_x) + 0.10 * s
+    speed = number(speed_m_s, "speed_m_s", low=0.0, low_open=True, high=100.0)
+    duration = float(np.ceil((goal_x - start_x) / speed * 1.05 / gait.period_s) * gait.period_s)
+    raster = {"x_range_m": (start_x - 1.0 * s, goal_x + 1.0 * s), "y_range_m": (-1.0 * s, 1.0 * s)}
+    terrain = scenario_heightmap("tilted_stones", resolution_m=0.02 * s, **raster, **dataclass_fields(stones))
+    return Course(terrain, start_x, goal_x, duration)
+
+
+def course(robot: RobotModel, gait: Gait, setup: TrialSetup, planner: PlannerSettings, scenario: str) -> Course:
+    """The course of trial ``setup`` on ``scenario`` (module doc)."""
+    choice(scenario, "scenario", TRIAL_SCENARIOS)
+    defaults = robot_defaults(robot)
+    speed = _speed(planner, robot)
+    if scenario == "tilted_stones":
+        return stones_course(robot, gait, speed, setup.seed, setup.friction)
+    stairs = defaults.stairs(step_height_m=setup.step_height_m, tread_m=setup.tread_m)
+    duration = crossing_time_s(stairs, robot, gait, speed)
+    if scenario == "flat":
+        return Course(FlatTerrain(), defaults.stairs_start_x_m, None, duration)
+    return Course(stairs, defaults.stairs_start_x_m, stairs_goal_x_m(stairs, robot=robot), duration)
+
+
 def run_trial(
     robot: RobotModel, gait: Gait | None, setup: TrialSetup, planner: PlannerSettings, scenario: str = "stairs"
 ) -> dict:
-    """One randomized walk (``scenario`` "stairs" or "flat"): its setup and metrics (``gait``
-    None: the robot's crawl)."""
-    choice(scenario, "scenario", TRIAL_SCENARIOS)
+    """One randomized walk (``scenario`` one of :data:`TRIAL_SCENARIOS`): its setup and metrics
+    (``gait`` None: the robot's crawl). On a terrain with a friction layer (the tilted stones)
+    the planner and the controller read it; elsewhere they assume :data:`ASSUMED_FRICTION`."""
     defaults = robot_defaults(robot)
     s = defaults.length_scale
     gait = defaults.gait("crawl") if gait is None else gait
-    stairs = defaults.stairs(step_height_m=setup.step_height_m, tread_m=setup.tread_m)
-    duration = crossing_time_s(stairs, robot, gait, _speed(planner, robot))
-    terrain = stairs if scenario == "stairs" else FlatTerrain()
+    walk = course(robot, gait, setup, planner, scenario)
+    layered = walk.terrain.lowest_friction is not None
     position, orientation, linear, angular = STATE_NOISE
     disturbances = Disturbances(
         push_force_w=(0.0, setup.push_force_n, 0.0),
@@ -122,20 +179,26 @@ def run_trial(
         push_duration_s=0.1,
         state_noise=(position * s, orientation, linear * math.sqrt(s), angular / math.sqrt(s)),
         seed=setup.seed,
-        controller_friction=ASSUMED_FRICTION,
+        controller_friction=None if layered else ASSUMED_FRICTION,
     )
+    if scenario == "tilted_stones" and planner.edge_margin_m is None:  # stones narrower than twice the robot's margin
+        planner = replace(planner, edge_margin_m=round_to(STONES_EDGE_MARGIN_M * s))
     result = run_closed_loop(
         robot,
         gait,
-        terrain,
-        replace(planner, friction=ASSUMED_FRICTION),
-        LoopSettings(duration_s=duration, start_xy_w=(defaults.stairs_start_x_m, 0.0)),
-        friction=setup.friction,
+        walk.terrain,
+        planner if layered else replace(planner, friction=ASSUMED_FRICTION),
+        LoopSettings(duration_s=walk.duration_s, start_xy_w=(walk.start_x_m, 0.0)),
+        friction=None if layered else setup.friction,
         disturbances=disturbances,
     )
-    goal_x_m = stairs_goal_x_m(stairs, robot=robot) if scenario == "stairs" else None
-    figures = metrics(result, goal_x_m=goal_x_m, duration_s=duration)
+    figures = metrics(result, goal_x_m=walk.goal_x_m, duration_s=walk.duration_s)
     return {"setup": asdict(setup), **figures}
+
+
+def dataclass_fields(value) -> dict:
+    """A dataclass's fields by name (its own, not its class variables)."""
+    return {f.name: getattr(value, f.name) for f in _fields(value)}
 
 
 def _speed(planner: PlannerSettings, robot: RobotModel) -> float:
@@ -158,10 +221,10 @@ def run_trials(
     choice(scenario, "scenario", TRIAL_SCENARIOS)
     defaults = robot_defaults(robot)
     gait = defaults.gait("crawl") if gait is None else gait
-    duration = crossing_time_s(defaults.stairs(), robot, gait, _speed(planner, robot))
+    duration = course(robot, gait, draw(seed, 1.0, robot, scenario), planner, scenario).duration_s
     trials = []
     for i in range(count):
-        setup = draw(seed + i, duration, robot)
+        setup = draw(seed + i, duration, robot, scenario)
         trials.append(run_trial(robot, gait, setup, planner, scenario))
         if progress is not None:
             progress(i + 1, count, trials[-1]["success"])

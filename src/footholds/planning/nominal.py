@@ -50,6 +50,9 @@ EDGE_SEARCH_STEP_M = 1e-3
 """Grid step [m] of the edge rule's search, refined afterwards by bisection."""
 SAME_LEVEL_TOL_M = 1e-3
 """Two ground heights closer than this [m] are the same tread."""
+SAME_LEVEL_DETOUR_M = 0.05
+"""How much farther [m] a clear point on the foothold's own level may lie than the nearest clear
+point on any level and still be preferred (stairs: a tread's clear band is nearer anyway)."""
 
 
 def planar(value: npt.ArrayLike, field: str, *, max_abs: float = MAX_ABS_COORDINATE_M) -> np.ndarray:
@@ -144,7 +147,9 @@ def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.n
     """``xy_w`` moved along x to the closest point at least ``margin_m`` from every edge.
 
     Both directions are searched; a point on the same level (ground height within
-    ``SAME_LEVEL_TOL_M``) is preferred to a closer one on another level. The grid search
+    ``SAME_LEVEL_TOL_M``) is preferred to a closer one on another level, unless it lies more
+    than ``SAME_LEVEL_DETOUR_M`` farther (stones, whose tilted or uneven tops are each a level
+    of their own). The grid search
     (``EDGE_SEARCH_STEP_M``) is refined by bisection, so for the analytic stairs the result
     lies within 1e-9 m of riser +- margin, on the clear side.
     """
@@ -160,11 +165,15 @@ def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.n
     count = int(round(EDGE_SEARCH_RANGE_M / EDGE_SEARCH_STEP_M))
     k = np.arange(1, count + 1)
     shifts = np.stack([k, -k], axis=1).ravel() * EDGE_SEARCH_STEP_M  # by |shift|, + first
+    nearest = {}
     for same_level in (True, False):
         found = np.flatnonzero(clear(x0 + shifts, same_level))
         if found.size:
-            shift = shifts[found[0]]
-            break
+            nearest[same_level] = shifts[found[0]]
+    if nearest:
+        # The same level unless it is a detour (a tilted stone has no "same level" nearby).
+        same_level = True in nearest and abs(nearest[True]) <= abs(nearest[False]) + SAME_LEVEL_DETOUR_M
+        shift = nearest[same_level]
     else:
         raise ProblemError(
             "edge_margin_m",

@@ -305,9 +305,10 @@ def evaluate_geometry(
     shin = _leg_clear(model, terrain, joints, base_w, base_to_world, settings)
 
     lift_off_centre = lift_off + radius_m * terrain.normal(lift_off[0], lift_off[1])
-    swing = _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings)
+    top = ground_under_path_m(terrain, lift_off_centre, centres_w) + radius_m
+    swing = _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings, top)
     if model.capsules:  # the swing leg's capsules, at the touch-down base pose
-        path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples + 2)
+        path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples + 2, top)
         path = path[:, 1:-1]  # the end poses are the stances' (leg_collision)
         path_in_base = (path - base_w[0]) @ base_to_world[0]  # R_0^T (p - b_0), (C, S, 3)
         swing_joints, _ = leg_inverse_kinematics(model, path_in_base.reshape(-1, 3))
@@ -348,7 +349,9 @@ def closest_safe_cell(maps: GeometricMaps, nominal_w: npt.ArrayLike) -> tuple[in
     return (int(i), int(j))
 
 
-def swing_trajectory(start_w: npt.ArrayLike, end_w: npt.ArrayLike, step_height_m: float, samples: int) -> np.ndarray:
+def swing_trajectory(
+    start_w: npt.ArrayLike, end_w: npt.ArrayLike, step_height_m: float, samples: int, ground_top_m=None
+) -> np.ndarray:
     """Foot-centre swing path [m] from ``start_w`` to ``end_w``: rise, move, descend.
 
     With ``s`` evenly in [0, 1] (``samples`` points, ends included):
@@ -356,9 +359,12 @@ def swing_trajectory(start_w: npt.ArrayLike, end_w: npt.ArrayLike, step_height_m
         xy(s) = xy_0 + (xy_1 − xy_0) (s − sin(2πs) / 2π)        (cycloid: zero speed at both ends)
         z(s)  = z_k + (z_apex − z_k) (1 − cos 2πs) / 2,   k = 0 for s <= 1/2, 1 after,
 
-    with ``z_apex = max(z_0, z_1) + step_height_m``, reached at mid-swing. The foot thus leaves
-    and lands almost vertically. ``start_w`` and ``end_w`` broadcast, shape ``(..., 3)``; the
-    result has shape ``broadcast(...) + (samples, 3)``.
+    with ``z_apex = max(z_0, z_1, ground_top_m) + step_height_m``, reached at mid-swing:
+    ``ground_top_m`` (broadcast like the ends' leading shape; None: not used) is the highest
+    foot-centre height the ground under the way asks, as the controller's swing raises its apex
+    over the terrain under the path (:func:`~footholds.control.swing.swing_trajectory`). The foot
+    thus leaves and lands almost vertically. ``start_w`` and ``end_w`` broadcast, shape
+    ``(..., 3)``; the result has shape ``broadcast(...) + (samples, 3)``.
     """
     step_height_m = number(step_height_m, "step_height_m", low=0.0, high=2.0)
     samples = number(samples, "samples", low=2, high=100_000, integer=True)
@@ -366,7 +372,10 @@ def swing_trajectory(start_w: npt.ArrayLike, end_w: npt.ArrayLike, step_height_m
     s = np.linspace(0.0, 1.0, samples)
     start, end = start[..., None, :], end[..., None, :]
     xy = start[..., :2] + (end[..., :2] - start[..., :2]) * (s - np.sin(2 * np.pi * s) / (2 * np.pi))[:, None]
-    apex = np.maximum(start[..., 2], end[..., 2]) + step_height_m
+    apex = np.maximum(start[..., 2], end[..., 2])
+    if ground_top_m is not None:
+        apex = np.maximum(apex, np.asarray(ground_top_m, dtype=float)[..., None])
+    apex = apex + step_height_m
     bump = (1.0 - np.cos(2 * np.pi * s)) / 2.0
     z = np.where(s <= 0.5, start[..., 2] + (apex - start[..., 2]) * bump, end[..., 2] + (apex - end[..., 2]) * bump)
     return np.concatenate([xy, z[..., None]], axis=-1)
@@ -456,7 +465,21 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
     return clear
 
 
-def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings) -> np.ndarray:
+GROUND_SAMPLE_STEP_M = 0.005
+"""Spacing [m] of the ground samples under a swing's straight path (the controller's)."""
+
+
+def ground_under_path_m(terrain, start_w: np.ndarray, ends_w: np.ndarray) -> np.ndarray:
+    """Per end point (C,): the highest ground [m] on the straight xy segment from ``start_w``
+    (3,) to each row of ``ends_w`` (C, 3), sampled every :data:`GROUND_SAMPLE_STEP_M` (what the
+    controller's swing raises its apex over)."""
+    length = float(np.max(np.linalg.norm(ends_w[:, :2] - start_w[:2], axis=-1), initial=0.0))
+    u = np.linspace(0.0, 1.0, max(2, int(np.ceil(length / GROUND_SAMPLE_STEP_M)) + 1))
+    xy = start_w[:2] + u[:, None, None] * (ends_w[None, :, :2] - start_w[:2])  # (S, C, 2)
+    return np.max(terrain.height(xy[..., 0], xy[..., 1]), axis=0)
+
+
+def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings, ground_top_m=None) -> np.ndarray:
     """Per cell (C,): the swing foot's centre is ``swing_clearance_m`` above the ground under it.
 
     "Under it" is the highest ground within the foot's disc (``foot_radius_m``). Samples within
@@ -464,7 +487,7 @@ def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings) -> np.ndarra
     are not checked: there the foot is leaving or reaching its own footprint, which the
     roughness check judges.
     """
-    path = swing_trajectory(start_w, ends_w, settings.step_height_m, settings.swing_samples)  # (C, S, 3)
+    path = swing_trajectory(start_w, ends_w, settings.step_height_m, settings.swing_samples, ground_top_m)  # (C, S, 3)
     offsets = _disc_offsets(foot_radius_m)
     px, py = path[..., 0:1] + offsets[:, 0], path[..., 1:2] + offsets[:, 1]
     ground = np.max(terrain.height(px, py), axis=-1)  # (C, S)

@@ -32,7 +32,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from ..errors import ProblemError
+from ..errors import OffMapError, ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .base import Terrain, grid
 
@@ -323,7 +323,7 @@ class HeightMap(Terrain):
                 raise ProblemError(field, f"must be finite, got {value[~np.isfinite(value)].flat[0]!r}")
             outside = (value < lo - tolerance) | (value > hi + tolerance)
             if np.any(outside):
-                raise ProblemError(field, f"{field} = {value[outside].flat[0]:g} m is off the map: {covers}")
+                raise OffMapError(field, f"{field} = {value[outside].flat[0]:g} m is off the map: {covers}")
         ny, nx = self.shape
         u = np.clip((x - self.origin_xy_m[0]) / self.resolution_m, 0.0, nx - 1.0)
         v = np.clip((y - self.origin_xy_m[1]) / self.resolution_m, 0.0, ny - 1.0)

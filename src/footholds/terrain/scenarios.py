@@ -273,7 +273,7 @@ class TiltedStones:
     stone_m: float = 0.16
     pitch_m: float = 0.20
     gap_depth_m: float = 0.20
-    stones_x: int = 6
+    stones_x: int = 4
     start_x_m: float = 0.6
     max_tilt_deg: float = 28.0
     friction: float = 0.4

@@ -60,3 +60,26 @@ def test_the_wall_time_split_has_every_part_non_negative_and_within_the_wall_tim
     assert result.timing.total_s == pytest.approx(sum(split.values()))
     assert result.timing.total_s <= result.wall_time_s
     assert metrics(result)["loop_time_split_s"] == split
+
+
+def test_stance_feet_push_on_the_terrain_normal_under_them():
+    from footholds.closed_loop.simulate import stance_normals
+
+    feet = {leg: np.array([1.0 + 0.2 * i, 0.3, 0.0]) for i, leg in enumerate(("LF", "RF", "LH", "RH"))}
+    stance = {"LF": True, "RF": False, "LH": True, "RH": True}
+    assert stance_normals(scenario("flat"), stance, feet) is None  # every normal +z: the controller's default
+    stones = scenario("tilted_stones", seed=2)
+    normals = stance_normals(stones, stance, feet)
+    assert set(normals) == {"LF", "LH", "RH"}
+    for leg, n in normals.items():
+        np.testing.assert_allclose(n, stones.normal(*feet[leg][:2]))
+
+
+def test_the_planner_reads_the_terrains_friction_layer_unless_told():
+    from footholds.closed_loop import PlannerSettings
+    from footholds.closed_loop.planner import PLANNER_FRICTION
+
+    stones = scenario("tilted_stones", friction=0.35)
+    assert PlannerSettings().for_terrain(stones).friction == pytest.approx(0.35 / np.sqrt(2))  # inside its cone
+    assert PlannerSettings().for_terrain(scenario("flat")).friction == PLANNER_FRICTION
+    assert PlannerSettings(friction=0.9).for_terrain(stones).friction == 0.9

@@ -65,3 +65,24 @@ def test_an_unknown_trial_scenario_is_named(robot):
     with pytest.raises(ProblemError) as error:
         run_trials(robot, None, PlannerSettings(), 1, scenario="gap")
     assert error.value.field == "scenario"
+
+
+def test_a_stones_trial_draws_its_friction_low_and_the_rest_as_on_the_stairs(robot):
+    from footholds.closed_loop.trials import FRICTION_RANGES, stones_course
+
+    stairs, stones = draw(7, 40.0, robot, "stairs"), draw(7, 40.0, robot, "tilted_stones")
+    low, high = FRICTION_RANGES["tilted_stones"]
+    assert low <= stones.friction <= high and stones.friction != stairs.friction
+    assert (stones.push_force_n, stones.push_time_s, stones.step_height_m) == (
+        stairs.push_force_n,
+        stairs.push_time_s,
+        stairs.step_height_m,
+    )
+    gait = robot_defaults(robot).gait("crawl")
+    course = stones_course(robot, gait, 0.05, seed=7, friction=stones.friction)
+    front = max(p[0] for p in robot.standing_feet_in_base().values())
+    assert course.terrain.lowest_friction == stones.friction
+    assert course.terrain.height(course.start_x_m + front, 0.3) == 0.0  # the front feet start on the platform
+    assert course.terrain.height(course.goal_x_m, 0.3) == 0.0  # arriving: the base over the end platform
+    assert course.duration_s % gait.period_s == pytest.approx(0.0, abs=1e-9)
+    assert course.duration_s >= (course.goal_x_m - course.start_x_m) / 0.05

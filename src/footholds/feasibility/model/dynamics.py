@@ -11,6 +11,7 @@ The SRBD wrench balance (paper eq. 1) is
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -154,6 +155,13 @@ def _contact_frame(normal: tuple[float, float, float]) -> np.ndarray:
     frame = np.array([t1, cross(n, t1), n])
     frame.setflags(write=False)
     return frame
+
+
+def inscribed_pyramid_friction(cone_friction: float) -> float:
+    """The pyramid coefficient μ_c / √2 of the friction pyramid inscribed in a Coulomb cone of
+    coefficient ``cone_friction`` μ_c (its corners on the cone): forces inside it are inside the
+    cone, whatever the pyramid's orientation about the normal."""
+    return float(cone_friction) / math.sqrt(2.0)
 
 
 def friction_pyramid_rows(normal_w, friction: float) -> np.ndarray:

@@ -105,3 +105,16 @@ def test_the_fast_cross_product_is_numpys_with_broadcasting():
     for a_shape, b_shape in [((3,), (3,)), ((5, 3), (3,)), ((4, 1, 3), (2, 3)), ((7, 3), (7, 3))]:
         a, b = rng.normal(size=a_shape), rng.normal(size=b_shape)
         np.testing.assert_allclose(cross(a, b), np.cross(a, b), rtol=1e-14, atol=1e-14)
+
+
+def test_the_inscribed_pyramid_stays_inside_the_cone_with_its_corners_on_it():
+    from footholds.feasibility.model.dynamics import friction_pyramid_generators, inscribed_pyramid_friction
+
+    normal = np.array([0.2, -0.1, 1.0]) / np.linalg.norm([0.2, -0.1, 1.0])
+    mu = 0.4
+    corners = friction_pyramid_generators(normal, inscribed_pyramid_friction(mu))
+    along = corners @ normal
+    across = np.linalg.norm(corners - along[:, None] * normal, axis=1)
+    np.testing.assert_allclose(across / along, mu)  # the corners are on the cone
+    outer = friction_pyramid_generators(normal, mu)  # the pyramid of the same coefficient is not inside
+    assert np.all(np.linalg.norm(outer - (outer @ normal)[:, None] * normal, axis=1) / (outer @ normal) > mu)

@@ -1,0 +1,58 @@
+"""The selector experiment's statistics and report: McNemar's exact test, failure causes, the table."""
+
+import math
+
+import pytest
+
+from footholds import ProblemError
+from footholds.experiments.selectors import failure_cause, mcnemar_exact, report_markdown
+
+
+def test_mcnemar_counts_the_discordant_seeds_and_gives_the_exact_two_sided_p_value():
+    a = [True] * 8 + [False, False]
+    b = [False] * 6 + [True] * 4
+    result = mcnemar_exact(a, b)
+    assert (result["a_only"], result["b_only"]) == (6, 2)
+    # 8 discordant pairs split 6:2 under a fair coin: P(X <= 2) + P(X >= 6), X ~ Bin(8, 1/2).
+    expected = 2 * sum(math.comb(8, k) for k in range(3)) / 2**8
+    assert result["p_value"] == pytest.approx(expected)
+    assert mcnemar_exact(a, a)["p_value"] == 1.0  # no discordant pair
+    assert mcnemar_exact([True] * 10, [False] * 10)["p_value"] == pytest.approx(2 / 2**10)
+    with pytest.raises(ProblemError, match="trials"):
+        mcnemar_exact([True], [True, False])
+
+
+def test_a_failure_is_a_fall_or_not_arriving():
+    assert failure_cause({"success": True, "fell": False}) is None
+    assert failure_cause({"success": False, "fell": True}) == "fell"
+    assert failure_cause({"success": False, "fell": False}) == "did not arrive"
+
+
+def test_the_report_lists_every_selector_comparison_and_failure():
+    summary = {
+        "robot": "hyq",
+        "gait": "crawl",
+        "scenario": "tilted_stones",
+        "seed": 100,
+        "trials": 2,
+        "duration_s": 40.0,
+        "selectors": {
+            name: {
+                "trials": 2,
+                "successes": ok,
+                "success_rate": ok / 2,
+                "falls": 2 - ok,
+                "slips": 0,
+                "leg_contact_s": 0.0,
+                "unverified_steps": 1,
+                "failed_seeds": [101] if ok == 1 else [],
+                "failures": {"101": "fell"} if ok == 1 else {},
+            }
+            for name, ok in (("vfa", 1), ("vfa+convex", 2))
+        },
+        "comparisons": [{"a": "vfa", "b": "vfa+convex", "a_only": 0, "b_only": 1, "p_value": 1.0}],
+    }
+    text = report_markdown(summary)
+    assert "| vfa | 1/2 | 50 % |" in text and "| vfa+convex | 2/2 | 100 % |" in text
+    assert "| vfa | vfa+convex | 0 | 1 | 1 |" in text
+    assert "- vfa, seed 101: fell" in text
