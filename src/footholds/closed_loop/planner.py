@@ -117,10 +117,12 @@ class PlannerSettings:
             (:func:`~footholds.robot.robot_defaults`, HyQ 1500 N).
         lead_in_s: Four-foot lead-in before the gait starts [s] (:meth:`StepPlanner.lead_in`;
             the loop stands, then leads in); None: the gait's (:meth:`for_gait`): a period for
-            a gait that swings a side's legs together (a pace: its CoM must already sway
-            sideways when the first pair lifts off, which no CoM at rest reaches within the
-            gait's own four-foot phase; HyQ's 0.6 s keeps the feet within 6 mm, where 0.5 s
-            slides the unloaded ones 2.6 cm), 0 for the others.
+            a gait that swings pairs, 0 for one that swings one leg at a time (the crawl). A
+            pace's CoM must already sway sideways when the first pair lifts off, which no CoM at
+            rest reaches within the gait's own four-foot phase (HyQ's 0.6 s keeps the feet
+            within 6 mm, where 0.5 s slides the unloaded ones 2.6 cm); a trot's must stand where
+            the support diagonals cross (from rest, Go1's and A1's first trot steps found no
+            feasible reference without it).
         selector: How the swing legs' footholds are chosen (:data:`SELECTORS`): ``"vfa+convex"``
             (default: geometric checks, then the convex dynamic check, as the paper), ``"vfa"``
             (geometric checks alone), ``"vfa+nonlinear"`` or ``"nominal"`` (the reference
@@ -190,7 +192,7 @@ class PlannerSettings:
         ``robot`` where left None (see the attributes)."""
         lead_in = self.lead_in_s
         if lead_in is None:
-            lead_in = gait.period_s if gait.swings_sides else 0.0
+            lead_in = gait.period_s if gait.swings_pairs else 0.0
         angular = self.angular
         if angular is None:
             angular = "bounded" if gait.swings_pairs else "tracked"
@@ -281,10 +283,11 @@ class StepPlanner:
         """The lead-in from ``start`` at gait time ``t0_s`` < 0 to the gait's start: one
         four-foot phase on ``feet_w`` (all four feet's contact points), ending at gait time 0 in
         the desired state the first cycle starts from but still along the commanded path (the
-        first cycle starts walking, as a gait without a lead-in does from rest): a pace's CoM
-        then already sways sideways (:mod:`~footholds.planning.pendulum`), pushed off by the
-        feet that lift off first. No leg swings, so no foothold is evaluated; ``base_xy_w`` is
-        the base's position on the commanded path at gait time 0."""
+        first cycle starts walking, as a gait without a lead-in does from rest): a trot's CoM
+        then stands where the support diagonals cross, and a pace's already sways sideways
+        (:mod:`~footholds.planning.pendulum`), pushed off by the feet that lift off first. No
+        leg swings, so no foothold is evaluated; ``base_xy_w`` is the base's position on the
+        commanded path at gait time 0."""
         began = time.perf_counter()
         duration = round(-float(t0_s), 9)
         if not duration > 0.0:

@@ -2,9 +2,10 @@
 
 Time is gait time from 0 (the robot standing). Every sub-horizon boundary the
 :class:`~footholds.closed_loop.planner.StepPlanner` re-plans from where the feet are; a gait
-with a lead-in (a pace) first plans its four-foot lead-in, which starts the CoM's sway before
-gait time 0 (:meth:`~footholds.closed_loop.planner.StepPlanner.lead_in`). Between boundaries the
-controller runs every ``control_period_s`` with
+with a lead-in (a trot, a pace) first plans its four-foot lead-in, which brings the CoM from
+rest to the gait's first desired state (a pace's sway) before gait time 0
+(:meth:`~footholds.closed_loop.planner.StepPlanner.lead_in`). Between boundaries the controller
+runs every ``control_period_s`` with
 
 * the stance legs of the gait schedule, their forces from the WBC's QP tracking the plan's CoM
   and orientation references (feedback + feed-forward);
@@ -500,6 +501,7 @@ def _swing_end(gait: Gait, leg: str, t_s: float) -> float:
 
 def _record(log: Log, t_s: float, reference, state, stance, terrain, command) -> None:
     x, y, z = state.base_pos_w.tolist()
+    height = z - float(terrain.height(x, y))  # first: off a height map it raises before any append
     feet = state.foot_pos_w
     log.feet_w.append([feet[leg] for leg in LEGS])
     log.vel_cmd.append(command.velocity_at(t_s) if t_s >= 0.0 else (0.0, 0.0))
@@ -512,7 +514,7 @@ def _record(log: Log, t_s: float, reference, state, stance, terrain, command) ->
     log.rpy_ref.append(reference.rpy)
     log.rpy.append(state.base_rpy)
     log.ang_vel.append(state.base_ang_vel_w)
-    log.base_height.append(z - float(terrain.height(x, y)))
+    log.base_height.append(height)
     log.feet_z.append([float(feet[leg][2]) for leg in LEGS])
     log.stance.append([stance[leg] for leg in LEGS])
     log.contact.append([state.foot_contact[leg] for leg in LEGS])

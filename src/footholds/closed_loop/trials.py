@@ -2,10 +2,10 @@
 
 A trial walks a gait (any: crawl, trot, pace) over the stairs, crossing them, over flat ground
 for as long as the stairs crossing takes, or across a field of tilted stones (``tilted_stones``:
-:class:`~footholds.terrain.scenarios.TiltedStones`, its stones drawn from the trial's seed). Trial ``i`` draws, from seed ``seed + i``,
-HyQ's ranges scaled to the robot by its leg length over HyQ's, ``s``, and its mass ``m`` over
-HyQ's 86.774 kg (:func:`footholds.robot.robot_defaults`; for HyQ these are the numbers below,
-s = 1):
+:class:`~footholds.terrain.scenarios.TiltedStones`, its stones drawn from the trial's seed).
+Trial ``i`` draws, from seed ``seed + i``, HyQ's ranges scaled to the robot by its leg length
+over HyQ's, ``s``, and its mass ``m`` over HyQ's 86.774 kg
+(:func:`footholds.robot.robot_defaults`; for HyQ these are the numbers below, s = 1):
 
 * the friction of the ground, uniform in [0.5, 1.0] (the planner and the controller assume
   0.5, the lowest: the robot does not know the true value); on the tilted stones uniform in
@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
-from dataclasses import fields as _fields
 
 import numpy as np
 
@@ -143,7 +142,7 @@ def stones_course(robot: RobotModel, gait: Gait, speed_m_s: float, seed: int = 0
     speed = number(speed_m_s, "speed_m_s", low=0.0, low_open=True, high=100.0)
     duration = float(np.ceil((goal_x - start_x) / speed * 1.05 / gait.period_s) * gait.period_s)
     raster = {"x_range_m": (start_x - 1.0 * s, goal_x + 1.0 * s), "y_range_m": (-1.0 * s, 1.0 * s)}
-    terrain = scenario_heightmap("tilted_stones", resolution_m=0.02 * s, **raster, **dataclass_fields(stones))
+    terrain = scenario_heightmap("tilted_stones", resolution_m=0.02 * s, **raster, **asdict(stones))
     return Course(terrain, start_x, goal_x, duration)
 
 
@@ -194,11 +193,6 @@ def run_trial(
     )
     figures = metrics(result, goal_x_m=walk.goal_x_m, duration_s=walk.duration_s)
     return {"setup": asdict(setup), **figures}
-
-
-def dataclass_fields(value) -> dict:
-    """A dataclass's fields by name (its own, not its class variables)."""
-    return {f.name: getattr(value, f.name) for f in _fields(value)}
 
 
 def _speed(planner: PlannerSettings, robot: RobotModel) -> float:

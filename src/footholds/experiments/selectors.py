@@ -48,12 +48,22 @@ def mcnemar_exact(a_succeeded: Sequence[bool], b_succeeded: Sequence[bool]) -> d
 
 
 def failure_cause(trial: dict) -> str | None:
-    """Why a trial failed, from its metrics: "fell" (the trunk touched or the base sank below
-    the fall height), "did not arrive" (standing at the end, short of the goal), None if it
-    succeeded."""
+    """Why a trial failed, from its metrics, None if it succeeded: "fell" (the trunk touched,
+    the base sank below the fall height, or the robot left the map) or "did not arrive"
+    (standing at the end, short of the goal), with when and how far it got and, before it, a
+    foot that slid more than :data:`SLIP_M` or a leg that touched the ground."""
     if trial["success"]:
         return None
-    return "fell" if trial["fell"] else "did not arrive"
+    how = "fell" if trial["fell"] else "did not arrive"
+    if trial.get("left_map"):
+        how = "fell off the map"
+    text = f"{how} after {trial['duration_s']:.1f} s, {trial['distance_m']:.2f} m in"
+    signs = []
+    if trial["foot_slip_m"]["max"] > SLIP_M:
+        signs.append(f"a foot slid {100 * trial['foot_slip_m']['max']:.1f} cm")
+    if trial["leg_contact_s"] > 0.0:
+        signs.append(f"a leg touched the ground for {trial['leg_contact_s']:.2f} s")
+    return text + (f" ({'; '.join(signs)})" if signs else "")
 
 
 def run_experiment(

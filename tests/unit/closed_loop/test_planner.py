@@ -84,9 +84,9 @@ def test_a_crawl_plans_with_lddot_tracked_and_a_trot_or_a_pace_within_the_robots
     )
 
 
-def test_only_a_pace_gets_a_lead_in_and_it_starts_the_sway_from_rest(robot):
+def test_gaits_that_swing_pairs_lead_in_and_a_paces_starts_the_sway_from_rest(robot):
     defaults = robot_defaults(robot)
-    assert PlannerSettings().for_gait(robot, defaults.gait("trot")).lead_in_s == 0.0
+    assert PlannerSettings().for_gait(robot, defaults.gait("trot")).lead_in_s == defaults.trot_period_s
     assert PlannerSettings().for_gait(robot, defaults.gait("crawl")).lead_in_s == 0.0
     gait = defaults.gait("pace")
     planner = StepPlanner(robot, gait, FlatTerrain(), PlannerSettings(velocity_w=(0.2, 0.0)))

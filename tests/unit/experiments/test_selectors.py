@@ -22,10 +22,15 @@ def test_mcnemar_counts_the_discordant_seeds_and_gives_the_exact_two_sided_p_val
         mcnemar_exact([True], [True, False])
 
 
-def test_a_failure_is_a_fall_or_not_arriving():
-    assert failure_cause({"success": True, "fell": False}) is None
-    assert failure_cause({"success": False, "fell": True}) == "fell"
-    assert failure_cause({"success": False, "fell": False}) == "did not arrive"
+def test_a_failure_is_a_fall_or_not_arriving_with_when_where_and_what_came_before():
+    trial = {"success": False, "fell": True, "duration_s": 4.8, "distance_m": 0.75, "leg_contact_s": 0.0}
+    assert failure_cause({**trial, "success": True}) is None
+    assert failure_cause({**trial, "foot_slip_m": {"max": 0.01}}) == "fell after 4.8 s, 0.75 m in"
+    slid = failure_cause({**trial, "foot_slip_m": {"max": 0.035}, "leg_contact_s": 0.5})
+    assert slid == "fell after 4.8 s, 0.75 m in (a foot slid 3.5 cm; a leg touched the ground for 0.50 s)"
+    standing = {**trial, "fell": False, "foot_slip_m": {"max": 0.0}}
+    assert failure_cause(standing).startswith("did not arrive")
+    assert failure_cause({**trial, "left_map": True, "foot_slip_m": {"max": 0.0}}).startswith("fell off the map")
 
 
 def test_the_report_lists_every_selector_comparison_and_failure():
