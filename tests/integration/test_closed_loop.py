@@ -9,6 +9,7 @@ from footholds.closed_loop.metrics import STAIRS_START_X_M, stairs_goal_x_m
 from footholds.closed_loop.simulate import LoopResult, swing_clearance_m
 from footholds.closed_loop.trials import crossing_time_s
 from footholds.control import BaseReference, WholeBodyController
+from footholds.examples import gait_speed_m_s
 from footholds.feasibility.model.dynamics import friction_pyramid_rows
 from footholds.gait import crawl
 from footholds.planning.nominal import stance_feet_in_base
@@ -189,6 +190,23 @@ def test_every_robot_crawls_a_gait_cycle_on_flat_ground(name):
     assert all(p.feasible for p in result.plans) and not figures["fallback_steps"]
     lifted = result.log["feet_z"].max(axis=0) - result.log["feet_z"].min(axis=0)
     assert np.all(lifted > 0.5 * swing_clearance_m(robot))  # every leg swung
+
+
+@pytest.mark.parametrize("name", [name for name in ROBOTS if name != "hyq"])  # HyQ: the tests above
+def test_every_robot_trots_from_rest_after_its_lead_in(name):
+    pytest.importorskip("example_robot_data")
+    robot = load(name)
+    defaults = robot_defaults(robot)
+    gait = defaults.gait("trot")
+    speed = gait_speed_m_s(robot, "trot")
+    duration_s = 3 * gait.period_s
+    planner = PlannerSettings(velocity_w=(speed, 0.0))
+    result = run_closed_loop(robot, gait, scenario("flat"), planner, LoopSettings(duration_s=duration_s))
+    figures = metrics(result, duration_s=duration_s)
+    assert figures["success"] and figures["distance_m"] > 0.5 * speed * duration_s, figures
+    lead_in, *stepping = result.plans
+    assert lead_in.t0_s == pytest.approx(-gait.period_s, abs=0.01) and lead_in.feasible
+    assert sum(p.feasible for p in stepping) >= len(stepping) - 1  # at most one step on the fallback
 
 
 @pytest.mark.slow
