@@ -67,3 +67,12 @@ def test_robot_bound_scales_with_inertia_over_swing_squared(script):
     swing = (1.0 - gait.duty_factor) * gait.period_s
     i_min = min(robot.inertia_body[0][0], robot.inertia_body[1][1], robot.inertia_body[2][2])
     assert one == pytest.approx(2.0 * math.pi**2 * i_min * math.radians(1.0) / swing**2, rel=0.05)
+
+
+def test_the_stones_sample_plans_crawls_on_the_stones_with_the_pyramid_inside_their_cone(script):
+    cases = script.stones_cases()
+    assert len(cases) == 16 and {c.terrain for c in cases} == {"tilted_stones"} and len({c.seed for c in cases}) == 4
+    samples = script.samples(cases[5], script.default_modes, quick=True)
+    assert samples and all(s.problem.friction == pytest.approx(script.STONES_FRICTION / math.sqrt(2)) for s in samples)
+    row = script.solve_sample(samples[0])  # the nominal cell
+    assert row.convex["tracked"].feasible and row.convex["tracked"].verified
