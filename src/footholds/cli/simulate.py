@@ -16,7 +16,7 @@ from ..closed_loop.simulate import FRAMES_PER_S
 from ..closed_loop.trials import TRIAL_SCENARIOS, run_trials
 from ..errors import ProblemError
 from ..examples import gait_speed_m_s
-from ..experiments.reproduce import CROSS_CYCLES, reproduce, write_report
+from ..experiments.reproduce import CROSS_CYCLES, EXPERIMENT_TRIALS, reproduce, write_report
 from ..feasibility.problem import ANGULAR_MODES
 from ..io.files import write_bytes_atomic, write_json_atomic
 from ..planning.path import MAX_YAW_RATE_RAD_S, CommandSchedule
@@ -172,8 +172,10 @@ def add_reproduce(sub) -> None:
         help="re-run the paper's comparisons in simulation and write a report with figures",
         description="Run the stairs crossing with L_dot = 0, with the nonlinear formulation and with the convex one "
         "(L_dot tracked), and the RF foothold patch; write DIR/report.md with the paper's Fig. 5 (pitch rate), Fig. 6 "
-        "(patch), Fig. 7 (convex vs nonlinear), the computation times next to the paper's, and whether each run "
-        "crossed the two steps up and down; DIR/metrics.json holds every run's metrics. The paper's experiment is "
+        "(patch), Fig. 7 (convex vs nonlinear), the computation times next to the paper's, whether each run "
+        "crossed the two steps up and down, and the selector experiment over tilted stones (reference footholds, "
+        "geometry alone, geometry + dynamic check; footholds experiment); DIR/metrics.json holds every run's "
+        "metrics. The paper's experiment is "
         "HyQ's; with --robot or --urdf the same runs on that robot's scaled stairs.",
     )
     add_robot_options(
@@ -183,7 +185,16 @@ def add_reproduce(sub) -> None:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="climb the two steps only (7.5 gait cycles simulated instead of 11: HyQ 30 s instead of 44)",
+        help="climb the two steps only (7.5 gait cycles simulated instead of 11: HyQ 30 s instead of 44) and skip "
+        "the selector experiment",
+    )
+    parser.add_argument(
+        "--experiment-trials",
+        type=int,
+        default=EXPERIMENT_TRIALS,
+        metavar="N",
+        help=f"paired trials per selector of the selector experiment on tilted stones (default {EXPERIMENT_TRIALS}; "
+        "0 skips it; HyQ: 40 s simulated a trial)",
     )
 
 
@@ -191,7 +202,8 @@ def run_reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ProblemError("--out", f"{out} exists and is not a folder")
-    rep = reproduce(robot_model(args), quick=args.quick, progress=_say)
+    number(args.experiment_trials, "--experiment-trials", low=0, high=1000, integer=True)
+    rep = reproduce(robot_model(args), quick=args.quick, progress=_say, experiment_trials=args.experiment_trials)
     out.mkdir(parents=True, exist_ok=True)
     written = write_report(rep, out)
     for name, m in rep.figures.items():

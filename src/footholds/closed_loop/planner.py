@@ -282,12 +282,12 @@ class StepPlanner:
     def lead_in(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
         """The lead-in from ``start`` at gait time ``t0_s`` < 0 to the gait's start: one
         four-foot phase on ``feet_w`` (all four feet's contact points), ending at gait time 0 in
-        the desired state the first cycle starts from but still along the commanded path (the
-        first cycle starts walking, as a gait without a lead-in does from rest): a trot's CoM
-        then stands where the support diagonals cross, and a pace's already sways sideways
-        (:mod:`~footholds.planning.pendulum`), pushed off by the feet that lift off first. No
-        leg swings, so no foothold is evaluated; ``base_xy_w`` is the base's position on the
-        commanded path at gait time 0."""
+        the desired state the first cycle starts from, at rest but for a pace's sideways sway
+        (the first cycle starts walking, climbing and turning, as a gait without a lead-in does
+        from rest). A trot's CoM then stands where the support diagonals cross, and a pace's
+        already sways sideways (:mod:`~footholds.planning.pendulum`), pushed off by the feet
+        that lift off first. No leg swings, so no foothold is evaluated; ``base_xy_w`` is the
+        base's position on the commanded path at gait time 0."""
         began = time.perf_counter()
         duration = round(-float(t0_s), 9)
         if not duration > 0.0:
@@ -303,12 +303,9 @@ class StepPlanner:
             **self._problem_fields(),
         )
         normals = {leg: np.asarray(self.terrain.normal(*feet_w[leg][:2]), dtype=float) for leg in LEGS}
-        desired = setup.states[0]  # still along the path (the first cycle starts walking), swaying
-        final = replace(
-            desired,
-            com_vel=desired.com_vel - [*setup.base_velocity_w, 0.0],
-            orientation_rate=desired.orientation_rate * [1.0, 1.0, 0.0],
-        )
+        desired = setup.states[0]  # still (the first cycle starts walking, climbing, turning), swaying
+        sway = desired.com_vel - [*setup.base_velocity_w, desired.com_vel[2]]
+        final = replace(desired, com_vel=sway, orientation_rate=np.zeros(3))
         problem = setup.problem.replace(
             phases=(Phase(duration, {leg: feet_w[leg] for leg in LEGS}, normals),),
             subhorizon_phases=(1,),

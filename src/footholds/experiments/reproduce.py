@@ -8,8 +8,10 @@ to it (:func:`footholds.robot.robot_defaults`):
 * ``nonlinear``: nonlinear references, the base orientation optimized (Fig. 5 right, Fig. 7);
 * ``convex``: convex references with L̇ tracked, the paper's convex formulation (Fig. 7);
 
-and the RF foothold patch on the first step (Fig. 6). The report puts the measured figures next
-to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
+and the RF foothold patch on the first step (Fig. 6). Unless quick, it also runs the selector
+experiment (:mod:`.selectors`): the robot's crawl over tilted stones, :data:`EXPERIMENT_TRIALS`
+paired trials from seed :data:`EXPERIMENT_SEED` for the reference footholds, geometry alone and
+geometry + the convex check. The report puts the measured figures next to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
 CoM velocity amplitudes (convex vs nonlinear), the time per optimization next to 2.90 s and
 12.78 s, and whether each run crossed the steps.
 """
@@ -25,8 +27,10 @@ from ..closed_loop.simulate import LoopSettings, run_closed_loop
 from ..io.files import write_bytes_atomic, write_json_atomic
 from ..robot import RobotModel, hyq, robot_defaults
 from ..selection.pipeline import evaluate_foothold_patch
+from ..viz.experiment import plot_success_rates
 from ..viz.patch import plot_patch
 from ..viz.tracking import plot_comparison, plot_tracking
+from .selectors import run_experiment, selector_tables
 
 RUNS = {
     "zero": PlannerSettings(angular="zero"),
@@ -34,6 +38,9 @@ RUNS = {
     "convex": PlannerSettings(angular="tracked"),
 }
 PAPER = {"convex_s": 2.90, "nonlinear_s": 12.78}
+EXPERIMENT_SELECTORS = ("nominal", "vfa", "vfa+convex")
+EXPERIMENT_TRIALS, EXPERIMENT_SEED = 10, 100
+"""The selector experiment of a full reproduction: trials per selector and the first seed."""
 CROSS_CYCLES, QUICK_CYCLES = 11, 7.5
 """Simulated gait cycles: the whole crossing, or (quick) the two steps up (HyQ: 44 s, 30 s)."""
 
@@ -50,10 +57,15 @@ class Reproduction:
     robot: str = "hyq"
     speed_m_s: float = 0.05
     step_height_m: float = 0.08
+    experiment: dict | None = None  # the selector experiment's summary (None: not run)
 
 
-def reproduce(robot: RobotModel | None = None, quick: bool = False, progress=None) -> Reproduction:
-    """Run the comparisons (module doc) for ``robot`` (default HyQ); ``quick`` climbs the two steps only."""
+def reproduce(
+    robot: RobotModel | None = None, quick: bool = False, progress=None, experiment_trials: int | None = None
+) -> Reproduction:
+    """Run the comparisons (module doc) for ``robot`` (default HyQ); ``quick`` climbs the two steps
+    only and skips the selector experiment; ``experiment_trials`` its trials per selector
+    (default :data:`EXPERIMENT_TRIALS`; 0 skips it)."""
 
     robot = robot or hyq()
     defaults = robot_defaults(robot)
@@ -72,7 +84,13 @@ def reproduce(robot: RobotModel | None = None, quick: bool = False, progress=Non
         progress("patch")
     patch = evaluate_foothold_patch(robot, gait, stairs, "RF", start_base_xy=start_xy, angular="zero", workers=2)
     speed = defaults.velocity_m_s
-    return Reproduction(figures, logs, patch, duration, quick, robot.name, speed, stairs.step_height_m)
+    trials = EXPERIMENT_TRIALS if experiment_trials is None else experiment_trials
+    experiment = None
+    if not quick and trials > 0:
+        if progress is not None:
+            progress("selector experiment")
+        experiment = run_experiment(robot, gait, "tilted_stones", EXPERIMENT_SELECTORS, trials, EXPERIMENT_SEED)
+    return Reproduction(figures, logs, patch, duration, quick, robot.name, speed, stairs.step_height_m, experiment)
 
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
@@ -103,6 +121,11 @@ def write_report(rep: Reproduction, out: Path) -> list[str]:
     for name, log in rep.logs.items():
         plot_tracking(log, out / f"tracking_{name}.png", f"{rep.robot}, stairs, {name}")
     write_json_atomic(out / "metrics.json", rep.figures)
+    extra = []
+    if rep.experiment is not None:
+        write_json_atomic(out / "experiment_summary.json", rep.experiment)
+        plot_success_rates(rep.experiment, out / "experiment_success.png")
+        extra = ["experiment_summary.json", "experiment_success.png"]
     write_bytes_atomic(out / "report.md", _markdown(rep).encode("utf-8"))
     return [
         "report.md",
@@ -111,6 +134,7 @@ def write_report(rep: Reproduction, out: Path) -> list[str]:
         "fig6_patch.png",
         "fig7_convex_vs_nonlinear.png",
         *(f"tracking_{name}.png" for name in rep.logs),
+        *extra,
     ]
 
 
@@ -120,6 +144,21 @@ def _robot_line(rep: Reproduction) -> str:
     return (
         f"{rep.robot} (the paper's experiment is HyQ's; here its stairs, gait and speed scaled to {rep.robot}: "
         f"steps of {100 * rep.step_height_m:.3g} cm)"
+    )
+
+
+def _experiment_section(rep: Reproduction) -> str:
+    """The selector experiment's section of the report (empty when it did not run)."""
+    if rep.experiment is None:
+        return ""
+    e = rep.experiment
+    lines = selector_tables(e, "experiment_success.png")
+    return (
+        f"## When the dynamic check changes the outcome\n\n{e['robot']} {e['gait']} over tilted stones "
+        "(`footholds experiment`): the reference generator's footholds (nominal), the geometric checks alone "
+        "(vfa) and the geometric checks with the convex dynamic check (vfa+convex). "
+        + "\n".join(lines)
+        + "\n\n`experiment_summary.json` holds every trial.\n\n"
     )
 
 
@@ -185,7 +224,7 @@ Each step includes the geometric checks, the dynamic foothold check and the refe
 two sub-horizons. The paper reports {PAPER["convex_s"]} s and {PAPER["nonlinear_s"]} s per
 optimization.
 
-## Where this differs from the paper
+{_experiment_section(rep)}## Where this differs from the paper
 
 These runs use this project's planner (FRG footholds, sway toward the support triangles, way-point
 states from the commanded velocity) and controller. The paper used IIT's own planner and controller

@@ -165,11 +165,30 @@ def report_markdown(summary: dict) -> str:
     lines = [
         f"# Foothold selectors: {summary['robot']} {summary['gait']} on {summary['scenario']}",
         "",
+        *selector_tables(summary, "success.png"),
+        "",
+        "## Failures",
+        "",
+    ]
+    failures = [
+        (name, seed, cause) for name, s in summary["selectors"].items() for seed, cause in s["failures"].items()
+    ]
+    if not failures:
+        lines.append("None.")
+    for name, seed, cause in failures:
+        lines.append(f"- {name}, seed {seed}: {cause}")
+    return "\n".join(lines) + "\n"
+
+
+def selector_tables(summary: dict, figure: str) -> list[str]:
+    """Markdown lines: what ran, the figure ``figure``, the table per selector and the paired
+    comparisons (McNemar's exact test)."""
+    lines = [
         f"{summary['trials']} paired trials per selector (seeds {summary['seed']}–"
         f"{summary['seed'] + summary['trials'] - 1}; {summary['duration_s']:g} s each): the same terrain, "
         "friction, push and state noise for every selector.",
         "",
-        "![success rate per selector](success.png)",
+        f"![success rate per selector]({figure})",
         "",
         "| selector | successes | success rate | falls | slips | leg contact [s] | unverified steps | failed seeds |",
         "|---|---|---|---|---|---|---|---|",
@@ -180,16 +199,8 @@ def report_markdown(summary: dict) -> str:
             f"| {name} | {s['successes']}/{s['trials']} | {100 * s['success_rate']:.0f} % | {s['falls']} | "
             f"{s['slips']} | {s['leg_contact_s']:.2f} | {s['unverified_steps']} | {failed} |"
         )
-    lines += ["", "## Paired comparisons (McNemar's exact test)", ""]
+    lines += ["", "Paired comparisons (McNemar's exact test):", ""]
     lines += ["| A | B | only A succeeded | only B succeeded | p-value |", "|---|---|---|---|---|"]
     for c in summary["comparisons"]:
         lines.append(f"| {c['a']} | {c['b']} | {c['a_only']} | {c['b_only']} | {c['p_value']:.3g} |")
-    lines += ["", "## Failures", ""]
-    failures = [
-        (name, seed, cause) for name, s in summary["selectors"].items() for seed, cause in s["failures"].items()
-    ]
-    if not failures:
-        lines.append("None.")
-    for name, seed, cause in failures:
-        lines.append(f"- {name}, seed {seed}: {cause}")
-    return "\n".join(lines) + "\n"
+    return lines

@@ -13,6 +13,7 @@ from footholds.cli import main
     [
         (["simulate", "--duration", "0"], "--duration"),
         (["simulate", "--angular", "bounded"], "--angular-bound"),
+        (["reproduce", "--experiment-trials", "-1"], "--experiment-trials"),
     ],
 )
 def test_simulate_rejects_bad_options_with_exit_2_and_writes_nothing(argv, message, tmp_path, capsys):

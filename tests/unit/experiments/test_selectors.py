@@ -5,7 +5,7 @@ import math
 import pytest
 
 from footholds import ProblemError
-from footholds.experiments.selectors import failure_cause, mcnemar_exact, report_markdown
+from footholds.experiments.selectors import failure_cause, mcnemar_exact, report_markdown, selector_tables
 
 
 def test_mcnemar_counts_the_discordant_seeds_and_gives_the_exact_two_sided_p_value():
@@ -61,3 +61,5 @@ def test_the_report_lists_every_selector_comparison_and_failure():
     assert "| vfa | 1/2 | 50 % |" in text and "| vfa+convex | 2/2 | 100 % |" in text
     assert "| vfa | vfa+convex | 0 | 1 | 1 |" in text
     assert "- vfa, seed 101: fell" in text
+    tables = selector_tables(summary, "experiment_success.png")  # what footholds reproduce includes
+    assert "![success rate per selector](experiment_success.png)" in tables and all(line in text for line in tables[3:])
