@@ -152,9 +152,10 @@ def add_simulate(sub) -> None:
         "--trials",
         type=int,
         metavar="N",
-        help="with --randomize (stairs or flat): run N seeded variations (friction 0.5-1.0; on the stairs "
-        "step height 6-10 cm and tread depth +-20%% for HyQ; a lateral push of up to 50 N for 0.1 s, noise on "
-        "the base state) and write the success rate and the failures' seeds to DIR/metrics.json",
+        help="with --randomize (stairs, flat or tilted_stones): run N seeded variations (friction 0.5-1.0, on the "
+        "tilted stones 0.3-0.5 and the stones; on the stairs step height 6-10 cm and tread depth +-20%% for HyQ; "
+        "a lateral push of up to 50 N for 0.1 s, noise on the base state) and write the success rate and the "
+        "failures' seeds to DIR/metrics.json",
     )
     parser.add_argument("--randomize", action="store_true", help="randomize each trial (see --trials)")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
