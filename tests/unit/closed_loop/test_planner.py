@@ -111,14 +111,13 @@ def test_each_selector_chooses_by_its_own_checks(robot):
 
     assert SELECTORS == ("nominal", "vfa", "vfa+convex", "vfa+nonlinear")
     stairs = robot_defaults(robot).stairs()
-    steps = {
-        name: _first_step(robot, stairs, PlannerSettings(selector=name)) for name in ("nominal", "vfa", "vfa+convex")
-    }
+    pytest.importorskip("casadi")
+    steps = {name: _first_step(robot, stairs, PlannerSettings(selector=name)) for name in SELECTORS}
     for name, step in steps.items():
         assert step.swings and step.reference is not None, name
     nominal = steps["nominal"].swings[0]
     assert np.array_equal(nominal.foothold_w, nominal.nominal_w) and not steps["nominal"].verified
     assert not steps["vfa"].verified and steps["vfa"].planned_base  # geometry posed on the planned base
-    assert steps["vfa+convex"].verified
+    assert steps["vfa+convex"].verified and steps["vfa+nonlinear"].verified  # each verified by its formulation
     with pytest.raises(ProblemError, match="selector"):
         StepPlanner(robot, robot_defaults(robot).gait("crawl"), stairs, PlannerSettings(selector="dynamic"))
