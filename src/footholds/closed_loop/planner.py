@@ -15,7 +15,9 @@ lifts off) the :class:`StepPlanner`
    the support triangles by up to a third of the stance width (HyQ: ±10 cm sideways, −7 cm
    along the path, against the straight path of the reference generator's model). A pair's
    footholds are then solved and verified together, the next candidates taking over from a
-   pair that fails (:func:`~footholds.selection.joint.select_jointly`);
+   pair that fails (:func:`~footholds.selection.joint.select_jointly`). Other selectors
+   (``PlannerSettings.selector``) choose by the geometric checks alone or by the nonlinear
+   check, or take the FRG's footholds unchecked;
 3. solves the horizon with the chosen foothold over ``reference_subhorizons`` sub-horizons with
    the chosen formulation; its CoM (and, nonlinear, base orientation) trajectory becomes the
    reference until the next boundary.
