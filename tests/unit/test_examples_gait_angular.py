@@ -76,3 +76,13 @@ def test_the_stones_sample_plans_crawls_on_the_stones_with_the_pyramid_inside_th
     assert samples and all(s.problem.friction == pytest.approx(script.STONES_FRICTION / math.sqrt(2)) for s in samples)
     row = script.solve_sample(samples[0])  # the nominal cell
     assert row.convex["tracked"].feasible and row.convex["tracked"].verified
+
+
+def test_the_markdown_matrices_count_every_problem_once_per_mode(rows, script):
+    text = script.confusion_markdown(rows, "Trots")
+    assert text.startswith("**Trots** (2 problems")
+    for mode in rows[0].mode_labels:
+        (line,) = [row for row in text.splitlines() if row.startswith(f"| {mode} |")]
+        counts = [int(x) for x in line.split("|")[2].split("/")]
+        assert sum(counts) == len(rows)
+    assert script.confusion_markdown([], "none") == ""

@@ -175,7 +175,8 @@ def add_reproduce(sub) -> None:
         "(L_dot tracked), and the RF foothold patch; write DIR/report.md with the paper's Fig. 5 (pitch rate), Fig. 6 "
         "(patch), Fig. 7 (convex vs nonlinear), the computation times next to the paper's, whether each run "
         "crossed the two steps up and down, and the selector experiment over tilted stones (reference footholds, "
-        "geometry alone, geometry + dynamic check; footholds experiment); DIR/metrics.json holds every run's "
+        "geometry alone, geometry + dynamic check; footholds experiment) and the convex angular modes' confusion "
+        "matrices against the nonlinear formulation on a quick sample; DIR/metrics.json holds every run's "
         "metrics. The paper's experiment is "
         "HyQ's; with --robot or --urdf the same runs on that robot's scaled stairs.",
     )
@@ -187,7 +188,7 @@ def add_reproduce(sub) -> None:
         "--quick",
         action="store_true",
         help="climb the two steps only (7.5 gait cycles simulated instead of 11: HyQ 30 s instead of 44) and skip "
-        "the selector experiment",
+        "the selector experiment and the confusion matrices",
     )
     parser.add_argument(
         "--experiment-trials",

@@ -11,7 +11,8 @@ to it (:func:`footholds.robot.robot_defaults`):
 and the RF foothold patch on the first step (Fig. 6). Unless quick, it also runs the selector
 experiment (:mod:`.selectors`): the robot's crawl over tilted stones, :data:`EXPERIMENT_TRIALS`
 paired trials from seed :data:`EXPERIMENT_SEED` for the reference footholds, geometry alone and
-geometry + the convex check. The report puts the measured figures next to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
+geometry + the convex check, and the convex angular modes' confusion matrices against the
+nonlinear formulation on a quick sample (:mod:`.angular_modes`). The report puts the measured figures next to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
 CoM velocity amplitudes (convex vs nonlinear), the time per optimization next to 2.90 s and
 12.78 s, and whether each run crossed the steps.
 """
@@ -30,6 +31,7 @@ from ..selection.pipeline import evaluate_foothold_patch
 from ..viz.experiment import plot_success_rates
 from ..viz.patch import plot_patch
 from ..viz.tracking import plot_comparison, plot_tracking
+from . import angular_modes
 from .selectors import run_experiment, selector_tables
 
 RUNS = {
@@ -58,6 +60,7 @@ class Reproduction:
     speed_m_s: float = 0.05
     step_height_m: float = 0.08
     experiment: dict | None = None  # the selector experiment's summary (None: not run)
+    angular_modes: str = ""  # the angular modes' confusion matrices, Markdown ("" : not run)
 
 
 def reproduce(
@@ -90,7 +93,18 @@ def reproduce(
         if progress is not None:
             progress("selector experiment")
         experiment = run_experiment(robot, gait, "tilted_stones", EXPERIMENT_SELECTORS, trials, EXPERIMENT_SEED)
-    return Reproduction(figures, logs, patch, duration, quick, robot.name, speed, stairs.step_height_m, experiment)
+    matrices = ""
+    if not quick:
+        if progress is not None:
+            progress("angular modes against the NLP")
+        rows = angular_modes.run(angular_modes.cases(quick=True), quick=True)
+        matrices = "\n".join(
+            angular_modes.confusion_markdown([r for r in rows if r.dynamic == dynamic], title)
+            for dynamic, title in ((True, "Trots and paces"), (False, "Crawls"))
+        )
+    return Reproduction(
+        figures, logs, patch, duration, quick, robot.name, speed, stairs.step_height_m, experiment, matrices
+    )
 
 
 def write_report(rep: Reproduction, out: Path) -> list[str]:
@@ -162,6 +176,20 @@ def _experiment_section(rep: Reproduction) -> str:
     )
 
 
+def _angular_section(rep: Reproduction) -> str:
+    """The angular modes' confusion matrices (empty when they did not run)."""
+    if not rep.angular_modes:
+        return ""
+    return (
+        "## The convex angular modes against the nonlinear formulation\n\n"
+        "A quick sample (`python examples/gait_angular_modes.py --quick`: a HyQ trot on flat ground, a Go2 trot "
+        "on its stairs, a HyQ pace and a HyQ crawl, each swing leg on its nominal cell, a neighbour, an edge cell "
+        "and a cell beyond the patch). TP: both feasible; FP: convex feasible, NLP infeasible. The full study "
+        "(`python examples/gait_angular_modes.py`, `--stones`) is in docs/formulations.md.\n\n"
+        f"{rep.angular_modes}\n"
+    )
+
+
 def _markdown(rep: Reproduction) -> str:
     f = rep.figures
     zero, nl, cv = f["zero"], f["nonlinear"], f["convex"]
@@ -224,7 +252,7 @@ Each step includes the geometric checks, the dynamic foothold check and the refe
 two sub-horizons. The paper reports {PAPER["convex_s"]} s and {PAPER["nonlinear_s"]} s per
 optimization.
 
-{_experiment_section(rep)}## Where this differs from the paper
+{_experiment_section(rep)}{_angular_section(rep)}## Where this differs from the paper
 
 These runs use this project's planner (FRG footholds, sway toward the support triangles, way-point
 states from the commanded velocity) and controller. The paper used IIT's own planner and controller
