@@ -1,7 +1,6 @@
 """Which convex angular mode agrees with the nonlinear formulation: the study behind
 ``examples/gait_angular_modes.py`` (and the quick sample ``footholds reproduce`` reports).
 
-
 Transition problems of one gait cycle are planned as the closed loop plans them
 (:func:`footholds.planning.plan_setup`, ``cycles=1``): HyQ trots at 0.2, 0.3 and 0.4 m/s and a
 pace at 0.2 m/s, Go2 a trot and a pace at 0.4 m/s and, for comparison, each robot's crawl; on
