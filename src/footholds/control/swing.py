@@ -27,6 +27,7 @@ import numpy.typing as npt
 
 from ..errors import ProblemError
 from ..terrain import Terrain
+from ..terrain.base import PATH_SAMPLE_STEP_M, path_terrain_max_m
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .setpoints import SwingTarget
 
@@ -148,15 +149,6 @@ class SwingCurve:
         )
 
 
-def path_terrain_max_m(terrain: Terrain, start_w, end_w, step_m: float) -> float:
-    """Highest ``terrain.height`` [m] sampled on the horizontal segment start → end (ends included)."""
-    start, end = np.asarray(start_w, dtype=float), np.asarray(end_w, dtype=float)
-    count = max(2, int(np.ceil(np.linalg.norm(end[:2] - start[:2]) / step_m)) + 1)
-    s = np.linspace(0.0, 1.0, count)[:, None]
-    xy = start[:2] + s * (end[:2] - start[:2])
-    return float(np.max(terrain.height(xy[:, 0], xy[:, 1])))
-
-
 def swing_trajectory(
     lift_off_w,
     touch_down_w,
@@ -165,7 +157,7 @@ def swing_trajectory(
     terrain: Terrain | None = None,
     *,
     foot_radius_m: float = 0.0,
-    terrain_sample_step_m: float = 0.005,
+    terrain_sample_step_m: float = PATH_SAMPLE_STEP_M,
     xy_margin_fraction: float = DEFAULT_XY_MARGIN_FRACTION,
 ) -> SwingCurve:
     """The swing curve from ``lift_off_w`` to ``touch_down_w`` [m] (foot centres, world frame).

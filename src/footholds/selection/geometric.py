@@ -41,7 +41,7 @@ from ..robot.kinematics import (
     leg_inverse_kinematics,
     leg_knee_position,
 )
-from ..terrain import Terrain
+from ..terrain import Terrain, path_terrain_max_m
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .grid import PatchGrid
 
@@ -305,7 +305,7 @@ def evaluate_geometry(
     shin = _leg_clear(model, terrain, joints, base_w, base_to_world, settings)
 
     lift_off_centre = lift_off + radius_m * terrain.normal(lift_off[0], lift_off[1])
-    top = ground_under_path_m(terrain, lift_off_centre, centres_w) + radius_m
+    top = path_terrain_max_m(terrain, lift_off_centre, centres_w) + radius_m  # what the controller's swing clears
     swing = _swing_clear(terrain, lift_off_centre, centres_w, radius_m, settings, top)
     if model.capsules:  # the swing leg's capsules, at the touch-down base pose
         path = swing_trajectory(lift_off_centre, centres_w, settings.step_height_m, settings.leg_swing_samples + 2, top)
@@ -463,20 +463,6 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
     clearance_m = points[..., 2] - terrain.height(points[..., 0], points[..., 1])
     clear[solved] = np.all(clearance_m >= settings.shin_clearance_m, axis=-1)
     return clear
-
-
-GROUND_SAMPLE_STEP_M = 0.005
-"""Spacing [m] of the ground samples under a swing's straight path (the controller's)."""
-
-
-def ground_under_path_m(terrain, start_w: np.ndarray, ends_w: np.ndarray) -> np.ndarray:
-    """Per end point (C,): the highest ground [m] on the straight xy segment from ``start_w``
-    (3,) to each row of ``ends_w`` (C, 3), sampled every :data:`GROUND_SAMPLE_STEP_M` (what the
-    controller's swing raises its apex over)."""
-    length = float(np.max(np.linalg.norm(ends_w[:, :2] - start_w[:2], axis=-1), initial=0.0))
-    u = np.linspace(0.0, 1.0, max(2, int(np.ceil(length / GROUND_SAMPLE_STEP_M)) + 1))
-    xy = start_w[:2] + u[:, None, None] * (ends_w[None, :, :2] - start_w[:2])  # (S, C, 2)
-    return np.max(terrain.height(xy[..., 0], xy[..., 1]), axis=0)
 
 
 def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings, ground_top_m=None) -> np.ndarray:

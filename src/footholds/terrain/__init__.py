@@ -5,7 +5,7 @@ grid heightmaps (:mod:`.heightmap`). Loading and saving terrain files is in
 :mod:`footholds.io.terrain` (nothing here touches files).
 """
 
-from .base import Terrain
+from .base import Terrain, path_terrain_max_m
 from .heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from .scenarios import (
     RASTER_DEFAULTS,
@@ -33,6 +33,7 @@ __all__ = [
     "SteppingStones",
     "Terrain",
     "TiltedStones",
+    "path_terrain_max_m",
     "scenario",
     "scenario_heightmap",
     "scenario_parameters",

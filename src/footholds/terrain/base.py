@@ -10,10 +10,27 @@ import numpy.typing as npt
 
 UP = np.array([0.0, 0.0, 1.0])
 
+PATH_SAMPLE_STEP_M = 0.005
+"""Largest spacing [m] of the ground samples of :func:`path_terrain_max_m` by default (the swing
+trajectories' and the geometric swing check's)."""
+
 
 def grid(x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """``x`` and ``y`` [m] as float arrays broadcast to one shape."""
     return np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+
+
+def path_terrain_max_m(terrain: Terrain, start_w, end_w, step_m: float = PATH_SAMPLE_STEP_M):
+    """Highest ``terrain.height`` [m] sampled on the horizontal segment from ``start_w`` to
+    ``end_w`` (ends included, at most ``step_m`` apart): a float for one end (3,), one per row
+    for ends (C, 3), every segment sampled as densely as the longest."""
+    start, ends = np.asarray(start_w, dtype=float), np.asarray(end_w, dtype=float)
+    rows = ends.reshape(-1, ends.shape[-1])
+    length = float(np.max(np.linalg.norm(rows[:, :2] - start[:2], axis=-1), initial=0.0))
+    s = np.linspace(0.0, 1.0, max(2, int(np.ceil(length / step_m)) + 1))[:, None, None]
+    xy = start[:2] + s * (rows[None, :, :2] - start[:2])  # (samples, ends, 2)
+    highest = np.max(terrain.height(xy[..., 0], xy[..., 1]), axis=0)
+    return float(highest[0]) if ends.ndim == 1 else highest
 
 
 class Terrain(ABC):

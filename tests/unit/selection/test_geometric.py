@@ -426,16 +426,17 @@ def test_invalid_settings_are_rejected_naming_the_field(name, value):
 
 
 def test_the_swing_check_raises_its_apex_over_the_ground_between_as_the_controller_does():
-    from footholds.selection.geometric import ground_under_path_m, swing_trajectory
-    from footholds.terrain import HeightMap
+    from footholds.selection.geometric import swing_trajectory
+    from footholds.terrain import HeightMap, path_terrain_max_m
 
     x = np.arange(0.0, 1.0 + 1e-9, 0.01)
     heights = np.zeros((11, x.size))
     heights[:, 45:56] = 0.12  # a 12 cm block between the two footholds
     block = HeightMap(heights, 0.01, (0.0, -0.05))
     start, ends = np.array([0.2, 0.0, 0.02]), np.array([[0.8, 0.0, 0.02], [0.3, 0.0, 0.02]])
-    top = ground_under_path_m(block, start, ends)
+    top = path_terrain_max_m(block, start, ends)
     assert top == pytest.approx([0.12, 0.0])
+    assert path_terrain_max_m(block, start, ends[0]) == pytest.approx(0.12)  # one end: a float, as the swing asks
     over = swing_trajectory(start, ends, 0.1, 41, top + 0.02)
     blind = swing_trajectory(start, ends, 0.1, 41)
     assert over[0, :, 2].max() == pytest.approx(0.12 + 0.02 + 0.1) and blind[0, :, 2].max() == pytest.approx(0.12)
