@@ -193,12 +193,7 @@ class SteppingStones:
     start_x_m: float = 0.6
 
     def __post_init__(self) -> None:
-        put = lambda name, value: object.__setattr__(self, name, value)
-        put("stone_m", number(self.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
-        put("pitch_m", number(self.pitch_m, "pitch_m", low=self.stone_m, low_open=True, high=100.0))
-        put("gap_depth_m", number(self.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
-        put("stones_x", number(self.stones_x, "stones_x", low=1, high=1000, integer=True))
-        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
+        _check_stone_grid(self)
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
         x, y = grid(x, y)
@@ -280,12 +275,8 @@ class TiltedStones:
     seed: int = 0
 
     def __post_init__(self) -> None:
+        _check_stone_grid(self)
         put = lambda name, value: object.__setattr__(self, name, value)
-        put("stone_m", number(self.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
-        put("pitch_m", number(self.pitch_m, "pitch_m", low=self.stone_m, low_open=True, high=100.0))
-        put("gap_depth_m", number(self.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
-        put("stones_x", number(self.stones_x, "stones_x", low=1, high=1000, integer=True))
-        put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
         put("max_tilt_deg", number(self.max_tilt_deg, "max_tilt_deg", low=0.0, high=60.0))
         put("friction", number(self.friction, "friction", low=0.0, low_open=True, high=10.0))
         put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
@@ -305,6 +296,17 @@ class TiltedStones:
         azimuth = np.pi * (_lattice_value(j, i, self.seed ^ 0x5A5A5A5A) + 1.0)
         top = np.tan(tilt) * (np.cos(azimuth) * dx + np.sin(azimuth) * dy)
         return np.where(on_stone, top, np.where(in_field, -self.gap_depth_m, 0.0))
+
+
+def _check_stone_grid(stones) -> None:
+    """Validate (and store as floats, ints) the stone-grid fields both stone fields share."""
+    put = lambda name, value: object.__setattr__(stones, name, value)
+    put("stone_m", number(stones.stone_m, "stone_m", low=0.0, low_open=True, high=100.0))
+    put("pitch_m", number(stones.pitch_m, "pitch_m", low=stones.stone_m, low_open=True, high=100.0))
+    put("gap_depth_m", number(stones.gap_depth_m, "gap_depth_m", low=0.0, low_open=True, high=100.0))
+    put("stones_x", number(stones.stones_x, "stones_x", low=1, high=1000, integer=True))
+    limit = MAX_ABS_COORDINATE_M
+    put("start_x_m", number(stones.start_x_m, "start_x_m", low=-limit, high=limit))
 
 
 def _smoothstep(t: np.ndarray) -> np.ndarray:
