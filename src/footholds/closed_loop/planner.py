@@ -294,16 +294,7 @@ class StepPlanner:
         duration = round(-float(t0_s), 9)
         if not duration > 0.0:
             raise ValueError(f"a lead-in starts before gait time 0, got t0_s={t0_s}")
-        setup = plan_setup(
-            self.robot,
-            self.gait,
-            self.terrain,
-            cycles=1,
-            start_base_xy=base_xy_w,
-            initial_footholds=feet_w,
-            base_path=self._path,
-            **self._problem_fields(),
-        )
+        setup = self._cycle(0.0, base_xy_w, feet_w)
         normals = {leg: np.asarray(self.terrain.normal(*feet_w[leg][:2]), dtype=float) for leg in LEGS}
         desired = setup.states[0]  # still (the first cycle starts walking, climbing, turning), swaying
         sway = desired.com_vel - [*setup.base_velocity_w, desired.com_vel[2]]
@@ -316,31 +307,17 @@ class StepPlanner:
             waypoints=(),
             name=f"{self.gait.name} lead-in",
         )
-        result, fallback = self._solve(problem), False
-        if not result.feasible:
-            result, fallback = solve_convex(problem.replace(angular="tracked"), PLANNER_CONVEX), True
-        reference = PlanReference.from_result(result, problem, t0_s) if result.feasible else None
+        reference, fallback = self._reference(problem, t0_s)
         return StepPlan(
             t0_s, None, None, None, None, reference, not fallback, fallback, False, time.perf_counter() - began
         )
 
-    def _problem_fields(self) -> dict:
+    def _cycle(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState | None = None):
+        """One gait cycle from gait time ``t0_s`` planned with the settings' problem fields (its
+        :class:`~footholds.planning.PlanSetup`): the base at ``base_xy_w`` on the commanded path,
+        the feet on ``feet_w``, from the CoM state ``start`` (None: the desired one)."""
         s = self.settings
-        return dict(
-            angular=s.angular,
-            angular_bound_nm=s.angular_bound_nm,
-            friction=s.friction,
-            max_normal_force_n=s.max_normal_force_n,
-            edge_margin_m=s.edge_margin_m,
-        )
-
-    def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
-        """One step from gait time ``t0_s``: the base at ``base_xy_w`` (on the commanded path,
-        :meth:`base_path`, with its heading then), the feet on ``feet_w`` (contact points of the
-        legs in stance), the CoM state ``start``."""
-        began = time.perf_counter()
-        s = self.settings
-        setup = plan_setup(
+        return plan_setup(
             self.robot,
             self.gait,
             self.terrain,
@@ -350,8 +327,29 @@ class StepPlanner:
             initial_footholds=feet_w,
             initial_state=start,
             base_path=self._path,
-            **self._problem_fields(),
+            angular=s.angular,
+            angular_bound_nm=s.angular_bound_nm,
+            friction=s.friction,
+            max_normal_force_n=s.max_normal_force_n,
+            edge_margin_m=s.edge_margin_m,
         )
+
+    def _reference(self, problem, t0_s: float) -> tuple[PlanReference | None, bool]:
+        """(the reference of ``problem`` from gait time ``t0_s``, whether it came from the
+        fallback): the chosen formulation, else the convex one with L̇ tracked (module doc);
+        None where neither is feasible."""
+        result, fallback = self._solve(problem), False
+        if not result.feasible:
+            result, fallback = solve_convex(problem.replace(angular="tracked"), PLANNER_CONVEX), True
+        return (PlanReference.from_result(result, problem, t0_s) if result.feasible else None), fallback
+
+    def plan(self, t0_s: float, base_xy_w, feet_w: dict[str, np.ndarray], start: BoundaryState) -> StepPlan:
+        """One step from gait time ``t0_s``: the base at ``base_xy_w`` (on the commanded path,
+        :meth:`base_path`, with its heading then), the feet on ``feet_w`` (contact points of the
+        legs in stance), the CoM state ``start``."""
+        began = time.perf_counter()
+        s = self.settings
+        setup = self._cycle(t0_s, base_xy_w, feet_w, start)
         legs = next_swing_legs(self.gait, t0_s)
         problem, swings, verified, rejected = setup.problem, (), False, 0
         formulation = SELECTOR_FORMULATIONS[s.selector]
@@ -388,10 +386,7 @@ class StepPlanner:
         for step in swings:
             problem = with_foothold(problem, step.leg, step.nominal_w, step.foothold_w)
         horizon = problem.subhorizon_slice(0, min(s.reference_subhorizons, problem.n_subhorizons))
-        result, fallback = self._solve(horizon), False
-        if not result.feasible:
-            result, fallback = solve_convex(horizon.replace(angular="tracked"), PLANNER_CONVEX), True
-        reference = PlanReference.from_result(result, horizon, t0_s) if result.feasible else None
+        reference, fallback = self._reference(horizon, t0_s)
         first = swings[0] if swings else None
         return StepPlan(
             t0_s,
