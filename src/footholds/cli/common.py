@@ -112,7 +112,7 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
         choices=SCENARIO_NAMES,
         help=f"terrain (default: {default_scenario}): flat; stairs (the paper's, scaled to the robot: for HyQ two "
         "8 cm steps up, a landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps); "
-        "tilted_stones (stones tilted up to 28 degrees, friction 0.4)",
+        "tilted_stones (stones tilted up to 28 degrees, each with its own friction 0.3-0.5; platforms 0.4)",
     )
     parser.add_argument(
         "--terrain",

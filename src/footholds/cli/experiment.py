@@ -40,8 +40,9 @@ def add_experiment(sub) -> None:
         "--scenario",
         default="tilted_stones",
         choices=TRIAL_SCENARIOS,
-        help="tilted_stones (default: stones tilted up to 28 degrees within the 30-degree slope limit, friction "
-        "0.3-0.5 drawn per seed, read from the map), stairs (step height and tread drawn per seed) or flat",
+        help="tilted_stones (default: stones tilted up to 28 degrees within the 30-degree slope limit, each with "
+        "its own friction 0.3-0.5, the platforms' drawn in 0.3-0.5 per seed, read from the map), stairs (step "
+        "height and tread drawn per seed) or flat",
     )
     parser.add_argument("--gait", default="crawl", choices=["crawl", "trot", "pace"], help="the gait (default: crawl)")
     parser.add_argument(

@@ -153,7 +153,8 @@ def add_simulate(sub) -> None:
         type=int,
         metavar="N",
         help="with --randomize (stairs, flat or tilted_stones): run N seeded variations (friction 0.5-1.0, on the "
-        "tilted stones 0.3-0.5 and the stones; on the stairs step height 6-10 cm and tread depth +-20%% for HyQ; "
+        "tilted stones 0.3-0.5 for the platforms and for each stone, and the stones; on the stairs step height "
+        "6-10 cm and tread depth +-20%% for HyQ; "
         "a lateral push of up to 50 N for 0.1 s, noise on the base state) and write the success rate and the "
         "failures' seeds to DIR/metrics.json",
     )

@@ -39,11 +39,11 @@ from ..feasibility.convex.build import BuildMethod
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.model.dynamics import inscribed_pyramid_friction, rotation_zyx
-from ..feasibility.problem import BoundaryState, Phase
+from ..feasibility.problem import BoundaryState
 from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..gait import Gait
 from ..legs import LEGS
-from ..planning import plan_setup
+from ..planning import plan_setup, stance_phase
 from ..planning.path import BasePath, CommandSchedule
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import angular_bound_nm, round_to
@@ -112,7 +112,9 @@ class PlannerSettings:
             coming swing and the next one).
         patch_cells, patch_resolution_m: The foothold patch; None: the robot's
             (:func:`~footholds.robot.robot_defaults`, HyQ 15 cells of 2 cm).
-        friction: Friction (pyramid) coefficient the planner assumes; None: the pyramid inscribed
+        friction: Friction (pyramid) coefficient the planner assumes where the terrain reports
+            none (every foot on a friction layer takes the layer's own there,
+            :func:`~footholds.planning.ground_pyramid_friction`); None: the pyramid inscribed
             in the terrain's lowest Coulomb coefficient, if it has a friction layer
             (:meth:`for_terrain`), else :data:`PLANNER_FRICTION`.
         max_normal_force_n: f_max of the transition problems [N]; None: the robot's
@@ -181,9 +183,10 @@ class PlannerSettings:
 
     def for_terrain(self, terrain: Terrain) -> PlannerSettings:
         """These settings with the friction of ``terrain`` where left None: the pyramid inscribed
-        in the Coulomb cone of its friction layer's lowest value (a layer that varies is read on
-        the safe side; :func:`~footholds.feasibility.model.dynamics.inscribed_pyramid_friction`,
-        μ / √2), else :data:`PLANNER_FRICTION`."""
+        in the Coulomb cone of its friction layer's lowest value
+        (:func:`~footholds.feasibility.model.dynamics.inscribed_pyramid_friction`, μ / √2), else
+        :data:`PLANNER_FRICTION`. It is what the planner assumes where the terrain says nothing,
+        and what sets a pace's stance width; each contact on the layer has the layer's own."""
         if self.friction is not None:
             return self
         lowest = terrain.lowest_friction
@@ -295,12 +298,11 @@ class StepPlanner:
         if not duration > 0.0:
             raise ValueError(f"a lead-in starts before gait time 0, got t0_s={t0_s}")
         setup = self._cycle(0.0, base_xy_w, feet_w)
-        normals = {leg: np.asarray(self.terrain.normal(*feet_w[leg][:2]), dtype=float) for leg in LEGS}
         desired = setup.states[0]  # still (the first cycle starts walking, climbing, turning), swaying
         sway = desired.com_vel - [*setup.base_velocity_w, desired.com_vel[2]]
         final = replace(desired, com_vel=sway, orientation_rate=np.zeros(3))
         problem = setup.problem.replace(
-            phases=(Phase(duration, {leg: feet_w[leg] for leg in LEGS}, normals),),
+            phases=(stance_phase(self.terrain, duration, {leg: feet_w[leg] for leg in LEGS}),),
             subhorizon_phases=(1,),
             initial=start,
             final=final,

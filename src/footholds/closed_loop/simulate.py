@@ -46,6 +46,7 @@ from ..feasibility.model.dynamics import inscribed_pyramid_friction
 from ..feasibility.problem import BoundaryState
 from ..gait import Gait
 from ..legs import LEGS
+from ..planning import ground_pyramid_friction
 from ..planning.nominal import stance_feet_in_base
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
@@ -225,20 +226,19 @@ def run_closed_loop(
     frames to, 25 per simulated second (offscreen rendering: set ``MUJOCO_GL=egl`` before
     mujoco is imported when there is no display).
 
-    ``friction`` is the simulated ground's; None: the terrain's friction layer if it has one
-    (its lowest value: MuJoCo holds a height map in one geom), else :data:`SIM_FRICTION`. The
-    planner and the controller then assume the pyramid inscribed in the layer's Coulomb cone
-    (μ / √2), unless told otherwise. Stance feet push
-    on the terrain's normal under them (the controller's friction pyramids stand on it).
+    ``friction`` is the simulated ground's everywhere; None: the terrain's friction layer where
+    it has one (MuJoCo's per-geom friction: one height field per coefficient), else
+    :data:`SIM_FRICTION`. The planner and the controller then give each foot the pyramid
+    inscribed in the layer's Coulomb cone under it (μ / √2), unless told otherwise. Stance feet
+    push on the terrain's normal under them (the controller's friction pyramids stand on it).
     """
 
     defaults = robot_defaults(robot)
     gait = defaults.gait("crawl") if gait is None else gait
     loop = loop or LoopSettings()
     ground_friction = terrain.lowest_friction
-    if friction is None:
-        friction = SIM_FRICTION if ground_friction is None else ground_friction
-    sim = QuadrupedSim(robot, terrain, friction=friction)
+    layered = friction is None and ground_friction is not None
+    sim = QuadrupedSim(robot, terrain, friction=SIM_FRICTION if friction is None else friction, friction_layer=layered)
     steps = StepPlanner(robot, gait, terrain, planner)
     if loop.start_xy_w is not None:
         start_xy = np.asarray(loop.start_xy_w, float)
@@ -258,6 +258,7 @@ def run_closed_loop(
         assumed = {} if assumed_friction is None else {"friction": assumed_friction}
         controller = WbcSettings.for_robot(robot, **assumed)
     wbc = WholeBodyController(robot, controller)
+    per_foot = layered and disturb.controller_friction is None  # the layer under each stance foot
     fall_m = fall_height_m(robot)
     clearance_m = swing_clearance_m(robot) if loop.swing_clearance_m is None else loop.swing_clearance_m
     pushed = disturb.push_force_w is None
@@ -282,7 +283,7 @@ def run_closed_loop(
     ticks = _tick_times(before_s, loop.duration_s, dt)
     stances = _stance_table(gait, ticks)
     standing = MappingProxyType(dict.fromkeys(LEGS, True))
-    normals_of, normals = None, None
+    normals_of, normals, frictions = None, None, None
     clock = time.perf_counter
     physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = 0.0
     t_end = -before_s
@@ -323,9 +324,10 @@ def run_closed_loop(
                 q, v = noisy_state(q, v, disturb.state_noise, rng)
             tick, lap = lap, clock()
             state_s += lap - tick
-            if stance is not normals_of:  # a new contact phase: the normals under its stance feet
+            if stance is not normals_of:  # a new contact phase: the ground under its stance feet
                 normals_of, normals = stance, stance_normals(terrain, stance, state.foot_pos_w)
-            out = wbc.compute(q, v, stance, reference, targets, normals_w=normals)
+                frictions = stance_frictions(terrain, stance, state.foot_pos_w) if per_foot else None
+            out = wbc.compute(q, v, stance, reference, targets, normals_w=normals, frictions=frictions)
             tick, lap = lap, clock()
             controller_s += lap - tick - out.swing_time_s
             swing_s += out.swing_time_s
@@ -382,6 +384,19 @@ def stance_normals(terrain: Terrain, stance: Mapping[str, bool], feet_w) -> dict
     if np.all(normals[:, 2] == 1.0):
         return None
     return dict(zip(legs, normals))
+
+
+def stance_frictions(terrain: Terrain, stance: Mapping[str, bool], feet_w) -> dict[str, float] | None:
+    """The pyramid coefficient of the terrain's friction layer under each stance foot
+    (:func:`~footholds.planning.ground_pyramid_friction`), None where the terrain reports none
+    (the controller's own then applies)."""
+    legs = [leg for leg in LEGS if stance[leg]]
+    if not legs:
+        return None
+    xy = np.array([feet_w[leg][:2] for leg in legs])
+    mus = ground_pyramid_friction(terrain, xy[:, 0], xy[:, 1])
+    known = {leg: float(mu) for leg, mu in zip(legs, mus) if np.isfinite(mu)}
+    return known or None
 
 
 def _tick_times(before_s: float, duration_s: float, dt: float) -> list[float]:

@@ -8,8 +8,10 @@ over HyQ's, ``s``, and its mass ``m`` over HyQ's 86.774 kg
 (:func:`footholds.robot.robot_defaults`; for HyQ these are the numbers below, s = 1):
 
 * the friction of the ground, uniform in [0.5, 1.0] (the planner and the controller assume
-  0.5, the lowest: the robot does not know the true value); on the tilted stones uniform in
-  [0.3, 0.5], the map's friction layer, which the planner and the controller read;
+  0.5, the lowest: the robot does not know the true value); on the tilted stones the
+  platforms' and the gaps' uniform in [0.3, 0.5] and every stone's its own, also uniform in
+  [0.3, 0.5]: the map's friction layer, which the planner, the dynamic check, the controller
+  (per foot) and MuJoCo (per geom) read;
 * on the stairs: step height uniform in [6, 10] cm × s, tread depth 30 cm × s ±20 %, the
   landing and the first riser where the robot's stairs have them;
 * a lateral push on the push body of up to 50 N × (m / 86.774 kg) × √s (either side) for 0.1 s,
@@ -125,16 +127,24 @@ class Course:
     duration_s: float
 
 
-def stones_course(robot: RobotModel, gait: Gait, speed_m_s: float, seed: int = 0, friction: float = 0.4) -> Course:
+def stones_course(
+    robot: RobotModel,
+    gait: Gait,
+    speed_m_s: float,
+    seed: int = 0,
+    friction: float = 0.4,
+    stone_friction_range: tuple[float, float] | None = FRICTION_RANGES["tilted_stones"],
+) -> Course:
     """The tilted-stones course of ``robot``: :class:`~footholds.terrain.scenarios.TiltedStones`
-    of ``seed`` and ``friction`` with its sizes × ``s`` (HyQ: 16 cm stones at a 20 cm pitch, 4
-    columns from x = 0.6 m); the base starts with its front feet 5 cm × s before the first gap
+    of ``seed``, ``friction`` on the platforms and each stone's drawn from
+    ``stone_friction_range`` (None: ``friction`` too), with its sizes × ``s`` (HyQ: 16 cm stones
+    at a 20 cm pitch, 4 columns from x = 0.6 m); the base starts with its front feet 5 cm × s before the first gap
     and arrives when its hind feet are 10 cm × s onto the end platform; the duration is the
     distance at ``speed_m_s`` with 5 % margin, in whole gait periods."""
     s = robot_defaults(robot).length_scale
     base = TiltedStones()
     sizes = {name: getattr(base, name) * s for name in ("stone_m", "pitch_m", "gap_depth_m", "start_x_m")}
-    stones = TiltedStones(**sizes, seed=seed, friction=friction)
+    stones = TiltedStones(**sizes, seed=seed, friction=friction, friction_range=stone_friction_range)
     feet_x = [float(p[0]) for p in robot.standing_feet_in_base().values()]
     start_x = stones.start_x_m - max(feet_x) - 0.05 * s
     field_end = stones.start_x_m + stones.stones_x * stones.pitch_m + (stones.pitch_m - stones.stone_m)

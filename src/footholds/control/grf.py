@@ -99,6 +99,7 @@ def build_force_qp(
     desired_wrench_w: np.ndarray,
     settings: WbcSettings,
     force_scale_n: float,
+    frictions=None,
 ) -> ForceProblem:
     """The force QP (module docstring) for k stance feet.
 
@@ -112,6 +113,7 @@ def build_force_qp(
         desired_wrench_w: w_des (6,) [N, N m] about the CoM.
         settings: μ, force bounds, W and ε.
         force_scale_n: s [N], > 0.
+        frictions: Pyramid coefficient under each foot (k,); None: ``settings.friction`` for all.
     """
     k = len(legs)
     s = float(force_scale_n)
@@ -121,8 +123,9 @@ def build_force_qp(
     q = -2.0 * aw @ (np.asarray(desired_wrench_w, dtype=float) / s)
     jt = np.swapaxes(np.asarray(leg_jacobians_w, dtype=float), 1, 2)  # (k, 3 joints, 3 axes)
     blocks = np.empty((k, ROWS_PER_FOOT, 3))
+    mus = _foot_frictions(frictions, k, settings)
     for i in range(k):
-        blocks[i, :6] = _force_rows(tuple(np.asarray(normals_w[i], dtype=float).tolist()), settings.friction)
+        blocks[i, :6] = _force_rows(tuple(np.asarray(normals_w[i], dtype=float).tolist()), float(mus[i]))
     blocks[:, 6:9], blocks[:, 9:] = -jt, jt
     g = np.zeros((k, ROWS_PER_FOOT, k, 3))
     g[np.arange(k), :, np.arange(k), :] = blocks  # block diagonal
@@ -140,6 +143,11 @@ def build_force_qp(
         np.asarray(desired_wrench_w, dtype=float),
         s,
     )
+
+
+def _foot_frictions(frictions, k: int, settings: WbcSettings) -> np.ndarray:
+    """The feet's pyramid coefficients (k,): ``frictions``, else the settings' for every foot."""
+    return np.full(k, settings.friction) if frictions is None else np.asarray(frictions, dtype=float)
 
 
 @lru_cache(maxsize=256)
@@ -196,6 +204,7 @@ class ForceQpWorkspace:
         leg_bias_torques_nm: np.ndarray,
         torque_limits_nm: np.ndarray,
         desired_wrench_w: np.ndarray,
+        frictions=None,
     ) -> ForceProblem:
         """:func:`build_force_qp` of these arguments (same shapes), written into the buffers.
 
@@ -214,11 +223,12 @@ class ForceQpWorkspace:
         p += buffers.regularization_twice
         wrench = np.array(desired_wrench_w, dtype=float)
         q = aw @ (wrench / -s)
-        normals = np.asarray(normals_w, dtype=float)
-        if normals.tobytes() != buffers.normals:
-            for i, normal in enumerate(normals.tolist()):
-                buffers.diagonal_blocks[i, :6] = _force_rows(tuple(normal), self.settings.friction)
-            buffers.normals = normals.tobytes()
+        normals, mus = np.asarray(normals_w, dtype=float), _foot_frictions(frictions, k, self.settings)
+        ground = normals.tobytes() + mus.tobytes()
+        if ground != buffers.ground:
+            for i, (normal, mu) in enumerate(zip(normals.tolist(), mus.tolist())):
+                buffers.diagonal_blocks[i, :6] = _force_rows(tuple(normal), mu)
+            buffers.ground = ground
         jt = np.swapaxes(np.asarray(leg_jacobians_w, dtype=float), 1, 2)  # (k, 3 joints, 3 axes)
         np.negative(jt, out=buffers.diagonal_blocks[:, 6:9])
         buffers.diagonal_blocks[:, 9:] = jt
@@ -250,7 +260,7 @@ class _ForceQpBuffers:
     """The arrays of the force QP for k stance feet, their constant entries written once.
 
     ``diagonal_blocks`` is a (k, 12, 3) view of G's diagonal blocks (foot i's 12 rows on its 3
-    force axes); ``normals`` the bytes of the normals its force rows were written for;
+    force axes); ``ground`` the bytes of the normals and frictions its force rows were written for;
     ``skew_index`` the flat indices in A of the entries of the blocks [p_i]x, foot by foot in
     the order of ``_SKEW_AXES``."""
 
@@ -267,7 +277,7 @@ class _ForceQpBuffers:
         self.diagonal_blocks = np.lib.stride_tricks.as_strided(
             self.G, shape=(k, ROWS_PER_FOOT, 3), strides=(ROWS_PER_FOOT * row_bytes + 3 * item, row_bytes, item)
         )
-        self.normals = b""
+        self.ground = b""
         self.h = np.zeros(ROWS_PER_FOOT * k)
         self.h_rows = self.h.reshape(k, ROWS_PER_FOOT)
         self.h_rows[:, 4] = -settings.min_normal_force_n / force_scale_n

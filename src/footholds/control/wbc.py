@@ -137,6 +137,7 @@ class WholeBodyController:
         reference: BaseReference,
         swing: Mapping[str, SwingTarget] | None = None,
         normals_w: Mapping[str, np.ndarray] | None = None,
+        frictions: Mapping[str, float] | None = None,
     ) -> ControlOutput:
         """Joint torques for the state ``(q, v)``.
 
@@ -146,6 +147,8 @@ class WholeBodyController:
             reference: CoM and orientation reference with feed-forward.
             swing: A :class:`SwingTarget` for every leg that is not in stance.
             normals_w: Terrain normal under stance feet (world frame); +z for a leg not given.
+            frictions: Pyramid coefficient of the ground under stance feet (a friction layer);
+                ``settings.friction`` for a leg not given.
 
         Raises:
             ProblemError: a leg missing from ``stance``, a swing leg without a target, or a bad state.
@@ -155,7 +158,7 @@ class WholeBodyController:
         state = self.rigid_body.evaluate(q, v)
         wrench = desired_wrench_w(state, reference, self.settings, self.rigid_body.mass_kg, self.rigid_body.gravity_w)
         torques = np.zeros(12)
-        forces, status, achieved, qp_time = self._stance(state, stance_legs, wrench, normals_w, torques)
+        forces, status, achieved, qp_time = self._stance(state, stance_legs, wrench, normals_w, frictions, torques)
         swing_start = time.perf_counter()
         targets, vel_targets, clamped = self._swing(state, swing_legs, swing, torques)
         swing_time = time.perf_counter() - swing_start
@@ -193,7 +196,7 @@ class WholeBodyController:
             raise ProblemError("swing", f"legs {without} are not in stance and have no SwingTarget")
         return stance_legs, swing_legs
 
-    def _stance(self, state: RobotState, legs: list[str], wrench, normals_w, torques):
+    def _stance(self, state: RobotState, legs: list[str], wrench, normals_w, frictions, torques):
         """Solve the force QP, write the stance torques; (forces, status, achieved wrench, qp time)."""
         if not legs:
             return {}, "no_stance", np.zeros(6), 0.0
@@ -210,7 +213,8 @@ class WholeBodyController:
         rel = state.feet_stacked_w[rows.legs] - state.com_w
         jacobians = state.foot_jacobians_stacked_w.take(rows.jacobian_index)  # (k, 3 axes, 3 joints)
         bias = state.nonlinear_effects[rows.columns]
-        problem = self._force_qp.build(stance, rel, normals, jacobians, bias, rows.limits_nm, wrench)
+        mus = None if frictions is None else [frictions.get(leg, self.settings.friction) for leg in legs]
+        problem = self._force_qp.build(stance, rel, normals, jacobians, bias, rows.limits_nm, wrench, mus)
         solution = self._force_qp.solve(problem)
         if solution.forces_w is not None:
             forces, status = solution.forces_w, Status.OPTIMAL

@@ -210,7 +210,7 @@ def samples(case: Case, modes_for, quick: bool = False) -> list[Sample]:
     gait = defaults.gait(case.gait)
     extra = {}
     if case.terrain == "tilted_stones":
-        terrain = stones_course(robot, gait, case.speed_m_s, case.seed, STONES_FRICTION).terrain
+        terrain = stones_course(robot, gait, case.speed_m_s, case.seed, STONES_FRICTION, None).terrain  # uniform
         extra = dict(friction=inscribed_pyramid_friction(STONES_FRICTION), edge_margin_m=STONES_EDGE_MARGIN_M)
     else:
         terrain = scenario("flat") if case.terrain == "flat" else defaults.stairs()

@@ -47,11 +47,14 @@ class Phase:
         duration_s: Phase duration [s].
         contacts: Foot name -> contact point in the world frame [m].
         normals: Foot name -> unit terrain normal in the world frame (default +z).
+        frictions: Foot name -> pyramid friction coefficient of the ground under that foot
+            (default: the problem's ``friction``): a friction layer read per contact.
     """
 
     duration_s: float
     contacts: Mapping[str, np.ndarray]
     normals: Mapping[str, np.ndarray] = field(default_factory=dict)
+    frictions: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         duration = number(self.duration_s, "duration", low=0.0, low_open=True)
@@ -85,6 +88,11 @@ class Phase:
         object.__setattr__(self, "duration_s", duration)
         object.__setattr__(self, "contacts", MappingProxyType(contacts))
         object.__setattr__(self, "normals", MappingProxyType({k: normals[k] for k in contacts}))
+        object.__setattr__(self, "frictions", MappingProxyType(_contact_frictions(self.frictions, contacts)))
+
+    def friction_of(self, leg: str, default: float) -> float:
+        """The pyramid coefficient under ``leg``: its own, else ``default`` (the problem's)."""
+        return self.frictions.get(leg, default)
 
     @property
     def legs(self) -> tuple[str, ...]:
@@ -98,6 +106,18 @@ class Phase:
         return isinstance(other, Phase) and _state_key(self) == _state_key(other)
 
     __hash__ = None
+
+
+def _contact_frictions(frictions, contacts) -> dict[str, float]:
+    if not isinstance(frictions, Mapping):
+        raise ProblemError("frictions", "must map foot names to friction coefficients")
+    out = {}
+    for leg in sorted(frictions, key=_leg_order):
+        _check_leg(leg, "frictions")
+        if leg not in contacts:
+            raise ProblemError(f"frictions.{leg}", f"{leg} has no contact in this phase")
+        out[leg] = number(frictions[leg], f"frictions.{leg}", low=0.0, low_open=True, high=100.0)
+    return out
 
 
 def _leg_order(leg) -> int:
@@ -147,7 +167,8 @@ class TransitionProblem:
         phases: The contact phases, in time order; time starts at 0 with the first phase.
         initial, final: Boundary states at t = 0 and t = T.
         mass_kg: Robot mass [kg]. inertia_body: inertia about the CoM, body frame [kg m^2].
-        friction: Pyramid coefficient: |f_t1|, |f_t2| <= friction * f_n per contact.
+        friction: Pyramid coefficient: |f_t1|, |f_t2| <= friction * f_n per contact (where
+            a phase gives a contact its own, :attr:`Phase.frictions`, that one).
         max_normal_force_n: Upper bound on f_n [N]; None = unbounded.
         boundary: CoM derivatives fixed at both ends (a prefix of position..jerk); the CoM
             Bezier has degree 2 * len(boundary) with one free control point.
@@ -292,22 +313,24 @@ class TransitionProblem:
             for i, phases in enumerate(self.subhorizon_phase_ranges())
         ]
 
-    def with_foothold(self, leg: str, nominal_w, candidate_w, normal_w=None) -> TransitionProblem:
+    def with_foothold(self, leg: str, nominal_w, candidate_w, normal_w=None, friction=None) -> TransitionProblem:
         """A copy with ``leg`` standing on ``candidate_w`` [m] wherever it stood on ``nominal_w``
-        (with terrain normal ``normal_w`` there; default: the normal it had)."""
+        (with terrain normal ``normal_w`` and pyramid coefficient ``friction`` there; default:
+        the normal and the coefficient it had)."""
         nominal = np.asarray(nominal_w, float)
         phases = []
         for phase in self.phases:
             if leg in phase.contacts and np.allclose(phase.contacts[leg], nominal, atol=1e-9):
                 normals = dict(phase.normals) if normal_w is None else {**phase.normals, leg: normal_w}
-                phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate_w}, normals)
+                frictions = dict(phase.frictions) if friction is None else {**phase.frictions, leg: friction}
+                phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate_w}, normals, frictions)
             phases.append(phase)
         return self.with_phases(phases)
 
     def with_phases(self, phases) -> TransitionProblem:
         """A copy with ``phases`` in place of the problem's: the same feet for the same
-        durations, only contact points and normals may differ (each Phase validated them). The
-        problem's other checks hold by construction and are not run again."""
+        durations, only contact points, normals and frictions may differ (each Phase validated
+        them). The problem's other checks hold by construction and are not run again."""
         phases = tuple(phases)
         if len(phases) != len(self.phases) or any(
             not isinstance(new, Phase) or new.legs != old.legs or new.duration_s != old.duration_s
@@ -330,6 +353,10 @@ class TransitionProblem:
     @property
     def duration_s(self) -> float:
         return float(sum(p.duration_s for p in self.phases))
+
+    def contact_frictions(self, phase: Phase) -> tuple[float, ...]:
+        """The pyramid coefficient of each contact of ``phase`` (``phase.legs`` order)."""
+        return tuple(phase.friction_of(leg, self.friction) for leg in phase.legs)
 
     @cached_property
     def phase_start_times_s(self) -> np.ndarray:
@@ -365,7 +392,8 @@ class TransitionProblem:
         """The same problem with every position moved by ``offset_w`` [m]."""
         offset = np.asarray(offset_w, dtype=float)
         phases = tuple(
-            Phase(p.duration_s, {k: v + offset for k, v in p.contacts.items()}, dict(p.normals)) for p in self.phases
+            Phase(p.duration_s, {k: v + offset for k, v in p.contacts.items()}, dict(p.normals), dict(p.frictions))
+            for p in self.phases
         )
         return replace(
             self,

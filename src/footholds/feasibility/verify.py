@@ -97,9 +97,10 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         w = body_wrench(coms[members], accs[members], l_dot, problem.mass_kg)
         total = forces.reshape(len(group), -1) @ contact_matrix(phase.contact_points_w).T
         wrench_res = max(wrench_res, float(np.max(np.abs(total - w))))
+        mu = problem.contact_frictions(phase)
         for i, leg in enumerate(legs):
             f = forces[:, i, :]
-            friction = max(friction, float(np.max(f @ friction_pyramid_rows(phase.normals[leg], problem.friction).T)))
+            friction = max(friction, float(np.max(f @ friction_pyramid_rows(phase.normals[leg], mu[i]).T)))
             f_n = f @ contact_frame(phase.normals[leg])[2]
             bound = max(bound, float(np.max(-f_n)))
             if problem.max_normal_force_n is not None:
@@ -260,7 +261,9 @@ def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_b
     for i, leg in enumerate(phase.legs):
         normal = contact_frame(phase.normals[leg])[2]
         block = np.zeros((5, n))
-        block[:4, 3 * i : 3 * i + 3] = friction_pyramid_rows(phase.normals[leg], problem.friction)
+        block[:4, 3 * i : 3 * i + 3] = friction_pyramid_rows(
+            phase.normals[leg], phase.friction_of(leg, problem.friction)
+        )
         block[4, 3 * i : 3 * i + 3] = -normal
         rows.append(block)
         rhs.append(np.zeros(5))

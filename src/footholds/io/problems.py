@@ -40,7 +40,7 @@ PROBLEM_KEYS = {
     "subhorizon_phases",
 }
 REQUIRED_KEYS = ("friction", "phases", "initial", "final")
-PHASE_KEYS = {"duration", "contacts", "normals"}
+PHASE_KEYS = {"duration", "contacts", "normals", "frictions"}
 STATE_KEYS = {"com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate"}
 RobotArgument = str | RobotModel | None
 """The robot of problems that name none: a name of ROBOTS, a model, or None (HyQ)."""
@@ -67,7 +67,9 @@ def _phase_from_dict(data) -> Phase:
     for key in ("contacts", "normals"):
         if key in data and not isinstance(data[key], Mapping):
             raise ProblemError(key, 'must map foot names to [x, y, z], e.g. {"LF": [0.37, 0.32, 0.0]}')
-    return Phase(data["duration"], data["contacts"], data.get("normals", {}))
+    if "frictions" in data and not isinstance(data["frictions"], Mapping):
+        raise ProblemError("frictions", 'must map foot names to friction coefficients, e.g. {"LF": 0.3}')
+    return Phase(data["duration"], data["contacts"], data.get("normals", {}), data.get("frictions", {}))
 
 
 def _robot_mass_inertia(data: Mapping, robot: RobotArgument):
@@ -163,20 +165,23 @@ def problem_to_dict(problem: TransitionProblem) -> dict:
     def state(s: BoundaryState) -> dict:
         return {key: getattr(s, key).tolist() for key in sorted(STATE_KEYS)}
 
+    def phase(p) -> dict:
+        out = {
+            "duration": p.duration_s,
+            "contacts": {leg: v.tolist() for leg, v in p.contacts.items()},
+            "normals": {leg: v.tolist() for leg, v in p.normals.items()},
+        }
+        if p.frictions:  # written only where a contact has its own
+            out["frictions"] = dict(p.frictions)
+        return out
+
     out = {
         "robot": problem.robot,
         "mass": problem.mass_kg,
         "inertia": problem.inertia_body.tolist(),
         "friction": problem.friction,
         "max_normal_force": problem.max_normal_force_n,
-        "phases": [
-            {
-                "duration": p.duration_s,
-                "contacts": {leg: v.tolist() for leg, v in p.contacts.items()},
-                "normals": {leg: v.tolist() for leg, v in p.normals.items()},
-            }
-            for p in problem.phases
-        ],
+        "phases": [phase(p) for p in problem.phases],
         "initial": state(problem.initial),
         "final": state(problem.final),
         "boundary": list(problem.boundary),

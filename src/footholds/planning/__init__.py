@@ -7,8 +7,10 @@ gait cycle, user-defined desired states).
 from .horizon import (
     FootholdEvent,
     PlanSetup,
+    ground_pyramid_friction,
     plan_problem,
     plan_setup,
+    stance_phase,
     support_centre,
     swinging_legs,
 )
@@ -19,8 +21,10 @@ __all__ = [
     "CommandSchedule",
     "FootholdEvent",
     "PlanSetup",
+    "ground_pyramid_friction",
     "plan_problem",
     "plan_setup",
+    "stance_phase",
     "support_centre",
     "swinging_legs",
 ]

@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
+from ..feasibility.model.dynamics import inscribed_pyramid_friction
 from ..feasibility.problem import BoundaryState, Phase, TransitionProblem
 from ..gait import Gait, SubHorizon
 from ..legs import LEGS
@@ -150,7 +151,9 @@ def plan_setup(
         start_base_xy: Base position, world xy [m], at ``t_start_s``.
         t_start_s: Gait time [s] the horizon starts at.
         friction, max_normal_force_n: Contact limits (see TransitionProblem); the default
-            ``"robot"`` is the robot's derived f_max (HyQ 1500 N), None no bound.
+            ``"robot"`` is the robot's derived f_max (HyQ 1500 N), None no bound. A foot on
+            ground with a friction layer gets the layer's own (:func:`ground_pyramid_friction`);
+            ``friction`` holds where the terrain reports none.
         sway: Fraction in [0, 1] of the way the CoM leans towards the support polygons.
             Default: 0.5 for gaits that swing one leg at a time (crawl), 1.0 for gaits that
             swing pairs (trot): a trot's way-point CoM then sits where the two support
@@ -232,22 +235,24 @@ def plan_setup(
         _lateral_offset(robot, gait, friction),
     )
     timeline = _Footholds(footholds)
-    phases, normal_at = [], {}  # a foot stands on one foothold for many phases: one query each
+    phases, ground_at = [], {}  # a foot stands on one foothold for many phases: one query each
     for sub in subs:
         for phase in sub.phases:
             feet = timeline.at(0.5 * (phase.t_start_s + phase.t_end_s))
             legs = [leg for leg in LEGS if leg in phase.stance]
-            normals = {}
+            normals, frictions = {}, {}
             for leg in legs:
                 key = (float(feet[leg][0]), float(feet[leg][1]))
-                if key not in normal_at:
-                    normal_at[key] = terrain.normal(*key)
-                normals[leg] = normal_at[key]
+                if key not in ground_at:
+                    ground_at[key] = _ground(terrain, *key)
+                normals[leg], mu = ground_at[key]
+                if mu is not None:
+                    frictions[leg] = mu
             # Rounded to the nanosecond: t_end - t_start of absolute gait times carries round-off that
             # differs from one start time to the next, and the NLP's structure (and the convex
             # terms' cache) is keyed by the durations: a receding-horizon planner would rebuild it.
             duration = round(phase.t_end_s - phase.t_start_s, 9)
-            phases.append(Phase(duration, {leg: feet[leg] for leg in legs}, normals))
+            phases.append(Phase(duration, {leg: feet[leg] for leg in legs}, normals, frictions))
     times = [t0] + [s.t_end_s for s in subs]
     states = _desired_states(robot, gait, subs, times, timeline, path, sway, start_from_rest)
     if initial_state is not None:
@@ -338,6 +343,28 @@ def _frg(robot, leg, path, t_s, stance_s, terrain, edge_margin_m, lateral_m=None
         yaw_rate_rad_s=path.yaw_rate_at(t_s),
         lateral_offset_m=None if lateral_m is None else lateral_m[leg],
     )
+
+
+def stance_phase(terrain: Terrain, duration_s: float, feet_w) -> Phase:
+    """A phase of ``duration_s`` [s] on the contact points ``feet_w`` (leg -> world [m]), each
+    foot with the terrain's normal and friction layer (:func:`ground_pyramid_friction`) under it."""
+    ground = {leg: _ground(terrain, float(p[0]), float(p[1])) for leg, p in feet_w.items()}
+    frictions = {leg: mu for leg, (_, mu) in ground.items() if mu is not None}
+    return Phase(duration_s, dict(feet_w), {leg: normal for leg, (normal, _) in ground.items()}, frictions)
+
+
+def _ground(terrain: Terrain, x: float, y: float) -> tuple[np.ndarray, float | None]:
+    """The terrain's normal at ``(x, y)`` and its layer's pyramid coefficient (None: no layer there)."""
+    mu = float(ground_pyramid_friction(terrain, x, y))
+    return np.asarray(terrain.normal(x, y), dtype=float), mu if np.isfinite(mu) else None
+
+
+def ground_pyramid_friction(terrain: Terrain, x, y) -> np.ndarray:
+    """The pyramid coefficient a contact at world ``(x, y)`` [m] gets from the terrain's friction
+    layer: the pyramid inscribed in its Coulomb cone, μ / √2
+    (:func:`~footholds.feasibility.model.dynamics.inscribed_pyramid_friction`); NaN where the
+    terrain reports no friction."""
+    return inscribed_pyramid_friction(np.asarray(terrain.friction(x, y), dtype=float))
 
 
 def _lateral_offset(robot, gait, friction) -> dict[str, float] | None:

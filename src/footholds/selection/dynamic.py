@@ -43,11 +43,13 @@ lowest cost (ties: closer), which follows the paper's "quality" map but drifts t
 border for marginal gains."""
 
 
-def with_foothold(problem: TransitionProblem, leg: str, nominal_w, candidate_w, normal_w=None) -> TransitionProblem:
+def with_foothold(
+    problem: TransitionProblem, leg: str, nominal_w, candidate_w, normal_w=None, friction=None
+) -> TransitionProblem:
     """``problem`` with ``leg`` standing on ``candidate_w`` wherever it stood on ``nominal_w``,
-    on terrain of normal ``normal_w`` there (default: the nominal's; see
-    :meth:`TransitionProblem.with_foothold`)."""
-    return problem.with_foothold(leg, nominal_w, candidate_w, normal_w)
+    on terrain of normal ``normal_w`` and pyramid coefficient ``friction`` there (default: the
+    nominal's; see :meth:`TransitionProblem.with_foothold`)."""
+    return problem.with_foothold(leg, nominal_w, candidate_w, normal_w, friction)
 
 
 def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> range:
@@ -100,71 +102,100 @@ def evaluate_patch(
     progress: Callable[[int, int], None] | None = None,
     workers: int = 1,
     normals_w: np.ndarray | None = None,
+    frictions: np.ndarray | None = None,
 ) -> DynamicMaps:
     """Feasibility and cost of every cell of ``cells_w`` (..., 3) where ``mask`` is True.
 
     ``normals_w`` (..., 3): the terrain normal at each cell, which orients its friction
-    pyramid (default: the nominal foothold's normal for every cell). ``workers`` > 1 shares the
+    pyramid (default: the nominal foothold's normal for every cell). ``frictions`` (...): the
+    pyramid coefficient at each cell (a friction layer read per cell; NaN or default: the
+    problem's for the leg at the nominal foothold). ``workers`` > 1 shares the
     cells between this process and ``workers`` - 1 forked ones when the work is worth their start
     (more than :data:`PARALLEL_MIN_WORK_S`, estimated from the first cells). The verdicts do not
     depend on it; the nonlinear warm starts run within each share.
     """
     workers = number(workers, "workers", low=1, high=64, integer=True)
     cells, mask, span, local = _patch_scope(problem, leg, nominal_w, cells_w, mask, "mask", formulation)
-    normals = _cell_normals(normals_w, cells)
+    normals, mus = _cell_normals(normals_w, cells), _cell_frictions(frictions, cells)
     shape = mask.shape
     todo = [index for index in serpentine(shape) if mask[index]]
     start = time.perf_counter()
     nominal = np.asarray(nominal_w, float)
+    feasible, cost, processes, done = np.zeros(shape, dtype=bool), np.full(shape, np.nan), 1, 0
+    for friction, members in _by_friction(todo, mus).items():  # one evaluator per coefficient
+        group = _Job(_on_friction(local, leg, nominal, friction), leg, nominal, [], formulation, None)
+        answers, used = _evaluate_group(
+            group, [(i, cells[i], normals[i], mus[i]) for i in members], workers, progress, done, len(todo)
+        )
+        processes, done = max(processes, used), done + len(members)
+        for index, (ok, value) in answers:
+            feasible[index] = ok
+            if ok:
+                cost[index] = value
+    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start, processes)
+
+
+def _by_friction(todo: list, mus: np.ndarray) -> dict:
+    """The cells of ``todo`` grouped by their pyramid coefficient (None: the problem's), in order."""
+    groups: dict = {}
+    for index in todo:
+        groups.setdefault(mus[index], []).append(index)
+    return groups
+
+
+def _on_friction(local: TransitionProblem, leg: str, nominal: np.ndarray, friction) -> TransitionProblem:
+    """``local`` with the leg's ground at the nominal foothold of coefficient ``friction``
+    (None: as it is): the problem a group of cells of that coefficient shares."""
+    return local if friction is None else local.with_foothold(leg, nominal, nominal, friction=friction)
+
+
+def _evaluate_group(group: _Job, members: list, workers: int, progress, offset: int, total: int):
+    """[(index, (feasible, cost))] of the cells ``members`` (index, cell, normal, friction) of
+    one coefficient, and how many processes evaluated them (see :func:`evaluate_patch`)."""
+    formulation = group.formulation
     # Built here, before any fork: the convex QPs and their solvers, or (with the first cells)
     # the NLP, are then set up once and inherited by the workers.
     evaluator = (
-        CandidateEvaluator(local, leg, nominal, expected_candidates=len(todo))
-        if formulation == "convex" and todo
+        CandidateEvaluator(group.local, group.leg, group.nominal, expected_candidates=len(members))
+        if formulation == "convex" and members
         else None
     )
     if evaluator is not None:  # the sub-horizons whose relaxation settles cells, all cells at once
-        evaluator.screen(np.array([cells[i] for i in todo]), [normals[i] for i in todo])
+        evaluator.screen(np.array([cell for _, cell, _, _ in members]), [normal for _, _, normal, _ in members])
         # Cells with the most QPs left go first (a convex verdict does not depend on the order):
         # they time the work that decides on forking, and are dealt out evenly to the workers.
-        todo.sort(key=lambda i: -evaluator.pending(cells[i], normals[i]))
-    job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in todo], formulation, evaluator)
-    processes = 1
-    if workers == 1 or len(todo) < 8 * workers:
-        answers = _evaluate_cells(job, progress)
+        members = sorted(members, key=lambda m: -evaluator.pending(m[1], m[2]))
+    job = replace(group, candidates=[m[1:] for m in members], evaluator=evaluator)
+    processes, count = 1, len(members)
+    if workers == 1 or count < 8 * workers:
+        answers = _evaluate_cells(job, progress, offset, total)
     else:
         # A few cells first: the nonlinear ones (a cold and a warm-started cell) so that both
         # IPOPT solvers exist before the fork, and all of them to time a cell: the rest is
         # shared with forked workers only when it is worth their start.
         n_first = 2 if formulation == "nonlinear" else 4
-        first, per_cell_s = _first_cells(job, n_first, progress, len(todo))
+        first, per_cell_s = _first_cells(job, n_first, progress, offset, total)
         rest = replace(job, candidates=job.candidates[n_first:])
         if per_cell_s * len(rest.candidates) < PARALLEL_MIN_WORK_S:
-            answers = first + _evaluate_cells(rest, progress, n_first, len(todo))
+            answers = first + _evaluate_cells(rest, progress, offset + n_first, total)
         else:
-            answers = first + _evaluate_in_processes(rest, workers, progress, n_first, len(todo))
+            answers = first + _evaluate_in_processes(rest, workers, progress, offset + n_first, total)
             processes = workers
-    feasible = np.zeros(shape, dtype=bool)
-    cost = np.full(shape, np.nan)
-    for index, (ok, value) in zip(todo, answers):
-        feasible[index] = ok
-        if ok:
-            cost[index] = value
-    return DynamicMaps(mask, feasible, cost, span, formulation, time.perf_counter() - start, processes)
+    return [(m[0], answer) for m, answer in zip(members, answers)], processes
 
 
-def _first_cells(job: _Job, count: int, progress, total: int) -> tuple[list[tuple[bool, float]], float]:
+def _first_cells(job: _Job, count: int, progress, offset: int, total: int) -> tuple[list[tuple[bool, float]], float]:
     """The first ``count`` cells' answers and the time [s] of a cell: the median over convex
     cells timed one by one (one cell slowed by the machine must not decide on forking), the
     mean of nonlinear ones (evaluated in one run: the second warm-starts from the first)."""
     if job.formulation == "nonlinear":
         start = time.perf_counter()
-        answers = _evaluate_cells(replace(job, candidates=job.candidates[:count]), progress, 0, total)
+        answers = _evaluate_cells(replace(job, candidates=job.candidates[:count]), progress, offset, total)
         return answers, (time.perf_counter() - start) / count
     answers, times = [], []
     for k in range(count):
         start = time.perf_counter()
-        answers += _evaluate_cells(replace(job, candidates=job.candidates[k : k + 1]), progress, k, total)
+        answers += _evaluate_cells(replace(job, candidates=job.candidates[k : k + 1]), progress, offset + k, total)
         times.append(time.perf_counter() - start)
     return answers, float(np.median(times))
 
@@ -204,6 +235,22 @@ def _cell_normals(normals_w, cells: np.ndarray) -> np.ndarray:
     return out
 
 
+def _cell_frictions(frictions, cells: np.ndarray) -> np.ndarray:
+    """Pyramid coefficients of the cells (...), None where not given (the problem's)."""
+    out = np.full(cells.shape[:-1], None, dtype=object)
+    if frictions is None:
+        return out
+    values = np.asarray(frictions, dtype=float)
+    if values.shape != cells.shape[:-1]:
+        raise ProblemError("frictions", f"must have the cells' shape {cells.shape[:-1]}, got {values.shape}")
+    if np.any(values[np.isfinite(values)] <= 0.0) or np.any(np.isinf(values)):
+        raise ProblemError("frictions", "must be friction coefficients > 0 (NaN: the problem's) at each cell")
+    for index in np.ndindex(out.shape):
+        if np.isfinite(values[index]):
+            out[index] = float(values[index])
+    return out
+
+
 def _patch_scope(problem: TransitionProblem, leg: str, nominal_w, cells_w, mask, mask_name: str, formulation: str):
     """The checked inputs of a patch evaluation: (cells, boolean mask of the patch's shape (all
     True if None), the affected sub-horizons, the horizon slice they make)."""
@@ -224,7 +271,7 @@ class _Job:
     local: TransitionProblem
     leg: str
     nominal: np.ndarray
-    candidates: list  # (cell [m], its normal or None for the nominal's)
+    candidates: list  # (cell [m], its normal or None for the nominal's, its friction or None)
     formulation: str
     evaluator: CandidateEvaluator | None
 
@@ -234,8 +281,8 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
     total = len(job.candidates) if total is None else total
     answers, previous = [], None
     if job.evaluator is not None and job.candidates:  # the partial relaxations, all at once
-        job.evaluator.settle(np.array([cell for cell, _ in job.candidates]), [normal for _, normal in job.candidates])
-    for count, (candidate_w, normal_w) in enumerate(job.candidates):
+        job.evaluator.settle(np.array([c[0] for c in job.candidates]), [c[1] for c in job.candidates])
+    for count, (candidate_w, normal_w, friction) in enumerate(job.candidates):
         if job.evaluator is not None:
             verdict = job.evaluator.evaluate(candidate_w, normal_w)
             answers.append((verdict.feasible, verdict.cost))
@@ -244,7 +291,7 @@ def _evaluate_cells(job: _Job, progress=None, offset: int = 0, total: int | None
                 nonlinear_verdict,
             )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
-            moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w)
+            moved = with_foothold(job.local, job.leg, job.nominal, candidate_w, normal_w, friction)
             verdict = nonlinear_verdict(moved, warm_start=previous)
             previous = verdict if verdict.feasible else previous
             answers.append((verdict.feasible, verdict.cost))
@@ -333,28 +380,29 @@ def search_nearest_first(
     formulation: str = "convex",
     normals_w: np.ndarray | None = None,
     convex_options: ConvexOptions | None = None,
+    frictions: np.ndarray | None = None,
 ):
     """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
-    normals as for :func:`evaluate_patch`; ``convex_options`` for the full solve of each chosen
-    cell (the straightforward path).
+    normals and frictions as for :func:`evaluate_patch`; ``convex_options`` for the full solve
+    of each chosen cell (the straightforward path).
 
     Returns:
         (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
         verification of the chosen cell or None), as :func:`confirm_selection`.
     """
     cells, safe, span, local = _patch_scope(problem, leg, nominal_w, cells_w, safe, "safe", formulation)
-    normals = _cell_normals(normals_w, cells)
+    normals, mus = _cell_normals(normals_w, cells), _cell_frictions(frictions, cells)
     nominal, shape = np.asarray(nominal_w, dtype=float), safe.shape
     distance = np.round(np.linalg.norm(cells[..., :2] - nominal[:2], axis=-1), 9)
     evaluated, feasible, cost = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.full(shape, np.nan)
-    elapsed, evaluator = 0.0, None
+    elapsed, evaluators = 0.0, {}  # friction -> the CandidateEvaluator of the cells of that coefficient
     for ring in np.unique(distance[safe]):
         start = time.perf_counter()
         members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
         if len(members) == 1:  # (the nominal cell, typically) solved in full and verified at once
             index = members[0]
             result, report = _solve_and_verify(
-                local, leg, nominal, cells[index], formulation, normals[index], convex_options
+                local, leg, nominal, cells[index], formulation, normals[index], convex_options, mus[index]
             )
             ok = report is not None and report.ok
             evaluated[index], feasible[index], cost[index] = True, ok, result.cost if ok else np.nan
@@ -362,21 +410,25 @@ def search_nearest_first(
             if ok:
                 return index, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), report
             continue
-        if evaluator is None and formulation == "convex":
-            evaluator = CandidateEvaluator(local, leg, nominal, expected_candidates=len(members))  # a ring or two
-            if evaluator.none_feasible:  # certified: no cell of the patch is feasible
-                evaluated[safe], feasible[safe] = True, False
-                elapsed += time.perf_counter() - start
-                return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
-        job = _Job(local, leg, nominal, [(cells[i], normals[i]) for i in members], formulation, evaluator)
-        answers = _evaluate_cells(job)
-        for index, (ok, value) in zip(members, answers):
-            evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
+        for friction, group in _by_friction(members, mus).items():
+            if friction not in evaluators and formulation == "convex":
+                on_it = _on_friction(local, leg, nominal, friction)
+                evaluators[friction] = CandidateEvaluator(on_it, leg, nominal, expected_candidates=len(group))
+                # The relaxation drops the leg's dynamics rows, so its verdict holds for any coefficient.
+                if len(evaluators) == 1 and evaluators[friction].none_feasible:  # certified: no cell is feasible
+                    evaluated[safe], feasible[safe] = True, False
+                    elapsed += time.perf_counter() - start
+                    return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
+            evaluator = evaluators.get(friction)
+            on_it = _on_friction(local, leg, nominal, friction)
+            job = _Job(on_it, leg, nominal, [(cells[i], normals[i], mus[i]) for i in group], formulation, evaluator)
+            for index, (ok, value) in zip(group, _evaluate_cells(job)):
+                evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
         elapsed += time.perf_counter() - start
         if feasible.any():
             maps = DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed)
             index, maps, report = confirm_selection(
-                problem, leg, nominal, cells, safe, maps, "closest", normals_w, convex_options
+                problem, leg, nominal, cells, safe, maps, "closest", normals_w, convex_options, frictions
             )
             if index is not None:
                 return index, maps, report
@@ -385,10 +437,18 @@ def search_nearest_first(
 
 
 def _solve_and_verify(
-    local: TransitionProblem, leg: str, nominal_w, cell_w, formulation: str, normal_w=None, convex_options=None
+    local: TransitionProblem,
+    leg: str,
+    nominal_w,
+    cell_w,
+    formulation: str,
+    normal_w=None,
+    convex_options=None,
+    friction=None,
 ):
     """The cell's problem solved and re-checked (:func:`solve_and_verify`)."""
-    return solve_and_verify(with_foothold(local, leg, nominal_w, cell_w, normal_w), formulation, convex_options)
+    moved = with_foothold(local, leg, nominal_w, cell_w, normal_w, friction)
+    return solve_and_verify(moved, formulation, convex_options)
 
 
 def solve_and_verify(
@@ -420,10 +480,11 @@ def confirm_selection(
     rule: str = "closest",
     normals_w: np.ndarray | None = None,
     convex_options: ConvexOptions | None = None,
+    frictions: np.ndarray | None = None,
 ):
     """Select by ``rule``, then solve the chosen cell's problem in full and re-check it
-    (on its terrain normal, ``normals_w`` as for :func:`evaluate_patch`; convex with
-    ``convex_options``).
+    (on its terrain normal and friction, ``normals_w`` and ``frictions`` as for
+    :func:`evaluate_patch`; convex with ``convex_options``).
 
     The chosen cell's sub-horizons (``dynamic.subhorizons`` of ``problem``) are solved by the
     straightforward path of the formulation (``solve_convex`` / ``solve_nonlinear``) and the
@@ -436,10 +497,12 @@ def confirm_selection(
         the chosen cell or None).
     """
     local = problem.subhorizon_slice(dynamic.subhorizons.start, dynamic.subhorizons.stop)
-    normals = _cell_normals(normals_w, np.asarray(cells_w, dtype=float))
+    cells = np.asarray(cells_w, dtype=float)
+    normals, mus = _cell_normals(normals_w, cells), _cell_frictions(frictions, cells)
     while (index := select_foothold(cells_w, safe, dynamic, nominal_w, rule)) is not None:
-        cell = np.asarray(cells_w)[index]
-        _, report = _solve_and_verify(local, leg, nominal_w, cell, dynamic.formulation, normals[index], convex_options)
+        _, report = _solve_and_verify(
+            local, leg, nominal_w, cells[index], dynamic.formulation, normals[index], convex_options, mus[index]
+        )
         if report is not None and report.ok:
             return index, dynamic, report
         feasible, cost = dynamic.feasible.copy(), dynamic.cost.copy()

@@ -93,7 +93,7 @@ def select_jointly(
             index = ranked[leg][rank]
             footholds[leg] = patch.cells_w[index]
             normal = None if patch.normals_w is None else patch.normals_w[index]
-            moved = with_foothold(moved, leg, patch.nominal_w, footholds[leg], normal)
+            moved = with_foothold(moved, leg, patch.nominal_w, footholds[leg], normal, patch.friction_at(index))
             if not np.array_equal(footholds[leg], patch.nominal_w):
                 off_nominal.append(leg_span)
         solve = span if any(ranks) else _shared(off_nominal)

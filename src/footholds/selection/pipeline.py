@@ -17,7 +17,7 @@ from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..legs import LEGS
-from ..planning import PlanSetup, plan_setup
+from ..planning import PlanSetup, ground_pyramid_friction, plan_setup
 from ..robot import RobotModel, robot_defaults
 from ..terrain import Terrain
 from ..validation import array, choice
@@ -52,10 +52,17 @@ class FootholdPatch:
     verification: VerificationReport | None = None
     search: str = "full"
     normals_w: np.ndarray | None = None  # the terrain normal at each cell: its friction pyramid's axis
+    frictions: np.ndarray | None = None  # the pyramid coefficient at each cell (NaN: the problem's)
 
     @property
     def selected_w(self) -> np.ndarray | None:
         return None if self.selected is None else self.cells_w[self.selected]
+
+    def friction_at(self, index: tuple[int, ...]) -> float | None:
+        """The pyramid coefficient of cell ``index``: the friction layer's, None where the
+        terrain has none (the problem's applies)."""
+        value = np.nan if self.frictions is None else float(self.frictions[index])
+        return value if np.isfinite(value) else None
 
     def to_dict(self) -> dict:
         """The patch.json contract: cells, masks, cost (null where not feasible/evaluated)."""
@@ -69,6 +76,7 @@ class FootholdPatch:
             "touch_down_time_s": self.touch_down_time_s,
             "cells": grid(self.cells_w),
             "normals": None if self.normals_w is None else grid(self.normals_w),
+            "frictions": _frictions_json(self.frictions),
             "masks": {name: grid(mask) for name, mask in self.geometry.masks.items()},
             "safe": grid(self.geometry.safe),
             "evaluated": grid(self.dynamics.evaluated),
@@ -171,6 +179,7 @@ def evaluate_foothold_patch(
     )
     cells_w = grid.cells_w(terrain)
     normals_w = terrain.normal(cells_w[..., 0], cells_w[..., 1])  # each cell's friction pyramid stands on it
+    frictions = ground_pyramid_friction(terrain, cells_w[..., 0], cells_w[..., 1])  # and has the layer's coefficient
     previous = [e for e in setup.footholds_of(leg) if e.touch_down_time_s < step.touch_down_time_s][-1]
     stance_s = gait.duty_factor * gait.period_s
     base_xy = setup.base_xy_at(step.touch_down_time_s)
@@ -219,6 +228,7 @@ def evaluate_foothold_patch(
             formulation=formulation,
             normals_w=normals_w,
             convex_options=convex_options,
+            frictions=frictions,
         )
     else:
         mask = None if evaluate_all else geometry.safe
@@ -232,9 +242,10 @@ def evaluate_foothold_patch(
             progress=progress,
             workers=workers,
             normals_w=normals_w,
+            frictions=frictions,
         )
         selected, dynamics, report = confirm_selection(
-            setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule, normals_w, convex_options
+            setup.problem, leg, nominal, cells_w, geometry.safe, dynamics, rule, normals_w, convex_options, frictions
         )
     return FootholdPatch(
         leg,
@@ -249,7 +260,16 @@ def evaluate_foothold_patch(
         report,
         search,
         normals_w,
+        frictions,
     )
+
+
+def _frictions_json(frictions: np.ndarray | None):
+    """The cells' pyramid coefficients for patch.json: null without a friction layer, null
+    cells where the layer says nothing."""
+    if frictions is None or not np.isfinite(frictions).any():
+        return None
+    return [[float(v) if np.isfinite(v) else None for v in row] for row in np.asarray(frictions)]
 
 
 def _unchecked(safe: np.ndarray) -> DynamicMaps:

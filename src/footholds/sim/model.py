@@ -164,6 +164,7 @@ def build_spec(
     y_range_m=(-1.5, 1.5),
     friction: float = 0.8,
     shapes: CollisionShapes | None = None,
+    friction_layer: bool = True,
 ):
     """The ``mujoco.MjSpec`` of :func:`build_model`, before compiling (to edit it further)."""
     mujoco = import_mujoco()
@@ -171,6 +172,8 @@ def build_spec(
         raise ProblemError("robot", f"must be a RobotModel (footholds.robot.load(name)), got {type(robot).__name__}")
     timestep_s = number(timestep_s, "timestep_s", low=0.0, low_open=True, high=0.1)
     friction = number(friction, "friction", low=0.0, low_open=True, high=10.0)
+    if not isinstance(friction_layer, bool):
+        raise ProblemError("friction_layer", f"must be True or False, got {friction_layer!r}")
     if shapes is not None and not isinstance(shapes, CollisionShapes):
         raise ProblemError("shapes", f"must be a CollisionShapes or None, got {type(shapes).__name__}")
     pieces = terrain_geometry(terrain, x_range_m, y_range_m, resolution_m=HEIGHT_FIELD_RESOLUTION_M)
@@ -205,7 +208,7 @@ def build_spec(
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
     _add_robot_geoms(mujoco, spec, robot, trunk_box(robot) if shapes is None else shapes)
-    _add_terrain(mujoco, spec, pieces, friction)
+    _add_terrain(mujoco, spec, pieces, friction, friction_layer)
     spec.worldbody.add_light(
         name="sun", pos=[0.0, 0.0, 5.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
     )
@@ -221,6 +224,7 @@ def build_model(
     y_range_m=(-1.5, 1.5),
     friction: float = 0.8,
     shapes: CollisionShapes | None = None,
+    friction_layer: bool = True,
 ):
     """The robot with a free base and 12 torque motors on ``terrain``, as a compiled ``mujoco.MjModel``.
 
@@ -231,7 +235,10 @@ def build_model(
         terrain: A footholds terrain; see :mod:`footholds.sim.terrain_geometry` for the
             geometry it becomes over ``x_range_m`` x ``y_range_m`` [m].
         timestep_s: Physics step [s] (1 kHz by default).
-        friction: Coulomb friction coefficient of every contact.
+        friction: Coulomb friction coefficient of every contact, but where the terrain has a
+            friction layer and ``friction_layer`` is True: there each ground geom has the
+            layer's coefficient (a HeightMap's varying layer becomes one height field per
+            coefficient, :func:`~footholds.sim.terrain_geometry.friction_height_fields`).
         shapes: The trunk's collision box; default :func:`~footholds.sim.shapes.trunk_box`.
 
     Raises:
@@ -246,6 +253,7 @@ def build_model(
         y_range_m=y_range_m,
         friction=friction,
         shapes=shapes,
+        friction_layer=friction_layer,
     )
     try:
         return spec.compile()
@@ -321,17 +329,18 @@ def _add_robot_geoms(mujoco, spec, robot: RobotModel, shapes: CollisionShapes) -
     _robot_contacts(trunk)
 
 
-def _add_terrain(mujoco, spec, pieces, friction: float) -> None:
+def _add_terrain(mujoco, spec, pieces, friction: float, friction_layer: bool) -> None:
     world = spec.worldbody
     for k, piece in enumerate(pieces):
         name = f"{TERRAIN_PREFIX}_{k}"
         shade = 0.55 if k % 2 == 0 else 0.45  # neighbouring treads and stones told apart in renders
+        own = getattr(piece, "friction", None) if friction_layer else None
         common = {
             "contype": _TERRAIN_CONTYPE,
             "conaffinity": _TERRAIN_CONAFFINITY,
             "priority": 1,
             "group": TERRAIN_GEOM_GROUP,
-            "friction": [friction, 0.005, 0.0001],
+            "friction": [friction if own is None else own, 0.005, 0.0001],
             "solref": CONTACT_SOLREF,
             "rgba": [shade, shade + 0.05, shade - 0.05, 1.0],
         }

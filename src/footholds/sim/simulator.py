@@ -181,15 +181,20 @@ class QuadrupedSim:
         timestep_s: float = 0.001,
         friction: float = 0.8,
         render: bool = False,
+        friction_layer: bool = True,
     ):
         """Build the model (:func:`~footholds.sim.model.build_model`) and reset to standing at x = y = 0.
 
         ``render=True`` creates the offscreen renderer now (so a missing GL backend fails here
         rather than at the first :meth:`render_frame`; set ``MUJOCO_GL=egl`` headless).
+        ``friction`` holds where the terrain has no friction layer, or everywhere with
+        ``friction_layer=False`` (see :func:`~footholds.sim.model.build_model`).
         """
         self._mujoco = mujoco = import_mujoco()
         self.robot, self.terrain = robot, terrain
-        self.model = build_model(robot, terrain, timestep_s=timestep_s, friction=friction)
+        self.model = build_model(
+            robot, terrain, timestep_s=timestep_s, friction=friction, friction_layer=friction_layer
+        )
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.joint_names = joint_names(robot)

@@ -16,7 +16,9 @@ them to the MuJoCo model. The top faces are the terrain's heights:
   nodes of a ``resolution_m`` grid over the rectangle (MuJoCo interpolates it linearly on two
   triangles per cell, so it equals ``height`` at the nodes only). A HeightMap is sampled with
   the query clamped into its bounds, i.e. beyond its border the ground continues at the border
-  height.
+  height. A HeightMap whose friction layer varies becomes one height field per coefficient
+  (:func:`friction_height_fields`), each carrying its coefficient, so that MuJoCo's per-geom
+  friction is the layer's.
 
 Outside the rectangle there is no ground except for the flat plane.
 """
@@ -78,6 +80,7 @@ class GroundHeightField:
     heights_m: np.ndarray
     x_m: np.ndarray
     y_m: np.ndarray
+    friction: float | None = None  # its Coulomb coefficient; None: the model's
 
     def __post_init__(self) -> None:
         heights = np.array(self.heights_m, dtype=float)
@@ -130,7 +133,68 @@ def terrain_geometry(
             "terrain",
             f"must have a vectorized height(x, y) (a footholds.terrain Terrain), got {type(terrain).__name__}",
         )
-    return (_height_field(terrain, (x_lo, x_hi), (y_lo, y_hi), resolution_m),)
+    field = _height_field(terrain, (x_lo, x_hi), (y_lo, y_hi), resolution_m)
+    layer = getattr(terrain, "friction_layer", None)
+    if layer is None:
+        return (field,)
+    if np.ndim(layer) == 0:
+        return (GroundHeightField(field.heights_m, field.x_m, field.y_m, float(layer)),)
+    x, y = np.meshgrid(field.x_m, field.y_m)
+    (mx_lo, mx_hi), (my_lo, my_hi) = terrain.bounds
+    frictions = terrain.friction(np.clip(x, mx_lo, mx_hi), np.clip(y, my_lo, my_hi))
+    return friction_height_fields(field, frictions)
+
+
+MAX_FRICTION_FIELDS = 256
+"""At most this many height fields for a varying friction layer; a layer of more distinct
+coefficients is rounded to 0.01 first (then to fewer steps if need be)."""
+
+
+def friction_height_fields(field: GroundHeightField, frictions_at_nodes: np.ndarray) -> tuple[GroundHeightField, ...]:
+    """``field`` split by the Coulomb coefficient at its nodes (same shape as its heights): one
+    height field per coefficient, over the box of the nodes that have it grown by one node.
+
+    Each keeps its nodes and their neighbours (8-connected) at their heights and lowers every
+    other node to the lowest height. Lowering nodes only lowers the linear interpolant, and
+    every triangle of the grid has all three nodes kept in the field of any of them, so the
+    union of the fields is the original surface: contacts there take the coefficient of the
+    field under them (within a node of a change, those of both)."""
+    mus = np.asarray(frictions_at_nodes, dtype=float)
+    if mus.shape != field.heights_m.shape or not np.all(np.isfinite(mus) & (mus > 0.0)):
+        raise ProblemError("friction_layer", "must give a coefficient > 0 at every node of the height field")
+    step = 0.01
+    while np.unique(mus).size > MAX_FRICTION_FIELDS:
+        mus = np.maximum(np.round(mus / step) * step, step)
+        step *= 2.0
+    floor_m = float(field.heights_m.min())
+    fields = []
+    for mu in np.unique(mus):
+        kept = _grown(mus == mu)
+        rows, cols = np.flatnonzero(kept.any(axis=1)), np.flatnonzero(kept.any(axis=0))
+        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        if rows.size < 2 or cols.size < 2:  # a field needs 2 x 2 nodes: grow the box on the grid
+            box = tuple(_at_least_two(s, n) for s, n in zip(box, kept.shape))
+        heights = np.where(kept, field.heights_m, floor_m)[box]
+        fields.append(GroundHeightField(heights, field.x_m[box[1]], field.y_m[box[0]], float(mu)))
+    return tuple(fields)
+
+
+def _grown(mask: np.ndarray) -> np.ndarray:
+    """``mask`` with every True node's 8 neighbours set."""
+    padded = np.pad(mask, 1)
+    out = np.zeros_like(mask)
+    ny, nx = mask.shape
+    for di in (0, 1, 2):
+        for dj in (0, 1, 2):
+            out |= padded[di : di + ny, dj : dj + nx]
+    return out
+
+
+def _at_least_two(part: slice, size: int) -> slice:
+    if part.stop - part.start >= 2:
+        return part
+    start = min(part.start, size - 2)
+    return slice(start, start + 2)
 
 
 def _range(value, field: str) -> tuple[float, float]:

@@ -91,10 +91,11 @@ class HeightMap(Terrain):
         *,
         name: str = "heightmap",
         edge_threshold_m: float = DEFAULT_EDGE_THRESHOLD_M,
-        friction_layer: float | None = None,
+        friction_layer: float | HeightFunction | None = None,
     ) -> HeightMap:
-        """Sample a vectorized ``height(x, y)`` [m] at the cell centres of a new map (with a
-        uniform ``friction_layer``, if given).
+        """Sample a vectorized ``height(x, y)`` [m] at the cell centres of a new map, and its
+        ``friction_layer`` if given: one coefficient, or a vectorized ``friction(x, y)`` sampled
+        at the same centres.
 
         The first cell centre is at ``(x_range_m[0], y_range_m[0])``; there are as many cells as
         cover each range at ``resolution_m`` (the last centre is at or just beyond the range's
@@ -111,6 +112,8 @@ class HeightMap(Terrain):
             )
         x, y = np.meshgrid(x_m, y_m)
         heights = np.broadcast_to(np.asarray(height(x, y), dtype=float), x.shape)
+        if callable(friction_layer):
+            friction_layer = np.broadcast_to(np.asarray(friction_layer(x, y), dtype=float), x.shape)
         return cls(heights, resolution_m, (x_m[0], y_m[0]), name, edge_threshold_m, friction_layer)
 
     @classmethod

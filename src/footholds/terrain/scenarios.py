@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ProblemError
-from ..validation import MAX_ABS_COORDINATE_M, number
+from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .base import Terrain, grid
 from .heightmap import HeightMap
 
@@ -259,9 +259,12 @@ class TiltedStones:
     defaults). Each stone's top is the plane through its centre at z = 0 tilted by
     ``max_tilt_deg`` × u about a horizontal axis of random direction, u uniform in [0, 1) (an
     integer hash of ``seed`` and the stone, as :class:`RoughBumps`): every tilt stays within
-    the geometric checks' 30° slope limit, while the ground's friction coefficient ``friction``
-    (the map's friction layer) can be below the steepest tilts' tangent (28°: 0.53). A 30 cm
-    foothold patch holds several stones of different tilts.
+    the geometric checks' 30° slope limit, while the ground's friction coefficients (the map's
+    friction layer) can be below the steepest tilts' tangent (28°: 0.53): each stone draws its
+    own uniform in ``friction_range`` (another hash of the seed and the stone; default 0.3–0.5)
+    and ``friction`` is the platforms' and the gaps' (``friction_range`` None: everywhere). No
+    geometric check can tell a slippery stone from a rough one. A 30 cm foothold patch holds
+    several stones of different tilts and coefficients.
     """
 
     name: ClassVar[str] = "tilted_stones"
@@ -273,6 +276,7 @@ class TiltedStones:
     max_tilt_deg: float = 28.0
     friction: float = 0.4
     seed: int = 0
+    friction_range: tuple[float, float] | None = (0.3, 0.5)
 
     def __post_init__(self) -> None:
         _check_stone_grid(self)
@@ -280,8 +284,14 @@ class TiltedStones:
         put("max_tilt_deg", number(self.max_tilt_deg, "max_tilt_deg", low=0.0, high=60.0))
         put("friction", number(self.friction, "friction", low=0.0, low_open=True, high=10.0))
         put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
+        if self.friction_range is not None:
+            low, high = array(self.friction_range, "friction_range", (2,), max_abs=10.0)
+            if not 0.0 < low <= high:
+                raise ProblemError("friction_range", f"must be (low, high) with 0 < low <= high, got {[low, high]}")
+            put("friction_range", (float(low), float(high)))
 
-    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+    def _stones(self, x, y):
+        """(on a stone, its column, its row, the offsets dx, dy [m] from its centre, in the field)."""
         x, y = grid(x, y)
         gap_m = self.pitch_m - self.stone_m
         along_m = x - self.start_x_m - gap_m  # from the first stone column's start
@@ -291,7 +301,20 @@ class TiltedStones:
         half = 0.5 * self.stone_m + _BORDER_M
         in_field = (along_m >= -gap_m) & (along_m < self.stones_x * self.pitch_m)
         on_stone = in_field & (column >= 0) & (column < self.stones_x) & (np.abs(dx) <= half) & (np.abs(dy) <= half)
-        i, j = column.astype(np.int64), row.astype(np.int64)
+        return on_stone, column.astype(np.int64), row.astype(np.int64), dx, dy, in_field
+
+    def friction_at(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        """The Coulomb coefficient at ``(x, y)``: the stone's own on a stone when
+        ``friction_range`` is given, else ``friction``."""
+        on_stone, i, j, _, _, _ = self._stones(x, y)
+        if self.friction_range is None:
+            return np.full(on_stone.shape, self.friction)
+        low, high = self.friction_range
+        own = low + (high - low) * 0.5 * (_lattice_value(i, j, self.seed ^ 0x3C3C3C3C) + 1.0)
+        return np.where(on_stone, own, self.friction)
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        on_stone, i, j, dx, dy, in_field = self._stones(x, y)
         tilt = np.radians(self.max_tilt_deg) * 0.5 * (_lattice_value(i, j, self.seed) + 1.0)
         azimuth = np.pi * (_lattice_value(j, i, self.seed ^ 0x5A5A5A5A) + 1.0)
         top = np.tan(tilt) * (np.cos(azimuth) * dx + np.sin(azimuth) * dy)
@@ -382,6 +405,7 @@ def scenario_heightmap(name: str, resolution_m: float = 0.02, x_range_m=(-1.0, 3
     field = kind(**params)
     # A height field with a friction coefficient (a field of it): the map's friction layer.
     friction = field.friction if "friction" in {f.name for f in fields(kind)} else None
+    friction = getattr(field, "friction_at", friction)  # (one that varies: sampled per cell)
     return HeightMap.from_function(field.height, x_range_m, y_range_m, resolution_m, name=name, friction_layer=friction)
 
 

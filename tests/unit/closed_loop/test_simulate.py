@@ -79,7 +79,20 @@ def test_the_planner_reads_the_terrains_friction_layer_unless_told():
     from footholds.closed_loop import PlannerSettings
     from footholds.closed_loop.planner import PLANNER_FRICTION
 
-    stones = scenario("tilted_stones", friction=0.35)
+    stones = scenario("tilted_stones", friction=0.35, friction_range=None)
     assert PlannerSettings().for_terrain(stones).friction == pytest.approx(0.35 / np.sqrt(2))  # inside its cone
     assert PlannerSettings().for_terrain(scenario("flat")).friction == PLANNER_FRICTION
     assert PlannerSettings(friction=0.9).for_terrain(stones).friction == 0.9
+
+
+def test_stance_feet_push_within_the_friction_layer_under_them():
+    from footholds.closed_loop.simulate import stance_frictions
+
+    stones = scenario("tilted_stones", seed=2, friction=0.8, friction_range=(0.3, 0.5))
+    feet = {leg: np.array([0.7 + 0.2 * i, 0.1, 0.0]) for i, leg in enumerate(("LF", "RF", "LH", "RH"))}
+    stance = {"LF": True, "RF": False, "LH": True, "RH": True}
+    assert stance_frictions(scenario("flat"), stance, feet) is None  # no layer: the controller's own
+    mus = stance_frictions(stones, stance, feet)
+    assert set(mus) == {"LF", "LH", "RH"}
+    for leg, mu in mus.items():
+        assert mu == pytest.approx(float(stones.friction(*feet[leg][:2])) / np.sqrt(2))  # the inscribed pyramid

@@ -81,7 +81,10 @@ def test_a_stones_trial_draws_its_friction_low_and_the_rest_as_on_the_stairs(rob
     gait = robot_defaults(robot).gait("crawl")
     course = stones_course(robot, gait, 0.05, seed=7, friction=stones.friction)
     front = max(p[0] for p in robot.standing_feet_in_base().values())
-    assert course.terrain.lowest_friction == stones.friction
+    layer = course.terrain
+    assert layer.friction(course.start_x_m + front, 0.3) == stones.friction  # the platforms' coefficient
+    on_stones = layer.friction_layer[layer.heights_m > -0.1 * robot_defaults(robot).length_scale]
+    assert low <= on_stones.min() < on_stones.max() <= high  # each stone its own, in the range
     assert course.terrain.height(course.start_x_m + front, 0.3) == 0.0  # the front feet start on the platform
     assert course.terrain.height(course.goal_x_m, 0.3) == 0.0  # arriving: the base over the end platform
     assert course.duration_s % gait.period_s == pytest.approx(0.0, abs=1e-9)

@@ -92,3 +92,21 @@ def test_the_workspace_builds_build_force_qps_problem_in_place_and_solves_it_as_
         direct, through_qpsolvers = workspace.solve(built), solve_force_qp(expected, "daqp")
         assert direct.status == through_qpsolvers.status == "optimal"
         np.testing.assert_allclose(direct.forces_w, through_qpsolvers.forces_w, rtol=1e-12, atol=1e-9)
+
+
+def test_a_foot_on_slippery_ground_pushes_within_its_own_friction():
+    settings, scale_n = WbcSettings(), 850.0
+    legs, k = tuple(LEG_NAMES), 4
+    feet = np.array([[0.37, 0.3, -0.55], [0.37, -0.3, -0.55], [-0.37, 0.3, -0.55], [-0.37, -0.3, -0.55]])
+    args = (legs, feet, np.tile([0.0, 0.0, 1.0], (k, 1)), np.tile(np.eye(3), (k, 1, 1)), np.zeros((k, 3)))
+    wrench = np.array([120.0, 40.0, 850.0, 0.0, 0.0, 0.0])  # pushing forwards and sideways
+    frictions = np.array([0.6, 0.02, 0.6, 0.6])
+    workspace = ForceQpWorkspace(settings, scale_n, "daqp")
+    built = workspace.build(*args, np.full((k, 3), 150.0), wrench, frictions)
+    expected = build_force_qp(*args, np.full((k, 3), 150.0), wrench, settings, scale_n, frictions)
+    np.testing.assert_allclose(built.G, expected.G, rtol=1e-13, atol=1e-14)
+    forces = workspace.solve(built).forces_w.reshape(k, 3)
+    assert np.all(np.abs(forces[1, :2]) <= 0.02 * forces[1, 2] + 1e-6)  # RF on ice
+    assert np.abs(forces[0, :2]).max() > 0.02 * forces[0, 2]  # LF takes the push its ground allows
+    default = workspace.build(*args, np.full((k, 3), 150.0), wrench)
+    np.testing.assert_allclose(default.G, build_force_qp(*args, np.full((k, 3), 150.0), wrench, settings, scale_n).G)

@@ -111,6 +111,17 @@ def test_problem_with_tilted_normal_survives_json_round_trip_exactly(crawl_dict,
     assert problem_from_dict(through_json(problem_to_dict(problem))) == problem
 
 
+def test_a_contact_s_own_friction_survives_json_round_trip_and_is_written_only_where_given(crawl_dict):
+    data = fresh(crawl_dict)
+    data["phases"][0]["frictions"] = {"RF": 0.25, "LF": 0.5}
+    problem = problem_from_dict(data)
+    assert problem.contact_frictions(problem.phases[0]) == (0.5, 0.25, problem.friction, problem.friction)
+    written = problem_to_dict(problem)
+    assert written["phases"][0]["frictions"] == {"LF": 0.5, "RF": 0.25}
+    assert all("frictions" not in phase for phase in written["phases"][1:])
+    assert problem_from_dict(through_json(written)) == problem
+
+
 def test_contact_order_in_json_does_not_change_the_problem(crawl_dict):
     data = fresh(crawl_dict)
     reordered = fresh(crawl_dict)
@@ -174,6 +185,14 @@ BAD_FIELDS = [
     ("empty phases", set_field(["phases"], []), "phases", "non-empty"),
     ("zero normal", set_field(["phases", 0, "normals", "LF"], [0, 0, 0]), "phases[0].normals.LF", "nonzero"),
     ("zero friction", set_field(["friction"], 0.0), "friction", "> 0"),
+    ("zero contact friction", set_field(["phases", 0, "frictions"], {"LF": 0.0}), "phases[0].frictions.LF", "> 0"),
+    ("frictions not a map", set_field(["phases", 0, "frictions"], [0.5]), "phases[0].frictions", "must map"),
+    (
+        "friction of a lifted foot",
+        set_field(["phases", 1, "frictions"], {"RF": 0.5}),
+        "phases[1].frictions.RF",
+        "no contact",
+    ),
     ("negative friction", set_field(["friction"], -0.5), "friction", "> 0"),
     ("unknown leg", set_field(["phases", 0, "contacts", "XX"], [0, 0, 0]), "phases[0].contacts.XX", "allowed legs"),
     (

@@ -307,3 +307,19 @@ def test_a_paces_nominal_cycle_balances_within_the_robots_bound():
     ]
     swayless = problem.replace(initial=still[0], final=still[-1], waypoints=tuple(still[1:-1]))
     assert not solve_convex(swayless).feasible
+
+
+def test_each_contact_of_a_plan_on_a_friction_layer_has_the_layers_coefficient_under_it():
+    from footholds.terrain import scenario
+
+    stones = scenario("tilted_stones", seed=3, friction=0.8, friction_range=(0.3, 0.5))
+    setup = plan_setup(ROBOT, crawl(), stones, cycles=2, start_base_xy=(0.8, 0.0), friction=0.6, edge_margin_m=0.03)
+    seen = set()
+    for phase in setup.problem.phases:
+        assert set(phase.frictions) == set(phase.legs)
+        for leg, point in phase.contacts.items():
+            assert phase.frictions[leg] == pytest.approx(float(stones.friction(*point[:2])) / np.sqrt(2))
+            seen.add(phase.frictions[leg])
+    assert len(seen) > 1  # the feet stand on ground of different coefficients
+    flat = plan_setup(ROBOT, crawl(), FlatTerrain(), cycles=1, friction=0.6).problem
+    assert all(not phase.frictions for phase in flat.phases)  # no layer: the problem's 0.6

@@ -188,6 +188,38 @@ def test_each_cell_stands_on_its_own_terrain_normal_in_every_path():
         evaluate_patch(problem, "RF", nominal, cells, normals_w=normals[:, :1])
 
 
+def test_each_cell_stands_on_its_own_friction_in_every_path():
+    # 45 degree slopes under the last two columns: rough ground (1.2 > tan 45) in the middle one,
+    # ice (0.05) in the last; the first column is level ground of the problem's friction.
+    problem = two_step_horizon(angular="zero")
+    nominal = _rf_landing(problem)
+    cells = np.array([[nominal + [dx, dy, 0.0] for dy in (0.0, 0.2, 0.4)] for dx in (-0.3, 0.0, 0.1)])
+    normals = np.zeros(cells.shape)
+    normals[..., 2] = 1.0
+    normals[:, 1:] = [np.sqrt(0.5), 0.0, np.sqrt(0.5)]
+    frictions = np.full(cells.shape[:-1], np.nan)  # NaN: the problem's
+    frictions[:, 1], frictions[:, 2] = 1.2, 0.05
+    maps = evaluate_patch(problem, "RF", nominal, cells, normals_w=normals, frictions=frictions)
+    level = evaluate_patch(problem, "RF", nominal, cells)
+    for index in np.ndindex(maps.feasible.shape):
+        mu = None if np.isnan(frictions[index]) else frictions[index]
+        direct = solve_convex(with_foothold(problem, "RF", nominal, cells[index], normals[index], mu))
+        assert maps.feasible[index] == direct.feasible
+        if direct.feasible:
+            assert maps.cost[index] == pytest.approx(direct.cost, rel=1e-6)
+            assert direct.verify(with_foothold(problem, "RF", nominal, cells[index], normals[index], mu)).ok
+    np.testing.assert_array_equal(maps.feasible[:, 0], level.feasible[:, 0])
+    assert not maps.feasible[:, 2].any() and level.feasible[:, 2].any()  # nothing stands on the icy slope
+    chosen, _, report = search_nearest_first(
+        problem, "RF", nominal, cells, np.ones((3, 3), bool), normals_w=normals, frictions=frictions
+    )
+    assert chosen is not None and maps.feasible[chosen] and report.ok
+    with pytest.raises(ProblemError, match="frictions"):
+        evaluate_patch(problem, "RF", nominal, cells, frictions=frictions[:, :1])
+    with pytest.raises(ProblemError, match="frictions"):
+        evaluate_patch(problem, "RF", nominal, cells, frictions=np.zeros(frictions.shape))
+
+
 def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped():
     problem = crawl_transition(angular="zero")
     nominal = problem.phases[-1].contacts["RF"]

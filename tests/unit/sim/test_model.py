@@ -237,3 +237,41 @@ def test_a_trunk_box_is_the_box_bounding_the_bases_collision_shapes():
     # HyQ's base is a mesh: its box holds every vertex, and the trunk rests on the box's bottom.
     hyq_box = trunk_box(load("hyq"))
     assert hyq_box.trunk_half_size_m[0] > 0.5 and hyq_box.trunk_half_size_m[2] > 0.09
+
+
+def ray_geoms(model, x, y, start_z_m=5.0):
+    """The terrain geom first hit straight below each (x, y)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    hit, down, geoms = np.zeros(1, dtype=np.int32), np.array([0.0, 0.0, -1.0]), []
+    for xi, yi in zip(np.ravel(x), np.ravel(y)):
+        mujoco.mj_ray(model, data, np.array([xi, yi, start_z_m]), down, TERRAIN_ONLY, 1, -1, hit)
+        geoms.append(int(hit[0]))
+    return np.array(geoms)
+
+
+def test_a_varying_friction_layer_becomes_geoms_of_its_coefficients_over_the_same_surface(robot):
+    layered = scenario("tilted_stones", friction=0.7, friction_range=(0.3, 0.5), seed=4)
+    split, single = (
+        build_model(robot, layered),
+        build_model(robot, scenario("tilted_stones", friction=0.7, seed=4, friction_range=None)),
+    )
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-0.95, 2.95, 400), rng.uniform(-0.95, 0.95, 400)  # anywhere, between nodes too
+    np.testing.assert_allclose(ray_heights(split, x, y), ray_heights(single, x, y), atol=1e-6)
+    # Nodes whose 3 x 3 neighbourhood has one coefficient lie in that coefficient's geom only.
+    layer = layered.friction_layer
+    same = np.ones(layer.shape, bool)
+    for di, dj in itertools.product((-1, 0, 1), repeat=2):
+        same[1:-1, 1:-1] &= (
+            layer[1 + di : layer.shape[0] - 1 + di, 1 + dj : layer.shape[1] - 1 + dj] == layer[1:-1, 1:-1]
+        )
+    rows, cols = np.nonzero(same[1:-1, 1:-1])
+    pick = rng.choice(len(rows), 300, replace=False)
+    i, j = rows[pick] + 1, cols[pick] + 1
+    nx, ny = -1.0 + 0.02 * j, -1.0 + 0.02 * i
+    np.testing.assert_allclose(split.geom_friction[ray_geoms(split, nx, ny), 0], layer[i, j], rtol=1e-12)
+    assert len(np.unique(layer[i, j])) > 10  # many stones, each its own coefficient
+    uniform = build_model(robot, layered, friction=0.9, friction_layer=False)
+    terrain_geoms = uniform.geom_group == TERRAIN_GEOM_GROUP
+    np.testing.assert_array_equal(uniform.geom_friction[terrain_geoms, 0], 0.9)

@@ -70,7 +70,7 @@ class SubhorizonQP:
         trajectory_terms(problem)  # cached first: every candidate shares them, and the build uses them
         build = build_convex(problem)
         self.qp, self.origin_w, self._blocks = build.qp, build.origin_w, build.blocks
-        self.friction = problem.friction
+        self.friction = problem.friction  # the leg's on the foothold: see below
         self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
         self.nominal_w = nominal_w
         eq_rows, eq_cols, g_rows, g_cols, normals, touched = [], [], [], [], [], []
@@ -81,6 +81,7 @@ class SubhorizonQP:
                 continue
             touched.append(j)
             normals.append(phase.normals[leg])
+            self.friction = phase.friction_of(leg, problem.friction)  # the ground's under the foothold
             i, n_legs = block.legs.index(leg), len(block.legs)
             per_leg = (block.contact_rows.stop - block.contact_rows.start) // (block.n_nodes * n_legs)
             self._touched_blocks.append((j, block, i, per_leg))

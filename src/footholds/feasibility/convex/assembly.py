@@ -97,6 +97,7 @@ class Assembler:
         for phase in problem.phases:
             parts.append(np.asarray(phase.contact_points_w).ravel())
             parts.append(np.asarray([phase.normals[leg] for leg in phase.legs], float).ravel())
+            parts.append(np.asarray(problem.contact_frictions(phase), float))
         return np.concatenate(parts)
 
     def __call__(self, problem: TransitionProblem) -> dict[str, np.ndarray]:
@@ -181,7 +182,8 @@ def _symbols(problem: TransitionProblem):
         ("inertia", 9),
     ]
     for j, phase in enumerate(problem.phases):
-        sizes += [(f"contacts{j}", 3 * len(phase.legs)), (f"normals{j}", 3 * len(phase.legs))]
+        n_legs = len(phase.legs)
+        sizes += [(f"contacts{j}", 3 * n_legs), (f"normals{j}", 3 * n_legs), (f"frictions{j}", n_legs)]
     p = ca.SX.sym("p", sum(size for _, size in sizes))
     named, at = {}, 0
     for name, size in sizes:
@@ -196,7 +198,7 @@ def _symbols(problem: TransitionProblem):
 def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> dict:
     """The residuals, the cost and the read-back terms as expressions of the parameters and z."""
     k, samples = len(problem.boundary), problem.samples_per_phase
-    mass, friction, f_max, bound = (named["scalars"][i] for i in range(4))
+    mass, f_max, bound = (named["scalars"][i] for i in (0, 2, 3))  # [1], the default friction, is in frictions{j}
     scale = mass * GRAVITY_MPS2
     durations = named["durations"]
     total = ca.sum1(durations)
@@ -236,6 +238,7 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
         contacts = ca.reshape(named[f"contacts{j}"], 3, n_legs).T - ca.repmat(origin, n_legs, 1)
         normals = ca.reshape(named[f"normals{j}"], 3, n_legs).T
         frames = [_contact_frame(normals[leg, :]) for leg in range(n_legs)]
+        frictions = named[f"frictions{j}"]
         for i in range(samples):
             scaled = ca.reshape(z[block.forces][3 * n_legs * i : 3 * n_legs * (i + 1)], 3, n_legs).T  # rows: feet
             forces = scale * scaled
@@ -246,7 +249,7 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
                 cost += ca.sumsqr(l_dot - l_dot_ref[node, :])
             eq += [(linear[node, :] - ca.sum1(forces)).T / scale, (angular[node, :] - moment).T / scale]
             for leg, frame in enumerate(frames):
-                ineq.append(_contact_rows(frame, normals[leg, :], friction, scaled[leg, :], f_max, problem))
+                ineq.append(_contact_rows(frame, normals[leg, :], frictions[leg], scaled[leg, :], f_max, problem))
             node += 1
     if problem.angular == "zero":
         cost += ca.sumsqr(l_dot_ref)

@@ -82,7 +82,8 @@ def phase_contact_rows(problem: TransitionProblem, phase, n_nodes: int, forces: 
     f.n >= 0 needs no row of its own: the two rows |f.t1| <= mu f.n add up to it.
     """
     normals = tuple(tuple(phase.normals[leg].tolist()) for leg in phase.legs)
-    node, rhs, entries = _contact_node_block(normals, problem.friction, scaled_force_bound(problem, scale))
+    frictions = problem.contact_frictions(phase)
+    node, rhs, entries = _contact_node_block(normals, frictions, scaled_force_bound(problem, scale))
     return [Placement(node, n_nodes, 0, forces.start, entries)], np.concatenate([rhs] * n_nodes)
 
 
@@ -98,13 +99,13 @@ def contact_rows(normal_w, friction: float, f_max_scaled: float | None) -> np.nd
 
 
 @lru_cache(maxsize=256)
-def _contact_node_block(normals: tuple, friction: float, f_max_scaled: float | None):
+def _contact_node_block(normals: tuple, frictions: tuple, f_max_scaled: float | None):
     """The rows of one node, block-diagonal over the contacts: (G, h, structural entries)."""
     per_leg = 4 if f_max_scaled is None else 5
     n_legs = len(normals)
     node = np.zeros((per_leg * n_legs, 3 * n_legs))
     rhs = np.zeros(per_leg * n_legs)
-    for i, normal in enumerate(normals):
+    for i, (normal, friction) in enumerate(zip(normals, frictions)):
         if f_max_scaled is not None:
             rhs[per_leg * i + 4] = f_max_scaled
         node[per_leg * i : per_leg * (i + 1), 3 * i : 3 * i + 3] = contact_rows(normal, friction, f_max_scaled)

@@ -157,11 +157,13 @@ def _contact_frame(normal: tuple[float, float, float]) -> np.ndarray:
     return frame
 
 
-def inscribed_pyramid_friction(cone_friction: float) -> float:
+def inscribed_pyramid_friction(cone_friction):
     """The pyramid coefficient μ_c / √2 of the friction pyramid inscribed in a Coulomb cone of
     coefficient ``cone_friction`` μ_c (its corners on the cone): forces inside it are inside the
-    cone, whatever the pyramid's orientation about the normal."""
-    return float(cone_friction) / math.sqrt(2.0)
+    cone, whatever the pyramid's orientation about the normal. A float for a number, an array
+    for an array."""
+    value = np.asarray(cone_friction, dtype=float) / math.sqrt(2.0)
+    return float(value) if value.ndim == 0 else value
 
 
 def friction_pyramid_rows(normal_w, friction: float) -> np.ndarray:
@@ -181,8 +183,11 @@ def friction_pyramid_generators(normal_w, friction: float) -> np.ndarray:
 
 
 def phase_edges(phase, friction: float) -> np.ndarray:
-    """The pyramid edges of every foot of ``phase``, (n_legs, 4, 3), legs in ``phase.legs`` order."""
-    return np.array([friction_pyramid_generators(phase.normals[leg], friction) for leg in phase.legs])
+    """The pyramid edges of every foot of ``phase``, (n_legs, 4, 3), legs in ``phase.legs`` order;
+    ``friction`` is the coefficient of the feet without their own (``phase.frictions``)."""
+    return np.array(
+        [friction_pyramid_generators(phase.normals[leg], phase.friction_of(leg, friction)) for leg in phase.legs]
+    )
 
 
 def wrench_generators(phase, friction: float, origin_w) -> np.ndarray:

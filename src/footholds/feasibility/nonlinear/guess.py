@@ -41,20 +41,22 @@ def initial_guess(
         for j, block in zip(phases, build.blocks):
             forces = block.forces_at_samples(solution.z, build.scale_n) / weight  # (sample, leg, 3)
             frames = np.array([contact_frame(problem.phases[j].normals[leg]) for leg in block.legs])
-            x0[xs.slices[f"f{j}"][0]] = _edge_weights(forces, frames, problem.friction).ravel()  # (sample, leg, edge)
+            mu = problem.contact_frictions(problem.phases[j])
+            x0[xs.slices[f"f{j}"][0]] = _edge_weights(forces, frames, mu).ravel()  # (sample, leg, edge)
     return x0, "convex" if convex else "hover"
 
 
-def _edge_weights(forces, frames, friction: float) -> np.ndarray:
+def _edge_weights(forces, frames, frictions) -> np.ndarray:
     """lambda >= 0 (as far as possible) with sum_g lambda_g v_g = force, v_g the pyramid edges;
-    ``forces`` (..., n_legs, 3) and each leg's contact frame (n_legs, 3, 3) (rows t1, t2, n)
-    -> (..., n_legs, 4).
+    ``forces`` (..., n_legs, 3), each leg's contact frame (n_legs, 3, 3) (rows t1, t2, n) and
+    pyramid coefficient (n_legs,) -> (..., n_legs, 4).
 
     The edges n + mu (+-t1 +-t2) leave one direction free, (1, -1, -1, 1); it is used to
     push the smallest weight up. Forces outside the pyramid give clipped (approximate) weights.
     """
     local = np.einsum("...ld,lkd->...lk", forces, frames)  # (f.t1, f.t2, f.n) per leg
-    a, b, c = local[..., 0] / friction, local[..., 1] / friction, local[..., 2]
+    mu = np.asarray(frictions, dtype=float)
+    a, b, c = local[..., 0] / mu, local[..., 1] / mu, local[..., 2]
     base = 0.25 * np.stack([c + a + b, c + a - b, c - a + b, c - a - b], axis=-1)
     shift = 0.5 * (np.minimum(base[..., 1], base[..., 2]) - np.minimum(base[..., 0], base[..., 3]))
     return np.maximum(base + shift[..., None] * np.array([1.0, -1.0, -1.0, 1.0]), 1e-9)

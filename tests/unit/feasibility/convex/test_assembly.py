@@ -46,17 +46,18 @@ def assembler_of(problem):
 
 
 def varied(problem, landing, turn, tilt, durations):
-    """``problem`` with the RF landing moved, a turn asked for, a tilted landing normal and
-    other phase durations: every number the assembler takes changes."""
+    """``problem`` with the RF landing moved, a turn asked for, a tilted landing normal with
+    its own friction and other phase durations: every number the assembler takes changes."""
     normal = [np.sin(tilt), 0.3 * np.sin(tilt), np.cos(tilt)]
     phases = []
     for phase, duration in zip(problem.phases, durations):
         contacts = dict(phase.contacts)
-        normals = dict(phase.normals)
+        normals, frictions = dict(phase.normals), {}
         if "RF" in contacts and phase is problem.phases[-1]:
             contacts["RF"] = contacts["RF"] + np.asarray(landing)
             normals["RF"] = normal
-        phases.append(Phase(duration, contacts, normals))
+            frictions["RF"] = 0.3 + abs(tilt)
+        phases.append(Phase(duration, contacts, normals, frictions))
     final = replace(problem.final, orientation=np.asarray(turn), orientation_rate=0.5 * np.asarray(turn))
     return replace(problem, phases=tuple(phases), final=final)
 
