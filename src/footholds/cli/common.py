@@ -20,7 +20,16 @@ from ..validation import number
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE = 0, 1, 2
 EXIT_ITEMS_FAILED = 3  # sweep --strict: the sweep ran, and some of its items are recorded as errors
-SCENARIO_NAMES = ["flat", "stairs", "gap", "stepping_stones", "rough", "tilted_stones"]  # footholds.terrain.SCENARIOS
+SCENARIO_NAMES = [
+    "flat",
+    "stairs",
+    "gap",
+    "stepping_stones",
+    "rough",
+    "tilted_stones",
+    "narrow_stones",
+    "high_steps",
+]  # footholds.terrain.SCENARIOS
 STAIRS_OPTIONS = {"step_height_m": "--step-height", "tread_m": "--tread"}
 
 
@@ -112,7 +121,8 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
         choices=SCENARIO_NAMES,
         help=f"terrain (default: {default_scenario}): flat; stairs (the paper's, scaled to the robot: for HyQ two "
         "8 cm steps up, a landing, two down; first riser at x = 0.8 m); gap; stepping_stones; rough (seeded bumps); "
-        "tilted_stones (stones tilted up to 28 degrees, each with its own friction 0.3-0.5; platforms 0.4)",
+        "tilted_stones (stones tilted up to 28 degrees, each with its own friction 0.3-0.5; platforms 0.4); "
+        "narrow_stones (10 cm stones, jittered); high_steps (18 cm steps, near the kinematic limit)",
     )
     parser.add_argument(
         "--terrain",

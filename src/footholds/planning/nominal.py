@@ -46,6 +46,10 @@ EDGE_MARGIN_M = 0.08
 """Default clearance [m] between a foothold and a terrain edge."""
 EDGE_SEARCH_RANGE_M = 1.0
 """How far along +-x [m] the edge rule looks for a clear point."""
+EDGE_DETOUR_MAX_M = 0.3
+"""The edge rule moves a foothold at most this far [m] (a foot patch's width): where the nearest
+clear point is farther (stones narrower than twice the margin, whose only clear ground is a
+platform), the point stays and the geometric checks choose among its patch's cells."""
 EDGE_SEARCH_STEP_M = 1e-3
 """Grid step [m] of the edge rule's search, refined afterwards by bisection."""
 SAME_LEVEL_TOL_M = 1e-3
@@ -146,7 +150,8 @@ def stance_feet_in_base(robot, gait, friction: float) -> dict[str, np.ndarray]:
 def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.ndarray:
     """``xy_w`` moved along x to the closest point at least ``margin_m`` from every edge.
 
-    Both directions are searched; a point on the same level (ground height within
+    Both directions are searched, up to :data:`EDGE_DETOUR_MAX_M` (farther, the point stays);
+    a point on the same level (ground height within
     ``SAME_LEVEL_TOL_M``) is preferred to a closer one on another level, unless it lies more
     than ``SAME_LEVEL_DETOUR_M`` farther (stones, whose tilted or uneven tops are each a level
     of their own). The grid search
@@ -174,6 +179,8 @@ def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.n
         # The same level unless it is a detour (a tilted stone has no "same level" nearby).
         same_level = True in nearest and abs(nearest[True]) <= abs(nearest[False]) + SAME_LEVEL_DETOUR_M
         shift = nearest[same_level]
+        if abs(nearest[False]) > EDGE_DETOUR_MAX_M:  # no clear ground near: the patch's cells decide
+            return np.array([x0, y0])
     else:
         raise ProblemError(
             "edge_margin_m",

@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..gait import Gait, crawl, gait_by_name
 from ..terrain import Terrain, scenario
-from ..terrain.scenarios import STAIRS_START_X_M, StairsTerrain
+from ..terrain.scenarios import STAIRS_START_X_M, HighSteps, StairsTerrain
 from .kinematics import leg_jacobian
 from .model import RobotModel
 
@@ -117,18 +117,22 @@ class RobotDefaults:
         return self.scenario("stairs", step_height_m=step_height_m, tread_m=tread_m)
 
     def scenario(self, name: str, **params) -> Terrain:
-        """Built-in terrain ``name``; the stairs scaled to the robot unless ``params`` say otherwise
-        (a None value keeps the robot's)."""
-        if name != "stairs":
-            return scenario(name, **params)
+        """Built-in terrain ``name``; the stairs (and the high steps: HyQ's × s) scaled to the
+        robot unless ``params`` say otherwise (a None value keeps the robot's)."""
         s = self.length_scale
-        scaled = {
-            "step_height_m": self.stairs_step_height_m,
-            "tread_m": self.stairs_tread_m,
-            "landing_m": 0.60 * s,
-            "start_x_m": 0.8 * s,
-        }
-        return scenario("stairs", **{**scaled, **{k: v for k, v in params.items() if v is not None}})
+        if name == "stairs":
+            scaled = {
+                "step_height_m": self.stairs_step_height_m,
+                "tread_m": self.stairs_tread_m,
+                "landing_m": 0.60 * s,
+                "start_x_m": 0.8 * s,
+            }
+        elif name == "high_steps":
+            high = HighSteps()
+            scaled = {key: getattr(high, key) * s for key in ("step_height_m", "tread_m", "landing_m", "start_x_m")}
+        else:
+            return scenario(name, **params)
+        return scenario(name, **{**scaled, **{k: v for k, v in params.items() if v is not None}})
 
 
 def robot_defaults(robot: RobotModel) -> RobotDefaults:

@@ -11,11 +11,12 @@ Every terrain answers three vectorized queries at world ``(x, y)`` [m]:
 * ``edge_distance(x, y)``: horizontal distance [m] to the nearest edge (riser), ``inf`` where
   there is none. The simple foothold generator keeps footholds a margin away from edges with it.
 
-:func:`scenario` builds every built-in terrain by name (``SCENARIOS``): flat, stairs and gap are
-analytic here; stepping_stones, rough and tilted_stones are grid heightmaps
+:func:`scenario` builds every built-in terrain by name (``SCENARIOS``): flat, stairs, gap and
+high_steps (:class:`HighSteps`: stairs near the kinematic limit) are analytic here;
+stepping_stones, rough, tilted_stones and narrow_stones are grid heightmaps
 (:class:`~footholds.terrain.heightmap.HeightMap`, same interface) sampled from the exact height
-fields :class:`SteppingStones`, :class:`RoughBumps` and :class:`TiltedStones` (whose friction
-coefficient becomes the map's friction layer). :func:`scenario_heightmap` samples any of
+fields :class:`SteppingStones`, :class:`RoughBumps`, :class:`TiltedStones` (whose friction
+coefficients become the map's friction layer) and :class:`NarrowStones`. :func:`scenario_heightmap` samples any of
 them on a grid. Every scenario leaves HyQ (feet +-0.37 m in x, +-0.32 m in y of the base) room to
 stand on flat ground with its base at x = 0.
 """
@@ -137,6 +138,20 @@ class StairsTerrain(Terrain):
         k = np.arange(len(levels))
         within = (k >= first[..., None]) & (k <= last[..., None])
         return np.max(np.where(within, levels, -np.inf), axis=-1)
+
+
+@dataclass(frozen=True)
+class HighSteps(StairsTerrain):
+    """Stairs whose steps are near the robot's kinematic limit (for HyQ: 18 cm steps on 45 cm
+    treads, a 90 cm landing): about half of a 30 cm patch around the nominal foothold on the
+    first step is out of the leg's reach at touch-down or along the stance (the geometric
+    ``kinematics`` criterion), against 7 % on the paper's 8 cm steps. As :class:`StairsTerrain`
+    otherwise (simulated as boxes, the loop starting before the first riser)."""
+
+    name: ClassVar[str] = "high_steps"
+    step_height_m: float = 0.18
+    tread_m: float = 0.45
+    landing_m: float = 0.90
 
 
 @dataclass(frozen=True)
@@ -321,6 +336,50 @@ class TiltedStones:
         return np.where(on_stone, top, np.where(in_field, -self.gap_depth_m, 0.0))
 
 
+@dataclass(frozen=True)
+class NarrowStones:
+    """Narrow stones, each a little off its grid place: terrain where the nominal foothold is
+    often in a gap and the safe cells are few, small and scattered.
+
+    The exact height field the "narrow_stones" HeightMap is sampled from (not a Terrain: use
+    ``scenario("narrow_stones")``). Square stones of ``stone_m`` (HyQ's foot is 4 cm wide) with
+    tops at z = 0 between a start platform (up to ``start_x_m``) and an end platform, gaps
+    ``gap_depth_m`` deep. Stone (k, m) sits in the grid cell of column k (x from start + k *
+    ``pitch_m``, k < ``stones_x``) and row m (y from m * ``pitch_m``), at the cell's centre moved
+    by up to ``jitter_m`` along x and y (uniform, an integer hash of ``seed`` and the stone, as
+    :class:`RoughBumps`); the jitter is at most half the gap, so stones never touch.
+    """
+
+    name: ClassVar[str] = "narrow_stones"
+    stone_m: float = 0.10
+    pitch_m: float = 0.20
+    gap_depth_m: float = 0.20
+    stones_x: int = 5
+    start_x_m: float = 0.6
+    jitter_m: float = 0.04
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        _check_stone_grid(self)
+        put = lambda name, value: object.__setattr__(self, name, value)
+        put("jitter_m", number(self.jitter_m, "jitter_m", low=0.0, high=0.5 * (self.pitch_m - self.stone_m)))
+        put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
+
+    def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
+        x, y = grid(x, y)
+        along_m = x - self.start_x_m
+        column, row = np.floor(along_m / self.pitch_m), np.floor(y / self.pitch_m)
+        i, j = column.astype(np.int64), row.astype(np.int64)
+        shift_x = self.jitter_m * _lattice_value(i, j, self.seed)
+        shift_y = self.jitter_m * _lattice_value(j, i, self.seed ^ 0x0F0F0F0F)
+        dx = along_m - (column + 0.5) * self.pitch_m - shift_x  # from the stone's centre
+        dy = y - (row + 0.5) * self.pitch_m - shift_y
+        half = 0.5 * self.stone_m + _BORDER_M
+        in_field = (along_m >= 0.0) & (along_m < self.stones_x * self.pitch_m)
+        on_stone = in_field & (np.abs(dx) <= half) & (np.abs(dy) <= half)
+        return np.where(in_field & ~on_stone, -self.gap_depth_m, 0.0)
+
+
 def _check_stone_grid(stones) -> None:
     """Validate (and store as floats, ints) the stone-grid fields both stone fields share."""
     put = lambda name, value: object.__setattr__(stones, name, value)
@@ -356,11 +415,13 @@ _SCENARIO_TYPES: dict[str, type] = {
     "stepping_stones": SteppingStones,
     "rough": RoughBumps,
     "tilted_stones": TiltedStones,
+    "narrow_stones": NarrowStones,
+    "high_steps": HighSteps,
 }
 SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_TYPES)
-"""Names :func:`scenario` accepts. flat, stairs and gap are analytic terrains; stepping_stones,
-rough and tilted_stones are HeightMaps (their scenario also takes the ``RASTER_DEFAULTS``
-keywords)."""
+"""Names :func:`scenario` accepts. flat, stairs, gap and high_steps are analytic terrains;
+stepping_stones, rough, tilted_stones and narrow_stones are HeightMaps (their scenario also
+takes the ``RASTER_DEFAULTS`` keywords)."""
 
 RASTER_DEFAULTS: dict[str, object] = {"resolution_m": 0.02, "x_range_m": (-1.0, 3.0), "y_range_m": (-1.0, 1.0)}
 """Grid of the HeightMap scenarios and of :func:`scenario_heightmap`: 2 cm cells (VFA) over

@@ -1,6 +1,8 @@
 """What the subcommands share: the scenario names they offer, and the robot options
 (--robot, --urdf, --foot-frames) with their errors."""
 
+import json
+
 import pytest
 
 from footholds.cli import SCENARIO_NAMES, main
@@ -83,3 +85,24 @@ def test_stairs_options_apply_to_the_stairs_only_and_must_be_positive(argv, opti
     code, err = run(capsys, argv, tmp_path)
     assert code == 2 and option in err
     assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "scenario, start_x", [("tilted_stones", "0.45"), ("narrow_stones", "0.45"), ("high_steps", "0.5")]
+)
+def test_the_stone_and_step_scenarios_run_in_patch_plan_and_simulate(scenario, start_x, tmp_path, capsys):
+    patch = tmp_path / "patch"
+    common = ["--scenario", scenario, "--start-x", start_x]
+    assert main(["patch", *common, "--leg", "RF", "--search", "nearest_first", "--out", str(patch)]) == 0
+    written = json.loads((patch / "patch.json").read_text())
+    assert len(written["cells"]) == len(written["safe"])
+    if scenario == "tilted_stones":  # its friction layer: a coefficient per cell
+        mus = [mu for row in written["frictions"] for mu in row]
+        assert all(0.3 / 2**0.5 - 1e-9 <= mu <= 0.5 / 2**0.5 + 1e-9 for mu in mus) and len(set(mus)) > 1
+    else:
+        assert written["frictions"] is None
+    assert main(["plan", *common]) == 0
+    out = tmp_path / "sim"
+    assert main(["simulate", "--scenario", scenario, "--duration", "0.5", "--out", str(out)]) == 0
+    assert json.loads((out / "metrics.json").read_text())["settings"]["scenario"] == scenario
+    capsys.readouterr()

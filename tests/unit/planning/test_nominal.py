@@ -97,3 +97,26 @@ def test_reference_foothold_rejects_bad_arguments_by_name(change, field):
     with pytest.raises(ProblemError) as error:
         reference_foothold(**{**args, **change})
     assert error.value.field == field
+
+
+def test_a_foothold_with_no_clear_ground_near_stays_for_the_geometric_checks():
+    from footholds.planning.nominal import EDGE_DETOUR_MAX_M
+    from footholds.terrain import NarrowStones
+
+    stones = NarrowStones(jitter_m=0.0)  # 10 cm stones: no point of them is 8 cm from an edge
+    middle = stones.start_x_m + 2.5 * stones.pitch_m  # the middle column: platforms 0.5 m away
+    base = np.array([middle, 0.3]) - FEET_IN_BASE["LF"][:2]
+    assert (
+        min(middle - stones.start_x_m, stones.start_x_m + stones.stones_x * stones.pitch_m - middle) > EDGE_DETOUR_MAX_M
+    )
+    p = frg("LF", base, terrain=scenario_of(stones))
+    np.testing.assert_allclose(p[:2], [middle, 0.3], atol=1e-12)  # not walked to a platform
+    near = stones.start_x_m + 0.5 * stones.pitch_m  # the first column: the start platform 0.1 m away
+    p = frg("LF", np.array([near, 0.3]) - FEET_IN_BASE["LF"][:2], terrain=scenario_of(stones))
+    assert p[0] <= stones.start_x_m - EDGE_MARGIN_M + 1e-8  # clear ground within reach: taken
+
+
+def scenario_of(field):
+    from footholds.terrain import HeightMap
+
+    return HeightMap.from_function(field.height, (-1.0, 3.0), (-1.0, 1.0), 0.02)

@@ -9,6 +9,7 @@ from footholds.terrain import (
     FlatTerrain,
     GapTerrain,
     HeightMap,
+    NarrowStones,
     StairsTerrain,
     Terrain,
     TiltedStones,
@@ -170,9 +171,18 @@ def test_terrains_are_frozen():
 
 
 def test_scenarios_name_every_built_in_terrain():
-    assert SCENARIOS == ("flat", "stairs", "gap", "stepping_stones", "rough", "tilted_stones")
-    assert isinstance(scenario("gap"), GapTerrain)
-    for name in ("stepping_stones", "rough", "tilted_stones"):
+    assert SCENARIOS == (
+        "flat",
+        "stairs",
+        "gap",
+        "stepping_stones",
+        "rough",
+        "tilted_stones",
+        "narrow_stones",
+        "high_steps",
+    )
+    assert isinstance(scenario("gap"), GapTerrain) and isinstance(scenario("high_steps"), StairsTerrain)
+    for name in ("stepping_stones", "rough", "tilted_stones", "narrow_stones"):
         assert isinstance(scenario(name), HeightMap) and scenario(name).name == name
 
 
@@ -350,3 +360,32 @@ def test_tilted_stones_with_a_friction_range_give_each_stone_its_own_coefficient
     for bad in ((0.5, 0.3), (0.0, 0.4), (0.3,)):
         with pytest.raises(ProblemError, match="friction_range"):
             TiltedStones(friction_range=bad)
+
+
+def test_narrow_stones_are_flat_topped_jittered_squares_that_never_touch():
+    stones = NarrowStones(seed=3)
+    centres = []
+    for k in range(stones.stones_x):
+        for m in (-2, -1, 0, 1):
+            cx = stones.start_x_m + (k + 0.5) * stones.pitch_m
+            cy = (m + 0.5) * stones.pitch_m
+            x, y = np.meshgrid(cx + np.linspace(-0.095, 0.095, 191), cy + np.linspace(-0.095, 0.095, 191))  # its cell
+            top = stones.height(x, y) == 0.0
+            assert set(np.unique(stones.height(x, y))) <= {0.0, -stones.gap_depth_m}
+            width_x, width_y = np.ptp(x[top]), np.ptp(y[top])  # the stone, sampled every 1 mm
+            assert width_x == pytest.approx(stones.stone_m, abs=1.1e-3) and width_y == pytest.approx(
+                stones.stone_m, abs=1.1e-3
+            )
+            centre = np.array([x[top].mean(), y[top].mean()])
+            assert np.all(np.abs(centre - [cx, cy]) <= stones.jitter_m + 1e-3)  # off its place by the jitter at most
+            centres.append(centre)
+    assert len({tuple(np.round(c, 4)) for c in centres}) == len(centres)
+    assert stones.height(0.0, 0.1) == 0.0 and stones.height(5.0, 0.1) == 0.0  # the platforms
+    with pytest.raises(ProblemError, match="jitter_m"):
+        NarrowStones(jitter_m=0.06)  # more than half the 10 cm gap: stones could touch
+
+
+def test_high_steps_are_the_stairs_with_steps_near_the_kinematic_limit():
+    steps = scenario("high_steps")
+    assert steps.step_height_m == 0.18 and steps.levels_m.max() == pytest.approx(0.36)
+    assert isinstance(steps, StairsTerrain) and steps.name == "high_steps"
