@@ -11,7 +11,7 @@ edge (HyQ 14 cm) and four beyond the patch, twice as far.
 
 ``--stones`` samples HyQ's crawl on tilted stones instead
 (:class:`~footholds.terrain.scenarios.TiltedStones`, the randomized trials' course of
-:func:`~footholds.closed_loop.trials.stones_course`): seeds 0-3 at friction 0.4, the base at
+:func:`~footholds.closed_loop.trials.stones_course`): seeds 0-3 at friction 0.4 (every stone too), the base at
 four positions over the stones, the planner's friction the pyramid inscribed in that cone and
 its 3 cm edge margin there: where a free L_dot (``tracked``) may say yes to a stone no rotation
 of the base stands on.

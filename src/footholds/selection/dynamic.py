@@ -411,17 +411,16 @@ def search_nearest_first(
                 return index, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), report
             continue
         for friction, group in _by_friction(members, mus).items():
+            on_it = _on_friction(local, leg, nominal, friction)
             if friction not in evaluators and formulation == "convex":
-                on_it = _on_friction(local, leg, nominal, friction)
                 evaluators[friction] = CandidateEvaluator(on_it, leg, nominal, expected_candidates=len(group))
                 # The relaxation drops the leg's dynamics rows, so its verdict holds for any coefficient.
                 if len(evaluators) == 1 and evaluators[friction].none_feasible:  # certified: no cell is feasible
                     evaluated[safe], feasible[safe] = True, False
                     elapsed += time.perf_counter() - start
                     return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
-            evaluator = evaluators.get(friction)
-            on_it = _on_friction(local, leg, nominal, friction)
-            job = _Job(on_it, leg, nominal, [(cells[i], normals[i], mus[i]) for i in group], formulation, evaluator)
+            cases = [(cells[i], normals[i], mus[i]) for i in group]
+            job = _Job(on_it, leg, nominal, cases, formulation, evaluators.get(friction))
             for index, (ok, value) in zip(group, _evaluate_cells(job)):
                 evaluated[index], feasible[index], cost[index] = True, ok, value if ok else np.nan
         elapsed += time.perf_counter() - start
