@@ -376,10 +376,9 @@ def _stance_joints(robot: RobotModel, gait: Gait, friction: float) -> np.ndarray
 def stance_normals(terrain: Terrain, stance: Mapping[str, bool], feet_w) -> dict[str, np.ndarray] | None:
     """The terrain's normal under each stance foot, None where every one is +z (the
     controller's default)."""
-    legs = [leg for leg in LEGS if stance[leg]]
+    legs, xy = _stance_xy(stance, feet_w)
     if not legs:
         return None
-    xy = np.array([feet_w[leg][:2] for leg in legs])
     normals = np.asarray(terrain.normal(xy[:, 0], xy[:, 1]), dtype=float)
     if np.all(normals[:, 2] == 1.0):
         return None
@@ -390,13 +389,18 @@ def stance_frictions(terrain: Terrain, stance: Mapping[str, bool], feet_w) -> di
     """The pyramid coefficient of the terrain's friction layer under each stance foot
     (:func:`~footholds.planning.ground_pyramid_friction`), None where the terrain reports none
     (the controller's own then applies)."""
-    legs = [leg for leg in LEGS if stance[leg]]
+    legs, xy = _stance_xy(stance, feet_w)
     if not legs:
         return None
-    xy = np.array([feet_w[leg][:2] for leg in legs])
     mus = ground_pyramid_friction(terrain, xy[:, 0], xy[:, 1])
     known = {leg: float(mu) for leg, mu in zip(legs, mus) if np.isfinite(mu)}
     return known or None
+
+
+def _stance_xy(stance: Mapping[str, bool], feet_w) -> tuple[list[str], np.ndarray | None]:
+    """The stance legs and their feet's world xy [m] (k, 2); None without a stance foot."""
+    legs = [leg for leg in LEGS if stance[leg]]
+    return legs, np.array([feet_w[leg][:2] for leg in legs]) if legs else None
 
 
 def _tick_times(before_s: float, duration_s: float, dt: float) -> list[float]:

@@ -133,16 +133,14 @@ def terrain_geometry(
             "terrain",
             f"must have a vectorized height(x, y) (a footholds.terrain Terrain), got {type(terrain).__name__}",
         )
-    field = _height_field(terrain, (x_lo, x_hi), (y_lo, y_hi), resolution_m)
+    x_m, y_m, x, y = _nodes(terrain, (x_lo, x_hi), (y_lo, y_hi), resolution_m)
+    field = GroundHeightField(np.broadcast_to(np.asarray(terrain.height(x, y), dtype=float), x.shape), x_m, y_m)
     layer = getattr(terrain, "friction_layer", None)
     if layer is None:
         return (field,)
     if np.ndim(layer) == 0:
-        return (GroundHeightField(field.heights_m, field.x_m, field.y_m, float(layer)),)
-    x, y = np.meshgrid(field.x_m, field.y_m)
-    (mx_lo, mx_hi), (my_lo, my_hi) = terrain.bounds
-    frictions = terrain.friction(np.clip(x, mx_lo, mx_hi), np.clip(y, my_lo, my_hi))
-    return friction_height_fields(field, frictions)
+        return (GroundHeightField(field.heights_m, x_m, y_m, float(layer)),)
+    return friction_height_fields(field, terrain.friction(x, y))
 
 
 MAX_FRICTION_FIELDS = 256
@@ -255,14 +253,15 @@ def _stepping_stones(stones: SteppingStones, x_range, y_range) -> tuple[GroundBo
     return tuple(boxes)
 
 
-def _height_field(terrain, x_range, y_range, resolution_m: float) -> GroundHeightField:
-    """``terrain.height`` at the nodes of the grid from the range's low corner, ``resolution_m``
-    apart, as many as fit (the high end is rounded to the nearest node)."""
+def _nodes(terrain, x_range, y_range, resolution_m: float):
+    """The height field's node axes (x_m, y_m) from the range's low corner, ``resolution_m``
+    apart, as many as fit (the high end is rounded to the nearest node), and the points (x, y)
+    to query there: the nodes, clamped into a HeightMap (it refuses queries off the map: its
+    border continues)."""
     x_m = x_range[0] + resolution_m * np.arange(round((x_range[1] - x_range[0]) / resolution_m) + 1)
     y_m = y_range[0] + resolution_m * np.arange(round((y_range[1] - y_range[0]) / resolution_m) + 1)
     x, y = np.meshgrid(x_m, y_m)
-    if isinstance(terrain, HeightMap):  # it refuses queries off the map: continue its border
+    if isinstance(terrain, HeightMap):
         (mx_lo, mx_hi), (my_lo, my_hi) = terrain.bounds
         x, y = np.clip(x, mx_lo, mx_hi), np.clip(y, my_lo, my_hi)
-    heights = np.broadcast_to(np.asarray(terrain.height(x, y), dtype=float), x.shape)
-    return GroundHeightField(heights, x_m, y_m)
+    return x_m, y_m, x, y

@@ -316,22 +316,28 @@ def test_a_height_map_knows_no_bound_where_the_disc_leaves_the_map_and_a_terrain
     assert Ramp().height_bound(0.3, 0.0, 0.1) == np.inf
 
 
+def stone_centres(stones):
+    """The centres (x, y) [m] of the tilted stones of every column in the four rows about y = 0."""
+    gap = stones.pitch_m - stones.stone_m
+    return [
+        (stones.start_x_m + gap + k * stones.pitch_m + 0.5 * stones.stone_m, (m + 0.5) * stones.pitch_m)
+        for k in range(stones.stones_x)
+        for m in (-2, -1, 0, 1)
+    ]
+
+
 def test_tilted_stones_tilt_within_the_slope_limit_on_ground_of_their_friction():
     stones = TiltedStones(seed=4, friction=0.35, friction_range=None)
     terrain = scenario("tilted_stones", seed=4, friction=0.35, friction_range=None)
     assert terrain.lowest_friction == 0.35 and np.all(terrain.friction([0.0, 1.5], [0.0, 0.3]) == 0.35)
-    gap = stones.pitch_m - stones.stone_m
     tilts = []
-    for k in range(stones.stones_x):
-        for m in (-2, -1, 0, 1):
-            x = stones.start_x_m + gap + k * stones.pitch_m + 0.5 * stones.stone_m  # the stone's centre
-            y = (m + 0.5) * stones.pitch_m
-            assert abs(stones.height(x, y)) < 1e-12  # the top's plane goes through the centre at z = 0
-            d = 0.3 * stones.stone_m
-            gx = (stones.height(x + d, y) - stones.height(x - d, y)) / (2 * d)
-            gy = (stones.height(x, y + d) - stones.height(x, y - d)) / (2 * d)
-            tilts.append(np.degrees(np.arctan(np.hypot(gx, gy))))
-            assert stones.height(x + 0.5 * stones.pitch_m, y) == -stones.gap_depth_m  # the gap after it
+    for x, y in stone_centres(stones):
+        assert abs(stones.height(x, y)) < 1e-12  # the top's plane goes through the centre at z = 0
+        d = 0.3 * stones.stone_m
+        gx = (stones.height(x + d, y) - stones.height(x - d, y)) / (2 * d)
+        gy = (stones.height(x, y + d) - stones.height(x, y - d)) / (2 * d)
+        tilts.append(np.degrees(np.arctan(np.hypot(gx, gy))))
+        assert stones.height(x + 0.5 * stones.pitch_m, y) == -stones.gap_depth_m  # the gap after it
     assert max(tilts) <= stones.max_tilt_deg + 1e-9 and max(tilts) > 0.5 * stones.max_tilt_deg
     assert len({round(t, 6) for t in tilts}) == len(tilts)  # each stone its own tilt
     assert TiltedStones(seed=5).height(1.0, 0.1) != stones.height(1.0, 0.1)  # another seed, other stones
@@ -341,18 +347,14 @@ def test_tilted_stones_tilt_within_the_slope_limit_on_ground_of_their_friction()
 def test_tilted_stones_with_a_friction_range_give_each_stone_its_own_coefficient():
     stones = TiltedStones(seed=4, friction=0.7, friction_range=(0.3, 0.5))
     terrain = scenario("tilted_stones", seed=4, friction=0.7, friction_range=(0.3, 0.5))
-    gap = stones.pitch_m - stones.stone_m
     own = []
-    for k in range(stones.stones_x):
-        for m in (-2, -1, 0, 1):
-            x = stones.start_x_m + gap + k * stones.pitch_m + 0.5 * stones.stone_m  # the stone's centre
-            y = (m + 0.5) * stones.pitch_m
-            d = 0.45 * stones.stone_m  # the whole top has the stone's coefficient
-            values = stones.friction_at([x - d, x + d, x, x], [y, y, y - d, y + d])
-            assert np.all(values == values[0]) and 0.3 <= values[0] <= 0.5
-            assert terrain.friction(x, y) == values[0]  # the map's layer samples it
-            own.append(float(values[0]))
-            assert stones.friction_at(x + 0.5 * stones.pitch_m, y) == 0.7  # the gap: the ground's
+    for x, y in stone_centres(stones):
+        d = 0.45 * stones.stone_m  # the whole top has the stone's coefficient
+        values = stones.friction_at([x - d, x + d, x, x], [y, y, y - d, y + d])
+        assert np.all(values == values[0]) and 0.3 <= values[0] <= 0.5
+        assert terrain.friction(x, y) == values[0]  # the map's layer samples it
+        own.append(float(values[0]))
+        assert stones.friction_at(x + 0.5 * stones.pitch_m, y) == 0.7  # the gap: the ground's
     assert len(set(own)) == len(own)
     assert terrain.friction(0.0, 0.3) == 0.7 and terrain.lowest_friction == pytest.approx(min(own), abs=0.02)
     points = np.meshgrid([0.7, 1.1], [0.1, 0.3])  # the coefficients leave the stones' tops as they were

@@ -91,7 +91,7 @@ class Assembler:
             final.orientation,
             final.orientation_rate,
             [p.duration_s for p in problem.phases],
-            [problem.mass_kg, problem.friction, f_max, bound],
+            [problem.mass_kg, f_max, bound],  # the friction is per contact: frictions{j}
             np.asarray(problem.inertia_body).ravel(order="F"),
         ]
         for phase in problem.phases:
@@ -178,7 +178,7 @@ def _symbols(problem: TransitionProblem):
         ("theta1", 3),
         ("theta_dot1", 3),
         ("durations", n_phases),
-        ("scalars", 4),
+        ("scalars", 3),
         ("inertia", 9),
     ]
     for j, phase in enumerate(problem.phases):
@@ -198,7 +198,7 @@ def _symbols(problem: TransitionProblem):
 def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> dict:
     """The residuals, the cost and the read-back terms as expressions of the parameters and z."""
     k, samples = len(problem.boundary), problem.samples_per_phase
-    mass, f_max, bound = (named["scalars"][i] for i in (0, 2, 3))  # [1], the default friction, is in frictions{j}
+    mass, f_max, bound = (named["scalars"][i] for i in range(3))
     scale = mass * GRAVITY_MPS2
     durations = named["durations"]
     total = ca.sum1(durations)
