@@ -40,7 +40,7 @@ def add_experiment(sub) -> None:
         "--scenario",
         default="tilted_stones",
         choices=TRIAL_SCENARIOS,
-        help="tilted_stones (default: stones tilted up to 28 degrees within the 30-degree slope limit, each with "
+        help="tilted_stones (default: stones tilted 14-28 degrees within the 30-degree slope limit, each with "
         "its own friction 0.3-0.5, the platforms' drawn in 0.3-0.5 per seed, read from the map), stairs (step "
         "height and tread drawn per seed) or flat",
     )
@@ -71,6 +71,13 @@ def add_experiment(sub) -> None:
     )
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="processes walking the trials at once (default 1; the outcomes do not depend on it)",
+    )
+    parser.add_argument(
         "--out", default="experiment_out", metavar="DIR", help="output folder (default: experiment_out)"
     )
     parser.set_defaults(yaw_rate=0.0, commands=None)
@@ -89,6 +96,7 @@ def run_experiment_command(args: argparse.Namespace) -> int:
         raise ProblemError("--selectors", f"name each selector once, got {','.join(args.selectors)}")
     number(args.trials, "--trials", low=1, high=1000, integer=True)
     number(args.seed, "--seed", low=0, high=2**31 - 1, integer=True)
+    number(args.workers, "--workers", low=1, high=64, integer=True)
     robot = robot_model(args)
     gait = robot_defaults(robot).gait(args.gait)
     planner = _planner(args, robot, gait)
@@ -100,7 +108,9 @@ def run_experiment_command(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    summary = run_experiment(robot, gait, args.scenario, args.selectors, args.trials, args.seed, planner, report)
+    summary = run_experiment(
+        robot, gait, args.scenario, args.selectors, args.trials, args.seed, planner, report, args.workers
+    )
     summary["settings"] = {
         **robot_fields(args, robot),
         "velocity_m_s": list(planner.velocity_w),

@@ -107,6 +107,7 @@ def metrics(result: LoopResult, *, goal_x_m: float | None = None, duration_s: fl
         "planning_steps": len(result.plans),
         "fallback_steps": int(sum(p.fallback for p in result.plans)),
         "unverified_steps": int(sum(p.leg is not None and not p.verified for p in result.plans)),
+        "moved_steps": int(sum(step.moved_by_check for p in result.plans for step in p.swings)),
         "real_time_factor": float(result.sim_time_s / result.wall_time_s) if result.wall_time_s > 0 else None,
         "loop_time_split_s": result.timing.as_dict(),
     }

@@ -22,8 +22,9 @@ lifts off) the :class:`StepPlanner`
    the chosen formulation; its CoM (and, nonlinear, base orientation) trajectory becomes the
    reference until the next boundary.
 
-When no cell is both safe and feasible (or no pair passes together) the leg's own choice, or its
-nominal foothold, is kept and the step is not ``verified``; when the chosen
+When no cell is both safe and feasible (or no pair passes together) the leg's own choice, else
+the geometric checks' (the nearest safe cell), else its nominal foothold, is kept and the step is
+not ``verified``; when the chosen
 formulation finds the reference horizon infeasible the convex formulation with L̇ tracked is
 tried (it only asks the linear dynamics), and the step is marked ``fallback``.
 """
@@ -210,12 +211,20 @@ class PlannerSettings:
 @dataclass(frozen=True, eq=False)
 class SwingStep:
     """One leg's next step in a plan: ``leg`` lands at ``touch_down_s`` [s] on ``foothold_w``
-    [m] (contact point) instead of its nominal ``nominal_w``."""
+    [m] (contact point) instead of its nominal ``nominal_w``; ``geometric_w`` is where the
+    geometric checks alone would have put it (the nearest safe cell; None: the step was not
+    checked), so a dynamic check moved the foot where ``foothold_w`` differs from it."""
 
     leg: str
     nominal_w: np.ndarray
     foothold_w: np.ndarray
     touch_down_s: float
+    geometric_w: np.ndarray | None = None
+
+    @property
+    def moved_by_check(self) -> bool:
+        """The dynamic check put the foot elsewhere than the geometric checks alone would."""
+        return self.geometric_w is not None and not np.array_equal(self.foothold_w, self.geometric_w)
 
 
 @dataclass(frozen=True, eq=False)
@@ -376,12 +385,13 @@ class StepPlanner:
                 for leg in legs
             }
             if formulation is None:  # geometry alone: each leg's nearest safe cell, nothing verified
-                chosen = {leg: p.nominal_w if p.selected_w is None else p.selected_w for leg, p in patches.items()}
+                chosen = {leg: p.geometric_w for leg, p in patches.items()}
             else:
                 joint = select_jointly(setup.problem, patches, formulation=formulation, convex_options=PLANNER_CONVEX)
                 chosen, verified, rejected = joint.footholds_w, joint.verified, joint.rejected
             swings = tuple(
-                SwingStep(leg, patch.nominal_w, chosen[leg], patch.touch_down_time_s) for leg, patch in patches.items()
+                SwingStep(leg, patch.nominal_w, chosen[leg], patch.touch_down_time_s, patch.geometric_w)
+                for leg, patch in patches.items()
             )
         elif legs:  # the reference footholds, unchecked
             swings = tuple(SwingStep(leg, *_next_foothold(setup, leg, t0_s)) for leg in legs)

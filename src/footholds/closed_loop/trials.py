@@ -11,7 +11,8 @@ over HyQ's, ``s``, and its mass ``m`` over HyQ's 86.774 kg
   0.5, the lowest: the robot does not know the true value); on the tilted stones the
   platforms' and the gaps' uniform in [0.3, 0.5] and every stone's its own, also uniform in
   [0.3, 0.5]: the map's friction layer, which the planner, the dynamic check, the controller
-  (per foot) and MuJoCo (per geom) read;
+  (per foot) and MuJoCo (per geom) read; the stones' tilts are drawn from the seed between
+  :data:`STONES_MIN_TILT_DEG` and 28°;
 * on the stairs: step height uniform in [6, 10] cm × s, tread depth 30 cm × s ±20 %, the
   landing and the first riser where the robot's stairs have them;
 * a lateral push on the push body of up to 50 N × (m / 86.774 kg) × √s (either side) for 0.1 s,
@@ -49,6 +50,11 @@ ASSUMED_FRICTION = 0.5
 STONES_EDGE_MARGIN_M = 0.03
 """The reference generator's edge clearance [m] on the tilted stones (× s): HyQ's 8 cm would
 push every nominal foothold off the 16 cm stones."""
+STONES_MIN_TILT_DEG = 14.0
+"""The least tilt [deg] of a trial's stones: half the greatest (28°), so that on every stone the
+coefficient matters (tan 14° = 0.25 lies among the stones' pyramid coefficients, 0.21-0.35) and
+geometry alone cannot tell the stones a foot can stand on; from 0°, most stones are flat enough
+for any of them."""
 FRICTION_RANGES = {"stairs": (0.5, 1.0), "flat": (0.5, 1.0), "tilted_stones": (0.3, 0.5)}
 """The ground friction a trial draws from, by scenario (module doc)."""
 STATE_NOISE = (0.002, 0.005, 0.01, 0.02)
@@ -134,17 +140,21 @@ def stones_course(
     seed: int = 0,
     friction: float = 0.4,
     stone_friction_range: tuple[float, float] | None = FRICTION_RANGES["tilted_stones"],
+    min_tilt_deg: float = STONES_MIN_TILT_DEG,
 ) -> Course:
     """The tilted-stones course of ``robot``: :class:`~footholds.terrain.scenarios.TiltedStones`
     of ``seed``, ``friction`` on the platforms and each stone's drawn from
-    ``stone_friction_range`` (None: ``friction`` too), with its sizes × ``s`` (HyQ: 16 cm stones
+    ``stone_friction_range`` (None: ``friction`` too), tilts from ``min_tilt_deg`` to the
+    stones' greatest, with its sizes × ``s`` (HyQ: 16 cm stones
     at a 20 cm pitch, 4 columns from x = 0.6 m); the base starts with its front feet 5 cm × s before the first gap
     and arrives when its hind feet are 10 cm × s onto the end platform; the duration is the
     distance at ``speed_m_s`` with 5 % margin, in whole gait periods."""
     s = robot_defaults(robot).length_scale
     base = TiltedStones()
     sizes = {name: getattr(base, name) * s for name in ("stone_m", "pitch_m", "gap_depth_m", "start_x_m")}
-    stones = TiltedStones(**sizes, seed=seed, friction=friction, friction_range=stone_friction_range)
+    stones = TiltedStones(
+        **sizes, seed=seed, friction=friction, friction_range=stone_friction_range, min_tilt_deg=min_tilt_deg
+    )
     feet_x = [float(p[0]) for p in robot.standing_feet_in_base().values()]
     start_x = stones.start_x_m - max(feet_x) - 0.05 * s
     field_end = stones.start_x_m + stones.stones_x * stones.pitch_m + (stones.pitch_m - stones.stone_m)

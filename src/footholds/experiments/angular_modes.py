@@ -11,7 +11,7 @@ edge (HyQ 14 cm) and four beyond the patch, twice as far.
 
 ``--stones`` samples HyQ's crawl on tilted stones instead
 (:class:`~footholds.terrain.scenarios.TiltedStones`, the randomized trials' course of
-:func:`~footholds.closed_loop.trials.stones_course`): seeds 0-3 at friction 0.4 (every stone too), the base at
+:func:`~footholds.closed_loop.trials.stones_course` with tilts from 0°): seeds 0-3 at friction 0.4 (every stone too), the base at
 four positions over the stones, the planner's friction the pyramid inscribed in that cone and
 its 3 cm edge margin there: where a free L_dot (``tracked``) may say yes to a stone no rotation
 of the base stands on.
@@ -210,7 +210,7 @@ def samples(case: Case, modes_for, quick: bool = False) -> list[Sample]:
     gait = defaults.gait(case.gait)
     extra = {}
     if case.terrain == "tilted_stones":
-        terrain = stones_course(robot, gait, case.speed_m_s, case.seed, STONES_FRICTION, None).terrain  # uniform
+        terrain = stones_course(robot, gait, case.speed_m_s, case.seed, STONES_FRICTION, None, 0.0).terrain  # uniform
         extra = dict(friction=inscribed_pyramid_friction(STONES_FRICTION), edge_margin_m=STONES_EDGE_MARGIN_M)
     else:
         terrain = scenario("flat") if case.terrain == "flat" else defaults.stairs()

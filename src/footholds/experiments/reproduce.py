@@ -11,7 +11,9 @@ to it (:func:`footholds.robot.robot_defaults`):
 and the RF foothold patch on the first step (Fig. 6). Unless quick, it also runs the selector
 experiment (:mod:`.selectors`): the robot's crawl over tilted stones, :data:`EXPERIMENT_TRIALS`
 paired trials from seed :data:`EXPERIMENT_SEED` for the reference footholds, geometry alone and
-geometry + the convex check, and the convex angular modes' confusion matrices against the
+geometry + the convex check, L̇ bounded at the robot's 3° bound for the crawl
+(:data:`EXPERIMENT_PLANNER`; with L̇ free the check never moves a crawl's foothold there), two
+trials at a time, and the convex angular modes' confusion matrices against the
 nonlinear formulation on a quick sample (:mod:`.angular_modes`). The report puts the measured figures next to the paper's claims: the ratio of peak pitch rates (zero vs nonlinear), the ratio of lateral
 CoM velocity amplitudes (convex vs nonlinear), the time per optimization next to 2.90 s and
 12.78 s, and whether each run crossed the steps.
@@ -43,6 +45,10 @@ PAPER = {"convex_s": 2.90, "nonlinear_s": 12.78}
 EXPERIMENT_SELECTORS = ("nominal", "vfa", "vfa+convex")
 EXPERIMENT_TRIALS, EXPERIMENT_SEED = 10, 100
 """The selector experiment of a full reproduction: trials per selector and the first seed."""
+EXPERIMENT_PLANNER = PlannerSettings(angular="bounded")
+"""The selector experiment's planner: L̇ bounded at the robot's bound for the gait
+(:func:`~footholds.robot.defaults.angular_bound_nm`, a 3° tilt over a phase; HyQ's crawl 26.28 N m)."""
+EXPERIMENT_WORKERS = 2
 CROSS_CYCLES, QUICK_CYCLES = 11, 7.5
 """Simulated gait cycles: the whole crossing, or (quick) the two steps up (HyQ: 44 s, 30 s)."""
 
@@ -92,7 +98,16 @@ def reproduce(
     if not quick and trials > 0:
         if progress is not None:
             progress("selector experiment")
-        experiment = run_experiment(robot, gait, "tilted_stones", EXPERIMENT_SELECTORS, trials, EXPERIMENT_SEED)
+        experiment = run_experiment(
+            robot,
+            gait,
+            "tilted_stones",
+            EXPERIMENT_SELECTORS,
+            trials,
+            EXPERIMENT_SEED,
+            EXPERIMENT_PLANNER,
+            workers=EXPERIMENT_WORKERS,
+        )
     matrices = ""
     if not quick:
         if progress is not None:
@@ -170,7 +185,8 @@ def _experiment_section(rep: Reproduction) -> str:
     return (
         f"## When the dynamic check changes the outcome\n\n{e['robot']} {e['gait']} over tilted stones "
         "(`footholds experiment`): the reference generator's footholds (nominal), the geometric checks alone "
-        "(vfa) and the geometric checks with the convex dynamic check (vfa+convex). "
+        "(vfa) and the geometric checks with the convex dynamic check (vfa+convex), L̇ bounded at the crawl's 3° "
+        f"bound ({e['angular_bound_nm']:g} N m). "
         + "\n".join(lines)
         + "\n\n`experiment_summary.json` holds every trial.\n\n"
     )

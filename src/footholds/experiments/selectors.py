@@ -15,6 +15,7 @@ is that of a binomial test of the split.
 from __future__ import annotations
 
 import math
+import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -75,6 +76,7 @@ def run_experiment(
     seed: int = 0,
     planner: PlannerSettings | None = None,
     progress: Callable[[str, int, int, bool], None] | None = None,
+    workers: int = 1,
 ) -> dict:
     """The paired trials of every selector (module doc); the summary ``summary.json`` holds.
 
@@ -85,7 +87,9 @@ def run_experiment(
         trials: Trials per selector (seeds ``seed .. seed + trials - 1``).
         planner: The other planner settings (velocity, angular mode, ...), the same for every
             selector; its ``selector`` is replaced.
-        progress: Called after each trial with (selector, done, total, success).
+        progress: Called after each trial with (selector, done, total, success), in trial order.
+        workers: Processes that walk the trials (forked from this one; each trial is
+            independent and deterministic, so the outcomes are the same for any count).
     """
     choice(scenario, "scenario", TRIAL_SCENARIOS)
     if not selectors:
@@ -96,18 +100,18 @@ def run_experiment(
         raise ProblemError("selectors", f"each selector once, got {list(selectors)}")
     count = number(trials, "trials", low=1, high=10_000, integer=True)
     first = number(seed, "seed", low=0, high=2**31 - 1, integer=True)
+    processes = number(workers, "workers", low=1, high=64, integer=True)
     defaults = robot_defaults(robot)
     gait = defaults.gait("crawl") if gait is None else gait
     planner = planner or PlannerSettings()
     duration = course(robot, gait, draw(first, 1.0, robot, scenario), planner, scenario).duration_s
     setups = [draw(first + i, duration, robot, scenario) for i in range(count)]
-    runs: dict[str, list[dict]] = {}
-    for name in selectors:
-        runs[name] = []
-        for done, setup in enumerate(setups, start=1):
-            runs[name].append(run_trial(robot, gait, setup, replace(planner, selector=name), scenario))
-            if progress is not None:
-                progress(name, done, count, runs[name][-1]["success"])
+    work = [(robot, gait, setup, replace(planner, selector=name), scenario) for name in selectors for setup in setups]
+    runs: dict[str, list[dict]] = {name: [] for name in selectors}
+    for (_, _, _, settings, _), trial in zip(work, _walk(work, processes)):
+        runs[settings.selector].append(trial)
+        if progress is not None:
+            progress(settings.selector, len(runs[settings.selector]), count, trial["success"])
     summary = {
         "scenario": scenario,
         "gait": gait.name,
@@ -115,6 +119,7 @@ def run_experiment(
         "seed": first,
         "trials": count,
         "duration_s": duration,
+        **_angular(planner.for_robot(robot).for_gait(robot, gait)),
         "selectors": {name: _selector_summary(runs[name]) for name in selectors},
         "comparisons": [
             {"a": a, "b": b, **mcnemar_exact(*([t["success"] for t in runs[x]] for x in (a, b)))}
@@ -124,6 +129,35 @@ def run_experiment(
         "per_trial": {name: runs[name] for name in selectors},
     }
     return summary
+
+
+_WORK: list[tuple] = []
+"""The trials' arguments, inherited by forked workers (robots and terrains do not pickle)."""
+
+
+def _walk(work: list[tuple], workers: int):
+    """``run_trial(*args)`` for each of ``work``, in order, in ``workers`` forked processes."""
+    global _WORK
+    if workers <= 1 or len(work) <= 1:
+        yield from (run_trial(*args) for args in work)
+        return
+    _WORK = work
+    try:
+        with multiprocessing.get_context("fork").Pool(min(workers, len(work))) as pool:
+            yield from pool.imap(_walk_index, range(len(work)), chunksize=1)
+    finally:
+        _WORK = []
+
+
+def _walk_index(index: int) -> dict:
+    return run_trial(*_WORK[index])
+
+
+def _angular(planner: PlannerSettings) -> dict:
+    """The angular mode every selector's problems were posed in, and its bound [N m] (None
+    unless bounded)."""
+    bound = planner.angular_bound_nm if planner.angular == "bounded" else None
+    return {"angular": planner.angular, "angular_bound_nm": bound}
 
 
 def _selector_summary(trials: list[dict]) -> dict:
@@ -138,6 +172,8 @@ def _selector_summary(trials: list[dict]) -> dict:
         "leg_contact_s": float(sum(t["leg_contact_s"] for t in trials)),
         "unverified_steps": int(sum(t["unverified_steps"] for t in trials)),
         "fallback_steps": int(sum(t["fallback_steps"] for t in trials)),
+        "planning_steps": int(sum(t["planning_steps"] for t in trials)),
+        "moved_steps": int(sum(t["moved_steps"] for t in trials)),
         "failures": {str(t["setup"]["seed"]): failure_cause(t) for t in trials if not t["success"]},
     }
 
@@ -190,14 +226,16 @@ def selector_tables(summary: dict, figure: str) -> list[str]:
         "",
         f"![success rate per selector]({figure})",
         "",
-        "| selector | successes | success rate | falls | slips | leg contact [s] | unverified steps | failed seeds |",
-        "|---|---|---|---|---|---|---|---|",
+        "| selector | successes | success rate | falls | slips | leg contact [s] | unverified steps "
+        "| steps moved by the check | failed seeds |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, s in summary["selectors"].items():
         failed = ", ".join(str(x) for x in s["failed_seeds"]) or "—"
+        moved = f"{s['moved_steps']} of {s['planning_steps']}" if "moved_steps" in s else "—"
         lines.append(
             f"| {name} | {s['successes']}/{s['trials']} | {100 * s['success_rate']:.0f} % | {s['falls']} | "
-            f"{s['slips']} | {s['leg_contact_s']:.2f} | {s['unverified_steps']} | {failed} |"
+            f"{s['slips']} | {s['leg_contact_s']:.2f} | {s['unverified_steps']} | {moved} | {failed} |"
         )
     lines += ["", "Paired comparisons (McNemar's exact test):", ""]
     lines += ["| A | B | only A succeeded | only B succeeded | p-value |", "|---|---|---|---|---|"]

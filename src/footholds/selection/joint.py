@@ -79,7 +79,7 @@ def select_jointly(
     limit = number(max_combinations, "max_combinations", low=1, high=10_000, integer=True)
     spans = [affected_subhorizons(problem, leg, patch.nominal_w) for leg, patch in patches.items()]
     span = range(min(s.start for s in spans), max(s.stop for s in spans))
-    own = {leg: p.nominal_w if p.selected_w is None else p.selected_w for leg, p in patches.items()}
+    own = {leg: p.geometric_w if p.selected_w is None else p.selected_w for leg, p in patches.items()}
     single = len(patches) == 1
     if single or any(p.selected is None for p in patches.values()):
         patch = next(iter(patches.values()))

@@ -58,6 +58,13 @@ class FootholdPatch:
     def selected_w(self) -> np.ndarray | None:
         return None if self.selected is None else self.cells_w[self.selected]
 
+    @property
+    def geometric_w(self) -> np.ndarray:
+        """Where the geometric checks alone put the foot [m]: the safe cell nearest the nominal
+        foothold (whatever the dynamic check found there), the nominal foothold without one."""
+        index = _nearest_safe(self.cells_w, self.geometry.safe, self.nominal_w)
+        return self.nominal_w if index is None else self.cells_w[index]
+
     def friction_at(self, index: tuple[int, ...]) -> float | None:
         """The pyramid coefficient of cell ``index``: the friction layer's, None where the
         terrain has none (the problem's applies)."""

@@ -272,14 +272,15 @@ class TiltedStones:
     gap = pitch - stone, for k < ``stones_x``, and the stone rows are centred on y = (m + 1/2)
     ``pitch_m`` (HyQ's feet, y = +-0.32 m, stand 2.4 cm off the centre of a row with the
     defaults). Each stone's top is the plane through its centre at z = 0 tilted by
-    ``max_tilt_deg`` × u about a horizontal axis of random direction, u uniform in [0, 1) (an
+    ``min_tilt_deg`` + (``max_tilt_deg`` − ``min_tilt_deg``) u about a horizontal axis of random
+    direction, u uniform in [0, 1) (an
     integer hash of ``seed`` and the stone, as :class:`RoughBumps`): every tilt stays within
     the geometric checks' 30° slope limit, while the ground's friction coefficients (the map's
     friction layer) can be below the steepest tilts' tangent (28°: 0.53): each stone draws its
     own uniform in ``friction_range`` (another hash of the seed and the stone; default 0.3–0.5)
     and ``friction`` is the platforms' and the gaps' (``friction_range`` None: everywhere). No
-    geometric check can tell a slippery stone from a rough one. A 30 cm foothold patch holds
-    several stones of different tilts and coefficients.
+    geometric check can tell a slippery stone from a rough one. HyQ's 28 cm foothold patch
+    holds one stone and the near edges of its neighbours.
     """
 
     name: ClassVar[str] = "tilted_stones"
@@ -289,6 +290,7 @@ class TiltedStones:
     stones_x: int = 4
     start_x_m: float = 0.6
     max_tilt_deg: float = 28.0
+    min_tilt_deg: float = 0.0
     friction: float = 0.4
     seed: int = 0
     friction_range: tuple[float, float] | None = (0.3, 0.5)
@@ -297,6 +299,7 @@ class TiltedStones:
         _check_stone_grid(self)
         put = lambda name, value: object.__setattr__(self, name, value)
         put("max_tilt_deg", number(self.max_tilt_deg, "max_tilt_deg", low=0.0, high=60.0))
+        put("min_tilt_deg", number(self.min_tilt_deg, "min_tilt_deg", low=0.0, high=self.max_tilt_deg))
         put("friction", number(self.friction, "friction", low=0.0, low_open=True, high=10.0))
         put("seed", number(self.seed, "seed", low=0, high=2**32 - 1, integer=True))
         if self.friction_range is not None:
@@ -330,7 +333,8 @@ class TiltedStones:
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
         on_stone, i, j, dx, dy, in_field = self._stones(x, y)
-        tilt = np.radians(self.max_tilt_deg) * 0.5 * (_lattice_value(i, j, self.seed) + 1.0)
+        u = 0.5 * (_lattice_value(i, j, self.seed) + 1.0)
+        tilt = np.radians(self.min_tilt_deg + (self.max_tilt_deg - self.min_tilt_deg) * u)
         azimuth = np.pi * (_lattice_value(j, i, self.seed ^ 0x5A5A5A5A) + 1.0)
         top = np.tan(tilt) * (np.cos(azimuth) * dx + np.sin(azimuth) * dy)
         return np.where(on_stone, top, np.where(in_field, -self.gap_depth_m, 0.0))

@@ -16,6 +16,7 @@ from footholds.cli import main
         (["experiment", "--selectors", ","], "--selectors"),
         (["experiment", "--trials", "0"], "--trials"),
         (["experiment", "--seed", "-1"], "--seed"),
+        (["experiment", "--workers", "0"], "--workers"),
         (["experiment", "--angular", "bounded"], "--angular-bound"),
         (["experiment", "--velocity", "30"], "--velocity"),
     ],
@@ -37,9 +38,11 @@ def test_an_output_path_that_is_a_file_is_refused(tmp_path, capsys):
 def test_an_experiment_pairs_its_selectors_by_seed_and_writes_its_report(tmp_path, capsys):  # about 40 s
     out = tmp_path / "out"
     argv = ["experiment", "--gait", "trot", "--velocity", "0.2", "--selectors", "vfa,vfa+convex", "--trials", "1"]
+    argv += ["--workers", "2"]  # the two selectors' trials at once, back in order
     assert main([*argv, "--seed", "3", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "tilted_stones" and list(summary["selectors"]) == ["vfa", "vfa+convex"]
+    assert summary["angular"] == "bounded" and summary["angular_bound_nm"] > 0.0  # the trot's own 3-degree bound
     setups = [summary["per_trial"][name][0]["setup"] for name in ("vfa", "vfa+convex")]
     assert setups[0] == setups[1] and setups[0]["seed"] == 3  # paired: the same draw
     (comparison,) = summary["comparisons"]

@@ -89,3 +89,19 @@ def test_a_stones_trial_draws_its_friction_low_and_the_rest_as_on_the_stairs(rob
     assert course.terrain.height(course.goal_x_m, 0.3) == 0.0  # arriving: the base over the end platform
     assert course.duration_s % gait.period_s == pytest.approx(0.0, abs=1e-9)
     assert course.duration_s >= (course.goal_x_m - course.start_x_m) / 0.05
+
+
+def test_a_stones_trials_every_stone_is_tilted_at_least_its_least_tilt(robot):
+    from footholds.closed_loop.trials import STONES_MIN_TILT_DEG, stones_course
+
+    s = robot_defaults(robot).length_scale
+    gait = robot_defaults(robot).gait("crawl")
+    tilts = {}
+    for least in (STONES_MIN_TILT_DEG, 0.0):
+        course = stones_course(robot, gait, 0.05, seed=7, min_tilt_deg=least)
+        first = 0.6 * s + 0.04 * s + 0.08 * s  # the first column's centre: start, gap, half a stone
+        centres = [(first + k * 0.2 * s, (m + 0.5) * 0.2 * s) for k in range(4) for m in (-2, -1, 0, 1)]
+        normals = course.terrain.normal([x for x, _ in centres], [y for _, y in centres])
+        tilts[least] = [math.degrees(math.acos(n[2])) for n in normals]
+    assert min(tilts[STONES_MIN_TILT_DEG]) >= STONES_MIN_TILT_DEG - 0.5 and max(tilts[STONES_MIN_TILT_DEG]) <= 28.5
+    assert min(tilts[0.0]) < STONES_MIN_TILT_DEG  # from 0 degrees some are flatter

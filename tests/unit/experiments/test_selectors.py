@@ -52,13 +52,15 @@ def test_the_report_lists_every_selector_comparison_and_failure():
                 "unverified_steps": 1,
                 "failed_seeds": [101] if ok == 1 else [],
                 "failures": {"101": "fell"} if ok == 1 else {},
+                **moved,
             }
-            for name, ok in (("vfa", 1), ("vfa+convex", 2))
+            for name, ok, moved in (("vfa", 1, {}), ("vfa+convex", 2, {"moved_steps": 3, "planning_steps": 40}))
         },
         "comparisons": [{"a": "vfa", "b": "vfa+convex", "a_only": 0, "b_only": 1, "p_value": 1.0}],
     }
     text = report_markdown(summary)
     assert "| vfa | 1/2 | 50 % |" in text and "| vfa+convex | 2/2 | 100 % |" in text
+    assert "| 1 | 3 of 40 | — |" in text and "| 1 | — | 101 |" in text  # moved steps, where recorded
     assert "| vfa | vfa+convex | 0 | 1 | 1 |" in text
     assert "- vfa, seed 101: fell" in text
     tables = selector_tables(summary, "experiment_success.png")  # what footholds reproduce includes

@@ -102,3 +102,23 @@ def test_bad_arguments_are_named():
     with pytest.raises(ProblemError) as error:
         select_jointly(setup.problem, patches, max_combinations=0)
     assert error.value.field == "max_combinations"
+
+
+def test_a_leg_with_no_feasible_cell_keeps_the_geometric_checks_choice_not_its_nominal():
+    # LF's nominal cell (2, 2) is made unsafe and no cell feasible: the step stands, unverified,
+    # on the safe cell nearest the nominal, where the geometric checks alone would put it.
+    setup, patches = _patches()
+    patch = patches["LF"]
+    masks = {name: np.array(mask) for name, mask in patch.geometry.masks.items()}
+    masks["roughness"][2, 2] = False
+    safe = np.logical_and.reduce(list(masks.values()))
+    patches["LF"] = replace(patch, selected=None, geometry=replace(patch.geometry, masks=masks, safe=safe))
+    expected = patches["LF"].geometric_w
+    assert not np.array_equal(expected, patch.nominal_w)
+    assert np.linalg.norm(expected[:2] - patch.nominal_w[:2]) == pytest.approx(0.03)  # one cell away
+    joint = select_jointly(setup.problem, patches)
+    assert not joint.verified
+    np.testing.assert_array_equal(joint.footholds_w["LF"], expected)
+    masks["roughness"][:] = False
+    nothing_safe = replace(patch.geometry, masks=masks, safe=np.zeros_like(safe))
+    np.testing.assert_array_equal(replace(patch, geometry=nothing_safe).geometric_w, patch.nominal_w)

@@ -326,22 +326,38 @@ def stone_centres(stones):
     ]
 
 
+def stone_tilts_deg(stones):
+    """The tilt [deg] of each stone of :func:`stone_centres`, from its top's slope."""
+    tilts = []
+    for x, y in stone_centres(stones):
+        d = 0.3 * stones.stone_m
+        gx = (stones.height(x + d, y) - stones.height(x - d, y)) / (2 * d)
+        gy = (stones.height(x, y + d) - stones.height(x, y - d)) / (2 * d)
+        tilts.append(float(np.degrees(np.arctan(np.hypot(gx, gy)))))
+    return tilts
+
+
 def test_tilted_stones_tilt_within_the_slope_limit_on_ground_of_their_friction():
     stones = TiltedStones(seed=4, friction=0.35, friction_range=None)
     terrain = scenario("tilted_stones", seed=4, friction=0.35, friction_range=None)
     assert terrain.lowest_friction == 0.35 and np.all(terrain.friction([0.0, 1.5], [0.0, 0.3]) == 0.35)
-    tilts = []
     for x, y in stone_centres(stones):
         assert abs(stones.height(x, y)) < 1e-12  # the top's plane goes through the centre at z = 0
-        d = 0.3 * stones.stone_m
-        gx = (stones.height(x + d, y) - stones.height(x - d, y)) / (2 * d)
-        gy = (stones.height(x, y + d) - stones.height(x, y - d)) / (2 * d)
-        tilts.append(np.degrees(np.arctan(np.hypot(gx, gy))))
         assert stones.height(x + 0.5 * stones.pitch_m, y) == -stones.gap_depth_m  # the gap after it
+    tilts = stone_tilts_deg(stones)
     assert max(tilts) <= stones.max_tilt_deg + 1e-9 and max(tilts) > 0.5 * stones.max_tilt_deg
     assert len({round(t, 6) for t in tilts}) == len(tilts)  # each stone its own tilt
     assert TiltedStones(seed=5).height(1.0, 0.1) != stones.height(1.0, 0.1)  # another seed, other stones
     assert stones.height(0.0, 0.3) == 0.0 and stones.height(5.0, 0.3) == 0.0  # the platforms
+
+
+def test_a_least_tilt_keeps_every_stone_between_it_and_the_greatest():
+    steep = TiltedStones(seed=4, min_tilt_deg=15.0)
+    tilts = stone_tilts_deg(steep)
+    assert min(tilts) >= 15.0 - 1e-6 and max(tilts) <= steep.max_tilt_deg + 1e-6
+    assert min(stone_tilts_deg(TiltedStones(seed=4))) < 15.0  # without it, some stones are flatter
+    with pytest.raises(ProblemError, match="min_tilt_deg"):
+        TiltedStones(min_tilt_deg=30.0)  # above max_tilt_deg
 
 
 def test_tilted_stones_with_a_friction_range_give_each_stone_its_own_coefficient():

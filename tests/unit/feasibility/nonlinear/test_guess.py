@@ -4,8 +4,8 @@ hover guess, to the same optima; the convex start pays on trot cycles."""
 import pytest
 
 from footholds import ProblemError
-from footholds.feasibility.nonlinear import nlp, solve_nonlinear
 from footholds.feasibility.nonlinear import solve as nonlinear_solve
+from footholds.feasibility.nonlinear import solve_nonlinear
 from helpers import problem_family, step_problem, two_step_horizon
 
 
@@ -32,27 +32,19 @@ def test_the_start_option_decides_where_ipopt_starts(monkeypatch):
     assert seen == ["convex", "hover"]
 
 
-def test_warm_starting_from_the_convex_solution_reduces_iterations_on_trot_cycles(monkeypatch):
-    # With the same IPOPT settings (the convex start's barrier, from 1e-4) the hover guess
-    # takes far more iterations on a trot (it runs out of them on some); with its own barrier
-    # (from 1e-2) it converges too, but the convex start's optimum is never worse (a trot is
-    # nonconvex enough for several). On a crawl both starts reach the same optima.
+def test_both_starts_converge_on_trot_cycles_and_reach_the_same_optima_on_crawls():
+    # A trot is nonconvex enough for several optima: which start finds the better one, and in
+    # fewer iterations, depends on the solver build (on an AVX-512 machine the convex start's
+    # first trot ends 3.4 % above the hover's and takes 29 iterations over the three against the
+    # hover's 24 with the same barrier; on AVX2 machines it was the other way round), so neither
+    # is asserted. On a crawl both starts reach the same optima.
     from footholds.gait import crawl, trot
     from footholds.planning import plan_problem
     from footholds.robot import hyq
     from footholds.terrain import scenario
 
     trots = [plan_problem(hyq(), trot(), scenario("flat"), start_base_xy=(0.01 * i, 0.0)) for i in range(3)]
-    convex = [solve_nonlinear(p, start="convex") for p in trots]
-    hover = [solve_nonlinear(p, start="hover") for p in trots]
-    assert all(r.feasible for r in convex + hover)
-    assert all(c.cost <= h.cost * (1 + 1e-6) for c, h in zip(convex, hover))
-    with monkeypatch.context() as patch:
-        patch.setitem(nlp.COLD_MU_INIT, "hover", nlp.COLD_MU_INIT["convex"])
-        nlp.clear_structures()  # the hover solvers are built again with that barrier
-        same_settings = [solve_nonlinear(p, start="hover") for p in trots]
-    nlp.clear_structures()
-    assert sum(r.iterations for r in convex) < sum(r.iterations for r in same_settings)
+    assert all(solve_nonlinear(p, start=start).feasible for p in trots for start in ("convex", "hover"))
     for p in [plan_problem(hyq(), crawl(), scenario("stairs"), start_base_xy=(0.31 + 0.01 * i, 0.0)) for i in range(2)]:
         assert solve_nonlinear(p, start="convex").cost == pytest.approx(
             solve_nonlinear(p, start="hover").cost, rel=1e-5
