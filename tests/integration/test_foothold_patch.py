@@ -77,7 +77,7 @@ def test_patch_json_and_figure_are_written(tmp_path, capsys):
     normals = np.array(data["normals"])  # each cell's terrain normal: unit, up on the treads
     np.testing.assert_allclose(np.linalg.norm(normals, axis=-1), 1.0)
     assert np.allclose(normals[np.array(data["safe"])], [0.0, 0.0, 1.0])
-    assert set(data["masks"]) == {"roughness", "kinematics", "leg_collision", "swing_collision"}
+    assert set(data["masks"]) == {"known", "roughness", "kinematics", "leg_collision", "swing_collision"}
     safe = np.array(data["safe"])
     assert np.array_equal(safe, np.logical_and.reduce([np.array(m) for m in data["masks"].values()]))
     for i, row in enumerate(data["cost"]):

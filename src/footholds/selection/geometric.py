@@ -45,8 +45,10 @@ from ..terrain import Terrain, path_terrain_max_m
 from ..validation import MAX_ABS_COORDINATE_M, array, number
 from .grid import PatchGrid
 
-CRITERIA = ("roughness", "kinematics", "leg_collision", "swing_collision")
-"""The geometric criteria, in the order of :attr:`GeometricMaps.masks`."""
+CRITERIA = ("known", "roughness", "kinematics", "leg_collision", "swing_collision")
+"""The geometric criteria, in the order of :attr:`GeometricMaps.masks`. ``known``: the ground
+under the cell's footprint (``footprint_radius_m``) was measured (``Terrain.known_within``; a
+map's unknown cells are NaN), so a foot never lands where the map has a hole."""
 
 
 @dataclass(frozen=True)
@@ -224,7 +226,7 @@ def evaluate_geometry(
     base_positions_w: npt.ArrayLike | None = None,
     base_roll: float | npt.ArrayLike = 0.0,
 ) -> GeometricMaps:
-    """Label every cell of ``grid`` with the four geometric criteria for ``leg`` landing there.
+    """Label every cell of ``grid`` with the geometric criteria (:data:`CRITERIA`) for ``leg`` landing there.
 
     Args:
         robot: The robot (legs, foot radius, standing base height).
@@ -318,6 +320,7 @@ def evaluate_geometry(
             .all(axis=1)
         )
     masks = {
+        "known": terrain.known_within(flat[:, 0], flat[:, 1], settings.footprint_radius_m),
         "roughness": _roughness_ok(terrain, flat, settings),
         "kinematics": reachable.reshape(-1, samples).all(axis=1),
         "leg_collision": shin.reshape(-1, samples).all(axis=1),

@@ -31,6 +31,11 @@ from .dynamic import (
 )
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
 
+CRITERION_REASONS = {"known": "unknown"}
+"""The reason a cell failing a geometric criterion is given, where it is not the criterion's name."""
+INFEASIBLE_REASON = "infeasible"
+"""The reason of a safe cell the dynamic check found infeasible."""
+
 StanceBase = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 """The planned base along a stance: gait times [s], shape (K,), to base-origin positions, world
 frame [m], (K, 3), and ZYX angles (roll, pitch, yaw) [rad], (K, 3)."""
@@ -65,6 +70,22 @@ class FootholdPatch:
         index = _nearest_safe(self.cells_w, self.geometry.safe, self.nominal_w)
         return self.nominal_w if index is None else self.cells_w[index]
 
+    @property
+    def reasons(self) -> list:
+        """Why each cell is not a foothold, nested lists over the cell grid: the geometric
+        criteria it fails (:data:`~footholds.selection.geometric.CRITERIA`; a cell over unknown
+        ground "unknown"), then "infeasible" if the dynamic check refused it; empty for a cell
+        that is safe and feasible or was not checked dynamically."""
+        masks, dynamics = self.geometry.masks, self.dynamics
+        refused = dynamics.evaluated & ~dynamics.feasible
+
+        def cell(index) -> list[str]:
+            failed = [CRITERION_REASONS.get(name, name) for name, mask in masks.items() if not mask[index]]
+            return failed + ([INFEASIBLE_REASON] if refused[index] else [])
+
+        rows, columns = self.geometry.grid.shape
+        return [[cell((i, j)) for j in range(columns)] for i in range(rows)]
+
     def friction_at(self, index: tuple[int, ...]) -> float | None:
         """The pyramid coefficient of cell ``index``: the friction layer's, None where the
         terrain has none (the problem's applies)."""
@@ -86,6 +107,7 @@ class FootholdPatch:
             "frictions": _frictions_json(self.frictions),
             "masks": {name: grid(mask) for name, mask in self.geometry.masks.items()},
             "safe": grid(self.geometry.safe),
+            "reasons": self.reasons,
             "evaluated": grid(self.dynamics.evaluated),
             "feasible": grid(self.dynamics.feasible),
             "cost": cost,

@@ -68,6 +68,12 @@ class Terrain(ABC):
         (a terrain with a friction layer overrides it)."""
         return None
 
+    def known_within(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """Bool: the ground within ``radius_m`` [m] of ``(x, y)`` (per axis) was measured; True
+        everywhere by default (a map with unknown cells overrides it)."""
+        x, _ = grid(x, y)
+        return np.ones(x.shape, dtype=bool)
+
     def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
         """An upper bound [m] of the ground height within ``radius_m`` [m] horizontally of
         ``(x, y)``; ``inf`` where none is known (the default). Collision checks use it to skip

@@ -6,6 +6,12 @@ A :class:`HeightMap` is a regular grid of ground heights. Cell ``[i, j]`` (row `
 ``x in [x0, x0 + (nx - 1) * resolution_m]`` (likewise y), the hull of its cell centres;
 a query outside that is a :class:`~footholds.errors.ProblemError`, never an extrapolation.
 
+Cells may be unknown (NaN), as in a map from a sensor. Every query answers from
+:attr:`HeightMap.filled_heights_m`, where each unknown cell has the height of the nearest known
+one, so no NaN spreads into heights, normals, roughness or edges (filling by the nearest cell adds
+no jump at a hole's border); :meth:`HeightMap.known_within` tells where the answer was measured,
+and the geometric checks mark a cell whose footprint touches an unknown cell unsafe ("unknown").
+
 Queries are vectorized like numpy (``x`` and ``y`` broadcast):
 
 * ``height``: bilinear; exact at cell centres, linear along a row or column between them;
@@ -51,7 +57,8 @@ class HeightMap(Terrain):
 
     Attributes:
         heights_m: Ground height [m] of every cell, shape (ny, nx), both >= 2; row = y, column
-            = x. Stored as a read-only float copy; must be finite.
+            = x; NaN where unknown (at least one cell known, no infinities). Stored as a
+            read-only float copy.
         resolution_m: Cell size [m] along x and y, > 0.
         origin_xy_m: World (x, y) [m] of the centre of cell [0, 0].
         name: Terrain name (used in problem names).
@@ -197,11 +204,31 @@ class HeightMap(Terrain):
         return (x0, x0 + (nx - 1) * self.resolution_m), (y0, y0 + (ny - 1) * self.resolution_m)
 
     @cached_property
+    def known_cells(self) -> np.ndarray:
+        """Bool (ny, nx): the cells whose height is known (not NaN), read-only."""
+        known = ~np.isnan(self.heights_m)
+        known.setflags(write=False)
+        return known
+
+    @cached_property
+    def filled_heights_m(self) -> np.ndarray:
+        """The heights with every unknown cell given the height of the nearest known cell
+        (ties: the first in scipy's distance transform), read-only: what every query, and the
+        simulator's height field, uses. The heights themselves without unknown cells."""
+        if self.known_cells.all():
+            return self.heights_m
+        nearest = ndimage.distance_transform_edt(~self.known_cells, return_distances=False, return_indices=True)
+        filled = self.heights_m[tuple(nearest)]
+        filled.setflags(write=False)
+        return filled
+
+    @cached_property
     def edge_cells(self) -> np.ndarray:
-        """Bool (ny, nx): cells with a jump > ``edge_threshold_m`` to a 4-neighbour (read-only)."""
+        """Bool (ny, nx): cells with a jump > ``edge_threshold_m`` to a 4-neighbour (read-only;
+        over :attr:`filled_heights_m`)."""
         edges = np.zeros(self.shape, dtype=bool)
-        jump_x = np.abs(np.diff(self.heights_m, axis=1)) > self.edge_threshold_m
-        jump_y = np.abs(np.diff(self.heights_m, axis=0)) > self.edge_threshold_m
+        jump_x = np.abs(np.diff(self.filled_heights_m, axis=1)) > self.edge_threshold_m
+        jump_y = np.abs(np.diff(self.filled_heights_m, axis=0)) > self.edge_threshold_m
         edges[:, :-1] |= jump_x
         edges[:, 1:] |= jump_x
         edges[:-1, :] |= jump_y
@@ -212,7 +239,26 @@ class HeightMap(Terrain):
     # ---- point queries ------------------------------------------------------------------
 
     def height(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
-        return _bilinear(self.heights_m, *self._cells(x, y))
+        """Bilinear height [m] over :attr:`filled_heights_m` (finite also over unknown cells)."""
+        return _bilinear(self.filled_heights_m, *self._cells(x, y))
+
+    def known_within(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
+        """Bool: every cell the bilinear surface uses over the square of half-width ``radius_m``
+        [m] around ``(x, y)`` is known (the square is cut at the map's border)."""
+        u, v = self._cells(x, y)
+        r = number(radius_m, "radius_m", low=0.0, high=1000.0) / self.resolution_m
+        if self.known_cells.all():
+            return np.ones(u.shape, dtype=bool)
+        ny, nx = self.shape
+        lo_j, hi_j = (
+            np.clip(f(w), 0, nx - 1).astype(int) for f, w in ((np.floor, u - r + 1e-9), (np.ceil, u + r - 1e-9))
+        )
+        lo_i, hi_i = (
+            np.clip(f(w), 0, ny - 1).astype(int) for f, w in ((np.floor, v - r + 1e-9), (np.ceil, v + r - 1e-9))
+        )
+        s = self._unknown_sums  # s[i, j] = unknown cells in rows < i, columns < j
+        count = s[hi_i + 1, hi_j + 1] - s[lo_i, hi_j + 1] - s[hi_i + 1, lo_j] + s[lo_i, lo_j]
+        return count == 0
 
     def normal(self, x: npt.ArrayLike, y: npt.ArrayLike) -> np.ndarray:
         dz_dx, dz_dy = self._gradient(x, y)
@@ -278,7 +324,7 @@ class HeightMap(Terrain):
         (ci, cj), k, (rows, cols) = self._windows(x, y, radius_m)
         if ci.size == 0:
             return np.zeros(ci.shape)
-        h = self.heights_m[rows, cols]
+        h = self.filled_heights_m[rows, cols]
         h = h - _plane(h, self.resolution_m)  # detrend: same residuals, less cancellation below
         d = self.resolution_m * np.arange(-k, k + 1.0)
         one = np.ones(2 * k + 1)
@@ -307,7 +353,7 @@ class HeightMap(Terrain):
         (ci, cj), k, (rows, cols) = self._windows(x, y, radius_m)
         if ci.size == 0:
             return np.zeros(ci.shape)
-        h = self.heights_m[rows, cols]
+        h = self.filled_heights_m[rows, cols]
         # "nearest" repeats border cells, which are in every window they reach: max/min unchanged.
         size = 2 * k + 1
         spread = ndimage.maximum_filter(h, size, mode="nearest") - ndimage.minimum_filter(h, size, mode="nearest")
@@ -335,7 +381,7 @@ class HeightMap(Terrain):
     def _gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """(dz/dx, dz/dy) of the bilinear surface: one-cell differences blended across the cell."""
         u, v = self._cells(x, y)
-        (j, fu), (i, fv), h = _split(u, self.shape[1]), _split(v, self.shape[0]), self.heights_m
+        (j, fu), (i, fv), h = _split(u, self.shape[1]), _split(v, self.shape[0]), self.filled_heights_m
         dz_dx = (1 - fv) * (h[i, j + 1] - h[i, j]) + fv * (h[i + 1, j + 1] - h[i + 1, j])
         dz_dy = (1 - fu) * (h[i + 1, j] - h[i, j]) + fu * (h[i + 1, j + 1] - h[i, j + 1])
         return dz_dx / self.resolution_m, dz_dy / self.resolution_m
@@ -363,12 +409,19 @@ class HeightMap(Terrain):
         """The heights' maximum over the (2k + 1)² cells around each cell (cached per k)."""
         cache = self._max_filters
         if k not in cache:
-            cache[k] = ndimage.maximum_filter(self.heights_m, 2 * k + 1, mode="nearest")
+            cache[k] = ndimage.maximum_filter(self.filled_heights_m, 2 * k + 1, mode="nearest")
         return cache[k]
 
     @cached_property
     def _max_filters(self) -> dict[int, np.ndarray]:
         return {}
+
+    @cached_property
+    def _unknown_sums(self) -> np.ndarray:
+        """The summed-area table of the unknown cells, shape (ny + 1, nx + 1)."""
+        sums = np.zeros((self.shape[0] + 1, self.shape[1] + 1), dtype=np.int64)
+        sums[1:, 1:] = np.cumsum(np.cumsum(~self.known_cells, axis=0), axis=1)
+        return sums
 
     @cached_property
     def _edge_distance_grid_m(self) -> np.ndarray | None:
@@ -387,17 +440,19 @@ class HeightMap(Terrain):
             other.origin_xy_m,
             other.name,
             other.edge_threshold_m,
-        ) and np.array_equal(self.heights_m, other.heights_m)
+        ) and np.array_equal(self.heights_m, other.heights_m, equal_nan=True)
 
     def __hash__(self) -> int:
         return hash((self.heights_m.shape, self.heights_m.tobytes(), self.resolution_m, self.origin_xy_m, self.name))
 
     def __repr__(self) -> str:
         (x_lo, x_hi), (y_lo, y_hi) = self.bounds
+        missing = int(np.sum(~self.known_cells))
+        unknown = f", {missing} unknown cells" if missing else ""
         return (
             f"HeightMap(name={self.name!r}, shape={self.shape}, resolution_m={self.resolution_m:g}, "
             f"x in [{x_lo:g}, {x_hi:g}], y in [{y_lo:g}, {y_hi:g}], "
-            f"z in [{self.heights_m.min():g}, {self.heights_m.max():g}])"
+            f"z in [{np.nanmin(self.heights_m):g}, {np.nanmax(self.heights_m):g}]{unknown})"
         )
 
 
@@ -423,16 +478,18 @@ def _heights(value) -> np.ndarray:
         raise ProblemError("heights_m", f"must be a 2-D array (ny, nx) with ny, nx >= 2, got shape {heights.shape}")
     if heights.size > MAX_CELLS:
         raise ProblemError("heights_m", f"has {heights.size} cells, more than {MAX_CELLS}")
-    bad = ~np.isfinite(heights)
+    bad = np.isinf(heights)
     if np.any(bad):
         row, column = np.argwhere(bad)[0]
         count = int(bad.sum())
         raise ProblemError(
             "heights_m",
-            f"must be finite: {count} cell{'s are' if count > 1 else ' is'} not, "
+            f"must be finite or NaN (unknown): {count} cell{'s are' if count > 1 else ' is'} infinite, "
             f"the first is [{row}, {column}] = {float(heights[row, column])}",
         )
-    if np.max(np.abs(heights)) > MAX_ABS_COORDINATE_M:
+    if np.all(np.isnan(heights)):
+        raise ProblemError("heights_m", "has no known cell: every height is NaN (unknown)")
+    if np.nanmax(np.abs(heights)) > MAX_ABS_COORDINATE_M:
         raise ProblemError("heights_m", f"values must be within +-{MAX_ABS_COORDINATE_M:g} m")
     heights.setflags(write=False)
     return heights

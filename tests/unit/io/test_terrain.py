@@ -139,7 +139,7 @@ def test_heightmap_files_are_found_relative_to_the_description(tmp_path):
 def maps(tmp_path):
     np.save(tmp_path / "good.npy", np.zeros((3, 4)))
     np.save(tmp_path / "line.npy", np.zeros(5))
-    np.save(tmp_path / "holes.npy", np.array([[0.0, np.nan], [0.0, 0.0]]))
+    np.save(tmp_path / "holes.npy", np.array([[0.0, np.inf], [0.0, 0.0]]))  # NaN (unknown) is allowed, inf not
     Image.fromarray(np.zeros((3, 3, 3), dtype=np.uint8)).save(tmp_path / "color.png")
     Image.fromarray(np.zeros((3, 3), dtype=np.uint8)).save(tmp_path / "gray.png")
     write(tmp_path / "broken.npy", "not numpy")

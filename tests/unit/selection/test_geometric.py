@@ -351,7 +351,7 @@ def test_a_right_leg_on_the_mirrored_terrain_gets_the_left_legs_masks_mirrored(l
         np.testing.assert_array_equal(right_maps.masks[name], left_maps.masks[name][:, ::-1], err_msg=name)
     mixed = [name for name, mask in left_maps.masks.items() if mask.any() and not mask.all()]
     assert {"roughness", "kinematics"} <= set(mixed)  # not a trivial map
-    assert left != "LF" or mixed == list(CRITERIA)
+    assert left != "LF" or mixed == [name for name in CRITERIA if name != "known"]  # an analytic terrain: all known
 
 
 def test_the_closest_safe_cell_is_safe_and_no_safe_cell_is_closer():

@@ -243,7 +243,8 @@ def test_heightmaps_are_frozen_read_only_copies_and_compare_by_value():
     [
         (dict(heights_m=np.zeros(5)), "heights_m"),
         (dict(heights_m=np.zeros((1, 5))), "heights_m"),
-        (dict(heights_m=np.array([[0.0, np.nan], [0.0, 0.0]])), "heights_m"),
+        (dict(heights_m=np.array([[0.0, np.inf], [0.0, 0.0]])), "heights_m"),
+        (dict(heights_m=np.full((2, 2), np.nan)), "heights_m"),  # no known cell
         (dict(heights_m="ab"), "heights_m"),
         (dict(resolution_m=0.0), "resolution_m"),
         (dict(resolution_m=-0.02), "resolution_m"),
@@ -304,3 +305,25 @@ def test_a_friction_layer_is_one_value_or_one_per_cell_and_moves_with_the_map():
     for bad in (0.0, -1.0, np.zeros((3, 4)), np.ones((2, 2))):
         with pytest.raises(ProblemError, match="friction_layer"):
             HeightMap(heights, 0.1, friction_layer=bad)
+
+
+def test_unknown_cells_are_filled_from_the_nearest_known_and_reported_where_queried():
+    heights = np.zeros((12, 14))
+    heights[:, 8:] = 0.10  # a 10 cm step at x = 0.15 m (between columns 7 and 8)
+    heights[4:7, 3:6] = np.nan  # a hole on the low side
+    m = HeightMap(heights, 0.02)
+    assert np.array_equal(m.known_cells, ~np.isnan(heights)) and not m.known_cells.flags.writeable
+    assert np.all(np.isfinite(m.filled_heights_m)) and np.array_equal(m.filled_heights_m[4:7, 3:6], np.zeros((3, 3)))
+    x, y = np.meshgrid(np.linspace(0.0, 0.26, 27), np.linspace(0.0, 0.22, 23))
+    for query in (m.height(x, y), m.normal(x, y), m.slope_rad(x, y), m.edge_distance(x, y)):
+        assert np.all(np.isfinite(query))  # no NaN spreads
+    assert np.all(np.isfinite(m.roughness_m(x, y, 0.02))) and np.all(np.isfinite(m.height_range_m(x, y, 0.02)))
+    assert m.roughness_m(0.08, 0.10, 0.02) == pytest.approx(0.0)  # the filled hole is as flat as around it
+    assert not m.edge_cells[4:7, 2:7].any()  # filling adds no edge at the hole's border; the step's remain
+    assert m.edge_cells[:, 7].all() and m.edge_cells[:, 8].all()
+    centre_of_hole, beside, far = (0.08, 0.10), (0.02, 0.10), (0.02, 0.20)
+    known = m.known_within(*np.transpose([centre_of_hole, beside, far]), 0.03)
+    assert known.tolist() == [False, False, True]  # 0.02 + 0.03 reaches column 3 (x = 0.06 m)
+    assert m.known_within(0.02, 0.10, 0.01).item()  # a smaller footprint stays clear of it
+    assert HeightMap(np.zeros((3, 3)), 0.02).known_within(0.02, 0.02, 1.0).item()  # nothing unknown
+    assert "9 unknown cells" in repr(m) and m == HeightMap(heights, 0.02)  # NaN equals NaN here

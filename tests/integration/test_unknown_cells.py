@@ -1,0 +1,46 @@
+"""A map with a hole of unknown cells (NaN) where the foot should land: the cells over it are
+unsafe for the reason "unknown", and the patch chooses a known, safe, feasible cell."""
+
+import json
+
+import numpy as np
+import pytest
+
+from footholds.cli import main
+from footholds.io.terrain import save_terrain
+from footholds.terrain import HeightMap
+
+RESOLUTION_M = 0.02
+X_M, Y_M = np.meshgrid(np.arange(-1.0, 3.0 + 1e-9, RESOLUTION_M), np.arange(-1.0, 1.0 + 1e-9, RESOLUTION_M))
+
+
+def patch_of(folder, name: str, heights: np.ndarray) -> dict:
+    """``footholds patch --terrain`` (RF) on the map of ``heights`` saved as ``name``.npz."""
+    path = folder / f"{name}.npz"
+    save_terrain(path, HeightMap(heights, RESOLUTION_M, (X_M[0, 0], Y_M[0, 0]), name))
+    assert main(["patch", "--terrain", str(path), "--leg", "RF", "--out", str(folder / name)]) == 0
+    return json.loads((folder / name / "patch.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def nominal_on_flat_ground(tmp_path_factory) -> np.ndarray:
+    return np.array(patch_of(tmp_path_factory.mktemp("flat"), "flat", np.zeros(X_M.shape))["nominal"])
+
+
+def test_a_hole_of_unknown_cells_at_the_nominal_foothold_is_avoided(tmp_path, nominal_on_flat_ground):
+    nominal = nominal_on_flat_ground
+    heights = np.zeros(X_M.shape)
+    heights[(np.abs(X_M - nominal[0]) <= 0.05) & (np.abs(Y_M - nominal[1]) <= 0.05)] = np.nan
+    block = (np.abs(X_M - (nominal[0] + 0.11)) <= 0.04) & (np.abs(Y_M - nominal[1]) <= 0.10)
+    heights[block] = 0.10
+    patch = patch_of(tmp_path, "hole", heights)
+    cells = np.array(patch["cells"])
+    over_hole = (np.abs(cells[..., 0] - nominal[0]) <= 0.05) & (np.abs(cells[..., 1] - nominal[1]) <= 0.05)
+    known, safe = np.array(patch["masks"]["known"]), np.array(patch["safe"])
+    assert over_hole.any() and not known[over_hole].any() and not safe[over_hole].any()
+    assert all("unknown" in patch["reasons"][i][j] for i, j in np.argwhere(over_hole))
+    assert np.isfinite(cells).all()  # heights from the nearest known cells: no NaN in the output
+    i, j = patch["selected"]["index"]
+    assert known[i, j] and safe[i, j] and patch["feasible"][i][j] and patch["selected"]["verified"]
+    assert patch["reasons"][i][j] == [] and not over_hole[i, j]
+    assert abs(patch["selected"]["position"][2]) < 1e-9  # on the known ground, not on the block
