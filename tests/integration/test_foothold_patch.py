@@ -37,6 +37,18 @@ def test_on_the_stairs_some_geometrically_safe_cells_are_dynamically_infeasible(
     assert not (feasible & ~stairs_zero.dynamics.evaluated).any()
 
 
+def test_every_cell_gives_the_reasons_it_is_not_a_foothold(stairs_zero):
+    geometry, dynamics, reasons = stairs_zero.geometry, stairs_zero.dynamics, stairs_zero.reasons
+    assert (len(reasons), len(reasons[0])) == geometry.grid.shape
+    for index in np.ndindex(*geometry.grid.shape):
+        failed = [name for name, mask in geometry.masks.items() if not mask[index]]
+        assert reasons[index[0]][index[1]][: len(failed)] == failed  # every criterion is known here
+        refused = bool(dynamics.evaluated[index] and not dynamics.feasible[index])
+        assert ("infeasible" in reasons[index[0]][index[1]]) == refused
+        assert (reasons[index[0]][index[1]] == []) == bool(geometry.safe[index] and not refused)
+    assert any("infeasible" in cell for row in reasons for cell in row)  # L-dot = 0 refuses some
+
+
 def test_the_selected_foothold_is_safe_and_feasible(stairs_zero):
     chosen = stairs_zero.selected
     assert chosen is not None

@@ -1,5 +1,5 @@
 """The ``footholds`` command line: ``check``, ``plan``, ``patch``, ``sweep``, ``bench``, ``simulate``,
-``reproduce``, ``experiment`` and ``example``, one module per group of subcommands.
+``reproduce``, ``experiment``, ``explain`` and ``example``, one module per group of subcommands.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
 the field and what is allowed), 1 an internal error; ``sweep --strict`` exits 3 when items of
@@ -17,6 +17,7 @@ from ..errors import FootholdsError, ProblemError, SolverNotFound
 from .bench import add_bench, run_bench
 from .common import EXIT_INTERNAL, EXIT_OK, EXIT_USAGE, SCENARIO_NAMES
 from .experiment import add_experiment, run_experiment_command
+from .explain import add_explain, run_explain
 from .patch import add_patch, run_patch
 from .problems import add_check, add_example, add_plan, run_check, run_example, run_plan
 from .simulate import add_reproduce, add_simulate, run_reproduce, run_simulate
@@ -33,6 +34,7 @@ _COMMANDS = {
     "simulate": (add_simulate, run_simulate),
     "reproduce": (add_reproduce, run_reproduce),
     "experiment": (add_experiment, run_experiment_command),
+    "explain": (add_explain, run_explain),
     "example": (add_example, run_example),
 }
 """Each subcommand: the function adding its parser, the one running it."""

@@ -36,6 +36,13 @@ CRITERION_REASONS = {"known": "unknown"}
 INFEASIBLE_REASON = "infeasible"
 """The reason of a safe cell the dynamic check found infeasible."""
 
+
+def cell_reasons(failed_criteria, refused: bool) -> list[str]:
+    """Why a cell is not a foothold: the geometric criteria it fails, by their reasons
+    (:data:`CRITERION_REASONS`), then :data:`INFEASIBLE_REASON` if the dynamic check refused it."""
+    return [CRITERION_REASONS.get(name, name) for name in failed_criteria] + ([INFEASIBLE_REASON] if refused else [])
+
+
 StanceBase = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 """The planned base along a stance: gait times [s], shape (K,), to base-origin positions, world
 frame [m], (K, 3), and ZYX angles (roll, pitch, yaw) [rad], (K, 3)."""
@@ -80,8 +87,7 @@ class FootholdPatch:
         refused = dynamics.evaluated & ~dynamics.feasible
 
         def cell(index) -> list[str]:
-            failed = [CRITERION_REASONS.get(name, name) for name, mask in masks.items() if not mask[index]]
-            return failed + ([INFEASIBLE_REASON] if refused[index] else [])
+            return cell_reasons([name for name, mask in masks.items() if not mask[index]], bool(refused[index]))
 
         rows, columns = self.geometry.grid.shape
         return [[cell((i, j)) for j in range(columns)] for i in range(rows)]
