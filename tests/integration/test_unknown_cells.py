@@ -44,3 +44,18 @@ def test_a_hole_of_unknown_cells_at_the_nominal_foothold_is_avoided(tmp_path, no
     assert known[i, j] and safe[i, j] and patch["feasible"][i][j] and patch["selected"]["verified"]
     assert patch["reasons"][i][j] == [] and not over_hole[i, j]
     assert abs(patch["selected"]["position"][2]) < 1e-9  # on the known ground, not on the block
+
+
+def test_simulate_walks_a_map_with_unknown_cells_on_their_nearest_known_heights(tmp_path, capsys):
+    heights = np.zeros(X_M.shape)
+    heights[(np.abs(X_M - 0.6) <= 0.1) & (np.abs(Y_M) <= 0.5)] = np.nan  # a band the front feet walk into
+    path = tmp_path / "band.npz"
+    save_terrain(path, HeightMap(heights, RESOLUTION_M, (X_M[0, 0], Y_M[0, 0]), "band"))
+    out = tmp_path / "run"
+    assert main(["simulate", "--terrain", str(path), "--gait", "trot", "--duration", "1.5", "--out", str(out)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["settings"]["terrain_file"] == str(path) and metrics["settings"]["scenario"] is None
+    assert metrics["success"] and metrics["settings"]["start_x_m"] == 0.0
+    assert "band.npz: success" in capsys.readouterr().out
+    argv = ["simulate", "--terrain", str(path), "--trials", "2", "--randomize", "--out", str(tmp_path / "t")]
+    assert main(argv) == 2 and "--terrain" in capsys.readouterr().err and not (tmp_path / "t").exists()

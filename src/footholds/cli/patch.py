@@ -137,6 +137,7 @@ def run_patch(args) -> int:
         result.nominal_w,
         result.selected_w,
         title,
+        unknown=~result.geometry.masks["known"],
     )
     write_json_atomic(out / "patch.json", data)
     safe, feasible = result.geometry.safe, result.dynamics.feasible

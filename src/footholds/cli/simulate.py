@@ -39,7 +39,7 @@ FLAT_CRAWL_CYCLES = 2
 """Off the stairs a run lasts this many of the robot's crawl periods by default (HyQ 8 s)."""
 
 
-def default_duration_s(robot, gait, scenario: str, speed_m_s: float) -> float:
+def default_duration_s(robot, gait, scenario: str | None, speed_m_s: float) -> float:
     """The simulated time [s] of a run: on the stairs the crawl's :data:`CROSS_CYCLES` periods
     at the crawl speed (enough to cross them, HyQ 44 s), scaled to ``speed_m_s`` [m/s] and
     rounded up to whole periods of ``gait``; elsewhere :data:`FLAT_CRAWL_CYCLES` crawl periods
@@ -96,6 +96,15 @@ def add_simulate(sub) -> None:
         choices=SCENARIO_NAMES,
         help="terrain (default: stairs, the paper's scaled to the robot: for HyQ two 8 cm steps up and down, "
         "first riser at x = 0.8 m)",
+    )
+    parser.add_argument(
+        "--terrain",
+        metavar="FILE",
+        help="a terrain file instead of --scenario (as for patch: a description, a saved .npz, a GeoTIFF, a ROS 2 "
+        "bag of grid_map messages; unknown cells take the nearest known height in MuJoCo)",
+    )
+    parser.add_argument(
+        "--start-x", type=float, metavar="X", help="base x at the start [m] (default: 0, or the stairs' start on them)"
     )
     add_stairs_options(parser)
     parser.add_argument(
@@ -233,18 +242,23 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.video:
         _video_writer()  # fails now, not after the run, if the encoder is missing
     if args.trials is not None or args.randomize:
+        if args.terrain or args.start_x is not None:
+            raise ProblemError(
+                "--terrain" if args.terrain else "--start-x", "randomized trials walk their own courses (--scenario)"
+            )
         return _run_trials(args, out)
     robot = robot_model(args)
     gait = robot_defaults(robot).gait(args.gait)
     ground = terrain(args, robot)
     planner = _planner(args, robot, gait)
     speed = planner.top_speed_m_s
-    duration = default_duration_s(robot, gait, args.scenario, speed) if args.duration is None else args.duration
-    start_x = start_x_m(args, robot)
+    scenario = None if args.terrain else args.scenario  # a terrain file is none of the scenarios
+    duration = default_duration_s(robot, gait, scenario, speed) if args.duration is None else args.duration
+    start_x = 0.0 if scenario is None and args.start_x is None else start_x_m(args, robot)
     loop = LoopSettings(duration_s=duration, start_xy_w=(start_x, 0.0))
     frames = [] if args.video else None
     result = run_closed_loop(robot, gait, ground, planner, loop, progress=_progress, frames=frames)
-    goal = stairs_goal_x_m(ground, robot=robot) if args.scenario == "stairs" else None
+    goal = stairs_goal_x_m(ground, robot=robot) if scenario == "stairs" else None
     figures = metrics(result, goal_x_m=goal, duration_s=duration)
     figures["settings"] = {
         **robot_fields(args, robot),
@@ -262,7 +276,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     }
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "metrics.json", figures)
-    plot_tracking(result.log, out / "tracking.png", f"{args.scenario}, {args.formulation}, {planner.angular}")
+    where = args.terrain or args.scenario
+    plot_tracking(result.log, out / "tracking.png", f"{where}, {args.formulation}, {planner.angular}")
 
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **result.log)
@@ -271,9 +286,9 @@ def run_simulate(args: argparse.Namespace) -> int:
     if frames is not None:
         _write_video(out / "video.mp4", frames)
         written.append("video.mp4")
-    verdict = ("crossed" if args.scenario == "stairs" else "success") if figures["success"] else "FAILED"
+    verdict = ("crossed" if scenario == "stairs" else "success") if figures["success"] else "FAILED"
     print(
-        f"{args.scenario}: {verdict} — {figures['distance_m']:.2f} m in {figures['duration_s']:.1f} s, CoM tracking "
+        f"{where}: {verdict} — {figures['distance_m']:.2f} m in {figures['duration_s']:.1f} s, CoM tracking "
         f"RMS {100 * figures['com_tracking_rms_m']:.2f} cm, pitch RMS {figures['pitch_tracking_rms_rad']:.4f} rad, "
         f"planner {1e3 * figures['planner_time_per_step_s']['median']:.0f} ms/step (max "
         f"{1e3 * figures['planner_time_per_step_s']['max']:.0f}), {figures['real_time_factor']:.2f}x real time"

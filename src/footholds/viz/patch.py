@@ -9,9 +9,12 @@ import numpy as np
 from ..io.files import write_bytes_atomic
 
 
-def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, selected_w=None, title: str = "") -> None:
-    """Write a PNG: left safe (green) / unsafe (black); right the cost of feasible cells on a
-    colour scale, infeasible cells black, unevaluated (geometrically unsafe) cells grey.
+def plot_patch(
+    path, cells_w, safe, evaluated, feasible, cost, nominal_w, selected_w=None, title: str = "", unknown=None
+) -> None:
+    """Write a PNG: left safe (green) / unsafe (black), and cells over unknown ground (``unknown``,
+    a boolean map; None: none) purple; right the cost of feasible cells on a colour scale,
+    infeasible cells black, unevaluated (geometrically unsafe) cells grey.
 
     Cells are drawn in world coordinates (x forward to the right, y to the left upwards).
     """
@@ -36,10 +39,13 @@ def plot_patch(path, cells_w, safe, evaluated, feasible, cost, nominal_w, select
         return np.asarray(values).T[::-1]
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
-    left.imshow(
-        image(np.asarray(safe, float)), extent=extent, cmap=ListedColormap(["black", "#3cb44b"]), vmin=0, vmax=1
-    )
-    left.set_title("geometric (VFA): green safe, black unsafe", fontsize=10)
+    labels = np.asarray(safe, float)  # 0 unsafe, 1 safe, 2 over unknown ground
+    holes = unknown is not None and np.asarray(unknown, bool).any()
+    if holes:
+        labels = np.where(np.asarray(unknown, bool), 2.0, labels)
+    colours = ListedColormap(["black", "#3cb44b", "#7b4fa0"])
+    left.imshow(image(labels), extent=extent, cmap=colours, vmin=-0.5, vmax=2.5, interpolation="nearest")
+    left.set_title(f"geometric (VFA): green safe, black unsafe{', purple unknown' if holes else ''}", fontsize=10)
     background = np.where(np.asarray(evaluated), 0.0, 1.0)  # black infeasible, grey not evaluated
     right.imshow(image(background), extent=extent, cmap=ListedColormap(["black", "#9e9e9e"]), vmin=0, vmax=1)
     shown = np.where(np.asarray(feasible), cost, np.nan)
