@@ -30,6 +30,8 @@ HEAVY = (
     "cvxpy",
     "ecos",
     "PIL",
+    "tifffile",
+    "rosbags",
     "fcntl",
 )
 """Third-party modules slow or large to import, optional, or of one platform (fcntl): imported at

@@ -1,4 +1,5 @@
-"""Terrain files: heightmaps as .npy, .npz and PNG, and small JSON/YAML terrain descriptions.
+"""Terrain files: heightmaps as .npy, .npz and PNG, and small JSON/YAML terrain descriptions;
+GeoTIFF, grid_map bags and legged_gym height fields are read by :mod:`.elevation`, dispatched here.
 
 The only terrain module that touches files. Every write goes to a temporary file beside the
 target and is renamed over it (``os.replace``), so a reader never sees half a file. Every bad
@@ -8,7 +9,11 @@ Formats:
 
 * ``.npy``: the bare (ny, nx) height array [m]; resolution and origin come from the caller.
 * ``.npz`` (:func:`save_terrain`): ``heights_m``, ``resolution_m``, ``origin_xy_m``, ``name``
-  and ``edge_threshold_m``: a HeightMap exactly; read back with :func:`load_terrain`.
+  and ``edge_threshold_m``: a HeightMap exactly; read back with :func:`load_terrain`. A ``.npz``
+  holding ``height_field_raw``, ``horizontal_scale`` and ``vertical_scale`` (and optionally
+  ``origin_xy_m``, ``name``) is a legged_gym height field (:mod:`.elevation`).
+* GeoTIFF (``.tif``, ``.tiff``), read directly when it has a georeference; grid_map messages in a
+  ROS 2 bag (a folder, or a ``.mcap`` or ``.db3`` file): see :mod:`.elevation`.
 * PNG, 8- or 16-bit grayscale: height = ``height_offset_m + height_scale_m * pixel /
   max_value`` (255 or 65535). Image row 0 is the *top* of the picture, which is the map's
   largest y (a top view with +x to the right and +y up), so image row r is map row ny - 1 - r;
@@ -19,16 +24,29 @@ Formats:
       {"heightmap": "maps/field.png", "resolution_m": 0.02, "origin_xy_m": [-1.0, -1.0],
        "height_scale_m": 0.5, "height_offset_m": 0.0, "name": "field", "edge_threshold_m": 0.02}
 
-  ``heightmap`` is a ``.npy`` or ``.png`` path, relative to the description file;
-  ``height_scale_m`` (required) and ``height_offset_m`` (default 0) are for PNG only;
-  ``origin_xy_m`` defaults to [0, 0], ``name`` to the file's stem. YAML is read with
-  ``yaml.safe_load`` (YAML 1.1: write ``1.0e-2``, not ``1e-2``, which would be a string).
+  ``heightmap`` is a path relative to the description file: a ``.npy`` or ``.png``, a GeoTIFF,
+  or a ROS 2 bag (folder, ``.mcap``, ``.db3``); ``height_scale_m`` (required) and
+  ``height_offset_m`` (default 0) are for PNG only; ``origin_xy_m`` defaults to [0, 0], ``name``
+  to the file's stem. Per kind of heightmap (:data:`DESCRIPTION_KEYS`):
+
+  - GeoTIFF: ``resolution_m`` and ``origin_xy_m`` are optional when the file has a georeference,
+    and win over it when given;
+  - ROS 2 bag: ``topic`` (default: the first grid_map topic), ``message_index`` (default -1, the
+    last), ``layer`` (default ``"elevation"``); the geometry comes from the message;
+  - ``.npy`` with ``"layout": "legged_gym"``: an int16 ``height_field_raw`` indexed [x, y] with
+    ``horizontal_scale`` [m] and ``vertical_scale`` [m per unit] (both required) instead of
+    ``resolution_m``; ``origin_xy_m`` is the position of ``height_field_raw[0, 0]``. The default
+    ``"layout": "heights"`` is the (ny, nx) array of heights [m].
+
+  YAML is read with ``yaml.safe_load`` (YAML 1.1: write ``1.0e-2``, not ``1e-2``, which would be
+  a string).
 """
 
 from __future__ import annotations
 
 import io
 import json
+import os
 from collections.abc import Callable, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -40,20 +58,24 @@ import yaml
 from ..errors import ProblemError
 from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from ..terrain.scenarios import Terrain, scenario, scenario_parameters
-from ..validation import field_prefix, number
+from ..validation import choice, field_prefix, number
+from . import elevation
 from .files import write_bytes_atomic
 
 PNG_MAX_VALUE = {8: 255, 16: 65535}
 SCENARIO_KEYS = ("scenario", "params")
-HEIGHTMAP_KEYS = (
-    "heightmap",
-    "resolution_m",
-    "origin_xy_m",
-    "height_scale_m",
-    "height_offset_m",
-    "name",
-    "edge_threshold_m",
-)
+DESCRIPTION_KEYS = {
+    "npy": ("resolution_m", "origin_xy_m", "layout"),
+    "png": ("resolution_m", "origin_xy_m", "height_scale_m", "height_offset_m"),
+    "legged_gym": ("layout", "horizontal_scale", "vertical_scale", "origin_xy_m"),
+    "geotiff": ("resolution_m", "origin_xy_m"),
+    "grid_map": ("topic", "message_index", "layer"),
+}
+"""The keys of a heightmap description, per kind of heightmap, besides ``heightmap``, ``name``
+and ``edge_threshold_m``."""
+HEIGHTMAP_KEYS = ("heightmap", "name", "edge_threshold_m") + tuple(dict.fromkeys(sum(DESCRIPTION_KEYS.values(), ())))
+LAYOUTS = ("heights", "legged_gym")
+"""A description's ``layout`` of a .npy: heights [m] (ny, nx), or a legged_gym height field."""
 
 
 class PngScale(NamedTuple):
@@ -108,6 +130,8 @@ def _load_npz(path: Path) -> HeightMap:
             stored = {key: data[key] for key in data.files}
     except (OSError, ValueError) as error:
         raise ProblemError("path", f"{str(path)!r} is not a readable .npz terrain: {error}") from None
+    if "height_field_raw" in stored:
+        return elevation.legged_gym_from_npz(stored, path)
     expected = {"heights_m", "resolution_m", "origin_xy_m", "name", "edge_threshold_m"}
     if missing := sorted(expected - set(stored)):
         raise ProblemError(missing[0], f"is missing from {str(path)!r} (a terrain .npz holds {sorted(expected)})")
@@ -189,16 +213,22 @@ def _read_png(path, field: str) -> tuple[np.ndarray, int]:
 
 
 def load_terrain(path) -> Terrain:
-    """A terrain from a JSON/YAML description (module docstring) or a ``.npz`` saved terrain."""
+    """A terrain from a JSON/YAML description (module docstring), a ``.npz`` (saved terrain or
+    legged_gym height field), a georeferenced GeoTIFF, or a ROS 2 bag's last grid_map message
+    (a bag folder, ``.mcap`` or ``.db3``; :mod:`.elevation`)."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".npz":
         return _load_npz(path)
+    if suffix in elevation.GEOTIFF_SUFFIXES:
+        return elevation.load_geotiff(path)
+    if os.path.isdir(path) or suffix in elevation.BAG_FILE_SUFFIXES:  # os.path: False for unusable names
+        return elevation.load_grid_map(path)
     if suffix not in (".json", ".yaml", ".yml"):
         raise ProblemError(
             "path",
-            f"a terrain file is .json, .yaml, .yml or .npz, got {str(path)!r} "
-            "(bare .npy and .png maps need load_npy / load_png with the grid metadata)",
+            f"a terrain file is .json, .yaml, .yml, .npz, .tif, .tiff, .mcap, .db3 or a ROS 2 bag folder, "
+            f"got {str(path)!r} (bare .npy and .png maps need load_npy / load_png with the grid metadata)",
         )
     data = _parse(path, suffix)
     if not isinstance(data, Mapping):
@@ -212,7 +242,8 @@ def load_terrain(path) -> Terrain:
     if "heightmap" in data:
         return _heightmap_from(data, path)
     raise ProblemError(
-        "scenario", f"{str(path)!r} needs a 'scenario' (a built-in terrain) or a 'heightmap' (a .npy or .png file) key"
+        "scenario",
+        f"{str(path)!r} needs a 'scenario' (a built-in terrain) or a 'heightmap' (a map file or ROS 2 bag) key",
     )
 
 
@@ -233,33 +264,98 @@ def _heightmap_from(data: Mapping, path: Path) -> HeightMap:
     _check_keys(data, HEIGHTMAP_KEYS)
     reference = data["heightmap"]
     if not isinstance(reference, str) or not reference:
-        raise ProblemError("heightmap", f"must be a path to a .npy or .png file, got {reference!r}")
+        raise ProblemError("heightmap", f"must be a path to a heightmap file or bag folder, got {reference!r}")
     target = path.parent / reference
-    kind = target.suffix.lower()
-    if kind not in (".npy", ".png"):
-        raise ProblemError("heightmap", f"must be a .npy or .png file, got {reference!r}")
-    if "resolution_m" not in data:
-        raise ProblemError("resolution_m", "is required: the cell size [m] of the heightmap")
-    if kind == ".png":
-        if "height_scale_m" not in data:
+    kind = _kind(target, data)
+    for key in data:
+        if key not in ("heightmap", "name", "edge_threshold_m", *DESCRIPTION_KEYS[kind]):
             raise ProblemError(
-                "height_scale_m",
-                "is required for a PNG heightmap: the height [m] of the brightest pixel above height_offset_m",
+                key,
+                f"is not a key of a {kind} heightmap; its keys besides heightmap, name and edge_threshold_m: "
+                f"{list(DESCRIPTION_KEYS[kind])}",
             )
-        heights = _png_heights(target, "heightmap", data["height_scale_m"], data.get("height_offset_m", 0.0))
-    else:
-        for key in ("height_scale_m", "height_offset_m"):
-            if key in data:
-                raise ProblemError(key, "is for PNG heightmaps only (a .npy holds heights in metres)")
-        heights = _load_array(target, "heightmap")
+    common = {
+        "name": data.get("name", path.stem),
+        "edge_threshold_m": data.get("edge_threshold_m", DEFAULT_EDGE_THRESHOLD_M),
+    }
+    with _file_field_is("heightmap"):
+        return _DESCRIBED[kind](target, data, common)
+
+
+def _described_npy(target: Path, data: Mapping, common: dict) -> HeightMap:
+    resolution_m = _required(data, "resolution_m")
+    heights = _load_array(target, "heightmap")
     with _errors_from(target, "heights_m", renamed_to="heightmap"):
-        return HeightMap(
-            heights,
-            data["resolution_m"],
-            data.get("origin_xy_m", (0.0, 0.0)),
-            data.get("name", path.stem),
-            data.get("edge_threshold_m", DEFAULT_EDGE_THRESHOLD_M),
+        return HeightMap(heights, resolution_m, data.get("origin_xy_m", (0.0, 0.0)), **common)
+
+
+def _described_png(target: Path, data: Mapping, common: dict) -> HeightMap:
+    resolution_m, height_scale_m = _required(data, "resolution_m"), _required(data, "height_scale_m")
+    heights = _png_heights(target, "heightmap", height_scale_m, data.get("height_offset_m", 0.0))
+    with _errors_from(target, "heights_m", renamed_to="heightmap"):
+        return HeightMap(heights, resolution_m, data.get("origin_xy_m", (0.0, 0.0)), **common)
+
+
+def _described_legged_gym(target: Path, data: Mapping, common: dict) -> HeightMap:
+    horizontal_scale, vertical_scale = _required(data, "horizontal_scale"), _required(data, "vertical_scale")
+    raw = _load_array(target, "heightmap")
+    with _errors_from(target, "height_field_raw", renamed_to="heightmap"):
+        return elevation.from_legged_gym(
+            raw, horizontal_scale, vertical_scale, data.get("origin_xy_m", (0.0, 0.0)), **common
         )
+
+
+def _described_geotiff(target: Path, data: Mapping, common: dict) -> HeightMap:
+    return elevation.load_geotiff(target, data.get("resolution_m"), data.get("origin_xy_m"), **common)
+
+
+def _described_grid_map(target: Path, data: Mapping, common: dict) -> HeightMap:
+    return elevation.load_grid_map(
+        target, data.get("topic"), data.get("message_index", -1), data.get("layer", elevation.ELEVATION_LAYER), **common
+    )
+
+
+_DESCRIBED = {
+    "npy": _described_npy,
+    "png": _described_png,
+    "legged_gym": _described_legged_gym,
+    "geotiff": _described_geotiff,
+    "grid_map": _described_grid_map,
+}
+"""Per kind of heightmap (:data:`DESCRIPTION_KEYS`), its reader from a description."""
+
+_REQUIRED = {
+    "resolution_m": "is required: the cell size [m] of the heightmap",
+    "height_scale_m": "is required for a PNG heightmap: the height [m] of the brightest pixel above height_offset_m",
+    "horizontal_scale": "is required for a legged_gym height field: the cell size [m] (terrain.horizontal_scale)",
+    "vertical_scale": "is required for a legged_gym height field: metres per unit of height_field_raw "
+    "(terrain.vertical_scale)",
+}
+
+
+def _required(data: Mapping, key: str):
+    if key not in data:
+        raise ProblemError(key, _REQUIRED[key])
+    return data[key]
+
+
+def _kind(target: Path, data: Mapping) -> str:
+    """Which reader a description's ``heightmap`` needs: a key of :data:`DESCRIPTION_KEYS`."""
+    suffix = target.suffix.lower()
+    if not suffix and not os.path.exists(target):  # os.path: False for unusable names
+        raise ProblemError("heightmap", f"file or bag folder not found: {str(target)!r}")
+    if suffix in elevation.GEOTIFF_SUFFIXES:
+        return "geotiff"
+    if os.path.isdir(target) or suffix in elevation.BAG_FILE_SUFFIXES:
+        return "grid_map"
+    if suffix == ".png":
+        return "png"
+    if suffix == ".npy":
+        return "legged_gym" if choice(data.get("layout", "heights"), "layout", LAYOUTS) == "legged_gym" else "npy"
+    raise ProblemError(
+        "heightmap",
+        f"must be a .npy, .png, .tif or .tiff file, or a ROS 2 bag (a folder, .mcap or .db3), got {str(target.name)!r}",
+    )
 
 
 def _parse(path: Path, suffix: str):
@@ -313,6 +409,25 @@ def _load_array(path, field: str) -> np.ndarray:
         return np.load(path, allow_pickle=False)
     except (OSError, ValueError) as error:
         raise ProblemError(field, f"{str(path)!r} is not a readable .npy array: {error}") from None
+
+
+@contextmanager
+def _field_renamed(old: str, new: str):
+    """Report ProblemErrors of the field ``old`` as errors of ``new``."""
+    try:
+        yield
+    except ProblemError as error:
+        if error.field != old:
+            raise
+        raise ProblemError(new, error.reason) from None
+
+
+@contextmanager
+def _file_field_is(field: str):
+    """Report a reader's errors about its file (``path``) and its heights (``heights_m``) as
+    errors of the description's key ``field`` (their reasons name the file)."""
+    with _field_renamed("path", field), _field_renamed("heights_m", field):
+        yield
 
 
 @contextmanager
