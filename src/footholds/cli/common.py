@@ -127,8 +127,9 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
     parser.add_argument(
         "--terrain",
         metavar="FILE",
-        help="a terrain file instead of --scenario: .json/.yaml scenario "
-        "or height-map description, or .npz saved by footholds.io.terrain",
+        help="a terrain file instead of --scenario: a .json/.yaml scenario or height-map description, an .npz "
+        "(saved by footholds.io.terrain, or a legged_gym height field), a GeoTIFF (.tif), or a ROS 2 bag of grid_map "
+        "messages (a folder, .mcap or .db3); unknown (NaN) cells are unsafe",
     )
     add_stairs_options(parser)
     parser.add_argument(

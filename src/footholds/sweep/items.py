@@ -259,7 +259,7 @@ def grid_items(
     ):
         _unique(values, name)
     for path in terrain_files:
-        if not Path(path).is_file():
+        if not Path(path).exists():  # a file, or a ROS 2 bag's folder
             raise ProblemError(str(path), "terrain file not found")
         try:
             load_terrain(path)
