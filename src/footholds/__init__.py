@@ -6,12 +6,14 @@ Bezier trajectory under single-rigid-body dynamics with angular momentum rate, f
 and force limits.
 
 Entry points: :func:`check` (one problem or many), :func:`evaluate_foothold_patch` (one leg's
-foothold patch, end to end), :func:`load_problems`; results have ``to_dict()`` and
+foothold patch, end to end), :class:`FootholdAdvisor` (footholds from a controller's own
+state and map, at each planning instant), :func:`load_problems`; results have ``to_dict()`` and
 ``verify()``. :func:`cache_info` and :func:`clear_caches` show and empty the in-process caches.
 """
 
 from .api import check
 from .caches import cache_info, clear_caches
+from .closed_loop.advisor import Advice, FootholdAdvisor, LegAdvice, RobotState
 from .errors import FootholdsError, ProblemError, RobotModelError, SolverNotFound
 from .feasibility.convex.options import ConvexOptions
 from .feasibility.nonlinear.options import NonlinearOptions
@@ -26,16 +28,20 @@ __version__ = "0.1.0"
 
 __all__ = [
     "LEGS",
+    "Advice",
     "AngularMode",
     "BoundaryState",
     "ConstraintMode",
     "ConvexOptions",
+    "FootholdAdvisor",
     "FootholdPatch",
     "FootholdsError",
+    "LegAdvice",
     "NonlinearOptions",
     "Phase",
     "ProblemError",
     "RobotModelError",
+    "RobotState",
     "SettledBy",
     "SolverNotFound",
     "Status",

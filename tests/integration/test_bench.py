@@ -26,6 +26,18 @@ def test_the_stairs_patch_section_says_what_settled_its_qps_and_agrees_with_the_
     assert settled["partial"] > 0 and section["straightforward"] == {"cells": 4, "agree": 4}
 
 
+def test_the_advisor_section_advises_rfs_step_onto_the_stairs_as_a_controller_calls_it(robot):
+    section = sections.advisor(robot, steps=2)
+    assert section["legs"] == ["RF"] and section["verified"] == section["steps"] == 2
+    assert 0.0 < section["advise_ms"] <= section["advise_max_ms"]
+
+
+def test_the_scaling_section_times_patches_and_horizons_of_every_size(robot):
+    section = sections.scaling(robot, quick=True)
+    assert [row["candidates"] for row in section["by_candidates"]] == [9, 25, 81]
+    assert len(section["by_horizon"]) == 3
+
+
 def test_another_robot_s_benchmark_times_its_own_problems():
     go2 = load("go2")
     d = robot_defaults(go2)

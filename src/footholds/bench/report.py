@@ -44,6 +44,12 @@ def targets(report: dict) -> list[dict]:
     )
     add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
     add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
+    if "advisor" in report:  # at most the planning step's time
+        add(
+            "FootholdAdvisor.advise on the stairs [ms]",
+            report["advisor"]["advise_ms"],
+            report["planning_step"]["total_ms"],
+        )
     add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
     n = report["nonlinear"]
     add("convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
@@ -131,6 +137,12 @@ def format_report(report: dict) -> str:
         f"  the full map of that patch ({ps['workers']} workers): {ps['full_map_convex_ms']:.0f} ms, "
         f"{ps['full_map_feasible_cells']} feasible",
     ]
+    if "advisor" in report:
+        ad = report["advisor"]
+        lines.append(
+            f"FootholdAdvisor.advise (stairs, {', '.join(ad['legs'])}): median {ad['advise_ms']:.0f} ms (max "
+            f"{ad['advise_max_ms']:.0f}) over {ad['steps']} calls, {ad['verified']} verified"
+        )
     sp = report["stairs_patch"]
     nonlinear_patch = (
         "not run (--quick)"

@@ -35,6 +35,7 @@ from ..io.robots import RobotSource
 from ..robot import DEFAULT_ROBOT
 from .report import format_report, targets
 from .sections import (
+    advisor,
     calibration,
     convex_patch,
     memory,
@@ -97,6 +98,7 @@ def run(
         ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
         ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
         ("planning_step", lambda: planning_step(robot, workers, 3 if quick else 8)),
+        ("advisor", lambda: advisor(robot, 3 if quick else 8)),
         ("stairs_patch", lambda: stairs_patch(robot, workers, nonlinear=not quick)),
         ("scaling", lambda: scaling(robot, quick)),
         ("memory", lambda: memory(workers, source)),

@@ -15,6 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..closed_loop.advisor import FootholdAdvisor, RobotState
 from ..examples import crawl_transition, plan_stairs_start_x_m
 from ..feasibility.candidates.evaluator import CandidateEvaluator
 from ..feasibility.convex.build import build_convex, clear_assemblers
@@ -263,6 +264,35 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     }
 
 
+def advisor(robot, steps: int = 5) -> dict:
+    """:meth:`~footholds.closed_loop.advisor.FootholdAdvisor.advise` on the stairs, as a
+    controller calls it: the robot standing at the stairs' start (the base 1 cm further at each
+    call, a new problem), at the gait time before RF lifts off (three quarters of the crawl's
+    period: RF's patch on the first step, as :func:`planning_step`), the robot's crawl speed. One
+    call before the timed ones builds what an advisor builds once (the solvers' structures)."""
+    defaults = robot_defaults(robot)
+    stairs, gait = defaults.stairs(), defaults.gait("crawl")
+    advisor = FootholdAdvisor(robot, gait)
+    command, t0 = (defaults.velocity_m_s, 0.0), 0.75 * gait.period_s
+
+    def state(i: int) -> RobotState:
+        base = np.array([defaults.stairs_start_x_m + 0.01 * i, 0.0, 0.0])
+        feet = {leg: base + np.asarray(p) for leg, p in robot.standing_feet_in_base().items()}
+        feet = {leg: np.array([p[0], p[1], float(stairs.height(p[0], p[1]))]) for leg, p in feet.items()}
+        base[2] = float(stairs.height(base[0], base[1])) + robot.standing_base_height_m
+        return RobotState(base, (1.0, 0.0, 0.0, 0.0), feet_w=feet)
+
+    advisor.advise(stairs, state(steps), t0, command)  # not timed: builds the solvers' structures
+    calls = [advisor.advise(stairs, state(i), t0, command) for i in range(steps)]
+    return {
+        "advise_ms": float(np.median([_ms(a.time_s) for a in calls])),
+        "advise_max_ms": float(max(_ms(a.time_s) for a in calls)),
+        "legs": sorted(calls[0].legs),
+        "verified": int(sum(all(leg.verified for leg in a.legs.values()) for a in calls)),
+        "steps": steps,
+    }
+
+
 def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10) -> dict:
     """The 15 x 15 RF patch of ``footholds patch --scenario stairs`` (its start, every safe
     cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
@@ -345,7 +375,7 @@ def scaling(robot, quick: bool) -> dict:
     evaluator = CandidateEvaluator(problem, "RF", nominal)
     by_candidates = []
     for cells in (3, 5, 9) if quick else (3, 5, 9, 15):
-        candidates = _patch_candidates(nominal, cells)
+        candidates = _patch_candidates(robot, nominal, cells)
         _, seconds = _timed(lambda c=candidates: [evaluator.evaluate(x) for x in c])
         by_candidates.append({"candidates": len(candidates), "serial_ms": _ms(seconds)})
     defaults = robot_defaults(robot)

@@ -32,10 +32,12 @@ tried (it only asks the linear dynamics), and the step is marked ``fallback``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..errors import ProblemError
 from ..feasibility.convex.build import BuildMethod
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
@@ -51,7 +53,7 @@ from ..robot.defaults import angular_bound_nm, round_to
 from ..selection.dynamic import with_foothold
 from ..selection.geometric import GeometricSettings
 from ..selection.joint import select_jointly
-from ..selection.pipeline import evaluate_foothold_patch
+from ..selection.pipeline import FootholdPatch, evaluate_foothold_patch
 from ..terrain import Terrain
 from ..validation import choice
 from .reference import PlanReference
@@ -245,6 +247,8 @@ class StepPlan:
             leg swings next).
         rejected_combinations: Combinations of the swing legs' candidates that failed when
             solved together before one passed (:func:`~footholds.selection.joint.select_jointly`).
+        patches: Each checked swing leg's evaluated patch (empty for the nominal selector and
+            without a swing).
     """
 
     t0_s: float
@@ -260,6 +264,7 @@ class StepPlan:
     planned_base: bool = False
     swings: tuple[SwingStep, ...] = ()
     rejected_combinations: int = 0
+    patches: Mapping[str, FootholdPatch] = field(default_factory=dict)
 
     @property
     def footholds_w(self) -> dict[str, np.ndarray]:
@@ -270,6 +275,8 @@ class StepPlan:
 class StepPlanner:
     """Plans each sub-horizon of ``gait`` over ``terrain`` for ``robot`` (see the module doc).
 
+    ``path`` (a :class:`~footholds.planning.path.BasePath`) replaces the settings' commanded
+    motion, e.g. to start at another heading and time (:class:`~footholds.closed_loop.advisor.FootholdAdvisor`).
     ``settings`` (default :class:`PlannerSettings`) are completed for the robot and the gait
     (:meth:`PlannerSettings.for_robot`, :meth:`PlannerSettings.for_gait`,
     :meth:`PlannerSettings.for_terrain`): :attr:`settings` has no None field left but
@@ -277,12 +284,21 @@ class StepPlanner:
     """
 
     def __init__(
-        self, robot: RobotModel, gait: Gait, terrain: Terrain, settings: PlannerSettings | None = None
+        self,
+        robot: RobotModel,
+        gait: Gait,
+        terrain: Terrain,
+        settings: PlannerSettings | None = None,
+        path: BasePath | None = None,
     ) -> None:
         self.robot, self.gait, self.terrain = robot, gait, terrain
         self.settings = (settings or PlannerSettings()).for_robot(robot).for_gait(robot, gait).for_terrain(terrain)
         choice(self.settings.selector, "selector", SELECTORS)
-        self._path = self.base_path(np.zeros(2))  # re-anchored at each step's base position
+        if path is not None and not isinstance(path, BasePath):
+            raise ProblemError("path", f"must be a BasePath (footholds.planning.path), got {type(path).__name__}")
+        # the commanded motion (``path``: from its own start time and heading; default: the settings'
+        # from gait time 0, heading 0), re-anchored at each step's base position
+        self._path = self.base_path(np.zeros(2)) if path is None else path
 
     def base_path(self, start_xy_w) -> BasePath | CommandSchedule:
         """The commanded base motion from ``start_xy_w`` [m] at gait time 0, heading 0: the
@@ -414,6 +430,7 @@ class StepPlanner:
             stance_base is not None,
             swings,
             rejected,
+            patches if checked else {},
         )
 
     def _planned_base(self, setup):
