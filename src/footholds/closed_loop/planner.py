@@ -138,6 +138,10 @@ class PlannerSettings:
             robot's (HyQ 8 cm, :func:`~footholds.planning.plan_setup`). 0 proposes the raw
             Raibert foothold wherever it falls (stones smaller than twice the margin would push
             every nominal foothold off them) and leaves the choice to the checks.
+        time_budget_s: The longest each leg's nearest-first dynamic search may take [s] before it
+            stops without a verified cell (the geometric checks' choice is then kept, unverified;
+            ``dynamics.out_of_time``); None: none. It bounds the search, not the geometric checks
+            or the reference's solve.
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
             3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
@@ -160,6 +164,7 @@ class PlannerSettings:
     lead_in_s: float | None = None
     selector: str = "vfa+convex"
     edge_margin_m: float | None = None
+    time_budget_s: float | None = None
 
     def for_robot(self, robot: RobotModel) -> PlannerSettings:
         """These settings with every None field set to ``robot``'s value (see the attributes)."""
@@ -397,6 +402,7 @@ class StepPlanner:
                     geometric=s.geometric,
                     stance_base=stance_base,
                     convex_options=PLANNER_CONVEX,
+                    time_budget_s=s.time_budget_s,
                 )
                 for leg in legs
             }

@@ -80,6 +80,7 @@ class DynamicMaps:
         solve_time_s: Wall time of the whole sweep [s].
         processes: How many processes evaluated the cells (1: this one alone; more when the
             work was shared with forked workers).
+        out_of_time: A nearest-first search stopped at its time budget before a cell passed.
     """
 
     evaluated: np.ndarray
@@ -89,6 +90,7 @@ class DynamicMaps:
     formulation: str
     solve_time_s: float
     processes: int = 1
+    out_of_time: bool = False
 
 
 def evaluate_patch(
@@ -381,10 +383,13 @@ def search_nearest_first(
     normals_w: np.ndarray | None = None,
     convex_options: ConvexOptions | None = None,
     frictions: np.ndarray | None = None,
+    time_budget_s: float | None = None,
 ):
     """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
     normals and frictions as for :func:`evaluate_patch`; ``convex_options`` for the full solve
-    of each chosen cell (the straightforward path).
+    of each chosen cell (the straightforward path). ``time_budget_s``: no new ring of cells is
+    started once the search has taken this long [s] (a ring in progress finishes); it then ends
+    without a selection and ``out_of_time`` set (None: no budget).
 
     Returns:
         (index or None, the dynamic maps of the cells checked — ``evaluated`` marks them —, the
@@ -393,10 +398,13 @@ def search_nearest_first(
     cells, safe, span, local = _patch_scope(problem, leg, nominal_w, cells_w, safe, "safe", formulation)
     normals, mus = _cell_normals(normals_w, cells), _cell_frictions(frictions, cells)
     nominal, shape = np.asarray(nominal_w, dtype=float), safe.shape
+    budget = np.inf if time_budget_s is None else number(time_budget_s, "time_budget_s", low=0.0, high=1e4)
     distance = np.round(np.linalg.norm(cells[..., :2] - nominal[:2], axis=-1), 9)
     evaluated, feasible, cost = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.full(shape, np.nan)
     elapsed, evaluators = 0.0, {}  # friction -> the CandidateEvaluator of the cells of that coefficient
     for ring in np.unique(distance[safe]):
+        if elapsed >= budget:
+            return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed, out_of_time=True), None
         start = time.perf_counter()
         members = [index for index in np.ndindex(shape) if safe[index] and distance[index] == ring]
         if len(members) == 1:  # (the nominal cell, typically) solved in full and verified at once

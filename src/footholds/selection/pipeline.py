@@ -154,6 +154,7 @@ def evaluate_foothold_patch(
     setup: PlanSetup | None = None,
     stance_base: StanceBase | None = None,
     convex_options: ConvexOptions | None = None,
+    time_budget_s: float | None = None,
     **problem_fields,
 ) -> FootholdPatch:
     """Plan ``cycles`` gait periods, then evaluate the patch around ``leg``'s first touch-down.
@@ -175,6 +176,8 @@ def evaluate_foothold_patch(
 
     ``convex_options`` (:class:`~footholds.feasibility.convex.options.ConvexOptions`) solve the
     chosen cell in full (the straightforward path; default ``ConvexOptions()``).
+    ``time_budget_s`` bounds the nearest-first search
+    (:func:`~footholds.selection.dynamic.search_nearest_first`; ``dynamics.out_of_time``).
 
     ``formulation=None`` runs the geometric checks alone: the selection is the safe cell nearest
     the nominal foothold (``rule`` and ``search`` aside), no cell is checked dynamically
@@ -264,6 +267,7 @@ def evaluate_foothold_patch(
             normals_w=normals_w,
             convex_options=convex_options,
             frictions=frictions,
+            time_budget_s=time_budget_s,
         )
     else:
         mask = None if evaluate_all else geometry.safe

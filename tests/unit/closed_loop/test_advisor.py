@@ -101,3 +101,15 @@ def test_bad_calls_are_named(advisor):
     with pytest.raises(ProblemError) as error:
         FootholdAdvisor("hyq")
     assert error.value.field == "robot"
+
+
+def test_a_time_budget_that_runs_out_keeps_geometrys_choice_unverified():
+    from footholds.closed_loop import PlannerSettings
+
+    rushed = FootholdAdvisor(ROBOT, settings=PlannerSettings(time_budget_s=0.0))
+    leg = rushed.advise(scenario("flat"), standing(), 0.0, (0.05, 0.0)).legs["LH"]
+    assert leg.patch.dynamics.out_of_time and not leg.patch.dynamics.evaluated.any() and not leg.verified
+    np.testing.assert_array_equal(leg.foothold_w, leg.patch.geometric_w)
+    unhurried = FootholdAdvisor(ROBOT, settings=PlannerSettings(time_budget_s=10.0))
+    leg = unhurried.advise(scenario("flat"), standing(), 0.0, (0.05, 0.0)).legs["LH"]
+    assert not leg.patch.dynamics.out_of_time and leg.verified
