@@ -35,7 +35,6 @@ starts), and the critical tilts.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -52,6 +51,7 @@ from ..planning import plan_setup
 from ..robot import load, robot_defaults
 from ..selection.dynamic import with_foothold
 from ..terrain import scenario
+from .forked import forked_map
 
 ROBOT_TILTS_DEG = (1.0, 2.0, 3.0, 4.0)
 """Tolerated base tilts [deg] behind the robot's own L_dot bounds (see :func:`robot_bound_nm`)."""
@@ -340,29 +340,15 @@ def verification_failures(rows: Iterable[Row]) -> list[str]:
 
 def run(selected: Sequence[Case], workers: int = 1, modes_for=default_modes, quick: bool = False) -> list[Row]:
     """Solve every sample of ``selected`` (in ``workers`` processes)."""
-    global _WORK
-    _WORK = [s for case in selected for s in samples(case, modes_for, quick)]
-    try:
-        if workers <= 1:
-            return [solve_sample(s) for s in _WORK]
-        # Each (robot, gait) has its own NLP and QP structures: the first sample of each is
-        # solved here, so that the forked workers inherit them built.
-        firsts = {(s.case.robot, s.case.gait): i for i, s in reversed(list(enumerate(_WORK)))}
-        warm = {i: solve_sample(_WORK[i]) for i in sorted(firsts.values())}
-        # Problems do not pickle: forked workers read them from _WORK by index.
-        with multiprocessing.get_context("fork").Pool(workers) as pool:
-            rest = pool.map(_solve_index, [i for i in range(len(_WORK)) if i not in warm], chunksize=1)
-        solved = iter(rest)
-        return [warm[i] if i in warm else next(solved) for i in range(len(_WORK))]
-    finally:
-        _WORK = []
-
-
-_WORK: list[Sample] = []
-
-
-def _solve_index(index: int) -> Row:
-    return solve_sample(_WORK[index])
+    work = [s for case in selected for s in samples(case, modes_for, quick)]
+    if workers <= 1:
+        return [solve_sample(s) for s in work]
+    # Each (robot, gait) has its own NLP and QP structures: the first sample of each is solved
+    # here, so that the forked workers inherit them built. Problems do not pickle: forked_map.
+    firsts = {(s.case.robot, s.case.gait): i for i, s in reversed(list(enumerate(work)))}
+    warm = {i: solve_sample(work[i]) for i in sorted(firsts.values())}
+    solved = iter(list(forked_map(solve_sample, [s for i, s in enumerate(work) if i not in warm], workers)))
+    return [warm[i] if i in warm else next(solved) for i in range(len(work))]
 
 
 def _group(row: Row) -> str:

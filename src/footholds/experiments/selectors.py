@@ -15,7 +15,6 @@ is that of a binomial test of the split.
 from __future__ import annotations
 
 import math
-import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -28,6 +27,7 @@ from ..io.files import write_bytes_atomic, write_json_atomic
 from ..robot import RobotModel, robot_defaults
 from ..validation import choice, number
 from ..viz.experiment import plot_success_rates
+from .forked import forked_map
 
 SLIP_M = 0.02
 """A stance whose foot slides more than this [m] counts as a slip."""
@@ -108,7 +108,7 @@ def run_experiment(
     setups = [draw(first + i, duration, robot, scenario) for i in range(count)]
     work = [(robot, gait, setup, replace(planner, selector=name), scenario) for name in selectors for setup in setups]
     runs: dict[str, list[dict]] = {name: [] for name in selectors}
-    for (_, _, _, settings, _), trial in zip(work, _walk(work, processes)):
+    for (_, _, _, settings, _), trial in zip(work, forked_map(_walk, work, processes)):
         runs[settings.selector].append(trial)
         if progress is not None:
             progress(settings.selector, len(runs[settings.selector]), count, trial["success"])
@@ -131,26 +131,9 @@ def run_experiment(
     return summary
 
 
-_WORK: list[tuple] = []
-"""The trials' arguments, inherited by forked workers (robots and terrains do not pickle)."""
-
-
-def _walk(work: list[tuple], workers: int):
-    """``run_trial(*args)`` for each of ``work``, in order, in ``workers`` forked processes."""
-    global _WORK
-    if workers <= 1 or len(work) <= 1:
-        yield from (run_trial(*args) for args in work)
-        return
-    _WORK = work
-    try:
-        with multiprocessing.get_context("fork").Pool(min(workers, len(work))) as pool:
-            yield from pool.imap(_walk_index, range(len(work)), chunksize=1)
-    finally:
-        _WORK = []
-
-
-def _walk_index(index: int) -> dict:
-    return run_trial(*_WORK[index])
+def _walk(args: tuple) -> dict:
+    """One trial of the experiment: ``run_trial(*args)``."""
+    return run_trial(*args)
 
 
 def _angular(planner: PlannerSettings) -> dict:

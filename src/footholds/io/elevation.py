@@ -50,7 +50,6 @@ import math
 import os
 from collections import deque
 from collections.abc import Iterable, Mapping
-from contextlib import contextmanager
 from pathlib import Path
 from typing import NamedTuple
 
@@ -60,7 +59,7 @@ from scipy import ndimage
 from ..errors import ProblemError
 from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from ..validation import number
-from .files import write_bytes_atomic
+from .files import errors_in_file, write_bytes_atomic
 
 GEOTIFF_SUFFIXES = (".tif", ".tiff")
 BAG_FILE_SUFFIXES = (".mcap", ".db3")
@@ -130,7 +129,7 @@ def load_geotiff(
         raise ProblemError("path", f"file not found: {str(path)!r}")
     heights, tags = _read_tiff(path)
     if resolution_m is None or origin_xy_m is None:
-        with _in_file(path):
+        with errors_in_file(path):
             georeference = _georeference(tags, heights.shape)
         if georeference is None:
             if resolution_m is None:
@@ -191,7 +190,7 @@ def _read_tiff(path: Path) -> tuple[np.ndarray, dict[int, object]]:
     heights = pixels.astype(float)
     nodata = tags.get(TAG_GDAL_NODATA)
     if nodata is not None:
-        with _in_file(path):
+        with errors_in_file(path):
             heights[heights == _number_text(nodata, "GDAL_NODATA")] = np.nan
     return heights[::-1], tags
 
@@ -324,7 +323,7 @@ def load_grid_map(
         raise
     except (ReaderError, SerdeError, OSError, ValueError) as error:
         raise ProblemError("path", f"{str(path)!r} is not a readable ROS 2 bag or MCAP file: {error}") from None
-    with _in_file(path):
+    with errors_in_file(path):
         heights, friction, grid = _grid_map_layers(message, layer)
     renamed = {"heights_m": layer, "friction_layer": FRICTION_LAYER}
     return _heightmap(path, heights, *grid, name or path.stem, edge_threshold_m, friction, renamed)
@@ -499,7 +498,7 @@ def legged_gym_from_npz(arrays: Mapping[str, np.ndarray], path) -> HeightMap:
     """A HeightMap from the arrays of a legged_gym ``.npz`` (:data:`LEGGED_GYM_NPZ_KEYS`):
     ``height_field_raw``, ``horizontal_scale`` and ``vertical_scale``, and optionally
     ``origin_xy_m`` (default (0, 0)) and ``name`` (default: the file's stem)."""
-    with _in_file(path):
+    with errors_in_file(path):
         for key in arrays:
             if key not in LEGGED_GYM_NPZ_KEYS:
                 raise ProblemError(key, f"is not an array of a legged_gym .npz: {list(LEGGED_GYM_NPZ_KEYS)}")
@@ -529,15 +528,6 @@ def _heightmap(path, heights, resolution_m, origin_xy_m, name, edge_threshold_m,
             raise
         field = (renamed or {}).get(error.field, error.field)
         raise ProblemError(field, f"{error.reason} (in {str(path)!r})") from None
-
-
-@contextmanager
-def _in_file(path):
-    """Name the file in the ProblemErrors raised about its content."""
-    try:
-        yield
-    except ProblemError as error:
-        raise ProblemError(error.field, f"{error.reason} (in {str(path)!r})") from None
 
 
 def _write_bytes(path, data: bytes) -> None:

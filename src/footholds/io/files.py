@@ -1,5 +1,6 @@
 """Safe file writing: every write goes to a temporary file beside the target and is renamed over
-it (``os.replace``), so a reader never sees half a file."""
+it (``os.replace``), so a reader never sees half a file. And the errors about a file's content,
+naming the file."""
 
 from __future__ import annotations
 
@@ -7,9 +8,22 @@ import json
 import math
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import ProblemError
+
+
+@contextmanager
+def errors_in_file(path, file_field: str | None = None, renamed_to: str | None = None):
+    """Name the file in ProblemErrors about its content: those of ``file_field`` (every field if
+    None), which are reported as ``renamed_to`` (the key in a description) if given."""
+    try:
+        yield
+    except ProblemError as error:
+        if file_field is not None and error.field != file_field:
+            raise
+        raise ProblemError(renamed_to or error.field, f"{error.reason} (in {str(path)!r})") from None
 
 
 def json_safe(value):

@@ -60,7 +60,7 @@ from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
 from ..terrain.scenarios import Terrain, scenario, scenario_parameters
 from ..validation import choice, field_prefix, number
 from . import elevation
-from .files import write_bytes_atomic
+from .files import errors_in_file, write_bytes_atomic
 
 PNG_MAX_VALUE = {8: 255, 16: 65535}
 SCENARIO_KEYS = ("scenario", "params")
@@ -104,7 +104,7 @@ def load_npy(
 ) -> HeightMap:
     """A HeightMap from a bare .npy height array [m] and the grid metadata given here."""
     heights = _load_array(path, "path")
-    with _errors_from(path, "heights_m"):
+    with errors_in_file(path, "heights_m"):
         return HeightMap(heights, resolution_m, origin_xy_m, name or Path(path).stem, edge_threshold_m)
 
 
@@ -135,7 +135,7 @@ def _load_npz(path: Path) -> HeightMap:
     expected = {"heights_m", "resolution_m", "origin_xy_m", "name", "edge_threshold_m"}
     if missing := sorted(expected - set(stored)):
         raise ProblemError(missing[0], f"is missing from {str(path)!r} (a terrain .npz holds {sorted(expected)})")
-    with _errors_from(path):
+    with errors_in_file(path):
         return HeightMap(
             stored["heights_m"],
             float(stored["resolution_m"]),
@@ -160,7 +160,7 @@ def load_png(
 ) -> HeightMap:
     """A HeightMap from an 8- or 16-bit grayscale PNG (conventions in the module docstring)."""
     heights = _png_heights(path, "path", height_scale_m, height_offset_m)
-    with _errors_from(path, "heights_m"):
+    with errors_in_file(path, "heights_m"):
         return HeightMap(heights, resolution_m, origin_xy_m, name or Path(path).stem, edge_threshold_m)
 
 
@@ -285,21 +285,21 @@ def _heightmap_from(data: Mapping, path: Path) -> HeightMap:
 def _described_npy(target: Path, data: Mapping, common: dict) -> HeightMap:
     resolution_m = _required(data, "resolution_m")
     heights = _load_array(target, "heightmap")
-    with _errors_from(target, "heights_m", renamed_to="heightmap"):
+    with errors_in_file(target, "heights_m", renamed_to="heightmap"):
         return HeightMap(heights, resolution_m, data.get("origin_xy_m", (0.0, 0.0)), **common)
 
 
 def _described_png(target: Path, data: Mapping, common: dict) -> HeightMap:
     resolution_m, height_scale_m = _required(data, "resolution_m"), _required(data, "height_scale_m")
     heights = _png_heights(target, "heightmap", height_scale_m, data.get("height_offset_m", 0.0))
-    with _errors_from(target, "heights_m", renamed_to="heightmap"):
+    with errors_in_file(target, "heights_m", renamed_to="heightmap"):
         return HeightMap(heights, resolution_m, data.get("origin_xy_m", (0.0, 0.0)), **common)
 
 
 def _described_legged_gym(target: Path, data: Mapping, common: dict) -> HeightMap:
     horizontal_scale, vertical_scale = _required(data, "horizontal_scale"), _required(data, "vertical_scale")
     raw = _load_array(target, "heightmap")
-    with _errors_from(target, "height_field_raw", renamed_to="heightmap"):
+    with errors_in_file(target, "height_field_raw", renamed_to="heightmap"):
         return elevation.from_legged_gym(
             raw, horizontal_scale, vertical_scale, data.get("origin_xy_m", (0.0, 0.0)), **common
         )
@@ -428,18 +428,6 @@ def _file_field_is(field: str):
     errors of the description's key ``field`` (their reasons name the file)."""
     with _field_renamed("path", field), _field_renamed("heights_m", field):
         yield
-
-
-@contextmanager
-def _errors_from(path, file_field: str | None = None, renamed_to: str | None = None):
-    """Name the file in ProblemErrors about its content: those of ``file_field`` (every field if
-    None), which are reported as ``renamed_to`` (the key in a description) if given."""
-    try:
-        yield
-    except ProblemError as error:
-        if file_field is not None and error.field != file_field:
-            raise
-        raise ProblemError(renamed_to or error.field, f"{error.reason} (in {str(path)!r})") from None
 
 
 def _write_atomic(path, write: Callable[[IO[bytes]], None]) -> None:

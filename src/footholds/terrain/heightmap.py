@@ -250,12 +250,7 @@ class HeightMap(Terrain):
         if self.known_cells.all():
             return np.ones(u.shape, dtype=bool)
         ny, nx = self.shape
-        lo_j, hi_j = (
-            np.clip(f(w), 0, nx - 1).astype(int) for f, w in ((np.floor, u - r + 1e-9), (np.ceil, u + r - 1e-9))
-        )
-        lo_i, hi_i = (
-            np.clip(f(w), 0, ny - 1).astype(int) for f, w in ((np.floor, v - r + 1e-9), (np.ceil, v + r - 1e-9))
-        )
+        (lo_j, hi_j), (lo_i, hi_i) = _cells_spanned(u, r, nx), _cells_spanned(v, r, ny)
         s = self._unknown_sums  # s[i, j] = unknown cells in rows < i, columns < j
         count = s[hi_i + 1, hi_j + 1] - s[lo_i, hi_j + 1] - s[hi_i + 1, lo_j] + s[lo_i, lo_j]
         return count == 0
@@ -510,6 +505,15 @@ def _split(u: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Integer cell index in [0, n - 2] and the fraction in [0, 1] of fractional coordinates."""
     index = np.clip(np.floor(u), 0, n - 2).astype(int)
     return index, u - index
+
+
+def _cells_spanned(u: np.ndarray, r: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The first and last cell index (in [0, n - 1]) the bilinear surface uses over the fractional
+    coordinates [u - r, u + r]."""
+    return (
+        np.clip(np.floor(u - r + 1e-9), 0, n - 1).astype(int),
+        np.clip(np.ceil(u + r - 1e-9), 0, n - 1).astype(int),
+    )
 
 
 def _bilinear(grid: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
