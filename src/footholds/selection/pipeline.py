@@ -7,13 +7,14 @@ the sub-horizons that foothold affects, and one cell is selected.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.convex.options import ConvexOptions
+from ..feasibility.problem import TransitionProblem
 from ..feasibility.verify import VerificationReport
 from ..gait import Gait
 from ..legs import LEGS
@@ -30,6 +31,7 @@ from .dynamic import (
     search_nearest_first,
 )
 from .geometric import GeometricMaps, GeometricSettings, PatchGrid, evaluate_geometry
+from .infeasibility import CellInfeasibility, explain_infeasible
 
 CRITERION_REASONS = {"known": "unknown"}
 """The reason a cell failing a geometric criterion is given, where it is not the criterion's name."""
@@ -65,6 +67,7 @@ class FootholdPatch:
     search: str = "full"
     normals_w: np.ndarray | None = None  # the terrain normal at each cell: its friction pyramid's axis
     frictions: np.ndarray | None = None  # the pyramid coefficient at each cell (NaN: the problem's)
+    infeasibility: Mapping[tuple[int, ...], CellInfeasibility] | None = None  # see explained()
 
     @property
     def selected_w(self) -> np.ndarray | None:
@@ -81,16 +84,46 @@ class FootholdPatch:
     def reasons(self) -> list:
         """Why each cell is not a foothold, nested lists over the cell grid: the geometric
         criteria it fails (:data:`~footholds.selection.geometric.CRITERIA`; a cell over unknown
-        ground "unknown"), then "infeasible" if the dynamic check refused it; empty for a cell
-        that is safe and feasible or was not checked dynamically."""
-        masks, dynamics = self.geometry.masks, self.dynamics
-        refused = dynamics.evaluated & ~dynamics.feasible
+        ground "unknown"), then "infeasible" if the dynamic check refused it, followed in an
+        :meth:`explained` patch by what its certificate names
+        (:attr:`.infeasibility.CellInfeasibility.reasons`); empty for a cell that is safe and
+        feasible or was not checked dynamically."""
+        masks, refused, explained = self.geometry.masks, self.refused, self.infeasibility or {}
 
         def cell(index) -> list[str]:
-            return cell_reasons([name for name, mask in masks.items() if not mask[index]], bool(refused[index]))
+            reasons = cell_reasons([name for name, mask in masks.items() if not mask[index]], bool(refused[index]))
+            return reasons + (explained[index].reasons if index in explained else [])
 
         rows, columns = self.geometry.grid.shape
         return [[cell((i, j)) for j in range(columns)] for i in range(rows)]
+
+    @property
+    def refused(self) -> np.ndarray:
+        """Cells the dynamic check found infeasible (evaluated and not feasible)."""
+        return self.dynamics.evaluated & ~self.dynamics.feasible
+
+    def explained(self) -> FootholdPatch:
+        """This patch with every refused cell's :class:`.infeasibility.CellInfeasibility` (in
+        :attr:`infeasibility`, and so in :attr:`reasons` and patch.json): its problem solved
+        again in full, and the failing sub-horizon's certificate read (~20 ms a cell)."""
+        span = self.dynamics.subhorizons
+        starts = self.setup.state_times_s[span.start : span.stop]
+        found = {}
+        for index in (tuple(int(i) for i in cell) for cell in np.argwhere(self.refused)):
+            answer = explain_infeasible(
+                self.cell_problem(index), self.dynamics.formulation, first_subhorizon=span.start, start_times_s=starts
+            )
+            if answer is not None:
+                found[index] = answer
+        return replace(self, infeasibility=found)
+
+    def cell_problem(self, index: tuple[int, ...]) -> TransitionProblem:
+        """The problem the dynamic check solves for cell ``index``: the affected sub-horizons
+        (``dynamics.subhorizons``) with the leg on the cell, on its terrain normal and friction."""
+        span = self.dynamics.subhorizons
+        local = self.setup.problem.subhorizon_slice(span.start, span.stop)
+        normal = None if self.normals_w is None else self.normals_w[index]
+        return local.with_foothold(self.leg, self.nominal_w, self.cells_w[index], normal, self.friction_at(index))
 
     def friction_at(self, index: tuple[int, ...]) -> float | None:
         """The pyramid coefficient of cell ``index``: the friction layer's, None where the
@@ -130,6 +163,16 @@ class FootholdPatch:
             "formulation": self.dynamics.formulation,
             "subhorizons": [self.dynamics.subhorizons.start, self.dynamics.subhorizons.stop],
             "dynamic_time_s": self.dynamics.solve_time_s,
+            **(
+                {}
+                if self.infeasibility is None
+                else {
+                    "infeasibility": [
+                        {"index": list(index), **answer.to_dict()}
+                        for index, answer in sorted(self.infeasibility.items())
+                    ]
+                }
+            ),
         }
 
 

@@ -123,7 +123,9 @@ def test_assembled_qps_have_the_numpy_qps_solutions_and_their_results_verify():
         assert a.status == b.status == "optimal"
         np.testing.assert_allclose(b.z[:3], a.z[:3], atol=1e-7)  # the CoM (forces need not be unique)
         result = result_from_convex(assembled, b)
-        assert result.cost == pytest.approx(result_from_convex(reference, a).cost, rel=1e-8)
+        # Two solves of QPs equal to rounding: their optima agree to the solver's tolerance (PIQP's
+        # path, and so its last digits, depends on its SIMD build; 1e-8 failed on AVX-512).
+        assert result.cost == pytest.approx(result_from_convex(reference, a).cost, rel=1e-6)
         assert result.verify().ok
 
 
