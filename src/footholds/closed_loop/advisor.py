@@ -124,6 +124,12 @@ class Advice:
     fallback: bool
     time_s: float
 
+    @property
+    def out_of_time(self) -> bool:
+        """A leg's dynamic search stopped at the settings' ``time_budget_s`` (its foothold is
+        then the geometric checks' choice, unverified)."""
+        return any(leg.patch.dynamics.out_of_time for leg in self.legs.values())
+
 
 class FootholdAdvisor:
     """Foothold advice for ``robot`` walking ``gait`` (None: its crawl), with the planner

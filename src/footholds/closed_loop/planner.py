@@ -138,10 +138,12 @@ class PlannerSettings:
             robot's (HyQ 8 cm, :func:`~footholds.planning.plan_setup`). 0 proposes the raw
             Raibert foothold wherever it falls (stones smaller than twice the margin would push
             every nominal foothold off them) and leaves the choice to the checks.
-        time_budget_s: The longest each leg's nearest-first dynamic search may take [s] before it
-            stops without a verified cell (the geometric checks' choice is then kept, unverified;
-            ``dynamics.out_of_time``); None: none. It bounds the search, not the geometric checks
-            or the reference's solve.
+        time_budget_s: The planning step's time [s] after which its nearest-first dynamic
+            searches stop: each leg's search gets what is left of it once the cycle's plan, the
+            stance base, its geometric checks and the legs before it have taken theirs. A search
+            out of time starts no new ring of cells (a ring in progress finishes) and keeps the
+            geometric checks' choice, unverified (``dynamics.out_of_time``). The swing pair's
+            joint check and the reference's solve still run after it. None: no budget.
         geometric: The VFA settings; None: :meth:`GeometricSettings.for_robot` with the shin
             clearance :data:`SHIN_CLEARANCE_M` scaled by the robot's leg length (HyQ 5 cm, not
             3 cm: the shin-axis test has no shin radius, and a pitched base on the stairs brings
@@ -402,7 +404,9 @@ class StepPlanner:
                     geometric=s.geometric,
                     stance_base=stance_base,
                     convex_options=PLANNER_CONVEX,
-                    time_budget_s=s.time_budget_s,
+                    time_budget_s=None
+                    if s.time_budget_s is None
+                    else max(0.0, s.time_budget_s - (time.perf_counter() - began)),
                 )
                 for leg in legs
             }

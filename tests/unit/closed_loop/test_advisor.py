@@ -113,3 +113,33 @@ def test_a_time_budget_that_runs_out_keeps_geometrys_choice_unverified():
     unhurried = FootholdAdvisor(ROBOT, settings=PlannerSettings(time_budget_s=10.0))
     leg = unhurried.advise(scenario("flat"), standing(), 0.0, (0.05, 0.0)).legs["LH"]
     assert not leg.patch.dynamics.out_of_time and leg.verified
+
+
+def test_a_call_in_mid_swing_advises_the_next_leg_to_lift_off(advisor):
+    # HyQ's crawl swings LH over gait times 0.3-0.7 s; at 0.45 s it is in the air (its foot is
+    # not stood on) and lands on its planned foothold, and LF, which lifts off next, is advised.
+    gait, t = advisor.gait, 0.45
+    assert not gait.in_stance("LH", t) and all(gait.in_stance(leg, t) for leg in ("LF", "RF", "RH"))
+    state = standing()
+    lifted = RobotState(
+        state.base_position_w,
+        state.base_quaternion_wxyz,
+        base_linear_velocity_w=[0.05, 0.0, 0.0],
+        feet_w={**state.feet_w, "LH": state.feet_w["LH"] + [0.05, 0.0, 0.08]},
+    )
+    advice = advisor.advise(scenario("flat"), lifted, t, (0.05, 0.0))
+    assert list(advice.legs) == ["LF"] and advice.gait_time_s == t
+    leg = advice.legs["LF"]
+    assert leg.verified and leg.touch_down_s > 1.2 and leg.patch.touch_down_time_s == leg.touch_down_s
+    assert leg.foothold_w[0] > state.feet_w["LF"][0] and advice.reference is not None and not advice.out_of_time
+
+
+def test_the_time_budget_is_the_whole_steps(advisor):
+    # A budget spent by the step's own planning leaves no time for the search: geometry's choice.
+    from footholds.closed_loop import PlannerSettings
+
+    planned = advisor.advise(scenario("flat"), standing(), 0.0, (0.05, 0.0))
+    tight = FootholdAdvisor(ROBOT, settings=PlannerSettings(time_budget_s=1e-6))
+    advice = tight.advise(scenario("flat"), standing(), 0.0, (0.05, 0.0))
+    assert advice.out_of_time and not planned.out_of_time
+    assert not advice.legs["LH"].patch.dynamics.evaluated.any()
