@@ -7,6 +7,7 @@ import pytest
 
 from footholds import LEGS, ProblemError, evaluate_foothold_patch
 from footholds.cli import main
+from footholds.feasibility.convex.build import build_convex
 from footholds.gait import crawl
 from footholds.planning import plan_setup
 from footholds.robot import ROBOTS, hyq, load, robot_defaults
@@ -47,6 +48,22 @@ def test_every_cell_gives_the_reasons_it_is_not_a_foothold(stairs_zero):
         assert ("infeasible" in reasons[index[0]][index[1]]) == refused
         assert (reasons[index[0]][index[1]] == []) == bool(geometry.safe[index] and not refused)
     assert any("infeasible" in cell for row in reasons for cell in row)  # L-dot = 0 refuses some
+
+
+def test_every_refused_cell_gets_a_checked_certificate_of_its_failing_subhorizon(stairs_zero):
+    explained = stairs_zero.explained()
+    span, refused = stairs_zero.dynamics.subhorizons, stairs_zero.refused
+    assert set(explained.infeasibility) == {tuple(int(i) for i in cell) for cell in np.argwhere(refused)}
+    for index, answer in explained.infeasibility.items():
+        assert answer.status == "infeasible" and answer.subhorizon in span
+        # The certificate holds on the cell's own QP, rebuilt through the public problem.
+        sub = explained.cell_problem(index).subproblems()[answer.subhorizon - span.start]
+        assert answer.certificate is not None and answer.certificate.holds(build_convex(sub).qp)
+        plain = stairs_zero.reasons[index[0]][index[1]]
+        assert explained.reasons[index[0]][index[1]] == plain + answer.reasons
+    entries = explained.to_dict()["infeasibility"]
+    assert [tuple(e["index"]) for e in entries] == sorted(explained.infeasibility)
+    assert "infeasibility" not in stairs_zero.to_dict()  # only an explained patch carries them
 
 
 def test_the_selected_foothold_is_safe_and_feasible(stairs_zero):
@@ -181,3 +198,22 @@ def test_every_robot_selects_a_safe_feasible_verified_foothold_on_its_own_stairs
     i, j = chosen["index"]
     assert data["safe"][i][j] and data["feasible"][i][j]
     assert chosen["position"][2] == pytest.approx(d.stairs_step_height_m)
+
+
+def test_patch_json_carries_certificates_unless_told_not_to(tmp_path, capsys):
+    argv = ["patch", "--scenario", "stairs", "--cells", "5", "--resolution", "0.08", "--angular", "zero", "--all-cells"]
+    runs = {}
+    for name, extra in (("with", []), ("without", ["--no-certificates"])):
+        assert main([*argv, *extra, "--out", str(tmp_path / name)]) == 0
+        runs[name] = json.loads((tmp_path / name / "patch.json").read_text())
+    refused = [
+        [i, j]
+        for i, row in enumerate(runs["with"]["evaluated"])
+        for j, done in enumerate(row)
+        if done and not runs["with"]["feasible"][i][j]
+    ]
+    assert refused and [e["index"] for e in runs["with"]["infeasibility"]] == refused
+    assert "infeasibility" not in runs["without"]
+    for i, j in refused:
+        plain, told = runs["without"]["reasons"][i][j], runs["with"]["reasons"][i][j]
+        assert plain[-1] == "infeasible" and told[: len(plain)] == plain and len(told) > len(plain)

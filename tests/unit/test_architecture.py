@@ -32,6 +32,8 @@ HEAVY = (
     "PIL",
     "tifffile",
     "rosbags",
+    "viser",
+    "yourdfpy",
     "fcntl",
 )
 """Third-party modules slow or large to import, optional, or of one platform (fcntl): imported at

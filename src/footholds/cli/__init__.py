@@ -1,5 +1,5 @@
 """The ``footholds`` command line: ``check``, ``plan``, ``patch``, ``sweep``, ``bench``, ``simulate``,
-``reproduce``, ``experiment``, ``explain`` and ``example``, one module per group of subcommands.
+``reproduce``, ``experiment``, ``explain``, ``view`` and ``example``, one module per group of subcommands.
 
 Exit codes: 0 done (an infeasible verdict is a valid answer), 2 bad input (the message names
 the field and what is allowed), 1 an internal error; ``sweep --strict`` exits 3 when items of
@@ -22,6 +22,7 @@ from .patch import add_patch, run_patch
 from .problems import add_check, add_example, add_plan, run_check, run_example, run_plan
 from .simulate import add_reproduce, add_simulate, run_reproduce, run_simulate
 from .sweep import add_sweep, run_sweep
+from .view import add_view, run_view
 
 __all__ = ["EXIT_INTERNAL", "EXIT_OK", "EXIT_USAGE", "SCENARIO_NAMES", "main"]
 
@@ -35,6 +36,7 @@ _COMMANDS = {
     "reproduce": (add_reproduce, run_reproduce),
     "experiment": (add_experiment, run_experiment_command),
     "explain": (add_explain, run_explain),
+    "view": (add_view, run_view),
     "example": (add_example, run_example),
 }
 """Each subcommand: the function adding its parser, the one running it."""

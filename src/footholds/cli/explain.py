@@ -82,7 +82,9 @@ def cell_story(patch: dict, cell: tuple[int, int], source: str = "patch.json") -
     else:  # an older patch.json: from its masks and verdicts
         failed = [name for name, mask in patch["masks"].items() if not mask[i][j]]
         reasons = cell_reasons(failed, bool(patch["evaluated"][i][j] and not patch["feasible"][i][j]))
-    lines.append(f"  reasons: {', '.join(reasons) if reasons else 'none'}")
+    lines.append("  reasons: none" if not reasons else "  reasons:")
+    lines += [f"    - {reason}" for reason in reasons]
+    lines += certificate_lines(patch, cell)
     selected = patch["selected"]
     if selected is None:
         lines.append("  selected: no cell of the patch was selected")
@@ -90,4 +92,29 @@ def cell_story(patch: dict, cell: tuple[int, int], source: str = "patch.json") -
         lines.append(f"  selected: this cell{' (verified)' if selected.get('verified') else ''}")
     else:
         lines.append(f"  selected: cell {tuple(selected['index'])}, not this one")
+    return lines
+
+
+CERTIFICATE_LINES = 6
+"""How many of a certificate's constraints ``footholds explain`` lists (the heaviest)."""
+
+
+def certificate_lines(patch: dict, cell: tuple[int, int]) -> list[str]:
+    """The cell's infeasibility certificate from patch.json's ``infeasibility`` (absent in files
+    written with --no-certificates or before it existed): its heaviest constraints."""
+    entry = next((e for e in patch.get("infeasibility") or () if tuple(e["index"]) == cell), None)
+    if entry is None:
+        return []
+    if not entry["certificate"]:
+        return [f"  sub-horizon {entry['subhorizon']}: {entry['status']}, no certificate"]
+    named = entry["certificate"]
+    lines = [f"  certificate of sub-horizon {entry['subhorizon']} (Farkas, re-checked): {len(named)} constraints"]
+    for c in named[:CERTIFICATE_LINES]:
+        when = "" if c["time_s"] is None else f" at {c['time_s']:.2f} s"
+        lines.append(
+            f"    {100 * c['weight']:5.1f}%  phase {c['phase'] + 1}, node {c['node']}{when}: {c['family']}"
+            + ("" if c["leg"] is None else f" of {c['leg']}")
+        )
+    if len(named) > CERTIFICATE_LINES:
+        lines.append(f"    ... and {len(named) - CERTIFICATE_LINES} more in patch.json")
     return lines

@@ -10,9 +10,11 @@ import numpy as np
 from ..errors import ProblemError
 from ..examples import gait_speed_m_s
 from ..io.files import write_json_atomic
+from ..io.patch import evaluate_from_settings
+from ..io.trajectories import TRAJECTORIES_FILE, save_cell_trajectories
 from ..legs import LEGS
 from ..robot import robot_defaults
-from ..selection.pipeline import evaluate_foothold_patch
+from ..selection.trajectories import cell_trajectories
 from ..viz.patch import plot_patch
 from .common import (
     EXIT_OK,
@@ -34,7 +36,8 @@ def add_patch(sub) -> None:
         "every cell geometrically (VFA: terrain roughness/edges, kinematic reachability over the stance, shin "
         "collision, swing collision) and, where safe, dynamically over the sub-horizons that foothold affects; "
         "select a foothold; write DIR/patch.png (geometric map left, cost map right, infeasible black) and "
-        "DIR/patch.json (cells, every mask, cost, nominal and selected foothold, settings).",
+        "DIR/patch.json (cells, every mask, cost, reasons, nominal and selected foothold, settings); with "
+        "--trajectories also DIR/trajectories.npz (each feasible cell's CoM trajectory and contact forces).",
     )
     add_walking_options(patch, default_scenario="stairs")
     patch.add_argument("--leg", default="RF", choices=LEGS, help="the leg whose foothold is evaluated (default RF)")
@@ -72,6 +75,18 @@ def add_patch(sub) -> None:
         help="processes for the dynamic checks (default: the machine's cores; a patch whose "
         "checks would take under 0.1 s stays in one process)",
     )
+    patch.add_argument(
+        "--trajectories",
+        action="store_true",
+        help="also write DIR/trajectories.npz: every feasible cell solved again in full for its CoM trajectory "
+        "and contact forces (~10 ms a cell); footholds view otherwise solves them itself from patch.json",
+    )
+    patch.add_argument(
+        "--no-certificates",
+        action="store_true",
+        help="do not read an infeasibility certificate for each infeasible cell (its problem solved again in "
+        "full, ~20 ms a cell); their reasons then say only 'infeasible'",
+    )
     patch.add_argument("--out", default="patch_out", metavar="DIR", help="output folder (default: patch_out)")
 
 
@@ -87,25 +102,6 @@ def run_patch(args) -> int:
     cells = defaults.patch_cells if args.cells is None else args.cells
     resolution = defaults.patch_resolution_m if args.resolution is None else args.resolution
     ground = terrain(args, robot)
-    result = evaluate_foothold_patch(
-        robot,
-        defaults.gait(args.gait),
-        ground,
-        args.leg,
-        formulation=args.formulation,
-        cells=cells,
-        resolution_m=resolution,
-        velocity_w=(speed, 0.0),
-        start_base_xy=(start_x, 0.0),
-        evaluate_all=args.all_cells,
-        rule=args.rule,
-        search=args.search,
-        progress=progress,
-        workers=workers,
-        angular=args.angular,
-        angular_bound_nm=args.angular_bound,
-    )
-    out.mkdir(parents=True, exist_ok=True)
     settings = {
         **robot_fields(args, robot),
         **terrain_fields(args, ground),
@@ -122,6 +118,10 @@ def run_patch(args) -> int:
         "all_cells": args.all_cells,
         "workers": workers,
     }
+    result = evaluate_from_settings(settings, robot, ground, search=args.search, workers=workers, progress=progress)
+    out.mkdir(parents=True, exist_ok=True)
+    if not args.no_certificates:
+        result = result.explained()
     data = {**result.to_dict(), "settings": settings}
     title = (
         f"{args.leg} foothold on {args.terrain or args.scenario} ({args.gait}, {args.formulation}, angular {args.angular}): "
@@ -140,6 +140,12 @@ def run_patch(args) -> int:
         unknown=~result.geometry.masks["known"],
     )
     write_json_atomic(out / "patch.json", data)
+    written = [out / "patch.png", out / "patch.json"]
+    if args.trajectories and result.dynamics.formulation != "none":
+        save_cell_trajectories(out / TRAJECTORIES_FILE, cell_trajectories(result))
+        written.append(out / TRAJECTORIES_FILE)
+    else:  # an earlier run's trajectories would no longer match this patch.json
+        (out / TRAJECTORIES_FILE).unlink(missing_ok=True)
     safe, feasible = result.geometry.safe, result.dynamics.feasible
     print(
         f"patch of {safe.size} cells on {args.terrain or args.scenario} around {args.leg}'s foothold "
@@ -156,5 +162,5 @@ def run_patch(args) -> int:
     )
     chosen = "none" if result.selected is None else np.round(result.selected_w, 3).tolist()
     print(f"  selected ({args.rule}): {chosen}")
-    print(f"wrote {out / 'patch.png'} and {out / 'patch.json'}")
+    print(f"wrote {', '.join(str(path) for path in written[:-1])} and {written[-1]}")
     return EXIT_OK

@@ -141,6 +141,9 @@ class Log:
     feet_w: list = field(default_factory=list)  # the four foot centres (LF, RF, LH, RH), (4, 3)
     vel_cmd: list = field(default_factory=list)  # the commanded base velocity, world xy (0 before the gait)
     yaw_cmd: list = field(default_factory=list)  # the commanded heading [rad]
+    base_pos_w: list = field(default_factory=list)  # the base origin (the URDF root link) [m]
+    base_quat_wxyz: list = field(default_factory=list)  # the base orientation, unit quaternion (w, x, y, z)
+    joint_pos: list = field(default_factory=list)  # the 12 joints [rad], RobotModel.actuated_joints order
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: np.asarray(values, dtype=float) for name, values in vars(self).items()}
@@ -537,3 +540,6 @@ def _record(log: Log, t_s: float, reference, state, stance, terrain, command) ->
     log.feet_z.append([float(feet[leg][2]) for leg in LEGS])
     log.stance.append([stance[leg] for leg in LEGS])
     log.contact.append([state.foot_contact[leg] for leg in LEGS])
+    log.base_pos_w.append(state.base_pos_w)
+    log.base_quat_wxyz.append(state.base_quat_wxyz)
+    log.joint_pos.append(state.joint_pos)

@@ -27,9 +27,13 @@ def test_a_cell_is_told_with_its_verdicts_reasons_and_whether_it_was_chosen(stai
     a, b = refused[0]
     assert main(["explain", str(out), "--cell", str(a), str(b)]) == 0
     told = capsys.readouterr().out
-    assert f"reasons: {', '.join(patch['reasons'][a][b])}" in told and "not this one" in told
+    assert all(f"    - {reason}" in told for reason in patch["reasons"][a][b]) and "not this one" in told
     if "infeasible" in patch["reasons"][a][b]:
         assert "dynamic: infeasible" in told
+        # The certificate's heaviest constraint, as patch.json has it.
+        entry = next(e for e in patch["infeasibility"] if e["index"] == [a, b])
+        assert f"certificate of sub-horizon {entry['subhorizon']} (Farkas, re-checked)" in told
+        assert f"{entry['certificate'][0]['family']}" in told
     else:
         assert "FAILS" in told and ": unsafe" in told
 
@@ -38,13 +42,18 @@ def test_an_older_patch_json_without_reasons_gets_them_from_its_masks(stairs_pat
     _, patch = stairs_patch
     folder = tmp_path / "old"
     folder.mkdir()
-    old = {key: value for key, value in patch.items() if key not in ("reasons", "normals", "frictions")}
+    newer = ("reasons", "normals", "frictions", "infeasibility")
+    old = {key: value for key, value in patch.items() if key not in newer}
     (folder / "patch.json").write_text(json.dumps(old))
     capsys.readouterr()
     for a, row in enumerate(patch["reasons"]):
         for b, cell in enumerate(row):
             assert main(["explain", str(folder), "--cell", str(a), str(b)]) == 0
-            assert f"reasons: {', '.join(cell) if cell else 'none'}" in capsys.readouterr().out
+            told = capsys.readouterr().out
+            # The masks and verdicts give the criteria and "infeasible", not what a certificate said.
+            plain = cell[: cell.index("infeasible") + 1] if "infeasible" in cell else cell
+            assert told.count("    - ") == len(plain) and all(f"    - {reason}\n" in told for reason in plain)
+            assert ("reasons: none" in told) == (not plain) and "certificate" not in told
 
 
 @pytest.mark.parametrize(
