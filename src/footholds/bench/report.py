@@ -5,18 +5,26 @@ from __future__ import annotations
 TARGETS_MS = {
     "convex_patch_ms": 50.0,
     "nonlinear_candidate_ms": 10.0,
-    "nonlinear_cycle_ms": 50.0,
-    "planning_step_ms": 100.0,
+    "nonlinear_cycle_ms": 20.0,
+    "planning_step_ms": 20.0,
     "convex_cycle_ms": 5.0,  # one crawl cycle on the stairs, problems met new
-    "stairs_patch_convex_ms": 100.0,  # the 15 x 15 stairs patch of one leg (footholds patch)
-    "stairs_patch_nonlinear_ms": 5000.0,
+    "stairs_patch_convex_ms": 30.0,  # the 15 x 15 stairs patch of one leg (footholds patch)
+    "stairs_patch_nonlinear_ms": 1000.0,
 }
+"""The speed targets [ms]: MPC rates on a 2-core machine."""
 
 
 TARGET_MEMORY_MB = 300.0
 
 
 TARGET_CCROC_RATIO = 2.0
+"""C-CROC's time over ours on the same problems, for a patch and for a list through ``check``."""
+
+TARGET_CCROC_SINGLE_RATIO = 1.0
+"""C-CROC's time over ours for one problem per call, met new."""
+
+TARGET_LOOP_OVER_PHYSICS = 1.0 / 8.0
+"""The closed loop's speed over bare physics (the same model stepped without a controller)."""
 
 
 def targets(report: dict) -> list[dict]:
@@ -37,6 +45,19 @@ def targets(report: dict) -> list[dict]:
     cc = report["ccroc"]
     ratio = cc["patch_ms"] / patch["patch_parallel_ms"] if cc.get("available") else None
     add("C-CROC patch time / ours (default mode)", ratio, TARGET_CCROC_RATIO, smaller_is_better=False)
+    listed = cc.get("check_list", {}) if cc.get("available") else {}
+    add(
+        "C-CROC sweep time / check(list)",
+        cc["patch_ms"] / listed["check_list_ms"] if listed else None,
+        TARGET_CCROC_RATIO,
+        smaller_is_better=False,
+    )
+    add(
+        "C-CROC / check(one problem, met new)",
+        listed["ccroc_single_ms"] / listed["single_ms"] if "ccroc_single_ms" in listed else None,
+        TARGET_CCROC_SINGLE_RATIO,
+        smaller_is_better=False,
+    )
     add(
         "nonlinear per warm-started candidate [ms]",
         report["nonlinear"]["candidate_warm_ms"],
@@ -56,6 +77,13 @@ def targets(report: dict) -> list[dict]:
     sp = report.get("stairs_patch", {})
     add("stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
     add("stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
+    if "closed_loop" in report:
+        add(
+            "closed loop / bare physics (speed)",
+            report["closed_loop"]["loop_over_physics"],
+            TARGET_LOOP_OVER_PHYSICS,
+            smaller_is_better=False,
+        )
     return rows
 
 
@@ -103,6 +131,17 @@ def format_report(report: dict) -> str:
             f"  C-CROC patch / ours on its problems: {c['patch_ms'] / o['patch_parallel_ms']:.2f}x (evaluate_patch), "
             f"{c['patch_ms'] / o['patch_serial_ms']:.2f}x (cell by cell)",
             f"  C-CROC patch / ours default-mode patch (evaluate_patch): {c['patch_ms'] / p['patch_parallel_ms']:.2f}x",
+        ]
+        listed = c["check_list"]
+        single = (
+            f", C-CROC {listed['ccroc_single_ms']:.2f} ms -> {listed['ccroc_single_ms'] / listed['single_ms']:.2f}x"
+            if "ccroc_single_ms" in listed
+            else ""
+        )
+        lines += [
+            f"  footholds.check(list) on the same {listed['problems']}: {listed['check_list_ms']:.1f} ms -> C-CROC / "
+            f"check {c['patch_ms'] / listed['check_list_ms']:.2f}x (verdicts agree {c['check_list_verdicts_agree']})",
+            f"  one problem per call, met new: check {listed['single_ms']:.2f} ms{single}",
         ]
     else:
         lines.append(f"C-CROC: not installed ({c['install']})")
@@ -183,10 +222,20 @@ def format_report(report: dict) -> str:
         f"peak memory, stairs patch in a fresh process: {m['patch_peak_rss_mb']:.0f} MB "
         f"(workers {m['worker_peak_rss_mb']:.0f} MB each at most)"
     )
+    if "closed_loop" in report:
+        cl = report["closed_loop"]
+        split = ", ".join(f"{name.removesuffix('_s')} {ms:.0f}" for name, ms in cl["split_ms"].items())
+        lines += [
+            f"closed loop (crawl, flat, {cl['simulated_s']:.1f} s simulated): {cl['loop_ms']:.0f} ms, "
+            f"{cl['real_time_factor']:.2f}x real time; bare physics (the same model, no controller) "
+            f"{cl['bare_physics_ms']:.0f} ms, {cl['bare_physics_real_time_factor']:.1f}x -> loop / physics "
+            f"{cl['loop_over_physics']:.3f}",
+            f"  split [ms]: {split}",
+        ]
     lines.append("")
     lines.append(f"{'target':48} {'goal':>8} {'measured':>10}  met")
     for row in report["targets"]:
-        measured = "-" if row["measured"] is None else f"{row['measured']:.1f}"
+        measured = "-" if row["measured"] is None else f"{row['measured']:.3g}"
         met = "n/a" if row["met"] is None else ("yes" if row["met"] else "NO")
-        lines.append(f"{row['target']:48} {row['goal']:8.1f} {measured:>10}  {met}")
+        lines.append(f"{row['target']:48} {row['goal']:8.3g} {measured:>10}  {met}")
     return "\n".join(lines)

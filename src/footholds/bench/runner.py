@@ -37,6 +37,7 @@ from .report import format_report, targets
 from .sections import (
     advisor,
     calibration,
+    closed_loop,
     convex_patch,
     memory,
     nonlinear,
@@ -102,6 +103,7 @@ def run(
         ("stairs_patch", lambda: stairs_patch(robot, workers, nonlinear=not quick)),
         ("scaling", lambda: scaling(robot, quick)),
         ("memory", lambda: memory(workers, source)),
+        ("closed_loop", lambda: closed_loop(robot, 2.0 if quick else 4.0)),
     ]
     say("calibration")
     before = calibration()

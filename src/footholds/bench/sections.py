@@ -122,6 +122,7 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
         runs, wall = _timed(lambda cache=cache: [ccroc.solve_ccroc(p, cwc_cache=cache) for p in problems])
         results[shared] = (runs, wall)
     runs, wall = results[False]
+    listed = public_check(problems)
     ours = _fast_patch(
         ccroc.landing_problem(nominal, robot=robot), "RF", nominal, _patch_candidates(robot, nominal, cells), workers
     )
@@ -136,6 +137,62 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
         "patch_shared_cones_ms": _ms(results[True][1]),
         "verdicts_agree": int(agree),
         "ours_same_problems": ours,
+        "check_list": listed,
+        "check_list_verdicts_agree": int(sum(a.feasible == b for a, b in zip(runs, listed.pop("verdicts")))),
+    }
+
+
+def public_check(problems: list, singles: int = 20) -> dict:
+    """``footholds.check(problems)`` on a list, as a user calls it, and one problem per call met
+    new (its final CoM moved by a tenth of a millimetre per call, so that no cached term serves
+    it), each next to C-CROC on the same problems when it is installed."""
+    from ..api import check
+    from ..feasibility.problem import BoundaryState
+
+    check(problems[0])
+    results, wall = _timed(lambda: check(problems))
+    new = [
+        p.replace(final=BoundaryState(com=p.final.com + [1e-4 * (i + 1), 0.0, 0.0], orientation=p.final.orientation))
+        for i, p in enumerate(problems[:singles])
+    ]
+    ours = [_timed(lambda p=p: check(p))[1] for p in new]
+    out = {
+        "problems": len(problems),
+        "check_list_ms": _ms(wall),
+        "single_ms": _ms(np.median(ours)),
+        "verdicts": [r.feasible for r in results],
+    }
+    if ccroc.available():
+        theirs = [_timed(lambda p=p: ccroc.solve_ccroc(p))[1] for p in new]
+        out["ccroc_single_ms"] = _ms(np.median(theirs))
+    return out
+
+
+def closed_loop(robot, duration_s: float) -> dict:
+    """``run_closed_loop`` (the robot's crawl on flat ground, ``duration_s`` simulated) with its
+    wall time split, next to bare physics in the same run: the same MuJoCo model stepped as
+    often in one call from the same standing start, without torques (no controller: the robot
+    settles on the ground), as MuJoCo alone would run it."""
+    from ..closed_loop import LoopSettings, run_closed_loop
+    from ..sim.simulator import QuadrupedSim
+    from ..terrain import scenario
+
+    ground = scenario("flat")
+    run_closed_loop(robot, None, ground, loop=LoopSettings(duration_s=0.2))  # imports, solver structures
+    result = run_closed_loop(robot, None, ground, loop=LoopSettings(duration_s=duration_s))
+    sim = QuadrupedSim(robot, ground)
+    sim.reset([0.0, 0.0, robot.standing_base_height_m])
+    steps = int(round(result.sim_time_s / sim.model.opt.timestep))
+    _, wall = _timed(lambda: sim.step(np.zeros(12), steps))
+    split = {name: _ms(value) for name, value in result.timing.as_dict().items()}
+    return {
+        "simulated_s": result.sim_time_s,
+        "loop_ms": _ms(result.wall_time_s),
+        "real_time_factor": result.sim_time_s / result.wall_time_s,
+        "split_ms": split,
+        "bare_physics_ms": _ms(wall),
+        "bare_physics_real_time_factor": result.sim_time_s / wall,
+        "loop_over_physics": wall / result.wall_time_s,
     }
 
 
