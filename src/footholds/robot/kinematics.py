@@ -409,6 +409,16 @@ def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, refer
     """Each angle shifted by a multiple of 2π: of the shifts inside [lower, upper] the one nearest
     ``reference`` (a joint whose range is wider than a turn has several), else the one nearest
     the range."""
+    lower, upper = np.broadcast_to(lower, q.shape), np.broadcast_to(upper, q.shape)
+    if np.all(upper - lower < 2.0 * np.pi):  # at most one shift fits each range: found directly
+        turns = np.ceil((lower - q) / (2.0 * np.pi))  # the first shift at or above the lower limit
+        above = q + 2.0 * np.pi * turns  # in [lower, lower + 2π): inside unless above the upper limit
+        below = q + 2.0 * np.pi * (turns - 1.0)  # below the lower limit (the shift's own rounding)
+        # Outside the range, the nearer of the two; at a tie the lower shift, as the search below.
+        nearer = np.where(above - upper < lower - below, above, below)
+        wrapped = np.where(above <= upper, above, nearer)
+        if np.all(np.isnan(q) | ((turns >= -2) & (turns <= 3))):  # (-3 to 3 turns, as below)
+            return wrapped
     shifts = 2.0 * np.pi * np.arange(-3, 4).reshape((7,) + (1,) * q.ndim)
     options = q[None] + shifts  # (7, ..., 3)
     violation = np.maximum(lower - options, 0.0) + np.maximum(options - upper, 0.0)
