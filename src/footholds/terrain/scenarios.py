@@ -24,6 +24,7 @@ stand on flat ground with its base at x = 0.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -102,7 +103,7 @@ class StairsTerrain(Terrain):
         put("steps_down", number(self.steps_down, "steps_down", low=0, high=100, integer=True))
         put("start_x_m", number(self.start_x_m, "start_x_m", low=-MAX_ABS_COORDINATE_M, high=MAX_ABS_COORDINATE_M))
 
-    @property
+    @cached_property
     def risers_x_m(self) -> np.ndarray:
         """x [m] of every riser, increasing (read-only)."""
         up = self.start_x_m + self.tread_m * np.arange(self.steps_up)
@@ -112,7 +113,7 @@ class StairsTerrain(Terrain):
         risers.setflags(write=False)
         return risers
 
-    @property
+    @cached_property
     def levels_m(self) -> np.ndarray:
         """Ground height [m] before the first riser and after each riser: ``len(risers) + 1``."""
         up = self.step_height_m * np.arange(self.steps_up + 1)
@@ -132,12 +133,17 @@ class StairsTerrain(Terrain):
     def height_bound(self, x: npt.ArrayLike, y: npt.ArrayLike, radius_m: float) -> np.ndarray:
         """The highest level over ``[x - radius_m, x + radius_m]`` (exact)."""
         x, _ = grid(x, y)
-        risers, levels = self.risers_x_m, self.levels_m
-        first = np.searchsorted(risers, x - radius_m, side="right")  # the level at x - r ...
-        last = np.searchsorted(risers, x + radius_m, side="right")  # ... to the level at x + r
-        k = np.arange(len(levels))
-        within = (k >= first[..., None]) & (k <= last[..., None])
-        return np.max(np.where(within, levels, -np.inf), axis=-1)
+        first = np.searchsorted(self.risers_x_m, x - radius_m, side="right")  # the level at x - r ...
+        last = np.searchsorted(self.risers_x_m, x + radius_m, side="right")  # ... to the level at x + r
+        return self._range_max_m[first, last]
+
+    @cached_property
+    def _range_max_m(self) -> np.ndarray:
+        """The highest of levels i..j [m] at [i, j] (i <= j; a look-up for :meth:`height_bound`)."""
+        levels = self.levels_m
+        table = np.array([[np.max(levels[i : max(i, j) + 1]) for j in range(len(levels))] for i in range(len(levels))])
+        table.setflags(write=False)
+        return table
 
 
 @dataclass(frozen=True)
