@@ -189,10 +189,40 @@ def away_from_edges(terrain: Terrain, xy_w: np.ndarray, margin_m: float) -> np.n
         )
     # Bisect between the last blocked point (one grid step closer) and the first clear one.
     blocked, free = shift - math.copysign(EDGE_SEARCH_STEP_M, shift), shift
-    for _ in range(40):
-        middle = 0.5 * (blocked + free)
-        if clear(np.array([x0 + middle]), same_level)[0]:
-            free = middle
-        else:
-            blocked = middle
+    free = bisect(lambda middles: clear(x0 + middles, same_level), blocked, free, BISECTION_STEPS)
     return np.array([x0 + free, y0])
+
+
+BISECTION_STEPS = 40
+"""Halvings of :func:`away_from_edges`'s last grid step (5 mm to ~5e-15 m)."""
+
+
+def bisect(test, blocked: float, free: float, steps: int, stage: int = 8) -> float:
+    """The ``free`` end after ``steps`` halvings of [blocked, free]: each midpoint becomes ``free``
+    where ``test`` passes there, else ``blocked``. ``test`` maps an array of midpoints to booleans;
+    it is called once per ``stage`` halvings, on every midpoint those halvings could visit (the
+    2^stage - 1 of a binary tree, each computed as the sequential halving computes it), so the
+    answer is the sequential one, to the bit, in a fraction of the calls."""
+    while steps > 0:
+        depth = min(stage, steps)
+        # The tree of midpoints, level by level: node i's children are 2i + 1, the half left
+        # where the test fails at its midpoint (which becomes blocked), and 2i + 2, where it
+        # passes (the midpoint becomes free).
+        ends = [(blocked, free)]
+        middles = []
+        for node in range(2**depth - 1):
+            low, high = ends[node]
+            middle = 0.5 * (low + high)
+            middles.append(middle)
+            ends += [(middle, high), (low, middle)]
+        passed = test(np.array(middles))
+        node = 0
+        for _ in range(depth):
+            if passed[node]:
+                free = middles[node]
+                node = 2 * node + 2
+            else:
+                blocked = middles[node]
+                node = 2 * node + 1
+        steps -= depth
+    return free

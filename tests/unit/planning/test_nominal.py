@@ -120,3 +120,27 @@ def scenario_of(field):
     from footholds.terrain import HeightMap
 
     return HeightMap.from_function(field.height, (-1.0, 3.0), (-1.0, 1.0), 0.02)
+
+
+def test_bisection_in_stages_is_the_sequential_one_to_the_bit():
+    from footholds.planning.nominal import bisect
+
+    def sequential(test, blocked, free, steps):
+        for _ in range(steps):
+            middle = 0.5 * (blocked + free)
+            blocked, free = (blocked, middle) if test(np.array([middle]))[0] else (middle, free)
+        return free
+
+    calls = []
+
+    def wavy(x):  # not monotone: the staged search must follow the sequential path, not a root
+        calls.append(len(x))
+        return np.sin(37.0 * x) > 0.0
+
+    rng = np.random.default_rng(3)
+    for blocked, free in rng.uniform(-1.0, 1.0, (50, 2)):
+        for steps in (1, 8, 9, 40):
+            calls.clear()
+            staged = bisect(wavy, blocked, free, steps)
+            assert len(calls) == -(-steps // 8)  # one call per stage of 8 halvings
+            assert staged == sequential(wavy, blocked, free, steps)
