@@ -197,12 +197,13 @@ BISECTION_STEPS = 40
 """Halvings of :func:`away_from_edges`'s last grid step (5 mm to ~5e-15 m)."""
 
 
-def bisect(test, blocked: float, free: float, steps: int, stage: int = 8) -> float:
+def bisect(test, blocked: float, free: float, steps: int, stage: int = 5) -> float:
     """The ``free`` end after ``steps`` halvings of [blocked, free]: each midpoint becomes ``free``
     where ``test`` passes there, else ``blocked``. ``test`` maps an array of midpoints to booleans;
     it is called once per ``stage`` halvings, on every midpoint those halvings could visit (the
     2^stage - 1 of a binary tree, each computed as the sequential halving computes it), so the
-    answer is the sequential one, to the bit, in a fraction of the calls."""
+    answer is the sequential one, to the bit, in a fraction of the calls. (5: the least time on
+    the stairs, against ~60 µs a call of the terrain's test and ~1 µs a tree node.)"""
     while steps > 0:
         depth = min(stage, steps)
         # The tree of midpoints, level by level: node i's children are 2i + 1, the half left

@@ -139,8 +139,8 @@ def test_bisection_in_stages_is_the_sequential_one_to_the_bit():
 
     rng = np.random.default_rng(3)
     for blocked, free in rng.uniform(-1.0, 1.0, (50, 2)):
-        for steps in (1, 8, 9, 40):
+        for steps in (1, 5, 6, 40):
             calls.clear()
             staged = bisect(wavy, blocked, free, steps)
-            assert len(calls) == -(-steps // 8)  # one call per stage of 8 halvings
+            assert len(calls) == -(-steps // 5)  # one call per stage of 5 halvings
             assert staged == sequential(wavy, blocked, free, steps)
