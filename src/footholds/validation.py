@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 from numbers import Real
 
@@ -42,15 +43,26 @@ def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = 
         out = np.array(value, dtype=float)
     except (TypeError, ValueError, OverflowError):
         raise ProblemError(field, f"must be a {expected} array of finite numbers, got {_short(value)}") from None
-    if out.shape != shape or _has_bools(value):
+    if out.shape != shape or (not isinstance(value, np.ndarray) and _has_bools(value)):
         what = f"a list of {shape[0]} numbers" if len(shape) == 1 else f"a {expected} array"
         raise ProblemError(field, f"must be {what}, got {value!r}")
-    if not np.all(np.isfinite(out)):
+    if out.size <= SMALL_ARRAY:  # Python floats: for a few numbers, cheaper than NumPy's reductions
+        values = out.ravel().tolist()
+        finite = all(map(math.isfinite, values))
+        too_large = finite and max_abs is not None and max(map(abs, values), default=0.0) > max_abs
+    else:
+        finite = bool(np.isfinite(out).all())
+        too_large = finite and max_abs is not None and out.size > 0 and float(np.abs(out).max()) > max_abs
+    if not finite:
         raise ProblemError(field, f"must contain finite numbers only, got {value!r}")
-    if max_abs is not None and np.max(np.abs(out), initial=0.0) > max_abs:
+    if too_large:
         raise ProblemError(field, f"values must be within +-{max_abs:g}, got {value!r}")
     out.setflags(write=False)
     return out
+
+
+SMALL_ARRAY = 16
+"""Arrays of at most this many numbers are checked in Python floats by :func:`array`."""
 
 
 def frozen_array(values) -> np.ndarray:
