@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
@@ -157,12 +158,12 @@ class Gait:
     def swing_duration_s(self) -> float:
         return (1.0 - self.duty_factor) * self.period_s
 
-    @property
+    @cached_property  # (the gait is frozen: computed once, from its switches)
     def swings_pairs(self) -> bool:
         """Whether legs lift off together (a trot's diagonals, a pace's sides), not one at a time."""
         return any(len(switch.lift_off) > 1 for switch in self.switches(0.0, self.period_s))
 
-    @property
+    @cached_property
     def swings_sides(self) -> bool:
         """Whether legs of one side lift off together (a pace), so that a side's two feet carry
         the robot alone: the support line then runs along the body, beside the CoM."""
