@@ -15,11 +15,14 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..api import check
+from ..closed_loop import LoopSettings, run_closed_loop
 from ..closed_loop.advisor import FootholdAdvisor, RobotState
 from ..examples import crawl_transition, plan_stairs_start_x_m
 from ..feasibility.candidates.evaluator import CandidateEvaluator
 from ..feasibility.convex.build import build_convex, clear_assemblers
 from ..feasibility.convex.solve import solve_convex
+from ..feasibility.problem import BoundaryState
 from ..feasibility.qp.backends import piqp_solver
 from ..io.robots import RobotSource
 from ..planning import plan_problem
@@ -27,6 +30,8 @@ from ..robot import robot_defaults
 from ..selection.dynamic import evaluate_patch, with_foothold
 from ..selection.grid import PatchGrid
 from ..selection.pipeline import evaluate_foothold_patch
+from ..sim.simulator import QuadrupedSim
+from ..terrain import scenario
 from . import ccroc, paper_stack
 
 
@@ -146,9 +151,6 @@ def public_check(problems: list, singles: int = 20) -> dict:
     """``footholds.check(problems)`` on a list, as a user calls it, and one problem per call met
     new (its final CoM moved by a tenth of a millimetre per call, so that no cached term serves
     it), each next to C-CROC on the same problems when it is installed."""
-    from ..api import check
-    from ..feasibility.problem import BoundaryState
-
     check(problems[0])
     results, wall = _timed(lambda: check(problems))
     new = [
@@ -173,10 +175,6 @@ def closed_loop(robot, duration_s: float) -> dict:
     wall time split, next to bare physics in the same run: the same MuJoCo model stepped as
     often in one call from the same standing start, without torques (no controller: the robot
     settles on the ground), as MuJoCo alone would run it."""
-    from ..closed_loop import LoopSettings, run_closed_loop
-    from ..sim.simulator import QuadrupedSim
-    from ..terrain import scenario
-
     ground = scenario("flat")
     run_closed_loop(robot, None, ground, loop=LoopSettings(duration_s=0.2))  # imports, solver structures
     result = run_closed_loop(robot, None, ground, loop=LoopSettings(duration_s=duration_s))
