@@ -7,8 +7,8 @@ import os
 from dataclasses import replace
 
 from .errors import ProblemError
+from .feasibility.batch import solve_many
 from .feasibility.convex.options import ConvexOptions
-from .feasibility.convex.solve import solve_convex
 from .feasibility.nonlinear.options import NonlinearOptions
 from .feasibility.result import TransitionResult
 from .io.problems import problems_from_data, read_json
@@ -48,6 +48,10 @@ def check(
         **overrides: Replace problem fields for this call: angular, angular_bound,
             constraints, samples_per_phase (JSON names).
 
+    In the convex formulation with the default options, problems of a list that vary one leg's
+    foothold (a contact planner's candidate landings) are answered together
+    (:func:`footholds.feasibility.batch.solve_many`): the same verdicts and costs as one by one.
+
     Returns:
         One :class:`TransitionResult` per problem (a single result for a single problem).
 
@@ -84,9 +88,10 @@ def check(
                 "options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}"
             )
         convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
-
-        def solve(problem):
-            return solve_convex(problem, convex)
+        given_a_list, items = _problems(problems, overrides)
+        # Problems that vary one leg's foothold share their work (feasibility.batch).
+        results = solve_many(items, convex)
+        return results if given_a_list else results[0]
 
     given_a_list, items = _problems(problems, overrides)
     results = [solve(problem) for problem in items]

@@ -63,7 +63,20 @@ def carried(
     wrenches: np.ndarray | None = None,
     tolerance: float = TOLERANCE,
 ) -> np.ndarray:
-    """Which candidates carry wrenches at the phase's nodes: (M,) bool.
+    """Which candidates carry wrenches at the phase's nodes: (M,) bool (:func:`carrying_forces`
+    without the forces)."""
+    return carrying_forces(phase, offsets, leg_rows, wrenches, tolerance)[0]
+
+
+def carrying_forces(
+    phase: TouchedPhase,
+    offsets: np.ndarray,
+    leg_rows: np.ndarray,
+    wrenches: np.ndarray | None = None,
+    tolerance: float = TOLERANCE,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Which candidates carry wrenches at the phase's nodes, (M,) bool, and the forces that do,
+    (M, n_nodes, n_legs, 3) in the QP's scaled units (meaningful where True).
 
     ``offsets`` (M, 3): each candidate foothold minus the anchor's [m]; ``leg_rows``
     (M, per_leg, 3): the leg's rows on each candidate's terrain normal; ``wrenches``
@@ -84,7 +97,7 @@ def carried(
     try:
         multipliers = np.linalg.solve(a @ np.swapaxes(a, 1, 2), residual)  # (A A^T)^-1 r
     except np.linalg.LinAlgError:  # feet on a line: no proof this way
-        return np.zeros(m, dtype=bool)
+        return np.zeros(m, dtype=bool), np.full((m, n_nodes, n_legs, 3), np.nan)
     correction = -np.swapaxes(a, 1, 2) @ multipliers  # (M, 3 n_legs, n_nodes)
     forces = phase.forces.reshape(n_nodes, 3 * n_legs)[None] + np.swapaxes(correction, 1, 2)
     forces = forces.reshape(m, n_nodes, n_legs, 3)
@@ -99,26 +112,38 @@ def carried(
     node_ok = np.all(values <= phase.rhs + tolerance, axis=(2, 3))  # (M, n_nodes)
     ok = node_ok.all(axis=1)
     if ok.all():
-        return ok
+        return ok, forces
     projection = Projection(phase)
     for c in np.flatnonzero(~ok):  # exact where the correction missed: the nodes' projection QPs
-        ok[c] = all(
-            projection.feasible(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel())
-            for k in np.flatnonzero(~node_ok[c])
-        )
-    return ok
+        for k in np.flatnonzero(~node_ok[c]):
+            found = projection.forces(a[c], leg_rows[c], target[c, k], phase.forces[k].ravel())
+            if found is None:
+                break
+            forces[c, k] = found.reshape(n_legs, 3)
+        else:
+            ok[c] = True
+    return ok, forces
 
 
 def carried_in_all(phases, offsets: np.ndarray, leg_rows: np.ndarray, wrenches=None) -> np.ndarray:
     """:func:`carried` in every one of ``phases``, (M,) bool; ``wrenches``: None, or one
     (M, n_nodes, 6) array per phase. A candidate that fails one phase is not tried in the next."""
+    return carrying_in_all(phases, offsets, leg_rows, wrenches)[0]
+
+
+def carrying_in_all(phases, offsets: np.ndarray, leg_rows: np.ndarray, wrenches=None) -> tuple[np.ndarray, list]:
+    """:func:`carried_in_all`, and per phase the forces that carry (as :func:`carrying_forces`;
+    NaN for a candidate not tried there)."""
     ok = np.ones(len(offsets), dtype=bool)
+    found = []
     for index, phase in enumerate(phases):
+        forces = np.full((len(offsets), *phase.forces.shape), np.nan)
         left = np.flatnonzero(ok)
-        if left.size == 0:
-            break
-        ok[left] = carried(phase, offsets[left], leg_rows[left], None if wrenches is None else wrenches[index][left])
-    return ok
+        if left.size:
+            part = None if wrenches is None else wrenches[index][left]
+            ok[left], forces[left] = carrying_forces(phase, offsets[left], leg_rows[left], part)
+        found.append(forces)
+    return ok, found
 
 
 class Projection:
@@ -141,11 +166,16 @@ class Projection:
     def feasible(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> bool:
         """Whether the feet with contact matrix ``a`` and the leg's ``leg_rows`` exert ``wrench``
         (DAQP's projection of ``start`` onto those forces is optimal)."""
+        return self.forces(a, leg_rows, wrench, start) is not None
+
+    def forces(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> np.ndarray | None:
+        """The projection of ``start`` onto the forces of :meth:`feasible`, (3 n_legs,), or None
+        where DAQP finds none."""
         self.matrix[:6] = a
         self.matrix[6 + self.leg_rows.start : 6 + self.leg_rows.stop, self.leg_cols] = leg_rows
         self.upper[:6] = self.lower[:6] = wrench
-        _, _, flag, _ = daqp.solve(self.hessian, -start, self.matrix, self.upper, self.lower, self.sense.copy())
-        return flag == 1
+        x, _, flag, _ = daqp.solve(self.hessian, -start, self.matrix, self.upper, self.lower, self.sense.copy())
+        return np.array(x) if flag == 1 else None
 
 
 EQUALITY = 5

@@ -117,18 +117,27 @@ class CandidateEvaluator:
     with the nominal foothold; every sub-horizon must stand the leg on it somewhere.
     ``expected_candidates``: how many candidates it will be asked about (None: many). The
     sub-horizons are put in wrench space (:mod:`.wrench_space`) only when that repays its
-    set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates.
+    set-up: from :data:`ELIMINATION_MIN_CANDIDATES` candidates. ``keep_solutions``: keep each
+    candidate's optimum where a step finds one, for :meth:`solutions`.
     """
 
     def __init__(
-        self, problem: TransitionProblem, leg: str, nominal_w, *, expected_candidates: int | None = None
+        self,
+        problem: TransitionProblem,
+        leg: str,
+        nominal_w,
+        *,
+        expected_candidates: int | None = None,
+        keep_solutions: bool = False,
     ) -> None:
         nominal = np.asarray(nominal_w, dtype=float)
         if nominal.shape != (3,) or not np.all(np.isfinite(nominal)):
             raise ProblemError("nominal", f"must be a finite 3-vector [m], got {nominal_w!r}")
         self.leg, self.nominal_w = leg, nominal
         eliminate = expected_candidates is None or expected_candidates >= ELIMINATION_MIN_CANDIDATES
-        self._subhorizons = tuple(SubhorizonQP(sub, leg, nominal, eliminate) for sub in problem.subproblems())
+        self._subhorizons = tuple(
+            SubhorizonQP(sub, leg, nominal, eliminate, keep_solutions) for sub in problem.subproblems()
+        )
         self._evaluated: Counter = Counter()
         self._candidates = 0
         for index, sub in enumerate(self._subhorizons):
@@ -192,6 +201,14 @@ class CandidateEvaluator:
         """How many sub-horizons :meth:`screen` (and :meth:`settle`) left to solve for this candidate."""
         key = candidate_key(np.asarray(foothold_w, dtype=float), unit_normal(normal_w))
         return sum(key not in sub.settled for sub in self._subhorizons)
+
+    def solutions(self, foothold_w, normal_w=None) -> tuple[np.ndarray | None, ...]:
+        """Per sub-horizon, the candidate's optimum after :meth:`evaluate` found it feasible
+        (:meth:`SubhorizonQP.solution`; None where the step that settled it finds none, or
+        without ``keep_solutions``)."""
+        foothold = np.asarray(foothold_w, dtype=float)
+        normal = unit_normal(normal_w)
+        return tuple(sub.solution(foothold, normal) for sub in self._subhorizons)
 
     def evaluate(self, foothold_w, normal_w=None) -> CandidateVerdict:
         """The verdict with the leg on ``foothold_w`` [m] and terrain normal ``normal_w`` there

@@ -24,7 +24,7 @@ from ..qp.backends import piqp_solver, piqp_status, solve_qp
 from ..qp.program import QuadraticProgram
 from ..qp.sparse import data_positions
 from ..status import SettledBy, Status
-from .carried import TouchedPhase, carried_in_all
+from .carried import TouchedPhase, carried_in_all, carrying_in_all
 from .partial import PartialRelaxation, dropped_wrenches, partial_relaxation
 from .wrench_space import WrenchSpaceSolver, wrench_space_qp
 
@@ -62,13 +62,27 @@ class SubhorizonQP:
 
     Attributes:
         qp: The sub-horizon's QP with the nominal foothold.
+        build: Its build (the QP and what reads a solution back: the same for every candidate
+            but the foothold's entries).
         n_nodes: Constraint nodes where the leg stands on the foothold (the touched nodes).
         origin_w: The sub-horizon's initial CoM, about which the QP's moments are taken [m].
+
+    ``keep_solutions``: keep each candidate's optimum where a step finds it (the screen's
+    relaxation with the forces that carry it, the QP with its forces), for :meth:`solution`; the
+    wrench-space form, which finds none, is then not used.
     """
 
-    def __init__(self, problem: TransitionProblem, leg: str, nominal_w: np.ndarray, eliminate: bool = True) -> None:
+    def __init__(
+        self,
+        problem: TransitionProblem,
+        leg: str,
+        nominal_w: np.ndarray,
+        eliminate: bool = True,
+        keep_solutions: bool = False,
+    ) -> None:
         trajectory_terms(problem)  # cached first: every candidate shares them, and the build uses them
         build = build_convex(problem)
+        self.build, self._solutions = build, {} if keep_solutions else None
         self.qp, self.origin_w, self._blocks = build.qp, build.origin_w, build.blocks
         self.friction = problem.friction  # the leg's on the foothold: see below
         self.f_max_scaled = scaled_force_bound(problem, build.scale_n)
@@ -99,7 +113,8 @@ class SubhorizonQP:
         self._rows_by_normal = {}  # see contact_rows_on
         self._nominal_rows = self.contact_rows_on(None)[1]
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
-        self._wrench_space = (problem, build, leg, touched) if eliminate else None
+        # The wrench-space QP finds no forces to read back: not used where solutions are kept.
+        self._wrench_space = (problem, build, leg, touched) if eliminate and keep_solutions is False else None
 
     @cached_property
     def wrench_space(self) -> WrenchSpaceSolver | None:
@@ -250,18 +265,27 @@ class SubhorizonQP:
         self._screened = (footholds_w, self._leg_rows_of(normals_w), keys)
         _, phases = self.relaxation
         if phases is not None:
-            self._settle(self.nominal_w, phases)
+            self._settle(self.nominal_w, phases, self._nominal.z)
 
-    def _settle(self, anchor_w: np.ndarray, phases: tuple[TouchedPhase, ...]) -> None:
+    def _settle(self, anchor_w: np.ndarray, phases: tuple[TouchedPhase, ...], anchor_z: np.ndarray) -> None:
         """Settle the screened candidates still open whose feet carry the anchor's forces (the
-        ``phases`` of the relaxation's optimum with the leg on ``anchor_w``)."""
+        ``phases`` of the relaxation's optimum ``anchor_z`` with the leg on ``anchor_w``).
+
+        A settled candidate's optimum is ``anchor_z`` with the touched nodes' forces replaced by
+        those that carry it: its QP's rows hold there, and its cost, which forces do not enter,
+        is the relaxation's."""
         self._anchored = True
         footholds, leg_rows, keys = self._screened
         open_ = np.array([key not in self._settled for key in keys])
-        ok = carried_in_all(phases, footholds[open_] - anchor_w, leg_rows[open_])
+        ok, forces = carrying_in_all(phases, footholds[open_] - anchor_w, leg_rows[open_])
         cost, _ = self.relaxation
-        for index in np.flatnonzero(open_)[ok]:
+        for row, index in zip(np.flatnonzero(ok), np.flatnonzero(open_)[ok]):
             self._settled[keys[index]] = (Status.OPTIMAL, cost, 0, SettledBy.RELAXATION)
+            if self._solutions is not None:
+                z = np.array(anchor_z, dtype=float)
+                for (_, block, _, _), carried_forces in zip(self._touched_blocks, forces):
+                    z[block.forces] = carried_forces[row].ravel()
+                self._solutions[keys[index]] = z
 
     def settle(self, footholds_w: np.ndarray, normals_w: list) -> np.ndarray:
         """Solve the partial relaxation (:mod:`.partial`) of every candidate still open (rows
@@ -330,15 +354,26 @@ class SubhorizonQP:
             and self._screened is not None
             and self._is_relaxed_cost(self.full.cost, self.relaxation[0])
         ):
-            self._settle(
-                foothold_w, self._touched_phases(np.array(self.full.solver.result.x), self.full.a_eq, self.full.g)
-            )
+            z = np.array(self.full.solver.result.x)
+            self._settle(foothold_w, self._touched_phases(z, self.full.a_eq, self.full.g), z)
+        key = candidate_key(foothold_w, normal_w)
         if status not in (Status.OPTIMAL, Status.INFEASIBLE):  # as solver "auto": clarabel settles the rest
             fallback = solve_qp(replace(self.qp, A_eq=self.full.a_eq.copy(), G=self.full.g.copy()), "clarabel")
             status, iterations = fallback.status, iterations + (fallback.iterations or 0)
             if fallback.found:
+                if self._solutions is not None:
+                    self._solutions[key] = fallback.z
                 return status, self.qp.objective(fallback.z), iterations, SettledBy.QP
+        if status == Status.OPTIMAL and self._solutions is not None:
+            self._solutions[key] = np.array(self.full.solver.result.x)
         return status, self.full.cost if status == Status.OPTIMAL else float("nan"), iterations, SettledBy.QP
+
+    def solution(self, foothold_w: np.ndarray, normal_w: np.ndarray | None) -> np.ndarray | None:
+        """The candidate's optimum z (of :attr:`qp`'s variables, with the candidate's entries)
+        where ``keep_solutions`` kept it: settled by the screen's relaxation or solved by the QP
+        with its forces; None otherwise (not asked for, not feasible, or settled by a step that
+        finds no trajectory: the partial relaxation, the wrench-space QP)."""
+        return None if self._solutions is None else self._solutions.get(candidate_key(foothold_w, normal_w))
 
 
 @dataclass(frozen=True, eq=False)

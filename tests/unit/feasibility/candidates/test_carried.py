@@ -33,16 +33,16 @@ def test_the_projection_settles_the_cells_the_minimum_norm_correction_misses(mon
     nominal = problem.phases[2].contacts["RF"]
     cells = np.array([nominal + [dx, dy, 0.0] for dx, dy in SCREEN_CELLS])
 
-    def settled_with(feasible):
-        monkeypatch.setattr(carried.Projection, "feasible", feasible)
+    def settled_with(forces):
+        monkeypatch.setattr(carried.Projection, "forces", forces)
         evaluator = CandidateEvaluator(problem, "RF", nominal)
         evaluator.screen(cells)
         return sum(len(sub.settled) for sub in evaluator.subhorizons)
 
     calls = []
-    real = carried.Projection.feasible
+    real = carried.Projection.forces
     with_projection = settled_with(lambda *args: calls.append(1) or real(*args))
-    assert calls and with_projection > settled_with(lambda *args: False)
+    assert calls and with_projection > settled_with(lambda *args: None)
     screen_and_check(problem, nominal)  # and what it settles is what the QPs answer
 
 
