@@ -35,6 +35,9 @@ from .qp.program import QPSolution
 from .result import TransitionResult, chain_results, subhorizon_offsets
 from .status import Status
 
+_STATE_FIELDS = ("com", "com_vel", "com_acc", "com_jerk", "orientation", "orientation_rate")
+"""The arrays of a :class:`~.problem.BoundaryState` (as :func:`~.convex.terms.trajectory_key` reads them)."""
+
 MIN_GROUP = 8
 """Problems from which a group of one-foothold variations is answered together: below, the
 shared set-up (the nominal QPs, the screen's relaxation) costs more than it saves."""
@@ -118,10 +121,11 @@ def one_foothold_groups(problems: Sequence[TransitionProblem], min_size: int = M
 
 
 def _shape_key(problem: TransitionProblem) -> tuple:
-    """What every member of a group shares: the trajectory (timing, boundary, mass, inertia,
-    samples, modes), the remaining fields and each phase's feet."""
+    """What every member of a group shares: the trajectory (timing, boundary states, mass,
+    inertia, samples, modes), the way-points, the remaining fields and each phase's feet."""
     return (
         trajectory_key(problem),
+        b"".join(getattr(w, f).tobytes() for w in problem.waypoints for f in _STATE_FIELDS),
         problem.angular,
         problem.angular_bound_nm,
         problem.max_normal_force_n,

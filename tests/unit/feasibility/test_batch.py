@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import footholds
-from footholds import Phase
+from footholds import BoundaryState, Phase
 from footholds.feasibility import solve_convex, verify
 from footholds.feasibility.batch import MIN_GROUP, one_foothold_groups, solve_many
 from footholds.selection import with_foothold
@@ -56,6 +56,13 @@ def test_a_foothold_standing_in_two_subhorizons_is_moved_in_both():
     results = solve_many(problems)
     assert not all(r.feasible for r in results) and any(r.feasible for r in results)
     assert_as_one_by_one(problems, results)
+    # Another way-point is another problem, whatever its footholds.
+    middle = horizon.waypoints[0]
+    moved = [
+        p.replace(waypoints=(BoundaryState(com=middle.com + [0.01, 0.0, 0.0], com_vel=middle.com_vel),))
+        for p in problems
+    ]
+    assert [len(g.members) for g in one_foothold_groups(problems[:MIN_GROUP] + moved[:MIN_GROUP])] == [MIN_GROUP] * 2
 
 
 def test_a_mixed_list_keeps_its_order_and_groups_only_what_varies_one_foothold():
