@@ -76,6 +76,7 @@ def targets(report: dict) -> list[dict]:
     add("convex crawl cycle [ms]", n.get("cycle_convex_ms"), TARGETS_MS["convex_cycle_ms"])
     sp = report.get("stairs_patch", {})
     add("stairs patch, convex [ms]", sp.get("convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
+    add("stairs patch, trot, convex [ms]", sp.get("trot_convex_ms"), TARGETS_MS["stairs_patch_convex_ms"])
     add("stairs patch, nonlinear [ms]", sp.get("nonlinear_ms"), TARGETS_MS["stairs_patch_nonlinear_ms"])
     if "closed_loop" in report:
         add(
@@ -190,7 +191,8 @@ def format_report(report: dict) -> str:
     )
     lines.append(
         f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "
-        f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}"
+        f"{sp['workers']} workers): convex {sp['convex_ms']:.0f} ms ({sp['convex_feasible']} feasible), {nonlinear_patch}; "
+        f"the trot's: convex {sp.get('trot_convex_ms', float('nan')):.0f} ms ({sp.get('trot_safe_cells', 0)} safe cells)"
     )
     if "convex_settled_by" in sp:
         settled = ", ".join(f"{k} {v}" for k, v in sp["convex_settled_by"].items())

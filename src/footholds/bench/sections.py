@@ -353,17 +353,18 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
     cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
     nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
     fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
-    patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems."""
+    patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems.
+    The same patch for the robot's trot is timed too (convex)."""
     from ..feasibility.nonlinear.nlp import (
         clear_structures,
     )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
     defaults = robot_defaults(robot)
 
-    def patch(formulation):
+    def patch(formulation, gait="crawl"):
         return evaluate_foothold_patch(
             robot,
-            defaults.gait("crawl"),
+            defaults.gait(gait),
             defaults.stairs(),
             "RF",
             formulation=formulation,
@@ -372,7 +373,11 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
         )
 
     convex = patch("convex")
+    patch("convex", "trot")  # its structures built: a planner builds them once per gait
+    trot = patch("convex", "trot")
     out = {
+        "trot_convex_ms": _ms(trot.dynamics.solve_time_s),
+        "trot_safe_cells": int(trot.geometry.safe.sum()),
         "safe_cells": int(convex.geometry.safe.sum()),
         "subhorizons": len(convex.dynamics.subhorizons),
         "workers": workers,
