@@ -29,6 +29,7 @@ def test_targets_are_met_only_by_figures_on_the_right_side():
         "peak memory of a patch sweep [MB]": False,
         "convex crawl cycle [ms]": False,
         "stairs patch, convex [ms]": True,
+        "stairs patch, trot, convex [ms]": None,  # not in this report
         "stairs patch, nonlinear [ms]": None,  # --quick: not run
         "closed loop / bare physics (speed)": True,  # 1/5 >= 1/8
     }
