@@ -17,11 +17,13 @@ def add_bench(sub) -> None:
         help="measure the evaluator's speed next to C-CROC and the paper's stack, in one run",
         description="Run every speed benchmark in this process, side by side on the same problems: the convex "
         "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
-        "the same candidates when installed, the paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
+        "the same candidates when installed (and footholds.check on them, as a list and one problem per call), the "
+        "paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
         'solve) when cvxpy is installed (pip install "footholds[bench]"), the nonlinear path per candidate and per '
         "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
-        "nonlinear, NLP building included), the scaling with candidates and horizon length, and the peak memory of "
-        "a patch in a fresh process. Prints a table with the ratios and the speed targets, and a calibration "
+        "nonlinear, NLP building included; the trot's convex), the scaling with candidates and horizon length, the "
+        "peak memory of a patch in a fresh process, and the closed loop's split next to bare MuJoCo physics. "
+        "Prints a table with the ratios and the speed targets, and a calibration "
         "(a fixed workload timed before and after: the machine's speed during the run). The problems are HyQ's "
         "(the paper's, which the targets are for) unless --robot or --urdf names another robot.",
     )
