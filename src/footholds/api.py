@@ -77,24 +77,23 @@ def check(
         if time_limit_s is not None:
             nonlinear = replace(nonlinear, time_limit_s=time_limit_s)
 
-        def solve(problem):
+        def solve_all(items):
             # CasADi is a heavy import: loaded at the first nonlinear check only.
             from .feasibility.nonlinear.solve import solve_nonlinear
 
-            return solve_nonlinear(problem, nonlinear)
+            return [solve_nonlinear(problem, nonlinear) for problem in items]
     else:
         if options is not None and not isinstance(options, ConvexOptions):
             raise ProblemError(
                 "options", f"must be ConvexOptions for the convex formulation, got {type(options).__name__}"
             )
         convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
-        given_a_list, items = _problems(problems, overrides)
-        # Problems that vary one leg's foothold share their work (feasibility.batch).
-        results = solve_many(items, convex)
-        return results if given_a_list else results[0]
+
+        def solve_all(items):
+            return solve_many(items, convex)  # problems that vary one leg's foothold share their work
 
     given_a_list, items = _problems(problems, overrides)
-    results = [solve(problem) for problem in items]
+    results = solve_all(items)
     return results if given_a_list else results[0]
 
 

@@ -8,13 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ProblemError
+from ..io.patch import missing_patch_keys
 from ..io.problems import read_json
 from ..selection.pipeline import cell_reasons
 from .common import EXIT_OK
-
-PATCH_KEYS = ("leg", "cells", "masks", "safe", "evaluated", "feasible", "cost", "nominal", "selected")
-"""The fields of patch.json a cell's story reads (``reasons``, ``normals`` and ``frictions`` are
-optional: older files lack them)."""
 
 
 def add_explain(sub) -> None:
@@ -43,8 +40,8 @@ def run_explain(args: argparse.Namespace) -> int:
     if not path.is_file():
         raise ProblemError("DIR", f"{str(path)!r} not found: give a folder written by footholds patch")
     patch = read_json(path)
-    if not isinstance(patch, dict) or (missing := [key for key in PATCH_KEYS if key not in patch]):
-        raise ProblemError(str(path), f"is not a patch.json: it lacks {missing or list(PATCH_KEYS)}")
+    if missing := missing_patch_keys(patch):
+        raise ProblemError(str(path), f"is not a patch.json: it lacks {missing}")
     print("\n".join(cell_story(patch, tuple(args.cell), str(path))))
     return EXIT_OK
 

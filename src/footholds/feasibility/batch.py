@@ -187,8 +187,7 @@ def _solve_group(group: FootholdGroup, members: list[TransitionProblem]) -> list
     for problem, foothold, normal in zip(members, group.footholds_w, normals):
         verdict = evaluator.evaluate(foothold, normal)
         if not verdict.feasible:
-            failed = verdict.failed_subhorizon if problem.n_subhorizons > 1 else None
-            out.append(_infeasible(problem, verdict.status, verdict.solve_time_s, failed))
+            out.append(_infeasible(problem, evaluator, verdict))
             continue
         solutions = evaluator.solutions(foothold, normal)
         if any(z is None for z in solutions):
@@ -213,21 +212,12 @@ def _read_back(problem, evaluator, solutions, solve_time_s: float) -> Transition
     return replace(result, build_time_s=time.perf_counter() - started)
 
 
-def _infeasible(problem, status, solve_time_s: float, failed: int | None) -> TransitionResult:
-    return TransitionResult(
-        False,
-        status,
-        None,
-        formulation="convex",
-        angular=problem.angular,
-        constraints=problem.constraints,
-        solver="piqp",
-        build_time_s=0.0,
-        solve_time_s=solve_time_s,
-        name=problem.name,
-        problem=problem,
-        failed_subhorizon=failed,
-    )
+def _infeasible(problem, evaluator, verdict) -> TransitionResult:
+    """The result of ``problem`` whose ``verdict`` is infeasible, read back as the
+    straightforward path reads an unsolved QP (the failed sub-horizon named in a horizon)."""
+    build = replace(evaluator.subhorizons[0].build, problem=problem, build_time_s=0.0)
+    result = result_from_convex(build, QPSolution(verdict.status, None, "piqp", verdict.solve_time_s))
+    return replace(result, failed_subhorizon=verdict.failed_subhorizon if problem.n_subhorizons > 1 else None)
 
 
 __all__ = ["MIN_GROUP", "FootholdGroup", "one_foothold_groups", "solve_many"]

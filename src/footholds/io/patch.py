@@ -15,6 +15,16 @@ from ..robot import RobotModel, robot_defaults
 from ..selection.pipeline import FootholdPatch, evaluate_foothold_patch
 from ..terrain import Terrain
 
+PATCH_KEYS = ("leg", "cells", "masks", "safe", "evaluated", "feasible", "cost", "nominal", "selected")
+"""The fields of patch.json that tell its cells' story (``reasons``, ``normals``, ``frictions``
+and ``infeasibility`` are optional: older files lack them)."""
+
+
+def missing_patch_keys(data, keys=PATCH_KEYS) -> list[str]:
+    """The ``keys`` a patch.json's ``data`` lacks (all of them when it is not an object)."""
+    return list(keys) if not isinstance(data, Mapping) else [key for key in keys if key not in data]
+
+
 EVALUATION_KEYS = (
     "gait",
     "leg",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -120,10 +121,15 @@ class FootholdPatch:
     def cell_problem(self, index: tuple[int, ...]) -> TransitionProblem:
         """The problem the dynamic check solves for cell ``index``: the affected sub-horizons
         (``dynamics.subhorizons``) with the leg on the cell, on its terrain normal and friction."""
-        span = self.dynamics.subhorizons
-        local = self.setup.problem.subhorizon_slice(span.start, span.stop)
         normal = None if self.normals_w is None else self.normals_w[index]
-        return local.with_foothold(self.leg, self.nominal_w, self.cells_w[index], normal, self.friction_at(index))
+        cell_w, friction = self.cells_w[index], self.friction_at(index)
+        return self._affected_problem.with_foothold(self.leg, self.nominal_w, cell_w, normal, friction)
+
+    @cached_property
+    def _affected_problem(self) -> TransitionProblem:
+        """The horizon's affected sub-horizons with the nominal foothold (sliced once per patch)."""
+        span = self.dynamics.subhorizons
+        return self.setup.problem.subhorizon_slice(span.start, span.stop)
 
     def friction_at(self, index: tuple[int, ...]) -> float | None:
         """The pyramid coefficient of cell ``index``: the friction layer's, None where the

@@ -163,14 +163,10 @@ class Projection:
         self.sense = np.r_[np.full(6, EQUALITY), np.zeros(n_legs * per_leg)].astype(np.int32)
         self.hessian = np.eye(3 * n_legs)
 
-    def feasible(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> bool:
-        """Whether the feet with contact matrix ``a`` and the leg's ``leg_rows`` exert ``wrench``
-        (DAQP's projection of ``start`` onto those forces is optimal)."""
-        return self.forces(a, leg_rows, wrench, start) is not None
-
     def forces(self, a: np.ndarray, leg_rows: np.ndarray, wrench: np.ndarray, start: np.ndarray) -> np.ndarray | None:
-        """The projection of ``start`` onto the forces of :meth:`feasible`, (3 n_legs,), or None
-        where DAQP finds none."""
+        """Forces with which the feet of contact matrix ``a`` and the leg's ``leg_rows`` exert
+        ``wrench``: DAQP's projection of ``start`` onto them, (3 n_legs,); None where it finds
+        none (the projection is optimal exactly when there are such forces)."""
         self.matrix[:6] = a
         self.matrix[6 + self.leg_rows.start : 6 + self.leg_rows.stop, self.leg_cols] = leg_rows
         self.upper[:6] = self.lower[:6] = wrench

@@ -114,7 +114,7 @@ class SubhorizonQP:
         self._nominal_rows = self.contact_rows_on(None)[1]
         self._entries = [np.concatenate(e) for e in (eq_rows, eq_cols, g_rows, g_cols)]
         # The wrench-space QP finds no forces to read back: not used where solutions are kept.
-        self._wrench_space = (problem, build, leg, touched) if eliminate and keep_solutions is False else None
+        self._wrench_space = (problem, build, leg, touched) if eliminate and not keep_solutions else None
 
     @cached_property
     def wrench_space(self) -> WrenchSpaceSolver | None:

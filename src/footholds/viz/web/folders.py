@@ -13,7 +13,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ...errors import FootholdsError, ProblemError
-from ...io.patch import evaluate_from_settings
+from ...io.patch import PATCH_KEYS, evaluate_from_settings, missing_patch_keys
 from ...io.problems import read_json
 from ...io.robots import RobotSource
 from ...io.terrain import load_terrain
@@ -22,8 +22,8 @@ from ...robot import RobotModel, robot_defaults
 from ...selection.trajectories import CellTrajectories, cell_trajectories
 from ...terrain import Terrain
 
-PATCH_KEYS = ("leg", "cells", "masks", "safe", "evaluated", "feasible", "cost", "nominal", "selected", "settings")
-"""The fields of patch.json the viewer reads (``reasons`` is optional: older files lack it)."""
+VIEWED_KEYS = (*PATCH_KEYS, "settings")
+"""The fields of patch.json the viewer reads (its settings rebuild the robot and terrain)."""
 LOG_KEYS = ("t_s", "com", "rpy", "feet_w")
 """The series of log.npz a replay needs at least (older logs lack the base pose and the joints,
 which are then rebuilt from these; see :mod:`.replay`)."""
@@ -149,8 +149,8 @@ def solve_trajectories(folder: PatchFolder, robot: RobotModel, terrain: Terrain)
 def _patch_folder(path: Path) -> PatchFolder:
     file = path / "patch.json"
     patch = read_json(file)
-    if not isinstance(patch, dict) or (missing := [key for key in PATCH_KEYS if key not in patch]):
-        raise ProblemError("DIR", f"{str(file)!r} is not a patch.json: it lacks {missing or list(PATCH_KEYS)}")
+    if missing := missing_patch_keys(patch, VIEWED_KEYS):
+        raise ProblemError("DIR", f"{str(file)!r} is not a patch.json: it lacks {missing}")
     shape = np.shape(patch["cells"])
     if len(shape) != 3 or shape[2] != 3 or np.shape(patch["safe"]) != shape[:2]:
         raise ProblemError("DIR", f"{str(file)!r}: cells must be (rows, columns, 3) and safe (rows, columns)")
