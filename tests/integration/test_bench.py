@@ -26,6 +26,16 @@ def test_the_stairs_patch_section_says_what_settled_its_qps_and_agrees_with_the_
     assert settled["partial"] > 0 and section["straightforward"] == {"cells": 4, "agree": 4}
 
 
+def test_the_geometry_section_times_nested_patches_of_the_same_cells(robot):
+    section = sections.geometry(robot, repeats=1, sizes=(5, 9))
+    small, large = section["sizes"]["5"], section["sizes"]["9"]
+    assert (small["cells"], large["cells"]) == (25, 81)
+    # The 5 x 5 patch is the middle of the 9 x 9 one (same nominal, same cell size): a cell's
+    # criteria do not depend on the patch around it.
+    assert 0 < small["safe_cells"] <= large["safe_cells"] <= large["cells"] - (small["cells"] - small["safe_cells"])
+    assert section["plan_setup_ms"] > 0.0
+
+
 def test_the_advisor_section_advises_rfs_step_onto_the_stairs_as_a_controller_calls_it(robot):
     section = sections.advisor(robot, steps=2)
     assert section["legs"] == ["RF"] and section["verified"] == section["steps"] == 2

@@ -10,6 +10,7 @@ TARGETS_MS = {
     "convex_cycle_ms": 5.0,  # one crawl cycle on the stairs, problems met new
     "stairs_patch_convex_ms": 30.0,  # the 15 x 15 stairs patch of one leg (footholds patch)
     "stairs_patch_nonlinear_ms": 1000.0,
+    "geometry_31_ms": 5.0,  # the geometric checks of a 31 x 31 stairs patch
 }
 """The speed targets [ms]: MPC rates on a 2-core machine."""
 
@@ -65,6 +66,12 @@ def targets(report: dict) -> list[dict]:
     )
     add("nonlinear per crawl cycle [ms]", report["nonlinear"]["cycle_ms"], TARGETS_MS["nonlinear_cycle_ms"])
     add("one planning step [ms]", report["planning_step"]["total_ms"], TARGETS_MS["planning_step_ms"])
+    geometric = report.get("geometry", {}).get("sizes", {}).get("31")
+    add(
+        "geometric checks, 31x31 stairs patch [ms]",
+        geometric["ms"] if geometric else None,
+        TARGETS_MS["geometry_31_ms"],
+    )
     if "advisor" in report:  # at most the planning step's time
         add(
             "FootholdAdvisor.advise on the stairs [ms]",
@@ -167,6 +174,12 @@ def format_report(report: dict) -> str:
         f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
         f"{n['cycle_first_call_ms']:.0f} ms",
     ]
+    if "geometry" in report:
+        g = report["geometry"]
+        sizes = ", ".join(
+            f"{k} x {k}: {v['ms']:.1f} ms ({v['safe_cells']} of {v['cells']} safe)" for k, v in g["sizes"].items()
+        )
+        lines.append(f"geometric checks (stairs RF): {sizes}; planning their horizon {g['plan_setup_ms']:.1f} ms")
     ps = report["planning_step"]
     lines += [
         f"planning step (stairs RF, {ps['safe_cells']} safe cells, {ps['subhorizons']} affected sub-horizons): "

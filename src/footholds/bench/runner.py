@@ -14,6 +14,8 @@ Every section runs on the same machine in the same run, on the same problems:
     is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
   * our nonlinear path per warm-started candidate and per crawl cycle on the stairs, and the
     convex path on crawl cycles of its own (problems met new, as a planner meets them);
+  * the geometric checks of the stairs patch, 15 x 15 and 31 x 31 cells, and planning the
+    horizon they are posed on (the reference footholds), apart;
   * one planning step (reference footholds, geometric checks, convex patch with the selected
     foothold re-checked, nonlinear refinement over the affected sub-horizons);
   * how the time grows with the number of candidates and with the horizon length;
@@ -39,6 +41,7 @@ from .sections import (
     calibration,
     closed_loop,
     convex_patch,
+    geometry,
     memory,
     nonlinear,
     planning_step,
@@ -98,6 +101,7 @@ def run(
         ("ccroc", lambda: versus_ccroc(robot, cells, workers)),
         ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
         ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
+        ("geometry", lambda: geometry(robot, 3 if quick else 10)),
         ("planning_step", lambda: planning_step(robot, workers, 3 if quick else 8)),
         ("advisor", lambda: advisor(robot, 3 if quick else 8)),
         ("stairs_patch", lambda: stairs_patch(robot, workers, nonlinear=not quick)),

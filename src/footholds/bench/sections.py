@@ -25,7 +25,7 @@ from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import BoundaryState
 from ..feasibility.qp.backends import piqp_solver
 from ..io.robots import RobotSource
-from ..planning import plan_problem
+from ..planning import plan_problem, plan_setup
 from ..robot import robot_defaults
 from ..selection.dynamic import evaluate_patch, with_foothold
 from ..selection.grid import PatchGrid
@@ -270,6 +270,35 @@ def nonlinear(robot, repeats: int) -> dict:
         "cycle_nlp_build_ms": _ms(build_s),
         "cycle_first_call_ms": _ms(first_s),
     }
+
+
+def geometry(robot, repeats: int = 10, sizes: tuple[int, ...] = (15, 31)) -> dict:
+    """The geometric checks (VFA: every criterion of :func:`~footholds.selection.evaluate_geometry`)
+    of the stairs patch of ``footholds patch`` (RF, the robot's cell size), for patches of
+    ``sizes`` cells a side, as the pipeline runs them on a planned horizon
+    (``evaluate_foothold_patch(formulation=None, setup=...)``: the cells, their normals and the
+    stance's base poses included); and planning that horizon (the reference footholds,
+    :func:`~footholds.planning.plan_setup`), timed apart."""
+    defaults = robot_defaults(robot)
+    stairs, gait = defaults.stairs(), defaults.gait("crawl")
+
+    def setup():
+        return plan_setup(robot, gait, stairs, cycles=2, start_base_xy=(defaults.stairs_start_x_m, 0.0))
+
+    planned = setup()
+    out = {"plan_setup_ms": float(np.median([_ms(_timed(setup)[1]) for _ in range(repeats)])), "sizes": {}}
+    for cells in sizes:
+
+        def checks(cells=cells):
+            return evaluate_foothold_patch(robot, gait, stairs, "RF", formulation=None, cells=cells, setup=planned)
+
+        runs = [_timed(checks) for _ in range(repeats)]
+        out["sizes"][str(cells)] = {
+            "cells": cells * cells,
+            "ms": float(np.median([_ms(s) for _, s in runs])),
+            "safe_cells": int(runs[0][0].geometry.safe.sum()),
+        }
+    return out
 
 
 def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int = 2) -> dict:

@@ -20,7 +20,8 @@ def add_bench(sub) -> None:
         "the same candidates when installed (and footholds.check on them, as a list and one problem per call), the "
         "paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
         'solve) when cvxpy is installed (pip install "footholds[bench]"), the nonlinear path per candidate and per '
-        "crawl cycle (and the convex one), one planning step, the stairs patch of footholds patch (convex and "
+        "crawl cycle (and the convex one), the geometric checks of the stairs patch (15x15 and 31x31 cells), one "
+        "planning step, the stairs patch of footholds patch (convex and "
         "nonlinear, NLP building included; the trot's convex), the scaling with candidates and horizon length, the "
         "peak memory of a patch in a fresh process, and the closed loop's split next to bare MuJoCo physics. "
         "Prints a table with the ratios and the speed targets, and a calibration "

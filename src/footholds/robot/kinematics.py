@@ -318,7 +318,15 @@ def _rotate(axis: np.ndarray, angle, v):
     angle = np.asarray(angle)[..., None]
     cos, sin = np.cos(angle), np.sin(angle)
     v = np.broadcast_to(v, np.broadcast_shapes(np.shape(v), angle.shape[:-1] + (3,)))
-    return v * cos + np.cross(axis, v) * sin + axis * (v @ axis)[..., None] * (1.0 - cos)
+    return v * cos + _cross(axis, v) * sin + axis * (v @ axis)[..., None] * (1.0 - cos)
+
+
+def _cross(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``np.cross(a, v)`` for one 3-vector ``a`` and ``v`` of shape ``(..., 3)``: the same
+    products and differences, to the bit, without ``np.cross``'s axis shuffling (which costs
+    more than the arithmetic on the leg's batched kinematics)."""
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([a[1] * z - a[2] * y, a[2] * x - a[0] * z, a[0] * y - a[1] * x], axis=-1)
 
 
 def _moved(positions, axes, joint_index: int, points, q):

@@ -445,7 +445,15 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             u = np.linspace(0.0, 1.0, max(settings.shin_samples, math.ceil(length_m / radius_m) + 1))[:, None]
             start_w = np.einsum("nij,nj->ni", rotation, start) + base
             end_w = np.einsum("nij,nj->ni", rotation, end) + base
-            points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (pairs, n, 3), <= r apart
+            # A capsule whose lower end is ``reach`` above every ground height within ``reach``
+            # of its axis (a disc about the axis' midpoint) is clear as a whole: only the rest
+            # is sampled along its axis (the same verdicts, a fraction of the points).
+            middle_w = 0.5 * (start_w + end_w)
+            lowest_m = np.minimum(start_w[:, 2], end_w[:, 2])
+            high = lowest_m - terrain.height_bound(middle_w[:, 0], middle_w[:, 1], reach_m + length_m / 2) >= reach_m
+            low = np.flatnonzero(~high)
+            start_w, end_w = start_w[low], end_w[low]
+            points = start_w[:, None, :] + u * (end_w - start_w)[:, None, :]  # (low pairs, n, 3), <= r apart
             # A point ``reach`` above every ground height within ``reach`` passes: only the rest
             # samples the ground around it (the same verdicts, a fraction of the queries).
             near = points[..., 2] - terrain.height_bound(points[..., 0], points[..., 1], reach_m) < reach_m
@@ -455,7 +463,7 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             gap = np.sqrt(offsets[:, 0] ** 2 + offsets[:, 1] ** 2 + (close[:, 2:3] - ground) ** 2)
             point_ok = np.ones(near.shape, dtype=bool)
             point_ok[near] = np.all((close[:, 2:3] > ground) & (gap >= reach_m), axis=-1)
-            ok &= point_ok.all(axis=-1)
+            ok[low] &= point_ok.all(axis=-1)
         clear[solved] = ok
         return clear
     knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base
@@ -477,11 +485,16 @@ def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings, ground_top_m
     roughness check judges.
     """
     path = swing_trajectory(start_w, ends_w, settings.step_height_m, settings.swing_samples, ground_top_m)  # (C, S, 3)
-    offsets = _disc_offsets(foot_radius_m)
-    px, py = path[..., 0:1] + offsets[:, 0], path[..., 1:2] + offsets[:, 1]
-    ground = np.max(terrain.height(px, py), axis=-1)  # (C, S)
     window_m = max(foot_radius_m, settings.swing_clearance_m)
     near_end = (np.linalg.norm(path[..., :2] - start_w[:2], axis=-1) <= window_m) | (
         np.linalg.norm(path[..., :2] - ends_w[:, None, :2], axis=-1) <= window_m
     )
-    return (near_end | (path[..., 2] - ground >= settings.swing_clearance_m)).all(axis=-1)
+    # A sample clear of the terrain's upper bound over the disc is clear of the disc's samples:
+    # only the rest samples the ground (the same verdicts, a fraction of the queries).
+    bound = terrain.height_bound(path[..., 0], path[..., 1], foot_radius_m)
+    ok = near_end | (path[..., 2] - bound >= settings.swing_clearance_m)
+    rest = path[~ok]  # (m, 3)
+    offsets = _disc_offsets(foot_radius_m)
+    ground = np.max(terrain.height(rest[:, 0:1] + offsets[:, 0], rest[:, 1:2] + offsets[:, 1]), axis=-1)  # (m,)
+    ok[~ok] = rest[:, 2] - ground >= settings.swing_clearance_m
+    return ok.all(axis=-1)
