@@ -8,7 +8,7 @@ candidate of a foothold patch shares them (:func:`trajectory_terms` caches them 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -40,10 +40,8 @@ class TrajectoryTerms:
         nodes: Per phase (w0, wx, sample_map): the wrench w = w0 + wx x at the constraint
             nodes (without L_dot) and the map from node values to sample values.
         x_quad, x_lin, constant: sum_k ||c''_k||^2 = x_quad |x|^2 + 2 x_lin.x + constant.
-        tracking: Per phase (hessian, linear, constant, entries) of ||L_dot - L_dot_ref||^2 at
-            the samples in the scaled L_dot node variables (for the tracked/bounded modes);
-            ``entries`` is the hessian's structural pattern.
         acceleration: Per phase (A, B) with c''(t_k) = A_k + B_k x at the samples.
+        constraints: The problem's: "sampled" (the nodes are the samples) or "continuous".
     """
 
     curve: BoundaryCurve
@@ -56,8 +54,28 @@ class TrajectoryTerms:
     constant: float
     origin_w: np.ndarray
     scale_n: float
-    tracking: tuple[tuple[np.ndarray, np.ndarray, float], ...]
     acceleration: tuple[tuple[np.ndarray, np.ndarray], ...]
+    constraints: str
+
+    @cached_property
+    def tracking(self) -> tuple[tuple[np.ndarray, np.ndarray, float, tuple], ...]:
+        """Per phase (hessian, linear, constant, entries) of ||L_dot - L_dot_ref||^2 at the
+        samples in the scaled L_dot node variables; ``entries`` is the hessian's structural
+        pattern. Computed at the first use: only the tracked and bounded modes have L_dot
+        variables (a problem with L_dot = 0 never pays for it)."""
+        scale, out = self.scale_n, []
+        for (_, _, sample_map), ref in zip(self.nodes, self.l_dot_ref):
+            if self.constraints == "sampled":  # the nodes are the samples: m = I
+                hessian, linear = 2.0 * scale**2 * np.eye(ref.size), -2.0 * scale * ref.reshape(-1)
+                entries = _diagonal_entries(ref.size)
+            else:
+                m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
+                hessian, linear = 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))
+                entries = entries_of(np.kron(sample_map.T @ sample_map, np.eye(3)) != 0.0)  # structural: the basis
+            hessian.setflags(write=False)  # shared by every problem with the same trajectory
+            linear.setflags(write=False)
+            out.append((hessian, linear, float(np.sum(ref**2)), entries))
+        return tuple(out)
 
 
 TRAJECTORY_TERMS = BoundedCache(64, "convex.trajectory_terms")
@@ -109,17 +127,7 @@ def compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
         nodes = [(a, b, _identity(len(t))) for a, b, t in zip(per_phase(w0), per_phase(wx), times)]
     acc_a, acc_b = curve.affine(all_times, order=2)
     acceleration = tuple(zip(per_phase(acc_a), per_phase(acc_b)))
-    tracking = []
-    for (_, _, sample_map), ref in zip(nodes, refs):
-        if problem.constraints == "sampled":  # the nodes are the samples: m = I
-            hessian, linear = 2.0 * scale**2 * np.eye(ref.size), -2.0 * scale * ref.reshape(-1)
-            entries = _diagonal_entries(ref.size)
-        else:
-            m = np.kron(sample_map, np.eye(3))  # L_dot at the samples = scale * m @ l
-            hessian, linear = 2.0 * scale**2 * (m.T @ m), -2.0 * scale * (m.T @ ref.reshape(-1))
-            entries = entries_of(np.kron(sample_map.T @ sample_map, np.eye(3)) != 0.0)  # structural: the basis
-        tracking.append((hessian, linear, float(np.sum(ref**2)), entries))
-    shared = [*times, *refs, *(a for node in nodes for a in node), *(t[i] for t in tracking for i in (0, 1))]
+    shared = [*times, *refs, *(a for node in nodes for a in node)]
     for array in shared + [a for pair in acceleration for a in pair]:
         array.setflags(write=False)  # shared by every problem with the same trajectory
     return TrajectoryTerms(
@@ -133,8 +141,8 @@ def compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
         float(np.sum(acc_a**2)),
         origin,
         scale,
-        tuple(tracking),
         acceleration,
+        problem.constraints,
     )
 
 
