@@ -11,6 +11,7 @@ state and map, at each planning instant), :func:`load_problems`; results have ``
 ``verify()``. :func:`cache_info` and :func:`clear_caches` show and empty the in-process caches.
 """
 
+from . import pickling  # noqa: F401  (read-only mappings pickle: values cross processes)
 from .api import check
 from .caches import cache_info, clear_caches
 from .closed_loop.advisor import Advice, FootholdAdvisor, LegAdvice, RobotState
