@@ -2,11 +2,11 @@
 
 Problems, results, gaits and robots hold their per-leg values in :class:`types.MappingProxyType`
 (read-only views), which the standard library cannot pickle. Importing :mod:`footholds` registers
-a reducer for them (:mod:`copyreg`): a view pickles as its items and loads as a new read-only
-view of a copy, which is what every such attribute is (its value is never shared). So
-``pickle.dumps(result)`` and the ``multiprocessing`` and ``concurrent.futures`` process pools
-work on the package's values; a view pickled anywhere else in the process gains the same
-meaning instead of a ``TypeError``.
+a reducer for them (:mod:`copyreg`): a view pickles as its items and loads as a read-only view
+of a new dict holding them (the package never shares the dict behind a view, so nothing is lost).
+So ``pickle.dumps(result)`` and the ``multiprocessing`` and ``concurrent.futures`` process pools
+work on the package's values. A view pickled elsewhere in the same process is written the same
+way instead of raising ``TypeError``.
 """
 
 from __future__ import annotations

@@ -446,8 +446,8 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             start_w = np.einsum("nij,nj->ni", rotation, start) + base
             end_w = np.einsum("nij,nj->ni", rotation, end) + base
             # A capsule whose lower end is ``reach`` above every ground height within ``reach``
-            # of its axis (a disc about the axis' midpoint) is clear as a whole: only the rest
-            # is sampled along its axis (the same verdicts, a fraction of the points).
+            # of its axis (within ``reach`` + half the longest axis of its midpoint) is clear as
+            # a whole: only the rest is sampled along its axis (the same verdicts, fewer points).
             middle_w = 0.5 * (start_w + end_w)
             lowest_m = np.minimum(start_w[:, 2], end_w[:, 2])
             high = lowest_m - terrain.height_bound(middle_w[:, 0], middle_w[:, 1], reach_m + length_m / 2) >= reach_m
