@@ -69,7 +69,7 @@ from ..feasibility.verify import (
     BOUNDARY_TOLERANCE,
     RELATIVE_TOLERANCE,
     VerificationReport,
-    min_wrench_residual,
+    worst_wrench_residual,
 )
 from ..robot import hyq, robot_defaults
 from ..selection.grid import PatchGrid
@@ -368,7 +368,7 @@ class CcrocResult:
 
         At every sample time (and ``dense_per_phase`` times per closed phase) an LP finds the
         smallest wrench residual that forces in our friction pyramids can reach with L_dot = 0
-        (:func:`~footholds.feasibility.verify.min_wrench_residual`); the curve's end derivatives
+        (:func:`~footholds.feasibility.verify.worst_wrench_residual`: one LP); the curve's end derivatives
         must be the boundary states. "continuous" needs both levels, "sampled" the samples.
         """
         problem = self.problem
@@ -398,12 +398,12 @@ class CcrocResult:
 
     def _worst_residual(self, times_per_phase) -> tuple[int, float]:
         zero = (np.zeros(3), np.zeros(3))
-        worst, count = 0.0, 0
-        for phase, times in zip(self.problem.phases, times_per_phase):
-            for com, acc in zip(self.com_position(times), self.com_position(times, 2)):
-                worst = max(worst, min_wrench_residual(self.problem, phase, com, acc, zero))
-                count += 1
-        return count, worst
+        points = [
+            (phase, com, acc, zero)
+            for phase, times in zip(self.problem.phases, times_per_phase)
+            for com, acc in zip(self.com_position(times), self.com_position(times, 2))
+        ]
+        return len(points), worst_wrench_residual(self.problem, points)
 
     def _boundary_error(self) -> float:
         k = len(self.problem.boundary)

@@ -3,14 +3,15 @@
 Nothing here reuses the optimization: the CoM curve is evaluated from the result's control
 points, the wrench from :func:`dynamics.body_wrench`, L_dot_ref from the problem's orientation
 design (convex) or L_dot from the returned orientation by paper eq. 3 (nonlinear), and the
-contact-force existence between samples is an LP per time solved by HiGHS (scipy).
+contact-force existence between samples is an LP solved by HiGHS (scipy).
 
 Two levels:
   * at the samples, the returned forces and L_dot are checked directly: wrench residual,
     friction pyramid, normal-force bounds, the L_dot mode, the boundary and way-point states
     of every sub-horizon (which also gives continuity at the junctions);
   * at dense times (``dense_per_phase`` per phase, closed intervals), an LP finds the smallest
-    wrench residual any admissible forces (and L_dot, per mode) can reach.
+    wrench residual any admissible forces (and L_dot, per mode) can reach, the worst of them
+    (one LP over all the times, :func:`worst_wrench_residual`).
 
 In "continuous" mode both must pass: the constraints hold for every t. In "sampled" mode only
 the samples are promised; the dense figures are reported so the gap between samples is visible.
@@ -21,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from .model.dynamics import (
@@ -228,19 +230,17 @@ def _boundary_error(result, problem: TransitionProblem, context: _Context) -> fl
 
 
 def _dense_check(result, problem: TransitionProblem, context: _Context, per_phase: int) -> tuple[int, float]:
-    """Smallest achievable wrench residual at dense times, worst over all of them."""
+    """Smallest achievable wrench residual at dense times, worst over all of them (one LP)."""
     starts = problem.phase_start_times_s
-    worst, count = 0.0, 0
+    points = []
     for j, phase in enumerate(problem.phases):
         i = context.subhorizon_of_phase[j]
         if context.nonlinear and not context.orientation_segments:
             break
-        for t in np.linspace(starts[j], starts[j + 1], per_phase):
-            com = result.com_position(t, segment=i)[0]
-            acc = result.com_position(t, 2, segment=i)[0]
-            worst = max(worst, min_wrench_residual(problem, phase, com, acc, context.l_dot_interval(i, t)))
-            count += 1
-    return count, worst
+        times = np.linspace(starts[j], starts[j + 1], per_phase)
+        coms, accs = result.com_position(times, segment=i), result.com_position(times, 2, segment=i)
+        points += [(phase, com, acc, context.l_dot_interval(i, t)) for t, com, acc in zip(times, coms, accs)]
+    return len(points), worst_wrench_residual(problem, points)
 
 
 def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_bounds=None) -> float:
@@ -249,18 +249,57 @@ def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_b
     Admissible: friction pyramids, 0 <= f_n <= f_max, and L_dot within ``l_dot_bounds``
     (low, high) — equal bounds fix it — or free when None.
     """
+    return worst_wrench_residual(problem, [(phase, com, com_acc, l_dot_bounds)])
+
+
+def worst_wrench_residual(problem: TransitionProblem, points) -> float:
+    """max over ``points`` of :func:`min_wrench_residual`, by one LP (HiGHS); 0 for no points.
+
+    ``points``: ``(phase, com, com_acc, l_dot_bounds)`` tuples. Each point has its own forces and
+    L_dot, and all share one residual bound s: the least s for which every point's residual
+    reaches s is the largest of the points' least residuals, as the points are independent. One
+    LP instead of one per point (a result's dense check has dozens) costs a fraction of the time.
+    """
+    if not points:
+        return 0.0
+    blocks, rhs, bounds, rows_of = [], [], [], {}
+    for phase, com, com_acc, l_dot_bounds in points:
+        if id(phase) not in rows_of:  # a phase's rows are the same at every point of it
+            rows_of[id(phase)] = _residual_rows(problem, phase)
+        block, right = rows_of[id(phase)]
+        w_no_l = body_wrench(com, com_acc, np.zeros(3), problem.mass_kg)
+        blocks.append(block)
+        rhs += [w_no_l, -w_no_l, right]
+        bounds += [(None, None)] * (3 * len(phase.legs))
+        if l_dot_bounds is None:
+            bounds += [(None, None)] * 3
+        else:
+            bounds += [(float(lo), float(hi)) for lo, hi in zip(*l_dot_bounds)]
+    bounds.append((0.0, None))
+    # The shared bound's column: -1 on the residual rows (the first 12 of each point's block).
+    s_column = np.concatenate([np.r_[-np.ones(12), np.zeros(b.shape[0] - 12)] for b in blocks])
+    a_ub = sp.hstack([sp.block_diag(blocks, format="csr"), sp.csr_matrix(s_column[:, None])], format="csr")
+    cost = np.zeros(a_ub.shape[1])
+    cost[-1] = 1.0
+    lp = linprog(cost, A_ub=a_ub, b_ub=np.concatenate(rhs), bounds=bounds, method="highs")
+    if lp.status != 0:
+        return float("inf")
+    return float(lp.x[-1])
+
+
+def _residual_rows(problem: TransitionProblem, phase) -> tuple[np.ndarray, np.ndarray]:
+    """A phase's rows in one point's variables (forces, L_dot), without the shared bound s:
+    first the 12 residual rows ``±(A f - [0; L_dot])`` (<= ``±w`` + s, w the point's wrench
+    without L_dot), then per leg its friction pyramid, its unilateral contact and, with f_max,
+    its normal-force bound; and the right-hand side of the rows after the residual ones."""
     n_f = 3 * len(phase.legs)
-    n = n_f + 3 + 1  # forces, L_dot, residual bound s
-    w_no_l = body_wrench(com, com_acc, np.zeros(3), problem.mass_kg)
-    a = np.zeros((6, n))
+    a = np.zeros((6, n_f + 3))
     a[:, :n_f] = contact_matrix(phase.contact_points_w)
-    a[3:, n_f : n_f + 3] = -np.eye(3)  # A f - [0; L_dot] - w_no_l
-    ones = np.zeros((6, n))
-    ones[:, -1] = 1.0
-    rows, rhs = [a - ones, -a - ones], [w_no_l, -w_no_l]
+    a[3:, n_f:] = -np.eye(3)  # A f - [0; L_dot] - w_no_l
+    rows, rhs = [a, -a], []
     for i, leg in enumerate(phase.legs):
         normal = contact_frame(phase.normals[leg])[2]
-        block = np.zeros((5, n))
+        block = np.zeros((5, n_f + 3))
         block[:4, 3 * i : 3 * i + 3] = friction_pyramid_rows(
             phase.normals[leg], phase.friction_of(leg, problem.friction)
         )
@@ -268,19 +307,8 @@ def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_b
         rows.append(block)
         rhs.append(np.zeros(5))
         if problem.max_normal_force_n is not None:
-            top = np.zeros((1, n))
+            top = np.zeros((1, n_f + 3))
             top[0, 3 * i : 3 * i + 3] = normal
             rows.append(top)
             rhs.append([problem.max_normal_force_n])
-    bounds = [(None, None)] * n_f
-    if l_dot_bounds is None:
-        bounds += [(None, None)] * 3
-    else:
-        bounds += [(float(lo), float(hi)) for lo, hi in zip(*l_dot_bounds)]
-    bounds.append((0.0, None))
-    cost = np.zeros(n)
-    cost[-1] = 1.0
-    lp = linprog(cost, A_ub=np.vstack(rows), b_ub=np.concatenate(rhs), bounds=bounds, method="highs")
-    if lp.status != 0:
-        return float("inf")
-    return float(lp.x[-1])
+    return np.vstack(rows), np.concatenate(rhs)

@@ -3,9 +3,11 @@
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from footholds.feasibility import solve_convex
 from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.feasibility.verify import min_wrench_residual, worst_wrench_residual
 from helpers import step_problem
 
 
@@ -48,3 +50,21 @@ def test_a_contact_s_own_friction_is_the_one_the_solvers_and_the_re_check_use():
     assert result.feasible and result.verify().ok
     report = result.verify(with_contact_frictions(problem, 1e-3))
     assert not report.ok and report.max_friction_violation_n > 0.0
+
+
+def test_the_dense_check_s_one_lp_finds_the_worst_of_the_points_own_least_residuals():
+    problem = step_problem(com_shift=(0.0, 0.06)).replace(max_normal_force_n=900.0)
+    result = solve_convex(problem)
+    assert result.feasible
+    rng = np.random.default_rng(3)
+    points = []
+    for phase, start, end in zip(problem.phases, problem.phase_start_times_s, problem.phase_start_times_s[1:]):
+        for t in np.linspace(start, end, 4):
+            com, acc = result.com_position(t)[0], result.com_position(t, 2)[0]
+            acc = acc + rng.normal(scale=3.0, size=3)  # most points now ask for a wrench no forces give
+            bounds = None if rng.random() < 0.5 else (np.full(3, -5.0), np.full(3, 5.0))
+            points.append((phase, com, acc, bounds))
+    each = [min_wrench_residual(problem, *point) for point in points]
+    assert max(each) > 1.0 and min(each) < max(each)  # unreachable wrenches, of different sizes
+    assert worst_wrench_residual(problem, points) == pytest.approx(max(each), rel=1e-6, abs=1e-9)
+    assert worst_wrench_residual(problem, []) == 0.0
