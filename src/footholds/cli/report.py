@@ -64,7 +64,7 @@ def details(result, verification: dict | None) -> str:
             f"verification: {'ok' if v['ok'] else 'FAILED: ' + v['reason']} — at the samples: wrench residual "
             f"{v['max_wrench_residual']:.1e} N|N m, friction {v['max_friction_violation_n']:.1e} N, force bounds "
             f"{v['max_force_bound_violation_n']:.1e} N (tolerance {v['tolerance_n']:.1e} N); between them "
-            f"({v['dense_times_checked']} times, one LP): best residual {v['dense_max_wrench_residual']:.1e}"
+            f"({v['dense_times_checked']} times): best residual {v['dense_max_wrench_residual']:.1e}"
         )
         if not v["dense_ok"]:
             lines.append(

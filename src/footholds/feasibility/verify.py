@@ -3,15 +3,17 @@
 Nothing here reuses the optimization: the CoM curve is evaluated from the result's control
 points, the wrench from :func:`dynamics.body_wrench`, L_dot_ref from the problem's orientation
 design (convex) or L_dot from the returned orientation by paper eq. 3 (nonlinear), and the
-contact-force existence between samples is an LP solved by HiGHS (scipy).
+contact-force existence between samples is shown by forces found by NNLS, or an LP solved by
+HiGHS (scipy).
 
 Two levels:
   * at the samples, the returned forces and L_dot are checked directly: wrench residual,
     friction pyramid, normal-force bounds, the L_dot mode, the boundary and way-point states
     of every sub-horizon (which also gives continuity at the junctions);
-  * at dense times (``dense_per_phase`` per phase, closed intervals), an LP finds the smallest
-    wrench residual any admissible forces (and L_dot, per mode) can reach, the worst of them
-    (one LP over all the times, :func:`worst_wrench_residual`).
+  * at dense times (``dense_per_phase`` per phase, closed intervals), the smallest wrench
+    residual any admissible forces (and L_dot, per mode) can reach, the worst of them
+    (:func:`worst_wrench_residual`): times where NNLS finds edge weights that reach the wrench
+    (to 1e-9 m |g|) are settled by them, the rest by one LP over all of them.
 
 In "continuous" mode both must pass: the constraints hold for every t. In "sampled" mode only
 the samples are promised; the dense figures are reported so the gap between samples is visible.
@@ -23,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
 
 from .model.dynamics import (
     GRAVITY_MPS2,
@@ -32,6 +34,7 @@ from .model.dynamics import (
     contact_frame,
     contact_matrix,
     friction_pyramid_rows,
+    wrench_generators,
 )
 from .model.references import l_dot_reference, orientation_reference
 from .problem import TransitionProblem
@@ -249,7 +252,12 @@ def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_b
     Admissible: friction pyramids, 0 <= f_n <= f_max, and L_dot within ``l_dot_bounds``
     (low, high) — equal bounds fix it — or free when None.
     """
-    return worst_wrench_residual(problem, [(phase, com, com_acc, l_dot_bounds)])
+    return _lp_worst_residual(problem, [(phase, com, com_acc, l_dot_bounds)])
+
+
+WITNESS_TOLERANCE = 1e-9
+"""A witness (forces found by NNLS on the pyramid edges) whose wrench residual is within this
+fraction of m |g| settles its time without the LP (the LP's own tolerances are coarser)."""
 
 
 def worst_wrench_residual(problem: TransitionProblem, points) -> float:
@@ -259,9 +267,50 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     L_dot, and all share one residual bound s: the least s for which every point's residual
     reaches s is the largest of the points' least residuals, as the points are independent. One
     LP instead of one per point (a result's dense check has dozens) costs a fraction of the time.
+
+    A point whose L_dot is free or fixed is first tried with a witness: non-negative weights on
+    its feet's pyramid edges by NNLS, within f_max, whose wrench residual is at most
+    :data:`WITNESS_TOLERANCE` m |g|. Such a point counts with that residual and leaves the LP
+    (a feasible trajectory's every point, as a rule).
     """
     if not points:
         return 0.0
+    scale_n = problem.mass_kg * GRAVITY_MPS2
+    # Each point's wrench with its fixed L_dot (or none), all in one call.
+    fixed = [b is not None and np.array_equal(b[0], b[1]) for _, _, _, b in points]
+    l_dots = np.array([b[0] if f else np.zeros(3) for (_, _, _, b), f in zip(points, fixed)], dtype=float)
+    coms, accs = np.array([p[1] for p in points], dtype=float), np.array([p[2] for p in points], dtype=float)
+    targets = body_wrench(coms, accs, l_dots, problem.mass_kg)
+    witnessed, rest, generators_of = 0.0, [], {}
+    for point, target, is_fixed in zip(points, targets, fixed):
+        phase, free = point[0], point[3] is None
+        if id(phase) not in generators_of:  # the wrench of unit weights on the edges, about the origin
+            generators_of[id(phase)] = wrench_generators(phase, problem.friction, np.zeros(3))
+        residual = (
+            _witness_residual(problem, generators_of[id(phase)], phase, target, free) if free or is_fixed else None
+        )
+        if residual is not None and residual <= WITNESS_TOLERANCE * scale_n:
+            witnessed = max(witnessed, residual)
+        else:
+            rest.append(point)
+    return max(witnessed, _lp_worst_residual(problem, rest)) if rest else witnessed
+
+
+def _witness_residual(problem: TransitionProblem, generators, phase, target, l_dot_free: bool) -> float | None:
+    """The wrench residual of the NNLS weights on the phase's pyramid edges (``generators``,
+    (6, 4 n_legs)) for the wrench ``target`` (with its fixed L_dot; the moment rows dropped
+    where L_dot is free: it absorbs them), or None where the weights exceed f_max."""
+    if l_dot_free:
+        target, generators = target[:3], generators[:3]
+    weights, _ = nnls(generators, target)
+    normal_n = weights.reshape(len(phase.legs), -1).sum(axis=1)  # a foot's normal force: its edges' weights
+    if problem.max_normal_force_n is not None and np.max(normal_n) > problem.max_normal_force_n:
+        return None
+    return float(np.max(np.abs(generators @ weights - target)))
+
+
+def _lp_worst_residual(problem: TransitionProblem, points) -> float:
+    """:func:`worst_wrench_residual` of ``points`` by the LP alone."""
     blocks, rhs, bounds, rows_of = [], [], [], {}
     for phase, com, com_acc, l_dot_bounds in points:
         if id(phase) not in rows_of:  # a phase's rows are the same at every point of it

@@ -7,7 +7,7 @@ import pytest
 
 from footholds.feasibility import solve_convex
 from footholds.feasibility.nonlinear import solve_nonlinear
-from footholds.feasibility.verify import min_wrench_residual, worst_wrench_residual
+from footholds.feasibility.verify import WITNESS_TOLERANCE, min_wrench_residual, worst_wrench_residual
 from helpers import step_problem
 
 
@@ -62,9 +62,30 @@ def test_the_dense_check_s_one_lp_finds_the_worst_of_the_points_own_least_residu
         for t in np.linspace(start, end, 4):
             com, acc = result.com_position(t)[0], result.com_position(t, 2)[0]
             acc = acc + rng.normal(scale=3.0, size=3)  # most points now ask for a wrench no forces give
-            bounds = None if rng.random() < 0.5 else (np.full(3, -5.0), np.full(3, 5.0))
+            # L_dot free, bounded or fixed (the witness serves the first and the last)
+            bounds = [None, (np.full(3, -5.0), np.full(3, 5.0)), (np.zeros(3), np.zeros(3))][rng.integers(3)]
             points.append((phase, com, acc, bounds))
     each = [min_wrench_residual(problem, *point) for point in points]
     assert max(each) > 1.0 and min(each) < max(each)  # unreachable wrenches, of different sizes
     assert worst_wrench_residual(problem, points) == pytest.approx(max(each), rel=1e-6, abs=1e-9)
+    # Point by point too: a witness settles a point only where it reaches the wrench.
+    slack_n = WITNESS_TOLERANCE * problem.mass_kg * 9.81
+    for point, least in zip(points, each):
+        assert worst_wrench_residual(problem, [point]) == pytest.approx(least, rel=1e-6, abs=slack_n)
     assert worst_wrench_residual(problem, []) == 0.0
+
+
+@pytest.mark.parametrize("angular", ["zero", "tracked"])  # L_dot fixed, L_dot free
+def test_a_feasible_curve_s_dense_times_are_settled_by_witnesses_that_the_lp_confirms(angular):
+    problem = step_problem(com_shift=(0.0, 0.06)).replace(angular=angular, constraints="continuous")
+    result = solve_convex(problem)
+    assert result.feasible
+    zero = (np.zeros(3), np.zeros(3)) if angular == "zero" else None
+    points = [
+        (phase, result.com_position(t)[0], result.com_position(t, 2)[0], zero)
+        for phase, start, end in zip(problem.phases, problem.phase_start_times_s, problem.phase_start_times_s[1:])
+        for t in np.linspace(start, end, 5)
+    ]
+    weight_n = problem.mass_kg * 9.81
+    assert 0.0 <= worst_wrench_residual(problem, points) <= WITNESS_TOLERANCE * weight_n
+    assert max(min_wrench_residual(problem, *point) for point in points) <= 1e-7 * weight_n  # the LP agrees
