@@ -233,7 +233,7 @@ def _boundary_error(result, problem: TransitionProblem, context: _Context) -> fl
 
 
 def _dense_check(result, problem: TransitionProblem, context: _Context, per_phase: int) -> tuple[int, float]:
-    """Smallest achievable wrench residual at dense times, worst over all of them (one LP)."""
+    """Smallest achievable wrench residual at dense times, worst over all of them."""
     starts = problem.phase_start_times_s
     points = []
     for j, phase in enumerate(problem.phases):
@@ -261,7 +261,7 @@ fraction of m |g| settles its time without the LP (the LP's own tolerances are c
 
 
 def worst_wrench_residual(problem: TransitionProblem, points) -> float:
-    """max over ``points`` of :func:`min_wrench_residual`, by one LP (HiGHS); 0 for no points.
+    """max over ``points`` of :func:`min_wrench_residual`: witnesses, then one LP; 0 for no points.
 
     ``points``: ``(phase, com, com_acc, l_dot_bounds)`` tuples. Each point has its own forces and
     L_dot, and all share one residual bound s: the least s for which every point's residual
