@@ -366,10 +366,10 @@ class CcrocResult:
     def verify(self, dense_per_phase: int = 20) -> VerificationReport:
         """Our independent check of C-CROC's curve, as :func:`footholds.feasibility.verify.verify`.
 
-        At every sample time (and ``dense_per_phase`` times per closed phase) an LP finds the
-        smallest wrench residual that forces in our friction pyramids can reach with L_dot = 0
-        (:func:`~footholds.feasibility.verify.worst_wrench_residual`: one LP); the curve's end derivatives
-        must be the boundary states. "continuous" needs both levels, "sampled" the samples.
+        At every sample time (and ``dense_per_phase`` times per closed phase) the smallest wrench
+        residual that forces in our friction pyramids can reach with L_dot = 0 is found, the worst
+        of them (:func:`~footholds.feasibility.verify.worst_wrench_residual`: NNLS witnesses, then
+        one LP); the curve's end derivatives must be the boundary states. "continuous" needs both levels, "sampled" the samples.
         """
         problem = self.problem
         tol = RELATIVE_TOLERANCE * problem.mass_kg * GRAVITY_MPS2

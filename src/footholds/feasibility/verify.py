@@ -284,11 +284,12 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     witnessed, rest, generators_of = 0.0, [], {}
     for point, target, is_fixed in zip(points, targets, fixed):
         phase, free = point[0], point[3] is None
+        if not (free or is_fixed):  # L_dot within an interval: the LP's
+            rest.append(point)
+            continue
         if id(phase) not in generators_of:  # the wrench of unit weights on the edges, about the origin
             generators_of[id(phase)] = wrench_generators(phase, problem.friction, np.zeros(3))
-        residual = (
-            _witness_residual(problem, generators_of[id(phase)], phase, target, free) if free or is_fixed else None
-        )
+        residual = _witness_residual(problem, generators_of[id(phase)], phase, target, free)
         if residual is not None and residual <= WITNESS_TOLERANCE * scale_n:
             witnessed = max(witnessed, residual)
         else:
