@@ -7,7 +7,7 @@ import os
 from dataclasses import replace
 
 from .errors import ProblemError
-from .feasibility.batch import solve_many
+from .feasibility.batch import solve_each, solve_many
 from .feasibility.convex.options import ConvexOptions
 from .feasibility.nonlinear.options import NonlinearOptions
 from .feasibility.result import TransitionResult
@@ -15,6 +15,9 @@ from .io.problems import problems_from_data, read_json
 from .validation import choice, field_prefix, number
 
 FORMULATIONS = ("convex", "nonlinear")
+NONLINEAR_MIN_SHARE = 2
+"""Nonlinear problems from which a process of their own pays (:func:`check`): each takes
+tens of milliseconds of IPOPT, forking a process a few."""
 OVERRIDABLE = {
     "angular": "angular",
     "angular_bound": "angular_bound_nm",
@@ -30,6 +33,7 @@ def check(
     solver: str | None = None,
     time_limit_s: float | None = None,
     options: ConvexOptions | NonlinearOptions | None = None,
+    workers: int | None = None,
     **overrides,
 ) -> TransitionResult | list[TransitionResult]:
     """Decide the transition feasibility of one problem or a list of problems.
@@ -45,12 +49,18 @@ def check(
         time_limit_s: Per-solve time limit [s]; hitting it gives status "time_limit".
         options: The formulation's options, :class:`ConvexOptions` or :class:`NonlinearOptions`
             (``solver`` and ``time_limit_s``, when given, replace their fields).
+        workers: Processes for a list's problems solved one by one (None, the default: every
+            available core; 1: this process alone). Linux forks them, and only for lists long
+            enough to pay for it (:data:`footholds.feasibility.batch.MIN_SHARE` convex problems,
+            :data:`NONLINEAR_MIN_SHARE` nonlinear ones, per process); the results are the same.
         **overrides: Replace problem fields for this call: angular, angular_bound,
             constraints, samples_per_phase (JSON names).
 
     In the convex formulation with the default options, problems of a list that vary one leg's
     foothold (a contact planner's candidate landings) are answered together
     (:func:`footholds.feasibility.batch.solve_many`): the same verdicts and costs as one by one.
+    The other problems of a long list are shared among ``workers`` processes, in contiguous runs
+    (:func:`footholds.processes.map_in_processes`).
 
     Returns:
         One :class:`TransitionResult` per problem (a single result for a single problem).
@@ -60,6 +70,8 @@ def check(
             formulation, or options of the other formulation.
     """
     choice(formulation, "formulation", FORMULATIONS)
+    if workers is not None:
+        workers = number(workers, "workers", low=1, integer=True)
     if time_limit_s is not None:
         time_limit_s = number(time_limit_s, "time_limit_s", low=0.0, low_open=True)
     if formulation == "nonlinear":
@@ -81,7 +93,7 @@ def check(
             # CasADi is a heavy import: loaded at the first nonlinear check only.
             from .feasibility.nonlinear.solve import solve_nonlinear
 
-            return [solve_nonlinear(problem, nonlinear) for problem in items]
+            return solve_each(items, lambda problem: solve_nonlinear(problem, nonlinear), workers, NONLINEAR_MIN_SHARE)
     else:
         if options is not None and not isinstance(options, ConvexOptions):
             raise ProblemError(
@@ -90,7 +102,7 @@ def check(
         convex = ConvexOptions.of(options, solver=solver, time_limit_s=time_limit_s)
 
         def solve_all(items):
-            return solve_many(items, convex)  # problems that vary one leg's foothold share their work
+            return solve_many(items, convex, workers)  # problems that vary one leg's foothold share their work
 
     given_a_list, items = _problems(problems, overrides)
     results = solve_all(items)

@@ -9,6 +9,7 @@ import pytest
 
 from footholds import check, problem_to_dict
 from footholds.gait import crawl
+from helpers import step_problem
 
 
 def test_a_read_only_mapping_loads_as_a_read_only_copy():
@@ -43,3 +44,19 @@ def test_a_robot_pickles_with_its_legs(robot):
     assert back.mass_kg == robot.mass_kg and list(back.legs) == list(robot.legs)
     for leg in robot.legs:
         np.testing.assert_array_equal(back.legs[leg].joint_axes_in_base, robot.legs[leg].joint_axes_in_base)
+
+
+def test_a_result_s_samples_load_as_equal_read_only_samples_in_both_formulations():
+    problem = step_problem(constraints="sampled")
+    for result in (check(problem), check(problem, "nonlinear")):
+        assert result.feasible
+        back = pickle.loads(pickle.dumps(result))
+        assert back.to_dict() == result.to_dict()
+        assert [s.t_s for s in back.samples] == [s.t_s for s in result.samples]
+        assert [list(s.forces) for s in back.samples] == [list(s.forces) for s in result.samples]
+        for sample in back.samples:
+            assert isinstance(sample.forces, MappingProxyType) and isinstance(sample.phase, int)
+            arrays = [sample.l_dot, sample.l_dot_ref, *sample.forces.values(), *(sample.orientation or ())]
+            assert not any(a.flags.writeable for a in arrays)
+        assert (back.samples[0].orientation is None) == (result.formulation == "convex")
+        assert back.verify(problem).ok

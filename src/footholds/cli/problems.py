@@ -12,6 +12,7 @@ from ..examples import example_problem, gait_speed_m_s, plan_stairs_start_x_m
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
 from ..io.files import check_writable, write_json_atomic
 from ..io.problems import problem_to_dict, problems_from_data, read_json
+from ..io.results import result_rows
 from ..planning import plan_setup
 from ..robot import robot_defaults
 from .common import (
@@ -64,6 +65,12 @@ def add_check(sub) -> None:
         "--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)"
     )
     check.add_argument("--no-verify", action="store_true", help="skip the independent re-check of feasible results")
+    check.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="processes for a long list's problems and re-checks (default: every core; 1: this process alone)",
+    )
     add_robot_options(
         check, "the robot of the problems that name none: their mass and inertia from its URDF (default: hyq)"
     )
@@ -133,16 +140,11 @@ def run_check(args) -> int:
         angular_bound=args.angular_bound,
         constraints=args.constraints,
         samples_per_phase=args.samples,
+        workers=args.workers,
     )
     as_list = isinstance(results, list)
     results = results if as_list else [results]
-    rows = []
-    for result in results:
-        entry = result.to_dict()
-        if result.feasible and not args.no_verify:
-            report = result.verify()
-            entry["verification"] = report.to_dict()
-        rows.append(entry)
+    rows = result_rows(results, verify=not args.no_verify, workers=args.workers)
     if len(results) == 1:
         print(details(results[0], rows[0].get("verification")))
     print(table(rows))

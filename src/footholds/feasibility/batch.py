@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..processes import map_in_processes
 from .candidates.evaluator import CandidateEvaluator
 from .convex.options import ConvexOptions
 from .convex.readback import result_from_convex
@@ -64,17 +65,49 @@ class FootholdGroup:
     normals_w: np.ndarray
 
 
-def solve_many(problems: Sequence[TransitionProblem], options: ConvexOptions | None = None) -> list[TransitionResult]:
+def solve_many(
+    problems: Sequence[TransitionProblem], options: ConvexOptions | None = None, workers: int | None = 1
+) -> list[TransitionResult]:
     """Each problem's :func:`~.convex.solve.solve_convex` result, the groups of
     one-foothold variations (:func:`one_foothold_groups`) answered together (module doc).
-    Only the default options share work: other options solve every problem on its own."""
+    Only the default options share work: other options solve every problem on its own.
+
+    The problems solved on their own are shared among ``workers`` processes (None: every
+    available core) when there are at least :data:`MIN_SHARE` for each
+    (:func:`footholds.processes.map_in_processes`): the same results."""
     options = options or ConvexOptions()
     results: list[TransitionResult | None] = [None] * len(problems)
     if options == ConvexOptions():
         for group in one_foothold_groups(problems):
             for index, result in zip(group.members, _solve_group(group, [problems[i] for i in group.members])):
                 results[index] = result
-    return [result or solve_convex(problem, options) for problem, result in zip(problems, results)]
+    alone = [i for i, result in enumerate(results) if result is None]
+    solved = solve_each(
+        [problems[i] for i in alone], lambda problem: solve_convex(problem, options), workers, MIN_SHARE
+    )
+    for i, result in zip(alone, solved):
+        results[i] = result
+    return results
+
+
+MIN_SHARE = 24
+"""Problems solved on their own from which a process of their own pays (:func:`solve_many`):
+forking it and sending its results back cost about as much as solving a few."""
+
+
+def solve_each(problems: Sequence[TransitionProblem], solve, workers: int | None, min_share: int) -> list:
+    """``[solve(problem) for problem in problems]``, shared among processes as
+    :func:`footholds.processes.map_in_processes` shares them; each result sent back without
+    its problem, which it is given here again (the one it was solved for)."""
+    return map_in_processes(solve, problems, workers, min_share, outgoing=_detached, incoming=_attached)
+
+
+def _detached(result: TransitionResult) -> TransitionResult:
+    return replace(result, problem=None)
+
+
+def _attached(result: TransitionResult, problem: TransitionProblem) -> TransitionResult:
+    return replace(result, problem=problem)
 
 
 def one_foothold_groups(problems: Sequence[TransitionProblem], min_size: int = MIN_GROUP) -> list[FootholdGroup]:
@@ -220,4 +253,4 @@ def _infeasible(problem, evaluator, verdict) -> TransitionResult:
     return replace(result, failed_subhorizon=verdict.failed_subhorizon if problem.n_subhorizons > 1 else None)
 
 
-__all__ = ["MIN_GROUP", "FootholdGroup", "one_foothold_groups", "solve_many"]
+__all__ = ["MIN_GROUP", "MIN_SHARE", "FootholdGroup", "one_foothold_groups", "solve_each", "solve_many"]

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
 
-from ..validation import frozen_array
+from ..validation import frozen_array, read_only
 from .model.bezier import Bezier
 from .problem import TransitionProblem
 from .status import Status, status_of
@@ -76,6 +76,13 @@ class TransitionResult:
     orientation_segments: tuple[ComSegment, ...] = ()
     waypoint_offsets: tuple[tuple[np.ndarray, np.ndarray], ...] = ()
     solver_state: object = field(default=None, compare=False, repr=False)  # for warm starts
+
+    def __reduce__(self):
+        """Pickled with its samples packed into a few arrays (a result's bulk: pickled one by
+        one, their small arrays cost most of the time); loads as an equal result."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values["samples"] = _packed_samples(self.samples)
+        return _result_from_pickle, (values,)
 
     def com_position(self, times_s, order: int = 0, segment: int | None = None) -> np.ndarray:
         """CoM position (or its order-th derivative) at times [s], from the segments.
@@ -189,6 +196,54 @@ def _sample_from_dict(s: Mapping) -> Sample:
         MappingProxyType({leg: frozen_array(f) for leg, f in s["forces"].items()}),
         orientation,
     )
+
+
+def _packed_samples(samples: tuple[Sample, ...]) -> dict:
+    """``samples`` as a few arrays (see :meth:`TransitionResult.__reduce__`)."""
+    oriented = [s.orientation is not None for s in samples]
+    if any(oriented) and not all(oriented):  # not met in practice: kept as they are
+        return {"samples": samples}
+    forces = [f for s in samples for f in s.forces.values()]
+    return {
+        "t_s": np.array([s.t_s for s in samples], dtype=float),
+        "phase": np.array([s.phase for s in samples], dtype=int),
+        "l_dot": np.array([s.l_dot for s in samples], dtype=float).reshape(-1, 3),
+        "l_dot_ref": np.array([s.l_dot_ref for s in samples], dtype=float).reshape(-1, 3),
+        "legs": [tuple(s.forces) for s in samples],
+        "forces": np.array(forces, dtype=float).reshape(-1, 3),
+        "orientation": np.array([s.orientation for s in samples], dtype=float) if samples and all(oriented) else None,
+    }
+
+
+def _unpacked_samples(packed: dict) -> tuple[Sample, ...]:
+    """The samples of :func:`_packed_samples`, their arrays read-only views of the packed ones."""
+    if "samples" in packed:
+        return packed["samples"]
+    arrays = {
+        key: read_only(packed[key])
+        for key in ("l_dot", "l_dot_ref", "forces", "orientation")
+        if packed[key] is not None
+    }
+    samples, start = [], 0
+    for i, legs in enumerate(packed["legs"]):
+        forces = arrays["forces"][start : start + len(legs)]
+        start += len(legs)
+        orientation = tuple(arrays["orientation"][i]) if "orientation" in arrays else None
+        samples.append(
+            Sample(
+                float(packed["t_s"][i]),
+                int(packed["phase"][i]),
+                arrays["l_dot"][i],
+                arrays["l_dot_ref"][i],
+                MappingProxyType(dict(zip(legs, forces))),
+                orientation,
+            )
+        )
+    return tuple(samples)
+
+
+def _result_from_pickle(values: dict) -> TransitionResult:
+    return TransitionResult(**{**values, "samples": _unpacked_samples(values["samples"])})
 
 
 def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:

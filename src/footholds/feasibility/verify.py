@@ -27,6 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog, nnls
 
+from ..processes import map_in_processes
 from .model.dynamics import (
     GRAVITY_MPS2,
     angular_momentum_rate,
@@ -140,6 +141,25 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         dense_ok,
         reason,
     )
+
+
+def verify_all(results, workers: int | None = None) -> list[VerificationReport | None]:
+    """Each feasible result's :func:`verify` report against its own problem (None for an
+    infeasible one), shared among ``workers`` processes (None: every available core) for lists
+    long enough to pay for it (:data:`VERIFY_MIN_SHARE` feasible results per process); the
+    same reports (:func:`footholds.processes.map_in_processes`)."""
+    feasible = [i for i, result in enumerate(results) if result.feasible]
+    reports = map_in_processes(lambda i: verify(results[i], results[i].problem), feasible, workers, VERIFY_MIN_SHARE)
+    out: list[VerificationReport | None] = [None] * len(results)
+    for i, report in zip(feasible, reports):
+        out[i] = report
+    return out
+
+
+VERIFY_MIN_SHARE = 16
+"""Feasible results from which a process of their own pays (:func:`verify_all`): a
+verification takes milliseconds, forking a process and sending reports back about as long as
+a few."""
 
 
 def _at_samples(result, context: _Context):

@@ -14,6 +14,7 @@ from typing import NamedTuple
 from ..api import check
 from ..errors import FootholdsError
 from ..io.problems import load_problems
+from ..io.results import result_rows
 from ..io.terrain import load_terrain
 from ..robot import robot_defaults
 from ..selection.pipeline import evaluate_foothold_patch
@@ -81,14 +82,10 @@ PATCH_LINE_KEYS = ("touch_down_time_s", "nominal", "selected", "subhorizons", "d
 def check_item(item: CheckItem) -> tuple[dict, list]:
     """As ``footholds check FILE``: every problem decided, feasible ones verified."""
 
-    results = check(load_problems(item.path, item.robot.for_problems()), item.formulation)
-    full, problems = [], []
-    for result in results:
-        entry = result.to_dict()
-        if result.feasible and item.verify:
-            entry["verification"] = result.verify().to_dict()
-        full.append(entry)
-        problems.append({k: v for k, v in entry.items() if k not in BULKY_RESULT_KEYS})
+    # one process: the sweep's parallelism is over items
+    results = check(load_problems(item.path, item.robot.for_problems()), item.formulation, workers=1)
+    full = result_rows(results, verify=item.verify, workers=1)
+    problems = [{k: v for k, v in entry.items() if k not in BULKY_RESULT_KEYS} for entry in full]
     return {"problems": problems}, full
 
 

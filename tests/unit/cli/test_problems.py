@@ -10,9 +10,10 @@ import pytest
 
 from footholds.cli import main
 from footholds.examples import crawl_transition
+from footholds.feasibility.batch import MIN_SHARE
 from footholds.io import problem_to_dict
 from footholds.robot import load, robot_defaults
-from helpers import delete_field, fresh, infeasible, read_strict, set_field, write_json
+from helpers import delete_field, fresh, infeasible, problem_family, read_strict, set_field, write_json
 
 CHECK_OPTIONS = [
     "--example",
@@ -26,6 +27,7 @@ CHECK_OPTIONS = [
     "--samples",
     "--time-limit",
     "--no-verify",
+    "--workers",
     "--robot",
     "--urdf",
     "--foot-frames",
@@ -105,6 +107,25 @@ def test_list_input_gives_a_list_of_results_in_order(tmp_path, capsys, crawl_dic
             assert entry["verification"]["ok"] is True
         else:
             assert "verification" not in entry
+
+
+def test_a_long_list_checked_and_verified_in_two_processes_is_written_as_in_one(tmp_path, capsys):
+    problems = [problem_to_dict(p) for p in problem_family(2 * MIN_SHARE, seed=7)]
+    source = write_json(tmp_path / "many.json", problems)
+    written = []
+    for workers in (1, 2):
+        out_path = tmp_path / f"out{workers}.json"
+        code, _, err = run_check(capsys, source, "--workers", workers, "-o", out_path)
+        assert code == 0, err
+        written.append([{k: v for k, v in r.items() if not k.endswith("time_s")} for r in read_strict(out_path)])
+    assert written[0] == written[1]
+    assert sum("verification" in r for r in written[1]) > MIN_SHARE
+    assert all(r["verification"]["ok"] for r in written[1] if r["feasible"])
+
+
+def test_a_worker_count_below_one_exits_2_naming_it(tmp_path, capsys):
+    code, _, err = run_check(capsys, "--example", "crawl", "--workers", "0")
+    assert code == 2 and "workers" in err and ">= 1" in err
 
 
 def test_single_element_list_input_still_gives_a_list(tmp_path, capsys, crawl_dict):

@@ -2,15 +2,18 @@
 are found, and answered as one by one: the same verdicts and statuses, the same costs to the
 solvers' tolerance, and every feasible result re-checked."""
 
+import sys
+
 import numpy as np
 import pytest
 
 import footholds
 from footholds import BoundaryState, Phase
 from footholds.feasibility import solve_convex, verify
-from footholds.feasibility.batch import MIN_GROUP, one_foothold_groups, solve_many
+from footholds.feasibility.batch import MIN_GROUP, MIN_SHARE, one_foothold_groups, solve_many
+from footholds.processes import process_count
 from footholds.selection import with_foothold
-from helpers import OFFSETS, SCREEN_CELLS, mode_fields, stance_problem, step_problem, two_step_horizon
+from helpers import OFFSETS, SCREEN_CELLS, mode_fields, problem_family, stance_problem, step_problem, two_step_horizon
 
 
 def landings(**fields):
@@ -92,3 +95,33 @@ def test_check_answers_a_list_through_the_groups_and_keeps_the_options_path():
     assert_as_one_by_one(problems, footholds.check(problems))
     clarabel = footholds.check(problems[:MIN_GROUP], solver="clarabel")  # other options: one by one
     assert all(r.solver == "clarabel" for r in clarabel)
+
+
+def without_times(entry: dict) -> dict:
+    return {key: value for key, value in entry.items() if not key.endswith("time_s")}
+
+
+def test_problems_solved_on_their_own_are_shared_among_processes_with_the_results_of_one_process():
+    others = problem_family(2 * MIN_SHARE, seed=3)  # landings, sways and timings: no group
+    group = landings(angular="zero")[:MIN_GROUP]
+    problems = [*others[:MIN_SHARE], *group, *others[MIN_SHARE:]]
+    assert [g.members for g in one_foothold_groups(problems)] == [tuple(range(MIN_SHARE, MIN_SHARE + MIN_GROUP))]
+    assert process_count(2, len(others), MIN_SHARE) == (2 if sys.platform == "linux" else 1)
+    alone, shared = solve_many(problems, workers=1), solve_many(problems, workers=2)
+    assert not all(r.feasible for r in shared) and sum(r.feasible for r in shared) > MIN_SHARE
+    for problem, a, b in zip(problems, alone, shared):
+        assert b.problem is problem  # the list's own problem, not a copy sent back
+        assert (a.feasible, a.status, a.failed_subhorizon) == (b.feasible, b.status, b.failed_subhorizon)
+        if a.feasible:
+            assert b.cost == pytest.approx(a.cost, rel=1e-9, abs=1e-12)
+            assert b.verify().ok
+    # Same machine, same code: the same numbers, the trajectories included.
+    assert [without_times(r.to_dict()) for r in shared] == [without_times(r.to_dict()) for r in alone]
+    assert [without_times(r.to_dict()) for r in footholds.check(problems)] == [
+        without_times(r.to_dict()) for r in alone
+    ]  # check() shares them among every core by default
+
+
+def test_check_rejects_a_worker_count_below_one():
+    with pytest.raises(footholds.ProblemError, match="workers"):
+        footholds.check(landings()[:2], workers=0)

@@ -1,4 +1,5 @@
-"""The independent re-check: a tampered result (forces, curve, orientation) fails it."""
+"""The independent re-check: a tampered result (forces, curve, orientation) fails it; many
+results are re-checked in processes as in one."""
 
 from dataclasses import replace
 
@@ -7,8 +8,15 @@ import pytest
 
 from footholds.feasibility import solve_convex
 from footholds.feasibility.nonlinear import solve_nonlinear
-from footholds.feasibility.verify import WITNESS_TOLERANCE, min_wrench_residual, worst_wrench_residual
-from helpers import step_problem
+from footholds.feasibility.verify import (
+    VERIFY_MIN_SHARE,
+    WITNESS_TOLERANCE,
+    min_wrench_residual,
+    verify,
+    verify_all,
+    worst_wrench_residual,
+)
+from helpers import problem_family, step_problem
 
 
 def test_verify_rejects_a_tampered_result():
@@ -89,3 +97,14 @@ def test_a_feasible_curve_s_dense_times_are_settled_by_witnesses_that_the_lp_con
     weight_n = problem.mass_kg * 9.81
     assert 0.0 <= worst_wrench_residual(problem, points) <= WITNESS_TOLERANCE * weight_n
     assert max(min_wrench_residual(problem, *point) for point in points) <= 1e-7 * weight_n  # the LP agrees
+
+
+def test_verify_all_gives_each_feasible_result_its_report_in_two_processes_as_in_one():
+    problems = problem_family(2 * VERIFY_MIN_SHARE, seed=5) + [step_problem(max_normal_force_n=10.0)] * 2  # too weak
+    results = [solve_convex(p) for p in problems]
+    assert sum(r.feasible for r in results) >= 2 * VERIFY_MIN_SHARE and not all(r.feasible for r in results)
+    alone, shared = verify_all(results, workers=1), verify_all(results, workers=2)
+    for result, a, b in zip(results, alone, shared):
+        assert (a is None, b is None) == (not result.feasible,) * 2
+        if result.feasible:
+            assert a.to_dict() == b.to_dict() == verify(result, result.problem).to_dict()

@@ -5,6 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+import footholds
 from footholds import NonlinearOptions, ProblemError
 from footholds.feasibility import solve_convex
 from footholds.feasibility.model.dynamics import angular_momentum_rate
@@ -116,3 +117,14 @@ def test_a_relaxation_that_runs_out_of_iterations_hands_over_to_the_nlp_with_the
     assert capped.feasible and capped.iterations == 2 + full.iterations
     assert capped.cost == pytest.approx(reference.cost, rel=1e-6)
     assert capped.verify().ok
+
+
+def test_a_list_checked_in_two_processes_gives_the_results_of_one():
+    problems = [step_problem(landing_dx=dx, constraints="sampled") for dx in (-0.06, -0.02, 0.02, 0.06)]
+    alone = footholds.check(problems, "nonlinear", workers=1)
+    shared = footholds.check(problems, "nonlinear", workers=2)
+    assert all(r.feasible for r in alone)
+    for problem, a, b in zip(problems, alone, shared):
+        assert b.problem is problem and b.feasible and b.verify().ok
+        assert b.cost == pytest.approx(a.cost, rel=1e-9)
+        assert b.iterations == a.iterations
