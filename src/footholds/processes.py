@@ -32,8 +32,9 @@ def available_cores() -> int:
 def process_count(workers: int | None, items: int, min_share: int) -> int:
     """The processes :func:`map_in_processes` uses for ``items`` items: ``workers`` (None: every
     available core), at most one per ``min_share`` items, and one where forking is not
-    available."""
-    if sys.platform != "linux":
+    available (not Linux, or in a daemonic process, such as a ``multiprocessing.Pool``'s worker,
+    which may have no children)."""
+    if sys.platform != "linux" or multiprocessing.current_process().daemon:
         return 1
     wanted = available_cores() if workers is None else int(workers)
     return max(1, min(wanted, items // max(1, min_share)))

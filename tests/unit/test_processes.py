@@ -3,6 +3,7 @@ order, each share computed elsewhere, exceptions raised here, and no process for
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import sys
 
@@ -75,3 +76,10 @@ def test_a_child_that_dies_is_reported_with_its_exit_code():
 
     with pytest.raises(RuntimeError, match="exit code 3"):
         map_in_processes(die_in_the_child, [0, 1], workers=2)
+
+
+@forking
+def test_a_daemonic_process_s_list_stays_in_it():
+    with multiprocessing.get_context("fork").Pool(1) as pool:  # a pool's workers are daemonic
+        assert pool.apply(process_count, (2, 100, 1)) == 1
+        assert pool.apply(map_in_processes, (abs, [-1, -2, -3, -4], 2)) == [1, 2, 3, 4]
