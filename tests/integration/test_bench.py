@@ -3,6 +3,8 @@
 import pytest
 
 from footholds.bench import ccroc, sections
+from footholds.feasibility.batch import MIN_SHARE
+from footholds.processes import process_count
 from footholds.robot import load, robot_defaults
 
 
@@ -57,3 +59,12 @@ def test_another_robot_s_benchmark_times_its_own_problems():
     stairs = sections.stairs_patch(go2, workers=1, nonlinear=False, straightforward=2)
     assert stairs["safe_cells"] > 0 and stairs["convex_feasible"] > 0
     assert stairs["straightforward"] == {"cells": 2, "agree": 2}
+
+
+def test_check_on_a_list_is_timed_grouped_met_new_and_made_all_different_on_every_core():
+    problems = ccroc.landing_patch_problems(7)[: 2 * MIN_SHARE]
+    section = sections.public_check(problems, singles=2)
+    assert section["problems"] == section["different"]["problems"] == len(problems)
+    assert section["different"]["processes"] == process_count(None, len(problems), MIN_SHARE)
+    assert all(section["verdicts"])  # near the nominal landing, every candidate is feasible
+    assert section["different"]["check_one_process_ms"] > 0.0 and section["single_ms"] > 0.0

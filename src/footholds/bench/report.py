@@ -151,6 +151,14 @@ def format_report(report: dict) -> str:
             f"check {c['patch_ms'] / listed['check_list_ms']:.2f}x (verdicts agree {c['check_list_verdicts_agree']})",
             f"  one problem per call, met new: check {listed['single_ms']:.2f} ms{single}",
         ]
+        if "different" in listed:
+            d = listed["different"]
+            versus = f" -> C-CROC / check {d['ccroc_ms'] / d['check_ms']:.2f}x" if "ccroc_ms" in d else ""
+            lines.append(
+                f"  the {d['problems']} made all different (final CoM moved): check {d['check_ms']:.0f} ms on "
+                f"{d['processes']} processes ({d['check_one_process_ms']:.0f} ms in one), C-CROC "
+                f"{d.get('ccroc_ms', float('nan')):.0f} ms{versus}"
+            )
     else:
         lines.append(f"C-CROC: not installed ({c['install']})")
     st = report["paper_stack"]

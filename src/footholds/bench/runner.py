@@ -9,7 +9,8 @@ Every section runs on the same machine in the same run, on the same problems:
     ``workers`` processes allowed, and whether both agree) and by the straightforward path;
   * C-CROC (hpp-bezier-com-traj, when installed) on the same candidates restated in its terms
     (L_dot = 0, no force bound, degree 6, continuous, at rest at the end), next to our fast path
-    on exactly those problems, with the agreement of the verdicts;
+    on exactly those problems, with the agreement of the verdicts; ``footholds.check`` on them as
+    a list, one problem per call, and as a list made all different (every core, and one);
   * the paper's stack: the convex QP modelled in CVXPY and solved by ECOS (Clarabel where ECOS
     is absent), rebuilt per solve, and the nonlinear formulation with its NLP rebuilt per solve;
   * our nonlinear path per warm-started candidate and per crawl cycle on the stairs, and the

@@ -19,6 +19,7 @@ from ..api import check
 from ..closed_loop import LoopSettings, run_closed_loop
 from ..closed_loop.advisor import FootholdAdvisor, RobotState
 from ..examples import crawl_transition, plan_stairs_start_x_m
+from ..feasibility.batch import MIN_SHARE
 from ..feasibility.candidates.evaluator import CandidateEvaluator
 from ..feasibility.convex.build import build_convex, clear_assemblers
 from ..feasibility.convex.solve import solve_convex
@@ -26,6 +27,7 @@ from ..feasibility.problem import BoundaryState
 from ..feasibility.qp.backends import piqp_solver
 from ..io.robots import RobotSource
 from ..planning import plan_problem, plan_setup
+from ..processes import process_count
 from ..robot import robot_defaults
 from ..selection.dynamic import evaluate_patch, with_foothold
 from ..selection.grid import PatchGrid
@@ -148,26 +150,42 @@ def versus_ccroc(robot, cells: int, workers: int) -> dict:
 
 
 def public_check(problems: list, singles: int = 20) -> dict:
-    """``footholds.check(problems)`` on a list, as a user calls it, and one problem per call met
-    new (its final CoM moved by a tenth of a millimetre per call, so that no cached term serves
-    it), each next to C-CROC on the same problems when it is installed."""
+    """``footholds.check(problems)`` on a list, as a user calls it; one problem per call met new
+    (its final CoM moved by a tenth of a millimetre per call, so that no cached term serves it);
+    and a list of the same problems each made different (its final CoM moved too: no group, every
+    problem solved on its own, shared among the cores) next to one process. Each next to C-CROC
+    on the same problems when it is installed."""
     check(problems[0])
     results, wall = _timed(lambda: check(problems))
-    new = [
-        p.replace(final=BoundaryState(com=p.final.com + [1e-4 * (i + 1), 0.0, 0.0], orientation=p.final.orientation))
-        for i, p in enumerate(problems[:singles])
-    ]
+    new = _final_com_moved(problems[:singles], [1e-4, 0.0, 0.0])
     ours = [_timed(lambda p=p: check(p))[1] for p in new]
+    shared = _final_com_moved(problems, [0.0, 1e-4, 0.0])  # other moves: problems met new again
+    alone = _final_com_moved(problems, [0.0, -1e-4, 0.0])
     out = {
         "problems": len(problems),
         "check_list_ms": _ms(wall),
         "single_ms": _ms(np.median(ours)),
         "verdicts": [r.feasible for r in results],
+        "different": {
+            "problems": len(shared),
+            "processes": process_count(None, len(shared), MIN_SHARE),
+            "check_ms": _ms(_timed(lambda: check(shared))[1]),
+            "check_one_process_ms": _ms(_timed(lambda: check(alone, workers=1))[1]),
+        },
     }
     if ccroc.available():
         theirs = [_timed(lambda p=p: ccroc.solve_ccroc(p))[1] for p in new]
         out["ccroc_single_ms"] = _ms(np.median(theirs))
+        out["different"]["ccroc_ms"] = _ms(_timed(lambda: [ccroc.solve_ccroc(p) for p in shared])[1])
     return out
+
+
+def _final_com_moved(problems: list, step_m) -> list:
+    """Each problem with its final CoM moved by (its index + 1) ``step_m`` [m]."""
+    return [
+        p.replace(final=BoundaryState(com=p.final.com + np.multiply(i + 1, step_m), orientation=p.final.orientation))
+        for i, p in enumerate(problems)
+    ]
 
 
 def closed_loop(robot, duration_s: float) -> dict:
