@@ -143,7 +143,7 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
     blocks, eq, ineq, lower, upper = [], Rows(), Rows(), [], []
     cost = Cost(terms.x_quad, terms.x_lin, terms.constant)
     offset = 3
-    for phase, (w0, wx, sample_map), ref, tracking in zip(problem.phases, terms.nodes, terms.l_dot_ref, terms.tracking):
+    for j, (phase, (w0, wx, sample_map), ref) in enumerate(zip(problem.phases, terms.nodes, terms.l_dot_ref)):
         n_nodes, n_legs = w0.shape[0], len(phase.legs)
         forces = slice(offset, offset + 3 * n_legs * n_nodes)
         l_dot = slice(forces.stop, forces.stop + 3 * n_nodes) if tracked else None
@@ -163,7 +163,7 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
             )
         )
         if tracked:
-            cost.add_tracking(l_dot, *tracking)
+            cost.add_tracking(l_dot, *terms.tracking[j])  # computed at the first tracked problem only
             if problem.angular == "bounded":
                 bound = problem.angular_bound_nm / scale
                 if continuous:

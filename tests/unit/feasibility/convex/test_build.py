@@ -87,3 +87,16 @@ def test_continuous_constraints_have_no_assembler(fresh_caches):
             == "numpy"
         )
     assert cache_info()["convex.assemblers"].entries == 0
+
+
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_a_problem_with_l_dot_zero_never_computes_the_tracking_terms(constraints):
+    zero = step_problem(angular="zero", constraints=constraints, com_shift=(0.013, 0.021))  # a trajectory met new
+    terms = TRAJECTORY_TERMS.get(trajectory_key(zero))
+    assert terms is None
+    build_convex(zero)
+    terms = TRAJECTORY_TERMS[trajectory_key(zero)]
+    assert "tracking" not in vars(terms)  # the cached_property was never read
+    tracked = replace(zero, angular="tracked")  # the same trajectory: the same terms
+    build_convex(tracked)
+    assert "tracking" in vars(terms)
