@@ -89,6 +89,7 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
     wrench_res = friction = bound = angular = ref_err = 0.0
     coms, accs, refs = _at_samples(result, context)
     phase_of = np.array([s.phase for s in result.samples], dtype=int)
+    pyramids: dict = {}  # (normal, friction) -> (pyramid rows, unit normal): the feet share a few
     for j in np.unique(phase_of):  # the samples of one phase share its contacts: checked together
         phase, members = problem.phases[j], np.flatnonzero(phase_of == j)
         group, legs = [result.samples[k] for k in members], list(phase.legs)
@@ -103,14 +104,12 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         w = body_wrench(coms[members], accs[members], l_dot, problem.mass_kg)
         total = forces.reshape(len(group), -1) @ contact_matrix(phase.contact_points_w).T
         wrench_res = max(wrench_res, float(np.max(np.abs(total - w))))
-        mu = problem.contact_frictions(phase)
-        for i, leg in enumerate(legs):
-            f = forces[:, i, :]
-            friction = max(friction, float(np.max(f @ friction_pyramid_rows(phase.normals[leg], mu[i]).T)))
-            f_n = f @ contact_frame(phase.normals[leg])[2]
-            bound = max(bound, float(np.max(-f_n)))
-            if problem.max_normal_force_n is not None:
-                bound = max(bound, float(np.max(f_n - problem.max_normal_force_n)))
+        rows, normals = _pyramids(pyramids, [phase.normals[leg] for leg in legs], problem.contact_frictions(phase))
+        friction = max(friction, float(np.max(np.einsum("sld,lkd->slk", forces, rows))))
+        f_n = np.einsum("sld,ld->sl", forces, normals)
+        bound = max(bound, float(np.max(-f_n)))
+        if problem.max_normal_force_n is not None:
+            bound = max(bound, float(np.max(f_n - problem.max_normal_force_n)))
         if context.nonlinear:
             if any(s.orientation is None for s in group):
                 return VerificationReport(False, True, tol, reason=f"a sample of phase {j} has no orientation")
@@ -141,6 +140,18 @@ def verify(result, problem: TransitionProblem | None, dense_per_phase: int = 20)
         dense_ok,
         reason,
     )
+
+
+def _pyramids(known: dict, normals, frictions) -> tuple[np.ndarray, np.ndarray]:
+    """Each foot's friction-pyramid rows (feet, 4, 3) and unit normal (feet, 3), the ones of a
+    (normal, friction) seen before taken from ``known`` (and the new ones added to it)."""
+    out = []
+    for normal, mu in zip(normals, frictions):
+        key = (normal.tobytes(), float(mu))
+        if key not in known:
+            known[key] = (friction_pyramid_rows(normal, mu), contact_frame(normal)[2])
+        out.append(known[key])
+    return np.array([rows for rows, _ in out]), np.array([n for _, n in out])
 
 
 def verify_all(results, workers: int | None = None) -> list[VerificationReport | None]:
@@ -245,8 +256,8 @@ def _boundary_error(result, problem: TransitionProblem, context: _Context) -> fl
     worst = 0.0
     for i, seg in enumerate(result.com):
         curve = seg.curve()
-        start = np.array([curve.evaluate(0.0, r)[0] for r in range(k)])
-        end = np.array([curve.evaluate(curve.duration_s, r)[0] for r in range(k)])
+        ends = np.array([curve.evaluate([0.0, curve.duration_s], r) for r in range(k)])  # (k, 2, 3)
+        start, end = ends[:, 0], ends[:, 1]
         for got, wanted in ((start, context.states[i]), (end, context.states[i + 1])):
             worst = max(worst, float(np.max(np.abs(got - wanted) / (1.0 + np.abs(wanted)))))
     return worst
@@ -254,6 +265,8 @@ def _boundary_error(result, problem: TransitionProblem, context: _Context) -> fl
 
 def _dense_check(result, problem: TransitionProblem, context: _Context, per_phase: int) -> tuple[int, float]:
     """Smallest achievable wrench residual at dense times, worst over all of them."""
+    if per_phase <= 0:
+        return 0, 0.0
     starts = problem.phase_start_times_s
     points = []
     for j, phase in enumerate(problem.phases):
