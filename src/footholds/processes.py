@@ -76,6 +76,7 @@ def map_in_processes(
             try:
                 kind, payload = receive.recv()
             except EOFError:
+                child.join()
                 kind, payload = "error", RuntimeError(f"a worker process died (exit code {child.exitcode})")
             if kind == "error":
                 raise payload

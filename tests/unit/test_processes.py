@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import subprocess
 import sys
 
 import pytest
 
 from footholds.processes import available_cores, map_in_processes, process_count
+from helpers import SRC_DIR
 
 LINUX = sys.platform == "linux"
 forking = pytest.mark.skipif(not LINUX, reason="forking is Linux's")
@@ -83,3 +85,15 @@ def test_a_daemonic_process_s_list_stays_in_it():
     with multiprocessing.get_context("fork").Pool(1) as pool:  # a pool's workers are daemonic
         assert pool.apply(process_count, (2, 100, 1)) == 1
         assert pool.apply(map_in_processes, (abs, [-1, -2, -3, -4], 2)) == [1, 2, 3, 4]
+
+
+@forking
+def test_what_this_process_has_buffered_is_written_once():
+    script = (
+        "from footholds.processes import map_in_processes\n"
+        "print('before', end='')\n"  # buffered: stdout is a pipe
+        "assert map_in_processes(abs, [-1, -2, -3, -4], 2) == [1, 2, 3, 4]\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(SRC_DIR)}
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout == "before"
