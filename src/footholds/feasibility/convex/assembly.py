@@ -17,9 +17,10 @@ CasADi differentiates them into A_eq, G and P, and the values are read in the CS
 the patterns :func:`.build.build_convex` found for the structure, so both paths give QPs of
 the same pattern. CasADi's virtual machine evaluates it (compiling it to machine code would be
 faster per call, but a compiler run per structure is not worth that; docs/design/convex-assembly.md).
-Sampled constraints only: with "continuous" constraints the nodes are the control points of each
-phase's piece of the wrench curve, which this module does not model
-(:func:`.build.assembly_key` is None there).
+With "continuous" constraints the nodes are the control points of each phase's piece of the
+wrench curve (:func:`.dynamics.wrench_curve`, restricted by de Casteljau at the phase's
+symbolic start and end), L_dot at the samples is its node values through the phase's
+``sample_map``, and the "bounded" mode's bound is rows on those samples instead of a box.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..model import symbolic
-from ..model.bezier import boundary_maps
+from ..model.bezier import boundary_maps, elevation_matrix, product_weights
 from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W
 from ..problem import TransitionProblem
 from ..qp.sparse import Pattern
@@ -64,7 +65,7 @@ class Assembler:
     @cached_property
     def phase_samples(self) -> tuple[tuple[int, int], ...]:
         """Each phase's rows (start, stop) among the samples."""
-        stops = np.cumsum([block.n_nodes for block in self.blocks]).tolist()
+        stops = np.cumsum([block.sample_map.shape[0] for block in self.blocks]).tolist()
         return tuple(zip([0] + stops[:-1], stops))
 
     def __post_init__(self) -> None:
@@ -231,31 +232,49 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
         ca.cross(a, acc_g, 2)
         + ca.cross(ca.repmat(acc_b, 1, 3) * a - ca.repmat(b, 1, 3) * acc_g, ca.repmat(x, s.shape[0], 1), 2)
     )
+    continuous = problem.constraints == "continuous"
+    if continuous:  # the nodes: each phase's piece of the wrench curve
+        wrench = _wrench_curve(com_points, k, total, mass)
+        ends = ca.cumsum(durations) / total
     eq, ineq, cost = [], [], ca.sumsqr(acc_a + acc_b @ x)
-    node = 0
+    first_sample = 0
     for j, (phase, block) in enumerate(zip(problem.phases, blocks)):
         n_legs = len(phase.legs)
         contacts = ca.reshape(named[f"contacts{j}"], 3, n_legs).T - ca.repmat(origin, n_legs, 1)
         normals = ca.reshape(named[f"normals{j}"], 3, n_legs).T
         frames = [_contact_frame(normals[leg, :]) for leg in range(n_legs)]
         frictions = named[f"frictions{j}"]
-        for i in range(samples):
+        sample_rows = slice(first_sample, first_sample + samples)
+        if continuous:
+            nodes = _restricted(wrench, phase_starts[j] / total, ends[j])
+            node_linear = [nodes[i, 0:3] + x @ ca.reshape(nodes[i, 6:15], 3, 3) for i in range(block.n_nodes)]
+            node_angular = [nodes[i, 3:6] + x @ ca.reshape(nodes[i, 15:24], 3, 3) for i in range(block.n_nodes)]
+        else:  # the nodes are the samples
+            node_linear = [linear[first_sample + i, :] for i in range(samples)]
+            node_angular = [angular[first_sample + i, :] for i in range(samples)]
+        for i in range(block.n_nodes):
             scaled = ca.reshape(z[block.forces][3 * n_legs * i : 3 * n_legs * (i + 1)], 3, n_legs).T  # rows: feet
             forces = scale * scaled
             moment = ca.sum1(ca.cross(contacts, forces, 2))
             if block.l_dot is not None:
-                l_dot = scale * z[block.l_dot][3 * i : 3 * i + 3].T
-                moment = moment - l_dot
-                cost += ca.sumsqr(l_dot - l_dot_ref[node, :])
-            eq += [(linear[node, :] - ca.sum1(forces)).T / scale, (angular[node, :] - moment).T / scale]
+                moment = moment - scale * z[block.l_dot][3 * i : 3 * i + 3].T
+            eq += [(node_linear[i] - ca.sum1(forces)).T / scale, (node_angular[i] - moment).T / scale]
             for leg, frame in enumerate(frames):
                 ineq.append(_contact_rows(frame, normals[leg, :], frictions[leg], scaled[leg, :], f_max, problem))
-            node += 1
+        if block.l_dot is not None:  # L_dot at the samples (its node values through sample_map)
+            at_samples = ca.reshape(z[block.l_dot], 3, block.n_nodes).T
+            if continuous:
+                at_samples = ca.DM(block.sample_map) @ at_samples
+            cost += ca.sumsqr(scale * at_samples - l_dot_ref[sample_rows, :])
+            if continuous and problem.angular == "bounded":  # |L_dot - ref| <= bound at the samples
+                offsets = ca.vec((at_samples - l_dot_ref[sample_rows, :] / scale).T)  # sample by sample
+                ineq += [offsets - bound, -offsets - bound]
+        first_sample += samples
     if problem.angular == "zero":
         cost += ca.sumsqr(l_dot_ref)
     n = z.shape[0]
     lb, ub = ca.SX(ca.DM.ones(n) * -ca.inf), ca.SX(ca.DM.ones(n) * ca.inf)
-    if problem.angular == "bounded":  # a box on the L_dot variables (the nodes are the samples)
+    if problem.angular == "bounded" and not continuous:  # a box on the L_dot variables (nodes: the samples)
         centres = ca.vec(l_dot_ref.T) / scale  # sample by sample, axis by axis
         columns = np.concatenate([np.arange(block.l_dot.start, block.l_dot.stop) for block in blocks])
         for i, column in enumerate(columns.tolist()):
@@ -272,6 +291,58 @@ def _expressions(problem: TransitionProblem, named: dict, z: ca.SX, blocks) -> d
         "acc_a": acc_a,
         "acc_b": acc_b,
     }
+
+
+def _wrench_curve(com_points, k: int, duration, mass):
+    """:func:`.dynamics.wrench_curve` in symbols: the control points (2n - 1 rows, n = 2k) of
+    w0 (columns 0-5) and of wx (columns 6-23, its 6 x 3 rows one after the other), w = w0 + wx x."""
+    n = 2 * k
+    selector = np.zeros(n + 1)
+    selector[k] = 1.0  # b: the free point's weight
+    second = n * (n - 1) / duration**2
+    acc = second * (com_points[2:, :] - 2 * com_points[1:-1, :] + com_points[:-2, :])  # A, degree n - 2
+    acc_b = (selector[2:] - 2.0 * selector[1:-1] + selector[:-2]).tolist()  # B / second, degree n - 2
+    acc_g = acc - ca.repmat(ca.DM(GRAVITY_W).T, n - 1, 1)
+    weights = product_weights(n, n - 2)
+    elevate = ca.DM(elevation_matrix(n - 2, 2 * n - 2))
+    rows = []
+    lin_g, lin_b = elevate @ acc_g, elevate @ ca.DM(acc_b)
+    for m in range(2 * n - 1):
+        cross_aa, b_skew_a, b_skew_acc = ca.SX.zeros(1, 3), ca.SX.zeros(3, 3), ca.SX.zeros(3, 3)
+        for i in range(max(0, m - (n - 2)), min(n, m) + 1):
+            w = weights[m, i, m - i]
+            cross_aa += w * ca.cross(com_points[i, :], acc_g[m - i, :], 2)
+            if acc_b[m - i] != 0.0:
+                b_skew_a += (w * acc_b[m - i] * second) * ca.skew(com_points[i, :])
+            if selector[i] != 0.0:
+                b_skew_acc += (w * selector[i]) * ca.skew(acc_g[m - i, :])
+        wx_linear = (second * lin_b[m]) * ca.DM.eye(3)
+        wx_angular = b_skew_a - b_skew_acc
+        rows.append(mass * ca.horzcat(lin_g[m, :], cross_aa, _rows_flat(wx_linear), _rows_flat(wx_angular)))
+    return ca.vertcat(*rows)
+
+
+def _rows_flat(matrix):
+    """A 3 x 3 matrix's rows one after the other, as one row."""
+    return ca.horzcat(*[matrix[r, :] for r in range(3)])
+
+
+def _restricted(points, s_start, s_end):
+    """The control points of the Bezier ``points`` on [s_start, s_end] (normalized times), by
+    de Casteljau as :func:`.bezier.restriction_matrix`: the part on [0, s_end], then its part
+    from s_start / s_end."""
+    return _split(_split(points, s_end)[0], s_start / s_end)[1]
+
+
+def _split(points, s):
+    """de Casteljau subdivision of symbolic control points (rows) at s: (left, right)."""
+    n = points.shape[0] - 1
+    left, right, work = [points[0, :]], [points[n, :]], points
+    for _ in range(n):
+        work = (1 - s) * work[:-1, :] + s * work[1:, :]
+        left.append(work[0, :])
+        right.append(work[work.shape[0] - 1, :])
+    return ca.vertcat(*left), ca.vertcat(*right[::-1])
 
 
 def _contact_rows(frame, normal, friction, force, f_max, problem: TransitionProblem):

@@ -28,7 +28,6 @@ from enum import StrEnum
 import numpy as np
 
 from ...caches import BoundedCache
-from ...errors import ProblemError
 from ...validation import choice, frozen_array
 from ..model.bezier import Bezier, BoundaryCurve
 from ..model.dynamics import GRAVITY_MPS2
@@ -53,8 +52,7 @@ class BuildMethod(StrEnum):
     NUMPY = "numpy"
     """From the cached (or computed) :func:`.terms.trajectory_terms` and NumPy rows."""
     ASSEMBLED = "assembled"
-    """From the structure's CasADi :class:`.assembly.Assembler` (made now if absent); sampled
-    constraints only."""
+    """From the structure's CasADi :class:`.assembly.Assembler` (made now if absent)."""
 
 
 @dataclass(frozen=True)
@@ -93,8 +91,7 @@ def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMe
     history. ``method="numpy"`` or ``"assembled"`` takes that path whatever the history.
 
     Raises:
-        ProblemError: ``method`` is not one of :class:`BuildMethod`, or "assembled" for a
-            problem without an assembler (continuous constraints).
+        ProblemError: ``method`` is not one of :class:`BuildMethod`.
     """
     start = time.perf_counter()
     method = BuildMethod(choice(method, "method", tuple(BuildMethod)))
@@ -102,13 +99,11 @@ def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMe
     terms = TRAJECTORY_TERMS.get(trajectory)
     key = assembly_key(problem)
     if method is BuildMethod.ASSEMBLED:
-        if key is None:
-            raise ProblemError("method", 'the "assembled" build needs sampled constraints; use "numpy" or "auto"')
         assembler = _ASSEMBLERS.get(key) or _ASSEMBLERS.put(key, _make_assembler(problem, terms, trajectory))
         return _assembled_build(problem, assembler, start)
     # Only "auto" builds of problems whose terms are not cached count as meeting the structure
     # (a numpy build by request, or from cached terms, leaves the history as it is).
-    counted = method is BuildMethod.AUTO and terms is None and key is not None
+    counted = method is BuildMethod.AUTO and terms is None
     assembler = _ASSEMBLERS.get(key) if counted else None
     if assembler:
         return _assembled_build(problem, assembler, start)
@@ -211,13 +206,11 @@ _ASSEMBLERS = BoundedCache(64, "convex.assemblers")
 set-up)."""
 
 
-def assembly_key(problem: TransitionProblem) -> tuple | None:
-    """What a structure's :class:`.Assembler` depends on besides the problem's numbers; None
-    where there is none (continuous constraints)."""
-    if problem.constraints != "sampled":
-        return None
+def assembly_key(problem: TransitionProblem) -> tuple:
+    """What a structure's :class:`.Assembler` depends on besides the problem's numbers."""
     return (
         problem.angular,
+        problem.constraints,
         problem.max_normal_force_n is None,
         len(problem.boundary),
         problem.samples_per_phase,

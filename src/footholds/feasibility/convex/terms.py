@@ -28,6 +28,15 @@ def _identity(n: int) -> np.ndarray:
     return eye
 
 
+@lru_cache(maxsize=32)
+def _sample_map(degree: int, samples: int) -> np.ndarray:
+    """A phase's node values (the control points of a degree ``degree`` piece) to its
+    ``samples`` evenly spaced values, both ends included: the Bernstein basis at i / (samples - 1)."""
+    basis = bernstein_basis(degree, np.arange(samples) / (samples - 1))
+    basis.setflags(write=False)
+    return basis
+
+
 @dataclass(frozen=True)
 class TrajectoryTerms:
     """The part of the QP that does not depend on the footholds.
@@ -121,7 +130,7 @@ def compute_trajectory_terms(problem: TransitionProblem) -> TrajectoryTerms:
             t0, t1 = starts[j], starts[j + 1]
             w0 = w0_curve.restrict(t0, t1).control_points
             wx = wx_curve.restrict(t0, t1).control_points
-            nodes.append((w0, wx, bernstein_basis(w0.shape[0] - 1, (times[j] - t0) / (t1 - t0))))
+            nodes.append((w0, wx, _sample_map(w0.shape[0] - 1, len(times[j]))))
     else:  # the nodes are the samples
         w0, wx = wrench_at(curve, problem.mass_kg, all_times)
         nodes = [(a, b, _identity(len(t))) for a, b, t in zip(per_phase(w0), per_phase(wx), times)]

@@ -1,4 +1,5 @@
-"""The convex QP's numbers from a structure's CasADi assembler are build_convex's NumPy numbers."""
+"""The convex QP's numbers from a structure's CasADi assembler are build_convex's NumPy numbers, with
+sampled and continuous constraints."""
 
 from dataclasses import replace
 
@@ -23,6 +24,12 @@ MODES = [
     dict(angular="tracked", max_normal_force_n=None),
     dict(angular="tracked", boundary=("position", "velocity")),
     dict(angular="bounded", angular_bound_nm=5.0, samples_per_phase=4),
+    # continuous constraints: the nodes are the wrench curve's control points
+    dict(angular="zero", constraints="continuous", max_normal_force_n=None),  # C-CROC's terms
+    dict(angular="tracked", constraints="continuous"),
+    dict(angular="bounded", angular_bound_nm=20.0, constraints="continuous"),
+    dict(angular="tracked", constraints="continuous", boundary=("position", "velocity")),
+    dict(angular="bounded", angular_bound_nm=5.0, constraints="continuous", samples_per_phase=4),
 ]
 
 
@@ -84,17 +91,15 @@ def test_an_assembler_made_from_one_problem_gives_every_problem_of_its_structure
     mass=st.floats(40.0, 120.0),
     friction=st.floats(0.2, 1.2),
 )
-def test_random_problems_get_the_numpy_numbers(landing, turn, tilt, durations, mass, friction):
-    problem = replace(
-        varied(step_problem(angular="bounded", angular_bound_nm=15.0), landing, turn, tilt, durations),
-        mass_kg=mass,
-        friction=friction,
-    )
-    build_convex(BOUNDED, method="assembled")  # the structure's assembler: from BOUNDED, unless made before
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_random_problems_get_the_numpy_numbers(constraints, landing, turn, tilt, durations, mass, friction):
+    source = BOUNDED[constraints]
+    problem = replace(varied(source, landing, turn, tilt, durations), mass_kg=mass, friction=friction)
+    build_convex(source, method="assembled")  # the structure's assembler: from the source, unless made before
     assert_same_build(numpy_build(problem), build_convex(problem, method="assembled"))
 
 
-BOUNDED = step_problem(angular="bounded", angular_bound_nm=15.0)
+BOUNDED = {c: step_problem(angular="bounded", angular_bound_nm=15.0, constraints=c) for c in ("sampled", "continuous")}
 
 
 def test_feet_of_other_names_in_the_same_counts_share_the_assembler():
@@ -110,9 +115,16 @@ def test_feet_of_other_names_in_the_same_counts_share_the_assembler():
     assert_same_build(numpy_build(mirrored), assembled)
 
 
-def test_assembled_qps_have_the_numpy_qps_solutions_and_their_results_verify():
+@pytest.mark.parametrize("constraints", ["sampled", "continuous"])
+def test_assembled_qps_have_the_numpy_qps_solutions_and_their_results_verify(constraints):
     problems = [
-        varied(step_problem(), (0.02 * i, -0.01 * i, 0.0), (0.0, 0.05 * i, 0.1), 0.1 * i, (0.3, 0.4, 0.3))
+        varied(
+            step_problem(constraints=constraints),
+            (0.02 * i, -0.01 * i, 0.0),
+            (0.0, 0.05 * i, 0.1),
+            0.1 * i,
+            (0.3, 0.4, 0.3),
+        )
         for i in range(4)
     ]
     assembler = assembler_of(problems[0])

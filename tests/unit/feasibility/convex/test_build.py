@@ -78,15 +78,15 @@ def test_a_structure_met_new_twice_gets_its_assembler_and_cached_terms_keep_the_
     assert cache_info()["convex.assemblers"].entries == 1
 
 
-def test_continuous_constraints_have_no_assembler(fresh_caches):
+def test_continuous_constraints_get_an_assembler_of_their_own(fresh_caches):
     problem = step_problem(constraints="continuous")
-    assert assembly_key(problem) is None
-    for _ in range(3):
-        assert (
-            build_convex(replace(problem, initial=BoundaryState(com=problem.initial.com + [0.001, 0, 0]))).method
-            == "numpy"
-        )
-    assert cache_info()["convex.assemblers"].entries == 0
+    assert assembly_key(problem) != assembly_key(replace(problem, constraints="sampled"))  # another structure
+    methods = [
+        build_convex(replace(problem, initial=BoundaryState(com=problem.initial.com + [0.001 * i, 0, 0]))).method
+        for i in range(3)
+    ]
+    assert methods == ["numpy", "numpy", "assembled"]  # as sampled constraints: made when met twice
+    assert cache_info()["convex.assemblers"].entries == 1
 
 
 @pytest.mark.parametrize("constraints", ["sampled", "continuous"])
