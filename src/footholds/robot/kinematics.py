@@ -313,33 +313,51 @@ def _axis_signs(axes: np.ndarray) -> np.ndarray | None:
     return signs
 
 
-def _rotate(axis: np.ndarray, angle, v):
-    """Rodrigues: ``v`` turned by ``angle`` [rad] about the unit ``axis``; broadcasts over angles."""
-    angle = np.asarray(angle)[..., None]
-    cos, sin = np.cos(angle), np.sin(angle)
-    v = np.broadcast_to(v, np.broadcast_shapes(np.shape(v), angle.shape[:-1] + (3,)))
-    return v * cos + _cross(axis, v) * sin + axis * (v @ axis)[..., None] * (1.0 - cos)
+def _skew(axis: np.ndarray) -> np.ndarray:
+    """The cross-product matrix [a]x of a 3-vector: [a]x v = a x v."""
+    x, y, z = axis
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def _cross(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``np.cross(a, v)`` for one 3-vector ``a`` and ``v`` of shape ``(..., 3)``: the same
-    products and differences, to the bit, without ``np.cross``'s axis shuffling (which costs
-    more than the arithmetic on the leg's batched kinematics)."""
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack([a[1] * z - a[2] * y, a[2] * x - a[0] * z, a[0] * y - a[1] * x], axis=-1)
+# The chain's arrays are laid out component first, (3, ...) for vectors and (3, 3, ...) for
+# matrices, so that every product below is a sum of contiguous element-wise products (einsum's
+# "ij...,jk...") instead of a stack of 3 x 3 products: ~10x faster for thousands of postures.
+_COMPOSE = "ij...,jk...->ik..."
+_APPLY = "ij...,j->i..."
 
 
-def _moved(positions, axes, joint_index: int, points, q):
-    """Points fixed to the link joint ``joint_index`` turns, given at q = 0 [m], moved to ``q``.
+def _link_frames(positions, axes, joints_rad) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Where each link's joint is and how the link is turned, at ``joints_rad`` (shape ``(..., 3)``).
 
-    Product of exponentials: ``p(q) = p1 + R1 [(p2 − p1) + R2 [(p3 − p2) + R3 (x − p3)]]`` for
-    the KFE link, and the inner brackets cut short for the HFE and HAA links; ``R_i`` turns by
-    ``q_i`` about the zero-configuration axis ``a_i``. ``points`` and ``q[..., 0]`` broadcast.
+    Returns ``(origins, turns)``, one per joint i, component first: ``origins[i]`` is joint i's
+    position in the base frame [m], shape ``(3, ...)``, and ``turns[i] = R_0 ... R_i`` the
+    rotation of the link joint i turns, shape ``(3, 3, ...)``, with
+    ``R_i = I + sin q_i [a_i]x + (1 − cos q_i) [a_i]x²`` (Rodrigues) about the zero-configuration
+    axis ``a_i``. A point ``x`` fixed to that link, given at q = 0, is at
+    ``origins[i] + turns[i] (x − p_i)``: the product of exponentials, each rotation built once
+    for every point of the link.
     """
-    moved = points - positions[joint_index]
-    for i in range(joint_index, 0, -1):
-        moved = (positions[i] - positions[i - 1]) + _rotate(axes[i], q[..., i], moved)
-    return positions[0] + _rotate(axes[0], q[..., 0], moved)
+    q = np.moveaxis(np.asarray(joints_rad, dtype=float), -1, 0)  # (3 joints, ...)
+    trailing = (1,) * (q.ndim - 1)
+    cos, sin = np.cos(q), np.sin(q)
+    turns = []
+    for i, axis in enumerate(axes):
+        skew = _skew(axis)
+        rotation = (
+            np.eye(3).reshape((3, 3) + trailing)
+            + sin[i] * skew.reshape((3, 3) + trailing)
+            + (1.0 - cos[i]) * (skew @ skew).reshape((3, 3) + trailing)
+        )
+        turns.append(rotation if i == 0 else np.einsum(_COMPOSE, turns[-1], rotation))
+    origins = [np.broadcast_to(np.reshape(positions[0], (3,) + trailing), (3,) + q.shape[1:])]
+    for i in (1, 2):
+        origins.append(origins[-1] + np.einsum(_APPLY, turns[i - 1], positions[i] - positions[i - 1]))
+    return origins, turns
+
+
+def _component_last(vectors: np.ndarray) -> np.ndarray:
+    """A component-first array ``(3, ...)`` as the usual ``(..., 3)``, contiguous."""
+    return np.ascontiguousarray(np.moveaxis(vectors, 0, -1))
 
 
 def _chain_points(positions, axes, foot, joints_rad):
@@ -348,8 +366,9 @@ def _chain_points(positions, axes, foot, joints_rad):
     q = np.asarray(joints_rad, dtype=float)
     if q.shape[-1:] != (3,) or q.ndim > 2:
         raise ValueError(f"joints_rad must have shape (3,) or (N, 3), got {q.shape}")
-    hfe, knee, foot_w = (_moved(positions, axes, i, x, q) for i, x in ((0, positions[1]), (1, positions[2]), (2, foot)))
-    return np.stack([np.broadcast_to(positions[0], hfe.shape), hfe, knee, foot_w])
+    origins, turns = _link_frames(positions, axes, q)
+    foot_w = origins[2] + np.einsum(_APPLY, turns[2], foot - positions[2])
+    return _component_last(np.stack([*origins, foot_w], axis=1))
 
 
 def leg_forward_kinematics(leg: LegModel, joints_rad) -> np.ndarray:
@@ -377,19 +396,28 @@ def leg_joint_positions(leg: LegModel, joints_rad) -> np.ndarray:
     return _chain_points(leg.joint_positions_in_base, leg.joint_axes_in_base, leg.foot_in_base_zero, joints_rad)
 
 
+def _on_link(leg: LegModel, frames, joint_index: int, points_in_base_zero) -> np.ndarray:
+    """Points fixed to link ``joint_index`` (given at q = 0, shape ``(M, 3)``) placed by the
+    :func:`_link_frames` ``frames``: shape ``(..., M, 3)``."""
+    origins, turns = frames
+    offsets = np.asarray(points_in_base_zero, dtype=float) - leg.joint_positions_in_base[joint_index]
+    turned = np.einsum("ij...,mj->...mi", turns[joint_index], offsets)
+    return np.moveaxis(origins[joint_index], 0, -1)[..., None, :] + turned
+
+
 def link_points(leg: LegModel, joint_index: int, points_in_base_zero, joints_rad) -> np.ndarray:
     """Points fixed to the link that joint ``joint_index`` (0 HAA, 1 HFE, 2 KFE) turns, given at
     q = 0 in the base frame [m], moved to ``joints_rad``: shape ``(..., M, 3)`` for M points."""
-    q = np.asarray(joints_rad, dtype=float)[..., None, :]
-    points = np.asarray(points_in_base_zero, dtype=float)
-    return _moved(leg.joint_positions_in_base, leg.joint_axes_in_base, joint_index, points, q)
+    frames = _link_frames(leg.joint_positions_in_base, leg.joint_axes_in_base, joints_rad)
+    return _on_link(leg, frames, joint_index, points_in_base_zero)
 
 
 def capsule_segments(leg: LegModel, joints_rad) -> list[tuple[np.ndarray, np.ndarray, float]]:
     """Each capsule's axis end points [m] at ``joints_rad`` (shape ``(..., 3)`` each) and radius [m]."""
+    frames = _link_frames(leg.joint_positions_in_base, leg.joint_axes_in_base, joints_rad)
     out = []
     for capsule in leg.capsules:
-        ends = link_points(leg, capsule.joint_index, [capsule.start_in_base_zero, capsule.end_in_base_zero], joints_rad)
+        ends = _on_link(leg, frames, capsule.joint_index, [capsule.start_in_base_zero, capsule.end_in_base_zero])
         out.append((ends[..., 0, :], ends[..., 1, :], capsule.radius_m))
     return out
 
@@ -400,13 +428,20 @@ def leg_jacobian(leg: LegModel, joints_rad) -> np.ndarray:
     Column i is ``ω_i(q) × (p_foot − p_i(q))``, with ``ω_i`` the current axis of joint i.
     """
     q = np.asarray(joints_rad, dtype=float)
-    points = leg_joint_positions(leg, q)
-    a1, a2, a3 = leg.joint_axes_in_base
-    w1 = np.broadcast_to(a1, points[0].shape)
-    w2 = _rotate(a1, q[..., 0], a2)
-    w3 = _rotate(a1, q[..., 0], _rotate(a2, q[..., 1], a3))
-    columns = [np.cross(w, points[3] - p) for w, p in zip((w1, w2, w3), points[:3])]
-    return np.stack(columns, axis=-1)
+    positions, axes = leg.joint_positions_in_base, leg.joint_axes_in_base
+    origins, turns = _link_frames(positions, axes, q)
+    foot = origins[2] + np.einsum(_APPLY, turns[2], leg.foot_in_base_zero - positions[2])
+    # Joint i turns about a_i carried by the joints before it: ω_0 = a_0, ω_i = turns[i - 1] a_i.
+    current = [np.reshape(axes[0], (3,) + (1,) * (q.ndim - 1))] + [
+        np.einsum(_APPLY, turns[i - 1], axes[i]) for i in (1, 2)
+    ]
+    columns = [_cross(w, foot - p) for w, p in zip(current, origins)]  # each (3, ...)
+    return np.moveaxis(np.stack(columns, axis=1), (0, 1), (-2, -1))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` of component-first vectors, shape ``(3, ...)``."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 #: Below this distance [m] from the HAA axis a foot position has no defined HAA angle.
@@ -417,7 +452,6 @@ def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, refer
     """Each angle shifted by a multiple of 2π: of the shifts inside [lower, upper] the one nearest
     ``reference`` (a joint whose range is wider than a turn has several), else the one nearest
     the range."""
-    lower, upper = np.broadcast_to(lower, q.shape), np.broadcast_to(upper, q.shape)
     if np.all(upper - lower < 2.0 * np.pi):  # at most one shift fits each range: found directly
         turns = np.ceil((lower - q) / (2.0 * np.pi))  # the first shift at or above the lower limit
         above = q + 2.0 * np.pi * turns  # in [lower, lower + 2π): inside unless above the upper limit
@@ -428,7 +462,7 @@ def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, refer
         if np.all(np.isnan(q) | ((turns >= -2) & (turns <= 3))):  # (-3 to 3 turns, as below)
             return wrapped
     shifts = 2.0 * np.pi * np.arange(-3, 4).reshape((7,) + (1,) * q.ndim)
-    options = q[None] + shifts  # (7, ..., 3)
+    options = q[None] + shifts  # (7, ...)
     violation = np.maximum(lower - options, 0.0) + np.maximum(options - upper, 0.0)
     score = np.where(violation > 0.0, 1e6 + violation, np.abs(options - reference))
     best = np.argmin(np.nan_to_num(score, nan=np.inf), axis=0)
@@ -446,27 +480,43 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
     ``T = (r_x − u_x) + i (Z − u_z)`` equals ``e^{−iβ} (V + e^{−iγ} W)``; with
     ``φ = arg W − arg V``, ``cos(φ − γ) = (|T|² − |V|² − |W|²) / (2 |V| |W|)`` gives γ (two
     knee branches) and ``β = arg(V + e^{−iγ} W) − arg T``. NaN where a branch does not exist.
+
+    ``r`` has shape ``(..., 3)``; the result is component first, ``(3 joints, 4 branches, ...)``,
+    the branches ordered (σ, knee) = (−, −), (−, +), (+, −), (+, +).
     """
     p1, p2, p3 = leg.joint_positions_in_base
     u, v, w = p2 - p1, p3 - p2, leg.foot_in_base_zero - p3
     y_in = u[1] + v[1] + w[1]
-    big_v, big_w = complex(v[0], v[2]), complex(w[0], w[2])
-    phi = np.angle(big_w) - np.angle(big_v)
-    rho2 = r[..., 1] ** 2 + r[..., 2] ** 2
-    out = []
+    (vx, vz), (wx, wz) = (float(v[0]), float(v[2])), (float(w[0]), float(w[2]))
+    phi = math.atan2(wz, wx) - math.atan2(vz, vx)
+    v_norm, w_norm = math.hypot(vx, vz), math.hypot(wx, wz)
+    rx, ry, rz = np.moveaxis(r, -1, 0)
+    rho2 = ry * ry + rz * rz
+    sigma = np.array([-1.0, 1.0]).reshape((2,) + (1,) * rx.ndim)
+    knee = np.array([-1.0, 1.0]).reshape((1, 2) + (1,) * rx.ndim)
     with np.errstate(invalid="ignore"):
-        for sigma in (-1.0, 1.0):
-            z_in = sigma * np.sqrt(rho2 - y_in * y_in)
-            alpha = np.arctan2(r[..., 2], r[..., 1]) - np.arctan2(z_in, y_in)
-            target = (r[..., 0] - u[0]) + 1j * (z_in - u[2])
-            cos_k = (np.abs(target) ** 2 - abs(big_v) ** 2 - abs(big_w) ** 2) / (2.0 * abs(big_v) * abs(big_w))
-            exists = (np.abs(cos_k) <= 1.0 + 1e-12) & (rho2 >= y_in * y_in) & (np.sqrt(rho2) > _IK_AXIS_TOL_M)
-            for knee in (-1.0, 1.0):
-                gamma = phi - knee * np.arccos(np.clip(cos_k, -1.0, 1.0))
-                beta = np.angle(big_v + np.exp(-1j * gamma) * big_w) - np.angle(target)
-                q = np.stack([alpha, beta, gamma], axis=-1) * signs
-                out.append(np.where(exists[..., None], q, np.nan))
-    return np.stack(out)
+        z_in = sigma * np.sqrt(rho2 - y_in * y_in)  # (2 σ, ...)
+        # α = arg(r_y + i r_z) − arg(Y + i Z), one arctan2 of the product with the conjugate
+        # (the same angle up to a turn, which the 2π shifts into the limits settle).
+        alpha = np.arctan2(rz * y_in - ry * z_in, ry * y_in + rz * z_in)
+        tx, tz = rx - u[0], z_in - u[2]
+        cos_k = (tx * tx + tz * tz - v_norm**2 - w_norm**2) / (2.0 * v_norm * w_norm)
+        exists = (np.abs(cos_k) <= 1.0 + 1e-12) & (rho2 >= y_in * y_in) & (np.sqrt(rho2) > _IK_AXIS_TOL_M)
+        # γ = φ − knee θ with cos θ = cos_k: cos γ and sin γ by the angle-difference formulas.
+        cos_t = np.clip(cos_k, -1.0, 1.0)[:, None]
+        sin_t = np.sqrt(1.0 - cos_t * cos_t)
+        gamma = phi - knee * np.arccos(cos_t)  # (2 σ, 2 knees, ...)
+        cos_g = math.cos(phi) * cos_t + knee * (math.sin(phi) * sin_t)
+        sin_g = math.sin(phi) * cos_t - knee * (math.cos(phi) * sin_t)
+        # β = arg(V + e^{−iγ} W) − arg T, again one arctan2 of the product with conj(T).
+        bx, bz = vx + wx * cos_g + wz * sin_g, vz + wz * cos_g - wx * sin_g
+        tx, tz = tx[None, None], tz[:, None]
+        beta = np.arctan2(bz * tx - bx * tz, bx * tx + bz * tz)
+    q = np.empty((3,) + gamma.shape)
+    for i, angle in enumerate((alpha[:, None], beta, gamma)):
+        np.multiply(angle, signs[i], out=q[i])
+    q = np.where(exists[:, None], q, np.nan)  # exists: (2 σ, ...)
+    return q.reshape((3, 4) + gamma.shape[2:])
 
 
 def _closed_form_point(leg: LegModel, p: np.ndarray, signs: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
@@ -590,17 +640,20 @@ def leg_inverse_kinematics(
     if signs is not None and p.ndim == 1 and bool(finite):  # one point, as a swing leg asks every tick
         return _closed_form_point(leg, p, signs, margin)
     p_safe = np.where(finite[..., None], p, leg.foot_in_base_standing)
+    # Candidates component first, (3 joints, branches, ...): sums over the joints add contiguous rows.
+    per_joint = (3, 1) + (1,) * (p.ndim - 1)
+    low, high = lower.reshape(per_joint), upper.reshape(per_joint)
     if signs is not None:
         q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base, signs)
-        q_all = _wrap_into_limits(q_all, lower, upper, leg.standing_joints_rad)
+        q_all = _wrap_into_limits(q_all, low, high, leg.standing_joints_rad.reshape(per_joint))
     else:
-        q_all = _numeric_candidates(leg, p_safe)
-    q_all = np.where(finite[None, ..., None], q_all, np.nan)
-    violation = np.sum(np.maximum(lower + margin - q_all, 0.0) + np.maximum(q_all - upper + margin, 0.0), axis=-1)
+        q_all = np.moveaxis(_numeric_candidates(leg, p_safe), -1, 0)
+    q_all = np.where(finite, q_all, np.nan)
+    violation = np.sum(np.maximum(low + margin - q_all, 0.0) + np.maximum(q_all - high + margin, 0.0), axis=0)
     violation = np.where(np.isnan(violation), np.inf, violation)
-    distance = np.sum((q_all - leg.standing_joints_rad) ** 2, axis=-1)
+    distance = np.sum((q_all - leg.standing_joints_rad.reshape(per_joint)) ** 2, axis=0)
     eligible = violation <= np.min(violation, axis=0) + 1e-12
-    best = np.argmin(np.where(eligible, np.nan_to_num(distance, nan=np.inf), np.inf), axis=0)
-    joints = np.take_along_axis(q_all, np.repeat(best[None, ..., None], 3, axis=-1), axis=0)[0]
-    reachable = np.take_along_axis(violation, best[None], axis=0)[0] == 0.0
+    best = np.argmin(np.where(eligible, np.nan_to_num(distance, nan=np.inf), np.inf), axis=0)[None]
+    joints = np.moveaxis(np.take_along_axis(q_all, best[None], axis=1)[:, 0], 0, -1)
+    reachable = np.take_along_axis(violation, best, axis=0)[0] == 0.0
     return joints, np.asarray(reachable)

@@ -37,9 +37,8 @@ from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import round_to
 from ..robot.kinematics import (
     capsule_segments,
-    leg_forward_kinematics,
     leg_inverse_kinematics,
-    leg_knee_position,
+    leg_joint_positions,
 )
 from ..terrain import Terrain, path_terrain_max_m
 from ..validation import MAX_ABS_COORDINATE_M, array, number
@@ -433,9 +432,18 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
     already, and the masks stay separate criteria.
     """
     solved = ~np.isnan(joints).any(axis=-1)  # (C K,), pairs ordered cell-major
-    cells = joints.shape[0] // base_w.shape[0]
-    base = np.tile(base_w, (cells, 1))[solved]
-    rotation = np.tile(base_to_world, (cells, 1, 1))[solved]
+    samples = base_w.shape[0]
+    sample = np.tile(np.arange(samples), joints.shape[0] // samples)[solved]  # each solved pair's base sample
+
+    def to_world(points_in_base: np.ndarray) -> np.ndarray:  # (solved pairs, 3), each in its pair's base frame
+        if samples == 1:
+            return points_in_base @ base_to_world[0].T + base_w[0]
+        out = np.empty_like(points_in_base)
+        for k in range(samples):
+            rows = sample == k
+            out[rows] = points_in_base[rows] @ base_to_world[k].T + base_w[k]
+        return out
+
     clear = np.ones(joints.shape[0], dtype=bool)
     if model.capsules:
         ok = np.ones(int(solved.sum()), dtype=bool)
@@ -443,8 +451,7 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             reach_m = radius_m + settings.leg_clearance_margin_m
             length_m = float(np.max(np.linalg.norm(end - start, axis=-1), initial=0.0))
             u = np.linspace(0.0, 1.0, max(settings.shin_samples, math.ceil(length_m / radius_m) + 1))[:, None]
-            start_w = np.einsum("nij,nj->ni", rotation, start) + base
-            end_w = np.einsum("nij,nj->ni", rotation, end) + base
+            start_w, end_w = to_world(start), to_world(end)
             # A capsule whose lower end is ``reach`` above every ground height within ``reach``
             # of its axis (within ``reach`` + half the longest axis of its midpoint) is clear as
             # a whole: only the rest is sampled along its axis (the same verdicts, fewer points).
@@ -466,8 +473,8 @@ def _leg_clear(model, terrain, joints, base_w, base_to_world, settings) -> np.nd
             ok[low] &= point_ok.all(axis=-1)
         clear[solved] = ok
         return clear
-    knee_w = np.einsum("nij,nj->ni", rotation, leg_knee_position(model, joints[solved])) + base
-    foot_w = np.einsum("nij,nj->ni", rotation, leg_forward_kinematics(model, joints[solved])) + base
+    chain = leg_joint_positions(model, joints[solved])
+    knee_w, foot_w = to_world(chain[2]), to_world(chain[3])
     top = 1.0 - min(settings.shin_foot_exclusion_m / model.lower_leg_m, 1.0)
     u = np.linspace(0.0, top, settings.shin_samples)[:, None]
     points = knee_w[:, None, :] + u * (foot_w - knee_w)[:, None, :]  # (solved pairs, n, 3)
@@ -486,8 +493,9 @@ def _swing_clear(terrain, start_w, ends_w, foot_radius_m, settings, ground_top_m
     """
     path = swing_trajectory(start_w, ends_w, settings.step_height_m, settings.swing_samples, ground_top_m)  # (C, S, 3)
     window_m = max(foot_radius_m, settings.swing_clearance_m)
-    near_end = (np.linalg.norm(path[..., :2] - start_w[:2], axis=-1) <= window_m) | (
-        np.linalg.norm(path[..., :2] - ends_w[:, None, :2], axis=-1) <= window_m
+    x, y = path[..., 0], path[..., 1]
+    near_end = (np.hypot(x - start_w[0], y - start_w[1]) <= window_m) | (
+        np.hypot(x - ends_w[:, None, 0], y - ends_w[:, None, 1]) <= window_m
     )
     # A sample clear of the terrain's upper bound over the disc is clear of the disc's samples:
     # only the rest samples the ground (the same verdicts, a fraction of the queries).

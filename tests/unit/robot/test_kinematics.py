@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from footholds.robot import LEG_NAMES, from_parameters, leg_forward_kinematics, load
-from footholds.robot.kinematics import leg_inverse_kinematics, leg_knee_position
+from footholds.robot.kinematics import leg_inverse_kinematics, leg_jacobian, leg_knee_position, link_points
 from helpers import SIGN_Y
 
 # --- forward kinematics against pinocchio ----------------------------------------------------
@@ -44,6 +44,17 @@ def test_batched_kinematics_equals_one_configuration_at_a_time(robot):
     q = np.random.default_rng(1).uniform(leg.joint_lower_rad, leg.joint_upper_rad, size=(7, 3))
     expected = np.array([leg_forward_kinematics(leg, qi) for qi in q])
     np.testing.assert_allclose(leg_forward_kinematics(leg, q), expected, atol=1e-15)
+
+
+def test_batched_jacobians_and_link_points_equal_one_configuration_at_a_time(robot):
+    leg = robot.legs["LF"]
+    q = np.random.default_rng(2).uniform(leg.joint_lower_rad, leg.joint_upper_rad, size=(5, 3))
+    points = [[0.1, -0.05, 0.2], [0.0, 0.0, -0.3]]
+    for joint in range(3):
+        batched = link_points(leg, joint, points, q)
+        assert batched.shape == (5, 2, 3)
+        np.testing.assert_allclose(batched, [link_points(leg, joint, points, qi) for qi in q], atol=1e-15)
+    np.testing.assert_allclose(leg_jacobian(leg, q), [leg_jacobian(leg, qi) for qi in q], atol=1e-15)
 
 
 def test_negative_haa_abducts_left_and_right_legs_alike(robot):
