@@ -23,7 +23,7 @@ def number(value, field: str, *, low=None, high=None, low_open=False, integer=Fa
         as_float = float(value)
     except OverflowError:
         raise ProblemError(field, f"is too large: {_short(value)}") from None
-    if not np.isfinite(as_float):
+    if not math.isfinite(as_float):
         raise ProblemError(field, f"must be finite, got {value!r}")
     if integer and int(as_float) != value:
         raise ProblemError(field, f"must be an integer, got {value!r}")
@@ -38,12 +38,13 @@ def number(value, field: str, *, low=None, high=None, low_open=False, integer=Fa
 
 def array(value, field: str, shape: tuple[int, ...], *, max_abs: float | None = None) -> np.ndarray:
     """A finite float array of the given shape, returned as a read-only copy."""
-    expected = "x".join(map(str, shape))
     try:
         out = np.array(value, dtype=float)
     except (TypeError, ValueError, OverflowError):
+        expected = "x".join(map(str, shape))
         raise ProblemError(field, f"must be a {expected} array of finite numbers, got {_short(value)}") from None
     if out.shape != shape or (not isinstance(value, np.ndarray) and _has_bools(value)):
+        expected = "x".join(map(str, shape))
         what = f"a list of {shape[0]} numbers" if len(shape) == 1 else f"a {expected} array"
         raise ProblemError(field, f"must be {what}, got {value!r}")
     if out.size <= SMALL_ARRAY:  # Python floats: for a few numbers, cheaper than NumPy's reductions

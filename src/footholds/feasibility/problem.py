@@ -8,6 +8,7 @@ the constraint mode). The JSON form is in :mod:`footholds.io`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
@@ -76,12 +77,14 @@ class Phase:
             if leg not in contacts:
                 raise ProblemError(f"normals.{leg}", f"{leg} has no contact in this phase")
             n = array(normal, f"normals.{leg}", (3,))
-            scale = float(np.max(np.abs(n)))  # scaled first: huge components must not overflow
-            norm = scale * float(np.linalg.norm(n / scale)) if scale > 0.0 else 0.0
+            norm = math.hypot(*n.tolist())  # (huge components do not overflow: hypot scales them)
             if norm < 1e-9:
                 raise ProblemError(f"normals.{leg}", "must be a nonzero vector (the terrain normal)")
             # Normalize only what is not unit already, so JSON round trips are exact.
-            normals[leg] = n if abs(norm - 1.0) < 1e-12 else (n / scale) / np.linalg.norm(n / scale)
+            if abs(norm - 1.0) >= 1e-12:
+                scale = float(np.max(np.abs(n)))  # scaled first: huge components must not overflow
+                n = (n / scale) / np.linalg.norm(n / scale)
+            normals[leg] = n
         for leg in contacts:
             normals.setdefault(leg, np.array([0.0, 0.0, 1.0]))
             normals[leg].setflags(write=False)
@@ -146,8 +149,8 @@ class BoundaryState:
     orientation_rate: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            object.__setattr__(self, f.name, _vector3(getattr(self, f.name), f.name))
+        for name in _BOUNDARY_FIELDS:
+            object.__setattr__(self, name, _vector3(getattr(self, name), name))
 
     def com_derivatives(self, count: int) -> np.ndarray:
         """Rows position, velocity, acceleration, jerk: the first ``count``."""
@@ -157,6 +160,9 @@ class BoundaryState:
         return isinstance(other, BoundaryState) and _state_key(self) == _state_key(other)
 
     __hash__ = None
+
+
+_BOUNDARY_FIELDS = tuple(f.name for f in fields(BoundaryState))
 
 
 @dataclass(frozen=True)
