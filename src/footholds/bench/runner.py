@@ -35,6 +35,7 @@ from collections.abc import Callable
 
 from .. import __version__
 from ..io.robots import RobotSource
+from ..processes import available_cores
 from ..robot import DEFAULT_ROBOT
 from .report import format_report, targets
 from .sections import (
@@ -56,7 +57,7 @@ __all__ = ["format_report", "machine", "run", "targets"]
 
 
 def machine() -> dict:
-    """The platform, Python, CPU count, CPU model and whether it has AVX-512 (PIQP and NumPy load
+    """The platform, Python, CPU count, the cores this process may run on, CPU model and whether it has AVX-512 (PIQP and NumPy load
     a different build per CPU, with different speed and numerics)."""
     model, flags = "", ""
     try:
@@ -72,6 +73,7 @@ def machine() -> dict:
         "platform": platform.platform(),
         "python": platform.python_version(),
         "cpus": os.cpu_count(),
+        "available_cores": available_cores(),
         "cpu": model or platform.processor(),
         "avx512": "avx512f" in flags.split(),
     }
@@ -86,7 +88,7 @@ def run(
     """Every section on ``robot``'s problems (a RobotSource or a name; default HyQ); ``quick``
     uses smaller patches and fewer repeats (about a minute)."""
 
-    workers = workers or min(2, os.cpu_count() or 1)
+    workers = workers or min(2, available_cores())
     say = progress or (lambda _: None)
     source = robot if isinstance(robot, RobotSource) else RobotSource(robot)
     robot = source.load()

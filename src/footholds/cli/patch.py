@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,7 @@ from ..io.files import write_json_atomic
 from ..io.patch import evaluate_from_settings
 from ..io.trajectories import TRAJECTORIES_FILE, save_cell_trajectories
 from ..legs import LEGS
+from ..processes import available_cores
 from ..robot import robot_defaults
 from ..selection.trajectories import cell_trajectories
 from ..viz.patch import plot_patch
@@ -72,7 +72,7 @@ def add_patch(sub) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="processes for the dynamic checks (default: the machine's cores; a patch whose "
+        help="processes for the dynamic checks (default: the cores this process may run on, at most 8; a patch whose "
         "checks would take under 0.1 s stays in one process)",
     )
     patch.add_argument(
@@ -96,7 +96,7 @@ def run_patch(args) -> int:
         raise ProblemError("--out", f"{out} exists and is not a folder")
     robot = robot_model(args)
     defaults = robot_defaults(robot)
-    workers = args.workers if args.workers is not None else max(1, min(os.cpu_count() or 1, 8))
+    workers = args.workers if args.workers is not None else min(available_cores(), 8)
     start_x = start_x_m(args, robot)
     speed = gait_speed_m_s(robot, args.gait)
     cells = defaults.patch_cells if args.cells is None else args.cells

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -12,6 +11,7 @@ from ..errors import ProblemError
 from ..examples import gait_speed_m_s
 from ..feasibility.problem import ANGULAR_MODES
 from ..legs import LEGS
+from ..processes import available_cores
 from ..robot import robot_defaults
 from ..sweep import folder_items, grid_items
 from .common import (
@@ -116,7 +116,7 @@ def add_sweep(sub) -> None:
         "--workers",
         type=int,
         metavar="N",
-        help="items evaluated at a time (default: the machine's cores; ray: the cluster's CPUs)",
+        help="items evaluated at a time (default: the cores this process may run on; ray: the cluster's CPUs)",
     )
     run.add_argument(
         "--ray-address",
@@ -193,7 +193,7 @@ def run_sweep(args) -> int:
         raise ProblemError("--workers", f"must be >= 1, got {args.workers}")
     if args.ray_address is not None and args.executor != "ray":
         raise ProblemError("--ray-address", f"applies to --executor ray only, not {args.executor}")
-    default_workers = "the cluster's CPUs" if args.executor == "ray" else os.cpu_count() or 1
+    default_workers = "the cluster's CPUs" if args.executor == "ray" else available_cores()
     workers = "" if args.executor == "serial" else f", workers: {args.workers or default_workers}"
     header = f"sweep: {what}, {args.formulation}, {source.label}, executor {args.executor}{workers}, into {out}"
     try:

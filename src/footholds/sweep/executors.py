@@ -13,7 +13,6 @@ Ray is optional (``pip install "footholds[ray]"``) and imported only when asked 
 from __future__ import annotations
 
 import multiprocessing
-import os
 import re
 import signal
 import socket
@@ -27,6 +26,7 @@ from typing import Protocol, Self
 import footholds
 
 from ..errors import ExecutorNotAvailable, ProblemError, WorkerDied
+from ..processes import available_cores
 from ..validation import choice, number
 from .evaluate import Outcome, error_record
 from .items import SweepItem
@@ -52,7 +52,7 @@ class Executor(Protocol):
 
 def make_executor(name: str, workers: int | None = None, ray_address: str | None = None) -> Executor:
     """The executor ``name`` (one of ``EXECUTORS``); ``workers`` processes (default: the
-    machine's cores; on Ray: the cluster's CPUs). Ray is imported here, so a missing
+    the cores this process may run on; on Ray: the cluster's CPUs). Ray is imported here, so a missing
     installation is reported before any work starts."""
     choice(name, "executor", EXECUTORS)
     if workers is not None:
@@ -62,7 +62,7 @@ def make_executor(name: str, workers: int | None = None, ray_address: str | None
     if name == "serial":
         return SerialExecutor()
     if name == "process":
-        return ProcessExecutor(workers or os.cpu_count() or 1)
+        return ProcessExecutor(workers or available_cores())
     return RayExecutor(workers, ray_address)
 
 

@@ -103,7 +103,7 @@ def run_sweep(
             result of each item evaluated by this run, ``checks/<key>.json`` (as
             ``footholds check -o``) or ``patches/<key>.json`` (as ``patch.json``).
         executor: "process" (a local process pool, default), "ray" or "serial".
-        workers: Processes or Ray tasks at a time (default: the machine's cores; Ray: the
+        workers: Processes or Ray tasks at a time (default: the cores this process may run on; Ray: the
             cluster's CPUs).
         ray_address: A Ray cluster to join (default: start Ray locally).
         progress: Called with (0, to evaluate) before the first item of this run, then with
