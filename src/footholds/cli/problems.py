@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from ..api import check
 from ..errors import ProblemError
 from ..examples import example_problem, gait_speed_m_s, plan_stairs_start_x_m
 from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
-from ..io.files import check_writable, write_json_atomic
+from ..io.files import check_writable, json_text, write_json_atomic
 from ..io.problems import problem_to_dict, problems_from_data, read_json
 from ..io.results import result_rows
 from ..planning import plan_setup
@@ -216,5 +214,5 @@ def run_example(args) -> int:
         write_json_atomic(args.output, data)
         print(f"example {args.name!r} written to {args.output}")
     else:
-        print(json.dumps(data, indent=2))
+        print(json_text(data))
     return EXIT_OK

@@ -37,10 +37,48 @@ def json_safe(value):
     return value
 
 
+def json_text(data) -> str:
+    """``data`` as strict JSON text (non-finite floats as null, :func:`json_safe`): objects and
+    lists of objects or lists a line per item, indented by two spaces a level, for the first
+    :data:`INDENTED_LEVELS` levels; deeper values, and lists of numbers, strings, booleans and
+    nulls, on one line. (Written by the json module's C encoder, the one-line values take a small
+    part of the time ``json.dumps(indent=2)`` takes, which encodes in Python item by item: a few
+    MB of results in a fraction of a second.)"""
+    return _encoded(json_safe(data), 0)
+
+
+INDENTED_LEVELS = 3
+"""How many levels of nesting :func:`json_text` writes a line per item (e.g. a result list, a
+result, its samples: then one line a sample)."""
+
+_SCALARS = (str, int, float, bool, type(None))
+
+
+def _encoded(value, level: int) -> str:
+    if level < INDENTED_LEVELS and isinstance(value, dict) and value:
+        inner = "\n" + "  " * (level + 1)
+        items = (f"{_key(key)}: {_encoded(item, level + 1)}" for key, item in value.items())
+        return "{" + inner + ("," + inner).join(items) + "\n" + "  " * level + "}"
+    if level < INDENTED_LEVELS and isinstance(value, list) and not all(isinstance(v, _SCALARS) for v in value):
+        inner = "\n" + "  " * (level + 1)
+        return "[" + inner + ("," + inner).join(_encoded(item, level + 1) for item in value) + "\n" + "  " * level + "]"
+    return json.dumps(value, allow_nan=False)
+
+
+def _key(key) -> str:
+    """An object key as the json module writes it: strings quoted, numbers, booleans and None
+    as their JSON text in quotes; any other key a TypeError."""
+    if isinstance(key, str):
+        return json.dumps(key)
+    if key is None or isinstance(key, (bool, int, float)):
+        return json.dumps(json.dumps(key))
+    raise TypeError(f"keys must be str, int, float, bool or None, not {type(key).__name__}")
+
+
 def write_json_atomic(path, data) -> None:
-    """Write JSON to a temporary file beside ``path`` and rename: never a half-written file."""
-    text = json.dumps(json_safe(data), indent=2, allow_nan=False)
-    write_bytes_atomic(path, (text + "\n").encode("utf-8"))
+    """Write JSON (:func:`json_text`) to a temporary file beside ``path`` and rename: never a
+    half-written file."""
+    write_bytes_atomic(path, (json_text(data) + "\n").encode("utf-8"))
 
 
 def write_bytes_atomic(path, data: bytes) -> None:

@@ -94,3 +94,26 @@ def test_check_results_round_trip_through_write_json_atomic(tmp_path, crawl_prob
     reloaded = TransitionResult.from_dict(data, crawl_problem)
     assert reloaded.to_dict() == result.to_dict()
     assert reloaded.verify().ok
+
+
+def test_json_text_is_the_json_modules_data_a_line_per_item_down_to_its_levels():
+    data = {
+        "results": [{"samples": [{"t": 0.0, "forces": {"LF": [1.0, 2.0, 3.0]}}], "cost": float("nan")}],
+        "masks": [[True, False], [False, True]],
+        "cells": [0.5, -1e-20, 3],
+        7: "seven",
+        None: [],
+        2.5: {},
+    }
+    text = footholds.io.json_text(data)
+    assert strict_loads(text) == json.loads(json.dumps(footholds.io.json_safe(data)))
+    lines = text.splitlines()
+    assert '  "cells": [0.5, -1e-20, 3],' in lines  # a list of numbers on one line
+    assert "    [true, false]," in lines  # the items of a list of lists a line each
+    # below the indented levels (3) a value is one line: here the fourth level, a result's samples
+    assert '      "samples": [{"t": 0.0, "forces": {"LF": [1.0, 2.0, 3.0]}}],' in lines
+    assert '  "7": "seven",' in lines and '  "null": [],' in lines and '  "2.5": {}' in lines
+    with pytest.raises(TypeError):
+        footholds.io.json_text({(1, 2): 0})
+    with pytest.raises(TypeError):
+        footholds.io.json_text([{"a": np.arange(3)}])
