@@ -44,7 +44,7 @@ def json_text(data) -> str:
     nulls, on one line. (Written by the json module's C encoder, the one-line values take a small
     part of the time ``json.dumps(indent=2)`` takes, which encodes in Python item by item: a few
     MB of results in a fraction of a second.)"""
-    return _encoded(json_safe(data), 0)
+    return _encoded(data, 0)
 
 
 INDENTED_LEVELS = 3
@@ -59,10 +59,13 @@ def _encoded(value, level: int) -> str:
         inner = "\n" + "  " * (level + 1)
         items = (f"{_key(key)}: {_encoded(item, level + 1)}" for key, item in value.items())
         return "{" + inner + ("," + inner).join(items) + "\n" + "  " * level + "}"
-    if level < INDENTED_LEVELS and isinstance(value, list) and not all(isinstance(v, _SCALARS) for v in value):
+    if level < INDENTED_LEVELS and isinstance(value, (list, tuple)) and not all(isinstance(v, _SCALARS) for v in value):
         inner = "\n" + "  " * (level + 1)
         return "[" + inner + ("," + inner).join(_encoded(item, level + 1) for item in value) + "\n" + "  " * level + "]"
-    return json.dumps(value, allow_nan=False)
+    try:
+        return json.dumps(value, allow_nan=False)
+    except ValueError:  # a non-finite float in it: written as null
+        return json.dumps(json_safe(value), allow_nan=False)
 
 
 def _key(key) -> str:
