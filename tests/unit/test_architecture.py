@@ -35,10 +35,16 @@ HEAVY = (
     "viser",
     "yourdfpy",
     "fcntl",
+    "scipy.optimize",
 )
-"""Third-party modules slow or large to import, optional, or of one platform (fcntl): imported at
-their first need. The package's own modules that import one of them at their top, directly or
-through others, count as heavy too."""
+"""Third-party modules (or one of their sub-modules: scipy.optimize) slow or large to import,
+optional, or of one platform (fcntl): imported at their first need. The package's own modules
+that import one of them at their top, directly or through others, count as heavy too."""
+
+
+def _is_heavy(target: str) -> bool:
+    """Whether ``target`` is a :data:`HEAVY` module or inside one."""
+    return any(target == name or target.startswith(name + ".") for name in HEAVY)
 
 
 def _modules() -> dict[str, Path]:
@@ -84,7 +90,7 @@ def _graph() -> dict[str, set[str]]:
 def _heavy_modules() -> set[str]:
     """The package's modules whose import (at module level, transitively) imports a :data:`HEAVY` one."""
     top_level = {name: {t for t, _, inside, _ in _imports(name, path) if not inside} for name, path in MODULES.items()}
-    heavy = {name for name, targets in top_level.items() if any(t.split(".")[0] in HEAVY for t in targets)}
+    heavy = {name for name, targets in top_level.items() if any(_is_heavy(t) for t in targets)}
     while True:
         more = {name for name, targets in top_level.items() if name not in heavy and targets & heavy}
         if not more:
@@ -136,7 +142,7 @@ def test_imports_inside_functions_are_only_for_heavy_dependencies_and_say_so():
         for target, line, inside, context in _imports(name, path):
             if not inside:
                 continue
-            heavy = target.split(".")[0] in HEAVY or target in own_heavy
+            heavy = _is_heavy(target) or target in own_heavy
             if not heavy or "#" not in context:
                 offenders.append(f"{path.relative_to(ROOT)}:{line} {target}")
     assert offenders == []

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import linprog, nnls
 
 from ..processes import map_in_processes
 from .model.dynamics import (
@@ -334,6 +333,8 @@ def _witness_residual(problem: TransitionProblem, generators, phase, target, l_d
     """The wrench residual of the NNLS weights on the phase's pyramid edges (``generators``,
     (6, 4 n_legs)) for the wrench ``target`` (with its fixed L_dot; the moment rows dropped
     where L_dot is free: it absorbs them), or None where the weights exceed f_max."""
+    from scipy.optimize import nnls  # scipy.optimize, a heavy import: loaded at the first dense re-check
+
     if l_dot_free:
         target, generators = target[:3], generators[:3]
     weights, _ = nnls(generators, target)
@@ -364,6 +365,8 @@ def _lp_worst_residual(problem: TransitionProblem, points) -> float:
     a_ub = sp.hstack([sp.block_diag(blocks, format="csr"), sp.csr_matrix(s_column[:, None])], format="csr")
     cost = np.zeros(a_ub.shape[1])
     cost[-1] = 1.0
+    from scipy.optimize import linprog  # scipy.optimize, a heavy import: loaded at the first dense re-check
+
     lp = linprog(cost, A_ub=a_ub, b_ub=np.concatenate(rhs), bounds=bounds, method="highs")
     if lp.status != 0:
         return float("inf")

@@ -30,7 +30,6 @@ from enum import StrEnum
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import linprog
 
 from ..qp.program import QuadraticProgram
 from .build import ConvexBuild
@@ -147,6 +146,8 @@ def infeasibility_certificate(build: ConvexBuild) -> InfeasibilityCertificate | 
     b_eq = np.concatenate([np.zeros(n), [-1.0]])
     cost = np.concatenate([np.zeros(m_eq), np.ones(m_in + len(lower) + len(upper))])
     bounds = [(None, None)] * m_eq + [(0.0, None)] * (m_in + len(lower) + len(upper))
+    from scipy.optimize import linprog  # scipy.optimize, a heavy import: loaded at the first certificate
+
     lp = linprog(cost, A_eq=a_eq, b_eq=b_eq, bounds=bounds, method="highs")
     if lp.status != 0:  # 2: the LP is infeasible, so the QP is feasible
         return None
