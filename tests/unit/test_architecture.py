@@ -36,10 +36,11 @@ HEAVY = (
     "yourdfpy",
     "fcntl",
     "scipy.optimize",
+    "scipy.spatial",
 )
-"""Third-party modules (or one of their sub-modules: scipy.optimize) slow or large to import,
-optional, or of one platform (fcntl): imported at their first need. The package's own modules
-that import one of them at their top, directly or through others, count as heavy too."""
+"""Third-party modules (or one of their sub-modules: scipy.optimize, scipy.spatial) slow or large
+to import, optional, or of one platform (fcntl): imported at their first need. The package's own
+modules that import one of them at their top, directly or through others, count as heavy too."""
 
 
 def _is_heavy(target: str) -> bool:

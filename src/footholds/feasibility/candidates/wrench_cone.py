@@ -13,7 +13,6 @@ Math only (NumPy / SciPy's Qhull).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 
 def cone_facets(generators: np.ndarray) -> np.ndarray:
@@ -33,10 +32,7 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
     if np.min(heights) <= 1e-6:
         return cone_facets_through_origin(rays)
     basis = np.linalg.svd(np.eye(rays.shape[1]) - np.outer(direction, direction))[0][:, :-1]  # the cut's directions
-    try:
-        hull = ConvexHull((rays / heights[:, None]) @ basis)
-    except QhullError as error:
-        raise ValueError(f"the cone is not full-dimensional: {error}".splitlines()[0]) from None
+    hull = _hull((rays / heights[:, None]) @ basis)
     # A facet n.y + c <= 0 of the cut, y = B' w / (a.w), is (B n + c a).w <= 0 on the cone.
     normals = hull.equations[:, :-1] @ basis.T + np.outer(hull.equations[:, -1], direction)
     return _unique_rows(normals / np.linalg.norm(normals, axis=1, keepdims=True))
@@ -44,14 +40,21 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
 
 def cone_facets_through_origin(rays: np.ndarray) -> np.ndarray:
     """The facets through the origin of the hull of the origin and the (unit) rays."""
-    try:
-        hull = ConvexHull(np.vstack([np.zeros(rays.shape[1]), rays]))
-    except QhullError as error:
-        raise ValueError(f"the cone is not full-dimensional: {error}".splitlines()[0]) from None
+    hull = _hull(np.vstack([np.zeros(rays.shape[1]), rays]))
     if 0 not in hull.vertices:
         raise ValueError("the cone is not pointed (it contains a line)")
     at_origin = np.any(hull.simplices == 0, axis=1)  # the facets through the apex
     return _unique_rows(hull.equations[at_origin, :-1])
+
+
+def _hull(points: np.ndarray):
+    """Qhull's convex hull of ``points``; a ValueError where they span less than their space."""
+    from scipy.spatial import ConvexHull, QhullError  # scipy.spatial, a heavy import: loaded at the first cone
+
+    try:
+        return ConvexHull(points)
+    except QhullError as error:
+        raise ValueError(f"the cone is not full-dimensional: {error}".splitlines()[0]) from None
 
 
 def _unique_rows(normals: np.ndarray) -> np.ndarray:
