@@ -37,9 +37,10 @@ HEAVY = (
     "fcntl",
     "scipy.optimize",
     "scipy.spatial",
+    "scipy.ndimage",
 )
-"""Third-party modules (or one of their sub-modules: scipy.optimize, scipy.spatial) slow or large
-to import, optional, or of one platform (fcntl): imported at their first need. The package's own
+"""Third-party modules (or one of their sub-modules: scipy.optimize, scipy.spatial,
+scipy.ndimage) slow or large to import, optional, or of one platform (fcntl): imported at their first need. The package's own
 modules that import one of them at their top, directly or through others, count as heavy too."""
 
 

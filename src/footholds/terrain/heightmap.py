@@ -36,7 +36,6 @@ from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from ..errors import OffMapError, ProblemError
 from ..validation import MAX_ABS_COORDINATE_M, array, number
@@ -49,6 +48,13 @@ MAX_CELLS = 25_000_000
 """Largest map (200 MB of float64); more is almost surely a unit mistake in the resolution."""
 
 HeightFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def _ndimage():
+    """scipy.ndimage, imported at a height map's first filtering query (not with the library)."""
+    import scipy.ndimage  # scipy.ndimage, a heavy import: loaded at the first filtering query
+
+    return scipy.ndimage
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -217,7 +223,7 @@ class HeightMap(Terrain):
         simulator's height field, uses. The heights themselves without unknown cells."""
         if self.known_cells.all():
             return self.heights_m
-        nearest = ndimage.distance_transform_edt(~self.known_cells, return_distances=False, return_indices=True)
+        nearest = _ndimage().distance_transform_edt(~self.known_cells, return_distances=False, return_indices=True)
         filled = self.heights_m[tuple(nearest)]
         filled.setflags(write=False)
         return filled
@@ -326,8 +332,8 @@ class HeightMap(Terrain):
         mask = np.ones_like(h)
 
         def box(grid, along_y, along_x):  # sum over each window of grid * along_y(dy) * along_x(dx)
-            out = ndimage.correlate1d(grid, along_y, axis=0, mode="constant")
-            return ndimage.correlate1d(out, along_x, axis=1, mode="constant")[ci - rows.start, cj - cols.start]
+            out = _ndimage().correlate1d(grid, along_y, axis=0, mode="constant")
+            return _ndimage().correlate1d(out, along_x, axis=1, mode="constant")[ci - rows.start, cj - cols.start]
 
         n, sx, sy = box(mask, one, one), box(mask, one, d), box(mask, d, one)
         normal_matrix = np.stack(
@@ -351,7 +357,7 @@ class HeightMap(Terrain):
         h = self.filled_heights_m[rows, cols]
         # "nearest" repeats border cells, which are in every window they reach: max/min unchanged.
         size = 2 * k + 1
-        spread = ndimage.maximum_filter(h, size, mode="nearest") - ndimage.minimum_filter(h, size, mode="nearest")
+        spread = _ndimage().maximum_filter(h, size, mode="nearest") - _ndimage().minimum_filter(h, size, mode="nearest")
         return spread[ci - rows.start, cj - cols.start]
 
     # ---- internals ----------------------------------------------------------------------
@@ -404,7 +410,7 @@ class HeightMap(Terrain):
         """The heights' maximum over the (2k + 1)² cells around each cell (cached per k)."""
         cache = self._max_filters
         if k not in cache:
-            cache[k] = ndimage.maximum_filter(self.filled_heights_m, 2 * k + 1, mode="nearest")
+            cache[k] = _ndimage().maximum_filter(self.filled_heights_m, 2 * k + 1, mode="nearest")
         return cache[k]
 
     @cached_property
@@ -423,7 +429,7 @@ class HeightMap(Terrain):
         """Distance [m] from every cell centre to the nearest edge cell's; None without edges."""
         if not np.any(self.edge_cells):
             return None
-        distance = ndimage.distance_transform_edt(~self.edge_cells) * self.resolution_m
+        distance = _ndimage().distance_transform_edt(~self.edge_cells) * self.resolution_m
         distance.setflags(write=False)
         return distance
 
