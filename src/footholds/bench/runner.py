@@ -57,8 +57,9 @@ __all__ = ["format_report", "machine", "run", "targets"]
 
 
 def machine() -> dict:
-    """The platform, Python, CPU count, the cores this process may run on, CPU model and whether it has AVX-512 (PIQP and NumPy load
-    a different build per CPU, with different speed and numerics)."""
+    """The platform, Python, CPU count, the cores this process may run on, CPU model and whether
+    it has AVX-512 (PIQP and NumPy load a different build per CPU, with different speed and
+    numerics)."""
     model, flags = "", ""
     try:
         with open("/proc/cpuinfo") as cpuinfo:

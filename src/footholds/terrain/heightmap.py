@@ -330,10 +330,11 @@ class HeightMap(Terrain):
         d = self.resolution_m * np.arange(-k, k + 1.0)
         one = np.ones(2 * k + 1)
         mask = np.ones_like(h)
+        ndimage = _ndimage()
 
         def box(grid, along_y, along_x):  # sum over each window of grid * along_y(dy) * along_x(dx)
-            out = _ndimage().correlate1d(grid, along_y, axis=0, mode="constant")
-            return _ndimage().correlate1d(out, along_x, axis=1, mode="constant")[ci - rows.start, cj - cols.start]
+            out = ndimage.correlate1d(grid, along_y, axis=0, mode="constant")
+            return ndimage.correlate1d(out, along_x, axis=1, mode="constant")[ci - rows.start, cj - cols.start]
 
         n, sx, sy = box(mask, one, one), box(mask, one, d), box(mask, d, one)
         normal_matrix = np.stack(
@@ -356,8 +357,8 @@ class HeightMap(Terrain):
             return np.zeros(ci.shape)
         h = self.filled_heights_m[rows, cols]
         # "nearest" repeats border cells, which are in every window they reach: max/min unchanged.
-        size = 2 * k + 1
-        spread = _ndimage().maximum_filter(h, size, mode="nearest") - _ndimage().minimum_filter(h, size, mode="nearest")
+        size, ndimage = 2 * k + 1, _ndimage()
+        spread = ndimage.maximum_filter(h, size, mode="nearest") - ndimage.minimum_filter(h, size, mode="nearest")
         return spread[ci - rows.start, cj - cols.start]
 
     # ---- internals ----------------------------------------------------------------------
