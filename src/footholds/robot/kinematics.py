@@ -435,13 +435,8 @@ def leg_jacobian(leg: LegModel, joints_rad) -> np.ndarray:
     current = [np.reshape(axes[0], (3,) + (1,) * (q.ndim - 1))] + [
         np.einsum(_APPLY, turns[i - 1], axes[i]) for i in (1, 2)
     ]
-    columns = [_cross(w, foot - p) for w, p in zip(current, origins)]  # each (3, ...)
+    columns = [np.cross(w, foot - p, axis=0) for w, p in zip(current, origins)]  # each (3, ...)
     return np.moveaxis(np.stack(columns, axis=1), (0, 1), (-2, -1))
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` of component-first vectors, shape ``(3, ...)``."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 #: Below this distance [m] from the HAA axis a foot position has no defined HAA angle.
