@@ -163,11 +163,13 @@ class LoopTiming:
         references_s: Evaluating the plan's CoM and orientation references (the stance flags of
             every step are tabulated before the loop).
         swing_s: The swing legs: their trajectories (lift-off to foothold) and, inside the
-            whole-body controller, their inverse kinematics and joint impedance.
+            whole-body controller, their joint impedance.
         controller_s: The rest of the whole-body controller: rigid-body terms, desired wrench,
             force QP, stance torques.
         logging_s: Recording the log row (terrain height under the base included), rendering
             frames and the progress callback.
+        inverse_kinematics_s: The swing legs' inverse kinematics inside the whole-body
+            controller (their joint references, :func:`~footholds.control.swing_leg.reachable_joints`).
     """
 
     physics_s: float = 0.0
@@ -177,6 +179,7 @@ class LoopTiming:
     swing_s: float = 0.0
     controller_s: float = 0.0
     logging_s: float = 0.0
+    inverse_kinematics_s: float = 0.0
 
     @property
     def total_s(self) -> float:
@@ -288,7 +291,7 @@ def run_closed_loop(
     standing = MappingProxyType(dict.fromkeys(LEGS, True))
     normals_of, normals, frictions = None, None, None
     clock = time.perf_counter
-    physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = 0.0
+    physics_s = state_s = planner_s = references_s = swing_s = controller_s = logging_s = ik_s = 0.0
     t_end = -before_s
     left_map = False
     for t_gait, walking_stance in zip(ticks, stances):
@@ -333,7 +336,8 @@ def run_closed_loop(
             out = wbc.compute(q, v, stance, reference, targets, normals_w=normals, frictions=frictions)
             tick, lap = lap, clock()
             controller_s += lap - tick - out.swing_time_s
-            swing_s += out.swing_time_s
+            swing_s += out.swing_time_s - out.inverse_kinematics_time_s
+            ik_s += out.inverse_kinematics_time_s
             sim.step(out.torques, physics_steps)
             tick, lap = lap, clock()
             physics_s += lap - tick
@@ -352,7 +356,7 @@ def run_closed_loop(
             left_map = True
             break
 
-    timing = LoopTiming(physics_s, state_s, planner_s, references_s, swing_s, controller_s, logging_s)
+    timing = LoopTiming(physics_s, state_s, planner_s, references_s, swing_s, controller_s, logging_s, ik_s)
     return LoopResult(
         log.arrays(),
         tuple(plans),

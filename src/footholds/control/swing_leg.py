@@ -17,6 +17,7 @@ For a swing leg with target ``(p_des, ṗ_des[, p̈_des])`` (world frame):
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,12 +39,15 @@ class SwingJointReference:
         foot_in_base: The foot position q_des reaches, base frame [m] (the target unless clamped).
         clamped: True if the target was out of reach and ``foot_in_base`` is the nearest reachable
             point found on the way to it.
+        inverse_kinematics_time_s: Wall time of finding ``joints_rad`` (the inverse kinematics,
+            and the search along the way when clamped) [s].
     """
 
     joints_rad: np.ndarray
     joint_vel_rad_s: np.ndarray
     foot_in_base: np.ndarray
     clamped: bool
+    inverse_kinematics_time_s: float = 0.0
 
 
 def reachable_joints(leg: LegModel, target_in_base: np.ndarray, current_joints_rad: np.ndarray):
@@ -108,10 +112,12 @@ def swing_joint_reference(
 ) -> SwingJointReference:
     """q_des and q̇_des of one swing leg (module docstring). ``foot_jacobian_w`` is (3, nv)."""
     target_in_base = R_base_to_world.T @ (target.foot_pos_w - base_pos_w)
+    start = time.perf_counter()
     joints, reached, clamped = reachable_joints(leg, target_in_base, current_joints_rad)
+    ik_time_s = time.perf_counter() - start
     if clamped:
         joint_vel = np.zeros(3)
     else:
         base_part_w = foot_jacobian_w[:, :6] @ v[:6]
         joint_vel = damped_solve(foot_jacobian_w[:, leg_columns], target.foot_vel_w - base_part_w, damping_m)
-    return SwingJointReference(joints, joint_vel, reached, clamped)
+    return SwingJointReference(joints, joint_vel, reached, clamped, ik_time_s)

@@ -66,6 +66,8 @@ class ControlOutput:
         qp_time_s: Wall time of the QP backend [s] (0 without stance).
         compute_time_s: Wall time of the whole :meth:`WholeBodyController.compute` call [s].
         swing_time_s: Wall time of its swing-leg part (inverse kinematics, joint impedance) [s].
+        inverse_kinematics_time_s: The part of ``swing_time_s`` spent in the swing legs'
+            inverse kinematics [s].
     """
 
     torques: np.ndarray
@@ -81,6 +83,7 @@ class ControlOutput:
     qp_time_s: float
     compute_time_s: float
     swing_time_s: float = 0.0
+    inverse_kinematics_time_s: float = 0.0
 
     @property
     def wrench_error_w(self) -> np.ndarray:
@@ -160,7 +163,7 @@ class WholeBodyController:
         torques = np.zeros(12)
         forces, status, achieved, qp_time = self._stance(state, stance_legs, wrench, normals_w, frictions, torques)
         swing_start = time.perf_counter()
-        targets, vel_targets, clamped = self._swing(state, swing_legs, swing, torques)
+        targets, vel_targets, clamped, ik_time = self._swing(state, swing_legs, swing, torques)
         swing_time = time.perf_counter() - swing_start
         saturated = np.flatnonzero(np.abs(torques) > self._report_limits_nm)
         torques = np.clip(torques, -self.torque_limits_nm, self.torque_limits_nm)
@@ -180,6 +183,7 @@ class WholeBodyController:
             qp_time_s=qp_time,
             compute_time_s=time.perf_counter() - start,
             swing_time_s=swing_time,
+            inverse_kinematics_time_s=ik_time,
         )
 
     def _split_legs(self, stance, swing) -> tuple[list[str], list[str]]:
@@ -227,9 +231,10 @@ class WholeBodyController:
         return dict(zip(legs, forces)), status, achieved, solution.solve_time_s
 
     def _swing(self, state: RobotState, legs: list[str], swing, torques):
-        """Write the swing torques; (q_des per leg, q̇_des per leg, clamped legs)."""
+        """Write the swing torques; (q_des per leg, q̇_des per leg, clamped legs, inverse
+        kinematics time [s])."""
         rb, s = self.rigid_body, self.settings
-        targets, vel_targets, clamped = {}, {}, []
+        targets, vel_targets, clamped, ik_time = {}, {}, [], 0.0
         needs_drift = any(swing[leg].foot_acc_w is not None for leg in legs)
         drift_w = rb.feet_drift_acceleration_w(state) if needs_drift else {}
         for leg in legs:
@@ -257,9 +262,10 @@ class WholeBodyController:
                 tau = tau + state.mass_matrix[np.ix_(cols, cols)] @ joint_acc
             torques[part] = tau
             targets[leg], vel_targets[leg] = ref.joints_rad, ref.joint_vel_rad_s
+            ik_time += ref.inverse_kinematics_time_s
             if ref.clamped:
                 clamped.append(leg)
-        return targets, vel_targets, clamped
+        return targets, vel_targets, clamped, ik_time
 
 
 @dataclass(frozen=True, eq=False)

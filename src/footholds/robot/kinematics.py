@@ -17,6 +17,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -303,6 +304,16 @@ class LegModel:
         """:attr:`joint_axis_signs` when the layout is the closed form's, else None (computed once)."""
         return _axis_signs(self.joint_axes_in_base)
 
+    @cached_property
+    def _smallest_range_rad(self) -> float:
+        """The narrowest joint range [rad] (computed once)."""
+        return float(np.min(self.joint_upper_rad - self.joint_lower_rad))
+
+    @cached_property
+    def _point_constants(self) -> _PointConstants:
+        """The closed form's constants for one point at a time (computed once)."""
+        return _point_constants(self)
+
 
 def _axis_signs(axes: np.ndarray) -> np.ndarray | None:
     """±1 per joint if the axes are (±x, ±y, ±y), else None."""
@@ -514,64 +525,116 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
     return q.reshape((3, 4) + gamma.shape[2:])
 
 
-def _closed_form_point(leg: LegModel, p: np.ndarray, signs: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`leg_inverse_kinematics` of one point by the closed form, in Python floats: the same
-    branches (:func:`_closed_form_candidates`), 2π shifts (:func:`_wrap_into_limits`) and choice,
-    without the array machinery that costs more than the arithmetic for a single point."""
+class _PointConstants(NamedTuple):
+    """What :func:`_closed_form_point` needs of a leg, as Python floats (computed once per leg)."""
+
+    hip: tuple[float, float, float]
+    u_x: float
+    u_z: float
+    y_in: float
+    v_x: float
+    v_z: float
+    w_x: float
+    w_z: float
+    phi: float
+    v_norm2: float
+    w_norm2: float
+    two_vw: float
+    signs: tuple[float, float, float]
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+    standing: tuple[float, float, float]
+
+
+def _point_constants(leg: LegModel) -> _PointConstants:
     p1, p2, p3 = leg.joint_positions_in_base.tolist()
     foot0 = leg.foot_in_base_zero.tolist()
     u = [p2[k] - p1[k] for k in range(3)]
     v = [p3[k] - p2[k] for k in range(3)]
     w = [foot0[k] - p3[k] for k in range(3)]
-    y_in = u[1] + v[1] + w[1]
     big_v, big_w = complex(v[0], v[2]), complex(w[0], w[2])
-    phi = cmath.phase(big_w) - cmath.phase(big_v)
-    rx, ry, rz = (p - leg.hip_in_base).tolist()
-    rho2 = ry * ry + rz * rz
-    sign = signs.tolist()
-    lower, upper, standing = (
-        leg.joint_lower_rad.tolist(),
-        leg.joint_upper_rad.tolist(),
-        leg.standing_joints_rad.tolist(),
+    return _PointConstants(
+        tuple(leg.hip_in_base.tolist()),
+        u[0],
+        u[2],
+        u[1] + v[1] + w[1],
+        v[0],
+        v[2],
+        w[0],
+        w[2],
+        cmath.phase(big_w) - cmath.phase(big_v),
+        abs(big_v) ** 2,
+        abs(big_w) ** 2,
+        2.0 * abs(big_v) * abs(big_w),
+        tuple(leg._layout_signs.tolist()),
+        tuple(leg.joint_lower_rad.tolist()),
+        tuple(leg.joint_upper_rad.tolist()),
+        tuple(leg.standing_joints_rad.tolist()),
     )
+
+
+def _closed_form_point(leg: LegModel, p: list[float], margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`leg_inverse_kinematics` of one finite point ``p`` (x, y, z) by the closed form, in
+    Python floats: the same branches (:func:`_closed_form_candidates`), 2π shifts
+    (:func:`_wrap_into_limits`) and choice, operation for operation (the same angles up to the
+    last bits of NumPy's and the math module's trigonometry), without the array machinery that
+    costs more than the arithmetic for a single point."""
+    c = leg._point_constants
+    x, y, z = p
+    rx, ry, rz = x - c.hip[0], y - c.hip[1], z - c.hip[2]
+    rho2 = ry * ry + rz * rz
+    y_in = c.y_in
+    if rho2 < y_in * y_in or math.sqrt(rho2) <= _IK_AXIS_TOL_M:
+        return np.full(3, np.nan), np.asarray(False)  # no branch exists (NaN for all four)
+    (s0, s1, s2), (lo0, lo1, lo2), (hi0, hi1, hi2), (st0, st1, st2) = c.signs, c.lower, c.upper, c.standing
+    cos_phi, sin_phi = math.cos(c.phi), math.sin(c.phi)
     best = None  # (violation, distance, joints)
     for sigma in (-1.0, 1.0):
-        if rho2 < y_in * y_in or math.sqrt(rho2) <= _IK_AXIS_TOL_M:
-            break  # no branch exists (the vectorized form gives NaN for all four)
         z_in = sigma * math.sqrt(rho2 - y_in * y_in)
-        alpha = math.atan2(rz, ry) - math.atan2(z_in, y_in)
-        target = complex(rx - u[0], z_in - u[2])
-        cos_k = (abs(target) ** 2 - abs(big_v) ** 2 - abs(big_w) ** 2) / (2.0 * abs(big_v) * abs(big_w))
+        alpha = math.atan2(rz * y_in - ry * z_in, ry * y_in + rz * z_in)
+        tx, tz = rx - c.u_x, z_in - c.u_z
+        cos_k = (tx * tx + tz * tz - c.v_norm2 - c.w_norm2) / c.two_vw
         if abs(cos_k) > 1.0 + 1e-12:
             continue
+        cos_t = min(max(cos_k, -1.0), 1.0)
+        sin_t = math.sqrt(1.0 - cos_t * cos_t)
+        theta = math.acos(cos_t)
+        q0 = _wrap_angle(alpha * s0, lo0, hi0, st0)
         for knee in (-1.0, 1.0):
-            gamma = phi - knee * math.acos(min(max(cos_k, -1.0), 1.0))
-            beta = cmath.phase(big_v + cmath.exp(-1j * gamma) * big_w) - cmath.phase(target)
-            q = [
-                _wrap_angle(a * s, lo, hi, ref)
-                for a, s, lo, hi, ref in zip((alpha, beta, gamma), sign, lower, upper, standing)
-            ]
-            violation = sum(max(lo + margin - a, 0.0) + max(a - hi + margin, 0.0) for a, lo, hi in zip(q, lower, upper))
-            distance = sum((a - ref) ** 2 for a, ref in zip(q, standing))
+            gamma = c.phi - knee * theta
+            cos_g = cos_phi * cos_t + knee * (sin_phi * sin_t)
+            sin_g = sin_phi * cos_t - knee * (cos_phi * sin_t)
+            bx, bz = c.v_x + c.w_x * cos_g + c.w_z * sin_g, c.v_z + c.w_z * cos_g - c.w_x * sin_g
+            beta = math.atan2(bz * tx - bx * tz, bx * tx + bz * tz)
+            q1 = _wrap_angle(beta * s1, lo1, hi1, st1)
+            q2 = _wrap_angle(gamma * s2, lo2, hi2, st2)
+            violation = (
+                (max(lo0 + margin - q0, 0.0) + max(q0 - hi0 + margin, 0.0))
+                + (max(lo1 + margin - q1, 0.0) + max(q1 - hi1 + margin, 0.0))
+                + (max(lo2 + margin - q2, 0.0) + max(q2 - hi2 + margin, 0.0))
+            )
+            distance = ((q0 - st0) ** 2 + (q1 - st1) ** 2) + (q2 - st2) ** 2
             if best is None or violation < best[0] - 1e-12 or (violation <= best[0] + 1e-12 and distance < best[1]):
-                best = (violation, distance, q)
+                best = (violation, distance, (q0, q1, q2))
     if best is None:
         return np.full(3, np.nan), np.asarray(False)
     return np.array(best[2]), np.asarray(best[0] == 0.0)
 
 
 def _wrap_angle(q: float, lower: float, upper: float, reference: float) -> float:
-    """One angle of :func:`_wrap_into_limits`: of the 2π shifts (-3 to 3 turns) inside the range
-    the one nearest ``reference``, else the one nearest the range."""
-    if upper - lower < 2.0 * math.pi:  # at most one shift fits: look next to where it would be
-        k = math.ceil((lower - q) / (2.0 * math.pi))
-        for shift in (k, k - 1, k + 1):
-            option = q + 2.0 * math.pi * shift
-            if -3 <= shift <= 3 and lower <= option <= upper:
-                return option
+    """One angle of :func:`_wrap_into_limits`, as it computes it: of the 2π shifts (-3 to 3
+    turns) inside the range the one nearest ``reference``, else the one nearest the range."""
+    turn = 2.0 * math.pi
+    if upper - lower < turn:  # at most one shift fits the range
+        turns = math.ceil((lower - q) / turn)
+        if -2 <= turns <= 3:
+            above, below = q + turn * turns, q + turn * (turns - 1)
+            if above <= upper:
+                return above
+            return above if above - upper < lower - below else below
     best, best_score = q, math.inf
     for k in range(-3, 4):
-        option = q + 2.0 * math.pi * k
+        option = q + turn * k
         violation = max(lower - option, 0.0) + max(option - upper, 0.0)
         score = 1e6 + violation if violation > 0.0 else abs(option - reference)
         if score < best_score:
@@ -625,15 +688,17 @@ def leg_inverse_kinematics(
     if p.shape[-1:] != (3,) or p.ndim > 2:
         raise ValueError(f"foot_in_base must have shape (3,) or (N, 3) [m], got {p.shape}")
     margin = float(joint_margin_rad)
-    if not (np.isfinite(margin) and margin >= 0.0) or np.any(2 * margin >= leg.joint_upper_rad - leg.joint_lower_rad):
+    if not (math.isfinite(margin) and margin >= 0.0) or 2 * margin >= leg._smallest_range_rad:
         raise ValueError(
             f"joint_margin_rad must be >= 0 and < half of every joint range [rad], got {joint_margin_rad!r}"
         )
+    signs = leg._layout_signs
+    if signs is not None and p.ndim == 1:  # one point, as a swing leg asks every tick
+        point = p.tolist()
+        if all(map(math.isfinite, point)):
+            return _closed_form_point(leg, point, margin)
     lower, upper = leg.joint_lower_rad, leg.joint_upper_rad
     finite = np.isfinite(p).all(axis=-1)
-    signs = leg._layout_signs
-    if signs is not None and p.ndim == 1 and bool(finite):  # one point, as a swing leg asks every tick
-        return _closed_form_point(leg, p, signs, margin)
     p_safe = np.where(finite[..., None], p, leg.foot_in_base_standing)
     # Candidates component first, (3 joints, branches, ...): sums over the joints add contiguous rows.
     per_joint = (3, 1) + (1,) * (p.ndim - 1)

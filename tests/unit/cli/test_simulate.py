@@ -48,7 +48,9 @@ def test_a_short_simulation_records_the_robot_and_where_it_started(tmp_path, cap
     assert settings["robot"] == "hyq" and settings["scenario"] == "flat"
     assert settings["start_x_m"] == 0.0 and settings["duration_s"] == 0.6
     split = figures["loop_time_split_s"]
-    assert set(split) == {"physics_s", "state_s", "planner_s", "references_s", "swing_s", "controller_s", "logging_s"}
+    parts = ("physics_s", "state_s", "planner_s", "references_s", "swing_s", "controller_s", "logging_s")
+    assert set(split) == {*parts, "inverse_kinematics_s"}
+    assert split["inverse_kinematics_s"] > 0.0  # the crawl's first swings
     assert all(seconds >= 0.0 for seconds in split.values())
 
 

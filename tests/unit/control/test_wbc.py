@@ -118,6 +118,15 @@ def test_three_feet_and_a_large_moment_saturate_within_friction_and_torque_limit
         assert np.all(np.abs(out.torques[part]) <= wbc.torque_limits_nm[part] + 1e-6)
 
 
+def test_the_swing_legs_inverse_kinematics_is_timed_within_their_part(wbc):
+    q, v, state = standing(wbc)
+    standing_still = wbc.compute(q, v, ALL_STANCE, hold(state))
+    assert standing_still.inverse_kinematics_time_s == 0.0  # no swing leg
+    lifted = {"RF": SwingTarget(state.feet_w["RF"] + [0.0, 0.0, 0.05])}
+    out = wbc.compute(q, v, dict(ALL_STANCE, RF=False), hold(state), lifted)
+    assert 0.0 < out.inverse_kinematics_time_s <= out.swing_time_s <= out.compute_time_s
+
+
 def test_huge_force_demand_keeps_every_torque_within_limits_in_the_qp(wbc):
     q, v, state = standing(wbc)
     # 8 g up and 3 g forward: far beyond what 150 N m joints can push.
