@@ -95,6 +95,11 @@ def targets(report: dict) -> list[dict]:
     return rows
 
 
+def _runs(values) -> str:
+    """Timed runs [ms] as a short list ("?" where the report predates them)."""
+    return "/".join(f"{v:.0f}" for v in values) if values else "?"
+
+
 def _settled_line(patch: dict) -> str:
     """What settled the patch's sub-horizon solves, and the cost of the wrench-space QP alone."""
     settled = ", ".join(f"{k} {v}" for k, v in patch["settled_by"].items())
@@ -148,7 +153,9 @@ def format_report(report: dict) -> str:
         )
         lines += [
             f"  footholds.check(list) on the same {listed['problems']}: {listed['check_list_ms']:.1f} ms -> C-CROC / "
-            f"check {c['patch_ms'] / listed['check_list_ms']:.2f}x (verdicts agree {c['check_list_verdicts_agree']})",
+            f"check {c['patch_ms'] / listed['check_list_ms']:.2f}x (verdicts agree {c['check_list_verdicts_agree']}; "
+            f"medians of {len(listed.get('check_list_runs_ms', [0]))} runs each, in turn: ours "
+            f"{_runs(listed.get('check_list_runs_ms'))}, C-CROC {_runs(c.get('patch_runs_ms'))} ms)",
             f"  one problem per call, met new: check {listed['single_ms']:.2f} ms{single}",
         ]
         if "different" in listed:

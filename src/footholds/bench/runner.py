@@ -102,7 +102,7 @@ def run(
     }
     sections = [
         ("convex_patch", lambda: convex_patch(robot, cells, workers, 10 if quick else 30)),
-        ("ccroc", lambda: versus_ccroc(robot, cells, workers)),
+        ("ccroc", lambda: versus_ccroc(robot, cells, workers, 1 if quick else 3)),
         ("paper_stack", lambda: versus_paper_stack(robot, 3 if quick else 8)),
         ("nonlinear", lambda: nonlinear(robot, 3 if quick else 8)),
         ("geometry", lambda: geometry(robot, 3 if quick else 10)),
