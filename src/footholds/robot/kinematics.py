@@ -12,7 +12,6 @@ form; for any other layout it is a damped Gauss–Newton solve within the joint 
 
 from __future__ import annotations
 
-import cmath
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -310,9 +309,9 @@ class LegModel:
         return float(np.min(self.joint_upper_rad - self.joint_lower_rad))
 
     @cached_property
-    def _point_constants(self) -> _PointConstants:
-        """The closed form's constants for one point at a time (computed once)."""
-        return _point_constants(self)
+    def _closed_form_constants(self) -> _ClosedFormConstants:
+        """The closed form's constants of this leg, as Python floats (computed once)."""
+        return _closed_form_constants(self)
 
 
 def _axis_signs(axes: np.ndarray) -> np.ndarray | None:
@@ -490,12 +489,8 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
     ``r`` has shape ``(..., 3)``; the result is component first, ``(3 joints, 4 branches, ...)``,
     the branches ordered (σ, knee) = (−, −), (−, +), (+, −), (+, +).
     """
-    p1, p2, p3 = leg.joint_positions_in_base
-    u, v, w = p2 - p1, p3 - p2, leg.foot_in_base_zero - p3
-    y_in = u[1] + v[1] + w[1]
-    (vx, vz), (wx, wz) = (float(v[0]), float(v[2])), (float(w[0]), float(w[2]))
-    phi = math.atan2(wz, wx) - math.atan2(vz, vx)
-    v_norm, w_norm = math.hypot(vx, vz), math.hypot(wx, wz)
+    c = leg._closed_form_constants
+    y_in, phi, vx, vz, wx, wz = c.y_in, c.phi, c.v_x, c.v_z, c.w_x, c.w_z
     rx, ry, rz = np.moveaxis(r, -1, 0)
     rho2 = ry * ry + rz * rz
     sigma = np.array([-1.0, 1.0]).reshape((2,) + (1,) * rx.ndim)
@@ -505,15 +500,15 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
         # α = arg(r_y + i r_z) − arg(Y + i Z), one arctan2 of the product with the conjugate
         # (the same angle up to a turn, which the 2π shifts into the limits settle).
         alpha = np.arctan2(rz * y_in - ry * z_in, ry * y_in + rz * z_in)
-        tx, tz = rx - u[0], z_in - u[2]
-        cos_k = (tx * tx + tz * tz - v_norm**2 - w_norm**2) / (2.0 * v_norm * w_norm)
+        tx, tz = rx - c.u_x, z_in - c.u_z
+        cos_k = (tx * tx + tz * tz - c.v_norm2 - c.w_norm2) / c.two_vw
         exists = (np.abs(cos_k) <= 1.0 + 1e-12) & (rho2 >= y_in * y_in) & (np.sqrt(rho2) > _IK_AXIS_TOL_M)
         # γ = φ − knee θ with cos θ = cos_k: cos γ and sin γ by the angle-difference formulas.
         cos_t = np.clip(cos_k, -1.0, 1.0)[:, None]
         sin_t = np.sqrt(1.0 - cos_t * cos_t)
         gamma = phi - knee * np.arccos(cos_t)  # (2 σ, 2 knees, ...)
-        cos_g = math.cos(phi) * cos_t + knee * (math.sin(phi) * sin_t)
-        sin_g = math.sin(phi) * cos_t - knee * (math.cos(phi) * sin_t)
+        cos_g = c.cos_phi * cos_t + knee * (c.sin_phi * sin_t)
+        sin_g = c.sin_phi * cos_t - knee * (c.cos_phi * sin_t)
         # β = arg(V + e^{−iγ} W) − arg T, again one arctan2 of the product with conj(T).
         bx, bz = vx + wx * cos_g + wz * sin_g, vz + wz * cos_g - wx * sin_g
         tx, tz = tx[None, None], tz[:, None]
@@ -525,8 +520,10 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
     return q.reshape((3, 4) + gamma.shape[2:])
 
 
-class _PointConstants(NamedTuple):
-    """What :func:`_closed_form_point` needs of a leg, as Python floats (computed once per leg)."""
+class _ClosedFormConstants(NamedTuple):
+    """A leg's constants of the closed-form inverse kinematics (:func:`_closed_form_candidates`,
+    :func:`_closed_form_point`), as Python floats: the HAA joint, the x and z components of
+    ``u, v, w``, ``Y``, ``φ``, |V|², |W|², 2 |V| |W|, cos φ, sin φ, the axis signs and the limits."""
 
     hip: tuple[float, float, float]
     u_x: float
@@ -540,20 +537,23 @@ class _PointConstants(NamedTuple):
     v_norm2: float
     w_norm2: float
     two_vw: float
+    cos_phi: float
+    sin_phi: float
     signs: tuple[float, float, float]
     lower: tuple[float, float, float]
     upper: tuple[float, float, float]
     standing: tuple[float, float, float]
 
 
-def _point_constants(leg: LegModel) -> _PointConstants:
+def _closed_form_constants(leg: LegModel) -> _ClosedFormConstants:
     p1, p2, p3 = leg.joint_positions_in_base.tolist()
     foot0 = leg.foot_in_base_zero.tolist()
     u = [p2[k] - p1[k] for k in range(3)]
     v = [p3[k] - p2[k] for k in range(3)]
     w = [foot0[k] - p3[k] for k in range(3)]
-    big_v, big_w = complex(v[0], v[2]), complex(w[0], w[2])
-    return _PointConstants(
+    phi = math.atan2(w[2], w[0]) - math.atan2(v[2], v[0])
+    v_norm, w_norm = math.hypot(v[0], v[2]), math.hypot(w[0], w[2])
+    return _ClosedFormConstants(
         tuple(leg.hip_in_base.tolist()),
         u[0],
         u[2],
@@ -562,10 +562,12 @@ def _point_constants(leg: LegModel) -> _PointConstants:
         v[2],
         w[0],
         w[2],
-        cmath.phase(big_w) - cmath.phase(big_v),
-        abs(big_v) ** 2,
-        abs(big_w) ** 2,
-        2.0 * abs(big_v) * abs(big_w),
+        phi,
+        v_norm**2,
+        w_norm**2,
+        2.0 * v_norm * w_norm,
+        math.cos(phi),
+        math.sin(phi),
         tuple(leg._layout_signs.tolist()),
         tuple(leg.joint_lower_rad.tolist()),
         tuple(leg.joint_upper_rad.tolist()),
@@ -579,7 +581,7 @@ def _closed_form_point(leg: LegModel, p: list[float], margin: float) -> tuple[np
     (:func:`_wrap_into_limits`) and choice, operation for operation (the same angles up to the
     last bits of NumPy's and the math module's trigonometry), without the array machinery that
     costs more than the arithmetic for a single point."""
-    c = leg._point_constants
+    c = leg._closed_form_constants
     x, y, z = p
     rx, ry, rz = x - c.hip[0], y - c.hip[1], z - c.hip[2]
     rho2 = ry * ry + rz * rz
@@ -587,7 +589,7 @@ def _closed_form_point(leg: LegModel, p: list[float], margin: float) -> tuple[np
     if rho2 < y_in * y_in or math.sqrt(rho2) <= _IK_AXIS_TOL_M:
         return np.full(3, np.nan), np.asarray(False)  # no branch exists (NaN for all four)
     (s0, s1, s2), (lo0, lo1, lo2), (hi0, hi1, hi2), (st0, st1, st2) = c.signs, c.lower, c.upper, c.standing
-    cos_phi, sin_phi = math.cos(c.phi), math.sin(c.phi)
+    cos_phi, sin_phi = c.cos_phi, c.sin_phi
     best = None  # (violation, distance, joints)
     for sigma in (-1.0, 1.0):
         z_in = sigma * math.sqrt(rho2 - y_in * y_in)
