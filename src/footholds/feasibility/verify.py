@@ -12,8 +12,9 @@ Two levels:
     of every sub-horizon (which also gives continuity at the junctions);
   * at dense times (``dense_per_phase`` per phase, closed intervals), the smallest wrench
     residual any admissible forces (and L_dot, per mode) can reach, the worst of them
-    (:func:`worst_wrench_residual`): times where NNLS finds edge weights that reach the wrench
-    (to 1e-9 m |g|) are settled by them, the rest by one LP over all of them.
+    (:func:`worst_wrench_residual`): times where non-negative edge weights (NNLS's, or least
+    squares on the edges of an earlier time's) reach the wrench (to 1e-9 m |g|) are settled by
+    them, the rest by one LP over all of them.
 
 In "continuous" mode both must pass: the constraints hold for every t. In "sampled" mode only
 the samples are promised; the dense figures are reported so the gap between samples is visible.
@@ -301,9 +302,10 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     LP instead of one per point (a result's dense check has dozens) costs a fraction of the time.
 
     A point whose L_dot is free or fixed is first tried with a witness: non-negative weights on
-    its feet's pyramid edges by NNLS, within f_max, whose wrench residual is at most
+    its feet's pyramid edges, within f_max, whose wrench residual is at most
     :data:`WITNESS_TOLERANCE` m |g|. Such a point counts with that residual and leaves the LP
-    (a feasible trajectory's every point, as a rule).
+    (a feasible trajectory's every point, as a rule). The weights of a phase's points are found
+    together (:func:`_witness_residuals`).
     """
     if not points:
         return 0.0
@@ -313,35 +315,68 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     l_dots = np.array([b[0] if f else np.zeros(3) for (_, _, _, b), f in zip(points, fixed)], dtype=float)
     coms, accs = np.array([p[1] for p in points], dtype=float), np.array([p[2] for p in points], dtype=float)
     targets = body_wrench(coms, accs, l_dots, problem.mass_kg)
-    witnessed, rest, generators_of = 0.0, [], {}
-    for point, target, is_fixed in zip(points, targets, fixed):
-        phase, free = point[0], point[3] is None
-        if not (free or is_fixed):  # L_dot within an interval: the LP's
+    groups, rest = {}, []  # the witnessed points by (phase, L_dot free): their indices
+    for index, (point, is_fixed) in enumerate(zip(points, fixed)):
+        free = point[3] is None
+        if free or is_fixed:
+            groups.setdefault((id(point[0]), free), []).append(index)
+        else:  # L_dot within an interval: the LP's
             rest.append(point)
-            continue
-        if id(phase) not in generators_of:  # the wrench of unit weights on the edges, about the origin
-            generators_of[id(phase)] = wrench_generators(phase, problem.friction, np.zeros(3))
-        residual = _witness_residual(problem, generators_of[id(phase)], phase, target, free)
-        if residual is not None and residual <= WITNESS_TOLERANCE * scale_n:
-            witnessed = max(witnessed, residual)
-        else:
-            rest.append(point)
+    witnessed = 0.0
+    for (_, free), indices in groups.items():
+        phase = points[indices[0]][0]
+        generators = wrench_generators(phase, problem.friction, np.zeros(3))  # unit edge weights, about the origin
+        residuals = _witness_residuals(problem, generators, phase, targets[indices], free)
+        found = residuals <= WITNESS_TOLERANCE * scale_n  # False where NaN (no witness)
+        witnessed = max(witnessed, float(np.max(residuals, where=found, initial=0.0)))
+        rest += [points[i] for i, ok in zip(indices, found) if not ok]
     return max(witnessed, _lp_worst_residual(problem, rest)) if rest else witnessed
 
 
-def _witness_residual(problem: TransitionProblem, generators, phase, target, l_dot_free: bool) -> float | None:
-    """The wrench residual of the NNLS weights on the phase's pyramid edges (``generators``,
-    (6, 4 n_legs)) for the wrench ``target`` (with its fixed L_dot; the moment rows dropped
-    where L_dot is free: it absorbs them), or None where the weights exceed f_max."""
+WITNESS_ROUNDS = 8
+"""How many supports :func:`_witness_residuals` tries on all of a phase's open points before it
+takes the rest one by one."""
+
+
+def _witness_residuals(problem: TransitionProblem, generators, phase, targets, l_dot_free: bool) -> np.ndarray:
+    """The wrench residual of non-negative weights on the phase's pyramid edges (``generators``,
+    (6, 4 n_legs)) for each wrench of ``targets`` (P, 6) (with its fixed L_dot; the moment rows
+    dropped where L_dot is free: it absorbs them), (P,); NaN where the weights found exceed
+    f_max.
+
+    The weights come from NNLS (scipy), a point at a time, except that the support of each NNLS
+    solution (its positive weights) is tried on all the open points at once: least squares on
+    those edges, negative weights set to zero. Nearby points share a simplicial cone of edges,
+    so a few supports serve most points. Any weights found are non-negative, and their residual
+    is computed from them: each residual is that of a witness, whichever way it was found; a point
+    whose residual passes no tolerance goes to the LP, which is exact.
+    """
     from scipy.optimize import nnls  # scipy.optimize, a heavy import: loaded at the first dense re-check
 
     if l_dot_free:
-        target, generators = target[:3], generators[:3]
-    weights, _ = nnls(generators, target)
-    normal_n = weights.reshape(len(phase.legs), -1).sum(axis=1)  # a foot's normal force: its edges' weights
-    if problem.max_normal_force_n is not None and np.max(normal_n) > problem.max_normal_force_n:
-        return None
-    return float(np.max(np.abs(generators @ weights - target)))
+        targets, generators = targets[:, :3], generators[:3]
+    weights = np.zeros((len(targets), generators.shape[1]))
+    done = np.zeros(len(targets), dtype=bool)
+    tolerance = WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
+    for round_ in range(len(targets)):
+        first = int(np.flatnonzero(~done)[0]) if not done.all() else None
+        if first is None:
+            break
+        weights[first], _ = nnls(generators, targets[first])
+        done[first] = True
+        support = weights[first] > 0.0
+        open_ = np.flatnonzero(~done)
+        if round_ >= WITNESS_ROUNDS or not support.any() or not open_.size:
+            continue
+        tried = np.zeros((open_.size, generators.shape[1]))
+        tried[:, support] = np.maximum(np.linalg.lstsq(generators[:, support], targets[open_].T, rcond=None)[0].T, 0.0)
+        reached = np.max(np.abs(tried @ generators.T - targets[open_]), axis=1) <= tolerance
+        weights[open_[reached]], done[open_[reached]] = tried[reached], True
+    residuals = np.max(np.abs(weights @ generators.T - targets), axis=1)
+    if problem.max_normal_force_n is not None:  # a foot's normal force: its edges' weights
+        normal_n = weights.reshape(len(targets), len(phase.legs), -1).sum(axis=2)
+        residuals[np.max(normal_n, axis=1) > problem.max_normal_force_n] = np.nan
+    return residuals
 
 
 def _lp_worst_residual(problem: TransitionProblem, points) -> float:

@@ -92,7 +92,7 @@ def test_a_feasible_curve_s_dense_times_are_settled_by_witnesses_that_the_lp_con
     points = [
         (phase, result.com_position(t)[0], result.com_position(t, 2)[0], zero)
         for phase, start, end in zip(problem.phases, problem.phase_start_times_s, problem.phase_start_times_s[1:])
-        for t in np.linspace(start, end, 5)
+        for t in np.linspace(start, end, 12)  # neighbours: most share the edges of an earlier witness
     ]
     weight_n = problem.mass_kg * 9.81
     assert 0.0 <= worst_wrench_residual(problem, points) <= WITNESS_TOLERANCE * weight_n
