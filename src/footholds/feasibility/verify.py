@@ -358,10 +358,10 @@ def _witness_residuals(problem: TransitionProblem, generators, phase, targets, l
     weights = np.zeros((len(targets), generators.shape[1]))
     done = np.zeros(len(targets), dtype=bool)
     tolerance = WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
-    for round_ in range(len(targets)):
-        first = int(np.flatnonzero(~done)[0]) if not done.all() else None
-        if first is None:
+    for round_ in range(len(targets)):  # each round settles one point at least
+        if done.all():
             break
+        first = int(np.argmin(done))  # the first open point
         weights[first], _ = nnls(generators, targets[first])
         done[first] = True
         support = weights[first] > 0.0
