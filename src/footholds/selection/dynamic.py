@@ -25,6 +25,7 @@ from ..feasibility.candidates.evaluator import CandidateEvaluator
 from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.problem import TransitionProblem
+from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..feasibility.verify import verify
 from ..validation import choice, number
 
@@ -387,7 +388,7 @@ def search_nearest_first(
 ):
     """The selection of the rule "closest" without the full maps (see SEARCH_MODES); cell
     normals and frictions as for :func:`evaluate_patch`; ``convex_options`` for the full solve
-    of each chosen cell (the straightforward path). ``time_budget_s``: no new ring of cells is
+    of each chosen cell (the straightforward path; default :data:`SELECTION_CONVEX`). ``time_budget_s``: no new ring of cells is
     started once the search has taken this long [s] (a ring in progress finishes); it then ends
     without a selection and ``out_of_time`` set (None: no budget).
 
@@ -443,6 +444,14 @@ def search_nearest_first(
     return None, DynamicMaps(evaluated, feasible, cost, span, formulation, elapsed), None
 
 
+SELECTION_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR)
+"""The chosen cell's full solve where no options are given: PIQP's regularization floored at
+1e-8, as the candidates' QPs that chose it were solved. A trot's two-foot phases, whose forces are
+far from unique, then converge in a few iterations; with PIQP's own floor each sub-horizon ran
+to its 250 iterations before Clarabel settled it (HyQ's stairs trot: 345 against 21 ms, the
+same cost to 4e-13 relative)."""
+
+
 def _solve_and_verify(
     local: TransitionProblem,
     leg: str,
@@ -453,9 +462,10 @@ def _solve_and_verify(
     convex_options=None,
     friction=None,
 ):
-    """The cell's problem solved and re-checked (:func:`solve_and_verify`)."""
+    """The cell's problem solved and re-checked (:func:`solve_and_verify`; convex with
+    ``convex_options``, default :data:`SELECTION_CONVEX`)."""
     moved = with_foothold(local, leg, nominal_w, cell_w, normal_w, friction)
-    return solve_and_verify(moved, formulation, convex_options)
+    return solve_and_verify(moved, formulation, SELECTION_CONVEX if convex_options is None else convex_options)
 
 
 def solve_and_verify(
@@ -491,7 +501,7 @@ def confirm_selection(
 ):
     """Select by ``rule``, then solve the chosen cell's problem in full and re-check it
     (on its terrain normal and friction, ``normals_w`` and ``frictions`` as for
-    :func:`evaluate_patch`; convex with ``convex_options``).
+    :func:`evaluate_patch`; convex with ``convex_options``, default :data:`SELECTION_CONVEX`).
 
     The chosen cell's sub-horizons (``dynamic.subhorizons`` of ``problem``) are solved by the
     straightforward path of the formulation (``solve_convex`` / ``solve_nonlinear``) and the

@@ -224,7 +224,9 @@ def evaluate_foothold_patch(
     which sways over the support polygons.
 
     ``convex_options`` (:class:`~footholds.feasibility.convex.options.ConvexOptions`) solve the
-    chosen cell in full (the straightforward path; default ``ConvexOptions()``).
+    chosen cell in full (the straightforward path; default
+    :data:`~footholds.selection.dynamic.SELECTION_CONVEX`: PIQP's regularization floored at 1e-8,
+    as for the candidates' QPs).
     ``time_budget_s`` bounds the nearest-first search
     (:func:`~footholds.selection.dynamic.search_nearest_first`; ``dynamics.out_of_time``).
 

@@ -231,6 +231,21 @@ def test_the_selection_is_re_solved_and_a_cell_that_fails_the_recheck_is_dropped
     assert not checked.feasible[0, 1] and np.isnan(checked.cost[0, 1])
 
 
+def test_the_chosen_cell_is_re_solved_with_the_candidates_regularization_floor_to_the_same_answer():
+    from footholds.feasibility.candidates.subhorizon import REGULARIZATION
+    from footholds.planning import plan_setup
+    from footholds.robot import hyq, robot_defaults
+    from footholds.terrain import scenario
+
+    assert dynamic.SELECTION_CONVEX.piqp_regularization == REGULARIZATION
+    robot = hyq()
+    trot = plan_setup(robot, robot_defaults(robot).gait("trot"), scenario("flat"), cycles=1).problem  # two-foot phases
+    default, floored = solve_convex(trot), solve_convex(trot, dynamic.SELECTION_CONVEX)
+    assert default.feasible and floored.feasible
+    assert floored.cost == pytest.approx(default.cost, rel=1e-6)
+    assert verify(floored, trot).ok
+
+
 def test_nearest_first_stops_at_a_certificate_that_no_cell_is_feasible():
     from footholds.gait import trot
     from footholds.planning import plan_setup
