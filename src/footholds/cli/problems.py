@@ -51,7 +51,8 @@ def add_check(sub) -> None:
     check.add_argument(
         "--solver",
         default=None,
-        help="QP solver: auto (default: piqp, clarabel where piqp does not settle), piqp, clarabel, or any qpsolvers backend",
+        help="QP solver: auto (default: piqp within 60 iterations, clarabel where piqp does not settle), piqp, "
+        "clarabel, or any qpsolvers backend",
     )
     check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
     check.add_argument(

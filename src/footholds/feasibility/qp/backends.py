@@ -34,6 +34,16 @@ QP whose forces are far from unique loses its converged point as the regularizat
 ~1e-13, and runs to max_iter; the floor keeps the factorization accurate (the same optimal
 set; costs to ~1e-6 relative of Clarabel's)."""
 
+PIQP_MAX_ITERATIONS = 250
+"""PIQP's own iteration limit (``max_iter``): an explicit ``piqp`` solve's."""
+
+AUTO_PIQP_MAX_ITERATIONS = 60
+"""The iterations ``"auto"`` gives PIQP before Clarabel takes the QP over. At PIQP's own
+regularization floor it converged in 9–31 iterations on the crawls and trots of five robots over
+four terrains (the 99th percentile of 686 solves; three took 43, three 234). Where it does not
+converge (a trot's two-foot phases, 34 of 720 sub-horizons), its 250 iterations cost about 70 ms
+before Clarabel answered; the verdict is Clarabel's either way."""
+
 _CLARABEL_STATUS = {
     "Solved": Status.OPTIMAL,
     "PrimalInfeasible": Status.INFEASIBLE,
@@ -57,7 +67,8 @@ def solve_qp(
     """Solve ``qp`` with the backend named ``solver``; a non-finite solution is reported as
     numerical_error, and an answer later than ``time_limit_s`` as time_limit.
 
-    ``"auto"`` solves with PIQP once and hands what PIQP does not settle to Clarabel. An explicit
+    ``"auto"`` solves with PIQP once, within :data:`AUTO_PIQP_MAX_ITERATIONS`, and hands what PIQP
+    does not settle to Clarabel. An explicit
     ``"piqp"`` retries a solve that stops at max_iterations with :data:`PIQP_REGULARIZATION_FLOOR`.
     ``piqp_regularization``: the lower limit of PIQP's proximal regularization (default: PIQP's
     own, 1e-10); see :func:`piqp_solver`.
@@ -66,7 +77,8 @@ def solve_qp(
         SolverNotFound: ``solver`` is not installed (the message says what to pip install).
     """
     if solver == "auto":
-        first = _judged(_solve_piqp(qp, time_limit_s, piqp_regularization, retry=False), time_limit_s)
+        first = _solve_piqp(qp, time_limit_s, piqp_regularization, retry=False, max_iterations=AUTO_PIQP_MAX_ITERATIONS)
+        first = _judged(first, time_limit_s)
         if first.status in _SETTLED:
             return first
         remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
@@ -193,6 +205,7 @@ def _solve_piqp(
     regularization: float = PIQP_DEFAULT_REGULARIZATION,
     *,
     retry: bool = True,
+    max_iterations: int = PIQP_MAX_ITERATIONS,
 ) -> QPSolution:
     """PIQP; a solver set up for a sparsity pattern is kept and re-used with new values.
 
@@ -200,17 +213,20 @@ def _solve_piqp(
     factorization is redone (``update``), not the symbolic analysis. With ``retry``, a solve
     that stops at max_iterations with a regularization below :data:`PIQP_REGULARIZATION_FLOOR`
     is retried once with the floor (its iterations and time are added). PIQP has no clock of
-    its own: ``time_limit_s`` is judged afterwards by :func:`solve_qp`.
+    its own: ``time_limit_s`` is judged afterwards by :func:`solve_qp`. ``max_iterations``: PIQP's
+    limit for each attempt.
     """
     start = time.perf_counter()
-    status, z, iterations = _piqp_attempt(qp, regularization)
+    status, z, iterations = _piqp_attempt(qp, regularization, max_iterations)
     if retry and status == Status.MAX_ITERATIONS and regularization < PIQP_REGULARIZATION_FLOOR:
-        status, z, more = _piqp_attempt(qp, PIQP_REGULARIZATION_FLOOR)
+        status, z, more = _piqp_attempt(qp, PIQP_REGULARIZATION_FLOOR, max_iterations)
         iterations += more
     return QPSolution(status, z, "piqp", time.perf_counter() - start, iterations)
 
 
-def _piqp_attempt(qp: QuadraticProgram, regularization: float) -> tuple[Status, np.ndarray | None, int]:
+def _piqp_attempt(
+    qp: QuadraticProgram, regularization: float, max_iterations: int = PIQP_MAX_ITERATIONS
+) -> tuple[Status, np.ndarray | None, int]:
     key = _pattern_key(qp)
     solver = _PIQP_SOLVERS.get(key)
     if solver is None:
@@ -218,6 +234,7 @@ def _piqp_attempt(qp: QuadraticProgram, regularization: float) -> tuple[Status, 
     else:
         solver.update(P=qp.P, c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.G, h_u=qp.h, x_l=qp.lb, x_u=qp.ub)
         solver.settings.reg_lower_limit = regularization
+    solver.settings.max_iter = max_iterations  # the solver is shared by "auto" and "piqp" solves
     status = piqp_status(solver.solve())
     z = np.array(solver.result.x) if status == Status.OPTIMAL else None
     return status, z, int(solver.result.info.iter)

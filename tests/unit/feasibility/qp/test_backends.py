@@ -52,6 +52,17 @@ def test_a_solver_out_of_iterations_is_reported_and_auto_hands_the_problem_on(mo
     assert rescued.feasible and rescued.solver == "piqp>clarabel" and rescued.verify().ok
 
 
+def test_auto_gives_piqp_a_budget_of_iterations_and_an_explicit_piqp_its_own(monkeypatch):
+    qp = build_convex(step_problem()).qp
+    monkeypatch.setattr(backends, "AUTO_PIQP_MAX_ITERATIONS", 1)  # no interior-point solve converges in one
+    budgeted = solve_qp(qp, "auto")
+    assert budgeted.solver == "piqp>clarabel" and budgeted.status == "optimal"
+    explicit = solve_qp(qp, "piqp")  # the same cached PIQP solver, with PIQP's own limit again
+    assert explicit.solver == "piqp" and explicit.status == "optimal"
+    assert explicit.iterations > 1
+    assert qp.objective(budgeted.z) == pytest.approx(qp.objective(explicit.z), rel=1e-6)
+
+
 def test_only_an_explicit_piqp_retries_with_the_regularization_floor(monkeypatch):
     # "auto" keeps its path: PIQP once, then Clarabel (whose optimum starts the NLP); an explicit
     # "piqp" retries with the floor instead. Counted through PIQP's status read after each solve.
