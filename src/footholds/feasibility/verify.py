@@ -309,7 +309,6 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     """
     if not points:
         return 0.0
-    scale_n = problem.mass_kg * GRAVITY_MPS2
     # Each point's wrench with its fixed L_dot (or none), all in one call.
     fixed = [b is not None and np.array_equal(b[0], b[1]) for _, _, _, b in points]
     l_dots = np.array([b[0] if f else np.zeros(3) for (_, _, _, b), f in zip(points, fixed)], dtype=float)
@@ -322,12 +321,12 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
             groups.setdefault((id(point[0]), free), []).append(index)
         else:  # L_dot within an interval: the LP's
             rest.append(point)
-    witnessed = 0.0
+    witnessed, tolerance_n = 0.0, WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
     for (_, free), indices in groups.items():
         phase = points[indices[0]][0]
         generators = wrench_generators(phase, problem.friction, np.zeros(3))  # unit edge weights, about the origin
-        residuals = _witness_residuals(problem, generators, phase, targets[indices], free)
-        found = residuals <= WITNESS_TOLERANCE * scale_n  # False where NaN (no witness)
+        residuals = _witness_residuals(problem, generators, phase, targets[indices], free, tolerance_n)
+        found = residuals <= tolerance_n  # False where NaN (no witness)
         witnessed = max(witnessed, float(np.max(residuals, where=found, initial=0.0)))
         rest += [points[i] for i, ok in zip(indices, found) if not ok]
     return max(witnessed, _lp_worst_residual(problem, rest)) if rest else witnessed
@@ -338,11 +337,13 @@ WITNESS_ROUNDS = 8
 takes the rest one by one."""
 
 
-def _witness_residuals(problem: TransitionProblem, generators, phase, targets, l_dot_free: bool) -> np.ndarray:
+def _witness_residuals(
+    problem: TransitionProblem, generators, phase, targets, l_dot_free: bool, tolerance_n: float
+) -> np.ndarray:
     """The wrench residual of non-negative weights on the phase's pyramid edges (``generators``,
     (6, 4 n_legs)) for each wrench of ``targets`` (P, 6) (with its fixed L_dot; the moment rows
     dropped where L_dot is free: it absorbs them), (P,); NaN where the weights found exceed
-    f_max.
+    f_max. ``tolerance_n``: the residual [N] at which weights shared with an earlier point are kept.
 
     The weights come from NNLS (scipy), a point at a time, except that the support of each NNLS
     solution (its positive weights) is tried on all the open points at once: least squares on
@@ -357,7 +358,6 @@ def _witness_residuals(problem: TransitionProblem, generators, phase, targets, l
         targets, generators = targets[:, :3], generators[:3]
     weights = np.zeros((len(targets), generators.shape[1]))
     done = np.zeros(len(targets), dtype=bool)
-    tolerance = WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
     for round_ in range(len(targets)):  # each round settles one point at least
         if done.all():
             break
@@ -370,7 +370,7 @@ def _witness_residuals(problem: TransitionProblem, generators, phase, targets, l
             continue
         tried = np.zeros((open_.size, generators.shape[1]))
         tried[:, support] = np.maximum(np.linalg.lstsq(generators[:, support], targets[open_].T, rcond=None)[0].T, 0.0)
-        reached = np.max(np.abs(tried @ generators.T - targets[open_]), axis=1) <= tolerance
+        reached = np.max(np.abs(tried @ generators.T - targets[open_]), axis=1) <= tolerance_n
         weights[open_[reached]], done[open_[reached]] = tried[reached], True
     residuals = np.max(np.abs(weights @ generators.T - targets), axis=1)
     if problem.max_normal_force_n is not None:  # a foot's normal force: its edges' weights

@@ -474,7 +474,7 @@ def _wrap_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, refer
     return np.take_along_axis(options, best[None], axis=0)[0]
 
 
-def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> np.ndarray:
+def _closed_form_candidates(leg: LegModel, r: np.ndarray) -> np.ndarray:
     """The four (σ, knee) solutions of ``p_foot(q) − p_HAA = r`` for the (±x, ±y, ±y) layout.
 
     With ``u, v, w`` the HAA→HFE, HFE→KFE, KFE→foot vectors at q = 0 and ``(α, β, γ) = s ⊙ q``:
@@ -515,7 +515,7 @@ def _closed_form_candidates(leg: LegModel, r: np.ndarray, signs: np.ndarray) -> 
         beta = np.arctan2(bz * tx - bx * tz, bx * tx + bz * tz)
     q = np.empty((3,) + gamma.shape)
     for i, angle in enumerate((alpha[:, None], beta, gamma)):
-        np.multiply(angle, signs[i], out=q[i])
+        np.multiply(angle, c.signs[i], out=q[i])
     q = np.where(exists[:, None], q, np.nan)  # exists: (2 σ, ...)
     return q.reshape((3, 4) + gamma.shape[2:])
 
@@ -706,7 +706,7 @@ def leg_inverse_kinematics(
     per_joint = (3, 1) + (1,) * (p.ndim - 1)
     low, high = lower.reshape(per_joint), upper.reshape(per_joint)
     if signs is not None:
-        q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base, signs)
+        q_all = _closed_form_candidates(leg, p_safe - leg.hip_in_base)
         q_all = _wrap_into_limits(q_all, low, high, leg.standing_joints_rad.reshape(per_joint))
     else:
         q_all = np.moveaxis(_numeric_candidates(leg, p_safe), -1, 0)

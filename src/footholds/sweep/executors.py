@@ -51,7 +51,7 @@ class Executor(Protocol):
 
 
 def make_executor(name: str, workers: int | None = None, ray_address: str | None = None) -> Executor:
-    """The executor ``name`` (one of ``EXECUTORS``); ``workers`` processes (default: the
+    """The executor ``name`` (one of ``EXECUTORS``); ``workers`` processes (default:
     the cores this process may run on; on Ray: the cluster's CPUs). Ray is imported here, so a missing
     installation is reported before any work starts."""
     choice(name, "executor", EXECUTORS)
