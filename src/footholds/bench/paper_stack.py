@@ -99,14 +99,12 @@ def solve_cvxpy(problem: TransitionProblem, solver: str | None = None) -> CvxpyA
 
 def solve_nonlinear_rebuilt(problem: TransitionProblem):
     """The nonlinear formulation with its NLP built for this call (nothing reused)."""
-    from ..feasibility.nonlinear.nlp import (
-        clear_structures,
-    )  # CasADi, a heavy import: loaded at the first nonlinear solve
-    from ..feasibility.nonlinear.solve import (
-        solve_nonlinear,
-    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear import stored  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import clear_structures
+    from ..feasibility.nonlinear.solve import solve_nonlinear
 
     start = time.perf_counter()
     clear_structures()
-    result = solve_nonlinear(problem)
+    with stored.suspended():  # built, not loaded
+        result = solve_nonlinear(problem)
     return result, time.perf_counter() - start

@@ -187,7 +187,9 @@ def format_report(report: dict) -> str:
         f"convex {n['cycle_convex_ms']:.1f} ms per crawl cycle (cycles of its own, met new; first cycle, its "
         f"structure's assembler made: {n.get('cycle_convex_first_call_ms', float('nan')):.0f} ms)",
         f"  the cycle's NLP built once (structure): {n['cycle_nlp_build_ms']:.0f} ms; first call, build included: "
-        f"{n['cycle_first_call_ms']:.0f} ms",
+        f"{n['cycle_first_call_ms']:.0f} ms; stored, loaded by the next process: "
+        f"{n.get('cycle_nlp_load_ms', float('nan')):.0f} ms, its first call "
+        f"{n.get('cycle_first_call_stored_ms', float('nan')):.0f} ms",
     ]
     if "geometry" in report:
         g = report["geometry"]
@@ -215,7 +217,10 @@ def format_report(report: dict) -> str:
     nonlinear_patch = (
         "not run (--quick)"
         if sp["nonlinear_ms"] is None
-        else (f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible, NLPs built included)")
+        else (
+            f"nonlinear {sp['nonlinear_ms']:.0f} ms ({sp['nonlinear_feasible']} feasible; making its NLPs included: "
+            f"{sp.get('nonlinear_nlps_loaded', 0)} loaded, {sp.get('nonlinear_nlps_built', 0)} built)"
+        )
     )
     lines.append(
         f"stairs patch (footholds patch: RF, {sp['safe_cells']} safe cells x {sp['subhorizons']} sub-horizons, "

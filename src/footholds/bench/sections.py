@@ -248,13 +248,9 @@ def versus_paper_stack(robot, count: int) -> dict:
 
 def nonlinear(robot, repeats: int) -> dict:
     """Warm-started candidates (2 cm apart) and whole crawl cycles on the stairs."""
-    from ..feasibility.nonlinear.nlp import (
-        STRUCTURES,
-        clear_structures,
-    )  # CasADi, a heavy import: loaded at the first nonlinear solve
-    from ..feasibility.nonlinear.solve import (
-        solve_nonlinear,
-    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear import stored  # CasADi, a heavy import: loaded at the first nonlinear solve
+    from ..feasibility.nonlinear.nlp import STRUCTURES, clear_structures
+    from ..feasibility.nonlinear.solve import solve_nonlinear
 
     defaults = robot_defaults(robot)
     nominal = crawl_transition(robot=robot).phases[-1].contacts["RF"]
@@ -278,8 +274,14 @@ def nonlinear(robot, repeats: int) -> dict:
     _, first_convex_s = _timed(lambda: solve_convex(convex_cycles[0]))
     convex_runs = [_timed(lambda p=p: solve_convex(p)) for p in convex_cycles[1:]]
     clear_structures()
-    _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
+    with stored.suspended():  # built, whatever is stored
+        _, first_s = _timed(lambda: solve_nonlinear(cycles[0]))  # builds the NLP of the cycle's structure
     build_s = sum(structure.build_time_s for structure in STRUCTURES.values())
+    for key, structure in STRUCTURES.items():
+        stored.store(key, structure)
+    clear_structures()  # as the next process meets the cycle: its NLPs stored
+    _, first_stored_s = _timed(lambda: solve_nonlinear(cycles[0]))
+    load_s = sum(structure.build_time_s for structure in STRUCTURES.values())
     runs = [_timed(lambda p=p: solve_nonlinear(p)) for p in cycles[1:]]
     return {
         "cycle_convex_ms": float(np.median([_ms(s) for _, s in convex_runs])),
@@ -296,6 +298,9 @@ def nonlinear(robot, repeats: int) -> dict:
         "cycle_subhorizons": cycles[0].n_subhorizons,
         "cycle_nlp_build_ms": _ms(build_s),
         "cycle_first_call_ms": _ms(first_s),
+        "cycle_nlp_load_ms": _ms(load_s),
+        "cycle_first_call_stored_ms": _ms(first_stored_s),
+        "cycle_nlps_loaded": sum(structure.source == "loaded" for structure in STRUCTURES.values()),
     }
 
 
@@ -407,11 +412,13 @@ def advisor(robot, steps: int = 5) -> dict:
 def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10) -> dict:
     """The 15 x 15 RF patch of ``footholds patch --scenario stairs`` (its start, every safe
     cell checked over the sub-horizons it affects), convex and, unless ``nonlinear`` is False,
-    nonlinear, on ``workers`` processes. The nonlinear time includes building its NLPs, as a
-    fresh ``footholds patch --formulation nonlinear`` does. Untimed: what answered the convex
+    nonlinear, on ``workers`` processes. The nonlinear time includes making its NLPs, as a
+    fresh ``footholds patch --formulation nonlinear`` does: loaded where they are stored (every
+    run on a machine after its first), else built (the report counts which). Untimed: what answered the convex
     patch's sub-horizon QPs, and ``straightforward`` of its cells against their own problems.
     The same patch for the robot's trot is timed too (convex)."""
     from ..feasibility.nonlinear.nlp import (
+        STRUCTURES,
         clear_structures,
     )  # CasADi, a heavy import: loaded at the first nonlinear solve
 
@@ -446,8 +453,12 @@ def stairs_patch(robot, workers: int, nonlinear: bool, straightforward: int = 10
     if nonlinear:
         clear_structures()
         result = patch("nonlinear")
+        sources = Counter(structure.source for structure in STRUCTURES.values())
         out.update(
-            nonlinear_ms=_ms(result.dynamics.solve_time_s), nonlinear_feasible=int(result.dynamics.feasible.sum())
+            nonlinear_ms=_ms(result.dynamics.solve_time_s),
+            nonlinear_feasible=int(result.dynamics.feasible.sum()),
+            nonlinear_nlps_loaded=sources["loaded"],
+            nonlinear_nlps_built=sources["built"],
         )
     return out
 

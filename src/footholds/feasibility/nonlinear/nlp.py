@@ -18,6 +18,7 @@ from ...errors import ProblemError
 from ..model.bezier import basis_matrix, boundary_maps
 from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
 from ..problem import TransitionProblem
+from . import stored
 from .lifted import nlp_functions, substitute_terms
 from .options import NonlinearOptions
 
@@ -35,7 +36,8 @@ class Structure:
     nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f and g in x, p and y; v, y, inertia
     oracle: ca.Function | None = None  # (x, p) -> (f, g), as nlpsol is handed it
     ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
-    build_time_s: float = 0.0
+    build_time_s: float = 0.0  # to build it, or to load it
+    source: str = "built"  # "built" in this process, or "loaded" from a stored NLP (see .stored)
 
     def solver(self, start: str) -> ca.Function:
         """IPOPT for a start: "convex" or "hover" (a primal guess: the barrier starts at that
@@ -59,7 +61,10 @@ class Structure:
 
     def whole_nlp(self) -> dict:
         """x, p and the objective f and constraints g in x and p alone: the lifted terms y
-        substituted (costly, and nothing on the solve path needs it)."""
+        substituted (costly, and nothing on the solve path needs it). A built structure's only:
+        a loaded one has its functions, not the expressions they were made from."""
+        if self.source != "built":
+            raise ValueError("a structure loaded from a stored NLP has no expressions: build it (build_structure)")
         nlp = self.nlp
         f, g = substitute_terms(nlp["v"], nlp["y"], nlp["inertia"], nlp["f"], nlp["g"])
         return {"x": nlp["x"], "p": nlp["p"], "f": f, "g": g}
@@ -67,7 +72,7 @@ class Structure:
 
 COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
 """IPOPT's initial barrier parameter per start. From the convex solution, a good point, 1e-4
-(see _build_structure). From the hover guess, far from the optimum, 1e-2: at 1e-4 two of three
+(see build_structure). From the hover guess, far from the optimum, 1e-2: at 1e-4 two of three
 trot cycles' NLPs ran out of iterations from it."""
 
 WARM_MU_INIT = 1e-8
@@ -126,7 +131,8 @@ def fixed_boundary_maps(k: int, degree: int, duration_s: float) -> tuple[np.ndar
     return boundary_maps(k, k, degree, float(duration_s))
 
 
-def _build_structure(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
+def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
+    """The NLP of ``problem``'s structure, built now (:func:`structure_for` keeps and reuses it)."""
     start = time.perf_counter()
     k, n_sub, n_samples = len(problem.boundary), problem.n_subhorizons, problem.samples_per_phase
     degree, free = 2 * k, k
@@ -273,8 +279,27 @@ def clear_structures() -> None:
 
 
 def structure_for(problem: TransitionProblem, options: NonlinearOptions) -> Structure:
-    """The NLP of ``problem``'s structure, built at its first need and kept (:func:`clear_structures`)."""
-    return STRUCTURES.get_or_make(_structure_key(problem, options), lambda: _build_structure(problem, options))
+    """The NLP of ``problem``'s structure, made at its first need and kept (:func:`clear_structures`):
+    loaded where a stored NLP of its structure exists, else built and stored (:mod:`.stored`)."""
+    key = _structure_key(problem, options)
+    return STRUCTURES.get_or_make(key, lambda: _loaded(key) or _built(key, problem, options))
+
+
+def _loaded(key: tuple) -> Structure | None:
+    start = time.perf_counter()
+    fields = stored.load(key)
+    if fields is None:
+        return None
+    structure = Structure(**fields, source="loaded")
+    structure.solver("convex")
+    structure.build_time_s = time.perf_counter() - start
+    return structure
+
+
+def _built(key: tuple, problem: TransitionProblem, options: NonlinearOptions) -> Structure:
+    structure = build_structure(problem, options)
+    stored.store(key, structure)
+    return structure
 
 
 def parameters(problem: TransitionProblem, structure: Structure, origin: np.ndarray) -> np.ndarray:

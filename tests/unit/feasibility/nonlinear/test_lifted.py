@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from footholds import NonlinearOptions
-from footholds.feasibility.nonlinear.nlp import structure_for
+from footholds.feasibility.nonlinear.nlp import build_structure
 from helpers import two_step_horizon
 
 
@@ -20,7 +20,7 @@ def test_ipopts_functions_are_casadis_derivatives_of_the_whole_nlp(angular, f_ma
     problem = two_step_horizon(
         angular=angular, angular_bound_nm=5.0 if angular == "bounded" else None, max_normal_force_n=f_max
     )
-    structure = structure_for(problem, NonlinearOptions())
+    structure = build_structure(problem, NonlinearOptions())
     whole = structure.whole_nlp()
     x, p, f, g = (whole[k] for k in ("x", "p", "f", "g"))
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.shape[0])
