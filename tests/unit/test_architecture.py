@@ -4,6 +4,8 @@ imports inside functions only for heavy dependencies, and folders of at most 12 
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import footholds
@@ -148,6 +150,17 @@ def test_imports_inside_functions_are_only_for_heavy_dependencies_and_say_so():
             if not heavy or "#" not in context:
                 offenders.append(f"{path.relative_to(ROOT)}:{line} {target}")
     assert offenders == []
+
+
+def test_the_command_line_starts_without_a_heavy_module():
+    # `footholds --help`, and every command before its work, load only what the parser needs:
+    # a heavy module imported at a module's top on the command line's way is paid by all.
+    code = "import sys, footholds.cli; print(' '.join(sys.modules))"
+    loaded = set(
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    )
+    third_party = [name for name in HEAVY if name.split(".")[0] not in sys.stdlib_module_names]
+    assert [name for name in third_party if name in loaded] == []
 
 
 def test_no_folder_holds_more_than_twelve_modules():

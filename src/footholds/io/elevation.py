@@ -54,10 +54,9 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-from scipy import ndimage
 
 from ..errors import ProblemError
-from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap
+from ..terrain.heightmap import DEFAULT_EDGE_THRESHOLD_M, HeightMap, scipy_ndimage
 from ..validation import number
 from .files import errors_in_file, write_bytes_atomic
 
@@ -450,7 +449,7 @@ def _friction(friction: np.ndarray, heights: np.ndarray, grid: Georeference) -> 
             f"({x:g}, {y:g}) m: give those cells a coefficient, or drop the layer",
         )
     if not np.all(measured):  # only cells of unknown elevation: take the nearest coefficient
-        nearest = ndimage.distance_transform_edt(~measured, return_distances=False, return_indices=True)
+        nearest = scipy_ndimage().distance_transform_edt(~measured, return_distances=False, return_indices=True)
         friction = friction[tuple(nearest)]
     return friction
 

@@ -50,7 +50,7 @@ MAX_CELLS = 25_000_000
 HeightFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
-def _ndimage():
+def scipy_ndimage():
     """scipy.ndimage, imported at a height map's first filtering query (not with the library)."""
     import scipy.ndimage  # scipy.ndimage, a heavy import: loaded at the first filtering query
 
@@ -223,7 +223,7 @@ class HeightMap(Terrain):
         simulator's height field, uses. The heights themselves without unknown cells."""
         if self.known_cells.all():
             return self.heights_m
-        nearest = _ndimage().distance_transform_edt(~self.known_cells, return_distances=False, return_indices=True)
+        nearest = scipy_ndimage().distance_transform_edt(~self.known_cells, return_distances=False, return_indices=True)
         filled = self.heights_m[tuple(nearest)]
         filled.setflags(write=False)
         return filled
@@ -330,7 +330,7 @@ class HeightMap(Terrain):
         d = self.resolution_m * np.arange(-k, k + 1.0)
         one = np.ones(2 * k + 1)
         mask = np.ones_like(h)
-        ndimage = _ndimage()
+        ndimage = scipy_ndimage()
 
         def box(grid, along_y, along_x):  # sum over each window of grid * along_y(dy) * along_x(dx)
             out = ndimage.correlate1d(grid, along_y, axis=0, mode="constant")
@@ -357,7 +357,7 @@ class HeightMap(Terrain):
             return np.zeros(ci.shape)
         h = self.filled_heights_m[rows, cols]
         # "nearest" repeats border cells, which are in every window they reach: max/min unchanged.
-        size, ndimage = 2 * k + 1, _ndimage()
+        size, ndimage = 2 * k + 1, scipy_ndimage()
         spread = ndimage.maximum_filter(h, size, mode="nearest") - ndimage.minimum_filter(h, size, mode="nearest")
         return spread[ci - rows.start, cj - cols.start]
 
@@ -411,7 +411,7 @@ class HeightMap(Terrain):
         """The heights' maximum over the (2k + 1)² cells around each cell (cached per k)."""
         cache = self._max_filters
         if k not in cache:
-            cache[k] = _ndimage().maximum_filter(self.filled_heights_m, 2 * k + 1, mode="nearest")
+            cache[k] = scipy_ndimage().maximum_filter(self.filled_heights_m, 2 * k + 1, mode="nearest")
         return cache[k]
 
     @cached_property
@@ -430,7 +430,7 @@ class HeightMap(Terrain):
         """Distance [m] from every cell centre to the nearest edge cell's; None without edges."""
         if not np.any(self.edge_cells):
             return None
-        distance = _ndimage().distance_transform_edt(~self.edge_cells) * self.resolution_m
+        distance = scipy_ndimage().distance_transform_edt(~self.edge_cells) * self.resolution_m
         distance.setflags(write=False)
         return distance
 
