@@ -89,12 +89,11 @@ def nlp_functions(
     mx_v = ca.reshape(_dm(d) @ mx_x + d_p @ mx_p, 9, n)  # column s: v_s
     mx_inertia = ca.Function("inertia", [p], [inertia])(mx_p)
     mx_y = ca.vec(terms.map(n)(mx_v, mx_inertia))
-    # The oracle with CasADi's own (differentiable) terms: nlpsol derives functions from it.
-    # f and g are separate calls, so that IPOPT's evaluations of f alone or g alone compute
-    # only what they need.
-    vm_y = ca.vec(symbolic.orientation_functions()[0].map(n)(mx_v, mx_inertia))
-    f_val = ca.Function("lifted_f", [x, p, y], [cost])(mx_x, mx_p, vm_y)
-    g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, vm_y)
+    # The oracle with the compiled terms: nlpsol derives no function from it (its derivatives are
+    # the three below, and the solver is made with no_nlp_grad). f and g are separate calls, so
+    # that IPOPT's evaluations of f alone or g alone compute only what they need.
+    f_val = ca.Function("lifted_f", [x, p, y], [cost])(mx_x, mx_p, mx_y)
+    g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, mx_y)
     oracle = ca.Function("footholds_nlp", [mx_x, mx_p], [f_val, g_val], ["x", "p"], ["f", "g"])
 
     f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), df_dy])(mx_x, mx_p, mx_y)

@@ -234,11 +234,14 @@ def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> St
     # MUMPS without its own scaling: the NLP is scaled already (forces and moments in m|g|),
     # and the scaling passes cost time with the same iterations and optima.
     # No multipliers of the parameters (calc_lam_p): nothing reads them, and computing them
-    # after every solve costs a sizeable part of a warm-started patch cell.
+    # after every solve costs a sizeable part of a warm-started patch cell. Nor the Lagrangian's
+    # gradient they come from (no_nlp_grad): the oracle is then not differentiated, and can call
+    # the compiled per-sample terms (lifted.py).
     ipopt = {
         "ipopt.print_level": 0,
         "print_time": False,
         "calc_lam_p": False,
+        "no_nlp_grad": True,
         "ipopt.sb": "yes",
         "ipopt.tol": options.tolerance,
         "ipopt.max_iter": options.max_iterations,
