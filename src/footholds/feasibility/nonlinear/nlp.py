@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Literal
 
 import casadi as ca
 import numpy as np
@@ -37,7 +38,7 @@ class Structure:
     oracle: ca.Function | None = None  # (x, p) -> (f, g), as nlpsol is handed it
     ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
     build_time_s: float = 0.0  # to build it, or to load it
-    source: str = "built"  # "built" in this process, or "loaded" from a stored NLP (see .stored)
+    source: Literal["built", "loaded"] = "built"  # built in this process, or loaded from a stored NLP (.stored)
 
     def solver(self, start: str) -> ca.Function:
         """IPOPT for a start: "convex" or "hover" (a primal guess: the barrier starts at that

@@ -73,40 +73,46 @@ def load(key: tuple) -> dict | None:
         functions = ca.StringDeserializer(payload.pop("functions"))
         oracle = functions.unpack()
         ipopt = dict(payload.pop("ipopt"), **{name: functions.unpack() for name in FUNCTIONS})
-        os.utime(path)  # recently used: kept when older files are removed
     except Exception:  # absent, unreadable or unloadable: the NLP is built instead
         return None
+    with contextlib.suppress(OSError):  # a read-only cache is still read
+        os.utime(path)  # recently used: kept when older files are removed
     return dict(payload, oracle=oracle, ipopt=ipopt)
 
 
 def store(key: tuple, structure) -> None:
-    """Write ``structure``'s NLP under ``key`` (nothing when storing is disabled or the
-    directory cannot be written: the next process builds it again)."""
+    """Write ``structure``'s NLP under ``key``. Nothing when storing is disabled, and nothing
+    raised when it fails (an unwritable directory, a function CasADi cannot serialize): the next
+    process builds the NLP again."""
     if not enabled():
         return
-    functions = ca.StringSerializer()
-    functions.pack(structure.oracle)
-    for name in FUNCTIONS:
-        functions.pack(structure.ipopt[name])
-    payload = {
-        "functions": functions.encode(),
-        "ipopt": {name: value for name, value in structure.ipopt.items() if name not in FUNCTIONS},
-        "layout": structure.layout,
-        "lbx": structure.lbx,
-        "ubx": structure.ubx,
-        "lbg": structure.lbg,
-        "ubg": structure.ubg,
-    }
+    scratch = None
     try:
+        functions = ca.StringSerializer()
+        functions.pack(structure.oracle)
+        for name in FUNCTIONS:
+            functions.pack(structure.ipopt[name])
+        payload = {
+            "functions": functions.encode(),
+            "ipopt": {name: value for name, value in structure.ipopt.items() if name not in FUNCTIONS},
+            "layout": structure.layout,
+            "lbx": structure.lbx,
+            "ubx": structure.ubx,
+            "lbg": structure.lbg,
+            "ubg": structure.ubg,
+        }
         path = _path(key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".nlp-", delete=False) as scratch:
-            scratch.write(zlib.compress(pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL), 1))
-        os.replace(scratch.name, path)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".nlp-", delete=False) as file:
+            scratch = file.name
+            file.write(zlib.compress(pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL), 1))
+        os.replace(scratch, path)
+        scratch = None
         _prune(path.parent)
-    except (OSError, RuntimeError):  # RuntimeError: Path.home() without a home
-        with contextlib.suppress(OSError, NameError):
-            os.unlink(scratch.name)
+    except Exception:  # storing is only a shortcut for later processes
+        if scratch is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(scratch)
 
 
 def stored_paths() -> list[Path]:

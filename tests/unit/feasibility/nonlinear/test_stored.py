@@ -103,3 +103,26 @@ def test_at_most_max_stored_nlps_are_kept_the_least_recently_used_removed(cache,
         solve_nonlinear(problem, NonlinearOptions(max_iterations=iterations))
         assert _sources() == [source], iterations
     assert len(stored.stored_paths()) == 2
+
+
+def test_a_stored_nlp_is_loaded_where_its_file_cannot_be_touched(cache, monkeypatch):
+    problem = step_problem(max_normal_force_n=None)
+    solve_nonlinear(problem)
+    nlp.clear_structures()
+
+    def read_only(*args, **kwargs):
+        raise PermissionError("a read-only cache")
+
+    monkeypatch.setattr(stored.os, "utime", read_only)
+    solve_nonlinear(problem)
+    assert _sources() == ["loaded"]
+
+
+def test_a_structure_that_cannot_be_serialized_is_solved_and_not_stored(cache, monkeypatch):
+    class Failing:
+        def __init__(self):
+            raise RuntimeError("cannot serialize")
+
+    monkeypatch.setattr(stored.ca, "StringSerializer", Failing)
+    result = solve_nonlinear(step_problem(max_normal_force_n=None))
+    assert result.feasible and _sources() == ["built"] and _nlp_files(cache) == []
