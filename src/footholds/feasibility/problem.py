@@ -76,15 +76,7 @@ class Phase:
             _check_leg(leg, "normals")
             if leg not in contacts:
                 raise ProblemError(f"normals.{leg}", f"{leg} has no contact in this phase")
-            n = array(normal, f"normals.{leg}", (3,))
-            norm = math.hypot(*n.tolist())  # (huge components do not overflow: hypot scales them)
-            if norm < 1e-9:
-                raise ProblemError(f"normals.{leg}", "must be a nonzero vector (the terrain normal)")
-            # Normalize only what is not unit already, so JSON round trips are exact.
-            if abs(norm - 1.0) >= 1e-12:
-                scale = float(np.max(np.abs(n)))  # scaled first: huge components must not overflow
-                n = (n / scale) / np.linalg.norm(n / scale)
-            normals[leg] = n
+            normals[leg] = _unit_normal(normal, f"normals.{leg}")
         for leg in contacts:
             normals.setdefault(leg, np.array([0.0, 0.0, 1.0]))
             normals[leg].setflags(write=False)
@@ -92,6 +84,29 @@ class Phase:
         object.__setattr__(self, "contacts", MappingProxyType(contacts))
         object.__setattr__(self, "normals", MappingProxyType({k: normals[k] for k in contacts}))
         object.__setattr__(self, "frictions", MappingProxyType(_contact_frictions(self.frictions, contacts)))
+
+    def with_contact(self, leg: str, point_w, normal_w=None, friction=None) -> Phase:
+        """A copy with ``leg`` (one of its feet) standing on ``point_w`` [m], on terrain of normal
+        ``normal_w`` and pyramid coefficient ``friction`` there (default: the foot's own). Only
+        the new values are validated: the phase's others were when it was made."""
+        if leg not in self.contacts:
+            raise ProblemError("leg", f"{leg!r} has no contact in this phase; its feet are {list(self.contacts)}")
+        moved = object.__new__(Phase)
+        object.__setattr__(moved, "duration_s", self.duration_s)
+        object.__setattr__(
+            moved, "contacts", MappingProxyType({**self.contacts, leg: _vector3(point_w, f"contacts.{leg}")})
+        )
+        normals = self.normals
+        if normal_w is not None:
+            normal = _unit_normal(normal_w, f"normals.{leg}")
+            normal.setflags(write=False)
+            normals = MappingProxyType({**normals, leg: normal})
+        object.__setattr__(moved, "normals", normals)
+        frictions = self.frictions
+        if friction is not None:
+            frictions = MappingProxyType(_contact_frictions({**frictions, leg: friction}, self.contacts))
+        object.__setattr__(moved, "frictions", frictions)
+        return moved
 
     def friction_of(self, leg: str, default: float) -> float:
         """The pyramid coefficient under ``leg``: its own, else ``default`` (the problem's)."""
@@ -111,6 +126,19 @@ class Phase:
     __hash__ = None
 
 
+def _unit_normal(normal, name: str) -> np.ndarray:
+    """``normal`` as a unit 3-vector (nonzero; scaled to unit length only where it is not)."""
+    n = array(normal, name, (3,))
+    norm = math.hypot(*n.tolist())  # (huge components do not overflow: hypot scales them)
+    if norm < 1e-9:
+        raise ProblemError(name, "must be a nonzero vector (the terrain normal)")
+    # Normalize only what is not unit already, so JSON round trips are exact.
+    if abs(norm - 1.0) >= 1e-12:
+        scale = float(np.max(np.abs(n)))  # scaled first: huge components must not overflow
+        n = (n / scale) / np.linalg.norm(n / scale)
+    return n
+
+
 def _contact_frictions(frictions, contacts) -> dict[str, float]:
     if not isinstance(frictions, Mapping):
         raise ProblemError("frictions", "must map foot names to friction coefficients")
@@ -121,6 +149,11 @@ def _contact_frictions(frictions, contacts) -> dict[str, float]:
             raise ProblemError(f"frictions.{leg}", f"{leg} has no contact in this phase")
         out[leg] = number(frictions[leg], f"frictions.{leg}", low=0.0, low_open=True, high=100.0)
     return out
+
+
+def _stands_on(point_w: np.ndarray, nominal_w: list[float]) -> bool:
+    """``np.allclose(point_w, nominal_w, atol=1e-9)`` (its default rtol 1e-5 too), in floats."""
+    return all(abs(p - q) <= 1e-9 + 1e-5 * abs(q) for p, q in zip(point_w.tolist(), nominal_w))
 
 
 def _leg_order(leg) -> int:
@@ -323,15 +356,14 @@ class TransitionProblem:
         """A copy with ``leg`` standing on ``candidate_w`` [m] wherever it stood on ``nominal_w``
         (with terrain normal ``normal_w`` and pyramid coefficient ``friction`` there; default:
         the normal and the coefficient it had)."""
-        nominal = np.asarray(nominal_w, float)
-        phases = []
-        for phase in self.phases:
-            if leg in phase.contacts and np.allclose(phase.contacts[leg], nominal, atol=1e-9):
-                normals = dict(phase.normals) if normal_w is None else {**phase.normals, leg: normal_w}
-                frictions = dict(phase.frictions) if friction is None else {**phase.frictions, leg: friction}
-                phase = Phase(phase.duration_s, {**phase.contacts, leg: candidate_w}, normals, frictions)
-            phases.append(phase)
-        return self.with_phases(phases)
+        nominal = np.asarray(nominal_w, float).tolist()
+        phases = [
+            phase.with_contact(leg, candidate_w, normal_w, friction)
+            if leg in phase.contacts and _stands_on(phase.contacts[leg], nominal)
+            else phase
+            for phase in self.phases
+        ]
+        return self._derived(phases=tuple(phases))
 
     def with_phases(self, phases) -> TransitionProblem:
         """A copy with ``phases`` in place of the problem's: the same feet for the same

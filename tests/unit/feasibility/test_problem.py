@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from footholds import ProblemError
+from footholds import Phase, ProblemError
 from footholds.feasibility import solve_convex
 from helpers import step_problem, two_step_horizon
 
@@ -42,3 +42,52 @@ def test_translating_a_horizon_moves_its_waypoints_and_keeps_the_verdict():
     np.testing.assert_allclose(moved.waypoints[0].com, problem.waypoints[0].com + [1.0, 2.0, 0.3])
     a, b = solve_convex(problem), solve_convex(moved)
     assert a.feasible == b.feasible and a.cost == pytest.approx(b.cost, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "normal,friction", [(None, None), ([0.0, 0.3, 1.0], None), (None, 0.4), ([0.1, 0.0, 2.0], 0.5)]
+)
+def test_a_moved_foothold_is_the_phase_made_anew_with_it(normal, friction):
+    problem = two_step_horizon()
+    nominal = problem.phases[0].contacts["RF"]
+    candidate = nominal + [0.03, -0.02, 0.01]
+    moved = problem.with_foothold("RF", nominal, candidate, normal, friction)
+    for old, new in zip(problem.phases, moved.phases):
+        if "RF" not in old.contacts or not np.allclose(old.contacts["RF"], nominal, atol=1e-9):
+            assert new is old
+            continue
+        normals = dict(old.normals) if normal is None else {**old.normals, "RF": normal}
+        frictions = dict(old.frictions) if friction is None else {**old.frictions, "RF": friction}
+        made = Phase(old.duration_s, {**old.contacts, "RF": candidate}, normals, frictions)
+        assert new == made and list(new.contacts) == list(made.contacts)
+        for leg in made.contacts:
+            np.testing.assert_array_equal(new.contacts[leg], made.contacts[leg])
+            np.testing.assert_array_equal(new.normals[leg], made.normals[leg])
+            assert not new.contacts[leg].flags.writeable and not new.normals[leg].flags.writeable
+        assert dict(new.frictions) == dict(made.frictions)
+    assert solve_convex(moved).feasible == solve_convex(problem.with_phases(moved.phases)).feasible
+
+
+@pytest.mark.parametrize(
+    "change,field",
+    [
+        (dict(candidate_w=[0.1, np.nan, 0.0]), "contacts.RF"),
+        (dict(candidate_w=[0.1, 0.2]), "contacts.RF"),
+        (dict(normal_w=[0.0, 0.0, 0.0]), "normals.RF"),
+        (dict(friction=-0.1), "frictions.RF"),
+    ],
+)
+def test_a_bad_moved_foothold_is_refused_naming_the_field(change, field):
+    problem = two_step_horizon()
+    nominal = problem.phases[0].contacts["RF"]
+    args = dict(candidate_w=nominal + [0.03, 0.0, 0.0], normal_w=None, friction=None) | change
+    with pytest.raises(ProblemError) as error:
+        problem.with_foothold("RF", nominal, **args)
+    assert error.value.field == field
+
+
+def test_a_phase_moves_only_a_foot_it_stands_on():
+    phase = two_step_horizon().phases[1]
+    absent = next(leg for leg in ("LF", "RF", "LH", "RH") if leg not in phase.contacts)
+    with pytest.raises(ProblemError, match="no contact"):
+        phase.with_contact(absent, [0.0, 0.0, 0.0])

@@ -176,10 +176,18 @@ def friction_pyramid_generators(normal_w, friction: float) -> np.ndarray:
     """Edges v_g = n + mu (+-t1 +-t2) of the pyramid, (4, 3): f = sum_g lambda_g v_g, lambda >= 0.
 
     Their cone is exactly {|f.t1| <= mu f.n, |f.t2| <= mu f.n}, and f.n = sum_g lambda_g.
+    Read-only (one array per normal and coefficient, shared).
     """
-    t1, t2, n = contact_frame(normal_w)
+    return _pyramid_generators(tuple(np.asarray(normal_w, dtype=float).tolist()), float(friction))
+
+
+@lru_cache(maxsize=4096)
+def _pyramid_generators(normal: tuple[float, float, float], friction: float) -> np.ndarray:
+    t1, t2, n = _contact_frame(normal)
     signs = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
-    return n + friction * (signs[:, :1] * t1 + signs[:, 1:] * t2)
+    edges = n + friction * (signs[:, :1] * t1 + signs[:, 1:] * t2)
+    edges.setflags(write=False)
+    return edges
 
 
 def phase_edges(phase, friction: float) -> np.ndarray:
