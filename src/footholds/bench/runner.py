@@ -22,13 +22,16 @@ Every section runs on the same machine in the same run, on the same problems:
   * how the time grows with the number of candidates and with the horizon length;
   * the peak memory (resident set) of a stairs patch sweep, in a fresh process.
 
-Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared). The
+Times are wall-clock medians [ms]; this machine's figures are noisy (2 cores shared). Before the
+sections, the modules the library loads at their first need (:data:`LAZY_MODULES`) are imported,
+so that no section's figure holds a one-time import (scipy.spatial alone takes ~0.7 s). The
 problems are HyQ's (the paper's, and the targets'), or another robot's: its crawl, stairs, patch
 and f_max (:func:`footholds.robot.robot_defaults`); the calibration is always HyQ's.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 import platform
 from collections.abc import Callable
@@ -54,6 +57,11 @@ from .sections import (
 )
 
 __all__ = ["format_report", "machine", "run", "targets"]
+
+
+LAZY_MODULES = ("scipy.spatial", "scipy.optimize", "scipy.ndimage", "casadi")
+"""Imported before the sections: the library loads them at their first need (the wrench-space
+QP's cones, the re-check's NNLS and LP, height-map filters, the nonlinear formulation)."""
 
 
 def machine() -> dict:
@@ -113,6 +121,8 @@ def run(
         ("memory", lambda: memory(workers, source)),
         ("closed_loop", lambda: closed_loop(robot, 2.0 if quick else 4.0)),
     ]
+    for module in LAZY_MODULES:
+        importlib.import_module(module)
     say("calibration")
     before = calibration()
     for name, section in sections:
