@@ -48,8 +48,24 @@ def substitute_terms(v: ca.SX, y: ca.SX, inertia: ca.SX, *expressions: ca.SX) ->
     return ca.substitute(list(expressions), [y], [values])
 
 
+def wrench_matrix(p, n_rows: int, n_cols: int, rows, cols, params):
+    """The sparse matrix W(p) (SX or MX, as ``p``) of entries p[params[k]] at (rows[k], cols[k])."""
+    sparsity, position = _sparsity_of((n_rows, n_cols), (np.asarray(rows), np.asarray(cols)))
+    order = np.empty(sparsity.nnz(), dtype=int)
+    order[position(rows, cols)] = params  # the entries in the sparsity's (column-major) order
+    return type(p)(sparsity, p[order.tolist()])
+
+
 def nlp_functions(
-    x: ca.SX, p: ca.SX, v: ca.SX, y: ca.SX, inertia: ca.SX, cost: ca.SX, g: ca.SX, curved: list[int]
+    x: ca.SX,
+    p: ca.SX,
+    v: ca.SX,
+    y: ca.SX,
+    inertia: ca.SX,
+    cost: ca.SX,
+    g: ca.SX,
+    curved: list[int],
+    wrench: tuple[np.ndarray, np.ndarray, np.ndarray],
 ) -> dict[str, ca.Function]:
     """IPOPT's functions of an NLP written with lifted angular terms (see the module).
 
@@ -58,7 +74,9 @@ def nlp_functions(
         v: Every sample's (Theta, Theta_dot, Theta_ddot), stacked (9 per sample), linear in x, p.
         y: The symbols standing for every sample's (R^T L_dot, L_dot), stacked (6 per sample).
         inertia: The body inertia (3 x 3) in terms of p.
-        cost, g: The objective and constraints in x, p and y.
+        cost: The objective in x, p and y.
+        g: The constraints in x, p and y but for the linear part -W(p) x, W given by ``wrench``
+            (rows, columns, parameters: its entries, see :func:`wrench_matrix`).
         curved: The variables the Lagrangian is not linear in, y held fixed.
 
     Returns:
@@ -89,11 +107,12 @@ def nlp_functions(
     mx_v = ca.reshape(_dm(d) @ mx_x + d_p @ mx_p, 9, n)  # column s: v_s
     mx_inertia = ca.Function("inertia", [p], [inertia])(mx_p)
     mx_y = ca.vec(terms.map(n)(mx_v, mx_inertia))
+    mx_w = wrench_matrix(mx_p, g.shape[0], n_x, *wrench)  # -W(p) x: g's part linear in x
     # The oracle with the compiled terms: nlpsol derives no function from it (its derivatives are
     # the three below, and the solver is made with no_nlp_grad). f and g are separate calls, so
     # that IPOPT's evaluations of f alone or g alone compute only what they need.
     f_val = ca.Function("lifted_f", [x, p, y], [cost])(mx_x, mx_p, mx_y)
-    g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, mx_y)
+    g_val = ca.Function("lifted_g", [x, p, y], [g])(mx_x, mx_p, mx_y) - mx_w @ mx_x
     oracle = ca.Function("footholds_nlp", [mx_x, mx_p], [f_val, g_val], ["x", "p"], ["f", "g"])
 
     f_val, df_dx, df_dy = ca.Function("lifted_grad_f", [x, p, y], [cost, ca.gradient(cost, x), df_dy])(mx_x, mx_p, mx_y)
@@ -106,8 +125,8 @@ def nlp_functions(
     local = jacobian.sparsity_out(0)
     dy_dx_sparsity, dy_dx_map = _chain_map(d, np.array(local.get_triplet()), 6, n)
     dy_dx = ca.MX(dy_dx_sparsity, _dm(dy_dx_map) @ jacobian.map(n)(mx_v, mx_inertia).nz[:])
-    jac = mx_dg_dx + ca.Function("lifted_dg_dy", [p], [dg_dy])(mx_p) @ dy_dx
-    jac_g = ca.Function("footholds_jac_g", [mx_x, mx_p], [g_val, jac], ["x", "p"], ["g", "jac_g_x"])
+    jac = mx_dg_dx + ca.Function("lifted_dg_dy", [p], [dg_dy])(mx_p) @ dy_dx - mx_w
+    jac_g = ca.Function("footholds_jac_g", [mx_x, mx_p], [g_val - mx_w @ mx_x, jac], ["x", "p"], ["g", "jac_g_x"])
 
     weights = ca.reshape(
         ca.Function("lifted_weights", [p, lam_g], [ca.gradient(constraint_part, y)])(mx_p, mx_lam_g), 6, n

@@ -20,7 +20,7 @@ from ..model.bezier import basis_matrix, boundary_maps
 from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W, wrench_generators
 from ..problem import TransitionProblem
 from . import stored
-from .lifted import nlp_functions, substitute_terms
+from .lifted import nlp_functions, substitute_terms, wrench_matrix
 from .options import NonlinearOptions
 
 
@@ -34,7 +34,7 @@ class Structure:
     lbg: np.ndarray
     ubg: np.ndarray
     solvers: dict = field(default_factory=dict)  # "convex" / "hover" / "warm" -> casadi Function
-    nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f and g in x, p and y; v, y, inertia
+    nlp: dict = field(default_factory=dict)  # the SX expressions: x, p, f and g in x, p and y; v, y, inertia; wrench
     oracle: ca.Function | None = None  # (x, p) -> (f, g), as nlpsol is handed it
     ipopt: dict = field(default_factory=dict)  # options shared by every solver, derivatives included
     build_time_s: float = 0.0  # to build it, or to load it
@@ -68,7 +68,8 @@ class Structure:
             raise ValueError("a structure loaded from a stored NLP has no expressions: build it (build_structure)")
         nlp = self.nlp
         f, g = substitute_terms(nlp["v"], nlp["y"], nlp["inertia"], nlp["f"], nlp["g"])
-        return {"x": nlp["x"], "p": nlp["p"], "f": f, "g": g}
+        wrench = wrench_matrix(nlp["p"], g.shape[0], nlp["x"].shape[0], *nlp["wrench"])  # g's -W(p) x
+        return {"x": nlp["x"], "p": nlp["p"], "f": f, "g": g - wrench @ nlp["x"]}
 
 
 COLD_MU_INIT = {"convex": 1e-4, "hover": 1e-2}
@@ -164,6 +165,10 @@ def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> St
     gravity = ca.DM(GRAVITY_W)
     cost, eqs, ineqs = 0, [], []
     samples, lifted = [], []  # per sample: v = (Theta, Theta_dot, Theta_ddot) and the symbols of its angular terms
+    # The feet's wrench, sum_g lambda_g [v_g; (p - o) x v_g], is W(p) x: each entry a generator
+    # (a parameter) at (a dynamics row, an edge weight). It is kept out of g's expression graph
+    # (half of it) and applied as one sparse product (lifted.py): (rows, columns, parameters).
+    wrench_rows, wrench_cols, wrench_params, eq_rows = [], [], [], 0
     state = _sym(p, ps, "start")  # (k, 3)
     for i, phases in enumerate(problem.subhorizon_phase_ranges()):
         duration = float(sum(problem.phases[j].duration_s for j in phases))
@@ -190,23 +195,28 @@ def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> St
             acc = ca.DM(basis_matrix(degree, local, duration, 2)) @ points
             theta = [ca.DM(basis_matrix(degree_o, local, duration, r)) @ o_points for r in range(3)]
             forces = _sym(x, xs, f"f{j}")
-            generators = _sym(p, ps, f"generators{j}")
             for s in range(n_samples):
                 samples.append(ca.vertcat(theta[0][s, :].T, theta[1][s, :].T, theta[2][s, :].T))
                 y = ca.SX.sym(f"y{len(samples)}", 6)  # lifted: (R^T L_dot, L_dot) of the sample
                 lifted.append(y)
                 l_dot_b, l_dot = y[0:3], y[3:6]
                 acc_g = acc[s, :].T - gravity
-                wrench = generators @ forces[s, :].T  # sum_g lambda_g [v_g; p x v_g]
-                total, moment = wrench[:3], wrench[3:]
                 if problem.max_normal_force_n is not None:  # f.n = sum_g lambda_g
                     f_max = p[ps.slices["f_max"][0]][0]
                     for leg in range(len(phase.legs)):
                         ineqs.append((ca.sum2(forces[s, 4 * leg : 4 * leg + 4]) - f_max / weight, -np.inf, 0.0))
-                eqs.append(acc_g / g_norm - total)
-                eqs.append(ca.cross(com[s, :].T, acc_g) / g_norm + l_dot / weight - moment)
+                edges = 4 * len(
+                    phase.legs
+                )  # the rows' wrench: generators (6, edges) row-major times the sample's weights
+                wrench_rows.append(eq_rows + np.repeat(np.arange(6), edges))
+                wrench_cols.append(np.tile(xs.slices[f"f{j}"][0].start + s * edges + np.arange(edges), 6))
+                wrench_params.append(ps.slices[f"generators{j}"][0].start + np.arange(6 * edges))
+                eqs.append(acc_g / g_norm)  # minus the feet's force
+                eqs.append(ca.cross(com[s, :].T, acc_g) / g_norm + l_dot / weight)  # minus their moment
+                eq_rows += 6
                 if problem.angular == "zero":  # R^T L_dot = 0 <=> L_dot = 0
                     eqs.append(l_dot_b / weight)
+                    eq_rows += 3
                 elif problem.angular == "bounded":
                     bound = p[ps.slices["bound"][0]][0]
                     ineqs.append(((l_dot - bound) / weight, -np.inf, 0.0))
@@ -259,7 +269,8 @@ def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> St
     # way-point offsets only (the edge weights enter linearly, the orientation only through y).
     curved = [int(i) for name in ("rho", "dc", "dacc") for i in np.arange(xs.size)[xs.slices[name][0]]]
     v, y = ca.vertcat(*samples), ca.vertcat(*lifted)
-    functions = nlp_functions(x, p, v, y, inertia, cost, g, curved)
+    wrench = tuple(np.concatenate(a) for a in (wrench_rows, wrench_cols, wrench_params))
+    functions = nlp_functions(x, p, v, y, inertia, cost, g, curved, wrench)
     oracle = functions.pop("oracle")
     ipopt.update(functions)
     structure = Structure(
@@ -268,7 +279,7 @@ def build_structure(problem: TransitionProblem, options: NonlinearOptions) -> St
         ubx,
         lbg,
         ubg,
-        nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia},
+        nlp={"x": x, "p": p, "f": cost, "g": g, "v": v, "y": y, "inertia": inertia, "wrench": wrench},
         oracle=oracle,
         ipopt=ipopt,
     )
