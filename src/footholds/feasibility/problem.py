@@ -356,7 +356,7 @@ class TransitionProblem:
         """A copy with ``leg`` standing on ``candidate_w`` [m] wherever it stood on ``nominal_w``
         (with terrain normal ``normal_w`` and pyramid coefficient ``friction`` there; default:
         the normal and the coefficient it had)."""
-        nominal = np.asarray(nominal_w, float).tolist()
+        nominal = _vector3(nominal_w, "nominal").tolist()
         phases = [
             phase.with_contact(leg, candidate_w, normal_w, friction)
             if leg in phase.contacts and _stands_on(phase.contacts[leg], nominal)

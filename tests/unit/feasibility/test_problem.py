@@ -91,3 +91,10 @@ def test_a_phase_moves_only_a_foot_it_stands_on():
     absent = next(leg for leg in ("LF", "RF", "LH", "RH") if leg not in phase.contacts)
     with pytest.raises(ProblemError, match="no contact"):
         phase.with_contact(absent, [0.0, 0.0, 0.0])
+
+
+def test_a_nominal_foothold_that_is_no_point_is_refused():
+    problem = two_step_horizon()
+    with pytest.raises(ProblemError) as error:
+        problem.with_foothold("RF", [0.1, 0.2], [0.1, 0.2, 0.0])
+    assert error.value.field == "nominal"
