@@ -39,18 +39,16 @@ import numpy as np
 
 from ..errors import ProblemError
 from ..feasibility.convex.build import BuildMethod
-from ..feasibility.convex.options import ConvexOptions
 from ..feasibility.convex.solve import solve_convex
 from ..feasibility.model.dynamics import inscribed_pyramid_friction, rotation_zyx
 from ..feasibility.problem import BoundaryState
-from ..feasibility.qp.backends import PIQP_REGULARIZATION_FLOOR
 from ..gait import Gait
 from ..legs import LEGS
 from ..planning import plan_setup, stance_phase
 from ..planning.path import BasePath, CommandSchedule
 from ..robot import RobotModel, robot_defaults
 from ..robot.defaults import angular_bound_nm, round_to
-from ..selection.dynamic import with_foothold
+from ..selection.dynamic import SELECTION_CONVEX, with_foothold
 from ..selection.geometric import GeometricSettings
 from ..selection.joint import select_jointly
 from ..selection.pipeline import FootholdPatch, evaluate_foothold_patch
@@ -58,7 +56,7 @@ from ..terrain import Terrain
 from ..validation import choice
 from .reference import PlanReference
 
-PLANNER_CONVEX = ConvexOptions(piqp_regularization=PIQP_REGULARIZATION_FLOOR, build=BuildMethod.NUMPY)
+PLANNER_CONVEX = replace(SELECTION_CONVEX, build=BuildMethod.NUMPY)
 """The planner's convex solves: PIQP's regularization floored at 1e-8, which settles a trot's and
 a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.ConvexOptions`;
 the planner needs verdicts and references, not an NLP's starting point), and the QPs built by

@@ -108,6 +108,16 @@ class Phase:
         object.__setattr__(moved, "frictions", frictions)
         return moved
 
+    def stands_on(self, leg: str, point_w) -> bool:
+        """Whether ``leg`` touches the ground at ``point_w`` [m] in this phase: each coordinate
+        within 1e-9 m plus 1e-5 of its value (``np.allclose(contact, point_w, atol=1e-9)``), in
+        Python floats."""
+        point = np.asarray(point_w, dtype=float).tolist()
+        if not isinstance(point, list) or len(point) != 3:
+            raise ProblemError("point_w", f"must be a point (x, y, z) [m], got {point_w!r}")
+        contact = self.contacts.get(leg)
+        return contact is not None and all(abs(c - q) <= 1e-9 + 1e-5 * abs(q) for c, q in zip(contact.tolist(), point))
+
     def friction_of(self, leg: str, default: float) -> float:
         """The pyramid coefficient under ``leg``: its own, else ``default`` (the problem's)."""
         return self.frictions.get(leg, default)
@@ -149,11 +159,6 @@ def _contact_frictions(frictions, contacts) -> dict[str, float]:
             raise ProblemError(f"frictions.{leg}", f"{leg} has no contact in this phase")
         out[leg] = number(frictions[leg], f"frictions.{leg}", low=0.0, low_open=True, high=100.0)
     return out
-
-
-def _stands_on(point_w: np.ndarray, nominal_w: list[float]) -> bool:
-    """``np.allclose(point_w, nominal_w, atol=1e-9)`` (its default rtol 1e-5 too), in floats."""
-    return all(abs(p - q) <= 1e-9 + 1e-5 * abs(q) for p, q in zip(point_w.tolist(), nominal_w))
 
 
 def _leg_order(leg) -> int:
@@ -358,9 +363,7 @@ class TransitionProblem:
         the normal and the coefficient it had)."""
         nominal = _vector3(nominal_w, "nominal").tolist()
         phases = [
-            phase.with_contact(leg, candidate_w, normal_w, friction)
-            if leg in phase.contacts and _stands_on(phase.contacts[leg], nominal)
-            else phase
+            phase.with_contact(leg, candidate_w, normal_w, friction) if phase.stands_on(leg, nominal) else phase
             for phase in self.phases
         ]
         return self._derived(phases=tuple(phases))

@@ -59,10 +59,7 @@ def affected_subhorizons(problem: TransitionProblem, leg: str, nominal_w) -> ran
     hits = [
         i
         for i, phases in enumerate(problem.subhorizon_phase_ranges())
-        if any(
-            leg in problem.phases[j].contacts and np.allclose(problem.phases[j].contacts[leg], nominal, atol=1e-9)
-            for j in phases
-        )
+        if any(problem.phases[j].stands_on(leg, nominal) for j in phases)
     ]
     if not hits:
         raise ProblemError("nominal", f"{leg} never stands on {nominal.round(4).tolist()} in this problem")

@@ -98,3 +98,17 @@ def test_a_nominal_foothold_that_is_no_point_is_refused():
     with pytest.raises(ProblemError) as error:
         problem.with_foothold("RF", [0.1, 0.2], [0.1, 0.2, 0.0])
     assert error.value.field == "nominal"
+
+
+def test_a_phase_stands_a_foot_on_a_point_as_allclose_judges_it():
+    phase = two_step_horizon().phases[0]
+    contact = phase.contacts["RF"]
+    rng = np.random.default_rng(7)
+    for scale in (1e-12, 1e-9, 5e-9, 1e-6, 1e-5, 1e-3):
+        for _ in range(20):
+            point = contact + rng.normal(scale=scale, size=3)
+            assert phase.stands_on("RF", point) == bool(np.allclose(contact, point, atol=1e-9))
+    absent = next(leg for leg in ("LF", "RF", "LH", "RH") if leg not in two_step_horizon().phases[1].contacts)
+    assert not two_step_horizon().phases[1].stands_on(absent, contact)
+    with pytest.raises(ProblemError, match="point"):
+        phase.stands_on("RF", contact[:2])

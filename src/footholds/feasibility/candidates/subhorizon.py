@@ -91,7 +91,7 @@ class SubhorizonQP:
         self._touched_blocks, self._settled = [], {}
         self._screened, self._anchored = None, False  # see screen
         for j, (phase, block) in enumerate(zip(problem.phases, build.blocks)):
-            if leg not in phase.contacts or not np.allclose(phase.contacts[leg], nominal_w, atol=1e-9):
+            if not phase.stands_on(leg, nominal_w):
                 continue
             touched.append(j)
             normals.append(phase.normals[leg])
