@@ -68,3 +68,4 @@ def test_check_on_a_list_is_timed_grouped_met_new_and_made_all_different_on_ever
     assert section["different"]["processes"] == process_count(None, len(problems), MIN_SHARE)
     assert all(section["verdicts"])  # near the nominal landing, every candidate is feasible
     assert section["different"]["check_one_process_ms"] > 0.0 and section["single_ms"] > 0.0
+    assert section["single_solvers"].get("cwc", 0) >= 1  # L_dot = 0, no force bound: the wrench-cone route

@@ -95,6 +95,11 @@ def targets(report: dict) -> list[dict]:
     return rows
 
 
+def _solvers(counts: dict) -> str:
+    """``{"cwc": 20}`` as "cwc 20"."""
+    return ", ".join(f"{name} {count}" for name, count in sorted(counts.items())) or "-"
+
+
 def _runs(values) -> str:
     """Timed runs [ms] as a short list ("?" where the report predates them)."""
     return "/".join(f"{v:.0f}" for v in values) if values else "?"
@@ -156,7 +161,8 @@ def format_report(report: dict) -> str:
             f"check {c['patch_ms'] / listed['check_list_ms']:.2f}x (verdicts agree {c['check_list_verdicts_agree']}; "
             f"medians of {len(listed.get('check_list_runs_ms', [0]))} runs each, in turn: ours "
             f"{_runs(listed.get('check_list_runs_ms'))}, C-CROC {_runs(c.get('patch_runs_ms'))} ms)",
-            f"  one problem per call, met new: check {listed['single_ms']:.2f} ms{single}",
+            f"  one problem per call, met new: check {listed['single_ms']:.2f} ms{single} "
+            f"(answered by {_solvers(listed.get('single_solvers', {}))})",
         ]
         if "different" in listed:
             d = listed["different"]

@@ -166,7 +166,8 @@ def public_check(problems: list, list_runs_s: list[float] | None = None, singles
     results, wall = _timed(lambda: check(problems))
     runs_s = list(list_runs_s) if list_runs_s else [wall]
     new = _final_com_moved(problems[:singles], [1e-4, 0.0, 0.0])
-    ours = [_timed(lambda p=p: check(p))[1] for p in new]
+    singles = [_timed(lambda p=p: check(p)) for p in new]
+    ours = [seconds for _, seconds in singles]
     shared = _final_com_moved(problems, [0.0, 1e-4, 0.0])  # other moves: problems met new again
     alone = _final_com_moved(problems, [0.0, -1e-4, 0.0])
     out = {
@@ -174,6 +175,7 @@ def public_check(problems: list, list_runs_s: list[float] | None = None, singles
         "check_list_ms": _ms(float(np.median(runs_s))),
         "check_list_runs_ms": [_ms(w) for w in runs_s],
         "single_ms": _ms(np.median(ours)),
+        "single_solvers": dict(Counter(result.solver for result, _ in singles)),
         "verdicts": [r.feasible for r in results],
         "different": {
             "problems": len(shared),

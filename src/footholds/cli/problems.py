@@ -51,8 +51,9 @@ def add_check(sub) -> None:
     check.add_argument(
         "--solver",
         default=None,
-        help="QP solver: auto (default: piqp within 60 iterations, clarabel where piqp does not settle), piqp, "
-        "clarabel, or any qpsolvers backend",
+        help="QP solver: auto (default: the contact-wrench-cone route where L_dot = 0 and there is no force "
+        "bound, else piqp within 60 iterations, clarabel where piqp does not settle), piqp, clarabel, or any "
+        "qpsolvers backend",
     )
     check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
     check.add_argument(

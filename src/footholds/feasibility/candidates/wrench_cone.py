@@ -24,15 +24,58 @@ def cone_facets(generators: np.ndarray) -> np.ndarray:
     generators and the origin in d dimensions, which is used where no such a is found. Raises
     ValueError when the cone is not full-dimensional (e.g. feet on one line) or not pointed.
     """
+    rays = _unit_rows(generators)
+    cut = _cut_hull(rays)
+    if cut is None:
+        return cone_facets_through_origin(rays)
+    return _cut_facets(*cut)
+
+
+def cone_triangulation(generators: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(H, simplices): the facets of :func:`cone_facets` and a triangulation of the cone into
+    simplicial cones, each spanned by d of the generators (rows of ``simplices``, (n, d),
+    indices into ``generators``); their union is the cone. None where the cone has no cut
+    hyperplane (the facets are then :func:`cone_facets_through_origin`'s, without simplices).
+
+    The triangulation pulls the cut polytope's vertices to one of them: the cones over that
+    vertex and each facet simplex (Qhull's triangulated facets) whose hyperplane does not hold
+    it, but the flat ones. Raises ValueError as :func:`cone_facets`.
+    """
+    rays = _unit_rows(generators)
+    cut = _cut_hull(rays)
+    if cut is None:
+        return None
+    hull = cut[0]
+    apex = int(hull.vertices[0])
+    # The facets whose hyperplane holds the apex (those with it as a vertex, and the other pieces
+    # of a triangulated facet through it) make no cone with it.
+    distance = hull.equations[:, :-1] @ hull.points[apex] + hull.equations[:, -1]
+    facing = distance < -1e-9
+    simplices = np.column_stack([np.full(int(facing.sum()), apex), hull.simplices[facing]])
+    # Qhull's triangulation of a facet with more vertices than its dimension can hold flat
+    # simplices; they cover nothing the others do not.
+    volumes = np.abs(np.linalg.det(rays[simplices]))
+    return _cut_facets(*cut), simplices[volumes > 1e-9 * volumes.max(initial=0.0)]
+
+
+def _unit_rows(generators: np.ndarray) -> np.ndarray:
     rays = np.asarray(generators, dtype=float)
-    rays = rays / np.linalg.norm(rays, axis=1, keepdims=True)
+    return rays / np.linalg.norm(rays, axis=1, keepdims=True)
+
+
+def _cut_hull(rays: np.ndarray):
+    """Qhull's hull of the unit ``rays`` cut by a.w = 1 (a: their mean direction), with a and the
+    cut's basis; None where some ray is (nearly) orthogonal to a."""
     direction = rays.sum(axis=0)
     direction /= max(np.linalg.norm(direction), 1e-300)
     heights = rays @ direction
     if np.min(heights) <= 1e-6:
-        return cone_facets_through_origin(rays)
+        return None
     basis = np.linalg.svd(np.eye(rays.shape[1]) - np.outer(direction, direction))[0][:, :-1]  # the cut's directions
-    hull = _hull((rays / heights[:, None]) @ basis)
+    return _hull((rays / heights[:, None]) @ basis), direction, basis
+
+
+def _cut_facets(hull, direction: np.ndarray, basis: np.ndarray) -> np.ndarray:
     # A facet n.y + c <= 0 of the cut, y = B' w / (a.w), is (B n + c a).w <= 0 on the cone.
     normals = hull.equations[:, :-1] @ basis.T + np.outer(hull.equations[:, -1], direction)
     return _unique_rows(normals / np.linalg.norm(normals, axis=1, keepdims=True))

@@ -15,9 +15,10 @@ class ConvexOptions:
     """Knobs of the convex formulation.
 
     Attributes:
-        solver: QP backend by name: "auto" (PIQP within 60 iterations, Clarabel for what PIQP
-            does not settle; the default), "piqp", "clarabel", or any qpsolvers backend ("osqp",
-            "daqp", ...).
+        solver: QP backend by name: "auto" (the default: with L_dot = 0 and no force bound the
+            contact-wrench-cone route, :mod:`.cones`, result solver "cwc"; else, and where that
+            route gives up, PIQP within 60 iterations, Clarabel for what PIQP does not settle),
+            "piqp", "clarabel", or any qpsolvers backend ("osqp", "daqp", ...).
         time_limit_s: Wall-clock limit per QP [s]; a later answer is status "time_limit".
             None: no limit.
         build: How the QP's numbers are computed (:class:`BuildMethod`; the same numbers to

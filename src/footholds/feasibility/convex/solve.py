@@ -7,6 +7,7 @@ from ..qp.backends import DEFAULT_SOLVER, solve_qp
 from ..qp.program import QPSolution
 from ..result import TransitionResult, chain_results, subhorizon_offsets
 from .build import ConvexBuild, build_convex
+from .cones import solve_by_cones
 from .options import ConvexOptions
 from .readback import result_from_convex
 
@@ -21,16 +22,21 @@ def solve_subhorizons(
 
     A horizon of several sub-horizons is, with its way-points fixed, a chain of independent
     problems (continuity X0 = Xf holds by construction), so each is solved on its own.
-    ``options`` (when given) replaces ``solver`` and ``time_limit_s``.
+    ``options`` (when given) replaces ``solver`` and ``time_limit_s``. With the "auto" solver a
+    sub-horizon with L_dot = 0 and no force bound is solved by the contact-wrench-cone route
+    (:func:`.cones.solve_by_cones`) where it applies: the same optimum, in a fraction of the time.
     """
     options = options or ConvexOptions(solver, time_limit_s)
     parts = []
     for sub in problem.subproblems():
         build = build_convex(sub, options.build)
-        regularization = (
-            {} if options.piqp_regularization is None else {"piqp_regularization": options.piqp_regularization}
-        )
-        parts.append((build, solve_qp(build.qp, options.solver, options.time_limit_s, **regularization)))
+        solution = solve_by_cones(build, options.time_limit_s) if options.solver == DEFAULT_SOLVER else None
+        if solution is None:
+            regularization = (
+                {} if options.piqp_regularization is None else {"piqp_regularization": options.piqp_regularization}
+            )
+            solution = solve_qp(build.qp, options.solver, options.time_limit_s, **regularization)
+        parts.append((build, solution))
         if not parts[-1][1].found:
             break
     return parts

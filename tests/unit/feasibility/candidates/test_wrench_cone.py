@@ -5,7 +5,12 @@ import pytest
 from scipy.optimize import linprog
 
 from footholds.examples import crawl_transition
-from footholds.feasibility.candidates.wrench_cone import cone_facets, cone_facets_through_origin, wrench_polytope
+from footholds.feasibility.candidates.wrench_cone import (
+    cone_facets,
+    cone_facets_through_origin,
+    cone_triangulation,
+    wrench_polytope,
+)
 from footholds.feasibility.model.dynamics import wrench_generators
 
 
@@ -43,6 +48,21 @@ def test_the_halfspaces_hold_exactly_the_wrenches_the_feet_can_exert(phase):
         inside += by_facets
         outside += not by_facets
     assert inside > 20 and outside > 20  # both sides were tried
+
+
+@pytest.mark.parametrize("phase", [0, 1], ids=["four feet", "three feet"])
+def test_the_triangulation_covers_the_cone_with_simplicial_cones_of_its_edges(phase):
+    generators = _phase_generators(phase)
+    facets, simplices = cone_triangulation(generators)
+    np.testing.assert_array_equal(facets, cone_facets(generators))
+    assert simplices.shape[1] == 6 and len(np.unique(simplices, axis=0)) == len(simplices)
+    matrices = generators[simplices].transpose(0, 2, 1)  # each simplex's edges as columns
+    assert np.all(np.abs(np.linalg.det(matrices)) > 1e-12)
+    rng = np.random.default_rng(20 + phase)
+    for _ in range(100):  # a point of the cone lies in one of them
+        w = rng.exponential(size=len(generators)) @ generators
+        weights = np.linalg.solve(matrices, np.broadcast_to(w, (len(matrices), 6))[..., None])[..., 0]
+        assert np.any(np.all(weights >= -1e-9, axis=1))
 
 
 @pytest.mark.parametrize("phase", [0, 1], ids=["four feet", "three feet"])
