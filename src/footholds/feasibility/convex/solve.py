@@ -24,7 +24,7 @@ def solve_subhorizons(
     problems (continuity X0 = Xf holds by construction), so each is solved on its own.
     ``options`` (when given) replaces ``solver`` and ``time_limit_s``. With the "auto" solver a
     sub-horizon with L_dot = 0 and no force bound is solved by the contact-wrench-cone route
-    (:func:`.cones.solve_by_cones`) where it applies: the same optimum, in a fraction of the time.
+    (:func:`.cones.solve_by_cones`) where it applies: the same optimum, in about half the time.
     """
     options = options or ConvexOptions(solver, time_limit_s)
     parts = []
