@@ -42,6 +42,7 @@ def test_the_advisor_section_advises_rfs_step_onto_the_stairs_as_a_controller_ca
     section = sections.advisor(robot, steps=2)
     assert section["legs"] == ["RF"] and section["verified"] == section["steps"] == 2
     assert 0.0 < section["advise_ms"] <= section["advise_max_ms"]
+    assert section["planning_step_ms"] > 0.0  # the steps it is held to, timed in turn with it
 
 
 def test_the_scaling_section_times_patches_and_horizons_of_every_size(robot):

@@ -72,11 +72,11 @@ def targets(report: dict) -> list[dict]:
         geometric["ms"] if geometric else None,
         TARGETS_MS["geometry_31_ms"],
     )
-    if "advisor" in report:  # at most the planning step's time
+    if "advisor" in report:  # at most the planning step's time, timed in turn with it
         add(
             "FootholdAdvisor.advise on the stairs [ms]",
             report["advisor"]["advise_ms"],
-            report["planning_step"]["total_ms"],
+            report["advisor"].get("planning_step_ms", report["planning_step"]["total_ms"]),
         )
     add("peak memory of a patch sweep [MB]", report["memory"]["patch_peak_rss_mb"], TARGET_MEMORY_MB)
     n = report["nonlinear"]
@@ -218,6 +218,11 @@ def format_report(report: dict) -> str:
         lines.append(
             f"FootholdAdvisor.advise (stairs, {', '.join(ad['legs'])}): median {ad['advise_ms']:.0f} ms (max "
             f"{ad['advise_max_ms']:.0f}) over {ad['steps']} calls, {ad['verified']} verified"
+            + (
+                f"; planning steps in turn with them: {ad['planning_step_ms']:.0f} ms"
+                if "planning_step_ms" in ad
+                else ""
+            )
         )
     sp = report["stairs_patch"]
     nonlinear_patch = (

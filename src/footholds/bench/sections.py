@@ -342,20 +342,11 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     the landing (2: a CSH of four switches). One step before the timed ones builds what a
     planner builds once per gait (solver patterns, the NLP). The full-map patch of the first
     step (``workers`` processes) is timed for comparison."""
-    from ..feasibility.nonlinear.solve import (
-        solve_nonlinear,
-    )  # CasADi, a heavy import: loaded at the first nonlinear solve
-
     defaults = robot_defaults(robot)
     stairs, gait = defaults.stairs(), defaults.gait("crawl")
 
     def step(i: int):
-        start = (0.01 * i, 0.0)
-        patch = evaluate_foothold_patch(robot, gait, stairs, "RF", search="nearest_first", start_base_xy=start)
-        span = patch.dynamics.subhorizons
-        local = patch.setup.problem.subhorizon_slice(span.start, min(span.start + refine_subhorizons, span.stop))
-        chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
-        return patch, solve_nonlinear(chosen), local.n_subhorizons
+        return _planning_step(robot, i, refine_subhorizons)
 
     step(steps)  # not timed: builds the solver patterns and the NLP of this structure
     full = evaluate_foothold_patch(robot, gait, stairs, "RF", workers=workers)
@@ -382,12 +373,31 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     }
 
 
+def _planning_step(robot, i: int, refine_subhorizons: int = 2):
+    """One of :func:`planning_step`'s steps (the start ``i`` cm along x): (the patch, the refined
+    result, the refined sub-horizons)."""
+    from ..feasibility.nonlinear.solve import (
+        solve_nonlinear,
+    )  # CasADi, a heavy import: loaded at the first nonlinear solve
+
+    defaults = robot_defaults(robot)
+    stairs, gait = defaults.stairs(), defaults.gait("crawl")
+    start = (0.01 * i, 0.0)
+    patch = evaluate_foothold_patch(robot, gait, stairs, "RF", search="nearest_first", start_base_xy=start)
+    span = patch.dynamics.subhorizons
+    local = patch.setup.problem.subhorizon_slice(span.start, min(span.start + refine_subhorizons, span.stop))
+    chosen = local if patch.selected_w is None else with_foothold(local, "RF", patch.nominal_w, patch.selected_w)
+    return patch, solve_nonlinear(chosen), local.n_subhorizons
+
+
 def advisor(robot, steps: int = 5) -> dict:
     """:meth:`~footholds.closed_loop.advisor.FootholdAdvisor.advise` on the stairs, as a
     controller calls it: the robot standing at the stairs' start (the base 1 cm further at each
     call, a new problem), at the gait time before RF lifts off (three quarters of the crawl's
     period: RF's patch on the first step, as :func:`planning_step`), the robot's crawl speed. One
-    call before the timed ones builds what an advisor builds once (the solvers' structures)."""
+    call before the timed ones builds what an advisor builds once (the solvers' structures). Each
+    call is followed by one of :func:`planning_step`'s steps, timed too: the two are compared in
+    the same minutes (the host's speed can change between sections)."""
     defaults = robot_defaults(robot)
     stairs, gait = defaults.stairs(), defaults.gait("crawl")
     advisor = FootholdAdvisor(robot, gait)
@@ -401,9 +411,14 @@ def advisor(robot, steps: int = 5) -> dict:
         return RobotState(base, (1.0, 0.0, 0.0, 0.0), feet_w=feet)
 
     advisor.advise(stairs, state(steps), t0, command)  # not timed: builds the solvers' structures
-    calls = [advisor.advise(stairs, state(i), t0, command) for i in range(steps)]
+    _planning_step(robot, steps)
+    calls, planned = [], []
+    for i in range(steps):
+        calls.append(advisor.advise(stairs, state(i), t0, command))
+        planned.append(_timed(lambda i=i: _planning_step(robot, i))[1])
     return {
         "advise_ms": float(np.median([_ms(a.time_s) for a in calls])),
+        "planning_step_ms": float(np.median([_ms(s) for s in planned])),
         "advise_max_ms": float(max(_ms(a.time_s) for a in calls)),
         "legs": sorted(calls[0].legs),
         "verified": int(sum(all(leg.verified for leg in a.legs.values()) for a in calls)),
