@@ -92,11 +92,10 @@ class PhaseCone:
         lambdas = (wrenches @ self.inverses.reshape(-1, 6).T).reshape(len(wrenches), -1, 6)  # (K, S, 6)
         scale = np.maximum(1.0, np.abs(wrenches).max(axis=1, initial=0.0))
         inside = lambdas.min(axis=2) >= -RESIDUAL_TOLERANCE * scale[:, None]
-        rows = np.flatnonzero(inside.any(axis=1))
-        out = np.full((len(wrenches), self.generators.shape[1]), np.nan)
-        chosen = inside[rows].argmax(axis=1)
-        out[rows] = 0.0
+        rows, chosen = np.arange(len(wrenches)), inside.argmax(axis=1)
+        out = np.zeros((len(wrenches), self.generators.shape[1]))
         out[rows[:, None], self.simplices[chosen]] = np.maximum(lambdas[rows, chosen], 0.0)
+        out[~inside[rows, chosen]] = np.nan
         return out
 
 
@@ -208,6 +207,8 @@ class _Layout:
         core_z: (K, n_core, 3) the core feet's force entries of z, node by node.
         slots: (phase, leg, first node, last node + 1) of each extra foot's forces, in order.
         extra_z: (V, 3) their entries of z, in that order.
+        extra_node, extra_slot: (V,) the node and the slot of each of those forces.
+        alone: (V,) whether it is the only extra foot at its node.
     """
 
     dynamics_rows: np.ndarray
@@ -215,6 +216,9 @@ class _Layout:
     core_z: np.ndarray
     slots: tuple[tuple[int, str, int, int], ...]
     extra_z: np.ndarray
+    extra_node: np.ndarray
+    extra_slot: np.ndarray
+    alone: np.ndarray
 
 
 _LAYOUTS: BoundedCache = BoundedCache(64, "convex.wrench_cone_layouts")
@@ -235,21 +239,41 @@ def _layout(blocks, core_legs: tuple[str, ...]) -> _Layout:
             slots.append((j, block.legs[i], first, first + block.n_nodes))
             extra_z.append(entries[:, i])
         first += block.n_nodes
+    node = np.array([k for _, _, first, stop in slots for k in range(first, stop)], dtype=int)
     layout = _Layout(
         np.concatenate(rows),
         np.concatenate(plain),
         np.concatenate(core_z),
         tuple(slots),
         np.concatenate(extra_z) if extra_z else np.zeros((0, 3), dtype=int),
+        node,
+        np.repeat(np.arange(len(slots)), [stop - first for _, _, first, stop in slots]).astype(int),
+        np.bincount(node)[node] == 1 if len(node) else np.zeros(0, dtype=bool),
     )
     return _LAYOUTS.put(key, layout)
 
 
 def _applies(problem, qp, blocks) -> bool:
     """L_dot = 0, no force bound, and a QP in x (z[:3], the only variables in the cost and the
-    bounds) and the blocks' forces, whose rows are their dynamics (every equality) and pyramids."""
+    bounds) and the blocks' forces, whose rows are their dynamics (every equality) and pyramids
+    (what the QP's structure decides, kept per structure)."""
     if problem.angular != "zero" or problem.max_normal_force_n is not None or len(qp.q) < 3:
         return False
+    key = (
+        qp.A_eq.shape,
+        qp.G.shape,
+        qp.P.nnz,
+        tuple((b.legs, b.n_nodes, b.forces.start, b.l_dot is None) for b in blocks),
+    )
+    if key not in _APPLIES:
+        _APPLIES.put(key, _structure_applies(problem, qp, blocks))
+    return _APPLIES[key]
+
+
+_APPLIES: BoundedCache = BoundedCache(64, "convex.wrench_cone_structures")
+
+
+def _structure_applies(problem, qp, blocks) -> bool:
     g, cost = qp.G.tocsc(copy=False), qp.P.tocsc(copy=False)
     if g.indptr[3] != g.indptr[0] or cost.indptr[3] != cost.nnz or np.any(cost.indices[: cost.nnz] >= 3):
         return False
@@ -313,23 +337,23 @@ class _ExtraFeet:
     remains of each node's wrench.
 
     Attributes:
-        legs: Each extra force's foot, in the order of ``node``.
-        node: (V,) each one's node (in block order), foot by foot and phase by phase.
+        node: (V,) each extra force's node (in block order), slot by slot (:class:`_Layout`).
+        alone: (V,) whether it is the only extra foot at its node.
         arms: (V, 6, 3) its wrench map [I; [p - o]x], moments about the build's origin o.
         pyramids: (V, 4, 3) its pyramid rows (G f <= 0).
         pushes: (V, 5, 3) directions inside its pyramid: the normal and the four edges.
+        push_wrenches: (V, 6, 5) the wrench of a unit push along each.
     """
 
-    legs: tuple[str, ...]
     node: np.ndarray
+    alone: np.ndarray
     arms: np.ndarray
     pyramids: np.ndarray
     pushes: np.ndarray
+    push_wrenches: np.ndarray
 
     @classmethod
     def of(cls, problem, layout: _Layout, origin_w: np.ndarray) -> _ExtraFeet:
-        if not layout.slots:
-            return cls((), np.zeros(0, dtype=int), np.zeros((0, 6, 3)), np.zeros((0, 4, 3)), np.zeros((0, 5, 3)))
         points, pyramids, pushes = [], [], []
         for j, leg, _, _ in layout.slots:
             phase = problem.phases[j]
@@ -337,14 +361,15 @@ class _ExtraFeet:
             points.append(phase.contacts[leg])
             pyramids.append(pyramid)
             pushes.append(push)
-        counts = [stop - first for _, _, first, stop in layout.slots]
-        slot = np.repeat(np.arange(len(counts)), counts)
-        arm = np.zeros((len(counts), 6, 3))
-        arm[:, :3] = np.eye(3)
-        arm[:, 3:] = skew(np.array(points) - origin_w)
-        legs = tuple(leg for (_, leg, _, _), count in zip(layout.slots, counts) for _ in range(count))
-        node = np.concatenate([np.arange(first, stop) for _, _, first, stop in layout.slots])
-        return cls(legs, node, arm[slot], np.array(pyramids)[slot], np.array(pushes)[slot])
+        arms = np.zeros((len(points), 6, 3))
+        arms[:, :3] = np.eye(3)
+        if points:
+            arms[:, 3:] = skew(np.array(points) - origin_w)
+        pyramids = np.array(pyramids).reshape(-1, 4, 3)
+        pushes = np.array(pushes).reshape(-1, 5, 3)
+        slot = layout.extra_slot
+        push_wrenches = arms @ pushes.transpose(0, 2, 1)
+        return cls(layout.extra_node, layout.alone, arms[slot], pyramids[slot], pushes[slot], push_wrenches[slot])
 
     def rows(self, facets: np.ndarray, e: np.ndarray, b: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows on (x, the forces at the nodes ``at``) of ``facets @ (e_k x - b_k - sum A f) <= 0``
@@ -379,22 +404,18 @@ class _ExtraFeet:
         tolerance = RESIDUAL_TOLERANCE * scale
         residual = node_wrenches @ facets.T  # (V, F): > 0 where the core cone is left
         open_ = residual.max(axis=1) > tolerance
-        alone = np.bincount(self.node)[self.node] == 1
-        tried = np.flatnonzero(open_ & alone)
+        tried = np.flatnonzero(open_ & self.alone)
         if len(tried):
-            slopes = (facets @ (self.arms[tried] @ self.pushes[tried].transpose(0, 2, 1))).transpose(
-                0, 2, 1
-            )  # (T, 5, F)
-            need = residual[tried][:, None, :]  # the push a must make need - a slope <= 0
+            slopes = facets @ self.push_wrenches[tried]  # (T, F, 5): a push a along p leaves need - a slope
+            need = residual[tried][:, :, None]
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = need / slopes
-            low = np.where(slopes > 0.0, ratio, -np.inf).max(axis=2, initial=0.0)
-            high = np.where(slopes < 0.0, ratio, np.inf).min(axis=2, initial=np.inf)
-            push = np.maximum(low, 0.0)[:, :, None] * self.pushes[tried]  # (T, 5, 3)
-            left = need - slopes * np.maximum(low, 0.0)[:, :, None]
-            fits = (low <= high) & (left.max(axis=2) <= tolerance[tried][:, None])
+            low = np.maximum(np.where(slopes > 0.0, ratio, -np.inf).max(axis=1), 0.0)  # (T, 5)
+            high = np.where(slopes < 0.0, ratio, np.inf).min(axis=1)
+            fits = (low <= high) & ((need - slopes * low[:, None, :]).max(axis=1) <= tolerance[tried][:, None])
             found = fits.any(axis=1)
-            forces[tried[found]] = push[found, fits[found].argmax(axis=1)]
+            best = fits[found].argmax(axis=1)
+            forces[tried[found]] = low[found, best][:, None] * self.pushes[tried[found], best]
             open_[tried[found]] = False
         if not open_.any():
             return forces, 0
