@@ -345,14 +345,13 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     defaults = robot_defaults(robot)
     stairs, gait = defaults.stairs(), defaults.gait("crawl")
 
-    def step(i: int):
-        return _planning_step(robot, i, refine_subhorizons)
-
-    step(steps)  # not timed: builds the solver patterns and the NLP of this structure
+    _planning_step(
+        robot, steps, refine_subhorizons
+    )  # not timed: builds the solver patterns and the NLP of this structure
     full = evaluate_foothold_patch(robot, gait, stairs, "RF", workers=workers)
     runs = []
     for i in range(steps):
-        (patch, refined, refined_n), seconds = _timed(lambda i=i: step(i))
+        (patch, refined, refined_n), seconds = _timed(lambda i=i: _planning_step(robot, i, refine_subhorizons))
         runs.append((patch, refined, seconds))
     first = runs[0][0]
     return {

@@ -38,7 +38,13 @@ import numpy as np
 
 from ...caches import BoundedCache
 from ..candidates.wrench_cone import cone_triangulation
-from ..model.dynamics import friction_pyramid_generators, friction_pyramid_rows, phase_edges, skew
+from ..model.dynamics import (
+    friction_pyramid_generators,
+    friction_pyramid_rows,
+    phase_edges,
+    skew,
+    wrench_generators,
+)
 from ..qp.program import QPSolution
 from ..status import Status
 
@@ -123,10 +129,8 @@ def phase_cone(phase, friction: float) -> PhaseCone | None:
 
 
 def _made_cone(phase, friction: float, feet: tuple) -> PhaseCone | None:
-    points, edges = np.asarray(phase.contact_points_w, dtype=float), phase_edges(phase, friction)
-    reference = points[0].copy()
-    moments = np.cross((points - reference)[:, None, :], edges)
-    generators = np.concatenate([edges, moments], axis=2).reshape(-1, 6).T
+    reference = np.array(phase.contact_points_w[0], dtype=float)
+    edges, generators = phase_edges(phase, friction), wrench_generators(phase, friction, reference)
     try:
         made = cone_triangulation(generators.T)
     except ValueError:
