@@ -226,6 +226,13 @@ def assert_same_build(numpy_build, assembled):
     assert assembled.blocks == numpy_build.blocks
     np.testing.assert_array_equal(assembled.origin_w, numpy_build.origin_w)
     assert assembled.scale_n == numpy_build.scale_n
+    for build in (numpy_build, assembled):  # the terms in x, read without the matrices, are the QP's
+        terms, qp = build.x_terms, build.qp
+        np.testing.assert_array_equal(terms.a_eq_x, qp.A_eq[:, :3].toarray())
+        np.testing.assert_array_equal(terms.p_x, qp.P[:3, :3].toarray())
+        assert terms.shapes == (qp.A_eq.shape, qp.G.shape, qp.P.nnz)
+        for name in ("q", "b_eq", "lb", "ub"):
+            np.testing.assert_array_equal(getattr(terms, name), getattr(qp, name))
 
 
 def largest_normal_force(result) -> float:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..processes import map_in_processes
 from .candidates.evaluator import CandidateEvaluator
-from .convex.options import ConvexOptions
+from .convex.options import DEFAULTS, ConvexOptions
 from .convex.readback import result_from_convex
 from .convex.solve import solve_convex
 from .convex.terms import trajectory_key
@@ -75,9 +75,9 @@ def solve_many(
     The problems solved on their own are shared among ``workers`` processes (None: every
     available core) when there are at least :data:`MIN_SHARE` for each
     (:func:`footholds.processes.map_in_processes`): the same results."""
-    options = options or ConvexOptions()
+    options = options or DEFAULTS
     results: list[TransitionResult | None] = [None] * len(problems)
-    if options == ConvexOptions():
+    if options == DEFAULTS:
         for group in one_foothold_groups(problems):
             for index, result in zip(group.members, _solve_group(group, [problems[i] for i in group.members])):
                 results[index] = result
@@ -114,6 +114,8 @@ def one_foothold_groups(problems: Sequence[TransitionProblem], min_size: int = M
     """The groups of at least ``min_size`` problems that equal their first but for one leg's
     foothold: wherever that leg stands on one foothold of the first (in every sub-horizon), it
     stands on another of its own, with its terrain normal. In the order of their first members."""
+    if len(problems) < min_size:
+        return []
     by_shape: dict[tuple, list[int]] = {}
     for index, problem in enumerate(problems):
         by_shape.setdefault(_shape_key(problem), []).append(index)

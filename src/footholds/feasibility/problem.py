@@ -12,6 +12,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
+from itertools import accumulate
 from types import MappingProxyType
 
 import numpy as np
@@ -319,8 +320,7 @@ class TransitionProblem:
 
     def subhorizon_phase_ranges(self) -> list[range]:
         """The phase indices of each sub-horizon."""
-        ends = np.cumsum(self.subhorizon_phases)
-        return [range(int(e - n), int(e)) for n, e in zip(self.subhorizon_phases, ends)]
+        return [range(e - n, e) for n, e in zip(self.subhorizon_phases, accumulate(self.subhorizon_phases))]
 
     def subhorizon_slice(self, first: int, stop: int) -> TransitionProblem:
         """The horizon made of sub-horizons ``first`` .. ``stop - 1``, from state ``first``."""
@@ -403,7 +403,7 @@ class TransitionProblem:
     def phase_start_times_s(self) -> np.ndarray:
         """Start time of each phase, and the end of the horizon last: (n_phases + 1,), read-only
         (computed once: the solvers read it many times)."""
-        starts = np.concatenate([[0.0], np.cumsum([p.duration_s for p in self.phases])])
+        starts = np.array([0.0, *accumulate(p.duration_s for p in self.phases)])  # np.cumsum's sums
         starts.setflags(write=False)
         return starts
 

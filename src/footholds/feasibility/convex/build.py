@@ -22,8 +22,10 @@ solver's path, do not depend on where the problem sits in the world.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
+from functools import cached_property
 
 import numpy as np
 
@@ -56,15 +58,38 @@ class BuildMethod(StrEnum):
 
 
 @dataclass(frozen=True)
+class XTerms:
+    """A QP's vectors and its terms in the CoM's free point x (its first three variables),
+    dense, read without its sparse matrices.
+
+    Attributes:
+        a_eq_x: (equality rows, 3) A_eq's x columns.
+        p_x: (3, 3) P's x block.
+        q, b_eq, lb, ub: The QP's vectors (:class:`~..qp.program.QuadraticProgram`).
+        shapes: A_eq's shape, G's shape and P's number of entries.
+    """
+
+    a_eq_x: np.ndarray
+    p_x: np.ndarray
+    q: np.ndarray
+    b_eq: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    shapes: tuple
+
+
+@dataclass(frozen=True)
 class ConvexBuild:
     """The QP of a problem and everything needed to read its solution back.
 
     ``method`` says which path computed the numbers: :attr:`BuildMethod.NUMPY` or
-    :attr:`BuildMethod.ASSEMBLED`.
+    :attr:`BuildMethod.ASSEMBLED`. An assembled build makes its QP's sparse matrices at the
+    first read of :attr:`qp` (a solver that needs only the vectors and the terms in x, as the
+    contact-wrench-cone route, never pays for them: :attr:`x_terms`).
     """
 
     problem: TransitionProblem
-    qp: QuadraticProgram
+    made_qp: Callable[[], QuadraticProgram] = field(repr=False, compare=False)
     curve: BoundaryCurve
     orientation: Bezier
     blocks: tuple[PhaseBlock, ...]
@@ -75,6 +100,32 @@ class ConvexBuild:
     acceleration: tuple[tuple[np.ndarray, np.ndarray], ...]
     build_time_s: float
     method: BuildMethod = BuildMethod.NUMPY
+    made_x_terms: Callable[[], XTerms] | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def qp(self) -> QuadraticProgram:
+        """The QP (:mod:`..qp.program`'s form), made at its first read."""
+        return self.made_qp()
+
+    @cached_property
+    def x_terms(self) -> XTerms:
+        """The QP's vectors and terms in x (:class:`XTerms`), without its sparse matrices
+        where the build can give them so."""
+        if self.made_x_terms is not None:
+            return self.made_x_terms()
+        qp = self.qp
+        shapes = (qp.A_eq.shape, qp.G.shape, qp.P.nnz)
+        return XTerms(dense_columns(qp.A_eq, 3), dense_columns(qp.P, 3)[:3], qp.q, qp.b_eq, qp.lb, qp.ub, shapes)
+
+
+def dense_columns(matrix, count: int) -> np.ndarray:
+    """The first ``count`` columns of a sparse matrix, dense: (rows, count)."""
+    matrix = matrix.tocsc(copy=False)
+    out = np.zeros((matrix.shape[0], count))
+    for column in range(count):
+        span = slice(matrix.indptr[column], matrix.indptr[column + 1])
+        out[matrix.indices[span], column] = matrix.data[span]
+    return out
 
 
 def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMethod.AUTO) -> ConvexBuild:
@@ -183,7 +234,7 @@ def _numpy_build(problem: TransitionProblem, terms: TrajectoryTerms, start: floa
     qp = QuadraticProgram(p, q, a_eq, eq.right_hand_side(), g, ineq.right_hand_side(), lb, ub, cost.constant)
     return ConvexBuild(
         problem,
-        qp,
+        lambda: qp,
         terms.curve,
         terms.orientation,
         tuple(blocks),
@@ -227,10 +278,13 @@ def clear_assemblers() -> None:
 def _assembled_build(problem: TransitionProblem, assembler, start: float) -> ConvexBuild:
     """:func:`build_convex` by the structure's assembler."""
     values = assembler(problem)
-    a_eq, g, p = assembler.matrices(values)
-    qp = QuadraticProgram(
-        p, values["q"], a_eq, values["b_eq"], g, values["h"], values["lb"], values["ub"], float(values["r"][0])
-    )
+
+    def made_qp() -> QuadraticProgram:
+        a_eq, g, p = assembler.matrices(values)
+        return QuadraticProgram(
+            p, values["q"], a_eq, values["b_eq"], g, values["h"], values["lb"], values["ub"], float(values["r"][0])
+        )
+
     k, duration = len(problem.boundary), problem.duration_s
     curve = BoundaryCurve(_frozen_rows(values["curve"]), k, duration)
     orientation = Bezier(_frozen_rows(values["orientation"]), duration)
@@ -243,7 +297,7 @@ def _assembled_build(problem: TransitionProblem, assembler, start: float) -> Con
     )
     return ConvexBuild(
         problem,
-        qp,
+        made_qp,
         curve,
         orientation,
         blocks,
@@ -254,6 +308,9 @@ def _assembled_build(problem: TransitionProblem, assembler, start: float) -> Con
         tuple((acc_a[i:j], acc_b[i:j]) for i, j in phases),
         time.perf_counter() - start,
         BuildMethod.ASSEMBLED,
+        lambda: XTerms(
+            *assembler.x_columns(values), values["q"], values["b_eq"], values["lb"], values["ub"], assembler.shapes
+        ),
     )
 
 

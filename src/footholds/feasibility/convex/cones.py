@@ -88,21 +88,40 @@ class PhaseCone:
 
     def turned(self, origin_w: np.ndarray) -> np.ndarray:
         """T with w_ref = T w_o: a wrench's moment about ``origin_w`` taken about the reference."""
-        turn = np.eye(6)
-        turn[3:, :3] = skew(np.asarray(origin_w, dtype=float) - self.reference_w)
-        return turn
+        x, y, z = (np.asarray(origin_w, dtype=float) - self.reference_w).tolist()
+        return np.array(
+            [
+                [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+                [0.0, -z, y, 1.0, 0.0, 0.0],  # the moment about the reference: [r]x f + m, r = o - ref
+                [z, 0.0, -x, 0.0, 1.0, 0.0],
+                [-y, x, 0.0, 0.0, 0.0, 1.0],
+            ]
+        )
 
-    def weights(self, wrenches: np.ndarray) -> np.ndarray:
+    def weights(self, wrenches: np.ndarray, tolerance: np.ndarray | None = None) -> np.ndarray:
         """(K, 4 n_legs) edge weights >= 0 exerting each of ``wrenches`` (K, 6, moments about the
-        reference) from a simplex holding it; NaN rows where none does."""
+        reference) from a simplex holding it; NaN rows where none does. ``tolerance`` (K,): how
+        far below zero a weight may be (default :func:`residual_tolerance` of the wrenches)."""
+        if tolerance is None:
+            tolerance = residual_tolerance(wrenches)
         lambdas = (wrenches @ self.inverses.reshape(-1, 6).T).reshape(len(wrenches), -1, 6)  # (K, S, 6)
-        scale = np.maximum(1.0, np.abs(wrenches).max(axis=1, initial=0.0))
-        inside = lambdas.min(axis=2) >= -RESIDUAL_TOLERANCE * scale[:, None]
+        inside = _MIN(lambdas, axis=2) >= -tolerance[:, None]
         rows, chosen = np.arange(len(wrenches)), inside.argmax(axis=1)
         out = np.zeros((len(wrenches), self.generators.shape[1]))
         out[rows[:, None], self.simplices[chosen]] = np.maximum(lambdas[rows, chosen], 0.0)
         out[~inside[rows, chosen]] = np.nan
         return out
+
+
+_DIAGONAL = np.arange(3)
+_MAX, _MIN = np.maximum.reduce, np.minimum.reduce  # NumPy's max and min without their Python wrappers
+
+
+def residual_tolerance(wrenches: np.ndarray) -> np.ndarray:
+    """(K,) :data:`RESIDUAL_TOLERANCE` scaled by each wrench's largest entry (at least 1)."""
+    return RESIDUAL_TOLERANCE * np.maximum(1.0, _MAX(np.abs(wrenches), axis=1, initial=0.0))
 
 
 def _feet(phase, legs, friction: float) -> tuple:
@@ -150,19 +169,20 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
     apply (L_dot not zero, a force bound, a QP with other variables or rows, a phase that does
     not stand on the fewest-feet phase's feet, a cone that is not full-dimensional) or gives up."""
     start = time.perf_counter()
-    problem, qp, blocks = build.problem, build.qp, build.blocks
-    if not _applies(problem, qp, blocks):
+    problem, terms, blocks = build.problem, build.x_terms, build.blocks
+    if not _applies(build):
         return None
     core = min(range(len(blocks)), key=lambda j: len(blocks[j].legs))
     cone = phase_cone(problem.phases[core], problem.friction)
-    if cone is None or any(not _stands_on(phase, cone, problem.friction) for phase in problem.phases):
+    others = (phase for j, phase in enumerate(problem.phases) if j != core)
+    if cone is None or any(not _stands_on(phase, cone, problem.friction) for phase in others):
         return None
     layout = _layout(blocks, cone.legs)
     turn = cone.turned(build.origin_w)
     facets = cone.facets @ turn  # moments about the build's origin
-    e, b = _node_wrenches(qp, layout.dynamics_rows)  # W_k = e_k x - b_k at every node
-    p, q = _x_columns(qp.P)[:3], qp.q[:3]  # the cost is in x alone (_applies)
-    x_lower, x_upper = np.maximum(qp.lb[:3], -INFINITY), np.minimum(qp.ub[:3], INFINITY)
+    e, b = terms.a_eq_x.reshape(-1, 6, 3), terms.b_eq.reshape(-1, 6)  # W_k = e_k x - b_k at every node
+    p, q = terms.p_x, terms.q[:3]  # the cost is in x alone (_applies)
+    x_lower, x_upper = np.maximum(terms.lb[:3], -INFINITY), np.minimum(terms.ub[:3], INFINITY)
     rows, bounds = _facet_rows(facets, e[layout.plain]), _facet_bounds(facets, b[layout.plain])
     relaxed = _daqp(p, q, rows, bounds, x_lower, x_upper)  # the nodes with extra feet left out
     if relaxed is None:
@@ -189,10 +209,11 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
         x, carried = solved[0][:3], (solved[0][3:].reshape(-1, 3), solved[1])
     forces, more = carried
     wrenches = (e @ x - b - extra.wrenches(forces, len(b))) @ turn.T  # what the core feet exert, about the reference
-    weights = _checked(cone.weights(wrenches), cone.generators, wrenches)
+    tolerance = residual_tolerance(wrenches)
+    weights = _checked(cone.weights(wrenches, tolerance), cone.generators, wrenches, tolerance)
     if weights is None:
         return None
-    z = np.zeros(len(qp.q))
+    z = np.zeros(len(terms.q))
     z[:3] = x
     z[layout.core_z] = (weights.reshape(len(b), len(cone.legs), 1, 4) @ cone.edges)[:, :, 0]
     z[layout.extra_z] = forces
@@ -206,7 +227,6 @@ class _Layout:
     """Where a structure's nodes and forces live, for core feet ``legs`` (cached per structure).
 
     Attributes:
-        dynamics_rows: (6 K,) the dynamics rows of the K nodes, in block order.
         plain: (K,) the nodes where only the core feet stand.
         core_z: (K, n_core, 3) the core feet's force entries of z, node by node.
         slots: (phase, leg, first node, last node + 1) of each extra foot's forces, in order.
@@ -215,7 +235,6 @@ class _Layout:
         alone: (V,) whether it is the only extra foot at its node.
     """
 
-    dynamics_rows: np.ndarray
     plain: np.ndarray
     core_z: np.ndarray
     slots: tuple[tuple[int, str, int, int], ...]
@@ -229,12 +248,11 @@ _LAYOUTS: BoundedCache = BoundedCache(64, "convex.wrench_cone_layouts")
 
 
 def _layout(blocks, core_legs: tuple[str, ...]) -> _Layout:
-    key = (core_legs, tuple((b.legs, b.n_nodes, b.forces.start, b.dynamics_rows.start) for b in blocks))
+    key = (core_legs, tuple((b.legs, b.n_nodes, b.forces.start) for b in blocks))
     if key in _LAYOUTS:
         return _LAYOUTS[key]
-    rows, plain, core_z, slots, extra_z, first = [], [], [], [], [], 0
+    plain, core_z, slots, extra_z, first = [], [], [], [], 0
     for j, block in enumerate(blocks):
-        rows.append(np.arange(block.dynamics_rows.start, block.dynamics_rows.stop))
         entries = block.forces.start + np.arange(block.n_nodes * len(block.legs) * 3).reshape(block.n_nodes, -1, 3)
         core_z.append(entries[:, [block.legs.index(leg) for leg in core_legs]])
         others = [i for i, leg in enumerate(block.legs) if leg not in core_legs]
@@ -245,7 +263,6 @@ def _layout(blocks, core_legs: tuple[str, ...]) -> _Layout:
         first += block.n_nodes
     node = np.array([k for _, _, first, stop in slots for k in range(first, stop)], dtype=int)
     layout = _Layout(
-        np.concatenate(rows),
         np.concatenate(plain),
         np.concatenate(core_z),
         tuple(slots),
@@ -257,20 +274,16 @@ def _layout(blocks, core_legs: tuple[str, ...]) -> _Layout:
     return _LAYOUTS.put(key, layout)
 
 
-def _applies(problem, qp, blocks) -> bool:
+def _applies(build) -> bool:
     """L_dot = 0, no force bound, and a QP in x (z[:3], the only variables in the cost and the
     bounds) and the blocks' forces, whose rows are their dynamics (every equality) and pyramids
     (what the QP's structure decides, kept per structure)."""
-    if problem.angular != "zero" or problem.max_normal_force_n is not None or len(qp.q) < 3:
+    problem, blocks = build.problem, build.blocks
+    if problem.angular != "zero" or problem.max_normal_force_n is not None or len(build.x_terms.q) < 3:
         return False
-    key = (
-        qp.A_eq.shape,
-        qp.G.shape,
-        qp.P.nnz,
-        tuple((b.legs, b.n_nodes, b.forces.start, b.l_dot is None) for b in blocks),
-    )
+    key = (build.x_terms.shapes, tuple((b.legs, b.n_nodes, b.forces.start, b.l_dot is None) for b in blocks))
     if key not in _APPLIES:
-        _APPLIES.put(key, _structure_applies(problem, qp, blocks))
+        _APPLIES.put(key, _structure_applies(problem, build.qp, blocks))
     return _APPLIES[key]
 
 
@@ -283,25 +296,13 @@ def _structure_applies(problem, qp, blocks) -> bool:
         return False
     if np.any(qp.q[3:]) or qp.lb[3:].max(initial=-np.inf) > -np.inf or qp.ub[3:].min(initial=np.inf) < np.inf:
         return False
-    if sum(6 * block.n_nodes for block in blocks) != qp.A_eq.shape[0]:
+    stops = np.cumsum([6 * block.n_nodes for block in blocks]).tolist()
+    if stops[-1] != qp.A_eq.shape[0] or any(
+        (block.dynamics_rows.start, block.dynamics_rows.stop) != (stop - 6 * block.n_nodes, stop)
+        for block, stop in zip(blocks, stops)
+    ):  # every equality is a node's dynamics, in block order (the route reads A_eq's rows so)
         return False
     return all(block.legs == phase.legs and block.l_dot is None for block, phase in zip(blocks, problem.phases))
-
-
-def _node_wrenches(qp, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(e (K, 6, 3), b (K, 6)) with each node's wrench W_k = e_k x - b_k: the x columns and
-    right-hand sides of its dynamics ``rows`` (moments about the build's origin)."""
-    return _x_columns(qp.A_eq)[rows].reshape(-1, 6, 3), qp.b_eq[rows].reshape(-1, 6)
-
-
-def _x_columns(matrix) -> np.ndarray:
-    """The first three columns (x's) of a sparse matrix, dense: (rows, 3)."""
-    matrix = matrix.tocsc(copy=False)
-    out = np.zeros((matrix.shape[0], 3))
-    for column in range(3):
-        span = slice(matrix.indptr[column], matrix.indptr[column + 1])
-        out[matrix.indices[span], column] = matrix.data[span]
-    return out
 
 
 def _facet_rows(facets: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -321,7 +322,8 @@ INFINITY = 1e30
 def _daqp(p, q, a, upper, lower_z, upper_z) -> tuple[np.ndarray, int] | None:
     """DAQP's minimizer of 1/2 z'Pz + q'z s.t. a z <= upper and lower_z <= z <= upper_z, with its
     iterations; None unless it reports an optimum."""
-    bounds_up, bounds_low = np.r_[upper_z, upper], np.r_[lower_z, np.full(len(upper), -INFINITY)]
+    bounds_up = np.concatenate([upper_z, upper])
+    bounds_low = np.concatenate([lower_z, np.full(len(upper), -INFINITY)])
     z, _, flag, info = daqp.solve(
         np.ascontiguousarray(p),
         np.ascontiguousarray(q, dtype=float),
@@ -365,15 +367,22 @@ class _ExtraFeet:
             points.append(phase.contacts[leg])
             pyramids.append(pyramid)
             pushes.append(push)
-        arms = np.zeros((len(points), 6, 3))
-        arms[:, :3] = np.eye(3)
-        if points:
-            arms[:, 3:] = skew(np.array(points) - origin_w)
-        pyramids = np.array(pyramids).reshape(-1, 4, 3)
-        pushes = np.array(pushes).reshape(-1, 5, 3)
         slot = layout.extra_slot
-        push_wrenches = arms @ pushes.transpose(0, 2, 1)
-        return cls(layout.extra_node, layout.alone, arms[slot], pyramids[slot], pushes[slot], push_wrenches[slot])
+        if not points:
+            none = (np.zeros((0, 6, 3)), np.zeros((0, 4, 3)), np.zeros((0, 5, 3)), np.zeros((0, 6, 5)))
+            return cls(layout.extra_node, layout.alone, *none)
+        arms = np.zeros((len(points), 6, 3))
+        arms[:, _DIAGONAL, _DIAGONAL] = 1.0
+        arms[:, 3:] = skew(np.array(points) - origin_w)
+        pushes = np.array(pushes)
+        return cls(
+            layout.extra_node,
+            layout.alone,
+            arms[slot],
+            np.array(pyramids)[slot],
+            pushes[slot],
+            (arms @ pushes.transpose(0, 2, 1))[slot],
+        )
 
     def rows(self, facets: np.ndarray, e: np.ndarray, b: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows on (x, the forces at the nodes ``at``) of ``facets @ (e_k x - b_k - sum A f) <= 0``
@@ -404,19 +413,18 @@ class _ExtraFeet:
         if not len(self.node):
             return forces, 0
         node_wrenches = wrenches[self.node]
-        scale = np.maximum(1.0, np.abs(node_wrenches).max(axis=1))
-        tolerance = RESIDUAL_TOLERANCE * scale
+        tolerance = residual_tolerance(node_wrenches)
         residual = node_wrenches @ facets.T  # (V, F): > 0 where the core cone is left
-        open_ = residual.max(axis=1) > tolerance
+        open_ = _MAX(residual, axis=1) > tolerance
         tried = np.flatnonzero(open_ & self.alone)
         if len(tried):
             slopes = facets @ self.push_wrenches[tried]  # (T, F, 5): a push a along p leaves need - a slope
             need = residual[tried][:, :, None]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = need / slopes
-            low = np.maximum(np.where(slopes > 0.0, ratio, -np.inf).max(axis=1), 0.0)  # (T, 5)
-            high = np.where(slopes < 0.0, ratio, np.inf).min(axis=1)
-            fits = (low <= high) & ((need - slopes * low[:, None, :]).max(axis=1) <= tolerance[tried][:, None])
+            rising, falling = slopes > 0.0, slopes < 0.0
+            ratio = need / np.where(rising | falling, slopes, 1.0)
+            low = _MAX(np.where(rising, ratio, 0.0), axis=1, initial=0.0)  # (T, 5): the least push, >= 0
+            high = _MIN(np.where(falling, ratio, np.inf), axis=1)
+            fits = (low <= high) & (_MAX(need - slopes * low[:, None, :], axis=1) <= tolerance[tried][:, None])
             found = fits.any(axis=1)
             best = fits[found].argmax(axis=1)
             forces[tried[found]] = low[found, best][:, None] * self.pushes[tried[found], best]
@@ -435,7 +443,11 @@ class _ExtraFeet:
     def wrenches(self, forces: np.ndarray, n_nodes: int) -> np.ndarray:
         """(n_nodes, 6): at every node, the wrench the extra feet's ``forces`` (V, 3) exert."""
         out = np.zeros((n_nodes, 6))
-        np.add.at(out, self.node, (self.arms @ forces[:, :, None])[:, :, 0])
+        exerted = (self.arms @ forces[:, :, None])[:, :, 0]
+        if self.alone.all():
+            out[self.node] = exerted
+        else:
+            np.add.at(out, self.node, exerted)
         return out
 
 
@@ -450,10 +462,11 @@ def _pyramid(normal: tuple[float, float, float], friction: float) -> tuple[np.nd
     return rows, push
 
 
-def _checked(weights: np.ndarray, generators: np.ndarray, wrenches: np.ndarray) -> np.ndarray | None:
-    """``weights`` where every row exerts its wrench to :data:`RESIDUAL_TOLERANCE`, else None."""
+def _checked(
+    weights: np.ndarray, generators: np.ndarray, wrenches: np.ndarray, tolerance: np.ndarray
+) -> np.ndarray | None:
+    """``weights`` where every row exerts its wrench to within ``tolerance`` (K,), else None."""
     if np.isnan(weights).any():
         return None
-    residual = np.abs(weights @ generators.T - wrenches).max(axis=1, initial=0.0)
-    scale = np.maximum(1.0, np.abs(wrenches).max(axis=1, initial=0.0))
-    return weights if np.all(residual <= RESIDUAL_TOLERANCE * scale) else None
+    residual = _MAX(np.abs(weights @ generators.T - wrenches), axis=1, initial=0.0)
+    return weights if (residual <= tolerance).all() else None

@@ -55,8 +55,12 @@ class ConvexOptions:
         if isinstance(options, str):
             options = cls(solver=options)
         elif options is None:
-            options = cls()
+            options = DEFAULTS
         elif not isinstance(options, cls):
             raise ProblemError("options", f"must be ConvexOptions, got {type(options).__name__}")
         changes = {key: value for key, value in changes.items() if value is not None}
         return replace(options, **changes) if changes else options
+
+
+DEFAULTS = ConvexOptions()
+"""The default options (:meth:`ConvexOptions.of` of None)."""
