@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import daqp
 import numpy as np
@@ -42,7 +42,6 @@ from ..model.dynamics import (
     friction_pyramid_generators,
     friction_pyramid_rows,
     phase_edges,
-    skew,
     wrench_generators,
 )
 from ..qp.program import QPSolution
@@ -106,16 +105,35 @@ class PhaseCone:
         far below zero a weight may be (default :func:`residual_tolerance` of the wrenches)."""
         if tolerance is None:
             tolerance = residual_tolerance(wrenches)
-        lambdas = (wrenches @ self.inverses.reshape(-1, 6).T).reshape(len(wrenches), -1, 6)  # (K, S, 6)
-        inside = _MIN(lambdas, axis=2) >= -tolerance[:, None]
-        rows, chosen = np.arange(len(wrenches)), inside.argmax(axis=1)
-        out = np.zeros((len(wrenches), self.generators.shape[1]))
-        out[rows[:, None], self.simplices[chosen]] = np.maximum(lambdas[rows, chosen], 0.0)
-        out[~inside[rows, chosen]] = np.nan
+        count = len(wrenches)
+        lambdas = (self._stacked_inverses @ wrenches.T).reshape(6, len(self.simplices), count)  # (6, S, K)
+        inside = _MIN(lambdas, axis=0) >= -tolerance  # (S, K)
+        nodes = np.arange(count)
+        chosen = inside.argmax(axis=0)
+        out = np.zeros((count, self.generators.shape[1]))
+        out[nodes[:, None], self.simplices[chosen]] = np.maximum(lambdas[:, chosen, nodes].T, 0.0)
+        out[~inside[chosen, nodes]] = np.nan
+        return out
+
+    def forces(self, weights: np.ndarray) -> np.ndarray:
+        """(K, n_legs, 3) the feet's forces of edge ``weights`` (K, 4 n_legs)."""
+        return (weights @ self._edge_map).reshape(len(weights), len(self.legs), 3)
+
+    @cached_property
+    def _stacked_inverses(self) -> np.ndarray:
+        """(6 S, 6) the inverses' rows, row i of every simplex's before row i + 1's."""
+        return np.ascontiguousarray(self.inverses.transpose(1, 0, 2).reshape(-1, 6))
+
+    @cached_property
+    def _edge_map(self) -> np.ndarray:
+        """(4 n_legs, 3 n_legs) edge weights to forces: each leg's edges, block by block."""
+        n = len(self.legs)
+        out = np.zeros((4 * n, 3 * n))
+        for i, edges in enumerate(self.edges):
+            out[4 * i : 4 * i + 4, 3 * i : 3 * i + 3] = edges
         return out
 
 
-_DIAGONAL = np.arange(3)
 _MAX, _MIN = np.maximum.reduce, np.minimum.reduce  # NumPy's max and min without their Python wrappers
 
 
@@ -132,18 +150,37 @@ def _feet(phase, legs, friction: float) -> tuple:
     )
 
 
-def _stands_on(phase, cone: PhaseCone, friction: float) -> bool:
-    """Whether ``cone``'s feet stand in ``phase``, where they stand in the cone."""
-    return set(cone.legs) <= set(phase.legs) and _feet(phase, cone.legs, friction) == cone.feet
+def _stands_on(phase, core, legs: tuple[str, ...], friction: float) -> bool:
+    """Whether ``legs`` stand in ``phase`` where they stand in the phase ``core``: the same points,
+    normals and frictions."""
+    for leg in legs:
+        point, normal = phase.contacts.get(leg), phase.normals.get(leg)
+        if point is None:
+            return False
+        core_point, core_normal = core.contacts[leg], core.normals[leg]
+        if point is not core_point and point.tolist() != core_point.tolist():
+            return False
+        if normal is not core_normal and normal.tolist() != core_normal.tolist():
+            return False
+        if phase.friction_of(leg, friction) != core.friction_of(leg, friction):
+            return False
+    return True
 
 
 def phase_cone(phase, friction: float) -> PhaseCone | None:
     """The kept cone of ``phase``'s feet (``friction`` for the feet without their own), made when
     absent; None where it is not full-dimensional (feet on a line, two feet or fewer) or has no
     triangulation."""
-    key = (phase.legs, _feet(phase, phase.legs, friction))
+    legs = phase.legs
+    normals = np.array([phase.normals[leg] for leg in legs])
+    key = (
+        legs,
+        phase.contact_points_w.tobytes(),
+        normals.tobytes(),
+        tuple(phase.friction_of(leg, friction) for leg in legs),
+    )
     if key not in _CONES:
-        _CONES.put(key, _made_cone(phase, friction, key[1]))
+        _CONES.put(key, _made_cone(phase, friction, _feet(phase, legs, friction)))
     return _CONES[key]
 
 
@@ -175,7 +212,9 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
     core = min(range(len(blocks)), key=lambda j: len(blocks[j].legs))
     cone = phase_cone(problem.phases[core], problem.friction)
     others = (phase for j, phase in enumerate(problem.phases) if j != core)
-    if cone is None or any(not _stands_on(phase, cone, problem.friction) for phase in others):
+    if cone is None or any(
+        not _stands_on(phase, problem.phases[core], cone.legs, problem.friction) for phase in others
+    ):
         return None
     layout = _layout(blocks, cone.legs)
     turn = cone.turned(build.origin_w)
@@ -215,7 +254,7 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
         return None
     z = np.zeros(len(terms.q))
     z[:3] = x
-    z[layout.core_z] = (weights.reshape(len(b), len(cone.legs), 1, 4) @ cone.edges)[:, :, 0]
+    z[layout.core_z] = cone.forces(weights)
     z[layout.extra_z] = forces
     elapsed = time.perf_counter() - start
     status = Status.TIME_LIMIT if time_limit_s is not None and elapsed > time_limit_s else Status.OPTIMAL
@@ -345,14 +384,16 @@ class _ExtraFeet:
     Attributes:
         node: (V,) each extra force's node (in block order), slot by slot (:class:`_Layout`).
         alone: (V,) whether it is the only extra foot at its node.
-        arms: (V, 6, 3) its wrench map [I; [p - o]x], moments about the build's origin o.
-        pyramids: (V, 4, 3) its pyramid rows (G f <= 0).
-        pushes: (V, 5, 3) directions inside its pyramid: the normal and the four edges.
-        push_wrenches: (V, 6, 5) the wrench of a unit push along each.
+        slot: (V,) its slot (a foot in a phase): the row of the per-slot arrays below.
+        arms: (slots, 6, 3) the foot's wrench map [I; [p - o]x], moments about the build's origin o.
+        pyramids: (slots, 4, 3) its pyramid rows (G f <= 0).
+        pushes: (slots, 5, 3) directions inside its pyramid: the normal and the four edges.
+        push_wrenches: (6, slots, 5) the wrench of a unit push along each.
     """
 
     node: np.ndarray
     alone: np.ndarray
+    slot: np.ndarray
     arms: np.ndarray
     pyramids: np.ndarray
     pushes: np.ndarray
@@ -360,29 +401,18 @@ class _ExtraFeet:
 
     @classmethod
     def of(cls, problem, layout: _Layout, origin_w: np.ndarray) -> _ExtraFeet:
-        points, pyramids, pushes = [], [], []
+        origin, arms, pyramids, pushes = np.asarray(origin_w, dtype=float), [], [], []
         for j, leg, _, _ in layout.slots:
             phase = problem.phases[j]
             pyramid, push = _pyramid(tuple(phase.normals[leg].tolist()), phase.friction_of(leg, problem.friction))
-            points.append(phase.contacts[leg])
+            x, y, z = (phase.contacts[leg] - origin).tolist()
+            arms.append([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
             pyramids.append(pyramid)
             pushes.append(push)
-        slot = layout.extra_slot
-        if not points:
-            none = (np.zeros((0, 6, 3)), np.zeros((0, 4, 3)), np.zeros((0, 5, 3)), np.zeros((0, 6, 5)))
-            return cls(layout.extra_node, layout.alone, *none)
-        arms = np.zeros((len(points), 6, 3))
-        arms[:, _DIAGONAL, _DIAGONAL] = 1.0
-        arms[:, 3:] = skew(np.array(points) - origin_w)
-        pushes = np.array(pushes)
-        return cls(
-            layout.extra_node,
-            layout.alone,
-            arms[slot],
-            np.array(pyramids)[slot],
-            pushes[slot],
-            (arms @ pushes.transpose(0, 2, 1))[slot],
-        )
+        arms = np.array(arms).reshape(-1, 6, 3)
+        pushes = np.array(pushes).reshape(-1, 5, 3)
+        wrenches = (arms @ pushes.transpose(0, 2, 1)).transpose(1, 0, 2)
+        return cls(layout.extra_node, layout.alone, layout.extra_slot, arms, np.array(pyramids), pushes, wrenches)
 
     def rows(self, facets: np.ndarray, e: np.ndarray, b: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows on (x, the forces at the nodes ``at``) of ``facets @ (e_k x - b_k - sum A f) <= 0``
@@ -395,9 +425,10 @@ class _ExtraFeet:
         rows[: n_at * n_f, :3] = (facets @ e[at]).reshape(-1, 3)
         columns = 3 + 3 * np.arange(count)[:, None] + np.arange(3)  # (count, 3)
         facet_rows = np.searchsorted(at, self.node[chosen])[:, None] * n_f + np.arange(n_f)  # (count, F)
-        rows[facet_rows[:, :, None], columns[:, None, :]] = -(facets @ self.arms[chosen])
+        slots = self.slot[chosen]
+        rows[facet_rows[:, :, None], columns[:, None, :]] = -(facets @ self.arms[slots])
         pyramid_rows = n_at * n_f + 4 * np.arange(count)[:, None] + np.arange(4)
-        rows[pyramid_rows[:, :, None], columns[:, None, :]] = self.pyramids[chosen]
+        rows[pyramid_rows[:, :, None], columns[:, None, :]] = self.pyramids[slots]
         return rows, np.r_[(b[at] @ facets.T).ravel(), np.zeros(4 * count)]
 
     def carried(self, facets: np.ndarray, wrenches: np.ndarray) -> tuple[np.ndarray, int] | None:
@@ -417,18 +448,17 @@ class _ExtraFeet:
         residual = node_wrenches @ facets.T  # (V, F): > 0 where the core cone is left
         open_ = _MAX(residual, axis=1) > tolerance
         tried = np.flatnonzero(open_ & self.alone)
-        if len(tried):
-            slopes = facets @ self.push_wrenches[tried]  # (T, F, 5): a push a along p leaves need - a slope
-            need = residual[tried][:, :, None]
-            rising, falling = slopes > 0.0, slopes < 0.0
-            ratio = need / np.where(rising | falling, slopes, 1.0)
-            low = _MAX(np.where(rising, ratio, 0.0), axis=1, initial=0.0)  # (T, 5): the least push, >= 0
-            high = _MIN(np.where(falling, ratio, np.inf), axis=1)
-            fits = (low <= high) & (_MAX(need - slopes * low[:, None, :], axis=1) <= tolerance[tried][:, None])
-            found = fits.any(axis=1)
-            best = fits[found].argmax(axis=1)
-            forces[tried[found]] = low[found, best][:, None] * self.pushes[tried[found], best]
-            open_[tried[found]] = False
+        slots, need = self.slot[tried], residual[tried].T  # (F, T)
+        for push in range(5):  # along the normal, else the edges in turn: the first push that fits
+            if not len(tried):
+                break
+            slopes = facets @ self.push_wrenches[:, slots, push]  # a push a leaves need - a slope
+            ratio = np.divide(need, slopes, out=np.zeros(slopes.shape), where=slopes > 0.0)
+            low = _MAX(ratio, axis=0, initial=0.0)  # (T,): the least push that meets every facet it climbs
+            fits = _MAX(need - slopes * low, axis=0) <= tolerance[tried]  # and every other facet
+            forces[tried[fits]] = low[fits, None] * self.pushes[slots[fits], push]
+            open_[tried[fits]] = False
+            tried, slots, need = tried[~fits], slots[~fits], need[:, ~fits]
         if not open_.any():
             return forces, 0
         at = np.unique(self.node[open_])
@@ -443,7 +473,7 @@ class _ExtraFeet:
     def wrenches(self, forces: np.ndarray, n_nodes: int) -> np.ndarray:
         """(n_nodes, 6): at every node, the wrench the extra feet's ``forces`` (V, 3) exert."""
         out = np.zeros((n_nodes, 6))
-        exerted = (self.arms @ forces[:, :, None])[:, :, 0]
+        exerted = (self.arms[self.slot] @ forces[:, :, None])[:, :, 0]
         if self.alone.all():
             out[self.node] = exerted
         else:
