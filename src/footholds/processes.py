@@ -34,7 +34,7 @@ def process_count(workers: int | None, items: int, min_share: int) -> int:
     available core), at most one per ``min_share`` items, and one where forking is not
     available (not Linux, or in a daemonic process, such as a ``multiprocessing.Pool``'s worker,
     which may have no children)."""
-    if sys.platform != "linux" or multiprocessing.current_process().daemon:
+    if items < 2 * max(1, min_share) or sys.platform != "linux" or multiprocessing.current_process().daemon:
         return 1
     wanted = available_cores() if workers is None else int(workers)
     return max(1, min(wanted, items // max(1, min_share)))

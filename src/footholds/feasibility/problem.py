@@ -417,11 +417,13 @@ class TransitionProblem:
 
     @cached_property
     def _sample_times_s(self) -> tuple[np.ndarray, ...]:
-        starts = np.asarray(self.phase_start_times_s, dtype=float)
-        # np.linspace(starts[:-1], starts[1:], n, axis=1), number for number, at a third of its cost
-        steps = (starts[1:] - starts[:-1]) / (self.samples_per_phase - 1)
-        grid = starts[:-1, None] + np.arange(self.samples_per_phase) * steps[:, None]  # row i: phase i
-        grid[:, -1] = starts[1:]
+        # np.linspace(starts[:-1], starts[1:], n, axis=1), number for number, in Python floats
+        starts, n = self.phase_start_times_s.tolist(), self.samples_per_phase
+        rows = []
+        for start, end in zip(starts[:-1], starts[1:]):
+            step = (end - start) / (n - 1)
+            rows.append([start + k * step for k in range(n - 1)] + [end])
+        grid = np.array(rows)  # row i: phase i
         grid.setflags(write=False)
         return tuple(grid)
 

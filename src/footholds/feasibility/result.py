@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import NamedTuple
@@ -49,6 +49,36 @@ class Sample(NamedTuple):
     orientation: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
+class DeferredSamples:
+    """Samples made at their first read (:attr:`TransitionResult.samples`): ``make()`` returns
+    them. A convex result reads its samples back from its QP solution only when they are asked
+    for: a planner that needs the verdict and the cost does not pay for ~30 sample objects."""
+
+    __slots__ = ("make",)
+
+    def __init__(self, make: Callable[[], tuple[Sample, ...]]) -> None:
+        self.make = make
+
+
+class _SamplesField:
+    """The descriptor of :attr:`TransitionResult.samples`: it holds a tuple of samples, or a
+    :class:`DeferredSamples` that becomes that tuple at the first read."""
+
+    def __set_name__(self, owner, name: str) -> None:
+        self._name = name
+
+    def __get__(self, instance, owner=None):
+        if instance is None:
+            return ()  # the field's default
+        value = instance.__dict__[self._name]
+        if isinstance(value, DeferredSamples):
+            value = instance.__dict__[self._name] = tuple(value.make())
+        return value
+
+    def __set__(self, instance, value) -> None:
+        instance.__dict__[self._name] = value
+
+
 @dataclass(frozen=True)
 class TransitionResult:
     """The answer to one transition-feasibility problem.
@@ -56,6 +86,9 @@ class TransitionResult:
     ``feasible`` is True only when the solver reported an optimal solution; every other
     status (infeasible, max_iterations, time_limit, inaccurate, numerical_error, ...) is an
     infeasible verdict. ``verify()`` re-checks a feasible result independently.
+
+    ``samples`` may be given as :class:`DeferredSamples`: they are made at their first read
+    (the convex formulation's are), and are a tuple of :class:`Sample` from then on.
     """
 
     feasible: bool
@@ -68,7 +101,7 @@ class TransitionResult:
     build_time_s: float
     solve_time_s: float
     com: tuple[ComSegment, ...] = ()
-    samples: tuple[Sample, ...] = ()
+    samples: tuple[Sample, ...] = _SamplesField()  # type: ignore[assignment]  # default ()
     iterations: int | None = None
     name: str | None = None
     problem: TransitionProblem | None = field(default=None, compare=False, repr=False)
@@ -268,7 +301,7 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
         status = parts[failed].status if failed is not None else Status.NOT_EVALUATED
         return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
     segments = tuple(segment for part in parts for segment in part.com)
-    samples = tuple(sample for part in parts for sample in part.samples)
+    samples = DeferredSamples(lambda: tuple(sample for part in parts for sample in part.samples))
     cost = float(sum(p.cost for p in parts))
     return TransitionResult(True, Status.OPTIMAL, cost, com=segments, samples=samples, **common)
 

@@ -1,13 +1,18 @@
 """Results in JSON (the public contract): feasible, infeasible and nonlinear results round-trip and still verify."""
 
+import dataclasses
 import json
+import pickle
 
+import numpy as np
 import pytest
 
 import footholds
 from footholds import TransitionResult
 from footholds.examples import crawl_transition
+from footholds.feasibility.convex import solve_convex
 from footholds.feasibility.nonlinear import solve_nonlinear
+from footholds.feasibility.result import DeferredSamples, Sample
 from helpers import mode_fields, through_json, two_step_horizon
 
 
@@ -92,3 +97,33 @@ def test_nonlinear_results_round_trip_through_json_with_orientation_and_offsets(
     again = TransitionResult.from_dict(data, problem)
     assert again.to_dict() == data
     assert again.verify(dense_per_phase=4).ok
+
+
+def test_deferred_samples_are_made_once_at_their_first_read():
+    made = []
+
+    def make():
+        made.append(1)
+        return [Sample(0.0, 0, np.zeros(3), np.zeros(3), {})]
+
+    result = TransitionResult(
+        True, "optimal", 0.0, "convex", "zero", "sampled", "cwc", 0.0, 0.0, samples=DeferredSamples(make)
+    )
+    assert made == []
+    samples = result.samples
+    assert isinstance(samples, tuple) and len(samples) == 1 and made == [1]
+    assert result.samples is samples and made == [1]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.samples = ()
+    assert TransitionResult(False, "infeasible", None, "convex", "zero", "sampled", "piqp", 0.0, 0.0).samples == ()
+
+
+def test_a_convex_result_reads_its_samples_back_when_asked_and_they_survive_pickling(crawl_problem):
+    result = solve_convex(crawl_problem.replace(angular="zero"))
+    assert result.feasible
+    again = pickle.loads(pickle.dumps(result))  # pickling reads the samples
+    assert len(again.samples) == len(result.samples) == len(crawl_problem.phases) * crawl_problem.samples_per_phase
+    for a, b in zip(result.samples, again.samples):
+        assert (a.t_s, a.phase) == (b.t_s, b.phase)
+        assert all(np.array_equal(a.forces[leg], b.forces[leg]) for leg in a.forces)
+    assert result.verify().ok and again.verify(crawl_problem.replace(angular="zero")).ok

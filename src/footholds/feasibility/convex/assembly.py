@@ -84,22 +84,23 @@ class Assembler:
         scale = problem.mass_kg * GRAVITY_MPS2
         f_max = 0.0 if problem.max_normal_force_n is None else problem.max_normal_force_n / scale
         bound = problem.angular_bound_nm / scale if problem.angular == "bounded" else 0.0
-        parts = [
-            initial.com_derivatives(k).ravel(),
-            final.com_derivatives(k).ravel(),
-            initial.orientation,
-            initial.orientation_rate,
-            final.orientation,
-            final.orientation_rate,
-            [p.duration_s for p in problem.phases],
-            [problem.mass_kg, f_max, bound],  # the friction is per contact: frictions{j}
-            np.asarray(problem.inertia_body).ravel(order="F"),
-        ]
+        numbers: list[float] = []  # gathered as Python floats: a NumPy call per part costs more
+        for state in (initial, final):
+            for row in (state.com, state.com_vel, state.com_acc, state.com_jerk)[:k]:
+                numbers += row.tolist()
+        for vector in (initial.orientation, initial.orientation_rate, final.orientation, final.orientation_rate):
+            numbers += vector.tolist()
+        numbers += [p.duration_s for p in problem.phases]
+        numbers += [problem.mass_kg, f_max, bound]  # the friction is per contact: frictions{j}
+        numbers += np.asarray(problem.inertia_body, dtype=float).T.ravel().tolist()  # column-major
         for phase in problem.phases:
-            parts.append(np.asarray(phase.contact_points_w).ravel())
-            parts.append(np.asarray([phase.normals[leg] for leg in phase.legs], float).ravel())
-            parts.append(np.asarray(problem.contact_frictions(phase), float))
-        return np.concatenate(parts)
+            legs = phase.legs
+            for leg in legs:
+                numbers += phase.contacts[leg].tolist()
+            for leg in legs:
+                numbers += phase.normals[leg].tolist()
+            numbers += problem.contact_frictions(phase)
+        return np.array(numbers, dtype=float)
 
     def __call__(self, problem: TransitionProblem) -> dict[str, np.ndarray]:
         """The values for ``problem`` (fresh arrays, keyed by :data:`OUTPUTS`)."""

@@ -145,7 +145,8 @@ def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMe
         ProblemError: ``method`` is not one of :class:`BuildMethod`.
     """
     start = time.perf_counter()
-    method = BuildMethod(choice(method, "method", tuple(BuildMethod)))
+    if method is not BuildMethod.AUTO:
+        method = BuildMethod(choice(method, "method", tuple(BuildMethod)))
     trajectory = trajectory_key(problem)
     terms = TRAJECTORY_TERMS.get(trajectory)
     key = assembly_key(problem)
@@ -287,7 +288,7 @@ def _assembled_build(problem: TransitionProblem, assembler, start: float) -> Con
 
     k, duration = len(problem.boundary), problem.duration_s
     curve = BoundaryCurve(_frozen_rows(values["curve"]), k, duration)
-    orientation = Bezier(_frozen_rows(values["orientation"]), duration)
+    orientation = Bezier._trusted(_frozen_rows(values["orientation"]), duration)  # from a valid problem
     l_dot_ref, acc_a, acc_b = _frozen_rows(values["l_dot_ref"]), _frozen_rows(values["acc_a"]), values["acc_b"]
     acc_b.setflags(write=False)
     phases = assembler.phase_samples

@@ -105,6 +105,12 @@ class PhaseCone:
         far below zero a weight may be (default :func:`residual_tolerance` of the wrenches)."""
         if tolerance is None:
             tolerance = residual_tolerance(wrenches)
+        out, inside = self._weights(wrenches, tolerance)
+        out[~inside] = np.nan
+        return out
+
+    def _weights(self, wrenches: np.ndarray, tolerance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`weights` without its NaN rows, (K,) whether a simplex holds each wrench)."""
         count = len(wrenches)
         lambdas = (self._stacked_inverses @ wrenches.T).reshape(6, len(self.simplices), count)  # (6, S, K)
         inside = _MIN(lambdas, axis=0) >= -tolerance  # (S, K)
@@ -112,8 +118,7 @@ class PhaseCone:
         chosen = inside.argmax(axis=0)
         out = np.zeros((count, self.generators.shape[1]))
         out[nodes[:, None], self.simplices[chosen]] = np.maximum(lambdas[:, chosen, nodes].T, 0.0)
-        out[~inside[chosen, nodes]] = np.nan
-        return out
+        return out, inside[chosen, nodes]
 
     def forces(self, weights: np.ndarray) -> np.ndarray:
         """(K, n_legs, 3) the feet's forces of edge ``weights`` (K, 4 n_legs)."""
@@ -228,7 +233,8 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
         return None
     x, iterations = relaxed
     extra = _ExtraFeet.of(problem, layout, build.origin_w)
-    carried = extra.carried(facets, e @ x - b)
+    node_wrenches = e @ x - b
+    carried = extra.carried(facets, node_wrenches, residual_tolerance(node_wrenches))
     if carried is None:  # the extra feet cannot carry the relaxation's optimum: x and their forces too
         extra_rows, extra_bounds = extra.rows(facets, e, b, extra.node)
         n = extra_rows.shape[1]
@@ -246,11 +252,14 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
         if solved is None:
             return None
         x, carried = solved[0][:3], (solved[0][3:].reshape(-1, 3), solved[1])
+        node_wrenches = e @ x - b
     forces, more = carried
-    wrenches = (e @ x - b - extra.wrenches(forces, len(b))) @ turn.T  # what the core feet exert, about the reference
+    wrenches = (
+        node_wrenches - extra.wrenches(forces, len(b))
+    ) @ turn.T  # what the core feet exert, about the reference
     tolerance = residual_tolerance(wrenches)
-    weights = _checked(cone.weights(wrenches, tolerance), cone.generators, wrenches, tolerance)
-    if weights is None:
+    weights, inside = cone._weights(wrenches, tolerance)
+    if not inside.all() or not _exerted(weights, cone.generators, wrenches, tolerance):
         return None
     z = np.zeros(len(terms.q))
     z[:3] = x
@@ -266,7 +275,8 @@ class _Layout:
     """Where a structure's nodes and forces live, for core feet ``legs`` (cached per structure).
 
     Attributes:
-        plain: (K,) the nodes where only the core feet stand.
+        plain: The nodes where only the core feet stand: a slice where they are consecutive, else
+            their indices.
         core_z: (K, n_core, 3) the core feet's force entries of z, node by node.
         slots: (phase, leg, first node, last node + 1) of each extra foot's forces, in order.
         extra_z: (V, 3) their entries of z, in that order.
@@ -274,7 +284,7 @@ class _Layout:
         alone: (V,) whether it is the only extra foot at its node.
     """
 
-    plain: np.ndarray
+    plain: slice | np.ndarray
     core_z: np.ndarray
     slots: tuple[tuple[int, str, int, int], ...]
     extra_z: np.ndarray
@@ -301,8 +311,11 @@ def _layout(blocks, core_legs: tuple[str, ...]) -> _Layout:
             extra_z.append(entries[:, i])
         first += block.n_nodes
     node = np.array([k for _, _, first, stop in slots for k in range(first, stop)], dtype=int)
+    plain = np.flatnonzero(np.concatenate(plain))
+    if len(plain) and plain[-1] - plain[0] == len(plain) - 1:
+        plain = slice(int(plain[0]), int(plain[-1]) + 1)
     layout = _Layout(
-        np.concatenate(plain),
+        plain,
         np.concatenate(core_z),
         tuple(slots),
         np.concatenate(extra_z) if extra_z else np.zeros((0, 3), dtype=int),
@@ -388,7 +401,7 @@ class _ExtraFeet:
         arms: (slots, 6, 3) the foot's wrench map [I; [p - o]x], moments about the build's origin o.
         pyramids: (slots, 4, 3) its pyramid rows (G f <= 0).
         pushes: (slots, 5, 3) directions inside its pyramid: the normal and the four edges.
-        push_wrenches: (6, slots, 5) the wrench of a unit push along each.
+        push_wrenches: (slots, 6, 5) the wrench of a unit push along each.
     """
 
     node: np.ndarray
@@ -401,17 +414,18 @@ class _ExtraFeet:
 
     @classmethod
     def of(cls, problem, layout: _Layout, origin_w: np.ndarray) -> _ExtraFeet:
-        origin, arms, pyramids, pushes = np.asarray(origin_w, dtype=float), [], [], []
+        (ox, oy, oz), arms, pyramids, pushes = np.asarray(origin_w, dtype=float).tolist(), [], [], []
         for j, leg, _, _ in layout.slots:
             phase = problem.phases[j]
             pyramid, push = _pyramid(tuple(phase.normals[leg].tolist()), phase.friction_of(leg, problem.friction))
-            x, y, z = (phase.contacts[leg] - origin).tolist()
+            px, py, pz = phase.contacts[leg].tolist()
+            x, y, z = px - ox, py - oy, pz - oz
             arms.append([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
             pyramids.append(pyramid)
             pushes.append(push)
         arms = np.array(arms).reshape(-1, 6, 3)
         pushes = np.array(pushes).reshape(-1, 5, 3)
-        wrenches = (arms @ pushes.transpose(0, 2, 1)).transpose(1, 0, 2)
+        wrenches = arms @ pushes.transpose(0, 2, 1)
         return cls(layout.extra_node, layout.alone, layout.extra_slot, arms, np.array(pyramids), pushes, wrenches)
 
     def rows(self, facets: np.ndarray, e: np.ndarray, b: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -431,10 +445,12 @@ class _ExtraFeet:
         rows[pyramid_rows[:, :, None], columns[:, None, :]] = self.pyramids[slots]
         return rows, np.r_[(b[at] @ facets.T).ravel(), np.zeros(4 * count)]
 
-    def carried(self, facets: np.ndarray, wrenches: np.ndarray) -> tuple[np.ndarray, int] | None:
+    def carried(
+        self, facets: np.ndarray, wrenches: np.ndarray, tolerances: np.ndarray
+    ) -> tuple[np.ndarray, int] | None:
         """(V, 3) forces of the extra feet with which the core feet exert the rest of
-        ``wrenches`` (every node's, moments about the origin), and DAQP's iterations; None where
-        there are none.
+        ``wrenches`` (every node's, moments about the origin; ``tolerances``: their
+        :func:`residual_tolerance`), and DAQP's iterations; None where there are none.
 
         Zero where the core feet can exert the whole wrench. Else, where the node has one extra
         foot, the least push along its normal or one of its edges that leaves the rest in the
@@ -443,8 +459,7 @@ class _ExtraFeet:
         forces = np.zeros((len(self.node), 3))
         if not len(self.node):
             return forces, 0
-        node_wrenches = wrenches[self.node]
-        tolerance = residual_tolerance(node_wrenches)
+        node_wrenches, tolerance = wrenches[self.node], tolerances[self.node]
         residual = node_wrenches @ facets.T  # (V, F): > 0 where the core cone is left
         open_ = _MAX(residual, axis=1) > tolerance
         tried = np.flatnonzero(open_ & self.alone)
@@ -452,12 +467,16 @@ class _ExtraFeet:
         for push in range(5):  # along the normal, else the edges in turn: the first push that fits
             if not len(tried):
                 break
-            slopes = facets @ self.push_wrenches[:, slots, push]  # a push a leaves need - a slope
+            slopes = facets @ self.push_wrenches[slots, :, push].T  # a push a leaves need - a slope
             ratio = np.divide(need, slopes, out=np.zeros(slopes.shape), where=slopes > 0.0)
             low = _MAX(ratio, axis=0, initial=0.0)  # (T,): the least push that meets every facet it climbs
             fits = _MAX(need - slopes * low, axis=0) <= tolerance[tried]  # and every other facet
-            forces[tried[fits]] = low[fits, None] * self.pushes[slots[fits], push]
-            open_[tried[fits]] = False
+            every = fits.all()
+            fit = slice(None) if every else fits
+            forces[tried[fit]] = low[fit, None] * self.pushes[slots[fit], push]
+            open_[tried[fit]] = False
+            if every:
+                break
             tried, slots, need = tried[~fits], slots[~fits], need[:, ~fits]
         if not open_.any():
             return forces, 0
@@ -492,11 +511,6 @@ def _pyramid(normal: tuple[float, float, float], friction: float) -> tuple[np.nd
     return rows, push
 
 
-def _checked(
-    weights: np.ndarray, generators: np.ndarray, wrenches: np.ndarray, tolerance: np.ndarray
-) -> np.ndarray | None:
-    """``weights`` where every row exerts its wrench to within ``tolerance`` (K,), else None."""
-    if np.isnan(weights).any():
-        return None
-    residual = _MAX(np.abs(weights @ generators.T - wrenches), axis=1, initial=0.0)
-    return weights if (residual <= tolerance).all() else None
+def _exerted(weights: np.ndarray, generators: np.ndarray, wrenches: np.ndarray, tolerance: np.ndarray) -> bool:
+    """Whether every row of ``weights`` exerts its wrench to within ``tolerance`` (K,)."""
+    return bool((_MAX(np.abs(weights @ generators.T - wrenches), axis=1, initial=0.0) <= tolerance).all())

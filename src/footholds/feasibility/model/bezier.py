@@ -180,7 +180,8 @@ class Bezier:
 
     @classmethod
     def _trusted(cls, control_points: np.ndarray, duration_s: float) -> Bezier:
-        """A curve from points computed here from a valid curve: no validation, no copy."""
+        """A curve from points computed from valid data (a valid curve, a validated problem):
+        no validation, no copy."""
         curve = object.__new__(cls)
         control_points.setflags(write=False)
         object.__setattr__(curve, "control_points", control_points)
