@@ -159,14 +159,19 @@ def public_check(problems: list, list_runs_s: list[float] | None = None, singles
     """``footholds.check(problems)`` on a list, as a user calls it (the median of
     ``list_runs_s``, its runs timed by the caller, when given; else one run); one problem per call
     met new (its final CoM moved by a tenth of a millimetre per call, so that no cached term
-    serves it); and a list of the same problems each made different (its final CoM moved too: no
-    group, every problem solved on its own, shared among the cores) next to one process. Each
-    next to C-CROC on the same problems when it is installed."""
+    serves it), each timed next to C-CROC's call on it; and a list of the same problems each
+    made different (its final CoM moved too: no group, every problem solved on its own, shared
+    among the cores) next to one process. Each next to C-CROC on the same problems when it is
+    installed."""
     check(problems[0])
     results, wall = _timed(lambda: check(problems))
     runs_s = list(list_runs_s) if list_runs_s else [wall]
     new = _final_com_moved(problems[:singles], [1e-4, 0.0, 0.0])
-    singles = [_timed(lambda p=p: check(p)) for p in new]
+    singles, theirs = [], []
+    for p in new:  # each problem by us, then by C-CROC: the host's speed changes from one minute to the next
+        singles.append(_timed(lambda p=p: check(p)))
+        if ccroc.available():
+            theirs.append(_timed(lambda p=p: ccroc.solve_ccroc(p))[1])
     ours = [seconds for _, seconds in singles]
     shared = _final_com_moved(problems, [0.0, 1e-4, 0.0])  # other moves: problems met new again
     alone = _final_com_moved(problems, [0.0, -1e-4, 0.0])
@@ -185,7 +190,6 @@ def public_check(problems: list, list_runs_s: list[float] | None = None, singles
         },
     }
     if ccroc.available():
-        theirs = [_timed(lambda p=p: ccroc.solve_ccroc(p))[1] for p in new]
         out["ccroc_single_ms"] = _ms(np.median(theirs))
         out["different"]["ccroc_ms"] = _ms(_timed(lambda: [ccroc.solve_ccroc(p) for p in shared])[1])
     return out

@@ -103,11 +103,11 @@ def solve_each(problems: Sequence[TransitionProblem], solve, workers: int | None
 
 
 def _detached(result: TransitionResult) -> TransitionResult:
-    return replace(result, problem=None)
+    return result.replace(problem=None)
 
 
 def _attached(result: TransitionResult, problem: TransitionProblem) -> TransitionResult:
-    return replace(result, problem=problem)
+    return result.replace(problem=problem)
 
 
 def one_foothold_groups(problems: Sequence[TransitionProblem], min_size: int = MIN_GROUP) -> list[FootholdGroup]:
@@ -244,7 +244,7 @@ def _read_back(problem, evaluator, solutions, solve_time_s: float) -> Transition
         solution = QPSolution(Status.OPTIMAL, z, "piqp", solve_time_s / len(solutions))
         parts.append(result_from_convex(build, solution, *offset))
     result = parts[0] if problem.n_subhorizons == 1 else chain_results(problem, parts)
-    return replace(result, build_time_s=time.perf_counter() - started)
+    return result.replace(build_time_s=time.perf_counter() - started)
 
 
 def _infeasible(problem, evaluator, verdict) -> TransitionResult:
@@ -252,7 +252,7 @@ def _infeasible(problem, evaluator, verdict) -> TransitionResult:
     straightforward path reads an unsolved QP (the failed sub-horizon named in a horizon)."""
     build = replace(evaluator.subhorizons[0].build, problem=problem, build_time_s=0.0)
     result = result_from_convex(build, QPSolution(verdict.status, None, "piqp", verdict.solve_time_s))
-    return replace(result, failed_subhorizon=verdict.failed_subhorizon if problem.n_subhorizons > 1 else None)
+    return result.replace(failed_subhorizon=verdict.failed_subhorizon if problem.n_subhorizons > 1 else None)
 
 
 __all__ = ["MIN_GROUP", "MIN_SHARE", "FootholdGroup", "one_foothold_groups", "solve_each", "solve_many"]

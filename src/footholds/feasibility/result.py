@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
+from functools import partial
 from types import MappingProxyType
 from typing import NamedTuple
 
@@ -50,14 +51,20 @@ class Sample(NamedTuple):
 
 
 class DeferredSamples:
-    """Samples made at their first read (:attr:`TransitionResult.samples`): ``make()`` returns
-    them. A convex result reads its samples back from its QP solution only when they are asked
-    for: a planner that needs the verdict and the cost does not pay for ~30 sample objects."""
+    """Samples made at their first read (:attr:`TransitionResult.samples`) by ``make()``. A
+    convex result reads its samples back from its QP solution only when they are asked for: a
+    planner that needs the verdict and the cost does not pay for ~30 sample objects."""
 
-    __slots__ = ("make",)
+    __slots__ = ("_made", "_make")
 
     def __init__(self, make: Callable[[], tuple[Sample, ...]]) -> None:
-        self.make = make
+        self._make, self._made = make, None
+
+    def samples(self) -> tuple[Sample, ...]:
+        """The samples, made at the first call (copies of a result share them)."""
+        if self._made is None:
+            self._made, self._make = tuple(self._make()), None
+        return self._made
 
 
 class _SamplesField:
@@ -72,7 +79,7 @@ class _SamplesField:
             return ()  # the field's default
         value = instance.__dict__[self._name]
         if isinstance(value, DeferredSamples):
-            value = instance.__dict__[self._name] = tuple(value.make())
+            value = instance.__dict__[self._name] = value.samples()
         return value
 
     def __set__(self, instance, value) -> None:
@@ -112,10 +119,26 @@ class TransitionResult:
 
     def __reduce__(self):
         """Pickled with its samples packed into a few arrays (a result's bulk: pickled one by
-        one, their small arrays cost most of the time); loads as an equal result."""
+        one, their small arrays cost most of the time); loads as an equal result, whose samples
+        are unpacked at their first read (:class:`DeferredSamples`)."""
         values = {f.name: getattr(self, f.name) for f in fields(self)}
         values["samples"] = _packed_samples(self.samples)
         return _result_from_pickle, (values,)
+
+    def replace(self, **changes) -> TransitionResult:
+        """A copy with some fields changed, as ``dataclasses.replace`` makes it, without reading
+        the samples (deferred ones stay deferred).
+
+        Raises:
+            TypeError: A change names no field.
+        """
+        unknown = sorted(set(changes) - _RESULT_FIELDS)
+        if unknown:
+            raise TypeError(f"TransitionResult has no field {unknown[0]!r}")
+        out = object.__new__(TransitionResult)
+        out.__dict__.update(self.__dict__)
+        out.__dict__.update(changes)
+        return out
 
     def com_position(self, times_s, order: int = 0, segment: int | None = None) -> np.ndarray:
         """CoM position (or its order-th derivative) at times [s], from the segments.
@@ -198,6 +221,9 @@ class TransitionResult:
         )
 
 
+_RESULT_FIELDS = frozenset(f.name for f in fields(TransitionResult))
+
+
 def _segment_to_dict(segment: ComSegment) -> dict:
     return {"t_start": segment.t_start_s, "t_end": segment.t_end_s, "control_points": segment.control_points.tolist()}
 
@@ -276,7 +302,7 @@ def _unpacked_samples(packed: dict) -> tuple[Sample, ...]:
 
 
 def _result_from_pickle(values: dict) -> TransitionResult:
-    return TransitionResult(**{**values, "samples": _unpacked_samples(values["samples"])})
+    return TransitionResult(**{**values, "samples": DeferredSamples(partial(_unpacked_samples, values["samples"]))})
 
 
 def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> TransitionResult:
