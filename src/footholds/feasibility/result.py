@@ -53,18 +53,26 @@ class Sample(NamedTuple):
 class DeferredSamples:
     """Samples made at their first read (:attr:`TransitionResult.samples`) by ``make()``. A
     convex result reads its samples back from its QP solution only when they are asked for: a
-    planner that needs the verdict and the cost does not pay for ~30 sample objects."""
+    planner that needs the verdict and the cost does not pay for ~30 sample objects.
 
-    __slots__ = ("_made", "_make")
+    ``pack()``, where given, returns them packed for pickling (:meth:`packed`) without making
+    them."""
 
-    def __init__(self, make: Callable[[], tuple[Sample, ...]]) -> None:
-        self._make, self._made = make, None
+    __slots__ = ("_made", "_make", "_pack")
+
+    def __init__(self, make: Callable[[], tuple[Sample, ...]], pack: Callable[[], dict] | None = None) -> None:
+        self._make, self._pack, self._made = make, pack, None
 
     def samples(self) -> tuple[Sample, ...]:
         """The samples, made at the first call (copies of a result share them)."""
         if self._made is None:
-            self._made, self._make = tuple(self._make()), None
+            self._made, self._make, self._pack = tuple(self._make()), None, None
         return self._made
+
+    def packed(self) -> dict:
+        """The samples as a few arrays (:meth:`TransitionResult.__reduce__`'s form), by
+        ``pack()`` while they are not made."""
+        return self._pack() if self._pack is not None else packed_samples(self.samples())
 
 
 class _SamplesField:
@@ -121,8 +129,9 @@ class TransitionResult:
         """Pickled with its samples packed into a few arrays (a result's bulk: pickled one by
         one, their small arrays cost most of the time); loads as an equal result, whose samples
         are unpacked at their first read (:class:`DeferredSamples`)."""
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        values["samples"] = _packed_samples(self.samples)
+        values = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "samples"}
+        samples = self.__dict__["samples"]
+        values["samples"] = samples.packed() if isinstance(samples, DeferredSamples) else packed_samples(samples)
         return _result_from_pickle, (values,)
 
     def replace(self, **changes) -> TransitionResult:
@@ -257,8 +266,11 @@ def _sample_from_dict(s: Mapping) -> Sample:
     )
 
 
-def _packed_samples(samples: tuple[Sample, ...]) -> dict:
-    """``samples`` as a few arrays (see :meth:`TransitionResult.__reduce__`)."""
+def packed_samples(samples: tuple[Sample, ...]) -> dict:
+    """``samples`` as a few arrays (:meth:`TransitionResult.__reduce__`'s form): ``t_s`` (N,),
+    ``phase`` (N,), ``l_dot`` and ``l_dot_ref`` (N, 3), ``legs`` (each sample's feet), ``forces``
+    (their forces in order, (sum of feet, 3)), ``orientation`` ((N, 3, 3) or None); or
+    ``{"samples": samples}`` where only some are oriented."""
     oriented = [s.orientation is not None for s in samples]
     if any(oriented) and not all(oriented):  # not met in practice: kept as they are
         return {"samples": samples}
@@ -274,8 +286,28 @@ def _packed_samples(samples: tuple[Sample, ...]) -> dict:
     }
 
 
+def _joined_packs(parts: list[TransitionResult]) -> dict:
+    """The packed samples (:func:`packed_samples`) of ``parts`` in order, each packed without
+    being made where it can be."""
+    packs = [
+        part.__dict__["samples"].packed()
+        if isinstance(part.__dict__["samples"], DeferredSamples)
+        else packed_samples(part.samples)
+        for part in parts
+    ]
+    oriented = {pack.get("orientation") is not None for pack in packs}
+    if any("samples" in pack for pack in packs) or len(oriented) > 1:
+        return packed_samples(tuple(sample for part in parts for sample in part.samples))
+    out = {
+        key: np.concatenate([pack[key] for pack in packs]) for key in ("t_s", "phase", "l_dot", "l_dot_ref", "forces")
+    }
+    out["legs"] = [legs for pack in packs for legs in pack["legs"]]
+    out["orientation"] = np.concatenate([pack["orientation"] for pack in packs]) if oriented == {True} else None
+    return out
+
+
 def _unpacked_samples(packed: dict) -> tuple[Sample, ...]:
-    """The samples of :func:`_packed_samples`, their arrays read-only views of the packed ones."""
+    """The samples of :func:`packed_samples`, their arrays read-only views of the packed ones."""
     if "samples" in packed:
         return packed["samples"]
     arrays = {
@@ -327,7 +359,9 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
         status = parts[failed].status if failed is not None else Status.NOT_EVALUATED
         return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
     segments = tuple(segment for part in parts for segment in part.com)
-    samples = DeferredSamples(lambda: tuple(sample for part in parts for sample in part.samples))
+    samples = DeferredSamples(
+        lambda: tuple(sample for part in parts for sample in part.samples), partial(_joined_packs, parts)
+    )
     cost = float(sum(p.cost for p in parts))
     return TransitionResult(True, Status.OPTIMAL, cost, com=segments, samples=samples, **common)
 

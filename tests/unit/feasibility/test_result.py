@@ -118,12 +118,21 @@ def test_deferred_samples_are_made_once_at_their_first_read():
     assert TransitionResult(False, "infeasible", None, "convex", "zero", "sampled", "piqp", 0.0, 0.0).samples == ()
 
 
-def test_a_convex_result_reads_its_samples_back_when_asked_and_they_survive_pickling(crawl_problem):
-    result = solve_convex(crawl_problem.replace(angular="zero"))
+@pytest.mark.parametrize("horizon", [False, True], ids=["one sub-horizon", "two sub-horizons"])
+def test_a_convex_result_pickles_its_deferred_samples_as_the_ones_it_makes(crawl_problem, horizon):
+    problem = two_step_horizon() if horizon else crawl_problem.replace(angular="zero")
+    result = solve_convex(problem)
     assert result.feasible
-    again = pickle.loads(pickle.dumps(result))  # pickling reads the samples
-    assert len(again.samples) == len(result.samples) == len(crawl_problem.phases) * crawl_problem.samples_per_phase
-    for a, b in zip(result.samples, again.samples):
-        assert (a.t_s, a.phase) == (b.t_s, b.phase)
+    unread = pickle.loads(pickle.dumps(result))  # packed before the samples are made
+    made = result.samples
+    read = pickle.loads(pickle.dumps(result))  # packed from the samples made
+    assert len(made) == len(unread.samples) == len(read.samples) == len(problem.phases) * problem.samples_per_phase
+    for a, b, c in zip(made, unread.samples, read.samples):
+        assert a.t_s == b.t_s == c.t_s and a.phase == b.phase == c.phase
+        for name in ("l_dot", "l_dot_ref"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)) and np.array_equal(
+                getattr(a, name), getattr(c, name)
+            )
+        assert list(a.forces) == list(b.forces) == list(c.forces)
         assert all(np.array_equal(a.forces[leg], b.forces[leg]) for leg in a.forces)
-    assert result.verify().ok and again.verify(crawl_problem.replace(angular="zero")).ok
+    assert unread.verify(problem).ok

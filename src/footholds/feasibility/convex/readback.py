@@ -44,7 +44,8 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
         cost += float(error @ error + acc @ acc)
         l_dots.append(l_dot)
     phases = tuple(zip(build.blocks, build.sample_times_s, build.l_dot_ref, l_dots))
-    samples = DeferredSamples(partial(_samples, phases, z, build.scale_n, t_offset_s, phase_offset))
+    read = (phases, z, build.scale_n, t_offset_s, phase_offset)
+    samples = DeferredSamples(partial(_samples, *read), partial(_packed, *read))
     segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, read_only(points))
     return TransitionResult(True, Status.OPTIMAL, cost, com=(segment,), samples=samples, **common)
 
@@ -60,3 +61,17 @@ def _samples(phases, z: np.ndarray, scale_n: float, t_offset_s: float, phase_off
             for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)
         ]
     return tuple(samples)
+
+
+def _packed(phases, z: np.ndarray, scale_n: float, t_offset_s: float, phase_offset: int) -> dict:
+    """The samples of :func:`_samples` packed (:func:`~..result.packed_samples`' form) without
+    making them."""
+    return {
+        "t_s": np.concatenate([times + t_offset_s for _, times, _, _ in phases]),
+        "phase": np.concatenate([np.full(len(times), j + phase_offset) for j, (_, times, _, _) in enumerate(phases)]),
+        "l_dot": np.concatenate([l_dot for *_, l_dot in phases]),
+        "l_dot_ref": np.concatenate([ref for _, _, ref, _ in phases]),
+        "legs": [block.legs for block, times, _, _ in phases for _ in range(len(times))],
+        "forces": np.concatenate([block.forces_at_samples(z, scale_n).reshape(-1, 3) for block, *_ in phases]),
+        "orientation": None,
+    }
