@@ -52,8 +52,8 @@ class Sample(NamedTuple):
 
 class DeferredSamples:
     """Samples made at their first read (:attr:`TransitionResult.samples`) by ``make()``. A
-    convex result reads its samples back from its QP solution only when they are asked for: a
-    planner that needs the verdict and the cost does not pay for ~30 sample objects.
+    result reads its samples back from its solution only when they are asked for: a planner
+    that needs the verdict and the cost does not pay for ~30 sample objects.
 
     ``pack()``, where given, returns them packed for pickling (:meth:`packed`) without making
     them."""
@@ -103,7 +103,7 @@ class TransitionResult:
     infeasible verdict. ``verify()`` re-checks a feasible result independently.
 
     ``samples`` may be given as :class:`DeferredSamples`: they are made at their first read
-    (the convex formulation's are), and are a tuple of :class:`Sample` from then on.
+    (both formulations' are), and are a tuple of :class:`Sample` from then on.
     """
 
     feasible: bool

@@ -118,10 +118,14 @@ def test_deferred_samples_are_made_once_at_their_first_read():
     assert TransitionResult(False, "infeasible", None, "convex", "zero", "sampled", "piqp", 0.0, 0.0).samples == ()
 
 
-@pytest.mark.parametrize("horizon", [False, True], ids=["one sub-horizon", "two sub-horizons"])
-def test_a_convex_result_pickles_its_deferred_samples_as_the_ones_it_makes(crawl_problem, horizon):
+@pytest.mark.parametrize(
+    "horizon, solve",
+    [(False, solve_convex), (True, solve_convex), (True, solve_nonlinear)],
+    ids=["convex, one sub-horizon", "convex, two sub-horizons", "nonlinear, two sub-horizons"],
+)
+def test_a_result_pickles_its_deferred_samples_as_the_ones_it_makes(crawl_problem, horizon, solve):
     problem = two_step_horizon() if horizon else crawl_problem.replace(angular="zero")
-    result = solve_convex(problem)
+    result = solve(problem)
     assert result.feasible
     unread = pickle.loads(pickle.dumps(result))  # packed before the samples are made
     made = result.samples
@@ -135,4 +139,7 @@ def test_a_convex_result_pickles_its_deferred_samples_as_the_ones_it_makes(crawl
             )
         assert list(a.forces) == list(b.forces) == list(c.forces)
         assert all(np.array_equal(a.forces[leg], b.forces[leg]) for leg in a.forces)
+        assert (a.orientation is None) == (b.orientation is None) == (solve is solve_convex)
+        if a.orientation is not None:
+            assert all(np.array_equal(x, y) for x, y in zip(a.orientation, b.orientation))
     assert unread.verify(problem).ok

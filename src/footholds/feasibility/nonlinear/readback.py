@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import partial
 from types import MappingProxyType
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from ...validation import frozen_array
 from ..model.bezier import Bezier
 from ..model.dynamics import GRAVITY_MPS2, angular_momentum_rate, phase_edges
-from ..result import ComSegment, Sample, TransitionResult
+from ..result import ComSegment, DeferredSamples, Sample, TransitionResult
 from ..status import Status
 from .nlp import fixed_boundary_maps
 
@@ -26,10 +27,9 @@ def decode_result(problem, structure, z, origin, common, solver_state, degree_o:
     shift = np.zeros((k, 3))
     shift[0] = origin
     start = states[0].com_derivatives(k) - shift
-    com_segments, orientation_segments, samples, offsets = [], [], [], []
+    com_segments, orientation_segments, pending, offsets = [], [], [], []
     cost = 0.0
     sample_times, starts = problem.sample_times_s(), problem.phase_start_times_s
-    zero = frozen_array(np.zeros(3))
     for i, phases in enumerate(problem.subhorizon_phase_ranges()):
         t0 = float(starts[phases.start])
         duration = float(sum(problem.phases[j].duration_s for j in phases))
@@ -57,31 +57,57 @@ def decode_result(problem, structure, z, origin, common, solver_state, degree_o:
         acc = com.evaluate(times - t0, 2)
         for row, j in zip(range(0, len(times), n_samples), phases):
             rows = slice(row, row + n_samples)
-            phase = problem.phases[j]
             cost += float(np.sum(l_dot[rows] ** 2) + np.sum(acc[rows] ** 2))
-            edges = phase_edges(phase, problem.friction)
-            weights = get(f"f{j}").reshape(n_samples, len(phase.legs), 4)
-            forces = frozen_array(weight * np.einsum("slg,lgd->sld", weights, edges))
-            for s, t in enumerate(times[rows].tolist(), start=row):
-                samples.append(
-                    Sample(
-                        t,
-                        j,
-                        l_dot[s],
-                        zero,
-                        MappingProxyType(dict(zip(phase.legs, forces[s - row]))),
-                        (theta[0][s], theta[1][s], theta[2][s]),
-                    )
-                )
+            weights = get(f"f{j}").reshape(n_samples, len(problem.phases[j].legs), 4).copy()
+            pending.append((j, times[rows], l_dot[rows], tuple(t[rows] for t in theta), weights))
         start = end
+    read = (problem, tuple(pending), weight)  # the samples are made at their first read
     return TransitionResult(
         True,
         Status.OPTIMAL,
         cost,
         com=tuple(com_segments),
-        samples=tuple(samples),
+        samples=DeferredSamples(partial(_samples, *read), partial(_packed, *read)),
         orientation_segments=tuple(orientation_segments),
         waypoint_offsets=tuple(offsets),
         solver_state=solver_state,
         **common,
     )
+
+
+def _forces(problem, j: int, weights: np.ndarray, weight_n: float) -> np.ndarray:
+    """(samples, feet, 3) phase ``j``'s forces [N] of its edge ``weights`` (in m |g|)."""
+    return frozen_array(weight_n * np.einsum("slg,lgd->sld", weights, phase_edges(problem.phases[j], problem.friction)))
+
+
+def _samples(problem, pending: tuple, weight_n: float) -> tuple[Sample, ...]:
+    """The samples of each phase's (index, times, L_dot, orientation rows, edge weights)."""
+    zero, samples = frozen_array(np.zeros(3)), []
+    for j, times, l_dot, theta, weights in pending:
+        legs, forces = problem.phases[j].legs, _forces(problem, j, weights, weight_n)
+        samples += [
+            Sample(
+                t,
+                j,
+                l_dot[s],
+                zero,
+                MappingProxyType(dict(zip(legs, forces[s]))),
+                (theta[0][s], theta[1][s], theta[2][s]),
+            )
+            for s, t in enumerate(times.tolist())
+        ]
+    return tuple(samples)
+
+
+def _packed(problem, pending: tuple, weight_n: float) -> dict:
+    """The samples of :func:`_samples` packed (:func:`~..result.packed_samples`' form) without
+    making them."""
+    return {
+        "t_s": np.concatenate([times for _, times, *_ in pending]),
+        "phase": np.concatenate([np.full(len(times), j) for j, times, *_ in pending]),
+        "l_dot": np.concatenate([l_dot for _, _, l_dot, _, _ in pending]),
+        "l_dot_ref": np.zeros((sum(len(times) for _, times, *_ in pending), 3)),
+        "legs": [problem.phases[j].legs for j, times, *_ in pending for _ in range(len(times))],
+        "forces": np.concatenate([_forces(problem, j, w, weight_n).reshape(-1, 3) for j, _, _, _, w in pending]),
+        "orientation": np.concatenate([np.stack(theta, axis=1) for _, _, _, theta, _ in pending]),
+    }
