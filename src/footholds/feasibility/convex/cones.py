@@ -211,9 +211,9 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
     apply (L_dot not zero, a force bound, a QP with other variables or rows, a phase that does
     not stand on the fewest-feet phase's feet, a cone that is not full-dimensional) or gives up."""
     start = time.perf_counter()
-    problem, terms, blocks = build.problem, build.x_terms, build.blocks
     if not _applies(build):
         return None
+    problem, terms, blocks = build.problem, build.x_terms, build.blocks
     core = min(range(len(blocks)), key=lambda j: len(blocks[j].legs))
     cone = phase_cone(problem.phases[core], problem.friction)
     others = (phase for j, phase in enumerate(problem.phases) if j != core)
