@@ -130,8 +130,7 @@ class TransitionResult:
         one, their small arrays cost most of the time); loads as an equal result, whose samples
         are unpacked at their first read (:class:`DeferredSamples`)."""
         values = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "samples"}
-        samples = self.__dict__["samples"]
-        values["samples"] = samples.packed() if isinstance(samples, DeferredSamples) else packed_samples(samples)
+        values["samples"] = _packed_of(self)
         return _result_from_pickle, (values,)
 
     def replace(self, **changes) -> TransitionResult:
@@ -286,15 +285,17 @@ def packed_samples(samples: tuple[Sample, ...]) -> dict:
     }
 
 
+def _packed_of(result: TransitionResult) -> dict:
+    """``result``'s samples packed (:func:`packed_samples`), deferred ones without being made
+    where they can be."""
+    stored = result.__dict__["samples"]
+    return stored.packed() if isinstance(stored, DeferredSamples) else packed_samples(stored)
+
+
 def _joined_packs(parts: list[TransitionResult]) -> dict:
     """The packed samples (:func:`packed_samples`) of ``parts`` in order, each packed without
     being made where it can be."""
-    packs = [
-        part.__dict__["samples"].packed()
-        if isinstance(part.__dict__["samples"], DeferredSamples)
-        else packed_samples(part.samples)
-        for part in parts
-    ]
+    packs = [_packed_of(part) for part in parts]
     oriented = {pack.get("orientation") is not None for pack in packs}
     if any("samples" in pack for pack in packs) or len(oriented) > 1:
         return packed_samples(tuple(sample for part in parts for sample in part.samples))

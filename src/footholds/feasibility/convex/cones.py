@@ -14,8 +14,9 @@ candidate landing changes, so it stays a variable, as in the patch's wrench-spac
 
 1. the relaxation: x with the core nodes' rows only (a few hundred rows in 3 variables);
 2. the extra feet's forces at its optimum, node by node: none where the core feet can exert
-   the whole wrench, else the least push along the foot's normal or an edge that leaves the rest
-   in the core cone (a 1D interval per facet), else the least-norm forces by DAQP. Where they
+   the whole wrench, else the least push along the foot's normal, or else along each of its
+   edges in turn, that leaves the rest in the core cone (the largest of the facets' lower bounds
+   on its size, checked against every facet), else the least-norm forces by DAQP. Where they
    exist, the relaxation's optimum is the problem's;
 3. otherwise the whole QP: x and the extra forces, with every node's rows.
 
@@ -254,9 +255,8 @@ def solve_by_cones(build, time_limit_s: float | None = None) -> QPSolution | Non
         x, carried = solved[0][:3], (solved[0][3:].reshape(-1, 3), solved[1])
         node_wrenches = e @ x - b
     forces, more = carried
-    wrenches = (
-        node_wrenches - extra.wrenches(forces, len(b))
-    ) @ turn.T  # what the core feet exert, about the reference
+    exerted = node_wrenches - extra.wrenches(forces, len(b))  # what the core feet exert
+    wrenches = exerted @ turn.T  # about the reference
     tolerance = residual_tolerance(wrenches)
     weights, inside = cone._weights(wrenches, tolerance)
     if not inside.all() or not _exerted(weights, cone.generators, wrenches, tolerance):
@@ -453,8 +453,9 @@ class _ExtraFeet:
         :func:`residual_tolerance`), and DAQP's iterations; None where there are none.
 
         Zero where the core feet can exert the whole wrench. Else, where the node has one extra
-        foot, the least push along its normal or one of its edges that leaves the rest in the
-        core cone (each a 1D interval per facet); the nodes left, by DAQP (the least-norm forces).
+        foot, the least push along its normal, or else along each of its edges in turn, that
+        leaves the rest in the core cone (its size the largest of the lower bounds of the facets
+        it climbs, checked against every facet); the nodes left, by DAQP (the least-norm forces).
         """
         forces = np.zeros((len(self.node), 3))
         if not len(self.node):
