@@ -17,7 +17,8 @@ def add_bench(sub) -> None:
         help="measure the evaluator's speed next to C-CROC and the paper's stack, in one run",
         description="Run every speed benchmark in this process, side by side on the same problems: the convex "
         "patch (fast and straightforward paths, one core and --workers processes), hpp-bezier-com-traj (C-CROC) on "
-        "the same candidates when installed (and footholds.check on them: as a list, one problem per call, and as a list "
+        "the same candidates when installed (and footholds.check on them: as a list, one problem per call timed next to "
+        "C-CROC's call on it, and as a list "
         "made all different, every core and one), the "
         "paper's stack (CVXPY rebuilt per solve + ECOS, the NLP rebuilt per "
         'solve) when cvxpy is installed (pip install "footholds[bench]"), the nonlinear path per candidate and per '
