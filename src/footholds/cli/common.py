@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from ..errors import ProblemError, RobotModelError
-from ..feasibility.problem import ANGULAR_MODES
+from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
 from ..io.robots import RobotSource, parse_foot_frames
 from ..io.terrain import load_terrain
 from ..robot import DEFAULT_ROBOT, ROBOTS, RobotModel, robot_defaults
@@ -31,6 +31,11 @@ SCENARIO_NAMES = [
     "high_steps",
 ]  # footholds.terrain.SCENARIOS
 STAIRS_OPTIONS = {"step_height_m": "--step-height", "tread_m": "--tread"}
+
+ANGULAR_CHOICES = [mode.value for mode in ANGULAR_MODES]
+"""The angular modes' names, as argparse lists them in its messages (not the enums' reprs)."""
+CONSTRAINT_CHOICES = [mode.value for mode in CONSTRAINT_MODES]
+"""The constraint modes' names, likewise."""
 
 
 ROBOT_HELP = (
@@ -144,7 +149,7 @@ def add_walking_options(parser: argparse.ArgumentParser, default_scenario: str) 
         choices=["convex", "nonlinear"],
         help="dynamic check, as for check (default: convex)",
     )
-    parser.add_argument("--angular", choices=ANGULAR_MODES, default="tracked", help="angular mode (default: tracked)")
+    parser.add_argument("--angular", choices=ANGULAR_CHOICES, default="tracked", help="angular mode (default: tracked)")
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
 
 

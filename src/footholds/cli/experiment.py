@@ -10,10 +10,9 @@ from ..closed_loop.planner import SELECTORS
 from ..closed_loop.trials import TRIAL_SCENARIOS
 from ..errors import ProblemError
 from ..experiments.selectors import run_experiment, write_experiment
-from ..feasibility.problem import ANGULAR_MODES
 from ..robot import robot_defaults
 from ..validation import number
-from .common import add_robot_options, robot_fields, robot_model
+from .common import ANGULAR_CHOICES, add_robot_options, robot_fields, robot_model
 from .simulate import _planner, velocity_argument
 
 DEFAULT_SELECTORS = "nominal,vfa,vfa+convex"
@@ -67,7 +66,7 @@ def add_experiment(sub) -> None:
         help="the reference trajectories of every selector (default: convex)",
     )
     parser.add_argument(
-        "--angular", choices=ANGULAR_MODES, help="angular mode of the convex problems (default: the gait's)"
+        "--angular", choices=ANGULAR_CHOICES, help="angular mode of the convex problems (default: the gait's)"
     )
     parser.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     parser.add_argument(

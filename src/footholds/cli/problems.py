@@ -7,13 +7,14 @@ import numpy as np
 from ..api import check
 from ..errors import ProblemError
 from ..examples import example_problem, gait_speed_m_s, plan_stairs_start_x_m
-from ..feasibility.problem import ANGULAR_MODES, CONSTRAINT_MODES
 from ..io.files import check_writable, json_text, write_json_atomic
 from ..io.problems import problem_to_dict, problems_from_data, read_json
 from ..io.results import result_rows
 from ..planning import plan_setup
 from ..robot import robot_defaults
 from .common import (
+    ANGULAR_CHOICES,
+    CONSTRAINT_CHOICES,
     EXIT_OK,
     add_robot_options,
     add_walking_options,
@@ -55,11 +56,11 @@ def add_check(sub) -> None:
         "bound, else piqp within 60 iterations, clarabel where piqp does not settle), piqp, clarabel, or any "
         "qpsolvers backend",
     )
-    check.add_argument("--angular", choices=ANGULAR_MODES, help="override every problem's angular mode")
+    check.add_argument("--angular", choices=ANGULAR_CHOICES, help="override every problem's angular mode")
     check.add_argument(
         "--angular-bound", type=float, metavar="NM", help="override angular_bound [N m] (for --angular bounded)"
     )
-    check.add_argument("--constraints", choices=CONSTRAINT_MODES, help="override every problem's constraint mode")
+    check.add_argument("--constraints", choices=CONSTRAINT_CHOICES, help="override every problem's constraint mode")
     check.add_argument("--samples", type=int, metavar="N", help="override samples_per_phase")
     check.add_argument(
         "--time-limit", type=float, metavar="S", help="time limit per solve [s] (status time_limit when hit)"

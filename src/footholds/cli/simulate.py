@@ -17,13 +17,13 @@ from ..closed_loop.trials import TRIAL_SCENARIOS, run_trials
 from ..errors import ProblemError
 from ..examples import gait_speed_m_s
 from ..experiments.reproduce import CROSS_CYCLES, EXPERIMENT_TRIALS, reproduce, write_report
-from ..feasibility.problem import ANGULAR_MODES
 from ..io.files import write_bytes_atomic, write_json_atomic
 from ..planning.path import MAX_YAW_RATE_RAD_S, CommandSchedule
 from ..robot import robot_defaults
 from ..validation import number
 from ..viz.tracking import plot_tracking
 from .common import (
+    ANGULAR_CHOICES,
     SCENARIO_NAMES,
     add_robot_options,
     add_stairs_options,
@@ -115,7 +115,7 @@ def add_simulate(sub) -> None:
     )
     parser.add_argument(
         "--angular",
-        choices=ANGULAR_MODES,
+        choices=ANGULAR_CHOICES,
         help="angular mode of the convex problems (default: the gait's: tracked for a crawl; bounded at the "
         "robot's bound, a 3-degree tilt within one swing, for a trot or a pace: HyQ 73 N m)",
     )

@@ -9,12 +9,12 @@ from pathlib import Path
 from .. import sweep as sweeps
 from ..errors import ProblemError
 from ..examples import gait_speed_m_s
-from ..feasibility.problem import ANGULAR_MODES
 from ..legs import LEGS
 from ..processes import available_cores
 from ..robot import robot_defaults
 from ..sweep import folder_items, grid_items
 from .common import (
+    ANGULAR_CHOICES,
     EXIT_ITEMS_FAILED,
     EXIT_OK,
     SCENARIO_NAMES,
@@ -90,7 +90,7 @@ def add_sweep(sub) -> None:
     )
     add_stairs_options(grid)
     grid.add_argument("--gait", choices=["crawl", "trot"], help="crawl (default) or trot")
-    grid.add_argument("--angular", choices=ANGULAR_MODES, help="angular mode (default: tracked)")
+    grid.add_argument("--angular", choices=ANGULAR_CHOICES, help="angular mode (default: tracked)")
     grid.add_argument("--angular-bound", type=float, metavar="NM", help="angular_bound [N m] for --angular bounded")
     grid.add_argument(
         "--cells", type=int, metavar="N", help="cells per side of each patch, odd (default: the robot's, HyQ 15)"

@@ -106,3 +106,20 @@ def test_the_stone_and_step_scenarios_run_in_patch_plan_and_simulate(scenario, s
     assert main(["simulate", "--scenario", scenario, "--duration", "0.5", "--out", str(out)]) == 0
     assert json.loads((out / "metrics.json").read_text())["settings"]["scenario"] == scenario
     capsys.readouterr()
+
+
+@pytest.mark.parametrize(
+    "argv, names",
+    [
+        (["check", "--example", "crawl", "--angular", "sideways"], "'zero', 'tracked', 'bounded'"),
+        (["check", "--example", "crawl", "--constraints", "dense"], "'sampled', 'continuous'"),
+        (["plan", "--angular", "sideways"], "'zero', 'tracked', 'bounded'"),
+        (["simulate", "--angular", "sideways"], "'zero', 'tracked', 'bounded'"),
+        (["sweep", "--grid", "--angular", "sideways"], "'zero', 'tracked', 'bounded'"),
+    ],
+    ids=["check angular", "check constraints", "plan", "simulate", "sweep"],
+)
+def test_a_mode_that_is_not_one_exits_2_listing_the_modes_by_name(argv, names, capsys, tmp_path):
+    code, err = run(capsys, argv, tmp_path)
+    assert code == 2 and names in err and "Mode." not in err  # the names, not the enums' reprs
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []
