@@ -40,9 +40,11 @@ import numpy as np
 from ...caches import BoundedCache
 from ..candidates.wrench_cone import cone_triangulation
 from ..model.dynamics import (
+    contact_matrix,
     friction_pyramid_generators,
     friction_pyramid_rows,
     phase_edges,
+    skew,
     wrench_generators,
 )
 from ..qp.program import QPSolution
@@ -88,17 +90,9 @@ class PhaseCone:
 
     def turned(self, origin_w: np.ndarray) -> np.ndarray:
         """T with w_ref = T w_o: a wrench's moment about ``origin_w`` taken about the reference."""
-        x, y, z = (np.asarray(origin_w, dtype=float) - self.reference_w).tolist()
-        return np.array(
-            [
-                [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
-                [0.0, -z, y, 1.0, 0.0, 0.0],  # the moment about the reference: [r]x f + m, r = o - ref
-                [z, 0.0, -x, 0.0, 1.0, 0.0],
-                [-y, x, 0.0, 0.0, 0.0, 1.0],
-            ]
-        )
+        turn = np.eye(6)
+        turn[3:, :3] = skew(np.asarray(origin_w, dtype=float) - self.reference_w)  # [r]x f + m, r = o - ref
+        return turn
 
     def weights(self, wrenches: np.ndarray, tolerance: np.ndarray | None = None) -> np.ndarray:
         """(K, 4 n_legs) edge weights >= 0 exerting each of ``wrenches`` (K, 6, moments about the
@@ -414,16 +408,15 @@ class _ExtraFeet:
 
     @classmethod
     def of(cls, problem, layout: _Layout, origin_w: np.ndarray) -> _ExtraFeet:
-        (ox, oy, oz), arms, pyramids, pushes = np.asarray(origin_w, dtype=float).tolist(), [], [], []
+        points, pyramids, pushes = [], [], []
         for j, leg, _, _ in layout.slots:
             phase = problem.phases[j]
             pyramid, push = _pyramid(tuple(phase.normals[leg].tolist()), phase.friction_of(leg, problem.friction))
-            px, py, pz = phase.contacts[leg].tolist()
-            x, y, z = px - ox, py - oy, pz - oz
-            arms.append([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+            points.append(phase.contacts[leg])
             pyramids.append(pyramid)
             pushes.append(push)
-        arms = np.array(arms).reshape(-1, 6, 3)
+        relative = np.reshape(points, (-1, 3)) - origin_w
+        arms = contact_matrix(relative).reshape(6, -1, 3).transpose(1, 0, 2)  # each foot's [I; [p - o]x]
         pushes = np.array(pushes).reshape(-1, 5, 3)
         wrenches = arms @ pushes.transpose(0, 2, 1)
         return cls(layout.extra_node, layout.alone, layout.extra_slot, arms, np.array(pyramids), pushes, wrenches)
