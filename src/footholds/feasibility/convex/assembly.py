@@ -37,7 +37,7 @@ from ..model import symbolic
 from ..model.bezier import boundary_maps, elevation_matrix, product_weights
 from ..model.dynamics import GRAVITY_MPS2, GRAVITY_W
 from ..problem import TransitionProblem
-from ..qp.sparse import Pattern
+from ..qp.sparse import Pattern, dense_columns
 
 OUTPUTS = ("a_eq", "b_eq", "g", "h", "p", "q", "r", "lb", "ub", "curve", "orientation", "l_dot_ref", "acc_a", "acc_b")
 """The function's outputs: the QP's values (A_eq, G, P in the patterns' CSC order), then what
@@ -112,30 +112,14 @@ class Assembler:
     def x_columns(self, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """A_eq's x columns (equality rows, 3) and P's x block (3, 3), dense, from the values
         (without the sparse matrices)."""
-        out = []
-        for name, pattern, (rows, columns, count) in zip(("a_eq", "p"), self.patterns[::2], self._x_entries):
-            dense = np.zeros((pattern.shape[0], 3))
-            dense[rows, columns] = values[name][:count]
-            out.append(dense)
-        return out[0], out[1][:3]
+        a_eq, p = self.patterns[0], self.patterns[2]
+        a_eq_x = dense_columns(a_eq.indptr, a_eq.indices, values["a_eq"], a_eq.shape[0], 3)
+        return a_eq_x, dense_columns(p.indptr, p.indices, values["p"], p.shape[0], 3)[:3]
 
     @cached_property
     def shapes(self) -> tuple:
         """A_eq's shape, G's shape and P's number of entries."""
         return (self.patterns[0].shape, self.patterns[1].shape, len(self.patterns[2].indices))
-
-    @cached_property
-    def _x_entries(self) -> tuple[tuple[np.ndarray, np.ndarray, int], ...]:
-        """(rows, columns, count) of the entries of A_eq's and P's first three columns (x's),
-        in the values' CSC order."""
-        return tuple(
-            (
-                pattern.indices[: pattern.indptr[3]],
-                np.repeat(np.arange(3), np.diff(pattern.indptr[:4])),
-                pattern.indptr[3],
-            )
-            for pattern in self.patterns[::2]
-        )
 
     def matrices(self, values: dict[str, np.ndarray]) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.csc_matrix]:
         """A_eq, G and P from the values (already in CSC order). A matrix whose values equal the

@@ -35,7 +35,7 @@ from ..model.bezier import Bezier, BoundaryCurve
 from ..model.dynamics import GRAVITY_MPS2
 from ..problem import TransitionProblem
 from ..qp.program import QuadraticProgram
-from ..qp.sparse import Rows
+from ..qp.sparse import Rows, dense_columns
 from .rows import Cost, PhaseBlock, bound_rows, dynamics_rows, phase_contact_rows
 from .terms import (
     TRAJECTORY_TERMS,
@@ -114,18 +114,10 @@ class ConvexBuild:
         if self.made_x_terms is not None:
             return self.made_x_terms()
         qp = self.qp
-        shapes = (qp.A_eq.shape, qp.G.shape, qp.P.nnz)
-        return XTerms(dense_columns(qp.A_eq, 3), dense_columns(qp.P, 3)[:3], qp.q, qp.b_eq, qp.lb, qp.ub, shapes)
-
-
-def dense_columns(matrix, count: int) -> np.ndarray:
-    """The first ``count`` columns of a sparse matrix, dense: (rows, count)."""
-    matrix = matrix.tocsc(copy=False)
-    out = np.zeros((matrix.shape[0], count))
-    for column in range(count):
-        span = slice(matrix.indptr[column], matrix.indptr[column + 1])
-        out[matrix.indices[span], column] = matrix.data[span]
-    return out
+        a_eq, p = qp.A_eq.tocsc(copy=False), qp.P.tocsc(copy=False)
+        a_eq_x = dense_columns(a_eq.indptr, a_eq.indices, a_eq.data, a_eq.shape[0], 3)
+        p_x = dense_columns(p.indptr, p.indices, p.data, p.shape[0], 3)[:3]
+        return XTerms(a_eq_x, p_x, qp.q, qp.b_eq, qp.lb, qp.ub, (a_eq.shape, qp.G.shape, p.nnz))
 
 
 def build_convex(problem: TransitionProblem, method: BuildMethod | str = BuildMethod.AUTO) -> ConvexBuild:

@@ -120,6 +120,16 @@ class Pattern:
         return sp.csc_matrix((values[self.order], self.indices, self.indptr), shape=self.shape)
 
 
+def dense_columns(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, n_rows: int, count: int) -> np.ndarray:
+    """The first ``count`` columns, dense (n_rows, count), of the CSC matrix of these arrays (a
+    scipy matrix's, or a :class:`Pattern`'s with values in its CSC order)."""
+    out = np.zeros((n_rows, count))
+    for column in range(count):
+        span = slice(indptr[column], indptr[column + 1])
+        out[indices[span], column] = data[span]
+    return out
+
+
 def data_positions(matrix: sp.csc_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """Indices into ``matrix.data`` of the entries (rows[i], cols[i]), which must be structural.
 
