@@ -63,6 +63,12 @@ class DeferredSamples:
     def __init__(self, make: Callable[[], tuple[Sample, ...]], pack: Callable[[], dict] | None = None) -> None:
         self._make, self._pack, self._made = make, pack, None
 
+    @classmethod
+    def packed_by(cls, pack: Callable[[], dict]) -> DeferredSamples:
+        """Samples that ``pack()`` gives packed (:func:`packed_samples`' form), made from it at
+        their first read."""
+        return cls(lambda: _unpacked_samples(pack()), pack)
+
     def samples(self) -> tuple[Sample, ...]:
         """The samples, made at the first call (copies of a result share them)."""
         if self._made is None:
@@ -360,9 +366,7 @@ def chain_results(problem: TransitionProblem, parts: list[TransitionResult]) -> 
         status = parts[failed].status if failed is not None else Status.NOT_EVALUATED
         return TransitionResult(False, status, None, failed_subhorizon=failed, **common)
     segments = tuple(segment for part in parts for segment in part.com)
-    samples = DeferredSamples(
-        lambda: tuple(sample for part in parts for sample in part.samples), partial(_joined_packs, parts)
-    )
+    samples = DeferredSamples.packed_by(partial(_joined_packs, parts))
     cost = float(sum(p.cost for p in parts))
     return TransitionResult(True, Status.OPTIMAL, cost, com=segments, samples=samples, **common)
 

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 from functools import partial
-from types import MappingProxyType
 
 import numpy as np
 
 from ...validation import read_only
-from ..result import ComSegment, DeferredSamples, Sample, TransitionResult
+from ..result import ComSegment, DeferredSamples, TransitionResult
 from ..status import Status
 
 
@@ -38,34 +37,20 @@ def result_from_convex(build, solution, t_offset_s: float = 0.0, phase_offset: i
     points[build.curve.free_index] = z[:3] + build.origin_w
     l_dots, cost = [], 0.0
     for block, ref, (acc_a, acc_b) in zip(build.blocks, build.l_dot_ref, build.acceleration):
-        l_dot = read_only(block.l_dot_at_samples(z, build.scale_n))  # rows of the samples: read-only views
+        l_dot = block.l_dot_at_samples(z, build.scale_n)
         acc = (acc_a + acc_b[:, None] * z[:3]).ravel()
         error = (l_dot - ref).ravel()
         cost += float(error @ error + acc @ acc)
         l_dots.append(l_dot)
     phases = tuple(zip(build.blocks, build.sample_times_s, build.l_dot_ref, l_dots))
-    read = (phases, z, build.scale_n, t_offset_s, phase_offset)
-    samples = DeferredSamples(partial(_samples, *read), partial(_packed, *read))
+    samples = DeferredSamples.packed_by(partial(_packed, phases, z, build.scale_n, t_offset_s, phase_offset))
     segment = ComSegment(t_offset_s, t_offset_s + problem.duration_s, read_only(points))
     return TransitionResult(True, Status.OPTIMAL, cost, com=(segment,), samples=samples, **common)
 
 
-def _samples(phases, z: np.ndarray, scale_n: float, t_offset_s: float, phase_offset: int) -> tuple[Sample, ...]:
-    """The samples of each phase's (block, sample times, L_dot_ref, L_dot) from the solution z."""
-    samples = []
-    for j, (block, times, ref, l_dot) in enumerate(phases):
-        forces = read_only(block.forces_at_samples(z, scale_n))  # rows below are read-only views
-        legs = block.legs
-        samples += [
-            Sample(t, j + phase_offset, l, r, MappingProxyType(dict(zip(legs, f))))
-            for t, l, r, f in zip((times + t_offset_s).tolist(), l_dot, ref, forces)
-        ]
-    return tuple(samples)
-
-
 def _packed(phases, z: np.ndarray, scale_n: float, t_offset_s: float, phase_offset: int) -> dict:
-    """The samples of :func:`_samples` packed (:func:`~..result.packed_samples`' form) without
-    making them."""
+    """The samples of each phase's (block, sample times, L_dot_ref, L_dot) from the solution z,
+    packed (:func:`~..result.packed_samples`' form)."""
     return {
         "t_s": np.concatenate([times + t_offset_s for _, times, _, _ in phases]),
         "phase": np.concatenate([np.full(len(times), j + phase_offset) for j, (_, times, _, _) in enumerate(phases)]),

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 from functools import partial
-from types import MappingProxyType
 
 import numpy as np
 
 from ...validation import frozen_array
 from ..model.bezier import Bezier
 from ..model.dynamics import GRAVITY_MPS2, angular_momentum_rate, phase_edges
-from ..result import ComSegment, DeferredSamples, Sample, TransitionResult
+from ..result import ComSegment, DeferredSamples, TransitionResult
 from ..status import Status
 from .nlp import fixed_boundary_maps
 
@@ -67,7 +66,7 @@ def decode_result(problem, structure, z, origin, common, solver_state, degree_o:
         Status.OPTIMAL,
         cost,
         com=tuple(com_segments),
-        samples=DeferredSamples(partial(_samples, *read), partial(_packed, *read)),
+        samples=DeferredSamples.packed_by(partial(_packed, *read)),
         orientation_segments=tuple(orientation_segments),
         waypoint_offsets=tuple(offsets),
         solver_state=solver_state,
@@ -80,28 +79,9 @@ def _forces(problem, j: int, weights: np.ndarray, weight_n: float) -> np.ndarray
     return frozen_array(weight_n * np.einsum("slg,lgd->sld", weights, phase_edges(problem.phases[j], problem.friction)))
 
 
-def _samples(problem, pending: tuple, weight_n: float) -> tuple[Sample, ...]:
-    """The samples of each phase's (index, times, L_dot, orientation rows, edge weights)."""
-    zero, samples = frozen_array(np.zeros(3)), []
-    for j, times, l_dot, theta, weights in pending:
-        legs, forces = problem.phases[j].legs, _forces(problem, j, weights, weight_n)
-        samples += [
-            Sample(
-                t,
-                j,
-                l_dot[s],
-                zero,
-                MappingProxyType(dict(zip(legs, forces[s]))),
-                (theta[0][s], theta[1][s], theta[2][s]),
-            )
-            for s, t in enumerate(times.tolist())
-        ]
-    return tuple(samples)
-
-
 def _packed(problem, pending: tuple, weight_n: float) -> dict:
-    """The samples of :func:`_samples` packed (:func:`~..result.packed_samples`' form) without
-    making them."""
+    """The samples of each phase's (index, times, L_dot, orientation rows, edge weights), packed
+    (:func:`~..result.packed_samples`' form)."""
     return {
         "t_s": np.concatenate([times for _, times, *_ in pending]),
         "phase": np.concatenate([np.full(len(times), j) for j, times, *_ in pending]),
