@@ -349,9 +349,8 @@ def planning_step(robot, workers: int, steps: int = 5, refine_subhorizons: int =
     defaults = robot_defaults(robot)
     stairs, gait = defaults.stairs(), defaults.gait("crawl")
 
-    _planning_step(
-        robot, steps, refine_subhorizons
-    )  # not timed: builds the solver patterns and the NLP of this structure
+    # Not timed: builds the solver patterns and the NLP of this structure.
+    _planning_step(robot, steps, refine_subhorizons)
     full = evaluate_foothold_patch(robot, gait, stairs, "RF", workers=workers)
     runs = []
     for i in range(steps):
