@@ -217,20 +217,22 @@ class _Context:
             return float(np.max(np.abs(l_dot - centre)) - p.angular_bound_nm)
         return 0.0
 
-    def l_dot_interval(self, i: int, t_s: float):
-        """Bounds (low, high) on L_dot at a dense time, or None when L_dot is free."""
+    def l_dot_intervals(self, i: int, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """Bounds (low, high), each (len(times), 3), on L_dot at dense times of sub-horizon i, or
+        None when L_dot is free."""
         p = self.problem
         if self.nonlinear:
             if not self.orientation_segments:
                 return None
             seg = self.orientation_segments[i]
-            theta = [seg.curve().evaluate(t_s - seg.t_start_s, order)[0] for order in range(3)]
-            value = angular_momentum_rate(*theta, p.inertia_body)
+            curve, local = seg.curve(), times_s - seg.t_start_s
+            value = angular_momentum_rate(*(curve.evaluate(local, order) for order in range(3)), p.inertia_body)
             return value, value
         if p.angular == "zero":
-            return np.zeros(3), np.zeros(3)
+            zero = np.zeros((len(times_s), 3))
+            return zero, zero
         if p.angular == "bounded":
-            ref = self.l_dot_ref(i, t_s)[0]
+            ref = self.l_dot_ref(i, times_s)
             return ref - p.angular_bound_nm, ref + p.angular_bound_nm
         return None
 
@@ -265,18 +267,32 @@ def _boundary_error(result, problem: TransitionProblem, context: _Context) -> fl
 
 def _dense_check(result, problem: TransitionProblem, context: _Context, per_phase: int) -> tuple[int, float]:
     """Smallest achievable wrench residual at dense times, worst over all of them."""
-    if per_phase <= 0:
+    if per_phase <= 0 or (context.nonlinear and not context.orientation_segments):
         return 0, 0.0
     starts = problem.phase_start_times_s
-    points = []
+    groups = []
     for j, phase in enumerate(problem.phases):
         i = context.subhorizon_of_phase[j]
-        if context.nonlinear and not context.orientation_segments:
-            break
         times = np.linspace(starts[j], starts[j + 1], per_phase)
         coms, accs = result.com_position(times, segment=i), result.com_position(times, 2, segment=i)
-        points += [(phase, com, acc, context.l_dot_interval(i, t)) for t, com, acc in zip(times, coms, accs)]
-    return len(points), worst_wrench_residual(problem, points)
+        groups.append(_PhasePoints(phase, coms, accs, context.l_dot_intervals(i, times)))
+    return per_phase * len(groups), _worst_of_groups(problem, groups)
+
+
+@dataclass(frozen=True, eq=False)
+class _PhasePoints:
+    """Points of one phase for :func:`worst_wrench_residual`: CoM positions and accelerations
+    (P, 3) and the L_dot bounds (low, high), each (P, 3), or None where L_dot is free."""
+
+    phase: object
+    coms: np.ndarray
+    accs: np.ndarray
+    l_dot_bounds: tuple[np.ndarray, np.ndarray] | None
+
+    def point(self, k: int) -> tuple:
+        """Point k as a ``(phase, com, com_acc, l_dot_bounds)`` tuple."""
+        bounds = None if self.l_dot_bounds is None else (self.l_dot_bounds[0][k], self.l_dot_bounds[1][k])
+        return self.phase, self.coms[k], self.accs[k], bounds
 
 
 def min_wrench_residual(problem: TransitionProblem, phase, com, com_acc, l_dot_bounds=None) -> float:
@@ -307,28 +323,38 @@ def worst_wrench_residual(problem: TransitionProblem, points) -> float:
     (a feasible trajectory's every point, as a rule). The weights of a phase's points are found
     together (:func:`_witness_residuals`).
     """
-    if not points:
-        return 0.0
-    # Each point's wrench with its fixed L_dot (or none), all in one call.
-    fixed = [b is not None and np.array_equal(b[0], b[1]) for _, _, _, b in points]
-    l_dots = np.array([b[0] if f else np.zeros(3) for (_, _, _, b), f in zip(points, fixed)], dtype=float)
-    coms, accs = np.array([p[1] for p in points], dtype=float), np.array([p[2] for p in points], dtype=float)
-    targets = body_wrench(coms, accs, l_dots, problem.mass_kg)
-    groups, rest = {}, []  # the witnessed points by (phase, L_dot free): their indices
-    for index, (point, is_fixed) in enumerate(zip(points, fixed)):
-        free = point[3] is None
-        if free or is_fixed:
-            groups.setdefault((id(point[0]), free), []).append(index)
-        else:  # L_dot within an interval: the LP's
-            rest.append(point)
-    witnessed, tolerance_n = 0.0, WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
-    for (_, free), indices in groups.items():
-        phase = points[indices[0]][0]
-        generators = wrench_generators(phase, problem.friction, np.zeros(3))  # unit edge weights, about the origin
-        residuals = _witness_residuals(problem, generators, phase, targets[indices], free, tolerance_n)
+    groups: dict = {}  # the points by (phase, L_dot free), in order
+    for phase, com, acc, bounds in points:
+        groups.setdefault((id(phase), bounds is None), (phase, []))[1].append((com, acc, bounds))
+    stacked = []
+    for (_, free), (phase, members) in groups.items():
+        coms, accs = (np.array([m[r] for m in members], dtype=float) for r in (0, 1))
+        bounds = None if free else tuple(np.array([m[2][r] for m in members], dtype=float) for r in (0, 1))
+        stacked.append(_PhasePoints(phase, coms, accs, bounds))
+    return _worst_of_groups(problem, stacked)
+
+
+def _worst_of_groups(problem: TransitionProblem, groups: list[_PhasePoints]) -> float:
+    """:func:`worst_wrench_residual` of the points of ``groups``: witnesses for the points whose
+    L_dot is free or fixed (a phase's together), then one LP for the rest."""
+    witnessed, rest = 0.0, []
+    tolerance_n = WITNESS_TOLERANCE * problem.mass_kg * GRAVITY_MPS2
+    for group in groups:
+        free, bounds = group.l_dot_bounds is None, group.l_dot_bounds
+        fixed = np.ones(len(group.coms), dtype=bool) if free else np.all(bounds[0] == bounds[1], axis=1)
+        rest += [group.point(k) for k in np.flatnonzero(~fixed)]  # L_dot within an interval: the LP's
+        indices = np.flatnonzero(fixed)
+        if not indices.size:
+            continue
+        l_dots = np.zeros((indices.size, 3)) if free else bounds[0][indices]
+        targets = body_wrench(group.coms[indices], group.accs[indices], l_dots, problem.mass_kg)
+        generators = wrench_generators(
+            group.phase, problem.friction, np.zeros(3)
+        )  # unit edge weights, about the origin
+        residuals = _witness_residuals(problem, generators, group.phase, targets, free, tolerance_n)
         found = residuals <= tolerance_n  # False where NaN (no witness)
         witnessed = max(witnessed, float(np.max(residuals, where=found, initial=0.0)))
-        rest += [points[i] for i, ok in zip(indices, found) if not ok]
+        rest += [group.point(k) for k in indices[~found]]
     return max(witnessed, _lp_worst_residual(problem, rest)) if rest else witnessed
 
 
@@ -369,7 +395,7 @@ def _witness_residuals(
         if round_ >= WITNESS_ROUNDS or not support.any() or not open_.size:
             continue
         tried = np.zeros((open_.size, generators.shape[1]))
-        tried[:, support] = np.maximum(np.linalg.lstsq(generators[:, support], targets[open_].T, rcond=None)[0].T, 0.0)
+        tried[:, support] = np.maximum(_least_squares(generators[:, support], targets[open_].T).T, 0.0)
         reached = np.max(np.abs(tried @ generators.T - targets[open_]), axis=1) <= tolerance_n
         weights[open_[reached]], done[open_[reached]] = tried[reached], True
     residuals = np.max(np.abs(weights @ generators.T - targets), axis=1)
@@ -433,3 +459,14 @@ def _residual_rows(problem: TransitionProblem, phase) -> tuple[np.ndarray, np.nd
             rows.append(top)
             rhs.append([problem.max_normal_force_n])
     return np.vstack(rows), np.concatenate(rhs)
+
+
+def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """argmin_x |a x - b| for a's few independent columns (an NNLS support), by the normal
+    equations: a fraction of ``lstsq``'s time on these small systems; ``lstsq`` where they are
+    singular. (A witness's residual is computed from its weights, so round-off here costs at
+    most a round of :func:`_witness_residuals`, never a wrong verdict.)"""
+    try:
+        return np.linalg.solve(a.T @ a, a.T @ b)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(a, b, rcond=None)[0]
