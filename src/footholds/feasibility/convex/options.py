@@ -6,7 +6,8 @@ from dataclasses import dataclass, replace
 
 from ...errors import ProblemError
 from ...validation import choice, number
-from ..qp.backends import DEFAULT_SOLVER
+from ..problem import TransitionProblem
+from ..qp.backends import DEFAULT_SOLVER, PIQP_DEFAULT_REGULARIZATION, PIQP_REGULARIZATION_FLOOR
 from .build import BuildMethod
 
 
@@ -23,12 +24,15 @@ class ConvexOptions:
             None: no limit.
         build: How the QP's numbers are computed (:class:`BuildMethod`; the same numbers to
             rounding either way): "auto" lets the structure's history decide.
-        piqp_regularization: The lower limit of PIQP's proximal regularization; None: PIQP's
-            own (1e-10), whose optimum starts the NLP best. 1e-8
-            (:data:`~footholds.feasibility.qp.backends.PIQP_REGULARIZATION_FLOOR`) settles a trot's
-            and a pace's QPs (forces far from unique on two feet) in ~7 iterations instead of ~50,
-            at the same verdicts and costs to ~3e-9: what a planner that only needs verdicts and
-            references wants (:func:`~footholds.feasibility.qp.backends.piqp_solver`).
+        piqp_regularization: The lower limit of PIQP's proximal regularization; None: by the
+            sub-horizon (:meth:`regularization_for`): 1e-8
+            (:data:`~footholds.feasibility.qp.backends.PIQP_REGULARIZATION_FLOOR`) where a phase
+            stands on two feet or fewer (a trot's, a pace's: forces far from unique), which
+            settles those QPs in ~7 PIQP iterations where PIQP's own 1e-10 ran out of its 60
+            and left them to Clarabel, at the same verdicts and costs to ~3e-9; PIQP's own
+            elsewhere (:func:`~footholds.feasibility.qp.backends.piqp_solver`). The nonlinear
+            formulation's convex start keeps PIQP's own everywhere: from its optimum a trot's NLP
+            reached a better local optimum.
     """
 
     solver: str = DEFAULT_SOLVER
@@ -47,6 +51,15 @@ class ConvexOptions:
         if self.piqp_regularization is not None:
             value = number(self.piqp_regularization, "piqp_regularization", low=0.0, low_open=True, high=1.0)
             object.__setattr__(self, "piqp_regularization", value)
+
+    def regularization_for(self, problem: TransitionProblem) -> float:
+        """PIQP's regularization floor for the QP of ``problem`` (one sub-horizon):
+        ``piqp_regularization`` if set, else the floor where a phase stands on two feet or
+        fewer and PIQP's own elsewhere (see the attribute)."""
+        if self.piqp_regularization is not None:
+            return self.piqp_regularization
+        two_feet = any(len(phase.legs) <= 2 for phase in problem.phases)
+        return PIQP_REGULARIZATION_FLOOR if two_feet else PIQP_DEFAULT_REGULARIZATION
 
     @classmethod
     def of(cls, options: ConvexOptions | str | None = None, **changes) -> ConvexOptions:

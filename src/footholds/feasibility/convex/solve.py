@@ -32,10 +32,8 @@ def solve_subhorizons(
         build = build_convex(sub, options.build)
         solution = solve_by_cones(build, options.time_limit_s) if options.solver == DEFAULT_SOLVER else None
         if solution is None:
-            regularization = (
-                {} if options.piqp_regularization is None else {"piqp_regularization": options.piqp_regularization}
-            )
-            solution = solve_qp(build.qp, options.solver, options.time_limit_s, **regularization)
+            regularization = options.regularization_for(sub)
+            solution = solve_qp(build.qp, options.solver, options.time_limit_s, piqp_regularization=regularization)
         parts.append((build, solution))
         if not parts[-1][1].found:
             break

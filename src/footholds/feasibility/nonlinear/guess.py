@@ -7,11 +7,18 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..convex.options import ConvexOptions
 from ..convex.solve import solve_subhorizons
 from ..model.dynamics import GRAVITY_MPS2, contact_frame
 from ..model.references import orientation_reference
 from ..problem import TransitionProblem
+from ..qp.backends import PIQP_DEFAULT_REGULARIZATION
 from .nlp import Structure
+
+CONVEX_START = ConvexOptions(piqp_regularization=PIQP_DEFAULT_REGULARIZATION)
+"""The convex solve that starts IPOPT: PIQP's own regularization floor on every sub-horizon
+(from its optimum a trot's NLP reached a better local optimum than from the floored one's,
+:class:`~footholds.feasibility.convex.options.ConvexOptions`)."""
 
 
 def initial_guess(
@@ -23,7 +30,8 @@ def initial_guess(
     point midway between the ends. The orientation starts on the designed quintic either way."""
     xs = structure.layout["x"]
     x0 = np.zeros(xs.size)
-    parts = solve_subhorizons(replace(problem, angular="tracked", constraints="sampled")) if start == "convex" else []
+    tracked = replace(problem, angular="tracked", constraints="sampled")
+    parts = solve_subhorizons(tracked, options=CONVEX_START) if start == "convex" else []
     convex = len(parts) == problem.n_subhorizons and all(solution.found for _, solution in parts)
     weight = problem.mass_kg * GRAVITY_MPS2
     rho = x0[xs.slices["rho"][0]].reshape(-1, 3)  # views into x0

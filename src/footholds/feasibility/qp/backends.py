@@ -42,7 +42,10 @@ AUTO_PIQP_MAX_ITERATIONS = 60
 regularization floor it converged in 9–31 iterations on the crawls and trots of five robots over
 four terrains (the 99th percentile of 686 solves; three took 43, three 234). Where it does not
 converge (a trot's two-foot phases, 34 of 720 sub-horizons), its 250 iterations cost about 70 ms
-before Clarabel answered; the verdict is Clarabel's either way."""
+before Clarabel answered; the verdict is Clarabel's either way. The convex formulation solves
+those with the regularization floored at :data:`PIQP_REGULARIZATION_FLOOR` instead
+(:meth:`~footholds.feasibility.convex.options.ConvexOptions.regularization_for`), where PIQP
+settles them in ~7 iterations."""
 
 _CLARABEL_STATUS = {
     "Solved": Status.OPTIMAL,
