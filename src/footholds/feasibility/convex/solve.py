@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+from dataclasses import replace
+
 from ..problem import TransitionProblem
 from ..qp.backends import DEFAULT_SOLVER, solve_qp
 from ..qp.program import QPSolution
@@ -25,15 +28,21 @@ def solve_subhorizons(
     ``options`` (when given) replaces ``solver`` and ``time_limit_s``. With the "auto" solver a
     sub-horizon with L_dot = 0 and no force bound is solved by the contact-wrench-cone route
     (:func:`.cones.solve_by_cones`) where it applies: the same optimum, in about half the time.
+    Where the route gives up, the QP's solver gets what it left of the time limit (a QP's time,
+    route included, is within ``time_limit_s``).
     """
     options = options or ConvexOptions(solver, time_limit_s)
-    parts = []
+    limit_s, parts = options.time_limit_s, []
     for sub in problem.subproblems():
         build = build_convex(sub, options.build)
-        solution = solve_by_cones(build, options.time_limit_s) if options.solver == DEFAULT_SOLVER else None
-        if solution is None:
+        start = time.perf_counter()
+        solution = solve_by_cones(build, limit_s) if options.solver == DEFAULT_SOLVER else None
+        if solution is None:  # the QP's solver, within what the route left of the time limit
+            tried_s = time.perf_counter() - start
+            remaining_s = None if limit_s is None else max(limit_s - tried_s, 1e-6)
             regularization = options.regularization_for(sub)
-            solution = solve_qp(build.qp, options.solver, options.time_limit_s, piqp_regularization=regularization)
+            solution = solve_qp(build.qp, options.solver, remaining_s, piqp_regularization=regularization)
+            solution = replace(solution, solve_time_s=solution.solve_time_s + tried_s)
         parts.append((build, solution))
         if not parts[-1][1].found:
             break

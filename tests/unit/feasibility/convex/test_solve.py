@@ -198,3 +198,20 @@ def test_an_infeasible_subhorizon_makes_the_horizon_infeasible_and_is_named():
     assert not result.feasible
     assert result.failed_subhorizon == 0
     assert result.to_dict()["failed_subhorizon"] == 0
+
+
+def test_where_the_cone_route_gives_up_the_qp_solver_gets_what_it_left_of_the_time_limit(monkeypatch):
+    import time
+
+    import footholds.feasibility.convex.solve as convex_solve
+
+    def slow_give_up(build, time_limit_s=None):
+        time.sleep(0.05)
+        return None
+
+    monkeypatch.setattr(convex_solve, "solve_by_cones", slow_give_up)
+    problem = step_problem(angular="zero", max_normal_force_n=None)
+    late = solve_convex(problem, time_limit_s=0.04)  # the route alone outlasts the limit
+    assert late.status == "time_limit" and not late.feasible
+    answered = solve_convex(problem, time_limit_s=10.0)
+    assert answered.feasible and answered.solver == "piqp"
