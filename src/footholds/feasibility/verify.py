@@ -38,7 +38,7 @@ from .model.dynamics import (
     wrench_generators,
 )
 from .model.references import l_dot_reference, orientation_reference
-from .problem import TransitionProblem
+from .problem import Phase, TransitionProblem
 
 RELATIVE_TOLERANCE = 1e-5
 """Violations below this fraction of m |g| (about 9 mN for HyQ) count as satisfied."""
@@ -284,7 +284,7 @@ class _PhasePoints:
     """Points of one phase for :func:`worst_wrench_residual`: CoM positions and accelerations
     (P, 3) and the L_dot bounds (low, high), each (P, 3), or None where L_dot is free."""
 
-    phase: object
+    phase: Phase
     coms: np.ndarray
     accs: np.ndarray
     l_dot_bounds: tuple[np.ndarray, np.ndarray] | None
@@ -348,9 +348,8 @@ def _worst_of_groups(problem: TransitionProblem, groups: list[_PhasePoints]) -> 
             continue
         l_dots = np.zeros((indices.size, 3)) if free else bounds[0][indices]
         targets = body_wrench(group.coms[indices], group.accs[indices], l_dots, problem.mass_kg)
-        generators = wrench_generators(
-            group.phase, problem.friction, np.zeros(3)
-        )  # unit edge weights, about the origin
+        # The wrench of unit weights on the phase's pyramid edges, about the origin.
+        generators = wrench_generators(group.phase, problem.friction, np.zeros(3))
         residuals = _witness_residuals(problem, generators, group.phase, targets, free, tolerance_n)
         found = residuals <= tolerance_n  # False where NaN (no witness)
         witnessed = max(witnessed, float(np.max(residuals, where=found, initial=0.0)))
@@ -463,7 +462,7 @@ def _residual_rows(problem: TransitionProblem, phase) -> tuple[np.ndarray, np.nd
 
 def _least_squares(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """argmin_x |a x - b| for a's few independent columns (an NNLS support), by the normal
-    equations: a fraction of ``lstsq``'s time on these small systems; ``lstsq`` where they are
+    equations (about 0.7 of ``lstsq``'s time on these small systems); ``lstsq`` where they are
     singular. (A witness's residual is computed from its weights, so round-off here costs at
     most a round of :func:`_witness_residuals`, never a wrong verdict.)"""
     try:

@@ -16,8 +16,9 @@ from ..qp.backends import PIQP_DEFAULT_REGULARIZATION
 from .nlp import Structure
 
 CONVEX_START = ConvexOptions(piqp_regularization=PIQP_DEFAULT_REGULARIZATION)
-"""The convex solve that starts IPOPT: PIQP's own regularization floor on every sub-horizon
-(from its optimum a trot's NLP reached a better local optimum than from the floored one's,
+"""The convex solve that starts IPOPT: PIQP's own regularization (1e-10) on every sub-horizon,
+also a trot's, which the convex formulation floors by default (from the floored optimum a trot's
+NLP reached a worse local optimum in one of three cycles;
 :class:`~footholds.feasibility.convex.options.ConvexOptions`)."""
 
 
