@@ -208,11 +208,15 @@ def _run(problem: TransitionProblem, options: NonlinearOptions, state: Nonlinear
     )
 
 
-RELAXED_MAX_ITERATIONS = 80
+RELAXED_MAX_ITERATIONS = 50
 """IPOPT's iteration limit for the NLP without the normal-force limit (see :func:`_run`).
 Over 35 horizons (crawl cycles up and down the stairs and on rough ground, trots on flat
 ground and on the stairs) it converged in at most 45 iterations, or ran out of 300 (a stairs
-trot from the convex start, which the NLP with the limit then solved in 15)."""
+trot from the convex start, which the NLP with the limit then solved in 15). Over 144 more (the
+nine robots' crawls and trots on stepping stones, stairs, flat and rough ground, two starts
+each) it converged in at most 38 where its optimum was kept; it ran out of 80 on two of HyQ's
+flat trots (the NLP with the limit then took 13) and took 67 on an ANYmal crawl on stepping
+stones whose optimum broke the limit (then 50): 50 keeps every answer and cuts those."""
 
 
 def _max_normal_force(problem: TransitionProblem, run: _Run) -> float:
