@@ -20,7 +20,7 @@ from ..convex.build import build_convex
 from ..convex.rows import contact_rows, scaled_force_bound
 from ..convex.terms import trajectory_terms
 from ..problem import TransitionProblem
-from ..qp.backends import piqp_solver, piqp_status, solve_qp
+from ..qp.backends import PIQP_REGULARIZATION_FLOOR, piqp_solver, piqp_status, solve_qp
 from ..qp.program import QuadraticProgram
 from ..qp.sparse import data_positions
 from ..status import SettledBy, Status
@@ -412,11 +412,12 @@ RELAXATION_RTOL = 1e-7
 solved to ~1e-9)."""
 
 
-REGULARIZATION = 1e-8
+REGULARIZATION = PIQP_REGULARIZATION_FLOOR
 """PIQP's proximal regularization stops here for the candidates' QPs (its default: 1e-10). On a
 trot's two-foot phases (forces far from unique) the factorization with smaller ones loses the
 converged point, and most of the sub-horizon QPs ran to max_iter before Clarabel settled them;
 with the floor every QP converges in a few iterations, at the same costs (to 3e-9 of Clarabel's,
-trots and crawls; docs/design/convex-assembly.md). Only verdicts and costs come from here: the
-straightforward path, whose trajectories start the NLP, keeps PIQP's default (from PIQP's
-regularized optimum a trot's NLP can reach a worse local optimum than from Clarabel's)."""
+trots and crawls; docs/design/convex-assembly.md). Only verdicts and costs come from here. The
+straightforward path floors only the sub-horizons with a phase on two feet or fewer
+(:meth:`~..convex.options.ConvexOptions.regularization_for`), and the NLP's convex start keeps
+PIQP's default (from PIQP's regularized optimum a trot's NLP can reach a worse local optimum)."""

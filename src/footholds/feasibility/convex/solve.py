@@ -6,7 +6,7 @@ import time
 from dataclasses import replace
 
 from ..problem import TransitionProblem
-from ..qp.backends import DEFAULT_SOLVER, solve_qp
+from ..qp.backends import DEFAULT_SOLVER, solve_qp, time_left
 from ..qp.program import QPSolution
 from ..result import TransitionResult, chain_results, subhorizon_offsets
 from .build import ConvexBuild, build_convex
@@ -39,9 +39,10 @@ def solve_subhorizons(
         solution = solve_by_cones(build, limit_s) if options.solver == DEFAULT_SOLVER else None
         if solution is None:  # the QP's solver, within what the route left of the time limit
             tried_s = time.perf_counter() - start
-            remaining_s = None if limit_s is None else max(limit_s - tried_s, 1e-6)
             regularization = options.regularization_for(sub)
-            solution = solve_qp(build.qp, options.solver, remaining_s, piqp_regularization=regularization)
+            solution = solve_qp(
+                build.qp, options.solver, time_left(limit_s, tried_s), piqp_regularization=regularization
+            )
             solution = replace(solution, solve_time_s=solution.solve_time_s + tried_s)
         parts.append((build, solution))
         if not parts[-1][1].found:

@@ -84,8 +84,7 @@ def solve_qp(
         first = _judged(first, time_limit_s)
         if first.status in _SETTLED:
             return first
-        remaining = None if time_limit_s is None else max(time_limit_s - first.solve_time_s, 1e-6)
-        second = solve_qp(qp, "clarabel", remaining)
+        second = solve_qp(qp, "clarabel", time_left(time_limit_s, first.solve_time_s))
         return replace(second, solver="piqp>clarabel", solve_time_s=first.solve_time_s + second.solve_time_s)
     backend = BACKENDS.get(solver)
     if backend is None:
@@ -102,6 +101,12 @@ def _judged(solution: QPSolution, time_limit_s: float | None) -> QPSolution:
         # is no answer for an online planner.
         return replace(solution, status=Status.TIME_LIMIT, z=None)
     return solution
+
+
+def time_left(time_limit_s: float | None, spent_s: float) -> float | None:
+    """What is left [s] of ``time_limit_s`` after ``spent_s`` (at least 1 µs, so that a solver
+    given it answers time_limit rather than running unbounded); None without a limit."""
+    return None if time_limit_s is None else max(time_limit_s - spent_s, 1e-6)
 
 
 def available_solvers() -> list[str]:
