@@ -56,12 +56,14 @@ from ..terrain import Terrain
 from ..validation import choice
 from .reference import PlanReference
 
-PLANNER_CONVEX = replace(SELECTION_CONVEX, build=BuildMethod.NUMPY)
+PLANNER_CONVEX = replace(SELECTION_CONVEX, build=BuildMethod.NUMPY, reuse=True)
 """The planner's convex solves: PIQP's regularization floored at 1e-8, which settles a trot's and
 a pace's QPs in a few iterations (:class:`~footholds.feasibility.convex.options.ConvexOptions`;
 the planner needs verdicts and references, not an NLP's starting point), and the QPs built by
 NumPy: each of a receding horizon's structures comes back only a few times, too few to repay
-its CasADi assembler (~0.4 s to make; a trot's first steps took up to 3 s with them)."""
+its CasADi assembler (~0.4 s to make; a trot's first steps took up to 3 s with them); and the
+answers reused within a step (``reuse``): its cycle, the chosen footholds' checks and the
+reference solve the same sub-horizons again."""
 
 SELECTOR_FORMULATIONS: dict[str, str | None] = {
     "nominal": None,

@@ -468,6 +468,26 @@ def _boundary_orders(value) -> tuple[str, ...]:
     return BOUNDARY_ORDERS[:count]
 
 
+def numbers_key(problem: TransitionProblem) -> tuple:
+    """Every number and mode of ``problem`` as one hashable key (arrays by their bytes), its
+    ``name`` left out: two problems with equal keys pose the same QP and NLP. A cheaper sibling
+    of ``==`` (~2x), which compares arrays by value (there -0.0 equals 0.0; here it does not,
+    which can only make a key miss)."""
+    return tuple(_numbers(getattr(problem, name)) for name in _FIELD_NAMES[TransitionProblem] if name != "name")
+
+
+def _numbers(value):
+    kind = type(value)
+    if kind is np.ndarray:
+        return value.shape, value.tobytes()
+    if kind is tuple:
+        return tuple(map(_numbers, value))
+    if kind is MappingProxyType or kind is dict:
+        return tuple((key, _numbers(item)) for key, item in value.items())
+    names = _FIELD_NAMES.get(kind)
+    return value if names is None else (kind.__name__, *(_numbers(getattr(value, name)) for name in names))
+
+
 def _state_key(obj):
     """Comparable snapshot of a frozen dataclass holding numpy arrays."""
 
@@ -483,3 +503,7 @@ def _state_key(obj):
         return v
 
     return tuple((f.name, key(getattr(obj, f.name))) for f in fields(obj))
+
+
+_FIELD_NAMES = {kind: tuple(f.name for f in fields(kind)) for kind in (TransitionProblem, Phase, BoundaryState)}
+"""The fields of the problem's dataclasses, in order (for :func:`numbers_key`)."""

@@ -1,9 +1,11 @@
 """The planner's settings completed for the robot: HyQ keeps the paper's numbers, the others get theirs."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from footholds import BoundaryState
+from footholds import BoundaryState, cache_info, clear_caches
 from footholds.closed_loop import PlannerSettings, StepPlanner
 from footholds.closed_loop.planner import SHIN_CLEARANCE_M, next_swing_legs
 from footholds.robot import ROBOTS, load, robot_defaults
@@ -121,3 +123,21 @@ def test_each_selector_chooses_by_its_own_checks(robot):
     assert steps["vfa+convex"].verified and steps["vfa+nonlinear"].verified  # each verified by its formulation
     with pytest.raises(ProblemError, match="selector"):
         StepPlanner(robot, robot_defaults(robot).gait("crawl"), stairs, PlannerSettings(selector="dynamic"))
+
+
+def test_a_step_reusing_its_sub_horizons_answers_is_the_step_solved_throughout(robot, monkeypatch):
+    import footholds.closed_loop.planner as planner_module
+
+    stairs = robot_defaults(robot).stairs()
+    clear_caches("convex.solutions")
+    reused = _first_step(robot, stairs, None)
+    assert cache_info()["convex.solutions"].entries > 0
+    monkeypatch.setattr(planner_module, "PLANNER_CONVEX", replace(planner_module.PLANNER_CONVEX, reuse=False))
+    solved = _first_step(robot, stairs, None)
+    assert reused.verified and solved.verified and reused.leg == solved.leg
+    np.testing.assert_array_equal(reused.foothold_w, solved.foothold_w)
+    times = np.linspace(reused.t0_s, reused.t0_s + 1.0, 11)
+    for t in times:
+        a, b = reused.reference.at(t), solved.reference.at(t)
+        np.testing.assert_array_equal(a.com_w, b.com_w)
+        np.testing.assert_array_equal(a.rpy, b.rpy)

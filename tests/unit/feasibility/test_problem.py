@@ -8,6 +8,7 @@ import pytest
 
 from footholds import Phase, ProblemError
 from footholds.feasibility import solve_convex
+from footholds.feasibility.problem import numbers_key
 from helpers import step_problem, two_step_horizon
 
 
@@ -112,3 +113,22 @@ def test_a_phase_stands_a_foot_on_a_point_as_allclose_judges_it():
     assert not two_step_horizon().phases[1].stands_on(absent, contact)
     with pytest.raises(ProblemError, match="point"):
         phase.stands_on("RF", contact[:2])
+
+
+def test_the_numbers_key_is_equal_exactly_when_the_numbers_are():
+    problem = two_step_horizon()
+    same = replace(problem, phases=tuple(replace(p, contacts=dict(p.contacts)) for p in problem.phases))
+    assert numbers_key(same) == numbers_key(problem) and hash(numbers_key(same)) == hash(numbers_key(problem))
+    assert numbers_key(replace(problem, name="renamed")) == numbers_key(problem)  # a label
+    rf = problem.phases[-1].contacts["RF"]
+    changed = [
+        problem.with_foothold("RF", rf, rf + [0.0, 0.0, 1e-12]),
+        replace(problem, friction=0.61),
+        replace(problem, max_normal_force_n=1e3),
+        replace(problem, angular="zero"),
+        replace(problem, samples_per_phase=9),
+        replace(problem, mass_kg=problem.mass_kg + 1e-9),
+        problem.translated([0.0, 1e-9, 0.0]),
+    ]
+    keys = {numbers_key(p) for p in changed}
+    assert len(keys) == len(changed) and numbers_key(problem) not in keys

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
 from functools import cached_property
 
@@ -101,6 +101,21 @@ class ConvexBuild:
     build_time_s: float
     method: BuildMethod = BuildMethod.NUMPY
     made_x_terms: Callable[[], XTerms] | None = field(default=None, repr=False, compare=False)
+
+    def replace(self, **changes) -> ConvexBuild:
+        """A copy with some fields changed that keeps what was made at a first read (the QP,
+        :attr:`x_terms`), as ``dataclasses.replace`` would not.
+
+        Raises:
+            TypeError: A change names no field.
+        """
+        unknown = sorted(set(changes) - {f.name for f in fields(self)})
+        if unknown:
+            raise TypeError(f"ConvexBuild has no field {unknown[0]!r}")
+        out = object.__new__(ConvexBuild)
+        out.__dict__.update(self.__dict__)
+        out.__dict__.update(changes)
+        return out
 
     @cached_property
     def qp(self) -> QuadraticProgram:

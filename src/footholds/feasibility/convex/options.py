@@ -33,12 +33,20 @@ class ConvexOptions:
             elsewhere (:func:`~footholds.feasibility.qp.backends.piqp_solver`). The nonlinear
             formulation's convex start keeps PIQP's own everywhere: from its optimum a trot's NLP
             reached a better local optimum.
+        reuse: Answer a sub-horizon met before with the same numbers (its problem's
+            :func:`~footholds.feasibility.problem.numbers_key`) and the same options from the
+            earlier answer, kept in the bounded cache ``"convex.solutions"``
+            (:func:`footholds.cache_info`): the same verdict, cost, trajectory, solver and
+            iterations, with that call's times (no solve). Only optimal and infeasible answers are
+            kept. A receding-horizon planner's step meets the same sub-horizons several times
+            (the cycle, the chosen foothold's check, the reference); the planner's options set it.
     """
 
     solver: str = DEFAULT_SOLVER
     time_limit_s: float | None = None
     build: BuildMethod = BuildMethod.AUTO
     piqp_regularization: float | None = None
+    reuse: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.solver, str) or not self.solver:
@@ -51,6 +59,8 @@ class ConvexOptions:
         if self.piqp_regularization is not None:
             value = number(self.piqp_regularization, "piqp_regularization", low=0.0, low_open=True, high=1.0)
             object.__setattr__(self, "piqp_regularization", value)
+        if not isinstance(self.reuse, bool):
+            raise ProblemError("reuse", f"must be True or False, got {self.reuse!r}")
 
     def regularization_for(self, problem: TransitionProblem) -> float:
         """PIQP's regularization floor for the QP of ``problem`` (one sub-horizon):

@@ -100,3 +100,13 @@ def test_a_problem_with_l_dot_zero_never_computes_the_tracking_terms(constraints
     tracked = replace(zero, angular="tracked")  # the same trajectory: the same terms
     build_convex(tracked)
     assert "tracking" in vars(terms)
+
+
+def test_a_build_replaced_keeps_what_its_first_reads_made():
+    build = build_convex(step_problem())
+    qp = build.qp
+    copy = build.replace(build_time_s=0.0)
+    assert copy.qp is qp and copy.build_time_s == 0.0 and build.build_time_s > 0.0
+    assert copy.blocks is build.blocks
+    with pytest.raises(TypeError, match="no field 'cost'"):
+        build.replace(cost=1.0)

@@ -6,8 +6,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from footholds import BoundaryState
+from footholds import BoundaryState, ProblemError, cache_info, clear_caches
 from footholds.feasibility import solve_convex
+from footholds.feasibility.convex.options import ConvexOptions
 from footholds.feasibility.model.references import l_dot_reference, orientation_reference
 from helpers import (
     HYQ_MASS_KG,
@@ -215,3 +216,68 @@ def test_where_the_cone_route_gives_up_the_qp_solver_gets_what_it_left_of_the_ti
     assert late.status == "time_limit" and not late.feasible
     answered = solve_convex(problem, time_limit_s=10.0)
     assert answered.feasible and answered.solver == "piqp"
+
+
+# --------------------------------------------------------------------------- reused answers
+
+REUSE = ConvexOptions(reuse=True)
+
+
+def kept() -> int:
+    return cache_info()["convex.solutions"].entries
+
+
+def test_a_sub_horizon_met_again_is_answered_as_before_without_a_solve():
+    clear_caches("convex.solutions")
+    problem = two_step_horizon()
+    first = solve_convex(problem, REUSE)
+    assert first.feasible and kept() == 2  # one answer per sub-horizon
+    again = solve_convex(replace(problem, name="again"), REUSE)  # a name is no number
+    assert kept() == 2 and again.name == "again" and again.problem.name == "again"
+    assert again.cost == first.cost and again.iterations == first.iterations and again.solver == first.solver
+    for a, b in zip(first.com, again.com):
+        np.testing.assert_array_equal(a.control_points, b.control_points)
+    for a, b in zip(first.samples, again.samples, strict=True):
+        assert a.t_s == b.t_s and a.forces.keys() == b.forces.keys()
+        np.testing.assert_array_equal(np.array(list(a.forces.values())), np.array(list(b.forces.values())))
+        np.testing.assert_array_equal(a.l_dot, b.l_dot)
+    assert again.solve_time_s == 0.0  # this call solved nothing
+    assert again.verify().ok
+    # Without reuse the same problem is solved: the same verdict and cost (to rounding: the
+    # structure's second build may be the assembled one).
+    assert solve_convex(problem).cost == pytest.approx(first.cost, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda p: p.with_foothold("RF", p.phases[-1].contacts["RF"], p.phases[-1].contacts["RF"] + [1e-9, 0, 0]),
+        lambda p: replace(p, friction=0.59),
+        lambda p: replace(p, max_normal_force_n=1400.0),
+        lambda p: replace(p, angular="zero"),
+    ],
+    ids=["foothold", "friction", "force_limit", "angular"],
+)
+def test_any_changed_number_is_solved_anew(change):
+    clear_caches("convex.solutions")
+    problem = step_problem()
+    solve_convex(problem, REUSE)
+    changed = solve_convex(change(problem), REUSE)
+    assert kept() == 2
+    assert changed.cost == pytest.approx(solve_convex(change(problem)).cost, rel=1e-9)
+
+
+def test_other_options_and_inconclusive_answers_are_not_reused():
+    clear_caches("convex.solutions")
+    problem = step_problem()
+    solve_convex(problem, REUSE)
+    solve_convex(problem, replace(REUSE, solver="clarabel"))
+    assert kept() == 2  # the options are part of the key
+    late = solve_convex(problem, replace(REUSE, time_limit_s=1e-9))
+    assert late.status == "time_limit" and kept() == 2  # an answer out of time is not kept
+
+
+def test_reuse_must_be_a_bool():
+    with pytest.raises(ProblemError) as error:
+        ConvexOptions(reuse="yes")
+    assert error.value.field == "reuse"
