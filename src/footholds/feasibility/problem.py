@@ -482,10 +482,12 @@ def _numbers(value):
         return value.shape, value.tobytes()
     if kind is tuple:
         return tuple(map(_numbers, value))
-    if kind is MappingProxyType or kind is dict:
-        return tuple((key, _numbers(item)) for key, item in value.items())
     names = _FIELD_NAMES.get(kind)
-    return value if names is None else (kind.__name__, *(_numbers(getattr(value, name)) for name in names))
+    if names is not None:
+        return (kind.__name__, *(_numbers(getattr(value, name)) for name in names))
+    if kind is MappingProxyType or isinstance(value, Mapping):
+        return tuple((key, _numbers(item)) for key, item in value.items())
+    return value
 
 
 def _state_key(obj):
