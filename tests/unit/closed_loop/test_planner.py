@@ -135,9 +135,10 @@ def test_a_step_reusing_its_sub_horizons_answers_is_the_step_solved_throughout(r
     monkeypatch.setattr(planner_module, "PLANNER_CONVEX", replace(planner_module.PLANNER_CONVEX, reuse=False))
     solved = _first_step(robot, stairs, None)
     assert reused.verified and solved.verified and reused.leg == solved.leg
-    np.testing.assert_array_equal(reused.foothold_w, solved.foothold_w)
-    times = np.linspace(reused.t0_s, reused.t0_s + 1.0, 11)
-    for t in times:
+    np.testing.assert_array_equal(reused.foothold_w, solved.foothold_w)  # the same cell
+    # The same optima, to PIQP's tolerance: its answer to a QP may depend (~1e-8) on what its
+    # solver, set up once per pattern, solved before, and a step that reuses solves fewer QPs.
+    for t in np.linspace(reused.t0_s, reused.t0_s + 1.0, 11):
         a, b = reused.reference.at(t), solved.reference.at(t)
-        np.testing.assert_array_equal(a.com_w, b.com_w)
-        np.testing.assert_array_equal(a.rpy, b.rpy)
+        np.testing.assert_allclose(a.com_w, b.com_w, rtol=0.0, atol=1e-6)
+        np.testing.assert_allclose(a.rpy, b.rpy, rtol=0.0, atol=1e-6)
