@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import io
-
-from ..io.files import write_bytes_atomic
+from .figure import agg_figure, write_png
 
 
 def plot_scaling(report: dict, path) -> None:
     """Two panels from ``report["scaling"]`` of :func:`footholds.bench.runner.run`, as PNG."""
-    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
-
     scaling = report["scaling"]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.5))
+    fig = agg_figure(figsize=(9, 3.5))
+    left, right = fig.subplots(1, 2)
     rows = scaling["by_candidates"]
     left.plot([r["candidates"] for r in rows], [r["serial_ms"] for r in rows], "o-")
     left.set(xlabel="candidates", ylabel="convex patch, one core [ms]", title="time vs candidates")
@@ -26,7 +20,4 @@ def plot_scaling(report: dict, path) -> None:
     right.set(xlabel="contact switches in the horizon (CSH)", ylabel="solve [ms]", title="time vs horizon length")
     right.legend()
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png(fig, path, dpi=110)

@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import io
-
-from ..io.files import write_bytes_atomic
+from .figure import agg_figure, write_png
 
 
 def plot_success_rates(summary: dict, path) -> None:
     """Bars of ``summary["selectors"][name]["success_rate"]`` (of
     :func:`footholds.experiments.selectors.run_experiment`) and, under them, each seed's outcome
     per selector (filled: crossed), as PNG."""
-    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
-
     names = list(summary["selectors"])
-    fig, (bars, seeds) = plt.subplots(2, 1, figsize=(7, 5), height_ratios=(2, 1))
+    fig = agg_figure(figsize=(7, 5))
+    bars, seeds = fig.subplots(2, 1, height_ratios=(2, 1))
     rates = [100 * summary["selectors"][n]["success_rate"] for n in names]
     bars.bar(names, rates, color="tab:blue")
     bars.set(ylabel="success rate [%]", ylim=(0, 105))
@@ -28,7 +22,4 @@ def plot_success_rates(summary: dict, path) -> None:
         seeds.scatter(xs, [row] * len(xs), c=["tab:green" if ok else "white" for ok in outcomes], edgecolors="k")
     seeds.set(yticks=range(len(names)), yticklabels=names, xlabel="seed (filled: succeeded)")
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png(fig, path, dpi=110)

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
-from ..io.files import write_bytes_atomic
+from .figure import agg_figure, write_png
+
+MARGINS = {"left": 0.075, "right": 0.955, "bottom": 0.115, "wspace": 0.2}
+"""The figure's margins and the gap between its panels (figure fractions; the top by whether
+there is a title): a fixed layout, where matplotlib's constrained one took about as long as
+drawing the figure."""
 
 
 def plot_patch(
@@ -18,10 +21,6 @@ def plot_patch(
 
     Cells are drawn in world coordinates (x forward to the right, y to the left upwards).
     """
-    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
     from matplotlib.colors import ListedColormap  # matplotlib, a heavy import: loaded when a figure is drawn
 
     cells = np.asarray(cells_w)
@@ -38,7 +37,9 @@ def plot_patch(
     def image(values):
         return np.asarray(values).T[::-1]
 
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.4), constrained_layout=True)
+    fig = agg_figure(figsize=(10, 4.4))
+    fig.subplots_adjust(top=0.86 if title else 0.9, **MARGINS)
+    left, right = fig.subplots(1, 2)
     labels = np.asarray(safe, float)  # 0 unsafe, 1 safe, 2 over unknown ground
     holes = unknown is not None and np.asarray(unknown, bool).any()
     if holes:
@@ -71,13 +72,4 @@ def plot_patch(
     left.legend(loc="upper right", fontsize=8, framealpha=0.8)
     if title:
         fig.suptitle(title, fontsize=11)
-    _save_atomic(fig, path)
-    plt.close(fig)
-
-
-def _save_atomic(fig, path) -> None:
-    """Render to memory, then write atomically: no half-written figure."""
-
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png(fig, path, dpi=110)

@@ -2,25 +2,19 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
 from ..closed_loop.metrics import pitch_rates
-from ..io.files import write_bytes_atomic
 from ..legs import LEGS
+from .figure import agg_figure, write_png
 
 
 def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     """CoM x and y (reference vs actual), CoM velocities (and the commanded velocity), pitch and
     roll, the heading against the commanded one, and the feet heights over time (PNG)."""
-    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
-
     t = log["t_s"]
-    fig, axes = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
+    fig = agg_figure(figsize=(8, 11))
+    axes = fig.subplots(5, 1, sharex=True)
     for axis, label in ((0, "x"), (1, "y")):
         axes[0].plot(t, log["com_ref"][:, axis], "--", label=f"CoM {label} reference")
         axes[0].plot(t, log["com"][:, axis], label=f"CoM {label}")
@@ -49,27 +43,20 @@ def plot_tracking(log: dict[str, np.ndarray], path, title: str = "") -> None:
     if title:
         axes[0].set_title(title)
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
-    plt.close(fig)
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png(fig, path, dpi=100)
 
 
 def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("pitch_rate", "com_vel_y")) -> None:
     """Several runs over time, one panel per quantity (PNG): "pitch_rate" [rad/s] (from the
     angular velocity, as the metrics), "com_vel_y" [m/s], "pitch" [rad], "com_y" [m]."""
-    import matplotlib  # matplotlib, a heavy import: loaded when a figure is drawn
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # matplotlib, a heavy import: loaded when a figure is drawn
-
     labels = {
         "pitch_rate": "pitch rate [rad/s]",
         "com_vel_y": "lateral CoM velocity [m/s]",
         "pitch": "pitch [rad]",
         "com_y": "CoM y [m]",
     }
-    fig, axes = plt.subplots(len(quantities), 1, figsize=(8, 2.6 * len(quantities)), sharex=True, squeeze=False)
+    fig = agg_figure(figsize=(8, 2.6 * len(quantities)))
+    axes = fig.subplots(len(quantities), 1, sharex=True, squeeze=False)
     series = {
         "pitch_rate": lambda log: pitch_rates(log["rpy"], log["ang_vel"]),
         "com_vel_y": lambda log: log["com_vel"][:, 1],
@@ -85,7 +72,4 @@ def plot_comparison(logs: dict[str, dict[str, np.ndarray]], path, quantities=("p
         axis.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
-    plt.close(fig)
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png(fig, path, dpi=100)
