@@ -38,12 +38,23 @@ def robot_files(name: str) -> tuple[str, str | None]:
     try:
         import example_robot_data  # heavy: loads pinocchio
         from example_robot_data.robots_loader import ROBOTS as LOADERS
+        from example_robot_data.robots_loader import RobotLoader, getModelPath
     except ImportError as exc:
         raise RobotModelError(f"the {name} model needs example-robot-data: {_INSTALL}") from exc
     del example_robot_data  # imported for the error message when it is missing
-    loader = LOADERS[name]()
-    srdf = getattr(loader, "srdf_path", None)
-    return loader.df_path, (srdf if srdf and os.path.isfile(srdf) else None)
+    loader = LOADERS[name]
+    if loader.__init__ is RobotLoader.__init__ and loader.urdf_filename and not loader.sdf_filename:
+        # The paths as the loader makes them, from its class: an instance would build the robot
+        # with its meshes first (0.2-5.5 s), and from_urdf reads the URDF itself.
+        urdf = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        root = loader.model_path or getModelPath(urdf)
+        urdf, srdf = os.path.join(root, urdf), None
+        if loader.srdf_filename:
+            srdf = os.path.join(root, loader.path, loader.srdf_subpath, loader.srdf_filename)
+    else:  # a loader of its own making: its instance says where its files are
+        instance = loader()
+        urdf, srdf = instance.df_path, getattr(instance, "srdf_path", None)
+    return urdf, (srdf if srdf and os.path.isfile(srdf) else None)
 
 
 @functools.lru_cache(maxsize=len(ROBOTS))

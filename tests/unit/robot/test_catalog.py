@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -146,3 +148,14 @@ def test_near_the_standing_pose_the_inverse_kinematics_returns_the_standing_bran
         joints, reachable = leg_inverse_kinematics(leg, leg_forward_kinematics(leg, q))
         assert np.all(reachable)
         np.testing.assert_allclose(joints, q, atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ["hyq", "go2", "laikago", "solo12"])
+def test_the_robots_files_are_the_ones_its_example_robot_data_loader_reads(name):
+    from example_robot_data.robots_loader import ROBOTS as LOADERS
+
+    from footholds.robot.catalog import robot_files
+
+    loader = LOADERS[name]()  # builds the robot: the files it read are the reference
+    srdf = getattr(loader, "srdf_path", None)
+    assert robot_files(name) == (loader.df_path, srdf if srdf and os.path.isfile(srdf) else None)
