@@ -29,6 +29,7 @@ Every derived number is rounded to 4 significant digits, so HyQ's are exactly th
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from dataclasses import dataclass, fields
 
@@ -191,10 +192,14 @@ def _significant(value, digits: int = _SIGNIFICANT_DIGITS):
 def resolve_qp_solver(name: str | None) -> str:
     """The qpsolvers backend to use: ``name`` if installed, or the preferred installed one for None.
 
+    DAQP, the first preference (a dependency), is found without importing qpsolvers (~0.5 s
+    with every backend it wraps): the force QP calls it directly.
+
     Raises:
         SolverNotFound: qpsolvers, or the named backend, or every preferred backend is missing.
     """
-
+    if name in (None, _QP_SOLVER_PREFERENCE[0]) and importlib.util.find_spec(_QP_SOLVER_PREFERENCE[0]) is not None:
+        return _QP_SOLVER_PREFERENCE[0]
     try:
         import qpsolvers  # optional backends, imported at first need
     except ImportError:

@@ -3,11 +3,15 @@ Froude number, damping ratios and discretization margin, and take their limits f
 
 import dataclasses
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
+from footholds import SolverNotFound
 from footholds.control import RigidBodyModel, WbcSettings
+from footholds.control.settings import resolve_qp_solver
 from footholds.robot import ROBOTS, load, robot_defaults
 
 DT_S = 0.002  # the closed loop's control period
@@ -68,3 +72,20 @@ def test_derived_settings_take_overrides_and_refuse_unknown_fields(robot):
     assert WbcSettings.for_robot(robot, friction=0.5).friction == 0.5
     with pytest.raises(ValueError, match="unknown"):
         WbcSettings.for_robot(robot, stiffness=1.0)
+
+
+def test_the_default_force_qp_backend_is_daqp_found_without_qpsolvers():
+    # qpsolvers imports every backend it wraps (~0.5 s): the default controller does not need it.
+    code = (
+        "import sys; from footholds.control.settings import resolve_qp_solver; "
+        "print(resolve_qp_solver(None), resolve_qp_solver('daqp'), 'qpsolvers' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["daqp", "daqp", "False"]
+
+
+def test_another_force_qp_backend_is_qpsolvers_and_a_missing_one_is_named():
+    pytest.importorskip("qpsolvers")
+    assert resolve_qp_solver("clarabel") == "clarabel"
+    with pytest.raises(SolverNotFound, match="'no_such_solver' is not installed"):
+        resolve_qp_solver("no_such_solver")
