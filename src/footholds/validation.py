@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from contextlib import contextmanager
+from dataclasses import fields
 from numbers import Real
 
 import numpy as np
@@ -77,6 +78,23 @@ def read_only(array: np.ndarray) -> np.ndarray:
     """``array`` (a new one, owned by the caller) made read-only in place, and returned."""
     array.setflags(write=False)
     return array
+
+
+def replaced(instance, changes: dict):
+    """A copy of the frozen dataclass ``instance`` with ``changes`` to its fields, made from its
+    attributes: what its cached properties made stays, and nothing is checked again
+    (``dataclasses.replace`` runs ``__init__`` anew).
+
+    Raises:
+        TypeError: A change names no field.
+    """
+    unknown = sorted(set(changes) - {f.name for f in fields(instance)})
+    if unknown:
+        raise TypeError(f"{type(instance).__name__} has no field {unknown[0]!r}")
+    out = object.__new__(type(instance))
+    out.__dict__.update(instance.__dict__)
+    out.__dict__.update(changes)
+    return out
 
 
 def _short(value, limit: int = 80) -> str:

@@ -10,7 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..validation import frozen_array, read_only
+from ..validation import frozen_array, read_only, replaced
 from .model.bezier import Bezier
 from .problem import TransitionProblem
 from .status import Status, status_of
@@ -146,13 +146,7 @@ class TransitionResult:
         Raises:
             TypeError: A change names no field.
         """
-        unknown = sorted(set(changes) - _RESULT_FIELDS)
-        if unknown:
-            raise TypeError(f"TransitionResult has no field {unknown[0]!r}")
-        out = object.__new__(TransitionResult)
-        out.__dict__.update(self.__dict__)
-        out.__dict__.update(changes)
-        return out
+        return replaced(self, changes)
 
     def com_position(self, times_s, order: int = 0, segment: int | None = None) -> np.ndarray:
         """CoM position (or its order-th derivative) at times [s], from the segments.
@@ -233,9 +227,6 @@ class TransitionResult:
             orientation_segments=segments("orientation"),
             waypoint_offsets=offsets,
         )
-
-
-_RESULT_FIELDS = frozenset(f.name for f in fields(TransitionResult))
 
 
 def _segment_to_dict(segment: ComSegment) -> dict:

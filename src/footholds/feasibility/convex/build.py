@@ -23,14 +23,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from functools import cached_property
 
 import numpy as np
 
 from ...caches import BoundedCache
-from ...validation import choice, frozen_array
+from ...validation import choice, frozen_array, replaced
 from ..model.bezier import Bezier, BoundaryCurve
 from ..model.dynamics import GRAVITY_MPS2
 from ..problem import TransitionProblem
@@ -109,13 +109,7 @@ class ConvexBuild:
         Raises:
             TypeError: A change names no field.
         """
-        unknown = sorted(set(changes) - {f.name for f in fields(self)})
-        if unknown:
-            raise TypeError(f"ConvexBuild has no field {unknown[0]!r}")
-        out = object.__new__(ConvexBuild)
-        out.__dict__.update(self.__dict__)
-        out.__dict__.update(changes)
-        return out
+        return replaced(self, changes)
 
     @cached_property
     def qp(self) -> QuadraticProgram:
