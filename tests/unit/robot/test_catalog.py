@@ -27,13 +27,19 @@ def robot(request):
     return load(request.param)
 
 
+@pytest.fixture(scope="module")
+def pinocchio_model(robot):
+    """The robot's pinocchio model as example-robot-data builds it (meshes included: built once)."""
+    return erd.load(robot.name).model
+
+
 def _sampled_joints(leg, n: int, seed: int) -> np.ndarray:
     lower, upper = np.maximum(leg.joint_lower_rad, -np.pi), np.minimum(leg.joint_upper_rad, np.pi)
     return np.random.default_rng(seed).uniform(lower, upper, (n, 3))
 
 
-def test_mass_inertia_and_com_are_pinocchio_s(robot):
-    model = erd.load(robot.name).model
+def test_mass_inertia_and_com_are_pinocchio_s(robot, pinocchio_model):
+    model = pinocchio_model
     assert robot.mass_kg == pytest.approx(pin.computeTotalMass(model), rel=1e-12)
     assert np.all(np.linalg.eigvalsh(robot.inertia_body) > 0.0)
     assert np.linalg.norm(robot.com_in_base[:2]) < 0.1  # the CoM sits inside the trunk
@@ -45,8 +51,8 @@ def test_legs_are_named_by_where_their_hips_are(robot):
         assert np.sign(leg.hip_in_base[1]) == (1.0 if name[0] == "L" else -1.0)
 
 
-def test_the_kinematics_matches_pinocchio_on_random_configurations(robot):
-    model = erd.load(robot.name).model
+def test_the_kinematics_matches_pinocchio_on_random_configurations(robot, pinocchio_model):
+    model = pinocchio_model
     data = model.createData()
     fk_feet = {}
     for name, leg in robot.legs.items():
